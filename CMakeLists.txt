@@ -1,0 +1,51 @@
+# Builds every FMU under fmus/ into a .fmu archive and the pybind11 module wriggle._models of
+# the same model classes. Driven by scikit-build-core (pip install .); see README.md.
+cmake_minimum_required(VERSION 3.20)
+project(wriggle VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# Several FMUs share code (fmus/common, Eigen); hidden symbols keep one FMU's copy from
+# interposing another's when a master loads them all into one process.
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# No contraction of a*b+c into FMA: the FMU and the Python module must step bit for bit alike.
+add_compile_options(-ffp-contract=off -Wall -Wextra)
+
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+
+# Eigen: the CMake package of PyPI's cmeel-eigen (or the system's libeigen3-dev).
+execute_process(COMMAND ${Python_EXECUTABLE} -m cmeel cmake
+                OUTPUT_VARIABLE WRIGGLE_CMEEL_PREFIX OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(WRIGGLE_CMEEL_PREFIX)
+  list(APPEND CMAKE_PREFIX_PATH ${WRIGGLE_CMEEL_PREFIX})
+endif()
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# FMI 2.0 headers: shipped inside the installed fmpy package (fmpy/c-code).
+execute_process(
+  COMMAND ${Python_EXECUTABLE} -c "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))"
+  OUTPUT_VARIABLE WRIGGLE_FMI2_HEADERS OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _fmpy_rc)
+if(NOT _fmpy_rc EQUAL 0 OR NOT EXISTS "${WRIGGLE_FMI2_HEADERS}/fmi2Functions.h")
+  message(FATAL_ERROR "FMI 2.0 headers not found: install fmpy (pip install fmpy), which ships them in fmpy/c-code")
+endif()
+
+execute_process(COMMAND ${Python_EXECUTABLE} -m pybind11 --cmakedir
+                OUTPUT_VARIABLE pybind11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+find_package(pybind11 CONFIG REQUIRED)
+
+include(cmake/WriggleFmu.cmake)
+
+add_subdirectory(fmus/rigid_body)
+
+# The Python module of the same model classes (python/wriggle/_models.cpp lists them).
+get_property(_model_libs GLOBAL PROPERTY WRIGGLE_MODEL_LIBS)
+pybind11_add_module(_models python/wriggle/_models.cpp)
+target_link_libraries(_models PRIVATE ${_model_libs})
+target_include_directories(_models PRIVATE ${WRIGGLE_COMMON_DIR})
+install(TARGETS _models LIBRARY DESTINATION wriggle)

@@ -1,0 +1,196 @@
+// Writes an FMU's modelDescription.xml and its HTML documentation from the model's variable
+// table, so the XML, the documentation and the code cannot disagree. Run at build time by
+// the per-FMU "describe" tool (describe_main.cpp.in).
+#pragma once
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <ostream>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+#include "runner.hpp"
+
+namespace wriggle {
+
+// Shortest decimal text that reads back as the same double.
+inline std::string exact_number(double v) {
+  char buf[40];
+  for (int p = 6; p <= 17; ++p) {
+    std::snprintf(buf, sizeof buf, "%.*g", p, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  return buf;
+}
+
+inline std::string xml_escape(const std::string& s) {
+  std::string o;
+  for (char ch : s) {
+    switch (ch) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += ch;
+    }
+  }
+  return o;
+}
+
+// SI base-unit exponents of every unit a table may name: kg, m, s, A, rad; factor 1.
+// A unit missing here stops the build, so no FMU declares a unit the XML cannot define.
+struct BaseUnit { int kg, m, s, A, rad; };
+inline const std::map<std::string, BaseUnit>& known_units() {
+  static const std::map<std::string, BaseUnit> units = {
+      {"kg", {1, 0, 0, 0, 0}},         {"m", {0, 1, 0, 0, 0}},          {"s", {0, 0, 1, 0, 0}},
+      {"m/s", {0, 1, -1, 0, 0}},       {"m/s2", {0, 1, -2, 0, 0}},      {"rad", {0, 0, 0, 0, 1}},
+      {"rad/s", {0, 0, -1, 0, 1}},     {"rad/s2", {0, 0, -2, 0, 1}},    {"N", {1, 1, -2, 0, 0}},
+      {"N.m", {1, 2, -2, 0, 0}},       {"kg.m2", {1, 2, 0, 0, 0}},      {"N.s/m", {1, 0, -1, 0, 0}},
+      {"N.m.s/rad", {1, 2, -1, 0, -1}}, {"N.m/rad", {1, 2, -2, 0, -1}}, {"Hz", {0, 0, -1, 0, 0}},
+      {"V", {1, 2, -3, -1, 0}},        {"kg/m3", {1, -3, 0, 0, 0}},     {"rad/V", {-1, -2, 3, 1, 1}},
+      {"N/m", {1, 0, -2, 0, 0}},       {"kg.m", {1, 1, 0, 0, 0}},
+  };
+  return units;
+}
+
+template <class M>
+void write_model_description(std::ostream& os) {
+  const auto& table = M::variables();
+  const ModelInfo& info = M::info;
+
+  std::map<std::string, std::size_t> index;  // name -> 1-based index in ModelVariables
+  std::set<std::string> units;
+  std::map<std::string, const Variable<M>*> enum_types;
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    const auto& v = table[k];
+    if (!index.emplace(v.name, k + 1).second) throw std::runtime_error("duplicate variable " + v.name);
+    if (!v.unit_name.empty()) {
+      if (!known_units().count(v.unit_name))
+        throw std::runtime_error("variable " + v.name + " has unit '" + v.unit_name +
+                                 "' that fmus/common/describe.hpp does not define");
+      units.insert(v.unit_name);
+    }
+    if (v.type == Type::enumeration) enum_types.emplace(v.enum_type_name, &v);
+  }
+
+  os << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+     << "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"" << info.identifier << "\" guid=\""
+     << model_guid<M>() << "\"\n  description=\"" << xml_escape(info.description) << "\"\n"
+     << "  version=\"" << info.version << "\" generationTool=\"wriggle fmus/common\""
+     << " variableNamingConvention=\"flat\">\n"
+     << "  <CoSimulation modelIdentifier=\"" << info.identifier << "\""
+     << " needsExecutionTool=\"false\" canHandleVariableCommunicationStepSize=\"true\""
+     << " canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\""
+     << " canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\""
+     << " canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\""
+     << " providesDirectionalDerivative=\"false\"/>\n";
+
+  if (!units.empty()) {
+    os << "  <UnitDefinitions>\n";
+    for (const auto& u : units) {
+      const BaseUnit& b = known_units().at(u);
+      os << "    <Unit name=\"" << u << "\"><BaseUnit";
+      if (b.kg) os << " kg=\"" << b.kg << "\"";
+      if (b.m) os << " m=\"" << b.m << "\"";
+      if (b.s) os << " s=\"" << b.s << "\"";
+      if (b.A) os << " A=\"" << b.A << "\"";
+      if (b.rad) os << " rad=\"" << b.rad << "\"";
+      os << "/></Unit>\n";
+    }
+    os << "  </UnitDefinitions>\n";
+  }
+  if (!enum_types.empty()) {
+    os << "  <TypeDefinitions>\n";
+    for (const auto& [name, v] : enum_types) {
+      os << "    <SimpleType name=\"" << xml_escape(name) << "\">\n      <Enumeration>\n";
+      for (std::size_t i = 0; i < v->items.size(); ++i)
+        os << "        <Item name=\"" << xml_escape(v->items[i].first) << "\" value=\"" << i + 1
+           << "\" description=\"" << xml_escape(v->items[i].second) << "\"/>\n";
+      os << "      </Enumeration>\n    </SimpleType>\n";
+    }
+    os << "  </TypeDefinitions>\n";
+  }
+  os << "  <LogCategories>\n"
+     << "    <Category name=\"logStatusError\" description=\"errors (always reported)\"/>\n"
+     << "    <Category name=\"logStatusWarning\" description=\"warnings\"/>\n"
+     << "    <Category name=\"logCalls\" description=\"every FMI function call\"/>\n"
+     << "  </LogCategories>\n"
+     << "  <DefaultExperiment startTime=\"0\" stopTime=\"" << exact_number(info.default_stop_time)
+     << "\" stepSize=\"" << exact_number(info.default_step) << "\"/>\n"
+     << "  <ModelVariables>\n";
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    const auto& v = table[k];
+    os << "    <!-- index " << k + 1 << " -->\n"
+       << "    <ScalarVariable name=\"" << xml_escape(v.name) << "\" valueReference=\"" << k
+       << "\" causality=\"" << to_string(v.causality) << "\" variability=\"" << to_string(v.variability)
+       << "\"";
+    if (!v.description.empty()) os << " description=\"" << xml_escape(v.description) << "\"";
+    os << ">\n      <" << to_string(v.type);
+    if (v.type == Type::enumeration) os << " declaredType=\"" << xml_escape(v.enum_type_name) << "\"";
+    if (v.type == Type::real && !v.unit_name.empty()) os << " unit=\"" << v.unit_name << "\"";
+    if (v.type != Type::boolean) {
+      if (std::isfinite(v.min)) os << " min=\"" << exact_number(v.min) << "\"";
+      if (std::isfinite(v.max)) os << " max=\"" << exact_number(v.max) << "\"";
+    }
+    if (v.has_start()) {
+      os << " start=\"";
+      if (v.type == Type::boolean) os << (v.start_value != 0 ? "true" : "false");
+      else if (v.type == Type::real) os << exact_number(v.start_value);
+      else os << static_cast<long>(v.start_value);
+      os << "\"";
+    }
+    os << "/>\n    </ScalarVariable>\n";
+  }
+  os << "  </ModelVariables>\n  <ModelStructure>\n";
+  std::ostringstream outputs, initial;
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    const auto& v = table[k];
+    if (v.causality != Causality::output) continue;
+    std::string deps, kinds;
+    for (const auto& d : v.depends_on) {
+      auto it = index.find(d);
+      if (it == index.end() || table[it->second - 1].causality != Causality::input)
+        throw std::runtime_error("output " + v.name + " depends on '" + d + "', which is not an input");
+      deps += (deps.empty() ? "" : " ") + std::to_string(it->second);
+      kinds += (kinds.empty() ? "" : " ") + std::string("dependent");
+    }
+    outputs << "      <Unknown index=\"" << k + 1 << "\" dependencies=\"" << deps << "\"";
+    if (!kinds.empty()) outputs << " dependenciesKind=\"" << kinds << "\"";
+    outputs << "/>\n";
+    initial << "      <Unknown index=\"" << k + 1 << "\"/>\n";
+  }
+  if (!outputs.str().empty())
+    os << "    <Outputs>\n" << outputs.str() << "    </Outputs>\n"
+       << "    <InitialUnknowns>\n" << initial.str() << "    </InitialUnknowns>\n";
+  os << "  </ModelStructure>\n</fmiModelDescription>\n";
+}
+
+// documentation/index.html: the variable table, then the FMU's README as preformatted text.
+template <class M>
+void write_documentation(std::ostream& os, const std::string& readme) {
+  const ModelInfo& info = M::info;
+  os << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << info.identifier
+     << "</title>\n<style>body{font-family:sans-serif;max-width:70em;margin:2em auto}"
+        "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px;font-size:90%}"
+        "pre{background:#f6f6f6;padding:1em;white-space:pre-wrap}</style></head><body>\n"
+     << "<h1>" << info.identifier << " " << info.version << "</h1>\n<p>" << xml_escape(info.description)
+     << "</p>\n<p>FMI 2.0 co-simulation, GUID <code>" << model_guid<M>() << "</code>.</p>\n"
+     << "<h2>Variables</h2>\n<table><tr><th>vr</th><th>name</th><th>causality</th><th>variability</th>"
+        "<th>type</th><th>start</th><th>min</th><th>max</th><th>unit</th><th>description</th></tr>\n";
+  const auto& table = M::variables();
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    const auto& v = table[k];
+    os << "<tr><td>" << k << "</td><td><code>" << xml_escape(v.name) << "</code></td><td>"
+       << to_string(v.causality) << "</td><td>" << to_string(v.variability) << "</td><td>" << to_string(v.type)
+       << "</td><td>" << (v.has_start() ? exact_number(v.start_value) : "") << "</td><td>"
+       << (std::isfinite(v.min) ? exact_number(v.min) : "") << "</td><td>"
+       << (std::isfinite(v.max) ? exact_number(v.max) : "") << "</td><td>" << v.unit_name << "</td><td>"
+       << xml_escape(v.description) << "</td></tr>\n";
+  }
+  os << "</table>\n<h2>README</h2>\n<pre>" << xml_escape(readme) << "</pre>\n</body></html>\n";
+}
+
+}  // namespace wriggle

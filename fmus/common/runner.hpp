@@ -1,0 +1,303 @@
+// Runner<M>: everything an FMU does except speaking FMI. It owns one model instance, applies
+// the table's start values, checks every value set against the table (causality, type, range,
+// finiteness), advances time with a fixed internal step, and snapshots and serializes the
+// complete state. The FMI 2.0 glue (fmi2_glue.hpp) and the pybind11 binding
+// (pybind_model.hpp) both wrap this class, so the two cannot step differently.
+//
+// A model M is a trivially copyable struct with
+//   static const ModelInfo info;
+//   static const VariableTable<M>& variables();
+//   std::string initialize();             // check parameters, set the state from them,
+//                                         // compute the outputs; "" or an error message
+//   std::string step(double t, double h); // advance the state by one internal step h from t
+//                                         // and update the outputs; "" or an error message
+//   double max_internal_step() const;     // the internal step limit (s)
+// Errors are returned as text, never thrown, so the model stays free of FMI and exceptions.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <sstream>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "variables.hpp"
+
+namespace wriggle {
+
+enum class Phase : int { configuring = 0, running = 1 };
+
+namespace detail {
+inline void fnv1a(std::uint64_t& h, const void* data, std::size_t n) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) { h ^= p[i]; h *= 1099511628211ULL; }
+}
+inline void fnv1a(std::uint64_t& h, const std::string& s) {
+  fnv1a(h, s.data(), s.size());
+  const char sep = '\x1f';
+  fnv1a(h, &sep, 1);
+}
+inline std::string format_value(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+}  // namespace detail
+
+// A fingerprint of the model's identity and interface. The modelDescription.xml GUID and the
+// state serialization header are made from it, so an XML, a binary and a saved state that
+// do not belong together are told apart.
+template <class M>
+std::uint64_t model_fingerprint(std::uint64_t seed = 14695981039346656037ULL) {
+  std::uint64_t h = seed;
+  detail::fnv1a(h, M::info.identifier);
+  detail::fnv1a(h, M::info.version);
+  for (const auto& v : M::variables()) {
+    detail::fnv1a(h, v.name);
+    detail::fnv1a(h, std::string(to_string(v.type)) + to_string(v.causality) +
+                         to_string(v.variability) + v.unit_name);
+    detail::fnv1a(h, &v.start_value, sizeof v.start_value);
+    detail::fnv1a(h, &v.min, sizeof v.min);
+    detail::fnv1a(h, &v.max, sizeof v.max);
+    for (const auto& d : v.depends_on) detail::fnv1a(h, d);
+  }
+  const std::uint64_t size = sizeof(M);
+  detail::fnv1a(h, &size, sizeof size);
+  return h;
+}
+
+template <class M>
+std::string model_guid() {
+  const std::uint64_t a = model_fingerprint<M>();
+  const std::uint64_t b = model_fingerprint<M>(a ^ 0x9e3779b97f4a7c15ULL);
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "{%08x-%04x-%04x-%04x-%012llx}",
+                static_cast<unsigned>(a >> 32), static_cast<unsigned>((a >> 16) & 0xffff),
+                static_cast<unsigned>(a & 0xffff), static_cast<unsigned>(b >> 48),
+                static_cast<unsigned long long>(b & 0xffffffffffffULL));
+  return buf;
+}
+
+template <class M>
+class Runner {
+  static_assert(std::is_trivially_copyable<M>::value,
+                "a model must be trivially copyable so that its state can be saved exactly");
+
+ public:
+  Runner() { reset(); }
+
+  static const VariableTable<M>& table() { return M::variables(); }
+  const M& model() const { return s_.model; }
+  double time() const { return s_.time; }
+  Phase phase() const { return s_.phase; }
+
+  // Back to the state right after instantiation: every variable at its start value.
+  void reset() {
+    s_ = Snapshot{};
+    for (const auto& v : table()) {
+      if (v.real_member) s_.model.*v.real_member = v.start_value;
+      if (v.int_member) s_.model.*v.int_member = static_cast<int>(v.start_value);
+    }
+    s_.phase = Phase::configuring;
+    s_.dirty = 1;
+  }
+
+  std::string set_real(std::uint32_t vr, double value) {
+    const Variable<M>* v = nullptr;
+    if (auto e = check_settable(vr, v); !e.empty()) return e;
+    if (v->type != Type::real) return v->name + " is of type " + to_string(v->type) + ", not Real";
+    if (!std::isfinite(value))
+      return "value for " + v->name + " is " + detail::format_value(value) + "; it must be finite";
+    if (value < v->min || value > v->max)
+      return v->name + " = " + detail::format_value(value) + " is outside its valid range [" +
+             detail::format_value(v->min) + ", " + detail::format_value(v->max) + "]" +
+             (v->unit_name.empty() ? "" : " " + v->unit_name);
+    s_.model.*v->real_member = value;
+    s_.dirty = 1;
+    return {};
+  }
+
+  // Integer, Boolean (0/1) and Enumeration variables.
+  std::string set_int(std::uint32_t vr, int value) {
+    const Variable<M>* v = nullptr;
+    if (auto e = check_settable(vr, v); !e.empty()) return e;
+    if (v->type == Type::real) return v->name + " is of type Real, not " + to_string(Type::integer);
+    if (v->type == Type::boolean) value = value ? 1 : 0;
+    if (value < v->min || value > v->max) {
+      std::string msg = v->name + " = " + std::to_string(value) + " is outside its valid range [" +
+                        detail::format_value(v->min) + ", " + detail::format_value(v->max) + "]";
+      if (v->type == Type::enumeration) {
+        msg += "; valid values:";
+        for (std::size_t i = 0; i < v->items.size(); ++i)
+          msg += " " + std::to_string(i + 1) + "=" + v->items[i].first;
+      }
+      return msg;
+    }
+    s_.model.*v->int_member = value;
+    s_.dirty = 1;
+    return {};
+  }
+
+  std::string get_real(std::uint32_t vr, double& out) {
+    const Variable<M>* v = lookup(vr);
+    if (!v) return unknown_vr(vr);
+    if (v->type != Type::real) return v->name + " is of type " + to_string(v->type) + ", not Real";
+    if (auto e = refresh(); !e.empty()) return e;
+    out = s_.model.*v->real_member;
+    return {};
+  }
+
+  std::string get_int(std::uint32_t vr, int& out) {
+    const Variable<M>* v = lookup(vr);
+    if (!v) return unknown_vr(vr);
+    if (v->type == Type::real) return v->name + " is of type Real, not Integer/Boolean/Enumeration";
+    if (auto e = refresh(); !e.empty()) return e;
+    out = s_.model.*v->int_member;
+    return {};
+  }
+
+  // While configuring, outputs follow the parameters: re-initialize when anything changed.
+  std::string refresh() {
+    if (s_.phase != Phase::configuring || !s_.dirty) return {};
+    const M saved = s_.model;
+    if (auto e = s_.model.initialize(); !e.empty()) { s_.model = saved; return e; }
+    s_.dirty = 0;
+    return {};
+  }
+
+  std::string set_start_time(double t0) {
+    if (!std::isfinite(t0)) return "start time must be finite, got " + detail::format_value(t0);
+    s_.time = t0;
+    return {};
+  }
+
+  std::string set_stop_time(double t_stop) {
+    if (!std::isfinite(t_stop) || t_stop < s_.time)
+      return "stop time " + detail::format_value(t_stop) + " must be finite and not before the start time " +
+             detail::format_value(s_.time);
+    s_.stop_time = t_stop;
+    s_.stop_defined = 1;
+    return {};
+  }
+
+  // Leave configuration: the parameters are checked and the state set from them.
+  std::string initialize() {
+    s_.dirty = 1;
+    if (auto e = refresh(); !e.empty()) return e;
+    if (auto e = check_outputs("after initialization"); !e.empty()) return e;
+    s_.phase = Phase::running;
+    return {};
+  }
+
+  // One communication step [t, t + h]: inputs are held constant over it, and the model is
+  // advanced in n equal internal steps, n the least with h / n <= max_internal_step().
+  std::string do_step(double t, double h) {
+    if (s_.phase != Phase::running) return "the model is not initialized";
+    if (!std::isfinite(h) || h <= 0.0)
+      return "communication step size must be positive and finite, got " + detail::format_value(h);
+    if (!std::isfinite(t) || std::fabs(t - s_.time) > 1e-9 * std::fmax(1.0, std::fabs(s_.time)))
+      return "communication point " + detail::format_value(t) + " does not match the model time " +
+             detail::format_value(s_.time);
+    if (s_.stop_defined && t + h > s_.stop_time + 1e-9 * std::fmax(1.0, std::fabs(s_.stop_time)))
+      return "step to " + detail::format_value(t + h) + " would pass the stop time " +
+             detail::format_value(s_.stop_time);
+    const double hmax = s_.model.max_internal_step();
+    const double ratio = h / hmax;
+    long n = static_cast<long>(std::ceil(ratio * (1.0 - 1e-12)));
+    if (n < 1) n = 1;
+    if (n > 100000000L)
+      return "communication step " + detail::format_value(h) + " s would need more than 1e8 internal steps";
+    const double sub = h / static_cast<double>(n);
+    for (long i = 0; i < n; ++i) {
+      if (auto e = s_.model.step(t + static_cast<double>(i) * sub, sub); !e.empty())
+        return e + " (at t = " + detail::format_value(t + static_cast<double>(i) * sub) + " s)";
+    }
+    s_.time = t + h;
+    return check_outputs("at t = " + detail::format_value(s_.time) + " s");
+  }
+
+  // ---- state: a snapshot is the whole runner, so a restored state continues bit for bit.
+  struct Snapshot {
+    M model{};
+    double time = 0.0;
+    double stop_time = 0.0;
+    Phase phase = Phase::configuring;
+    int stop_defined = 0;
+    int dirty = 1;
+  };
+  const Snapshot& snapshot() const { return s_; }
+  void restore(const Snapshot& s) { s_ = s; }
+
+  static constexpr std::uint32_t kMagic = 0x4c475257;  // "WRGL"
+  static constexpr std::uint32_t kFormat = 1;
+  struct Header {
+    std::uint32_t magic;
+    std::uint32_t format;
+    std::uint64_t fingerprint;
+    std::uint64_t size;
+  };
+  static std::size_t serialized_size() { return sizeof(Header) + sizeof(Snapshot); }
+
+  void serialize(unsigned char* out) const {
+    const Header h{kMagic, kFormat, model_fingerprint<M>(), sizeof(Snapshot)};
+    std::memcpy(out, &h, sizeof h);
+    std::memcpy(out + sizeof h, &s_, sizeof s_);
+  }
+
+  // Parses a serialized state without changing this runner; "" or the reason it was refused.
+  static std::string deserialize(const unsigned char* data, std::size_t n, Snapshot& out) {
+    if (!data || n != serialized_size())
+      return "serialized state has " + std::to_string(n) + " bytes; a " + M::info.identifier +
+             " state has " + std::to_string(serialized_size());
+    Header h;
+    std::memcpy(&h, data, sizeof h);
+    if (h.magic != kMagic || h.format != kFormat)
+      return "serialized state is not a wriggle state of format " + std::to_string(kFormat);
+    if (h.fingerprint != model_fingerprint<M>() || h.size != sizeof(Snapshot))
+      return std::string("serialized state belongs to another model or version than ") +
+             M::info.identifier + " " + M::info.version;
+    std::memcpy(&out, data + sizeof h, sizeof out);
+    return {};
+  }
+
+  const Variable<M>* lookup(std::uint32_t vr) const {
+    return vr < table().size() ? &table()[vr] : nullptr;
+  }
+
+  static std::string unknown_vr(std::uint32_t vr) {
+    return "unknown value reference " + std::to_string(vr) + " (" + M::info.identifier + " has 0.." +
+           std::to_string(table().size() - 1) + ")";
+  }
+
+ private:
+  std::string check_settable(std::uint32_t vr, const Variable<M>*& v) const {
+    v = lookup(vr);
+    if (!v) return unknown_vr(vr);
+    const bool ok = s_.phase == Phase::configuring
+                        ? v->has_start()
+                        : (v->causality == Causality::input ||
+                           (v->causality == Causality::parameter && v->variability == Variability::tunable));
+    if (ok) return {};
+    if (v->causality == Causality::output || v->causality == Causality::local)
+      return v->name + " is an " + to_string(v->causality) + " and cannot be set";
+    return v->name + " is a fixed parameter and can only be set before initialization";
+  }
+
+  std::string check_outputs(const std::string& when) const {
+    for (const auto& v : table()) {
+      if (v.causality != Causality::output || v.type != Type::real) continue;
+      const double x = s_.model.*v.real_member;
+      if (!std::isfinite(x))
+        return "output " + v.name + " became " + detail::format_value(x) + " " + when +
+               "; the state diverged";
+    }
+    return {};
+  }
+
+  Snapshot s_;
+};
+
+}  // namespace wriggle

@@ -1,0 +1,110 @@
+#include "rigid_body.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace wriggle {
+
+namespace {
+
+using Eigen::Map;
+using Eigen::Matrix3d;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+constexpr double kPi = 3.14159265358979323846;
+
+double wrap_pi(double a) { return std::remainder(a, 2.0 * kPi); }
+
+// Eigen stores quaternions as (x, y, z, w); the state keeps (w, x, y, z) in x[0..3].
+Quaterniond quat_of(const RigidBody::State& s) { return Quaterniond(s[0], s[1], s[2], s[3]); }
+
+}  // namespace
+
+std::string RigidBody::initialize() {
+  // Principal moments of a real body obey the triangle inequality; J = I (the kinematic
+  // model of the paper's Sec. II) does too.
+  if (J1 > J2 + J3 || J2 > J1 + J3 || J3 > J1 + J2)
+    return "inertia (J1, J2, J3) = (" + std::to_string(J1) + ", " + std::to_string(J2) + ", " +
+           std::to_string(J3) + ") kg m^2 violates the triangle inequality of principal moments";
+  const Quaterniond q = Eigen::AngleAxisd(yaw0, Vector3d::UnitZ()) *
+                        Eigen::AngleAxisd(pitch0, Vector3d::UnitY()) *
+                        Eigen::AngleAxisd(roll0, Vector3d::UnitX());
+  x = {q.w(), q.x(), q.y(), q.z(), omega0_x, omega0_y, omega0_z,
+       vel0_x, vel0_y, vel0_z, pos0_x, pos0_y, pos0_z};
+  yaw = yaw0;  // seeds the unwrapping: yaw continues from the initial value, whatever its turn
+  update_outputs();
+  return {};
+}
+
+void RigidBody::derivative(const State& s, State& ds) const {
+  const Quaterniond q = quat_of(s);
+  const Map<const Vector3d> w(&s[4]);
+  const Map<const Vector3d> v(&s[7]);
+  const Vector3d J(J1, J2, J3);
+  const Vector3d r_w(r_w_x, r_w_y, r_w_z);
+  const Matrix3d R = q.toRotationMatrix();  // v_world = R v_body (unnormalised q within RK4 is
+                                            // tolerated: toRotationMatrix assumes unit q, and
+                                            // the drift within one step is O(h^5))
+
+  // eq. (8): stroke-averaged wing drag at the wing-pair midpoint, and its moment about the CM
+  const Vector3d f_d = -b_w * (v + w.cross(r_w));
+  const Vector3d tau_d = r_w.cross(f_d);
+  const Vector3d gravity_body = R.transpose() * Vector3d(0.0, 0.0, -m * g);
+
+  const Vector3d f = Vector3d(force_x, force_y, force_z) + f_d + gravity_body;
+  const Vector3d tau = Vector3d(torque_x, torque_y, torque_z) + tau_d;
+
+  // eq. (3): J dw/dt = tau - w x (J w);  eq. (7): m dv/dt = f - w x (m v)
+  const Vector3d dw = (tau - w.cross(J.cwiseProduct(w))).cwiseQuotient(J);
+  const Vector3d dv = f / m - w.cross(v);
+  const Vector3d dp = R * v;
+  // attitude: dq/dt = 1/2 q (0, w)
+  const Quaterniond qw(0.0, w.x(), w.y(), w.z());
+  const Quaterniond dq = q * qw;
+
+  ds = {0.5 * dq.w(), 0.5 * dq.x(), 0.5 * dq.y(), 0.5 * dq.z(), dw.x(), dw.y(), dw.z(),
+        dv.x(), dv.y(), dv.z(), dp.x(), dp.y(), dp.z()};
+}
+
+std::string RigidBody::step(double, double h) {
+  State k1, k2, k3, k4, tmp;
+  auto axpy = [&](const State& k, double a) {
+    for (std::size_t i = 0; i < tmp.size(); ++i) tmp[i] = x[i] + a * k[i];
+  };
+  derivative(x, k1);
+  axpy(k1, 0.5 * h);
+  derivative(tmp, k2);
+  axpy(k2, 0.5 * h);
+  derivative(tmp, k3);
+  axpy(k3, h);
+  derivative(tmp, k4);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+
+  const double n = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]);
+  if (!std::isfinite(n) || n == 0.0) return "rigid-body state is no longer finite";
+  for (int i = 0; i < 4; ++i) x[i] /= n;
+  for (double xi : x)
+    if (!std::isfinite(xi)) return "rigid-body state is no longer finite";
+  update_outputs();
+  return {};
+}
+
+void RigidBody::update_outputs() {
+  const Matrix3d R = quat_of(x).toRotationMatrix();
+  roll = std::atan2(R(2, 1), R(2, 2));
+  pitch = std::asin(std::fmax(-1.0, std::fmin(1.0, -R(2, 0))));
+  // Unwrap: the new yaw is the previous one plus the wrapped change. Valid while yaw changes
+  // by less than pi per internal step, i.e. |yaw rate| < pi / max_step (31 000 rad/s at 0.1 ms).
+  const double yaw_wrapped = std::atan2(R(1, 0), R(0, 0));
+  yaw += wrap_pi(yaw_wrapped - yaw);
+
+  omega_x = x[4]; omega_y = x[5]; omega_z = x[6];
+  vel_x = x[7]; vel_y = x[8]; vel_z = x[9];
+  pos_x = x[10]; pos_y = x[11]; pos_z = x[12];
+  q_w = x[0]; q_x = x[1]; q_y = x[2]; q_z = x[3];
+  // eq. (4), third row
+  yaw_rate = (std::sin(roll) * omega_y + std::cos(roll) * omega_z) / std::cos(pitch);
+}
+
+}  // namespace wriggle

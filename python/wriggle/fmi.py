@@ -1,0 +1,140 @@
+"""A thin, strict handle on one FMI 2.0 co-simulation FMU instance, on fmpy.
+
+Variables are addressed by name; the FMU's log messages are kept in ``Fmu.log`` (and can
+be echoed); every failing FMI call raises ``FmuError`` carrying the FMU's own message.
+"""
+from __future__ import annotations
+
+import shutil
+import tempfile
+from ctypes import byref
+from pathlib import Path
+
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+from fmpy import calloc, free
+
+_STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+
+
+class FmuError(RuntimeError):
+    """An FMI call failed; the message is the FMU's last logged error, if any."""
+
+
+class Fmu:
+    """One instance of an FMU file. Use as a context manager, or call ``close()``."""
+
+    def __init__(self, path, instance_name="fmu", echo_log=False, logging_on=False):
+        self.path = Path(path)
+        if not self.path.is_file():
+            raise FileNotFoundError(f"FMU not found: {self.path}")
+        self.md = read_model_description(str(self.path), validate=False)
+        if self.md.coSimulation is None:
+            raise FmuError(f"{self.path.name} is not a co-simulation FMU")
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.log: list[tuple[str, str, str]] = []  # (status, category, message)
+        self._echo = echo_log
+        self._dir = extract(str(self.path), unzipdir=tempfile.mkdtemp(prefix="wriggle-fmu-"))
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._on_log)
+        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(byref(self._callbacks))
+        except Exception:  # pragma: no cover - older fmpy: messages arrive unformatted
+            pass
+        self.slave = FMU2Slave(
+            guid=self.md.guid,
+            unzipDirectory=self._dir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
+        self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging_on)
+        self.time = 0.0
+
+    # ---- logging
+    def _on_log(self, env, instance, status, category, message):
+        entry = (_STATUS[status] if 0 <= status < len(_STATUS) else str(status),
+                 (category or b"").decode(), (message or b"").decode())
+        self.log.append(entry)
+        if self._echo:
+            print(f"[{entry[0]}] {entry[2]}")
+
+    def last_error(self):
+        for status, _, message in reversed(self.log):
+            if status in ("ERROR", "FATAL"):
+                return message
+        return None
+
+    def _call(self, what, fn, *args):
+        try:
+            return fn(*args)
+        except Exception as exc:
+            msg = self.last_error() or str(exc)
+            raise FmuError(f"{self.path.stem}: {what} failed: {msg}") from None
+
+    # ---- variables by name
+    def vr(self, name):
+        try:
+            return self.variables[name].valueReference
+        except KeyError:
+            raise KeyError(
+                f"{self.path.stem} has no variable {name!r}; it has: {', '.join(self.variables)}"
+            ) from None
+
+    def set(self, **values):
+        for name, value in values.items():
+            var = self.variables.get(name)
+            if var is None:
+                self.vr(name)  # raises the helpful KeyError
+            if var.type == "Real":
+                self._call(f"setting {name}", self.slave.setReal, [var.valueReference], [float(value)])
+            elif var.type == "Boolean":
+                self._call(f"setting {name}", self.slave.setBoolean, [var.valueReference], [bool(value)])
+            else:
+                self._call(f"setting {name}", self.slave.setInteger, [var.valueReference], [int(value)])
+
+    def get(self, *names):
+        vrs = [self.vr(n) for n in names]
+        values = self._call("fmi2GetReal", self.slave.getReal, vrs)
+        return values[0] if len(names) == 1 else values
+
+    # ---- life cycle
+    def initialize(self, start_time=0.0, stop_time=None, **parameters):
+        self._call("fmi2SetupExperiment", self.slave.setupExperiment, None, start_time, stop_time)
+        self.set(**parameters)
+        self._call("fmi2EnterInitializationMode", self.slave.enterInitializationMode)
+        self._call("fmi2ExitInitializationMode", self.slave.exitInitializationMode)
+        self.time = start_time
+
+    def step(self, h):
+        self._call("fmi2DoStep", self.slave.doStep, self.time, h)
+        self.time += h
+
+    def close(self):
+        if self.slave is not None:
+            try:
+                self.slave.freeInstance()
+            finally:
+                self.slave = None
+                shutil.rmtree(self._dir, ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def __del__(self):  # pragma: no cover - best effort
+        try:
+            self.close()
+        except Exception:
+            pass

@@ -1,0 +1,279 @@
+"""The kinematic wriggle of the paper's Sec. II, run through the RigidBody FMU.
+
+With J = I, no drag and no gravity the RigidBody FMU is the paper's kinematic model. It is
+driven by the torque of eq. (1),
+
+    tau = T0 [sin(2 pi F t), sin(2 pi F t + delta), 0],
+
+per axis with its own amplitude T0_i = W_i (2 pi F), W_i being the body-rate amplitude. The
+initial state is that of the zero-mean solution, w(0) = -W [1, cos(delta)] and
+pitch(0) = -A2 sin(delta), so rates and angles oscillate about zero as in eq. (5) and the
+paper's Fig. 3, and the attitude does not drift. The torque of each
+communication step [t, t + h] is sampled at its midpoint t + h/2: a zero-order hold sampled
+at t would add a bias of T0 h / 2 to the rates, which integrates to an attitude drift.
+
+Sign convention (z up, yaw positive counter-clockwise seen from above): to second order in
+the attitude amplitudes A_i = W_i / (2 pi F) the cycle-averaged yaw rate is
+
+    mean d(yaw)/dt = -(1/2) A1 A2 (2 pi F) sin(delta),
+
+so delta > 0 (pitch leads roll, roll lags pitch) turns right (negative yaw) and delta < 0
+turns left, as the paper's Fig. 9 says of roll lagging and leading pitch.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+KINEMATIC_PARAMETERS = {"J1": 1.0, "J2": 1.0, "J3": 1.0, "b_w": 0.0, "g": 0.0}
+RECORDED = ("roll", "pitch", "yaw", "omega_x", "omega_y", "omega_z", "yaw_rate")
+DEG = 180.0 / math.pi
+
+
+def second_order_yaw_rate(A1, A2, F, delta):
+    """Cycle-averaged yaw rate (rad/s) to second order in the attitude amplitudes (rad)."""
+    return -0.5 * A1 * A2 * (2.0 * math.pi * F) * math.sin(delta)
+
+
+def whole_cycles(F, duration, step):
+    """Number of whole cycles, at least ``duration`` long, that span an integer number of
+    steps (so the yaw change is measured between two instants of equal phase)."""
+    n0 = max(1, math.ceil(duration * F - 1e-9))
+    for n in range(n0, n0 + 10000):
+        steps = n / (F * step)
+        if abs(steps - round(steps)) < 1e-6:
+            return n, int(round(steps))
+    return n0, int(round(n0 / (F * step)))
+
+
+@dataclass
+class KinematicRun:
+    F: float
+    W1: float
+    W2: float
+    delta: float
+    step: float
+    cycles: int
+    time: np.ndarray
+    series: dict = field(repr=False)
+
+    @property
+    def A1(self):
+        return self.W1 / (2 * math.pi * self.F)
+
+    @property
+    def A2(self):
+        return self.W2 / (2 * math.pi * self.F)
+
+    @property
+    def mean_yaw_rate(self):
+        """(yaw(T) - yaw(0)) / T over whole cycles (rad/s)."""
+        yaw = self.series["yaw"]
+        return (yaw[-1] - yaw[0]) / (self.time[-1] - self.time[0])
+
+    @property
+    def predicted_yaw_rate(self):
+        return second_order_yaw_rate(self.A1, self.A2, self.F, self.delta)
+
+
+class _FmuEngine:
+    def __init__(self):
+        from . import fmu_path
+        from .fmi import Fmu
+
+        self.fmu = Fmu(fmu_path("RigidBody"), instance_name="rigid_body")
+        self.vr_torque = [self.fmu.vr("torque_x"), self.fmu.vr("torque_y")]
+        self.vr_out = [self.fmu.vr(n) for n in RECORDED]
+
+    def initialize(self, params):
+        self.fmu.initialize(**params)
+
+    def set_torque(self, tx, ty):
+        self.fmu.slave.setReal(self.vr_torque, [tx, ty])
+
+    def step(self, t, h):
+        self.fmu.slave.doStep(t, h)
+
+    def outputs(self):
+        return self.fmu.slave.getReal(self.vr_out)
+
+    def close(self):
+        self.fmu.close()
+
+
+class _ModelEngine:
+    def __init__(self):
+        from ._models import RigidBody
+
+        self.m = RigidBody()
+        self.vr_torque = np.array([RigidBody.vr("torque_x"), RigidBody.vr("torque_y")], dtype=np.uint32)
+        self.vr_out = np.array([RigidBody.vr(n) for n in RECORDED], dtype=np.uint32)
+
+    def initialize(self, params):
+        for k, v in params.items():
+            self.m.set(k, v)
+        self.m.initialize()
+
+    def set_torque(self, tx, ty):
+        self.m.set_real(self.vr_torque, np.array([tx, ty]))
+
+    def step(self, t, h):
+        self.m.do_step(t, h)
+
+    def outputs(self):
+        return self.m.get_real(self.vr_out)
+
+    def close(self):
+        pass
+
+
+ENGINES = {"fmu": _FmuEngine, "model": _ModelEngine}
+
+
+def run(F, W1, W2=None, delta=math.pi / 2, duration=0.5, step=1e-4, engine="fmu", parameters=None):
+    """Kinematic wriggle at frequency F (Hz) with body-rate amplitudes W1 (roll), W2 (pitch)
+    in rad/s and phase delta (rad). ``engine``: "fmu" (the FMU through fmpy) or "model" (the
+    same C++ class through wriggle._models)."""
+    if F <= 0 or step <= 0 or duration <= 0:
+        raise ValueError("F, step and duration must be positive")
+    W2 = W1 if W2 is None else W2
+    omega = 2.0 * math.pi * F
+    cycles, n = whole_cycles(F, duration, step)
+    params = dict(KINEMATIC_PARAMETERS)
+    params.update(omega0_x=-W1, omega0_y=-W2 * math.cos(delta), pitch0=-(W2 / omega) * math.sin(delta))
+    params.update(parameters or {})
+    T1, T2 = W1 * omega, W2 * omega
+
+    eng = ENGINES[engine]()
+    try:
+        eng.initialize(params)
+        out = np.empty((n + 1, len(RECORDED)))
+        out[0] = eng.outputs()
+        for i in range(n):
+            t = i * step
+            tm = t + 0.5 * step
+            eng.set_torque(T1 * math.sin(omega * tm), T2 * math.sin(omega * tm + delta))
+            eng.step(t, step)
+            out[i + 1] = eng.outputs()
+    finally:
+        eng.close()
+    time = np.arange(n + 1) * step
+    return KinematicRun(F, W1, W2, delta, step, cycles, time,
+                        {name: out[:, k] for k, name in enumerate(RECORDED)})
+
+
+def write_csv(path, runs_by_label):
+    """One CSV per run set: time, then <label>.rigid_body.<variable> columns (SI units)."""
+    labels = list(runs_by_label)
+    n = min(len(r.time) for r in runs_by_label.values())
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["time"] + [f"{lab}.rigid_body.{v}" for lab in labels for v in RECORDED])
+        first = runs_by_label[labels[0]]
+        for i in range(n):
+            row = [repr(float(first.time[i]))]
+            for lab in labels:
+                row += [repr(float(runs_by_label[lab].series[v][i])) for v in RECORDED]
+            w.writerow(row)
+
+
+def study(out_dir, duration=0.5, engine="fmu", progress=print):
+    """The Fig. 3 study: (a) fixed attitude amplitude, (b) fixed body-rate amplitude, at
+    F = 60, 120, 240 Hz; (c) roll rate amplitude 1000, 500, 0 deg/s against pitch 1000 deg/s;
+    (d) phase sweep delta = 0..180 deg. Writes summary.csv, one time-series CSV per set and
+    fig3_kinematics.png into out_dir; returns the summary rows."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    W = 1000.0 / DEG  # 1000 deg/s
+    A = 0.05          # rad, set (a)
+    sets = {
+        "a_fixed_attitude": {f"F{F}": dict(F=F, W1=A * 2 * math.pi * F) for F in (60, 120, 240)},
+        "b_fixed_rate": {f"F{F}": dict(F=F, W1=W) for F in (60, 120, 240)},
+        "c_roll_amplitude": {f"roll{int(r)}": dict(F=120, W1=r / DEG, W2=W) for r in (1000, 500, 0)},
+        "d_phase": {f"delta{d}": dict(F=120, W1=W, delta=d / DEG) for d in range(0, 181, 15)},
+    }
+    rows, runs = [], {}
+    total = sum(len(s) for s in sets.values())
+    done = 0
+    for set_name, cases in sets.items():
+        runs[set_name] = {}
+        for label, kw in cases.items():
+            r = run(duration=duration, engine=engine, **kw)
+            runs[set_name][label] = r
+            done += 1
+            pred = r.predicted_yaw_rate
+            rows.append({
+                "set": set_name, "case": label, "F_Hz": r.F,
+                "W_roll_deg_s": r.W1 * DEG, "W_pitch_deg_s": r.W2 * DEG, "delta_deg": r.delta * DEG,
+                "A_roll_deg": r.A1 * DEG, "A_pitch_deg": r.A2 * DEG,
+                "mean_yaw_rate_deg_s": r.mean_yaw_rate * DEG,
+                "second_order_deg_s": pred * DEG,
+                "ratio": (r.mean_yaw_rate / pred) if abs(pred) > 1e-12 else float("nan"),
+            })
+            if progress:
+                progress(f"  [{done:2d}/{total}] {set_name:17s} {label:9s} "
+                         f"mean yaw rate {r.mean_yaw_rate * DEG:9.3f} deg/s")
+        if set_name != "d_phase":
+            write_csv(out_dir / f"{set_name}.csv", runs[set_name])
+    with open(out_dir / "summary.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    plot_study(runs, out_dir / "fig3_kinematics.png")
+    return rows
+
+
+def plot_study(runs, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 3, figsize=(14, 7.5), constrained_layout=True)
+    titles = {
+        "a_fixed_attitude": "(a) attitude amplitude 0.05 rad (2.9 deg)",
+        "b_fixed_rate": "(b) body-rate amplitude 1000 deg/s",
+        "c_roll_amplitude": "(c) F = 120 Hz, pitch 1000 deg/s, roll as labelled",
+    }
+    for col, (set_name, title) in enumerate(titles.items()):
+        top, bottom = axes[0, col], axes[1, col]
+        for label, r in runs[set_name].items():
+            k = slice(0, min(len(r.time), 3 * int(round(1 / (r.F * r.step))) + 1))
+            line, = top.plot(r.time[k] * 1e3, r.series["roll"][k] * DEG, label=f"{label} roll")
+            top.plot(r.time[k] * 1e3, r.series["pitch"][k] * DEG, "--", color=line.get_color(),
+                     label=f"{label} pitch")
+            bottom.plot(r.time, r.series["yaw"] * DEG, color=line.get_color(),
+                        label=f"{label}: {r.mean_yaw_rate * DEG:.1f} deg/s")
+        top.set_title(title, fontsize=10)
+        top.set_xlabel("time (ms), first three cycles")
+        top.set_ylabel("roll (solid), pitch (dashed) (deg)")
+        top.legend(fontsize=7, ncol=2)
+        bottom.set_xlabel("time (s)")
+        bottom.set_ylabel("yaw (deg)")
+        bottom.legend(fontsize=8, title="mean yaw rate", title_fontsize=8)
+        bottom.grid(alpha=0.3)
+    fig.suptitle("Kinematic wriggle (J = I, no drag, no gravity) through the RigidBody FMU, 0.1 ms steps")
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+    # the phase sweep
+    fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
+    d = runs["d_phase"]
+    deltas = np.array([r.delta for r in d.values()])
+    sim = np.array([r.mean_yaw_rate for r in d.values()])
+    fine = np.linspace(0, math.pi, 181)
+    r0 = next(iter(d.values()))
+    ax.plot(fine * DEG, [second_order_yaw_rate(r0.A1, r0.A2, r0.F, x) * DEG for x in fine],
+            label="second order: -(1/2) A1 A2 2piF sin(delta)")
+    ax.plot(deltas * DEG, sim * DEG, "o", label="RigidBody FMU")
+    ax.set_xlabel("phase delta (deg)")
+    ax.set_ylabel("mean yaw rate (deg/s)")
+    ax.set_title("(d) F = 120 Hz, 1000 deg/s on both axes")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.savefig(Path(path).with_name("fig3d_phase.png"), dpi=120)
+    plt.close(fig)
