@@ -1,0 +1,42 @@
+"""Shared test fixtures: the shipped FMUs, and inputs that exercise each one.
+
+The FMUs under test are the installed ones (``wriggle.fmu_path``), built by ``pip install .``
+from this tree (``make test`` does both).
+"""
+import pytest
+
+import wriggle
+from wriggle.fmi import Fmu
+
+# Per FMU: input values that make its state move (used by the FMU-independent tests of the
+# FMI layer, e.g. state round trips). A new FMU adds its entry here.
+EXERCISE_INPUTS = {
+    "RigidBody": {"torque_x": 2e-7, "torque_y": -1e-7, "torque_z": 3e-8, "force_z": 9e-4, "force_x": 1e-5},
+}
+
+
+def shipped_fmus():
+    names = wriggle.available_fmus()
+    if not names:
+        raise RuntimeError("no FMUs installed: build the package first (make test does)")
+    return names
+
+
+@pytest.fixture(params=shipped_fmus())
+def fmu_name(request):
+    return request.param
+
+
+@pytest.fixture
+def open_fmu():
+    """open_fmu(name, **kw) -> Fmu, closed after the test."""
+    opened = []
+
+    def _open(name, **kw):
+        f = Fmu(wriggle.fmu_path(name), **kw)
+        opened.append(f)
+        return f
+
+    yield _open
+    for f in opened:
+        f.close()

@@ -1,0 +1,239 @@
+"""RigidBody FMU: physics against invariants, closed forms, the paper's kinematic formula and
+an independent numpy implementation of eqs. (2)-(4), (7), (8)."""
+import math
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+
+import wriggle
+from wriggle import kinematic
+from wriggle._models import RigidBody
+from wriggle.fmi import FmuError
+
+H = 1e-4
+TABLE_I = dict(m=81e-6, J=(1.42e-9, 1.34e-9, 0.45e-9), r_w=(0.0, 0.0, 7e-3), b_w=2e-4, g=9.81)
+
+
+def euler_R(roll, pitch, yaw):
+    cr, sr, cp, sp, cy, sy = map(lambda f: f, (math.cos(roll), math.sin(roll), math.cos(pitch),
+                                               math.sin(pitch), math.cos(yaw), math.sin(yaw)))
+    Rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    Ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    Rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    return Rz @ Ry @ Rx
+
+
+def quat_R(qw, qx, qy, qz):
+    return np.array([
+        [1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
+        [2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)],
+        [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)],
+    ])
+
+
+def make(params=None, **inputs):
+    rb = RigidBody()
+    for k, v in (params or {}).items():
+        rb.set(k, v)
+    rb.initialize()
+    for k, v in inputs.items():
+        rb.set(k, v)
+    return rb
+
+
+def run(rb, n, names):
+    vrs = np.array([RigidBody.vr(x) for x in names], dtype=np.uint32)
+    out = np.empty((n + 1, len(names)))
+    out[0] = rb.get_real(vrs)
+    for i in range(n):
+        rb.do_step(i * H, H)
+        out[i + 1] = rb.get_real(vrs)
+    return out
+
+
+# ---------------------------------------------------------------- invariants, closed forms
+
+def test_torque_free_spin_conserves_momentum_and_energy():
+    """Table I inertia, no torque, drag or gravity, tumbling at ~17 rad/s (1000 deg/s):
+    world angular momentum R J w and kinetic energy are conserved to 1e-9 relative over 1 s
+    (RK4 at 0.1 ms: local error ~ (|w| h)^5 ~ 1e-14, 10^4 steps)."""
+    J = np.array(TABLE_I["J"])
+    w0 = np.array([10.0, -12.0, 6.0])
+    rb = make(dict(b_w=0.0, g=0.0, omega0_x=w0[0], omega0_y=w0[1], omega0_z=w0[2], roll0=0.3, pitch0=-0.2))
+    out = run(rb, 10000, ["omega_x", "omega_y", "omega_z", "q_w", "q_x", "q_y", "q_z"])
+    L = np.array([quat_R(*row[3:]) @ (J * row[:3]) for row in out])
+    E = 0.5 * np.sum(J * out[:, :3] ** 2, axis=1)
+    assert np.max(np.linalg.norm(L - L[0], axis=1)) / np.linalg.norm(L[0]) < 1e-9
+    assert np.max(np.abs(E - E[0])) / E[0] < 1e-9
+    # and the motion is not trivial: the body rates really change (intermediate-axis tumbling)
+    assert np.ptp(out[:, 0]) > 1.0
+
+
+def test_kinematic_model_reduces_to_dw_dt_equals_tau():
+    """J = I, b_w = 0, g = 0: the body rates are the integral of the torque."""
+    rb = make(dict(kinematic.KINEMATIC_PARAMETERS), torque_x=2.0, torque_y=-1.0, torque_z=0.5)
+    out = run(rb, 1000, ["omega_x", "omega_y", "omega_z"])
+    np.testing.assert_allclose(out[-1], [0.2, -0.1, 0.05], rtol=1e-12)
+
+
+def test_free_fall_and_hover():
+    rb = make(dict(b_w=0.0))
+    out = run(rb, 2000, ["pos_z", "vel_z"])
+    np.testing.assert_allclose(out[-1], [-0.5 * 9.81 * 0.2 ** 2, -9.81 * 0.2], rtol=1e-12)
+    hover = make({}, force_z=81e-6 * 9.81)
+    out = run(hover, 2000, ["pos_x", "pos_y", "pos_z", "roll", "pitch"])
+    assert np.max(np.abs(out)) < 1e-15
+
+
+def test_drag_gives_terminal_velocity():
+    """Eq. (8) with gravity only: the body falls at m g / b_w (3.97 m/s), time constant m / b_w."""
+    rb = make({})
+    v = run(rb, 60000, ["vel_z"])[-1, 0]  # 6 s = 15 time constants
+    assert v == pytest.approx(-81e-6 * 9.81 / 2e-4, rel=1e-6)
+
+
+def test_drag_torque_from_the_wing_offset():
+    """A lateral velocity v_x makes the drag f_d = -b_w v_x at r_w = 7 mm above the CM; its
+    moment r_w x f_d is a pitch torque -r_w b_w v_x about y."""
+    rb = make(dict(g=0.0, vel0_x=0.1, J1=1.0, J2=1.0, J3=1.0))
+    rb.do_step(0.0, H)
+    # dw_y/dt = tau_y / J2 = -(7e-3)(2e-4)(0.1) = -1.4e-7 (to first order over one step)
+    assert rb.get("omega_y") / H == pytest.approx(-7e-3 * 2e-4 * 0.1, rel=1e-3)
+
+
+def test_yaw_is_continuous_through_many_turns():
+    rb = make(dict(omega0_z=10.0, b_w=0.0, g=0.0))
+    yaw = run(rb, 20000, ["yaw"])[:, 0]
+    assert yaw[-1] == pytest.approx(20.0, rel=1e-12)  # 3.2 turns, no wrap to (-pi, pi]
+    assert np.all(np.diff(yaw) > 0)
+
+
+def test_euler_outputs_follow_the_papers_convention():
+    """R = Rz(yaw) Ry(pitch) Rx(roll): the quaternion output and the Euler outputs agree."""
+    rb = make(dict(roll0=0.4, pitch0=-0.3, yaw0=2.5, g=0.0))
+    q = [rb.get(n) for n in ("q_w", "q_x", "q_y", "q_z")]
+    np.testing.assert_allclose(quat_R(*q), euler_R(0.4, -0.3, 2.5), atol=1e-15)
+    assert [rb.get("roll"), rb.get("pitch"), rb.get("yaw")] == pytest.approx([0.4, -0.3, 2.5], abs=1e-15)
+
+
+# ---------------------------------------------------------------- the paper's kinematic model
+
+@pytest.mark.parametrize("F", [60.0, 120.0, 240.0])
+@pytest.mark.parametrize("A", [0.01, 0.05, 0.1])
+def test_kinematic_wriggle_matches_second_order_formula(F, A):
+    """Mean yaw rate within 3 % of -(1/2) A1 A2 (2 pi F) sin(delta) for attitude amplitudes up
+    to 0.1 rad (the neglected terms are O(A^2) relative: ~1 % at 0.1 rad)."""
+    r = kinematic.run(F, W1=A * 2 * math.pi * F, delta=math.pi / 2, duration=0.25, engine="fmu")
+    assert r.mean_yaw_rate == pytest.approx(r.predicted_yaw_rate, rel=0.03)
+    assert r.mean_yaw_rate < 0  # delta > 0: right turn (see wriggle.kinematic)
+
+
+def test_kinematic_wriggle_vanishes_at_zero_and_180_degrees():
+    W = 1000 / kinematic.DEG
+    at90 = kinematic.run(120.0, W, delta=math.pi / 2, engine="fmu").mean_yaw_rate
+    for delta in (0.0, math.pi):
+        r = kinematic.run(120.0, W, delta=delta, engine="fmu")
+        assert abs(r.mean_yaw_rate) < 0.01 * abs(at90)
+        assert np.ptp(r.series["yaw"]) > 0  # yaw does move within a cycle, its mean does not
+    # the turn direction flips with the sign of delta
+    left = kinematic.run(120.0, W, delta=-math.pi / 2, engine="fmu").mean_yaw_rate
+    assert left == pytest.approx(-at90, rel=1e-9)
+
+
+# ---------------------------------------------------------------- independent implementation
+
+def reference_rhs(x, p, f_in, tau_in):
+    """Eqs. (2)-(4), (7), (8) in the paper's own Euler-angle form (not the FMU's quaternion)."""
+    roll, pitch, yaw = x[0:3]
+    w, v = x[3:6], x[6:9]
+    J, r_w = np.array(p["J"]), np.array(p["r_w"])
+    R = euler_R(roll, pitch, yaw)
+    f_d = -p["b_w"] * (v + np.cross(w, r_w))
+    f = f_in + f_d + R.T @ np.array([0.0, 0.0, -p["m"] * p["g"]])
+    tau = tau_in + np.cross(r_w, f_d)
+    sr, cr, tp, cp = math.sin(roll), math.cos(roll), math.tan(pitch), math.cos(pitch)
+    W = np.array([[1, sr * tp, cr * tp], [0, cr, -sr], [0, sr / cp, cr / cp]])  # eq. (4)
+    return np.concatenate([W @ w, (tau - np.cross(w, J * w)) / J, f / p["m"] - np.cross(w, v), R @ v])
+
+
+def test_agrees_with_independent_numpy_euler_angle_integration():
+    """Table I, gravity, drag, a tilted start and time-varying torque for 0.3 s. Both integrate
+    the same ODE with RK4 at 0.1 ms in different coordinates, so they differ only by the O(h^4)
+    truncation error and rounding: measured 7e-13 (largest over all states, relative to
+    max(|x|, 1)). 1e-10 leaves a margin of 100 for compilers and platforms while any modelling
+    difference (a sign, a missing term) shows up at 1e-4 and above."""
+    p = TABLE_I
+    x = np.array([0.15, -0.1, 0.4, 1.0, -2.0, 0.5, 0.02, -0.01, 0.05, 0.0, 0.0, 0.0])
+    params = dict(roll0=x[0], pitch0=x[1], yaw0=x[2], omega0_x=x[3], omega0_y=x[4], omega0_z=x[5],
+                  vel0_x=x[6], vel0_y=x[7], vel0_z=x[8])
+    rb = make(params)
+    names = ["roll", "pitch", "yaw", "omega_x", "omega_y", "omega_z", "vel_x", "vel_y", "vel_z",
+             "pos_x", "pos_y", "pos_z"]
+    vrs = np.array([RigidBody.vr(n) for n in names], dtype=np.uint32)
+    in_vrs = np.array([RigidBody.vr(n) for n in ("force_x", "force_y", "force_z",
+                                                  "torque_x", "torque_y", "torque_z")], dtype=np.uint32)
+    n = 3000
+    for i in range(n):
+        t = i * H
+        f_in = np.array([1e-5 * math.sin(30 * t), 0.0, 1.02 * p["m"] * p["g"]])
+        tau_in = np.array([3e-7 * math.sin(2 * math.pi * 10 * t), 2e-7 * math.cos(2 * math.pi * 10 * t), 1e-9])
+        rb.set_real(in_vrs, np.concatenate([f_in, tau_in]))
+        rb.do_step(t, H)
+        k1 = reference_rhs(x, p, f_in, tau_in)
+        k2 = reference_rhs(x + 0.5 * H * k1, p, f_in, tau_in)
+        k3 = reference_rhs(x + 0.5 * H * k2, p, f_in, tau_in)
+        k4 = reference_rhs(x + H * k3, p, f_in, tau_in)
+        x = x + H / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    got = rb.get_real(vrs)
+    scale = np.maximum(np.abs(x), 1.0)
+    assert np.max(np.abs(got - x) / scale) < 1e-10, (got - x)
+    assert abs(x[0] - 0.15) > 0.01  # the attitude really moved
+
+
+# ---------------------------------------------------------------- through fmpy
+
+def test_simulate_fmu_with_inputs():
+    """fmpy's own simulate_fmu drives the FMU with its inputs: a constant roll torque of
+    1e-9 N m on J1, without drag and gravity, spins the body up at 1e-9 / J1 rad/s^2."""
+    names = ["force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z"]
+    rows = [(t,) + tuple(1e-9 if n == "torque_x" else 0.0 for n in names) for t in (0.0, 0.05)]
+    inp = np.array(rows, dtype=[("time", float)] + [(n, float) for n in names])
+    res = simulate_fmu(str(wriggle.fmu_path("RigidBody")), stop_time=0.05, step_size=H, input=inp,
+                       start_values={"g": 0.0, "b_w": 0.0}, output=["omega_x", "roll"])
+    assert len(res) == 501
+    assert res["omega_x"][-1] == pytest.approx(1e-9 / 1.42e-9 * 0.05, rel=1e-9)
+    assert res["roll"][-1] == pytest.approx(0.5 * 1e-9 / 1.42e-9 * 0.05 ** 2, rel=1e-9)
+
+
+# ---------------------------------------------------------------- bad parameters through the FMU
+
+@pytest.mark.parametrize("name,value,message", [
+    ("m", -1.0, "outside its valid range"),
+    ("J1", -1e-9, "outside its valid range"),
+    ("J2", 0.0, "outside its valid range"),
+    ("b_w", math.nan, "must be finite"),
+    ("max_step", 0.0, "outside its valid range"),
+    ("pitch0", 2.0, "outside its valid range"),
+])
+def test_invalid_parameters_are_errors(open_fmu, name, value, message):
+    f = open_fmu("RigidBody")
+    with pytest.raises(FmuError, match=message):
+        f.set(**{name: value})
+    assert name in f.last_error()
+
+
+def test_non_physical_inertia_is_an_error_at_initialization(open_fmu):
+    f = open_fmu("RigidBody")
+    with pytest.raises(FmuError, match="triangle inequality"):
+        f.initialize(J1=1e-9, J2=1e-9, J3=5e-9)
+
+
+def test_diverging_state_is_an_error_not_a_nan(open_fmu):
+    """A huge torque on a tiny inertia overflows the state: the step fails with a message."""
+    f = open_fmu("RigidBody")
+    f.initialize(J1=1e-15, J2=1e-15, J3=1e-15)
+    f.set(torque_x=1e9, torque_y=1e9)
+    with pytest.raises(FmuError, match="no longer finite|diverged"):
+        for _ in range(100000):
+            f.step(1e-2)

@@ -1,0 +1,295 @@
+"""The shared FMI 2.0 layer (fmus/common), tested on every shipped FMU through fmpy's raw
+FMI calls: validation, XML generated from the code's table, the call-sequence state machine,
+error reporting through the logger, instance independence, and exact state save/restore.
+"""
+import math
+import zipfile
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+import wriggle
+from wriggle import _models
+from wriggle.fmi import FmuError
+
+from conftest import EXERCISE_INPUTS
+
+H = 1e-4
+
+
+def model_class(name):
+    return getattr(_models, name)
+
+
+def test_fmpy_validate_reports_no_problems(fmu_name):
+    assert validate_fmu(str(wriggle.fmu_path(fmu_name))) == []
+
+
+def test_fmu_archive_layout(fmu_name):
+    with zipfile.ZipFile(wriggle.fmu_path(fmu_name)) as z:
+        names = set(z.namelist())
+    assert {"modelDescription.xml", f"binaries/linux64/{fmu_name}.so", "documentation/index.html"} <= names
+
+
+def test_model_description_is_the_code_table(fmu_name):
+    """The XML is generated from the same table the binary and the Python class use."""
+    md = read_model_description(str(wriggle.fmu_path(fmu_name)))
+    cls = model_class(fmu_name)
+    table = cls.variables()
+    assert md.guid == cls.guid
+    assert [v.name for v in md.modelVariables] == [t["name"] for t in table]
+    for v, t in zip(md.modelVariables, table):
+        assert v.valueReference == t["vr"]
+        assert v.causality == t["causality"]
+        assert v.variability == t["variability"]
+        assert (v.unit or "") == t["unit"]
+        if t["start"] is not None:
+            assert float(v.start) == t["start"]
+    assert md.coSimulation.canGetAndSetFMUstate and md.coSimulation.canSerializeFMUstate
+    assert md.coSimulation.canHandleVariableCommunicationStepSize
+
+
+def _exercised(open_fmu, name, **kw):
+    f = open_fmu(name, **kw)
+    f.initialize()
+    f.set(**EXERCISE_INPUTS.get(name, {}))
+    return f
+
+
+def test_do_step_before_initialization_is_an_error(fmu_name, open_fmu):
+    f = open_fmu(fmu_name)
+    with pytest.raises(Exception):
+        f.slave.doStep(0.0, H)
+    assert "not allowed in state Instantiated" in f.last_error()
+
+
+@pytest.mark.parametrize("h", [-1e-4, 0.0, math.nan, math.inf])
+def test_bad_step_size_is_an_error(fmu_name, open_fmu, h):
+    f = _exercised(open_fmu, fmu_name)
+    with pytest.raises(FmuError, match="step size must be positive and finite"):
+        f.step(h)
+
+
+def test_wrong_communication_point_is_an_error(fmu_name, open_fmu):
+    f = _exercised(open_fmu, fmu_name)
+    f.step(H)
+    with pytest.raises(Exception):
+        f.slave.doStep(5 * H, H)  # the FMU is at t = H
+    assert "does not match the model time" in f.last_error()
+
+
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf, 1e300])
+def test_bad_input_values_are_refused(fmu_name, open_fmu, value):
+    md_inputs = [v for v in open_fmu(fmu_name).md.modelVariables if v.causality == "input" and v.type == "Real"]
+    assert md_inputs
+    for var in md_inputs:
+        f = _exercised(open_fmu, fmu_name)
+        with pytest.raises(FmuError, match=var.name):
+            f.set(**{var.name: value})
+        # the refused value was not taken: outputs are still finite
+        outs = [v.name for v in f.md.modelVariables if v.causality == "output" and v.type == "Real"]
+        assert all(math.isfinite(x) for x in np.atleast_1d(f.get(*outs)))
+
+
+def test_error_state_then_reset_makes_the_instance_usable(fmu_name, open_fmu):
+    f = _exercised(open_fmu, fmu_name)
+    with pytest.raises(FmuError):
+        f.step(-1.0)
+    # in the error state only getters, SetFMUstate, Reset and FreeInstance are allowed
+    with pytest.raises(Exception):
+        f.slave.doStep(0.0, H)
+    assert "not allowed in state Error" in f.last_error()
+    f.slave.reset()
+    f.initialize()
+    f.step(H)
+    assert f.time == H
+
+
+def test_illegal_call_sequences(fmu_name, open_fmu):
+    f = open_fmu(fmu_name)
+    with pytest.raises(Exception):
+        f.slave.exitInitializationMode()  # never entered
+    assert "not allowed in state Instantiated" in f.last_error()
+    f.slave.reset()
+    f.initialize()
+    with pytest.raises(Exception):
+        f.slave.setupExperiment(startTime=0.0)
+    assert "fmi2SetupExperiment: not allowed in state StepComplete" in f.last_error()
+
+
+def test_setting_outputs_fixed_parameters_and_unknown_references_is_refused(fmu_name, open_fmu):
+    md = open_fmu(fmu_name).md
+    out = next(v for v in md.modelVariables if v.causality == "output" and v.type == "Real")
+    fixed = next((v for v in md.modelVariables if v.causality == "parameter" and v.variability == "fixed"), None)
+
+    f = open_fmu(fmu_name)
+    with pytest.raises(FmuError, match="cannot be set"):
+        f.set(**{out.name: 1.0})
+    if fixed is not None:
+        f = _exercised(open_fmu, fmu_name)
+        with pytest.raises(FmuError, match="can only be set before initialization"):
+            f.set(**{fixed.name: float(fixed.start)})
+    f = _exercised(open_fmu, fmu_name)
+    with pytest.raises(Exception):
+        f.slave.getReal([len(md.modelVariables) + 7])
+    assert "unknown value reference" in f.last_error()
+
+
+def test_wrong_guid_is_refused_at_instantiation(fmu_name, tmp_path):
+    from fmpy import extract
+
+    md = read_model_description(str(wriggle.fmu_path(fmu_name)))
+    d = extract(str(wriggle.fmu_path(fmu_name)), unzipdir=str(tmp_path / "x"))
+    s = FMU2Slave(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=d,
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bad")
+    with pytest.raises(Exception, match="instantiate"):
+        s.instantiate()
+    s.freeLibrary()
+
+
+def _trajectory(f, n):
+    outs = [v.valueReference for v in f.md.modelVariables if v.causality == "output" and v.type == "Real"]
+    rows = []
+    for _ in range(n):
+        f.step(H)
+        rows.append(f.slave.getReal(outs))
+    return np.array(rows)
+
+
+def test_instances_are_independent(fmu_name, open_fmu):
+    """Instances in one process share nothing: stepping an exercised and an idle instance
+    interleaved gives each the trajectory it has alone."""
+    alone_busy = _trajectory(_exercised(open_fmu, fmu_name), 200)
+    idle = open_fmu(fmu_name)
+    idle.initialize()
+    alone_idle = _trajectory(idle, 200)
+
+    busy, idle = _exercised(open_fmu, fmu_name), open_fmu(fmu_name)
+    idle.initialize()
+    a, b = [], []
+    for _ in range(200):
+        a.append(_trajectory(busy, 1)[0])
+        b.append(_trajectory(idle, 1)[0])
+    assert np.array_equal(np.array(a), alone_busy)
+    assert np.array_equal(np.array(b), alone_idle)
+
+
+def test_fmu_state_restore_continues_bit_for_bit(fmu_name, open_fmu):
+    f = _exercised(open_fmu, fmu_name)
+    _trajectory(f, 137)
+    state = f.slave.getFMUstate()
+    t_saved = f.time
+    first = _trajectory(f, 300)
+    f.slave.setFMUstate(state)
+    f.time = t_saved
+    second = _trajectory(f, 300)
+    assert np.array_equal(first, second)
+
+    # serialized, and restored into a fresh instance
+    blob = f.slave.serializeFMUstate(state)
+    g = open_fmu(fmu_name)
+    g.initialize()
+    restored = g.slave.deSerializeFMUstate(blob)
+    g.slave.setFMUstate(restored)
+    g.time = t_saved
+    g.set(**EXERCISE_INPUTS.get(fmu_name, {}))
+    third = _trajectory(g, 300)
+    assert np.array_equal(first, third)
+    f.slave.freeFMUstate(state)
+    g.slave.freeFMUstate(restored)
+
+
+def test_bad_states_are_refused(fmu_name, open_fmu):
+    from ctypes import c_void_p
+
+    f = _exercised(open_fmu, fmu_name)
+    with pytest.raises(Exception):
+        f.slave.setFMUstate(c_void_p(12345678))
+    assert "not a state of this instance" in f.last_error()
+    f.slave.reset()
+    f.initialize()
+    state = f.slave.getFMUstate()
+    blob = bytearray(f.slave.serializeFMUstate(state))
+    for broken in (bytes(blob[:-3]), bytes(16), bytes([blob[0] ^ 0xFF]) + bytes(blob[1:])):
+        with pytest.raises(Exception):
+            f.slave.deSerializeFMUstate(broken)
+        assert "serialized state" in f.last_error()
+        f.slave.setFMUstate(state)  # leaves the error state, as the standard allows
+    f.slave.freeFMUstate(state)
+
+
+def test_serialized_state_of_another_model_version_is_refused(fmu_name, open_fmu):
+    f = _exercised(open_fmu, fmu_name)
+    state = f.slave.getFMUstate()
+    blob = bytearray(f.slave.serializeFMUstate(state))
+    blob[8] ^= 0x01  # the model fingerprint
+    with pytest.raises(Exception):
+        f.slave.deSerializeFMUstate(bytes(blob))
+    assert "another model or version" in f.last_error()
+    f.slave.setFMUstate(state)
+    f.slave.freeFMUstate(state)
+
+
+def test_fmu_and_python_module_step_identically(fmu_name, open_fmu):
+    f = _exercised(open_fmu, fmu_name)
+    m = model_class(fmu_name)()
+    for k, v in EXERCISE_INPUTS.get(fmu_name, {}).items():
+        m.set(k, v)
+    m.initialize()
+    outs = [v for v in f.md.modelVariables if v.causality == "output" and v.type == "Real"]
+    vrs = np.array([v.valueReference for v in outs], dtype=np.uint32)
+    a, b = [], []
+    for i in range(500):
+        f.step(H)
+        m.do_step(i * H, H)
+        a.append(f.slave.getReal(list(vrs)))
+        b.append(m.get_real(vrs))
+    assert np.array_equal(np.array(a), np.array(b))
+
+
+def test_python_module_serialize_round_trip(fmu_name):
+    cls = model_class(fmu_name)
+    m = cls()
+    for k, v in EXERCISE_INPUTS.get(fmu_name, {}).items():
+        m.set(k, v)
+    m.initialize()
+    for i in range(100):
+        m.do_step(i * H, H)
+    blob = m.serialize()
+    outs = np.array([t["vr"] for t in cls.variables() if t["causality"] == "output" and t["type"] == "Real"],
+                    dtype=np.uint32)
+    ref = []
+    for i in range(100, 300):
+        m.do_step(i * H, H)
+        ref.append(m.get_real(outs))
+    n = cls()
+    n.deserialize(blob)
+    again = []
+    for i in range(100, 300):
+        n.do_step(i * H, H)
+        again.append(n.get_real(outs))
+    assert np.array_equal(np.array(ref), np.array(again))
+    with pytest.raises(ValueError, match="serialized state"):
+        n.deserialize(blob[:-1])
+
+
+def test_errors_are_logged_even_without_debug_logging(fmu_name, open_fmu):
+    f = open_fmu(fmu_name, logging_on=False)
+    with pytest.raises(Exception):
+        f.slave.doStep(0.0, H)
+    assert f.log and f.log[-1][0] == "ERROR" and f.log[-1][1] == "logStatusError"
+
+
+def test_libcosim_loads_and_steps(fmu_name):
+    libcosimpy = pytest.importorskip("libcosimpy")
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    ex = CosimExecution.from_step_size(step_size=int(H * 1e9))
+    idx = ex.add_local_slave(CosimLocalSlave(fmu_path=str(wriggle.fmu_path(fmu_name)), instance_name="x"))
+    assert idx == 0
+    assert ex.simulate_until(target_time=int(0.01 * 1e9))
+    assert ex.status().current_time == int(0.01 * 1e9)
