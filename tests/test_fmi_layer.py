@@ -293,3 +293,30 @@ def test_libcosim_loads_and_steps(fmu_name):
     assert idx == 0
     assert ex.simulate_until(target_time=int(0.01 * 1e9))
     assert ex.status().current_time == int(0.01 * 1e9)
+
+
+@pytest.mark.parametrize("h", [1e-3, 2.5e-4, 5e-5])
+def test_any_communication_step_size(fmu_name, h):
+    """A long step is split into equal internal steps no longer than max_internal_step, a
+    short one is taken as it is: after 0.01 s, steps of h and of 0.1 ms agree to 1e-9
+    relative (1e-3 is ten internal steps of 1e-4, equal to rounding; 2.5e-4 is three of
+    0.833e-4 and 5e-5 one of 5e-5, which differ from 1e-4 by the O(h^4) truncation error
+    of the models' fixed-step integrators, ~1e-12 here)."""
+    cls = model_class(fmu_name)
+    outs = np.array([t["vr"] for t in cls.variables() if t["causality"] == "output" and t["type"] == "Real"],
+                    dtype=np.uint32)
+
+    def final(step, t_end=0.01):
+        m = cls()
+        for k, v in EXERCISE_INPUTS.get(fmu_name, {}).items():
+            m.set(k, v)
+        m.initialize()
+        n = int(round(t_end / step))
+        for i in range(n):
+            m.do_step(i * step, step)
+        return m.get_real(outs), m.time
+
+    ref, t_ref = final(1e-4)
+    got, t_got = final(h)
+    assert t_got == pytest.approx(t_ref, abs=1e-15)
+    np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-15)
