@@ -71,6 +71,7 @@ class PyModel {
   void reset() { r_.reset(); }
   double time() const { return r_.time(); }
   bool initialized() const { return r_.phase() == Phase::running; }
+  const M& model() const { return r_.model(); }
 
   py::bytes serialize() const {
     std::string buf(Runner<M>::serialized_size(), '\0');
@@ -117,10 +118,11 @@ class PyModel {
   Runner<M> r_;
 };
 
+// Returns the class object, so a model can add methods of its own (see _models.cpp).
 template <class M>
-void bind_model(py::module_& m) {
+py::class_<PyModel<M>> bind_model(py::module_& m) {
   using P = PyModel<M>;
-  py::class_<P>(m, M::info.identifier, M::info.description)
+  return py::class_<P>(m, M::info.identifier, M::info.description)
       .def(py::init<>())
       .def("set", &P::set, py::arg("name"), py::arg("value"), "Set a parameter or input by name (SI units).")
       .def("get", &P::get, py::arg("name"), "Get any variable by name (SI units).")

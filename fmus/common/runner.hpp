@@ -12,6 +12,9 @@
 //   std::string step(double t, double h); // advance the state by one internal step h from t
 //                                         // and update the outputs; "" or an error message
 //   double max_internal_step() const;     // the internal step limit (s)
+//   void update_outputs();                // outputs from the current state and inputs
+//   void begin_step(double t, double h);  // a communication step [t, t + h] starts; the
+//                                         // inputs set for it are the model's inputs now
 // Errors are returned as text, never thrown, so the model stays free of FMI and exceptions.
 #pragma once
 
@@ -117,6 +120,7 @@ class Runner {
              (v->unit_name.empty() ? "" : " " + v->unit_name);
     s_.model.*v->real_member = value;
     s_.dirty = 1;
+    if (v->causality == Causality::input) s_.inputs_changed = 1;
     return {};
   }
 
@@ -138,6 +142,7 @@ class Runner {
     }
     s_.model.*v->int_member = value;
     s_.dirty = 1;
+    if (v->causality == Causality::input) s_.inputs_changed = 1;
     return {};
   }
 
@@ -160,8 +165,16 @@ class Runner {
   }
 
   // While configuring, outputs follow the parameters: re-initialize when anything changed.
+  // While running, outputs with direct feedthrough follow the inputs set since the last step.
   std::string refresh() {
-    if (s_.phase != Phase::configuring || !s_.dirty) return {};
+    if (s_.phase == Phase::running) {
+      if (s_.inputs_changed && has_feedthrough()) {
+        s_.model.update_outputs();
+        s_.inputs_changed = 0;
+      }
+      return {};
+    }
+    if (!s_.dirty) return {};
     const M saved = s_.model;
     if (auto e = s_.model.initialize(); !e.empty()) { s_.model = saved; return e; }
     s_.dirty = 0;
@@ -211,11 +224,13 @@ class Runner {
     if (n > 100000000L)
       return "communication step " + detail::format_value(h) + " s would need more than 1e8 internal steps";
     const double sub = h / static_cast<double>(n);
+    s_.model.begin_step(t, h);
     for (long i = 0; i < n; ++i) {
       if (auto e = s_.model.step(t + static_cast<double>(i) * sub, sub); !e.empty())
         return e + " (at t = " + detail::format_value(t + static_cast<double>(i) * sub) + " s)";
     }
     s_.time = t + h;
+    s_.inputs_changed = 0;
     return check_outputs("at t = " + detail::format_value(s_.time) + " s");
   }
 
@@ -227,6 +242,7 @@ class Runner {
     Phase phase = Phase::configuring;
     int stop_defined = 0;
     int dirty = 1;
+    int inputs_changed = 0;
   };
   const Snapshot& snapshot() const { return s_; }
   void restore(const Snapshot& s) { s_ = s; }
@@ -261,6 +277,17 @@ class Runner {
              M::info.identifier + " " + M::info.version;
     std::memcpy(&out, data + sizeof h, sizeof out);
     return {};
+  }
+
+  // Whether any output depends directly on an input (then outputs are recomputed when an
+  // input changes between steps); from the table, once.
+  static bool has_feedthrough() {
+    static const bool any = [] {
+      for (const auto& v : table())
+        if (!v.depends_on.empty()) return true;
+      return false;
+    }();
+    return any;
   }
 
   const Variable<M>* lookup(std::uint32_t vr) const {

@@ -49,11 +49,11 @@ struct RigidBody {
   std::string initialize();
   std::string step(double t, double h);
   double max_internal_step() const { return max_step; }
+  void begin_step(double, double) {}  // inputs are held constant over the step
 
   // Time derivative of the state for the current inputs and parameters.
   void derivative(const State& s, State& ds) const;
-
- private:
+  // Outputs from the state (they do not depend on the inputs directly).
   void update_outputs();
 };
 

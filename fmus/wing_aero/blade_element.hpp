@@ -1,0 +1,72 @@
+// Quasi-steady blade-element aerodynamics of one flapping wing with a passively rotating
+// pitch axis (Whitney & Wood, J. Fluid Mech. 660, 2010; shared/PHYSICS.md section 5).
+// Plain C++ on Eigen; no FMI types.
+//
+// Canonical wing: the LEFT wing. Its root (the intersection of stroke and pitch axes) sits
+// at root = (0, root_offset, root_z) in the body frame (x forward, y left, z up, origin at the
+// CM). The wing orientation is
+//     R_w = Rz(-phi) Rx(theta) Ry(psi)
+// applied to the base frame span s0 = +y, chord c0 = -z (leading edge to trailing edge),
+// normal n0 = s0 x c0 = -x. So phi > 0 sweeps the wing forward (+x), theta > 0 lifts the tip
+// out of the stroke plane (+z), and psi > 0 swings the trailing edge backward (-x): psi = 0
+// is the wing vertical, and the angle of attack in a horizontal stroke is 90 deg - |psi|.
+// The pitch axis is the leading edge. The right wing is the mirror image (y -> -y) of the
+// canonical wing for the same angles; its body loads are the mirrored canonical loads.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+
+namespace wriggle {
+
+struct WingKinematics {
+  double phi, dphi, ddphi;        // stroke angle (rad) and its time derivatives
+  double theta, dtheta, ddtheta;  // stroke deviation (rad) and its time derivatives
+};
+
+struct WingLoads {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();   // body frame (canonical wing), N
+  Eigen::Vector3d torque = Eigen::Vector3d::Zero();  // about the CM, body frame, N m
+  double hinge_moment = 0.0;  // aerodynamic moment about the pitch axis (translational,
+                              // rotational damping, added mass), N m
+  double translational_moment = 0.0, damping_moment = 0.0, added_mass_moment = 0.0;
+};
+
+// Geometry and aerodynamic constants of a wing, and its strips (trivially copyable).
+struct BladeElementWing {
+  static constexpr int kMaxStrips = 400;
+
+  // parameters
+  double length, mean_chord;    // m
+  double root_offset, root_z;   // m: root at (0, root_offset, root_z) from the CM
+  double mass;                  // kg, spread uniformly over the planform
+  double rho;                   // kg/m^3
+  double CL_max, CD_0, CD_90;   // translational coefficients (Dickinson et al. 1999)
+  double cop_slope, cop_offset; // centre of pressure: d_cp / c = cop_slope |alpha| / pi + cop_offset
+  double C_rd;                  // rotational damping coefficient
+  int n_strips;
+
+  // derived by setup()
+  std::array<double, kMaxStrips> r{}, c{};  // strip mid-radius (m) and chord (m)
+  double dr = 0.0;
+  double area = 0.0;        // m^2
+  double I_ss = 0.0;        // pitch inertia about the leading edge, kg m^2
+  double I_sc = 0.0;        // product of inertia -int(r y dm), kg m^2
+  double I_am = 0.0;        // added-mass pitch inertia about the axis, kg m^2
+
+  // Chord at radius r from the root: elliptical planform with the given length and mean
+  // chord (area = length * mean_chord) [est: smooth distribution, PHYSICS.md sec. 5].
+  double chord_at(double radius) const;
+  void setup();
+
+  // Loads for the given kinematics and pitch state. ddpsi enters the added-mass terms only.
+  WingLoads loads(const WingKinematics& k, double psi, double dpsi, double ddpsi) const;
+
+  // Pitch acceleration from the hinge equation
+  //   (I_ss + I_am) ddpsi = M_aero(ddpsi = 0) - k_h psi - [inertial coupling to the stroke],
+  // the inertial coupling being the span component of d(J Omega)/dt of the wing as a rigid
+  // body (Euler's equation in wing axes).
+  double pitch_acceleration(const WingKinematics& k, double psi, double dpsi, double k_h) const;
+};
+
+}  // namespace wriggle

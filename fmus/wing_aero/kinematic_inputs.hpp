@@ -1,0 +1,51 @@
+// The wing-kinematics inputs shared by every wing aerodynamics FMU, so that one model can
+// replace another with the same connections (from the controller's outputs of the same names).
+#pragma once
+
+#include <vector>
+
+#include "variables.hpp"
+
+namespace wriggle {
+
+template <class M>
+void append_kinematic_inputs(VariableTable<M>& t) {
+  constexpr double big = 1e4;  // refuses only absurd values (rad, rad/s, rad/s^2 scaled below)
+  const char* side[2] = {"left", "right"};
+  double M::*phi[2] = {&M::phi_left, &M::phi_right};
+  double M::*dphi[2] = {&M::dphi_left, &M::dphi_right};
+  double M::*ddphi[2] = {&M::ddphi_left, &M::ddphi_right};
+  double M::*theta[2] = {&M::theta_left, &M::theta_right};
+  double M::*dtheta[2] = {&M::dtheta_left, &M::dtheta_right};
+  double M::*ddtheta[2] = {&M::ddtheta_left, &M::ddtheta_right};
+  for (int w = 0; w < 2; ++w) {
+    const std::string s = side[w];
+    t.push_back(real("phi_" + s, phi[w]).input().start(0.0).range(-3.2, 3.2).unit("rad")
+                    .describe("stroke angle of the " + s + " wing about body z through its root, + forward"));
+    t.push_back(real("dphi_" + s, dphi[w]).input().start(0.0).range(-big, big).unit("rad/s")
+                    .describe("d(phi)/dt, " + s + " wing"));
+    t.push_back(real("ddphi_" + s, ddphi[w]).input().start(0.0).range(-big * big, big * big).unit("rad/s2")
+                    .describe("d2(phi)/dt2, " + s + " wing"));
+    t.push_back(real("theta_" + s, theta[w]).input().start(0.0).range(-1.6, 1.6).unit("rad")
+                    .describe("stroke deviation of the " + s + " wing out of the stroke plane, + tip up"));
+    t.push_back(real("dtheta_" + s, dtheta[w]).input().start(0.0).range(-big, big).unit("rad/s")
+                    .describe("d(theta)/dt, " + s + " wing"));
+    t.push_back(real("ddtheta_" + s, ddtheta[w]).input().start(0.0).range(-big * big, big * big).unit("rad/s2")
+                    .describe("d2(theta)/dt2, " + s + " wing"));
+  }
+  t.push_back(real("Phi", &M::Phi).input().start(0.0).range(0.0, 3.2).unit("rad")
+                  .describe("cycle parameter: mean stroke amplitude of the two wings, eq. (6)"));
+  t.push_back(real("Phi_delta", &M::Phi_delta).input().start(0.0).range(-3.2, 3.2).unit("rad")
+                  .describe("cycle parameter: left minus right stroke amplitude, eq. (6)"));
+  t.push_back(real("Phi_m", &M::Phi_m).input().start(0.0).range(-3.2, 3.2).unit("rad")
+                  .describe("cycle parameter: mean stroke angle offset, + forward, eq. (6)"));
+}
+
+inline std::vector<std::string> kinematic_input_names() {
+  std::vector<std::string> n;
+  for (const char* s : {"left", "right"})
+    for (const char* q : {"phi_", "dphi_", "ddphi_", "theta_", "dtheta_", "ddtheta_"}) n.push_back(std::string(q) + s);
+  return n;
+}
+
+}  // namespace wriggle

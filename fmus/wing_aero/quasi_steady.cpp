@@ -1,0 +1,103 @@
+#include "quasi_steady.hpp"
+
+#include <cmath>
+
+namespace wriggle {
+
+std::string WingAeroQuasiSteady::initialize() {
+  if (n_strips > BladeElementWing::kMaxStrips)
+    return "n_strips = " + std::to_string(n_strips) + " exceeds " + std::to_string(BladeElementWing::kMaxStrips);
+  wing = BladeElementWing{};
+  wing.length = wing_length;
+  wing.mean_chord = mean_chord;
+  wing.root_offset = root_offset;
+  wing.root_z = root_z;
+  wing.mass = wing_mass;
+  wing.rho = rho;
+  wing.CL_max = CL_max;
+  wing.CD_0 = CD_0;
+  wing.CD_90 = CD_90;
+  wing.cop_slope = cop_slope;
+  wing.cop_offset = cop_offset;
+  wing.C_rd = C_rd;
+  wing.n_strips = n_strips;
+  wing.setup();
+  if (!(wing.I_ss > 0.0) || !(wing.I_am > 0.0)) return "wing pitch inertia is not positive";
+  if (cop_slope * 0.5 + cop_offset > 1.0)
+    return "centre of pressure at alpha = 90 deg lies behind the trailing edge (cop_slope / 2 + cop_offset > 1)";
+  x[0] = psi0_left; x[1] = 0.0; x[2] = psi0_right; x[3] = 0.0;
+  kin0[0] = input_kinematics(0);
+  kin0[1] = input_kinematics(1);
+  t0 = 0.0;
+  update_outputs();
+  return {};
+}
+
+WingKinematics WingAeroQuasiSteady::input_kinematics(int w) const {
+  return w == 0 ? WingKinematics{phi_left, dphi_left, ddphi_left, theta_left, dtheta_left, ddtheta_left}
+                : WingKinematics{phi_right, dphi_right, ddphi_right, theta_right, dtheta_right, ddtheta_right};
+}
+
+void WingAeroQuasiSteady::begin_step(double t, double) {
+  t0 = t;
+  kin0[0] = input_kinematics(0);
+  kin0[1] = input_kinematics(1);
+}
+
+WingKinematics WingAeroQuasiSteady::kinematics_at(int w, double t) const {
+  const WingKinematics& k = kin0[w];
+  const double s = t - t0;
+  return {k.phi + s * (k.dphi + 0.5 * s * k.ddphi), k.dphi + s * k.ddphi, k.ddphi,
+          k.theta + s * (k.dtheta + 0.5 * s * k.ddtheta), k.dtheta + s * k.ddtheta, k.ddtheta};
+}
+
+void WingAeroQuasiSteady::rhs(double t, const double* s, double* ds) const {
+  for (int w = 0; w < 2; ++w) {
+    ds[2 * w] = s[2 * w + 1];
+    ds[2 * w + 1] = wing.pitch_acceleration(kinematics_at(w, t), s[2 * w], s[2 * w + 1], hinge_stiffness);
+  }
+}
+
+std::string WingAeroQuasiSteady::step(double t, double h) {
+  double k1[4], k2[4], k3[4], k4[4], tmp[4];
+  rhs(t, x, k1);
+  for (int i = 0; i < 4; ++i) tmp[i] = x[i] + 0.5 * h * k1[i];
+  rhs(t + 0.5 * h, tmp, k2);
+  for (int i = 0; i < 4; ++i) tmp[i] = x[i] + 0.5 * h * k2[i];
+  rhs(t + 0.5 * h, tmp, k3);
+  for (int i = 0; i < 4; ++i) tmp[i] = x[i] + h * k3[i];
+  rhs(t + h, tmp, k4);
+  for (int i = 0; i < 4; ++i) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+  for (double xi : x)
+    if (!std::isfinite(xi)) return "wing pitch state is no longer finite";
+  if (std::fabs(x[0]) > 3.2 || std::fabs(x[2]) > 3.2)
+    return "passive wing pitch exceeds 180 deg: the hinge is too soft for these kinematics";
+  outputs_from(kinematics_at(0, t + h), kinematics_at(1, t + h));
+  return {};
+}
+
+void WingAeroQuasiSteady::update_outputs() { outputs_from(input_kinematics(0), input_kinematics(1)); }
+
+void WingAeroQuasiSteady::outputs_from(const WingKinematics& left, const WingKinematics& right) {
+  const double dd_l = wing.pitch_acceleration(left, x[0], x[1], hinge_stiffness);
+  const double dd_r = wing.pitch_acceleration(right, x[2], x[3], hinge_stiffness);
+  const WingLoads L = wing.loads(left, x[0], x[1], dd_l);
+  const WingLoads R = wing.loads(right, x[2], x[3], dd_r);
+  // The right wing is the mirror image (y -> -y) of the canonical one: a force mirrors as
+  // (fx, -fy, fz), a torque (a pseudovector) as (-tx, ty, -tz).
+  force_x = L.force.x() + R.force.x();
+  force_y = L.force.y() - R.force.y();
+  force_z = L.force.z() + R.force.z();
+  torque_x = L.torque.x() - R.torque.x();
+  torque_y = L.torque.y() + R.torque.y();
+  torque_z = L.torque.z() - R.torque.z();
+  lift_left = L.force.z();
+  lift_right = R.force.z();
+  lift = force_z;
+  psi_left = x[0]; dpsi_left = x[1];
+  psi_right = x[2]; dpsi_right = x[3];
+  hinge_moment_left = L.hinge_moment;
+  hinge_moment_right = R.hinge_moment;
+}
+
+}  // namespace wriggle

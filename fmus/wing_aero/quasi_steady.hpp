@@ -1,0 +1,60 @@
+// WingAeroQuasiSteady: both wings of the robot as quasi-steady blade elements with passive
+// pitch rotation on a flexure hinge (Whitney & Wood 2010; PHYSICS.md section 5). The pitch
+// angle psi of each wing is the FMU's state; the stroke and deviation kinematics are inputs.
+// Forces and torques of both wings are summed and given about the body's CM, body frame.
+#pragma once
+
+#include <string>
+
+#include "blade_element.hpp"
+#include "variables.hpp"
+
+namespace wriggle {
+
+struct WingAeroQuasiSteady {
+  static const ModelInfo info;
+  static const VariableTable<WingAeroQuasiSteady>& variables();
+
+  // ---- parameters (values and sources in variables_quasi_steady.cpp)
+  double wing_length, mean_chord, root_offset, root_z, wing_mass;
+  double rho, CL_max, CD_0, CD_90, cop_slope, cop_offset, C_rd;
+  double hinge_stiffness;       // k_h, N m/rad
+  double psi0_left, psi0_right; // initial pitch angles, rad
+  double max_step;              // internal step limit, s
+  int n_strips;
+
+  // ---- inputs (shared interface with WingAeroStrokeAveraged)
+  double phi_left, dphi_left, ddphi_left, theta_left, dtheta_left, ddtheta_left;
+  double phi_right, dphi_right, ddphi_right, theta_right, dtheta_right, ddtheta_right;
+  double Phi, Phi_delta, Phi_m;  // cycle parameters: not used by this model
+
+  // ---- outputs
+  double force_x, force_y, force_z, torque_x, torque_y, torque_z;
+  double lift, lift_left, lift_right;   // body-z force, N
+  double psi_left, psi_right, dpsi_left, dpsi_right;
+  double hinge_moment_left, hinge_moment_right;  // aerodynamic moment about each pitch axis
+
+  // ---- state
+  BladeElementWing wing;            // geometry, derived at initialize()
+  double x[4];                      // psi_L, dpsi_L, psi_R, dpsi_R
+  WingKinematics kin0[2];           // kinematics at the start of the communication step
+  double t0;                        // its time
+
+  std::string initialize();
+  void begin_step(double t, double h);
+  std::string step(double t, double h);
+  void update_outputs();
+  double max_internal_step() const { return max_step; }
+
+  // Kinematics of wing w (0 left, 1 right) at time t within the communication step:
+  // second-order Taylor expansion from the step-start inputs, phi(t0 + s) = phi + dphi s +
+  // ddphi s^2 / 2 (likewise theta), so the stroke is not held piecewise constant.
+  WingKinematics kinematics_at(int w, double t) const;
+  WingKinematics input_kinematics(int w) const;
+
+ private:
+  void rhs(double t, const double* s, double* ds) const;
+  void outputs_from(const WingKinematics& left, const WingKinematics& right);
+};
+
+}  // namespace wriggle

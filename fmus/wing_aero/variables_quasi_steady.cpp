@@ -1,0 +1,91 @@
+// The WingAeroQuasiSteady variable table: every parameter's one home, with unit and source.
+// Value references are positions in this table: append new variables at the end only.
+#include "calibration.hpp"
+#include "kinematic_inputs.hpp"
+#include "quasi_steady.hpp"
+
+namespace wriggle {
+
+const ModelInfo WingAeroQuasiSteady::info = {
+    "WingAeroQuasiSteady",
+    "Quasi-steady blade-element aerodynamics of both flapping wings with passive pitch rotation on "
+    "flexure hinges (Whitney & Wood 2010); forces and torques about the body CM",
+    "0.1.0",
+    0.1,   // default stop time (s): 12 wingbeats
+    1e-4,  // default communication step (s)
+};
+
+const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
+  using M = WingAeroQuasiSteady;
+  static const VariableTable<M> table = [] {
+    VariableTable<M> t = {
+        real("wing_length", &M::wing_length).parameter().start(15e-3).range(1e-4, 1.0).unit("m")
+            .describe("wing length R, root to tip [src: Fuller's simulator 15.24 mm, other codes 15.0 mm]"),
+        real("mean_chord", &M::mean_chord).parameter().start(3.5e-3).range(1e-5, 1.0).unit("m")
+            .describe("mean chord; elliptical planform of area R * mean_chord [src: 3.46 mm, area 55 mm^2; "
+                      "planform est]"),
+        real("root_offset", &M::root_offset).parameter().start(1.5e-3).range(0.0, 1.0).unit("m")
+            .describe("lateral distance of each wing root from the body axis [est: 1-2 mm]"),
+        real("root_z", &M::root_z).parameter().start(7e-3).range(-1.0, 1.0).unit("m")
+            .describe("height of the wing roots above the CM; bind to RigidBody.r_w_z [paper, Table I]"),
+        real("wing_mass", &M::wing_mass).parameter().start(0.75e-6).range(1e-9, 1e-2).unit("kg")
+            .describe("mass of one wing, uniform over the planform; sets the pitch inertia "
+                      "[src/est: 0.5-1.0 mg]"),
+        real("rho", &M::rho).parameter().start(1.225).range(0.0, 100.0).unit("kg/m3")
+            .describe("air density [PHYSICS.md sec. 5]"),
+        real("CL_max", &M::CL_max).parameter().start(1.8).range(0.0, 10.0)
+            .describe("C_L = CL_max sin(2 alpha) [src: Dickinson et al. 1999]"),
+        real("CD_0", &M::CD_0).parameter().start(0.4).range(0.0, 10.0)
+            .describe("drag coefficient at alpha = 0 [src: Dickinson et al. 1999]"),
+        real("CD_90", &M::CD_90).parameter().start(3.4).range(0.0, 10.0)
+            .describe("drag coefficient at alpha = 90 deg [src: Dickinson et al. 1999]"),
+        real("cop_slope", &M::cop_slope).parameter().start(0.82).range(0.0, 2.0)
+            .describe("centre of pressure d_cp / c = cop_slope |alpha| / pi + cop_offset [src: Whitney & Wood 2010]"),
+        real("cop_offset", &M::cop_offset).parameter().start(0.05).range(0.0, 1.0)
+            .describe("centre of pressure offset from the leading edge, fraction of chord [src: Whitney & Wood 2010]"),
+        real("C_rd", &M::C_rd).parameter().start(kRotationalDampingDefault).range(0.0, 20.0)
+            .describe("rotational damping coefficient [src: 2-5, disputed; est, see README]"),
+        real("hinge_stiffness", &M::hinge_stiffness).parameter().start(kHingeStiffnessDefault).range(1e-9, 1e-2)
+            .unit("N.m/rad")
+            .describe("flexure hinge stiffness k_h [est: 2e-6 to 1.5e-5; tuned so peak passive pitch at "
+                      "hover is in 45-60 deg, see README]"),
+        real("psi0_left", &M::psi0_left).parameter().start(0.0).range(-1.6, 1.6).unit("rad")
+            .describe("initial pitch angle of the left wing (0: vertical)"),
+        real("psi0_right", &M::psi0_right).parameter().start(0.0).range(-1.6, 1.6).unit("rad")
+            .describe("initial pitch angle of the right wing (0: vertical)"),
+        real("max_step", &M::max_step).parameter().start(kQuasiSteadyMaxStepDefault).range(1e-7, 1e-3).unit("s")
+            .describe("internal RK4 step limit for the passive pitch dynamics [convergence study, README]"),
+        integer("n_strips", &M::n_strips).parameter().start(kStripsDefault).range(1, 400)
+            .describe("number of spanwise blade elements [convergence study, README]"),
+    };
+    append_kinematic_inputs(t);
+    const auto kin = kinematic_input_names();
+    auto out = [&](const char* name, double M::*m, const char* unit, const char* what, bool feed) {
+      auto v = real(name, m).output().describe(what);
+      if (*unit) v = v.unit(unit);
+      if (feed) v = v.feedthrough(kin);
+      t.push_back(v);
+    };
+    out("force_x", &M::force_x, "N", "aerodynamic force of both wings, body x", true);
+    out("force_y", &M::force_y, "N", "aerodynamic force of both wings, body y", true);
+    out("force_z", &M::force_z, "N", "aerodynamic force of both wings, body z (lift)", true);
+    out("torque_x", &M::torque_x, "N.m", "aerodynamic torque about the CM, body x (roll)", true);
+    out("torque_y", &M::torque_y, "N.m", "aerodynamic torque about the CM, body y (pitch)", true);
+    out("torque_z", &M::torque_z, "N.m", "aerodynamic torque about the CM, body z (yaw)", true);
+    out("lift", &M::lift, "N", "total lift: body-z force of both wings (= force_z)", true);
+    out("lift_left", &M::lift_left, "N", "body-z force of the left wing", true);
+    out("lift_right", &M::lift_right, "N", "body-z force of the right wing", true);
+    out("psi_left", &M::psi_left, "rad", "passive pitch angle of the left wing (0: vertical)", false);
+    out("psi_right", &M::psi_right, "rad", "passive pitch angle of the right wing (0: vertical)", false);
+    out("dpsi_left", &M::dpsi_left, "rad/s", "pitch rate of the left wing", false);
+    out("dpsi_right", &M::dpsi_right, "rad/s", "pitch rate of the right wing", false);
+    out("hinge_moment_left", &M::hinge_moment_left, "N.m",
+        "aerodynamic moment about the left pitch axis (translational + damping + added mass)", true);
+    out("hinge_moment_right", &M::hinge_moment_right, "N.m",
+        "aerodynamic moment about the right pitch axis (translational + damping + added mass)", true);
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace wriggle
