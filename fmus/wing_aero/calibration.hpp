@@ -1,10 +1,16 @@
-// Placeholder until the first calibration run (python -m wriggle.calibrate) writes this file.
+// Written by `python -m wriggle.calibrate` (python/wriggle/calibrate.py); do not edit by hand.
+// The calibration of the wing aerodynamics: report in calibration.md next to this file.
 #pragma once
 namespace wriggle {
-constexpr double kRotationalDampingDefault = 5.0;
-constexpr double kHingeStiffnessDefault = 8e-6;
-constexpr double kQuasiSteadyMaxStepDefault = 1e-4;
-constexpr int kStripsDefault = 20;
-constexpr double kPhi0 = 0.65;
-constexpr double kAlphaL = 1e-3, kBetaL = 0.0, kAlpha1 = 0.0, kBeta1 = 0.0, kAlpha2 = 0.0, kBeta2 = 0.0;
+// flexure hinge stiffness: peak passive pitch at hover = 52.5 deg (N m/rad)
+constexpr double kHingeStiffnessDefault = 6.127647775205091e-06;
+// hover stroke amplitude at 120 Hz: cycle-averaged lift = m g (rad)
+constexpr double kPhi0 = 0.5255044629997908;
+// eq. (6) constants fitted to the quasi-steady model (N/rad, N, N m/rad^2, N m/rad)
+constexpr double kAlphaL = 0.002758319263577108;
+constexpr double kBetaL = 0.0006548990833880664;
+constexpr double kAlpha1 = 7.834957671414545e-06;
+constexpr double kBeta1 = -9.365954027588675e-06;
+constexpr double kAlpha2 = -2.3065562610332986e-05;
+constexpr double kBeta2 = -4.5901371068626396e-06;
 }  // namespace wriggle

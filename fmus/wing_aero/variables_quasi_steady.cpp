@@ -43,8 +43,8 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
             .describe("centre of pressure d_cp / c = cop_slope |alpha| / pi + cop_offset [src: Whitney & Wood 2010]"),
         real("cop_offset", &M::cop_offset).parameter().start(0.05).range(0.0, 1.0)
             .describe("centre of pressure offset from the leading edge, fraction of chord [src: Whitney & Wood 2010]"),
-        real("C_rd", &M::C_rd).parameter().start(kRotationalDampingDefault).range(0.0, 20.0)
-            .describe("rotational damping coefficient [src: 2-5, disputed; est, see README]"),
+        real("C_rd", &M::C_rd).parameter().start(5.0).range(0.0, 20.0)
+            .describe("rotational damping coefficient [src: 2-5, disputed; est: 5, the upper end, see README]"),
         real("hinge_stiffness", &M::hinge_stiffness).parameter().start(kHingeStiffnessDefault).range(1e-9, 1e-2)
             .unit("N.m/rad")
             .describe("flexure hinge stiffness k_h [est: 2e-6 to 1.5e-5; tuned so peak passive pitch at "
@@ -53,9 +53,9 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
             .describe("initial pitch angle of the left wing (0: vertical)"),
         real("psi0_right", &M::psi0_right).parameter().start(0.0).range(-1.6, 1.6).unit("rad")
             .describe("initial pitch angle of the right wing (0: vertical)"),
-        real("max_step", &M::max_step).parameter().start(kQuasiSteadyMaxStepDefault).range(1e-7, 1e-3).unit("s")
+        real("max_step", &M::max_step).parameter().start(1e-4).range(1e-7, 1e-3).unit("s")
             .describe("internal RK4 step limit for the passive pitch dynamics [convergence study, README]"),
-        integer("n_strips", &M::n_strips).parameter().start(kStripsDefault).range(1, 400)
+        integer("n_strips", &M::n_strips).parameter().start(20).range(1, 400)
             .describe("number of spanwise blade elements [convergence study, README]"),
     };
     append_kinematic_inputs(t);

@@ -1,5 +1,6 @@
 // wriggle._models: the FMUs' model classes for Python, stepped by the same Runner as the FMUs.
 // A new FMU adds its header and one bind_model line here.
+#include "calibration.hpp"
 #include "pybind_model.hpp"
 #include "quasi_steady.hpp"
 #include "rigid_body.hpp"
@@ -11,6 +12,18 @@ using wriggle::PyModel;
 PYBIND11_MODULE(_models, m) {
   m.doc() = "wriggle model classes (the C++ physics inside the FMUs)";
   wriggle::bind_model<wriggle::RigidBody>(m);
+
+  // fmus/wing_aero/calibration.hpp: the calibrated defaults (python -m wriggle.calibrate)
+  py::dict cal;
+  cal["Phi0"] = wriggle::kPhi0;
+  cal["hinge_stiffness"] = wriggle::kHingeStiffnessDefault;
+  cal["alpha_l"] = wriggle::kAlphaL;
+  cal["beta_l"] = wriggle::kBetaL;
+  cal["alpha_1"] = wriggle::kAlpha1;
+  cal["beta_1"] = wriggle::kBeta1;
+  cal["alpha_2"] = wriggle::kAlpha2;
+  cal["beta_2"] = wriggle::kBeta2;
+  m.attr("calibration") = cal;
   wriggle::bind_model<wriggle::WingAeroStrokeAveraged>(m);
 
   // The blade-element core of one (canonical, left) wing, for tests and studies: loads for

@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .signals import whole_cycles
+
 KINEMATIC_PARAMETERS = {"J1": 1.0, "J2": 1.0, "J3": 1.0, "b_w": 0.0, "g": 0.0}
 RECORDED = ("roll", "pitch", "yaw", "omega_x", "omega_y", "omega_z", "yaw_rate")
 DEG = 180.0 / math.pi
@@ -37,17 +39,6 @@ DEG = 180.0 / math.pi
 def second_order_yaw_rate(A1, A2, F, delta):
     """Cycle-averaged yaw rate (rad/s) to second order in the attitude amplitudes (rad)."""
     return -0.5 * A1 * A2 * (2.0 * math.pi * F) * math.sin(delta)
-
-
-def whole_cycles(F, duration, step):
-    """Number of whole cycles, at least ``duration`` long, that span an integer number of
-    steps (so the yaw change is measured between two instants of equal phase)."""
-    n0 = max(1, math.ceil(duration * F - 1e-9))
-    for n in range(n0, n0 + 10000):
-        steps = n / (F * step)
-        if abs(steps - round(steps)) < 1e-6:
-            return n, int(round(steps))
-    return n0, int(round(n0 / (F * step)))
 
 
 @dataclass

@@ -1,0 +1,269 @@
+"""Calibration of the wing aerodynamics (issue 3): hinge stiffness, hover amplitude Phi_0,
+and the eq. (6) constants of the stroke-averaged model, all from WingAeroQuasiSteady.
+
+    python -m wriggle.calibrate [--source fmus/wing_aero]      (also: wriggle calibrate)
+
+1. Hinge: the flexure stiffness k_h is tuned so that the peak passive pitch at hover is
+   52.5 deg, the middle of the 45-60 deg that PHYSICS.md section 5 asks for.
+2. Hover: Phi_0 is the stroke amplitude at which the cycle-averaged lift of both wings equals
+   the weight m g (RigidBody's m and g) at 120 Hz, flat kinematics.
+3. Eq. (6): the quasi-steady model is run over the grid Phi = Phi_0 + {-7.5..7.5} deg,
+   Phi_delta, Phi_m in {-10..10} deg (5 x 5 x 5 points) and alpha_l, beta_l, alpha_1, beta_1,
+   alpha_2, beta_2 fitted by linear least squares (the paper's "numerical linearisation"),
+   the lift line constrained through the hover point (f_l(Phi_0) = m g).
+4. Convergence of the quasi-steady model in strip count and internal step at Phi_0.
+
+It writes calibration.hpp (the C++ defaults of both FMUs and of Phi_0; rebuild to take
+effect) and calibration.md (the report) into --source. Takes about a minute.
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import wingbeat
+
+DEG = math.pi / 180.0
+PSI_PEAK_TARGET = 52.5 * DEG
+PHI_SPAN = 7.5 * DEG     # Phi = Phi_0 +- 7.5 deg: lift from about 0.55 to 1.5 m g
+CONTROL_SPAN = 10.0 * DEG  # Phi_delta, Phi_m in +- 10 deg: torques up to about 2 uN m
+GRID_POINTS = 5
+
+
+def weight():
+    from ._models import RigidBody
+
+    start = {v["name"]: v["start"] for v in RigidBody.variables()}
+    return start["m"] * start["g"]
+
+
+def solve(f, a, b, tol=1e-10, maxiter=100):
+    """Root of f in [a, b] (f(a), f(b) of opposite signs): Illinois regula falsi."""
+    fa, fb = f(a), f(b)
+    if fa * fb > 0:
+        raise ValueError(f"no sign change on [{a}, {b}]: f = {fa}, {fb}")
+    side = 0
+    for _ in range(maxiter):
+        c = (a * fb - b * fa) / (fb - fa)
+        fc = f(c)
+        if abs(b - a) < tol * max(1.0, abs(c)) or fc == 0.0:
+            return c
+        if fc * fb > 0:
+            b, fb = c, fc
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        else:
+            a, fa = c, fc
+            if side == 1:
+                fb *= 0.5
+            side = 1
+    return c
+
+
+def hover(k_h, mg=None, **kw):
+    """(Phi_0, Wingbeat at Phi_0) for hinge stiffness k_h."""
+    mg = weight() if mg is None else mg
+    params = dict(kw.pop("parameters", {}), hinge_stiffness=k_h)
+    lift = lambda Phi: wingbeat.run(Phi, parameters=params, **kw).mean("force_z") - mg  # noqa: E731
+    # the lowest amplitude that carries the weight: scan up in 5 deg steps, then refine
+    lo, f_lo = 10 * DEG, lift(10 * DEG)
+    for hi in np.arange(15, 91, 5) * DEG:
+        f_hi = lift(hi)
+        if f_lo < 0 <= f_hi:
+            break
+        lo, f_lo = hi, f_hi
+    else:
+        raise ValueError(f"no stroke amplitude up to 90 deg carries the weight with k_h = {k_h:.3e} N m/rad")
+    Phi0 = solve(lift, lo, hi, tol=1e-9)
+    return Phi0, wingbeat.run(Phi0, parameters=params, **kw)
+
+
+def tune_hinge(target=PSI_PEAK_TARGET, progress=print):
+    def err(log_k):
+        Phi0, b = hover(math.exp(log_k))
+        psi = max(b.peak("psi_left"), b.peak("psi_right"))
+        if progress:
+            progress(f"  k_h = {math.exp(log_k):.4e} N m/rad: Phi_0 = {Phi0 / DEG:.3f} deg, "
+                     f"peak pitch {psi / DEG:.3f} deg")
+        return psi - target
+
+    k_h = math.exp(solve(err, math.log(5e-6), math.log(1.5e-5), tol=1e-7))
+    Phi0, beat = hover(k_h)
+    return k_h, Phi0, beat
+
+
+def grid_points(Phi0, n=GRID_POINTS):
+    amp = Phi0 + np.linspace(-PHI_SPAN, PHI_SPAN, n)
+    ctl = np.linspace(-CONTROL_SPAN, CONTROL_SPAN, n)
+    return [(a, d, m) for a in amp for d in ctl for m in ctl]
+
+
+def cycle_averages(points, k_h, progress=None):
+    rows = []
+    for i, (P, d, m) in enumerate(points):
+        b = wingbeat.run(P, d, m, parameters={"hinge_stiffness": k_h})
+        rows.append((P, d, m, b.mean("force_z"), b.mean("torque_x"), b.mean("torque_y")))
+        if progress and (i + 1) % 25 == 0:
+            progress(f"  grid {i + 1}/{len(points)}")
+    return np.array(rows)
+
+
+def fit_eq6(rows, Phi0, mg):
+    """Least-squares constants of eq. (6) and the quality of the fit. The lift line is
+    constrained through the hover point, f_l(Phi_0) = m g, so that the stroke-averaged model
+    hovers at the same Phi_0 as the quasi-steady one."""
+    P, d, m, fl, t1, t2 = rows.T
+    x = P - Phi0
+    al = float(np.sum(x * (fl - mg)) / np.sum(x * x))
+    bl = al * Phi0 - mg
+    (a1, b1), *_ = np.linalg.lstsq(np.c_[P * d, -d], t1, rcond=None)
+    (a2, b2), *_ = np.linalg.lstsq(np.c_[P * m, -m], t2, rcond=None)
+    const = dict(alpha_l=al, beta_l=bl, alpha_1=a1, beta_1=b1, alpha_2=a2, beta_2=b2)
+    pred = eq6(const, P, d, m)
+    quality = {}
+    for name, y, yh in (("lift", fl, pred[0]), ("roll", t1, pred[1]), ("pitch", t2, pred[2])):
+        res = y - yh
+        quality[name] = dict(
+            r2=1.0 - np.sum(res ** 2) / np.sum((y - y.mean()) ** 2),
+            max_abs=float(np.max(np.abs(res))),
+            max_rel_to_range=float(np.max(np.abs(res)) / np.max(np.abs(y))),
+        )
+    return const, quality
+
+
+def eq6(c, Phi, Phi_delta, Phi_m):
+    return (c["alpha_l"] * Phi - c["beta_l"],
+            (c["alpha_1"] * Phi - c["beta_1"]) * Phi_delta,
+            (c["alpha_2"] * Phi - c["beta_2"]) * Phi_m)
+
+
+def convergence(Phi0, k_h):
+    """Mean lift at Phi_0 against strip count and internal step (relative to the default)."""
+    rows = []
+    base = None
+    for n_strips, max_step in ((20, 1e-4), (10, 1e-4), (40, 1e-4), (80, 1e-4), (20, 5e-5), (20, 2.5e-5)):
+        b = wingbeat.run(Phi0, parameters={"hinge_stiffness": k_h, "n_strips": n_strips, "max_step": max_step})
+        lift = b.mean("force_z")
+        base = lift if base is None else base
+        rows.append((n_strips, max_step, lift, lift / base - 1.0, max(b.peak("psi_left"), b.peak("psi_right"))))
+    return rows
+
+
+def write_header(path, k_h, Phi0, const, command):
+    lines = [
+        "// Written by `" + command + "` (python/wriggle/calibrate.py); do not edit by hand.",
+        "// The calibration of the wing aerodynamics: report in calibration.md next to this file.",
+        "#pragma once",
+        "namespace wriggle {",
+        "// flexure hinge stiffness: peak passive pitch at hover = 52.5 deg (N m/rad)",
+        f"constexpr double kHingeStiffnessDefault = {float(k_h)!r};",
+        "// hover stroke amplitude at 120 Hz: cycle-averaged lift = m g (rad)",
+        f"constexpr double kPhi0 = {float(Phi0)!r};",
+        "// eq. (6) constants fitted to the quasi-steady model (N/rad, N, N m/rad^2, N m/rad)",
+    ]
+    for key, name in (("alpha_l", "kAlphaL"), ("beta_l", "kBetaL"), ("alpha_1", "kAlpha1"), ("beta_1", "kBeta1"),
+                      ("alpha_2", "kAlpha2"), ("beta_2", "kBeta2")):
+        lines.append(f"constexpr double {name} = {float(const[key])!r};")
+    lines.append("}  // namespace wriggle")
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, seconds):
+    mg = weight()
+    out = [
+        "# Wing aerodynamics calibration",
+        "",
+        f"Written by `{command}` on {datetime.date.today().isoformat()} in {seconds:.0f} s; "
+        "the numbers below are that run's. The constants are the defaults in `calibration.hpp`.",
+        "",
+        "## Hinge and hover (120 Hz, flat kinematics)",
+        "",
+        "| quantity | value |",
+        "|---|---|",
+        f"| weight m g (RigidBody defaults) | {mg * 1e3:.4f} mN |",
+        f"| hinge stiffness k_h (peak pitch 52.5 deg) | {k_h:.4e} N m/rad |",
+        f"| hover stroke amplitude Phi_0 | {Phi0 / DEG:.3f} deg ({Phi0:.5f} rad) |",
+        f"| cycle-averaged lift at Phi_0 | {beat.mean('force_z') * 1e3:.4f} mN |",
+        f"| peak passive pitch at Phi_0 | {max(beat.peak('psi_left'), beat.peak('psi_right')) / DEG:.2f} deg |",
+        f"| peak instantaneous lift at Phi_0 | {np.max(beat.series['force_z'][beat.window]) * 1e3:.3f} mN |",
+        "",
+        "## Eq. (6) fit",
+        "",
+        "Linear least squares; the lift line is constrained through the hover point f_l(Phi_0) = m g.",
+        "",
+        f"Grid (the calibrated range): Phi = Phi_0 + [-7.5, 7.5] deg, Phi_delta and Phi_m in [-10, 10] deg, "
+        f"{GRID_POINTS} points each "
+        f"({len(rows)} quasi-steady runs, 9 settling cycles, averages over 3 cycles).",
+        "",
+        "| constant | value | unit |",
+        "|---|---|---|",
+    ]
+    units = dict(alpha_l="N/rad", beta_l="N", alpha_1="N m/rad^2", beta_1="N m/rad", alpha_2="N m/rad^2",
+                 beta_2="N m/rad")
+    for k, v in const.items():
+        out.append(f"| {k} | {v:.6e} | {units[k]} |")
+    out += ["", "| output | R^2 | largest residual | largest residual / largest value |", "|---|---|---|---|"]
+    for name, q in quality.items():
+        unit = "mN" if name == "lift" else "uN m"
+        scale = 1e3 if name == "lift" else 1e6
+        out.append(f"| {name} | {q['r2']:.5f} | {q['max_abs'] * scale:.4f} {unit} | {q['max_rel_to_range'] * 100:.2f} % |")
+    droll = (const["alpha_1"] * Phi0 - const["beta_1"]) * 10 * DEG
+    dpitch = (const["alpha_2"] * Phi0 - const["beta_2"]) * 10 * DEG
+    out += [
+        "",
+        f"At Phi_0, Phi_delta = 10 deg gives a roll torque of {droll * 1e6:.3f} uN m and Phi_m = 10 deg a pitch "
+        f"torque of {dpitch * 1e6:.3f} uN m.",
+        "",
+        "## Convergence of the quasi-steady model at Phi_0",
+        "",
+        "| strips | internal step (s) | mean lift (mN) | change from default | peak pitch (deg) |",
+        "|---|---|---|---|---|",
+    ]
+    for n, h, lift, rel, psi in conv:
+        out.append(f"| {n} | {h:g} | {lift * 1e3:.5f} | {rel * 100:+.3f} % | {psi / DEG:.3f} |")
+    out += ["", "Defaults: 20 strips, 0.1 ms internal step (doubling the strips or halving the step changes "
+            "the mean lift by the amounts above)."]
+    Path(path).write_text("\n".join(out) + "\n")
+
+
+def main(argv=None):
+    import time
+
+    ap = argparse.ArgumentParser(prog="wriggle calibrate", description=__doc__.split("\n")[0])
+    ap.add_argument("--source", default="fmus/wing_aero", help="folder to write calibration.hpp/.md into")
+    args = ap.parse_args(argv)
+    src = Path(args.source)
+    if not (src / "quasi_steady.hpp").is_file():
+        raise SystemExit(f"wriggle calibrate: {src} is not the wing_aero source folder (run from the repository root "
+                         "or pass --source)")
+    command = "python -m wriggle.calibrate"
+    t0 = time.perf_counter()
+    print("1. hinge stiffness for a peak passive pitch of 52.5 deg at hover")
+    k_h, Phi0, beat = tune_hinge()
+    print(f"   k_h = {k_h:.5e} N m/rad, Phi_0 = {Phi0 / DEG:.4f} deg")
+    print("2. eq. (6) over the grid")
+    rows = cycle_averages(grid_points(Phi0), k_h, progress=print)
+    const, quality = fit_eq6(rows, Phi0, weight())
+    for k, v in const.items():
+        print(f"   {k} = {v:.6e}")
+    for name, q in quality.items():
+        print(f"   {name}: R^2 = {q['r2']:.5f}, largest residual {q['max_rel_to_range'] * 100:.2f} % of the largest value")
+    print("3. convergence at Phi_0")
+    conv = convergence(Phi0, k_h)
+    for n, h, lift, rel, psi in conv:
+        print(f"   strips {n:3d}, step {h:g} s: lift {lift * 1e3:.5f} mN ({rel * 100:+.3f} %)")
+    seconds = time.perf_counter() - t0
+    write_header(src / "calibration.hpp", k_h, Phi0, const, command)
+    write_report(src / "calibration.md", k_h, Phi0, beat, const, quality, rows, conv, command, seconds)
+    print(f"wrote {src / 'calibration.hpp'} and {src / 'calibration.md'} ({seconds:.0f} s); rebuild to use them")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,130 @@
+"""Prescribed wingbeats through the wing aerodynamics models (paper Sec. III, Figs. 5-6).
+
+The kinematics are those of PHYSICS.md section 4 and eq. (6):
+
+    phi_L,R(t)   = Phi_m + (Phi +- Phi_delta / 2) cos(2 pi f t)
+    theta_L(t)   = +Theta sin(2 pi f t),  theta_R(t) = -Theta sin(2 pi f t)
+
+"flat" is Theta = 0; "oval" mirrors the deviation between the wings so that one rises while
+the other falls (with theta > 0 tip up on each wing). The wing models integrate their passive
+pitch from psi = 0 at t = 0; cycle averages are taken after ``settle`` cycles, over windows of
+whole cycles.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .signals import harmonic, whole_cycles
+
+KINEMATIC_INPUTS = [f"{q}_{s}" for s in ("left", "right")
+                    for q in ("phi", "dphi", "ddphi", "theta", "dtheta", "ddtheta")]
+LOADS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
+FLAPPING_FREQUENCY = 120.0  # Hz [paper]
+DEG = 180.0 / math.pi
+
+
+def wing_kinematics(t, f, Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0):
+    """The 12 kinematic inputs (KINEMATIC_INPUTS order) at time t (scalar or array)."""
+    w = 2.0 * math.pi * f
+    c, s = np.cos(w * t), np.sin(w * t)
+    out = []
+    for amp, dev in ((Phi + 0.5 * Phi_delta, Theta), (Phi - 0.5 * Phi_delta, -Theta)):
+        out += [Phi_m + amp * c, -amp * w * s, -amp * w * w * c, dev * s, dev * w * c, -dev * w * w * s]
+    return np.array(out)
+
+
+@dataclass
+class Wingbeat:
+    f: float
+    step: float
+    time: np.ndarray
+    series: dict = field(repr=False)
+    window: slice = field(default_factory=lambda: slice(None))  # averaging window (whole cycles)
+
+    def mean(self, name):
+        return float(np.mean(self.series[name][self.window]))
+
+    def peak(self, name):
+        return float(np.max(np.abs(self.series[name][self.window])))
+
+    def first_harmonic(self, name):
+        return harmonic(self.time[self.window], self.series[name][self.window], self.f)
+
+
+def run(Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, f=FLAPPING_FREQUENCY, settle=9, average=3, step=1e-4,
+        model="WingAeroQuasiSteady", parameters=None, record=LOADS + ("lift_left", "lift_right", "psi_left",
+                                                                       "psi_right")):
+    """Drives a wing model (a class of wriggle._models) with prescribed kinematics; returns the
+    recorded outputs, sampled at the communication points with the inputs of that instant."""
+    from . import _models
+
+    cls = getattr(_models, model)
+    m = cls()
+    for k, v in (parameters or {}).items():
+        m.set(k, v)
+    names = [r for r in record if any(v["name"] == r for v in cls.variables())]
+    vin = np.array([cls.vr(n) for n in KINEMATIC_INPUTS], dtype=np.uint32)
+    vcyc = np.array([cls.vr(n) for n in ("Phi", "Phi_delta", "Phi_m")], dtype=np.uint32)
+    vout = np.array([cls.vr(n) for n in names], dtype=np.uint32)
+    ncyc, nwin = whole_cycles(f, average / f, step)
+    _, nset = whole_cycles(f, settle / f, step)
+    n = nset + nwin
+    t = np.arange(n + 1) * step
+    kin = wing_kinematics(t, f, Phi, Phi_delta, Phi_m, Theta)
+    m.set_real(vcyc, np.array([Phi, Phi_delta, Phi_m]))
+    m.set_real(vin, kin[:, 0].copy())
+    m.initialize()
+    out = np.empty((n + 1, len(names)))
+    for i in range(n + 1):
+        m.set_real(vin, kin[:, i].copy())
+        out[i] = m.get_real(vout)
+        if i < n:
+            m.do_step(t[i], step)
+    return Wingbeat(f, step, t, {k: out[:, j] for j, k in enumerate(names)}, slice(nset, n))
+
+
+def phase_difference_deg(a, b):
+    """Phase of harmonic a minus that of b, in (-180, 180] deg."""
+    d = math.degrees(np.angle(a) - np.angle(b))
+    return (d + 180.0) % 360.0 - 180.0
+
+
+def plot_wingbeats(beats, path, title):
+    """Figs. 5-6 style: one wingbeat of kinematics (top) and roll / pitch torques (bottom),
+    with each torque's first harmonic dashed. beats: {label: Wingbeat}."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, len(beats), figsize=(6.5 * len(beats), 7), sharex=True, squeeze=False,
+                             constrained_layout=True)
+    for col, (label, b) in enumerate(beats.items()):
+        per = int(round(1.0 / (b.f * b.step)))
+        k = slice(b.window.stop - per, b.window.stop + 1)
+        phase = (b.time[k] - b.time[k][0]) * b.f * 360.0
+        top, bottom = axes[0, col], axes[1, col]
+        for name, style, text in (("phi_left", "-", "stroke phi"), ("theta_left", "-", "deviation theta"),
+                                  ("psi_left", "-", "pitch psi (passive)"), ("theta_right", ":", "theta, right wing")):
+            top.plot(phase, b.series[name][k] * DEG, style, label=text)
+        top.set_ylabel("left wing angles (deg)")
+        top.set_title(label, fontsize=10)
+        top.legend(fontsize=8, loc="upper right")
+        top.grid(alpha=0.3)
+        for name, color, text in (("torque_x", "tab:red", "roll"), ("torque_y", "tab:green", "pitch")):
+            y = b.series[name][k]
+            A = b.first_harmonic(name)
+            fit = np.real(A * np.exp(2j * math.pi * b.f * b.time[k]))
+            bottom.plot(phase, y * 1e6, color=color, label=f"{text} torque")
+            bottom.plot(phase, fit * 1e6, "--", color=color,
+                        label=f"{text} 1st harmonic: {abs(A) * 1e6:.2f} uN m, {math.degrees(np.angle(A)):.0f} deg")
+        bottom.set_xlabel("phase of the wingbeat (deg)")
+        bottom.set_ylabel("torque about the CM (uN m)")
+        bottom.legend(fontsize=8, loc="upper right")
+        bottom.grid(alpha=0.3)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
