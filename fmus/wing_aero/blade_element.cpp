@@ -105,6 +105,8 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
     const double C_am = -kPi * rho * ah * ah * ah * ah / 8.0 * dw_s * dr;
 
     out.force += (F_tr + F_rd + F_am) * f.n;
+    out.roll_from_lift += ((axis_point + y_cp * f.c).y() * F_tr + (axis_point + 0.75 * ci * f.c).y() * F_rd +
+                           (axis_point + y_h * f.c).y() * F_am) * f.n.z();
     out.torque += (axis_point + y_cp * f.c).cross(F_tr * f.n) +
                   (axis_point + 0.75 * ci * f.c).cross(F_rd * f.n) +
                   (axis_point + y_h * f.c).cross(F_am * f.n) + C_am * f.s;

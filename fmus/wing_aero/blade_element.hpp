@@ -30,6 +30,7 @@ struct WingLoads {
   double hinge_moment = 0.0;  // aerodynamic moment about the pitch axis (translational,
                               // rotational damping, added mass), N m
   double translational_moment = 0.0, damping_moment = 0.0, added_mass_moment = 0.0;
+  double roll_from_lift = 0.0;  // the part sum(y F_z) of torque.x(): roll of the vertical forces
 };
 
 // Geometry and aerodynamic constants of a wing, and its strips (trivially copyable).

@@ -91,6 +91,7 @@ void WingAeroQuasiSteady::outputs_from(const WingKinematics& left, const WingKin
   torque_x = L.torque.x() - R.torque.x();
   torque_y = L.torque.y() + R.torque.y();
   torque_z = L.torque.z() - R.torque.z();
+  torque_x_lift = L.roll_from_lift - R.roll_from_lift;
   lift_left = L.force.z();
   lift_right = R.force.z();
   lift = force_z;

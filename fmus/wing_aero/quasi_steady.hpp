@@ -33,6 +33,7 @@ struct WingAeroQuasiSteady {
   double lift, lift_left, lift_right;   // body-z force, N
   double psi_left, psi_right, dpsi_left, dpsi_right;
   double hinge_moment_left, hinge_moment_right;  // aerodynamic moment about each pitch axis
+  double torque_x_lift;         // part of torque_x from the vertical forces, sum of y F_z
 
   // ---- state
   BladeElementWing wing;            // geometry, derived at initialize()

@@ -83,6 +83,9 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
         "aerodynamic moment about the left pitch axis (translational + damping + added mass)", true);
     out("hinge_moment_right", &M::hinge_moment_right, "N.m",
         "aerodynamic moment about the right pitch axis (translational + damping + added mass)", true);
+    out("torque_x_lift", &M::torque_x_lift, "N.m",
+        "part of torque_x from the wings' vertical forces (sum of y F_z); the rest, torque_x - torque_x_lift, "
+        "comes mainly from lift tilted sideways by the stroke deviation, acting root_z above the CM", true);
     return t;
   }();
   return table;

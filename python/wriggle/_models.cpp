@@ -43,6 +43,7 @@ PYBIND11_MODULE(_models, m) {
             d["translational_moment"] = l.translational_moment;
             d["damping_moment"] = l.damping_moment;
             d["added_mass_moment"] = l.added_mass_moment;
+            d["roll_from_lift"] = l.roll_from_lift;
             return d;
           },
           py::arg("kinematics"), py::arg("psi"), py::arg("dpsi"), py::arg("ddpsi"),
