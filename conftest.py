@@ -12,6 +12,15 @@ from wriggle.fmi import Fmu
 # FMI layer, e.g. state round trips). A new FMU adds its entry here.
 EXERCISE_INPUTS = {
     "RigidBody": {"torque_x": 2e-7, "torque_y": -1e-7, "torque_z": 3e-8, "force_z": 9e-4, "force_x": 1e-5},
+    # wings at rest (inputs held constant are then consistent with the model's Taylor
+    # extrapolation of the stroke within a step); the pitch swings from EXERCISE_PARAMETERS
+    "WingAeroQuasiSteady": {"phi_left": 0.1, "theta_left": 0.05, "phi_right": -0.2, "theta_right": 0.1},
+    "WingAeroStrokeAveraged": {"Phi": 0.55, "Phi_delta": 0.1, "Phi_m": -0.05},
+}
+
+# Per FMU: parameters set before initialization by the same tests.
+EXERCISE_PARAMETERS = {
+    "WingAeroQuasiSteady": {"psi0_left": 0.6, "psi0_right": -0.4},
 }
 
 

@@ -15,7 +15,7 @@ import wriggle
 from wriggle import _models
 from wriggle.fmi import FmuError
 
-from conftest import EXERCISE_INPUTS
+from conftest import EXERCISE_INPUTS, EXERCISE_PARAMETERS
 
 H = 1e-4
 
@@ -54,9 +54,19 @@ def test_model_description_is_the_code_table(fmu_name):
 
 def _exercised(open_fmu, name, **kw):
     f = open_fmu(name, **kw)
-    f.initialize()
+    f.initialize(**EXERCISE_PARAMETERS.get(name, {}))
     f.set(**EXERCISE_INPUTS.get(name, {}))
     return f
+
+
+def _exercised_model(name):
+    m = model_class(name)()
+    for k, v in EXERCISE_PARAMETERS.get(name, {}).items():
+        m.set(k, v)
+    for k, v in EXERCISE_INPUTS.get(name, {}).items():
+        m.set(k, v)
+    m.initialize()
+    return m
 
 
 def test_do_step_before_initialization_is_an_error(fmu_name, open_fmu):
@@ -191,7 +201,7 @@ def test_fmu_state_restore_continues_bit_for_bit(fmu_name, open_fmu):
     # serialized, and restored into a fresh instance
     blob = f.slave.serializeFMUstate(state)
     g = open_fmu(fmu_name)
-    g.initialize()
+    g.initialize(**EXERCISE_PARAMETERS.get(fmu_name, {}))
     restored = g.slave.deSerializeFMUstate(blob)
     g.slave.setFMUstate(restored)
     g.time = t_saved
@@ -235,10 +245,7 @@ def test_serialized_state_of_another_model_version_is_refused(fmu_name, open_fmu
 
 def test_fmu_and_python_module_step_identically(fmu_name, open_fmu):
     f = _exercised(open_fmu, fmu_name)
-    m = model_class(fmu_name)()
-    for k, v in EXERCISE_INPUTS.get(fmu_name, {}).items():
-        m.set(k, v)
-    m.initialize()
+    m = _exercised_model(fmu_name)
     outs = [v for v in f.md.modelVariables if v.causality == "output" and v.type == "Real"]
     vrs = np.array([v.valueReference for v in outs], dtype=np.uint32)
     a, b = [], []
@@ -252,10 +259,7 @@ def test_fmu_and_python_module_step_identically(fmu_name, open_fmu):
 
 def test_python_module_serialize_round_trip(fmu_name):
     cls = model_class(fmu_name)
-    m = cls()
-    for k, v in EXERCISE_INPUTS.get(fmu_name, {}).items():
-        m.set(k, v)
-    m.initialize()
+    m = _exercised_model(fmu_name)
     for i in range(100):
         m.do_step(i * H, H)
     blob = m.serialize()
@@ -295,28 +299,32 @@ def test_libcosim_loads_and_steps(fmu_name):
     assert ex.status().current_time == int(0.01 * 1e9)
 
 
-@pytest.mark.parametrize("h", [1e-3, 2.5e-4, 5e-5])
-def test_any_communication_step_size(fmu_name, h):
-    """A long step is split into equal internal steps no longer than max_internal_step, a
-    short one is taken as it is: after 0.01 s, steps of h and of 0.1 ms agree to 1e-9
-    relative (1e-3 is ten internal steps of 1e-4, equal to rounding; 2.5e-4 is three of
-    0.833e-4 and 5e-5 one of 5e-5, which differ from 1e-4 by the O(h^4) truncation error
-    of the models' fixed-step integrators, ~1e-12 here)."""
+def _final_outputs(fmu_name, step, t_end=0.01):
     cls = model_class(fmu_name)
     outs = np.array([t["vr"] for t in cls.variables() if t["causality"] == "output" and t["type"] == "Real"],
                     dtype=np.uint32)
+    m = _exercised_model(fmu_name)
+    n = int(round(t_end / step))
+    for i in range(n):
+        m.do_step(i * step, step)
+    assert m.time == pytest.approx(t_end, abs=1e-15)
+    return m.get_real(outs)
 
-    def final(step, t_end=0.01):
-        m = cls()
-        for k, v in EXERCISE_INPUTS.get(fmu_name, {}).items():
-            m.set(k, v)
-        m.initialize()
-        n = int(round(t_end / step))
-        for i in range(n):
-            m.do_step(i * step, step)
-        return m.get_real(outs), m.time
 
-    ref, t_ref = final(1e-4)
-    got, t_got = final(h)
-    assert t_got == pytest.approx(t_ref, abs=1e-15)
-    np.testing.assert_allclose(got, ref, rtol=1e-9, atol=1e-15)
+def test_long_step_is_split_into_internal_steps(fmu_name):
+    """A 1 ms communication step is ten internal steps of 0.1 ms: after 0.01 s it agrees with
+    0.1 ms communication steps to rounding (1e-9 relative)."""
+    np.testing.assert_allclose(_final_outputs(fmu_name, 1e-3), _final_outputs(fmu_name, 1e-4),
+                               rtol=1e-9, atol=1e-15)
+
+
+@pytest.mark.parametrize("h", [2.5e-4, 5e-5])
+def test_any_communication_step_size_converges(fmu_name, h):
+    """2.5e-4 (three internal steps of 0.083 ms) and 5e-5 (one of 0.05 ms) are both finer
+    internally than the 0.1 ms default, so each is at least as close to a 0.01 ms reference
+    as the default is (the fixed-step integrators converge; slack of 1e-12 absolute for
+    outputs the default already gets to rounding)."""
+    ref = _final_outputs(fmu_name, 1e-5)
+    err_default = np.abs(_final_outputs(fmu_name, 1e-4) - ref)
+    err = np.abs(_final_outputs(fmu_name, h) - ref)
+    assert np.all(err <= err_default * 1.0001 + 1e-12 * np.maximum(np.abs(ref), 1e-3))

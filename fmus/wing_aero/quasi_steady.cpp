@@ -44,35 +44,37 @@ void WingAeroQuasiSteady::begin_step(double t, double) {
   kin0[1] = input_kinematics(1);
 }
 
-WingKinematics WingAeroQuasiSteady::kinematics_at(int w, double t) const {
+WingKinematics WingAeroQuasiSteady::kinematics_at(int w, double s) const {
   const WingKinematics& k = kin0[w];
-  const double s = t - t0;
   return {k.phi + s * (k.dphi + 0.5 * s * k.ddphi), k.dphi + s * k.ddphi, k.ddphi,
           k.theta + s * (k.dtheta + 0.5 * s * k.ddtheta), k.dtheta + s * k.ddtheta, k.ddtheta};
 }
 
-void WingAeroQuasiSteady::rhs(double t, const double* s, double* ds) const {
+void WingAeroQuasiSteady::rhs(double tau, const double* s, double* ds) const {
   for (int w = 0; w < 2; ++w) {
     ds[2 * w] = s[2 * w + 1];
-    ds[2 * w + 1] = wing.pitch_acceleration(kinematics_at(w, t), s[2 * w], s[2 * w + 1], hinge_stiffness);
+    ds[2 * w + 1] = wing.pitch_acceleration(kinematics_at(w, tau), s[2 * w], s[2 * w + 1], hinge_stiffness);
   }
 }
 
 std::string WingAeroQuasiSteady::step(double t, double h) {
+  // Time within the communication step; exactly 0 for its first internal step, so the
+  // result does not depend on how the master accumulates time.
+  const double tau = t - t0;
   double k1[4], k2[4], k3[4], k4[4], tmp[4];
-  rhs(t, x, k1);
+  rhs(tau, x, k1);
   for (int i = 0; i < 4; ++i) tmp[i] = x[i] + 0.5 * h * k1[i];
-  rhs(t + 0.5 * h, tmp, k2);
+  rhs(tau + 0.5 * h, tmp, k2);
   for (int i = 0; i < 4; ++i) tmp[i] = x[i] + 0.5 * h * k2[i];
-  rhs(t + 0.5 * h, tmp, k3);
+  rhs(tau + 0.5 * h, tmp, k3);
   for (int i = 0; i < 4; ++i) tmp[i] = x[i] + h * k3[i];
-  rhs(t + h, tmp, k4);
+  rhs(tau + h, tmp, k4);
   for (int i = 0; i < 4; ++i) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
   for (double xi : x)
     if (!std::isfinite(xi)) return "wing pitch state is no longer finite";
   if (std::fabs(x[0]) > 3.2 || std::fabs(x[2]) > 3.2)
     return "passive wing pitch exceeds 180 deg: the hinge is too soft for these kinematics";
-  outputs_from(kinematics_at(0, t + h), kinematics_at(1, t + h));
+  outputs_from(kinematics_at(0, tau + h), kinematics_at(1, tau + h));
   return {};
 }
 

@@ -47,14 +47,14 @@ struct WingAeroQuasiSteady {
   void update_outputs();
   double max_internal_step() const { return max_step; }
 
-  // Kinematics of wing w (0 left, 1 right) at time t within the communication step:
-  // second-order Taylor expansion from the step-start inputs, phi(t0 + s) = phi + dphi s +
-  // ddphi s^2 / 2 (likewise theta), so the stroke is not held piecewise constant.
-  WingKinematics kinematics_at(int w, double t) const;
+  // Kinematics of wing w (0 left, 1 right) at time s after the start of the communication
+  // step: second-order Taylor expansion from the step-start inputs, phi(t0 + s) = phi +
+  // dphi s + ddphi s^2 / 2 (likewise theta), so the stroke is not held piecewise constant.
+  WingKinematics kinematics_at(int w, double s) const;
   WingKinematics input_kinematics(int w) const;
 
  private:
-  void rhs(double t, const double* s, double* ds) const;
+  void rhs(double tau, const double* s, double* ds) const;
   void outputs_from(const WingKinematics& left, const WingKinematics& right);
 };
 

@@ -55,7 +55,7 @@ class Wingbeat:
 
 
 def run(Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, f=FLAPPING_FREQUENCY, settle=9, average=3, step=1e-4,
-        model="WingAeroQuasiSteady", parameters=None, record=LOADS + ("lift_left", "lift_right", "psi_left",
+        model="WingAeroQuasiSteady", parameters=None, record=LOADS + ("lift", "lift_left", "lift_right", "psi_left",
                                                                        "psi_right")):
     """Drives a wing model (a class of wriggle._models) with prescribed kinematics; returns the
     recorded outputs, sampled at the communication points with the inputs of that instant."""

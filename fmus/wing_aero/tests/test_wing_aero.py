@@ -1,0 +1,360 @@
+"""Wing aerodynamics FMUs: hover calibration, symmetry, oval kinematics, convergence, an
+independent numpy implementation of the strip equations, and eq. (6) against the
+quasi-steady model it was fitted to."""
+import math
+
+import numpy as np
+import pytest
+
+import wriggle
+from wriggle import _models, calibrate, wingbeat
+from wriggle.fmi import FmuError
+
+DEG = math.pi / 180
+QS = _models.WingAeroQuasiSteady
+PHI0 = _models.calibration["Phi0"]
+MG = calibrate.weight()
+
+
+@pytest.fixture(scope="module")
+def hover():
+    return wingbeat.run(PHI0)
+
+
+# ---------------------------------------------------------------- hover calibration
+
+def test_cycle_averaged_lift_at_phi0_carries_the_weight(hover):
+    """The calibration (calibration.hpp) is current: lift at Phi_0 = m g within 1 %."""
+    assert hover.mean("force_z") == pytest.approx(MG, rel=0.01)
+    assert hover.mean("lift") == hover.mean("force_z")
+
+
+def test_peak_passive_pitch_at_hover_is_plausible(hover):
+    """45-60 deg (PHYSICS.md sec. 5: RoboBee-class wings rotate passively to a peak pitch of
+    that order, i.e. a mid-stroke angle of attack of 30-45 deg, where C_L = 1.8 sin(2 alpha)
+    is within 15 % of its maximum). The hinge was tuned to 52.5 deg; both wings agree."""
+    psi = hover.peak("psi_left")
+    assert 45 * DEG <= psi <= 60 * DEG
+    assert psi == pytest.approx(52.5 * DEG, abs=0.05 * DEG)
+    assert hover.peak("psi_right") == psi
+
+
+def test_periodic_steady_state(hover):
+    """After the settling cycles the pitch motion repeats: the averaging window (3 cycles,
+    250 steps) against the 3 cycles before it (measured: 1.3e-6 rad apart)."""
+    w = hover.window
+    per = w.stop - w.start
+    psi = hover.series["psi_left"]
+    last, before = psi[w.stop - per:w.stop], psi[w.stop - 2 * per:w.stop - per]
+    assert np.max(np.abs(last - before)) < 1e-4 * np.max(np.abs(last))
+
+
+# ---------------------------------------------------------------- symmetry and oval kinematics
+
+def test_mirror_symmetric_flat_kinematics_give_no_roll_or_yaw(hover):
+    for name in ("torque_x", "torque_z", "force_y"):
+        assert np.max(np.abs(hover.series[name])) < 1e-18
+    assert np.max(np.abs(hover.series["torque_y"])) > 1e-6  # the flapping pitch torque is there
+
+
+@pytest.fixture(scope="module")
+def oval():
+    return {Th: wingbeat.run(PHI0, Theta=Th * DEG, record=wingbeat.LOADS + ("torque_x_lift",))
+            for Th in (7.5, 15.0)}
+
+
+def test_flat_roll_harmonic_is_below_one_percent_of_oval(hover, oval):
+    assert abs(hover.first_harmonic("torque_x")) < 0.01 * abs(oval[7.5].first_harmonic("torque_x"))
+
+
+def test_oval_roll_torque_grows_with_deviation(oval):
+    """The roll fundamental is of order 1 uN m at 7.5 deg and about doubles at 15 deg; the
+    deviation leaves the mean roll torque zero (the oval is symmetric over a cycle)."""
+    r7, r15 = abs(oval[7.5].first_harmonic("torque_x")), abs(oval[15.0].first_harmonic("torque_x"))
+    assert 0.3e-6 < r7 < 5e-6
+    assert 1.8 < r15 / r7 < 2.6
+    assert abs(oval[7.5].mean("torque_x")) < 1e-12
+
+
+def test_oval_roll_torque_has_a_quadrature_part_that_turns_the_body(oval):
+    """What drives the wriggle is the part of the roll fundamental in quadrature with the
+    pitch fundamental (yaw rate ~ sin of their phase difference). It is a sizeable fraction
+    of the roll fundamental and grows with the deviation."""
+    q = {}
+    for Th, b in oval.items():
+        r, p = b.first_harmonic("torque_x"), b.first_harmonic("torque_y")
+        q[Th] = abs(r) * abs(math.sin(math.radians(wingbeat.phase_difference_deg(r, p))))
+        assert q[Th] > 0.3 * abs(r)
+    assert q[15.0] > 1.8 * q[7.5]
+
+
+@pytest.mark.xfail(strict=True, reason="known deviation from the paper's Fig. 5, see fmus/wing_aero/README.md: "
+                   "about the CM the deviated wings' sideways-tilted lift adds a roll torque in phase with the "
+                   "pitch torque; the fundamental is measured at -29 deg from pitch, not 90 +- 15 deg")
+def test_oval_roll_fundamental_is_90_degrees_from_pitch_as_in_the_paper(oval):
+    b = oval[7.5]
+    d = wingbeat.phase_difference_deg(b.first_harmonic("torque_x"), b.first_harmonic("torque_y"))
+    assert abs(abs(d) - 90) <= 15
+
+
+# ---------------------------------------------------------------- convergence
+
+@pytest.mark.parametrize("change", [{"n_strips": 40}, {"max_step": 5e-5}])
+def test_convergence_of_mean_lift(hover, change):
+    """Doubling the strip count (20 -> 40) or halving the internal step (0.1 -> 0.05 ms)
+    changes the mean lift at Phi_0 by less than 0.5 %."""
+    finer = wingbeat.run(PHI0, parameters=change)
+    assert finer.mean("force_z") == pytest.approx(hover.mean("force_z"), rel=0.005)
+
+
+# ---------------------------------------------------------------- independent numpy implementation
+
+def _rot(axis, a):
+    c, s = math.cos(a), math.sin(a)
+    if axis == "x":
+        return np.array([[1, 0, 0], [0, c, -s], [0, s, c]]), np.array([[0, 0, 0], [0, -s, -c], [0, c, -s]])
+    if axis == "y":
+        return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]), np.array([[-s, 0, c], [0, 0, 0], [-c, 0, -s]])
+    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]), np.array([[-s, -c, 0], [c, -s, 0], [0, 0, 0]])
+
+
+def _ddrot(axis, a):
+    """Second derivative of the elementary rotation: minus the rotation's 2x2 block."""
+    R, _ = _rot(axis, a)
+    D = -R.copy()
+    i = "xyz".index(axis)
+    D[i, :] = 0
+    D[:, i] = 0
+    return D
+
+
+def _wing_R(q, dq, ddq):
+    """R = Rz(-phi) Rx(theta) Ry(psi) and its first two time derivatives, by the product rule
+    over the three elementary rotations (not the angular-velocity sum the C++ uses)."""
+    axes = ("z", "x", "y")
+    sign = (-1.0, 1.0, 1.0)
+    R = [_rot(ax, s * a)[0] for ax, s, a in zip(axes, sign, q)]
+    dR = [_rot(ax, s * a)[1] * s * da for ax, s, a, da in zip(axes, sign, q, dq)]
+    ddR = [_ddrot(ax, s * a) * (s * da) ** 2 + _rot(ax, s * a)[1] * s * dda
+           for ax, s, a, da, dda in zip(axes, sign, q, dq, ddq)]
+    A, B, C = R
+    dA, dB, dC = dR
+    ddA, ddB, ddC = ddR
+    Rw = A @ B @ C
+    dRw = dA @ B @ C + A @ dB @ C + A @ B @ dC
+    ddRw = (ddA @ B @ C + A @ ddB @ C + A @ B @ ddC
+            + 2 * (dA @ dB @ C + dA @ B @ dC + A @ dB @ dC))
+    return Rw, dRw, ddRw
+
+
+def _vee(M):
+    S = 0.5 * (M - M.T)
+    return np.array([S[2, 1], S[0, 2], S[1, 0]])
+
+
+def numpy_wing_loads(p, kin, psi, dpsi, ddpsi):
+    """Eqs. of PHYSICS.md sec. 5 for the canonical (left) wing, written independently:
+    velocities and accelerations of material points from R, dR/dt, d2R/dt2."""
+    phi, dphi, ddphi, th, dth, ddth = kin
+    R, dR, ddR = _wing_R((phi, th, psi), (dphi, dth, dpsi), (ddphi, ddth, ddpsi))
+    s0, c0, n0 = np.array([0, 1.0, 0]), np.array([0, 0, -1.0]), np.array([-1.0, 0, 0])
+    s, cvec, n = R @ s0, R @ c0, R @ n0
+    Om = _vee(dR @ R.T)
+    dOm = _vee(ddR @ R.T + dR @ dR.T)
+    root = np.array([0.0, p["root_offset"], p["root_z"]])
+    rho = p["rho"]
+    N, L, cbar = p["n_strips"], p["wing_length"], p["mean_chord"]
+    dr = L / N
+    force, torque, hinge = np.zeros(3), np.zeros(3), 0.0
+    for i in range(N):
+        r = (i + 0.5) * dr
+        x = 2 * r / L - 1
+        c = 4 * cbar / math.pi * math.sqrt(1 - x * x)
+        P0 = r * s0
+        v = dR @ P0
+        vc, vn = v @ cvec, v @ n
+        alpha = math.atan2(abs(vn), abs(vc))
+        CL = p["CL_max"] * math.sin(2 * alpha)
+        CD = (p["CD_90"] + p["CD_0"]) / 2 - (p["CD_90"] - p["CD_0"]) / 2 * math.cos(2 * alpha)
+        F_tr = -math.copysign(1.0, vn) * 0.5 * rho * (vc ** 2 + vn ** 2) * (CL * math.cos(alpha) + CD * math.sin(alpha)) * c * dr
+        d_cp = (p["cop_slope"] * alpha / math.pi + p["cop_offset"]) * c
+        y_cp = d_cp if vc <= 0 else c - d_cp
+        w_s = Om @ s
+        q = -0.5 * rho * p["C_rd"] * w_s * abs(w_s)
+        F_rd, M_rd = q * c ** 3 / 3 * dr, q * c ** 4 / 4 * dr
+        # added mass: normal velocity W of the mid-chord material point, differentiated
+        Q0 = P0 + 0.5 * c * c0
+        W_dot = (dR @ n0) @ (dR @ Q0) + n @ (ddR @ Q0)
+        a = 0.5 * c
+        F_am = -math.pi * rho * a * a * W_dot * dr
+        C_am = -math.pi * rho * a ** 4 / 8 * (dOm @ s) * dr
+        for F, y in ((F_tr, y_cp), (F_rd, 0.75 * c), (F_am, 0.5 * c)):
+            point = root + R @ (P0 + y * c0)
+            force += F * n
+            torque += np.cross(point, F * n)
+        torque += C_am * s
+        hinge += y_cp * F_tr + M_rd + 0.5 * c * F_am + C_am
+    return force, torque, hinge
+
+
+def numpy_pitch_residual(p, kin, psi, dpsi, ddpsi, hinge_aero):
+    """s . dH/dt - (aerodynamic + hinge moments about the pitch axis): zero for the right ddpsi.
+    H is the wing's angular momentum about its (fixed) root, from its inertia tensor."""
+    phi, dphi, ddphi, th, dth, ddth = kin
+    R, dR, ddR = _wing_R((phi, th, psi), (dphi, dth, dpsi), (ddphi, ddth, ddpsi))
+    N, L, cbar = p["n_strips"], p["wing_length"], p["mean_chord"]
+    dr = L / N
+    r = (np.arange(N) + 0.5) * dr
+    c = 4 * cbar / math.pi * np.sqrt(1 - (2 * r / L - 1) ** 2)
+    sigma = p["wing_mass"] / np.sum(c * dr)
+    # points (0, r, -y), y in [0, c]: exact chordwise moments
+    m0, m1, m2 = sigma * c * dr, sigma * c ** 2 / 2 * dr, sigma * c ** 3 / 3 * dr
+    Iyy_r2 = np.sum(m0 * r * r)
+    I0 = np.array([[np.sum(m0 * r * r) + np.sum(m2), 0, 0],
+                   [0, np.sum(m2), np.sum(m1 * r)],
+                   [0, np.sum(m1 * r), Iyy_r2]])
+    Om = _vee(dR @ R.T)
+    dOm = _vee(ddR @ R.T + dR @ dR.T)
+    w_body = R.T @ Om
+    dw_body = dR.T @ Om + R.T @ dOm
+    dH = dR @ (I0 @ w_body) + R @ (I0 @ dw_body)
+    s = R @ np.array([0, 1.0, 0])
+    return s @ dH - (hinge_aero - p["hinge_stiffness"] * psi)
+
+
+@pytest.fixture(scope="module")
+def qs_model():
+    m = QS()
+    m.initialize()
+    params = {v["name"]: m.get(v["name"]) for v in QS.variables() if v["causality"] == "parameter"}
+    params["n_strips"] = int(params["n_strips"])
+    return m, params
+
+
+def test_strip_equations_agree_with_numpy_reference(qs_model):
+    """Oval kinematics and a prescribed pitch trajectory over a wingbeat: force, torque and
+    hinge moment agree with the independent numpy implementation to 1e-9 relative (both
+    double precision; the two differ in formulation, so only rounding separates them,
+    measured 5e-15)."""
+    m, p = qs_model
+    f, w = 120.0, 2 * math.pi * 120.0
+    worst = 0.0
+    for t in np.linspace(0, 1 / f, 37, endpoint=False):
+        kin = wingbeat.wing_kinematics(t, f, 0.6, 0.1, 0.05, 7.5 * DEG)[:6]
+        psi, dpsi, ddpsi = 0.9 * math.sin(w * t + 0.4), 0.9 * w * math.cos(w * t + 0.4), -0.9 * w * w * math.sin(w * t + 0.4)
+        ref_f, ref_t, ref_h = numpy_wing_loads(p, kin, psi, dpsi, ddpsi)
+        got = m.wing_loads(list(kin), psi, dpsi, ddpsi)
+        for a, b in ((np.array(got["force"]), ref_f), (np.array(got["torque"]), ref_t),
+                     (np.array([got["hinge_moment"]]), np.array([ref_h]))):
+            scale = np.max(np.abs(b))
+            worst = max(worst, np.max(np.abs(a - b)) / scale)
+    assert worst < 1e-9
+
+
+def test_pitch_acceleration_satisfies_the_wing_equation_of_motion(qs_model):
+    """The C++ hinge equation (added mass solved for, inertial coupling in wing axes) against
+    Euler's equation s . dH/dt = M written with the wing's inertia tensor in numpy."""
+    m, p = qs_model
+    f, w = 120.0, 2 * math.pi * 120.0
+    for t in np.linspace(0, 1 / f, 11, endpoint=False):
+        kin = list(wingbeat.wing_kinematics(t, f, 0.6, 0.1, 0.05, 7.5 * DEG)[:6])
+        psi, dpsi = 0.7 * math.sin(w * t - 0.3), 0.7 * w * math.cos(w * t - 0.3)
+        dd = m.pitch_acceleration(kin, psi, dpsi)
+        _, _, hinge = numpy_wing_loads(p, kin, psi, dpsi, dd)
+        res = numpy_pitch_residual(p, kin, psi, dpsi, dd, hinge)
+        scale = p["hinge_stiffness"] * 1.0  # moments of order k_h x 1 rad
+        assert abs(res) < 1e-9 * scale
+
+
+# ---------------------------------------------------------------- eq. (6) against the quasi-steady model
+
+def test_stroke_averaged_model_matches_quasi_steady_over_the_calibrated_range():
+    """At points inside the calibrated range (Phi_0 +- 7.5 deg, |Phi_delta|, |Phi_m| <= 10 deg)
+    but off the fitting grid, the stroke-averaged FMU's lift and torques agree with the cycle
+    averages of the quasi-steady model within 5 % of each output's largest value over the
+    range (torques pass through zero, so a pointwise ratio would be meaningless there; the
+    fit's own residuals are 1-4 %, calibration.md)."""
+    rng = np.random.default_rng(7)
+    pts = [(PHI0 + rng.uniform(-7.5, 7.5) * DEG, rng.uniform(-10, 10) * DEG, rng.uniform(-10, 10) * DEG)
+           for _ in range(8)]
+    pts += [(PHI0 + 7.5 * DEG, 10 * DEG, 10 * DEG), (PHI0 - 7.5 * DEG, -10 * DEG, 10 * DEG)]
+    qs = calibrate.cycle_averages(pts, _models.calibration["hinge_stiffness"])
+    scale = np.max(np.abs(qs[:, 3:]), axis=0)
+    for (P, d, mm), row in zip(pts, qs):
+        sa = wingbeat.run(P, d, mm, model="WingAeroStrokeAveraged", settle=0, average=1)
+        got = np.array([sa.mean("force_z"), sa.mean("torque_x"), sa.mean("torque_y")])
+        assert np.all(np.abs(got - row[3:]) <= 0.05 * scale), (P / DEG, d / DEG, mm / DEG, got, row[3:])
+
+
+def test_stroke_averaged_torque_sizes():
+    """PHYSICS.md sec. 6: torques of order 1 uN m for Phi_delta, Phi_m of order 10 deg."""
+    m = _models.WingAeroStrokeAveraged()
+    m.set("Phi", PHI0)
+    m.set("Phi_delta", 10 * DEG)
+    m.set("Phi_m", 10 * DEG)
+    m.initialize()
+    assert 0.3e-6 < abs(m.get("torque_x")) < 5e-6
+    assert 0.3e-6 < abs(m.get("torque_y")) < 5e-6
+    assert m.get("force_z") == pytest.approx(MG + _models.calibration["alpha_l"] * 0.0, rel=1e-12)
+
+
+def test_both_models_share_the_connection_interface():
+    qs = {v["name"]: v for v in QS.variables()}
+    sa = {v["name"]: v for v in _models.WingAeroStrokeAveraged.variables()}
+    inputs = [n for n, v in qs.items() if v["causality"] == "input"]
+    assert inputs == [n for n, v in sa.items() if v["causality"] == "input"]
+    assert set(wingbeat.KINEMATIC_INPUTS + ["Phi", "Phi_delta", "Phi_m"]) == set(inputs)
+    for out in wingbeat.LOADS + ("lift",):
+        assert qs[out]["causality"] == sa[out]["causality"] == "output"
+        assert qs[out]["unit"] == sa[out]["unit"]
+
+
+# ---------------------------------------------------------------- through the FMU
+
+def test_quasi_steady_fmu_is_stable_and_periodic_at_0_1_ms(open_fmu):
+    """30 wingbeats through fmpy at 0.1 ms communication steps: the pitch motion settles into
+    the same periodic motion as the Python module (bit for bit) and stays bounded."""
+    f = open_fmu("WingAeroQuasiSteady")
+    vin = [f.vr(n) for n in wingbeat.KINEMATIC_INPUTS]
+    h, n = 1e-4, 2500
+    kin = wingbeat.wing_kinematics(np.arange(n + 1) * h, 120.0, PHI0, 0.0, 0.0, 7.5 * DEG)
+    f.slave.setReal(vin, list(kin[:, 0]))
+    f.initialize()
+    psi = []
+    for i in range(n):
+        f.slave.setReal(vin, list(kin[:, i]))
+        psi.append(f.get("psi_left"))
+        f.step(h)
+    psi = np.array(psi)
+    assert np.max(np.abs(psi)) < 80 * DEG
+    per = 250  # 3 cycles
+    assert np.max(np.abs(psi[-per:] - psi[-2 * per:-per])) < 1e-4
+    ref = wingbeat.run(PHI0, Theta=7.5 * DEG, settle=27, average=3)
+    np.testing.assert_array_equal(psi, ref.series["psi_left"][:n])
+
+
+@pytest.mark.parametrize("name,value,message", [
+    ("mean_chord", 0.0, "outside its valid range"),
+    ("mean_chord", -1e-3, "outside its valid range"),
+    ("wing_length", 0.0, "outside its valid range"),
+    ("hinge_stiffness", 0.0, "outside its valid range"),
+    ("hinge_stiffness", -1e-6, "outside its valid range"),
+    ("phi_left", math.nan, "must be finite"),
+    ("ddtheta_right", math.inf, "must be finite"),
+    ("dphi_right", -math.inf, "must be finite"),
+])
+def test_bad_parameters_and_kinematics_are_errors(open_fmu, name, value, message):
+    f = open_fmu("WingAeroQuasiSteady")
+    with pytest.raises(FmuError, match=message):
+        f.set(**{name: value})
+    assert name in f.last_error()
+
+
+def test_too_soft_hinge_is_an_error_not_a_nan(open_fmu):
+    f = open_fmu("WingAeroQuasiSteady")
+    f.initialize(hinge_stiffness=1e-9)
+    vin = [f.vr(n) for n in wingbeat.KINEMATIC_INPUTS]
+    with pytest.raises(FmuError, match="pitch exceeds 180 deg|no longer finite"):
+        for i in range(2000):
+            f.slave.setReal(vin, list(wingbeat.wing_kinematics(i * 1e-4, 120.0, 1.0)))
+            f.step(1e-4)
