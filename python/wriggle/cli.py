@@ -1,6 +1,8 @@
 """The ``wriggle`` command line.
 
     wriggle kinematic [--out DIR]   the kinematic wriggle study of the paper's Fig. 3
+    wriggle wingbeat [--out DIR]    one wingbeat, flat and oval, through the wing models (Figs. 5-6)
+    wriggle calibrate               hinge stiffness, Phi_0 and the eq. (6) fit (writes calibration.hpp)
     wriggle fmus                    the FMUs this installation ships, with their paths
     wriggle validate [FMU ...]      fmpy's validation of shipped FMUs (or given files)
 
@@ -35,6 +37,49 @@ def _cmd_kinematic(args):
     print(f"\nwrote {out}/summary.csv, {out}/fig3_kinematics.png, {out}/fig3d_phase.png "
           f"and the time series ({time.perf_counter() - t0:.1f} s)")
     return 0
+
+
+def _cmd_wingbeat(args):
+    from . import _models, wingbeat
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    Phi0 = _models.calibration["Phi0"]
+    deg = math.pi / 180
+    beats = {}
+    print(f"Wingbeats at 120 Hz, Phi_0 = {Phi0 / deg:.2f} deg, WingAeroQuasiSteady at 0.1 ms")
+    print(f"{'kinematics':22s} {'lift':>8s} {'peak psi':>9s} {'roll 1st':>9s} {'pitch 1st':>9s} {'roll-pitch':>10s} "
+          f"{'of y F_z':>9s}")
+    print(f"{'':22s} {'(mN)':>8s} {'(deg)':>9s} {'(uN m)':>9s} {'(uN m)':>9s} {'(deg)':>10s} {'(deg)':>9s}")
+    rows = []
+    for Th in args.deviation:
+        label = "flat" if Th == 0 else f"oval, deviation {Th:g} deg"
+        b = wingbeat.run(Phi0, Theta=Th * deg, record=wingbeat.LOADS + ("lift", "psi_left", "phi_left", "theta_left",
+                                                                         "theta_right", "torque_x_lift"))
+        beats[label] = b
+        r, p, rl = (b.first_harmonic(n) for n in ("torque_x", "torque_y", "torque_x_lift"))
+        d = wingbeat.phase_difference_deg(r, p) if abs(r) > 1e-12 else float("nan")
+        dl = wingbeat.phase_difference_deg(rl, p) if abs(rl) > 1e-12 else float("nan")
+        rows.append((Th, b.mean("lift"), b.peak("psi_left"), abs(r), abs(p), d, dl))
+        print(f"{label:22s} {b.mean('lift') * 1e3:8.4f} {b.peak('psi_left') / deg:9.2f} {abs(r) * 1e6:9.3f} "
+              f"{abs(p) * 1e6:9.3f} {d:10.1f} {dl:9.1f}")
+    with open(out / "wingbeat_summary.csv", "w") as f:
+        f.write("deviation_deg,mean_lift_N,peak_psi_rad,roll_first_harmonic_Nm,pitch_first_harmonic_Nm,"
+                "roll_minus_pitch_phase_deg,roll_of_vertical_forces_minus_pitch_phase_deg\n")
+        for row in rows:
+            f.write(",".join(repr(float(x)) for x in row) + "\n")
+    for label, b in beats.items():
+        name = "fig6_flat" if label == "flat" else f"fig5_oval_{label.split()[-2]}deg"
+        wingbeat.plot_wingbeats({label: b}, out / f"{name}.png",
+                                f"One wingbeat at Phi_0 = {Phi0 / deg:.1f} deg, 120 Hz: {label}")
+    print(f"\nwrote {out}/fig5_oval_*.png, {out}/fig6_flat.png and {out}/wingbeat_summary.csv")
+    return 0
+
+
+def _cmd_calibrate(args):
+    from . import calibrate
+
+    return calibrate.main(["--source", args.source])
 
 
 def _cmd_fmus(args):
@@ -77,6 +122,16 @@ def main(argv=None):
     p.add_argument("--engine", choices=["fmu", "model"], default="fmu",
                    help="fmu: the RigidBody FMU through fmpy; model: the same C++ class through wriggle._models")
     p.set_defaults(func=_cmd_kinematic)
+
+    p = sub.add_parser("wingbeat", help="one wingbeat of flat and oval kinematics (paper Figs. 5-6)")
+    p.add_argument("--out", default="results/wingbeat", help="output folder (default: %(default)s)")
+    p.add_argument("--deviation", type=float, nargs="+", default=[0.0, 7.5, 15.0],
+                   help="stroke deviation amplitudes in deg (default: 0 7.5 15)")
+    p.set_defaults(func=_cmd_wingbeat)
+
+    p = sub.add_parser("calibrate", help="calibrate the wing models (writes fmus/wing_aero/calibration.hpp)")
+    p.add_argument("--source", default="fmus/wing_aero", help="the wing_aero source folder (default: %(default)s)")
+    p.set_defaults(func=_cmd_calibrate)
 
     p = sub.add_parser("fmus", help="list the FMUs this installation ships")
     p.set_defaults(func=_cmd_fmus)
