@@ -43,6 +43,7 @@ include(cmake/WriggleFmu.cmake)
 
 add_subdirectory(fmus/rigid_body)
 add_subdirectory(fmus/wing_aero)
+add_subdirectory(fmus/controller)
 
 # The Python module of the same model classes (python/wriggle/_models.cpp lists them).
 get_property(_model_libs GLOBAL PROPERTY WRIGGLE_MODEL_LIBS)

@@ -1,5 +1,5 @@
 # wriggle_add_fmu(NAME <modelIdentifier> CLASS <C++ class> HEADER <header> README <file>
-#                 SOURCES <model sources...>)
+#                 SOURCES <model sources...> [INCLUDES <extra include folders...>])
 #
 # From one model class and its variable table, builds:
 #   <NAME>_model     static library of the physics (also linked into the Python module)
@@ -11,7 +11,7 @@ get_filename_component(WRIGGLE_COMMON_DIR ${WRIGGLE_COMMON_DIR} ABSOLUTE)
 set(WRIGGLE_FMI2_EXPORTS ${CMAKE_CURRENT_LIST_DIR}/fmi2_exports.map)
 
 function(wriggle_add_fmu)
-  cmake_parse_arguments(FMU "" "NAME;CLASS;HEADER;README" "SOURCES" ${ARGN})
+  cmake_parse_arguments(FMU "" "NAME;CLASS;HEADER;README" "SOURCES;INCLUDES" ${ARGN})
   foreach(arg NAME CLASS HEADER README SOURCES)
     if(NOT FMU_${arg})
       message(FATAL_ERROR "wriggle_add_fmu: ${arg} is required")
@@ -22,7 +22,7 @@ function(wriggle_add_fmu)
   get_filename_component(readme ${FMU_README} ABSOLUTE)
 
   add_library(${FMU_NAME}_model STATIC ${FMU_SOURCES})
-  target_include_directories(${FMU_NAME}_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${WRIGGLE_COMMON_DIR})
+  target_include_directories(${FMU_NAME}_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${WRIGGLE_COMMON_DIR} ${FMU_INCLUDES})
   target_link_libraries(${FMU_NAME}_model PUBLIC Eigen3::Eigen)
   set_property(GLOBAL APPEND PROPERTY WRIGGLE_MODEL_LIBS ${FMU_NAME}_model)
 

@@ -1,6 +1,7 @@
 // wriggle._models: the FMUs' model classes for Python, stepped by the same Runner as the FMUs.
 // A new FMU adds its header and one bind_model line here.
 #include "calibration.hpp"
+#include "controller.hpp"
 #include "pybind_model.hpp"
 #include "quasi_steady.hpp"
 #include "rigid_body.hpp"
@@ -25,6 +26,7 @@ PYBIND11_MODULE(_models, m) {
   cal["beta_2"] = wriggle::kBeta2;
   m.attr("calibration") = cal;
   wriggle::bind_model<wriggle::WingAeroStrokeAveraged>(m);
+  wriggle::bind_model<wriggle::FlightController>(m);
 
   // The blade-element core of one (canonical, left) wing, for tests and studies: loads for
   // prescribed kinematics and pitch state, and the pitch acceleration of the hinge equation.

@@ -1,0 +1,235 @@
+#include "controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace wriggle {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+double clip(double x, double lo, double hi) { return std::min(hi, std::max(lo, x)); }
+}  // namespace
+
+double FlightController::drive_gain_ratio() const {
+  const double r = flapping_frequency / piezo_natural_frequency;
+  return 1.0 / std::sqrt((1.0 - r * r) * (1.0 - r * r) + (2.0 * piezo_damping_ratio * r) * (2.0 * piezo_damping_ratio * r));
+}
+
+double FlightController::drive_phase_lag() const {
+  const double r = flapping_frequency / piezo_natural_frequency;
+  return std::atan2(2.0 * piezo_damping_ratio * r, 1.0 - r * r);
+}
+
+std::string FlightController::initialize() {
+  if (!(Phi_min < Phi_max)) return "Phi_min must be below Phi_max";
+  if (alpha_1 * Phi_min - beta_1 == 0.0 || alpha_2 * Phi_min - beta_2 == 0.0 ||
+      (alpha_1 * Phi_min - beta_1) * (alpha_1 * Phi_max - beta_1) <= 0.0 ||
+      (alpha_2 * Phi_min - beta_2) * (alpha_2 * Phi_max - beta_2) <= 0.0)
+    return "eq. (6) torque gains (alpha_i Phi - beta_i) change sign within [Phi_min, Phi_max]: the torque map "
+           "cannot be inverted there";
+  if (!(alpha_l > 0.0)) return "alpha_l must be positive (lift grows with the stroke amplitude)";
+  if (wriggle_stop_time < wriggle_start_time) return "wriggle_stop_time is before wriggle_start_time";
+  gain_K = Phi_nominal / (drive_nominal_amplitude * drive_gain_ratio());
+  int_roll = int_pitch = 0.0;
+  // altitude integrator trimmed for hover: the loop starts at thrust = m g, not at the
+  // feed-forward alone (the paper's flights start after a hover that trims the controller)
+  int_z = ki_altitude > 0.0 ? (1.0 - thrust_feedforward) * mass * g / ki_altitude : 0.0;
+  notch = Biquad{};
+  notch_primed = 0;
+  now = 0.0;
+  torque_cmd_x = torque_cmd_y = torque_cmd_z = 0.0;
+  thrust_cmd = mass * g;
+  roll_setpoint = pitch_setpoint = 0.0;
+  saturated = map_to_kinematics(thrust_cmd, 0.0, 0.0) ? 1 : 0;
+  // the actuator starts in its periodic steady state for the initial drive
+  for (int w = 0; w < 2; ++w) {
+    piezo[2 * w] = Phi_m + amp[w];
+    piezo[2 * w + 1] = 0.0;
+  }
+  update_outputs();
+  return {};
+}
+
+bool FlightController::map_to_kinematics(double thrust, double tau_x, double tau_y) {
+  bool sat = false;
+  double P = (thrust + beta_l) / alpha_l;
+  if (P < Phi_min || P > Phi_max) { P = clip(P, Phi_min, Phi_max); sat = true; }
+  double Pd = tau_x / (alpha_1 * P - beta_1);
+  double Pm = tau_y / (alpha_2 * P - beta_2);
+  if (std::fabs(Pd) > Phi_delta_max) { Pd = clip(Pd, -Phi_delta_max, Phi_delta_max); sat = true; }
+  if (std::fabs(Pm) > Phi_m_max) { Pm = clip(Pm, -Phi_m_max, Phi_m_max); sat = true; }
+  Phi = P; Phi_delta = Pd; Phi_m = Pm;
+  amp[0] = P + 0.5 * Pd;
+  amp[1] = P - 0.5 * Pd;
+  // drive: stroke amplitude through |G(jw)|, mean offset through the DC gain K
+  const double ratio = drive_gain_ratio();
+  v_off = Pm / gain_K;
+  for (int w = 0; w < 2; ++w) v_amp[w] = amp[w] / (gain_K * ratio);
+  const double worst = std::max(v_amp[0], v_amp[1]) + std::fabs(v_off);
+  if (worst > drive_max_swing) {  // rated field: scale the drive down to the limit
+    const double s = drive_max_swing / worst;
+    v_off *= s; v_amp[0] *= s; v_amp[1] *= s;
+    Phi_m = v_off * gain_K;
+    amp[0] = v_amp[0] * gain_K * ratio;
+    amp[1] = v_amp[1] * gain_K * ratio;
+    Phi = 0.5 * (amp[0] + amp[1]);
+    Phi_delta = amp[0] - amp[1];
+    sat = true;
+  }
+  return sat;
+}
+
+double FlightController::wriggle_envelope(double t) const {
+  return (t >= wriggle_start_time && t < wriggle_stop_time) ? 1.0 : 0.0;
+}
+
+void FlightController::command(double t_cmd, double h) {
+  // Feedback uses the measurements at the start of the step; open-loop signals are evaluated
+  // at t_cmd, the time from which the command acts (the end of this step).
+  // measurements seen by the feedback: attitude and rates through the notch (flapping and
+  // flight modes; the torque mode has no wingbeat)
+  double r_m = roll, p_m = pitch, wx = omega_x, wy = omega_y;
+  if (mode != kTorque) {
+    r_m = filter(0, roll); p_m = filter(1, pitch); wx = filter(2, omega_x); wy = filter(3, omega_y);
+    notch_primed = 1;
+  }
+  const double w_f = 2.0 * kPi * wriggle_frequency;
+  const double tw = t_cmd - wriggle_start_time;
+  const double on = wriggle_envelope(t_cmd);
+  double tx = 0.0, ty = 0.0, thrust = mass * g;
+  roll_setpoint = pitch_setpoint = 0.0;
+  if (mode == kTorque) {
+    tx = on * wriggle_torque_amplitude * std::sin(w_f * tw) - k_d * omega_x;
+    ty = on * wriggle_torque_amplitude * std::sin(w_f * tw + wriggle_phase) - k_d * omega_y;
+  } else if (mode == kFlapping) {
+    tx = -k_d * wx;
+    ty = -k_d * wy;
+  } else {
+    // outer loop: position error and velocity in the heading frame (yaw removed)
+    const double cy = std::cos(yaw), sy = std::sin(yaw);
+    const double cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch);
+    const double ex = x_setpoint - pos_x, ey = y_setpoint - pos_y;
+    const double ehx = cy * ex + sy * ey, ehy = -sy * ex + cy * ey;
+    // heading-frame velocity = Ry(pitch) Rx(roll) v_body
+    const double vy1 = cr * vel_y - sr * vel_z, vz1 = sr * vel_y + cr * vel_z;
+    const double vhx = cp * vel_x + sp * vz1, vhy = vy1;
+    const double vz_world = -sp * vel_x + cp * vz1;
+    // positive pitch tilts the thrust toward +x, positive roll toward -y
+    pitch_setpoint = clip(kp_position * ehx - kd_position * vhx, -attitude_limit, attitude_limit);
+    roll_setpoint = clip(-(kp_position * ehy - kd_position * vhy), -attitude_limit, attitude_limit);
+    roll_setpoint += on * wriggle_roll_amplitude * std::sin(w_f * tw);
+    pitch_setpoint += on * wriggle_pitch_amplitude * std::sin(w_f * tw + wriggle_phase);
+    // inner loop: PID on the Euler angles, D on the body rates
+    const double er = r_m - roll_setpoint, ep = p_m - pitch_setpoint;
+    tx = -(kp_attitude * er + kd_attitude * wx + ki_attitude * int_roll);
+    ty = -(kp_attitude * ep + kd_attitude * wy + ki_attitude * int_pitch);
+    // altitude: weight feed-forward, PID, tilt compensation
+    const double ez = z_setpoint - pos_z;
+    const double tilt = std::max(0.2, cr * cp);
+    thrust = (thrust_feedforward * mass * g + kp_altitude * ez - kd_altitude * vz_world + ki_altitude * int_z) / tilt;
+    const double thrust_clipped = clip(thrust, 0.0, thrust_limit * mass * g);
+    // integrate unless the command saturates (anti-windup)
+    if (std::fabs(tx) < torque_limit) int_roll += er * h;
+    if (std::fabs(ty) < torque_limit) int_pitch += ep * h;
+    if (thrust == thrust_clipped) int_z += ez * h;
+    thrust = thrust_clipped;
+  }
+  torque_cmd_x = clip(tx, -torque_limit, torque_limit);
+  torque_cmd_y = clip(ty, -torque_limit, torque_limit);
+  torque_cmd_z = 0.0;  // no yaw actuation
+  thrust_cmd = thrust;
+  const bool torque_sat = torque_cmd_x != tx || torque_cmd_y != ty;
+  saturated = (map_to_kinematics(thrust_cmd, torque_cmd_x, torque_cmd_y) || torque_sat) ? 1 : 0;
+}
+
+void FlightController::design_notch(double h) {
+  // bilinear transform of (s^2 + w0^2) / (s^2 + (w0/Q) s + w0^2), prewarped at w0
+  notch = Biquad{};
+  notch.h = h;
+  if (!(notch_quality > 0.0) || flapping_frequency >= 0.5 / h) return;  // off, or above Nyquist
+  const double w0 = 2.0 * kPi * flapping_frequency;
+  const double k = w0 / std::tan(0.5 * w0 * h);  // 2/h, prewarped
+  const double a = k * k, b = k * w0 / notch_quality, c = w0 * w0;
+  const double d = a + b + c;
+  notch.b0 = (a + c) / d;
+  notch.b1 = 2.0 * (c - a) / d;
+  notch.b2 = (a + c) / d;
+  notch.a1 = 2.0 * (c - a) / d;
+  notch.a2 = (a - b + c) / d;
+}
+
+double FlightController::filter(int k, double x) {
+  double* z = notch_state[k];
+  if (!notch_primed) { z[0] = z[1] = z[2] = z[3] = x; }  // start in steady state
+  const double y = notch.b0 * x + notch.b1 * z[0] + notch.b2 * z[1] - notch.a1 * z[2] - notch.a2 * z[3];
+  z[1] = z[0]; z[0] = x; z[3] = z[2]; z[2] = y;
+  return y;
+}
+
+void FlightController::begin_step(double t, double h) {
+  if (notch.h != h) design_notch(h);
+  command(t + h, h);
+}
+
+std::string FlightController::step(double t, double h) {
+  if (actuator == kPiezo) {
+    // phi'' = w_n^2 (K u - phi) - 2 zeta w_n phi',  u = v_off + v_amp cos(w t - lag)
+    const double wn = 2.0 * kPi * piezo_natural_frequency, z = piezo_damping_ratio;
+    const double w = 2.0 * kPi * flapping_frequency, lag = drive_phase_lag();
+    auto rhs = [&](double tt, const double* s, double* ds) {
+      for (int k = 0; k < 2; ++k) {
+        const double u = v_off + v_amp[k] * std::cos(w * tt - lag);
+        ds[2 * k] = s[2 * k + 1];
+        ds[2 * k + 1] = wn * wn * (gain_K * u - s[2 * k]) - 2.0 * z * wn * s[2 * k + 1];
+      }
+    };
+    double k1[4], k2[4], k3[4], k4[4], tmp[4];
+    rhs(t, piezo, k1);
+    for (int i = 0; i < 4; ++i) tmp[i] = piezo[i] + 0.5 * h * k1[i];
+    rhs(t + 0.5 * h, tmp, k2);
+    for (int i = 0; i < 4; ++i) tmp[i] = piezo[i] + 0.5 * h * k2[i];
+    rhs(t + 0.5 * h, tmp, k3);
+    for (int i = 0; i < 4; ++i) tmp[i] = piezo[i] + h * k3[i];
+    rhs(t + h, tmp, k4);
+    for (int i = 0; i < 4; ++i) piezo[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    for (double p : piezo)
+      if (!std::isfinite(p)) return "actuator state is no longer finite";
+  }
+  now = t + h;
+  update_outputs();
+  return {};
+}
+
+void FlightController::update_outputs() {
+  const double w = 2.0 * kPi * flapping_frequency;
+  const double c = std::cos(w * now), s = std::sin(w * now);
+  double* phi[2] = {&phi_left, &phi_right};
+  double* dphi[2] = {&dphi_left, &dphi_right};
+  double* ddphi[2] = {&ddphi_left, &ddphi_right};
+  const double lag = drive_phase_lag();
+  for (int k = 0; k < 2; ++k) {
+    if (actuator == kPiezo) {
+      const double wn = 2.0 * kPi * piezo_natural_frequency;
+      const double u = v_off + v_amp[k] * std::cos(w * now - lag);
+      *phi[k] = piezo[2 * k];
+      *dphi[k] = piezo[2 * k + 1];
+      *ddphi[k] = wn * wn * (gain_K * u - piezo[2 * k]) - 2.0 * piezo_damping_ratio * wn * piezo[2 * k + 1];
+    } else {
+      *phi[k] = Phi_m + amp[k] * c;
+      *dphi[k] = -amp[k] * w * s;
+      *ddphi[k] = -amp[k] * w * w * c;
+    }
+  }
+  // oval stroke deviation, mirrored between the wings (one rises while the other falls)
+  const double Th = mode == kFlapping ? deviation_amplitude : 0.0;
+  theta_left = Th * s;
+  dtheta_left = Th * w * c;
+  ddtheta_left = -Th * w * w * s;
+  theta_right = -theta_left;
+  dtheta_right = -dtheta_left;
+  ddtheta_right = -ddtheta_left;
+  voltage_left = drive_bias + v_off + v_amp[0] * std::cos(w * now - lag);
+  voltage_right = drive_bias + v_off + v_amp[1] * std::cos(w * now - lag);
+}
+
+}  // namespace wriggle
