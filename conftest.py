@@ -16,6 +16,9 @@ EXERCISE_INPUTS = {
     # extrapolation of the stroke within a step); the pitch swings from EXERCISE_PARAMETERS
     "WingAeroQuasiSteady": {"phi_left": 0.1, "theta_left": 0.05, "phi_right": -0.2, "theta_right": 0.1},
     "WingAeroStrokeAveraged": {"Phi": 0.55, "Phi_delta": 0.1, "Phi_m": -0.05},
+    # a tilted, drifting, rotating body: every loop of the flight mode acts
+    "FlightController": {"roll": 0.05, "pitch": -0.03, "yaw": 0.4, "omega_x": 1.0, "omega_y": -0.5,
+                         "omega_z": 0.2, "pos_x": 0.003, "pos_y": -0.002, "pos_z": 0.001, "vel_x": 0.01},
 }
 
 # Per FMU: parameters set before initialization by the same tests.

@@ -249,8 +249,8 @@ def test_fmu_and_python_module_step_identically(fmu_name, open_fmu):
     outs = [v for v in f.md.modelVariables if v.causality == "output" and v.type == "Real"]
     vrs = np.array([v.valueReference for v in outs], dtype=np.uint32)
     a, b = [], []
-    for i in range(500):
-        f.step(H)
+    for i in range(500):  # the same communication points for both (time-dependent models)
+        f.slave.doStep(i * H, H)
         m.do_step(i * H, H)
         a.append(f.slave.getReal(list(vrs)))
         b.append(m.get_real(vrs))

@@ -166,19 +166,21 @@ double FlightController::filter(int k, double x) {
   return y;
 }
 
-void FlightController::begin_step(double t, double h) {
-  if (notch.h != h) design_notch(h);
-  command(t + h, h);
-}
+void FlightController::begin_step(double, double) {}
 
 std::string FlightController::step(double t, double h) {
+  // The control law runs once per internal step (period control_period or less), on the
+  // inputs of the current communication step; its command acts from t + h.
+  if (notch.h != h) design_notch(h);
+  command(t + h, h);
   if (actuator == kPiezo) {
-    // phi'' = w_n^2 (K u - phi) - 2 zeta w_n phi',  u = v_off + v_amp cos(w t - lag)
+    // phi'' = w_n^2 (K u - phi) - 2 zeta w_n phi',  u = v_off + v_amp cos(w t + lag): the drive leads by
+    // the model's phase lag at f, so the stroke is Phi_m + A cos(w t) in steady state
     const double wn = 2.0 * kPi * piezo_natural_frequency, z = piezo_damping_ratio;
     const double w = 2.0 * kPi * flapping_frequency, lag = drive_phase_lag();
     auto rhs = [&](double tt, const double* s, double* ds) {
       for (int k = 0; k < 2; ++k) {
-        const double u = v_off + v_amp[k] * std::cos(w * tt - lag);
+        const double u = v_off + v_amp[k] * std::cos(w * tt + lag);
         ds[2 * k] = s[2 * k + 1];
         ds[2 * k + 1] = wn * wn * (gain_K * u - s[2 * k]) - 2.0 * z * wn * s[2 * k + 1];
       }
@@ -210,7 +212,7 @@ void FlightController::update_outputs() {
   for (int k = 0; k < 2; ++k) {
     if (actuator == kPiezo) {
       const double wn = 2.0 * kPi * piezo_natural_frequency;
-      const double u = v_off + v_amp[k] * std::cos(w * now - lag);
+      const double u = v_off + v_amp[k] * std::cos(w * now + lag);
       *phi[k] = piezo[2 * k];
       *dphi[k] = piezo[2 * k + 1];
       *ddphi[k] = wn * wn * (gain_K * u - piezo[2 * k]) - 2.0 * piezo_damping_ratio * wn * piezo[2 * k + 1];
@@ -228,8 +230,8 @@ void FlightController::update_outputs() {
   theta_right = -theta_left;
   dtheta_right = -dtheta_left;
   ddtheta_right = -ddtheta_left;
-  voltage_left = drive_bias + v_off + v_amp[0] * std::cos(w * now - lag);
-  voltage_right = drive_bias + v_off + v_amp[1] * std::cos(w * now - lag);
+  voltage_left = drive_bias + v_off + v_amp[0] * std::cos(w * now + lag);
+  voltage_right = drive_bias + v_off + v_amp[1] * std::cos(w * now + lag);
 }
 
 }  // namespace wriggle

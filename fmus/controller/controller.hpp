@@ -36,7 +36,7 @@ struct FlightController {
   double piezo_natural_frequency, piezo_damping_ratio, drive_bias, drive_nominal_amplitude, drive_max_swing;
   double Phi_nominal;  // stroke amplitude the nominal drive gives (sets the gain K)
   double notch_quality;  // Q of the feedback notch at the flapping frequency; 0 = no notch
-  double max_step;
+  double control_period; // the control law's sample period (s); also the actuator model's step
 
   // ---- inputs: RigidBody outputs
   double roll, pitch, yaw, omega_x, omega_y, omega_z, pos_x, pos_y, pos_z, vel_x, vel_y, vel_z;
@@ -68,7 +68,7 @@ struct FlightController {
   void begin_step(double t, double h);
   std::string step(double t, double h);
   void update_outputs();
-  double max_internal_step() const { return max_step; }
+  double max_internal_step() const { return control_period; }
 
   // |G(j w)| / K and the phase lag of the actuator model at the flapping frequency.
   double drive_gain_ratio() const;

@@ -118,8 +118,10 @@ const VariableTable<FlightController>& FlightController::variables() {
             .describe("Q of the digital notch at the flapping frequency on the attitude and rate feedback (flapping "
                       "and flight modes); 0 turns it off [est: the stroke-averaged control law should not chase the "
                       "wingbeat's own rocking; 7 deg of lag at 10 Hz]"),
-        real("max_step", &M::max_step).parameter().start(1e-4).range(1e-7, 1e-3).unit("s")
-            .describe("internal RK4 step limit of the actuator model; the control law runs once per communication step"),
+        real("control_period", &M::control_period).parameter().start(1e-4).range(1e-7, 1e-2).unit("s")
+            .describe("sample period of the control law, at most: a communication step is split into equal "
+                      "internal steps no longer than this, each running the control law once (on the inputs of "
+                      "the communication step) and the actuator model's RK4 [est: 10 kHz, the paper's 0.1 ms]"),
     };
     const char* body_in[12][3] = {
         {"roll", "rad", "roll (RigidBody)"}, {"pitch", "rad", "pitch (RigidBody)"}, {"yaw", "rad", "yaw (RigidBody)"},
