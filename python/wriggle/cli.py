@@ -1,5 +1,6 @@
 """The ``wriggle`` command line.
 
+    wriggle flight [--out DIR]      the headline: left and right wriggle turns in closed-loop flight (Fig. 9)
     wriggle kinematic [--out DIR]   the kinematic wriggle study of the paper's Fig. 3
     wriggle wingbeat [--out DIR]    one wingbeat, flat and oval, through the wing models (Figs. 5-6)
     wriggle calibrate               hinge stiffness, Phi_0 and the eq. (6) fit (writes calibration.hpp)
@@ -82,6 +83,34 @@ def _cmd_calibrate(args):
     return calibrate.main(["--source", args.source])
 
 
+def _cmd_flight(args):
+    from . import flight
+
+    deg = 180 / math.pi
+    out = Path(args.out)
+    print(f"Wriggle-steering flight: closed loop, {args.aero} aerodynamics, setpoints {args.amplitude:g} deg at "
+          f"{args.frequency:g} Hz from {args.start:g} s to {args.stop:g} s")
+    t0 = time.perf_counter()
+    res = flight.study(out, aero=args.aero, F=args.frequency, amplitude=args.amplitude / deg, start=args.start,
+                       stop=args.stop)
+    print()
+    print(f"{'turn':11s} {'yaw rate':>9s} {'roll amp':>9s} {'pitch amp':>9s} {'phase':>6s} {'predicted':>9s} "
+          f"{'omega_z':>8s} {'max pos err':>11s}")
+    print(f"{'':11s} {'(deg/s)':>9s} {'(deg)':>9s} {'(deg)':>9s} {'(deg)':>6s} {'(deg/s)':>9s} {'(deg/s)':>8s} "
+          f"{'(mm)':>11s}")
+    for label, s in res.items():
+        print(f"{label:11s} {s['mean_yaw_rate'] * deg:9.2f} {s['roll_amplitude'] * deg:9.2f} "
+              f"{s['pitch_amplitude'] * deg:9.2f} {s['phase'] * deg:6.1f} {s['predicted_yaw_rate'] * deg:9.2f} "
+              f"{s['mean_omega_z'] * deg:8.2f} {s['max_position_error'] * 1e3:11.2f}")
+    print("(yaw rate: least-squares slope from 1 s after the wriggle starts to its end; phase: pitch leads roll; "
+          "predicted: -(1/2) A_roll A_pitch 2 pi F sin(phase); omega_z: mean body yaw rate, the inertial part "
+          "(J1 - J2) w_x w_y / J3 that the kinematic formula leaves out)")
+    print(f"paper, flight tests: +131 deg/s left, -139 deg/s right, with about 20 deg roll and 10 deg pitch")
+    print(f"\nwrote {out}/fig9_flight.png, {out}/flight_left.csv, {out}/flight_right.csv "
+          f"({time.perf_counter() - t0:.1f} s)")
+    return 0
+
+
 def _cmd_fmus(args):
     from . import available_fmus, fmu_path
 
@@ -115,6 +144,17 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="wriggle", description=__doc__.split("\n")[0])
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("flight", help="left and right wriggle turns in closed-loop flight (paper Sec. V, Fig. 9)")
+    p.add_argument("--out", default="results/flight", help="output folder (default: %(default)s)")
+    p.add_argument("--aero", choices=["stroke-averaged", "quasi-steady"], default="stroke-averaged",
+                   help="wing model; quasi-steady also switches the controller to the piezo actuator model")
+    p.add_argument("--frequency", type=float, default=10.0, help="wriggle frequency F in Hz (default: %(default)s)")
+    p.add_argument("--amplitude", type=float, default=10.0,
+                   help="roll and pitch setpoint amplitude in deg (default: %(default)s)")
+    p.add_argument("--start", type=float, default=1.0, help="wriggle start time in s (default: %(default)s)")
+    p.add_argument("--stop", type=float, default=4.0, help="wriggle stop time in s (default: %(default)s)")
+    p.set_defaults(func=_cmd_flight)
 
     p = sub.add_parser("kinematic", help="kinematic wriggle study (paper Sec. II, Fig. 3)")
     p.add_argument("--out", default="results/kinematic", help="output folder (default: %(default)s)")
