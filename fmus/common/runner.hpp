@@ -15,6 +15,8 @@
 //   void update_outputs();                // outputs from the current state and inputs
 //   void begin_step(double t, double h);  // a communication step [t, t + h] starts; the
 //                                         // inputs set for it are the model's inputs now
+// and optionally
+//   void set_start_time(double t0);       // called before initialize() with the start time
 // Errors are returned as text, never thrown, so the model stays free of FMI and exceptions.
 #pragma once
 
@@ -24,6 +26,7 @@
 #include <sstream>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "variables.hpp"
@@ -33,6 +36,11 @@ namespace wriggle {
 enum class Phase : int { configuring = 0, running = 1 };
 
 namespace detail {
+template <class M, class = void>
+struct has_set_start_time : std::false_type {};
+template <class M>
+struct has_set_start_time<M, std::void_t<decltype(std::declval<M&>().set_start_time(0.0))>> : std::true_type {};
+
 inline void fnv1a(std::uint64_t& h, const void* data, std::size_t n) {
   const auto* p = static_cast<const unsigned char*>(data);
   for (std::size_t i = 0; i < n; ++i) { h ^= p[i]; h *= 1099511628211ULL; }
@@ -176,6 +184,7 @@ class Runner {
     }
     if (!s_.dirty) return {};
     const M saved = s_.model;
+    if constexpr (detail::has_set_start_time<M>::value) s_.model.set_start_time(s_.time);
     if (auto e = s_.model.initialize(); !e.empty()) { s_.model = saved; return e; }
     s_.dirty = 0;
     return {};

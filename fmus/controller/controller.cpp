@@ -31,16 +31,16 @@ std::string FlightController::initialize() {
   if (wriggle_stop_time < wriggle_start_time) return "wriggle_stop_time is before wriggle_start_time";
   gain_K = Phi_nominal / (drive_nominal_amplitude * drive_gain_ratio());
   int_roll = int_pitch = 0.0;
+  const double t0 = now;  // the start time (set_start_time)
   // altitude integrator trimmed for hover: the loop starts at thrust = m g, not at the
   // feed-forward alone (the paper's flights start after a hover that trims the controller)
   int_z = ki_altitude > 0.0 ? (1.0 - thrust_feedforward) * mass * g / ki_altitude : 0.0;
   notch = Biquad{};
   notch_primed = 0;
-  now = 0.0;
-  torque_cmd_x = torque_cmd_y = torque_cmd_z = 0.0;
-  thrust_cmd = mass * g;
-  roll_setpoint = pitch_setpoint = 0.0;
-  saturated = map_to_kinematics(thrust_cmd, 0.0, 0.0) ? 1 : 0;
+  // The outputs at the start are the command for the first step: open-loop signals only (no
+  // output depends on the inputs), evaluated at the middle of the first control period.
+  command(t0 - 0.5 * control_period, control_period, false);
+  now = t0;
   // the actuator starts in its periodic steady state for the initial drive
   for (int w = 0; w < 2; ++w) {
     piezo[2 * w] = Phi_m + amp[w];
@@ -83,27 +83,35 @@ double FlightController::wriggle_envelope(double t) const {
   return (t >= wriggle_start_time && t < wriggle_stop_time) ? 1.0 : 0.0;
 }
 
-void FlightController::command(double t_cmd, double h) {
-  // Feedback uses the measurements at the start of the step; open-loop signals are evaluated
-  // at t_cmd, the time from which the command acts (the end of this step).
+void FlightController::command(double t_cmd, double h, bool feedback) {
+  // Feedback uses the measurements at the start of the step. The command acts from t_cmd, the
+  // end of this step, and is held for one step: open-loop signals (the wriggle) are evaluated at
+  // the middle of that interval, t_cmd + h/2 (midpoint rule; sampling at t_cmd would bias the
+  // body rates by T0 h / 2 and make the attitude drift).
   // measurements seen by the feedback: attitude and rates through the notch (flapping and
   // flight modes; the torque mode has no wingbeat)
   double r_m = roll, p_m = pitch, wx = omega_x, wy = omega_y;
-  if (mode != kTorque) {
+  if (!feedback) {
+    r_m = p_m = wx = wy = 0.0;
+  } else if (mode != kTorque) {
     r_m = filter(0, roll); p_m = filter(1, pitch); wx = filter(2, omega_x); wy = filter(3, omega_y);
     notch_primed = 1;
   }
   const double w_f = 2.0 * kPi * wriggle_frequency;
-  const double tw = t_cmd - wriggle_start_time;
-  const double on = wriggle_envelope(t_cmd);
+  const double t_mid = t_cmd + 0.5 * h;
+  const double tw = t_mid - wriggle_start_time;
+  const double on = wriggle_envelope(t_mid);
   double tx = 0.0, ty = 0.0, thrust = mass * g;
   roll_setpoint = pitch_setpoint = 0.0;
   if (mode == kTorque) {
-    tx = on * wriggle_torque_amplitude * std::sin(w_f * tw) - k_d * omega_x;
-    ty = on * wriggle_torque_amplitude * std::sin(w_f * tw + wriggle_phase) - k_d * omega_y;
+    tx = on * wriggle_torque_amplitude * std::sin(w_f * tw) - k_d * wx;
+    ty = on * wriggle_torque_amplitude * std::sin(w_f * tw + wriggle_phase) - k_d * wy;
   } else if (mode == kFlapping) {
     tx = -k_d * wx;
     ty = -k_d * wy;
+  } else if (!feedback) {  // the first command, before any measurement: setpoints, hover thrust
+    roll_setpoint = on * wriggle_roll_amplitude * std::sin(w_f * tw);
+    pitch_setpoint = on * wriggle_pitch_amplitude * std::sin(w_f * tw + wriggle_phase);
   } else {
     // outer loop: position error and velocity in the heading frame (yaw removed)
     const double cy = std::cos(yaw), sy = std::sin(yaw);

@@ -65,6 +65,7 @@ struct FlightController {
   int notch_primed;                   // first sample seen
 
   std::string initialize();
+  void set_start_time(double t0) { now = t0; }
   void begin_step(double t, double h);
   std::string step(double t, double h);
   void update_outputs();
@@ -79,7 +80,7 @@ struct FlightController {
   bool map_to_kinematics(double thrust, double tau_x, double tau_y);
 
  private:
-  void command(double t_cmd, double h);
+  void command(double t_cmd, double h, bool feedback = true);
   double wriggle_envelope(double t) const;
   void design_notch(double h);
   double filter(int k, double x);

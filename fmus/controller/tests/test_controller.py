@@ -152,9 +152,9 @@ def test_torque_mode_follows_eq1():
     h = 1e-4
     for i in range(300):
         m.do_step(i * h, h)
-        t_cmd = (i + 1) * h  # the command acts from the end of the step
-        on = t_cmd >= 0.01
-        tw = t_cmd - 0.01
+        t_mid = (i + 1.5) * h  # the command acts from the end of the step, held for one step
+        on = t_mid >= 0.01
+        tw = t_mid - 0.01
         assert m.get("torque_cmd_x") == pytest.approx(on * 0.5e-6 * math.sin(2 * math.pi * 10 * tw), abs=1e-18)
         assert m.get("torque_cmd_y") == pytest.approx(on * 0.5e-6 * math.sin(2 * math.pi * 10 * tw + math.pi / 2), abs=1e-18)
 

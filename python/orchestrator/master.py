@@ -1,0 +1,463 @@
+"""The fixed-step co-simulation master on fmpy's FMU classes.
+
+At each communication point t the master moves outputs to inputs, then steps every component
+from t to t + h:
+
+- ``gauss-seidel`` (default): the coupling is swept in the order of the direct-feedthrough
+  graph (an output that depends on an input, per each FMU's ModelStructure): a component's
+  inputs are set only after the components it depends on within the step have their inputs
+  set, so every input at t sees its source's output at t. A cycle in that graph is an
+  algebraic loop and is refused, naming it.
+- ``jacobi``: all connected outputs are read first, then all inputs set (what libcosim's fixed
+  step algorithm does).
+
+In the step loop values move in batches: one fmi2GetReal per (source, destination) pair into a
+preallocated ctypes buffer, one fmi2SetReal from the same buffer, no lookups by name and no
+allocation per step. Results stream to CSV through a bounded buffer; a failure mid-run keeps
+every row up to it.
+"""
+from __future__ import annotations
+
+import ctypes
+import math
+import shutil
+import sys
+import tempfile
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from fmpy import calloc, extract, free
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+from .system import System, SystemError, check_times
+
+ALGORITHMS = ("gauss-seidel", "jacobi")
+
+
+class MasterError(RuntimeError):
+    """A component failed during the run (the message names it, the time and its log)."""
+
+
+@dataclass
+class RunResult:
+    columns: list
+    time: np.ndarray = None
+    data: np.ndarray = None      # rows x columns, when kept in memory
+    csv: Path = None
+    rows: int = 0
+    completed: bool = True
+    error: str = None
+    summary: dict = field(default_factory=dict)
+    wall_time: float = 0.0
+    steps: int = 0
+
+    def __getitem__(self, name):
+        return self.data[:, self.columns.index(name)]
+
+
+class _Link:
+    """Outputs of one source component to inputs of one destination, as ctypes buffers."""
+
+    def __init__(self, src, dst, src_vrs, dst_vrs):
+        n = len(src_vrs)
+        self.src, self.dst, self.n = src, dst, n
+        self.src_vr = (ctypes.c_uint * n)(*src_vrs)
+        self.dst_vr = (ctypes.c_uint * n)(*dst_vrs)
+        self.buf = (ctypes.c_double * n)()
+
+
+class _Instance:
+    def __init__(self, comp, unzipdir, start, stop):
+        self.name = comp.name
+        self.comp = comp
+        self.log = []
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(self._on_log)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(ctypes.byref(cb))
+        except Exception:  # pragma: no cover
+            pass
+        self.callbacks = cb
+        md = comp.md
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier,
+                             instanceName=comp.name)
+        self.call("fmi2Instantiate", self.fmu.instantiate, callbacks=cb)
+        self.call("fmi2SetupExperiment", self.fmu.setupExperiment, startTime=start, stopTime=stop)
+        self.c = self.fmu.component
+        self.do_step = self.fmu.fmi2DoStep
+        self.get_real = self.fmu.fmi2GetReal
+        self.set_real = self.fmu.fmi2SetReal
+
+    def _on_log(self, env, instance, status, category, message):
+        self.log.append((status, (message or b"").decode(errors="replace")))
+        del self.log[:-20]
+
+    def last_error(self):
+        for status, msg in reversed(self.log):
+            if status >= 3:
+                return msg
+        return None
+
+    def call(self, what, fn, *args, **kw):
+        try:
+            return fn(*args, **kw)
+        except Exception as exc:
+            raise MasterError(f"{self.name}: {what} failed: {self.last_error() or exc}") from None
+
+    def set_start_values(self, values):
+        for name, value in values.items():
+            v = self.comp.variable(name)
+            vr = [v.valueReference]
+            if v.type == "Real":
+                self.call(f"setting {name}", self.fmu.setReal, vr, [float(value)])
+            elif v.type == "Boolean":
+                self.call(f"setting {name}", self.fmu.setBoolean, vr, [bool(value)])
+            else:
+                self.call(f"setting {name}", self.fmu.setInteger, vr, [int(value)])
+
+    def free(self):
+        try:
+            self.fmu.terminate()
+        except Exception:
+            pass
+        try:
+            self.fmu.freeInstance()
+        except Exception:
+            pass
+
+
+def execution_order(system):
+    """Components in an order in which every direct-feedthrough dependency within a step
+    comes first; raises SystemError naming an algebraic loop."""
+    names = list(system.components)
+    feeds = {}  # dst -> set of src whose outputs reach dst's outputs within the step
+    for k in system.connections:
+        dst = system.components[k.dst]
+        if input_feeds_through(dst, k.dst_var):
+            feeds.setdefault(k.dst, {})[k.src] = k
+    order, state = [], {}
+
+    def visit(n, path):
+        if state.get(n) == "done":
+            return
+        if state.get(n) == "active":
+            loop = path[path.index(n):] + [n]
+            hops = " -> ".join(f"{feeds[b][a].src}.{feeds[b][a].src_var} => {b}" for a, b in zip(loop, loop[1:]))
+            raise SystemError(f"algebraic loop: {hops} (every component on it has direct feedthrough)")
+        state[n] = "active"
+        for src in feeds.get(n, {}):
+            visit(src, path + [n])
+        state[n] = "done"
+        order.append(n)
+
+    for n in names:
+        visit(n, [])
+    return order
+
+
+def input_feeds_through(comp, input_name):
+    md = comp.md
+    for unknown in md.outputs:
+        deps = unknown.dependencies
+        if deps is None:  # not declared: depends on everything
+            return True
+        if any(d.name == input_name for d in deps):
+            return True
+    return False
+
+
+class Master:
+    def __init__(self, system: System, algorithm="gauss-seidel", step=None, start_time=None, stop_time=None,
+                 variables=None, output_interval=None):
+        if algorithm not in ALGORITHMS:
+            raise SystemError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
+        system.check()
+        self.system = system
+        self.algorithm = algorithm
+        self.step = system.step if step is None else float(step)
+        self.start_time = system.start_time if start_time is None else float(start_time)
+        self.stop_time = system.stop_time if stop_time is None else float(stop_time)
+        check_times(self.start_time, self.stop_time, self.step)
+        self.output_interval = self.step if output_interval is None else float(output_interval)
+        if not (math.isfinite(self.output_interval) and self.output_interval > 0):
+            raise SystemError(f"output interval must be positive, got {output_interval}")
+        self.record_every = max(1, int(round(self.output_interval / self.step)))
+        self.order = execution_order(system)
+        self.variables = self._resolve_variables(variables)
+        self.instances = {}
+        self._tmp = None
+
+    def _resolve_variables(self, variables):
+        if variables is None:  # every Real output of every component
+            return [f"{c.name}.{v.name}" for c in self.system.components.values() for v in c.md.modelVariables
+                    if v.causality == "output" and v.type == "Real"]
+        out = []
+        for key in variables:
+            inst, _, var = key.partition(".")
+            v = self.system.component(inst).variable(var)
+            if v.type != "Real":
+                raise SystemError(f"{key} is of type {v.type}; only Real variables are recorded")
+            out.append(key)
+        return out
+
+    # ---- set-up
+    def initialize(self):
+        self._tmp = tempfile.mkdtemp(prefix="wriggle-master-")
+        unzipped = {}
+        try:
+            for name in self.order:
+                comp = self.system.components[name]
+                key = str(comp.fmu.resolve())
+                if key not in unzipped:
+                    unzipped[key] = extract(key, unzipdir=str(Path(self._tmp) / f"{len(unzipped)}_{comp.fmu.stem}"))
+                inst = _Instance(comp, unzipped[key], self.start_time, self.stop_time)
+                self.instances[name] = inst
+                inst.set_start_values(self.system.parameters.get(name, {}))
+                inst.call("fmi2EnterInitializationMode", inst.fmu.enterInitializationMode)
+                inst.call("fmi2ExitInitializationMode", inst.fmu.exitInitializationMode)
+        except Exception:
+            self.close()
+            raise
+        # links grouped by (src, dst), destinations in execution order
+        groups = {}
+        for k in self.system.connections:
+            src, dst = self.system.components[k.src], self.system.components[k.dst]
+            g = groups.setdefault((k.src, k.dst), ([], []))
+            g[0].append(src.variable(k.src_var).valueReference)
+            g[1].append(dst.variable(k.dst_var).valueReference)
+        rank = {n: i for i, n in enumerate(self.order)}
+        self.links = [_Link(self.instances[s], self.instances[d], a, b)
+                      for (s, d), (a, b) in sorted(groups.items(), key=lambda kv: rank[kv[0][1]])]
+        # recording: one batched get per component
+        self.rec = []
+        for name in self.order:
+            idx = [j for j, key in enumerate(self.variables) if key.partition(".")[0] == name]
+            if idx:
+                comp = self.system.components[name]
+                vrs = [comp.variable(self.variables[j].partition(".")[2]).valueReference for j in idx]
+                n = len(vrs)
+                self.rec.append((self.instances[name], (ctypes.c_uint * n)(*vrs), n, (ctypes.c_double * n)(),
+                                 np.array(idx)))
+
+    def close(self):
+        for inst in self.instances.values():
+            inst.free()
+        self.instances = {}
+        if self._tmp:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+            self._tmp = None
+
+    # ---- the loop
+    def _transfer(self):
+        if self.algorithm == "gauss-seidel":
+            for L in self.links:
+                L.src.get_real(L.src.c, L.src_vr, L.n, L.buf)
+                L.dst.set_real(L.dst.c, L.dst_vr, L.n, L.buf)
+        else:
+            for L in self.links:
+                L.src.get_real(L.src.c, L.src_vr, L.n, L.buf)
+            for L in self.links:
+                L.dst.set_real(L.dst.c, L.dst_vr, L.n, L.buf)
+
+    def _record(self, row):
+        for inst, vr, n, buf, idx in self.rec:
+            inst.get_real(inst.c, vr, n, buf)
+            row[idx] = np.frombuffer(buf, dtype=np.float64, count=n)
+
+    def run(self, csv=None, keep=True, progress=None, block=2048, summary=True):
+        """Runs the system. csv: a path to stream results to; keep: also return them in memory.
+        progress: None (automatic: a bar on stderr when the run takes more than a second),
+        True or False."""
+        h, t0 = self.step, self.start_time
+        n = int(round((self.stop_time - t0) / h))
+        if abs(t0 + n * h - self.stop_time) > 1e-9 * max(1.0, abs(self.stop_time)):
+            raise SystemError(f"stop time {self.stop_time} is not a whole number of steps of {h} from {t0}")
+        writer = _CsvWriter(csv, self.variables) if csv else None
+        stats = _Summary(self.system, self.variables) if summary else None
+        buf = np.empty((block, 1 + len(self.variables)))
+        kept, nb = [], 0
+        rows = 0
+        bar = _Progress(n, progress)
+        wall = _time.perf_counter()
+        error, completed, i, t = None, True, 0, t0
+        if not self.instances:
+            self.initialize()
+        insts = [self.instances[name] for name in self.order]
+        try:
+            for i in range(n + 1):
+                t = t0 + i * h
+                self._transfer()
+                if i % self.record_every == 0:
+                    row = buf[nb]
+                    row[0] = t
+                    self._record(row[1:])
+                    nb += 1
+                    rows += 1
+                    if nb == block:
+                        self._flush(buf, nb, writer, stats, kept, keep)
+                        nb = 0
+                if i == n:
+                    break
+                for inst in insts:
+                    status = inst.do_step(inst.c, t, h, 1)
+                    if status > 1:  # pragma: no cover - fmpy raises first
+                        raise MasterError(f"{inst.name}: fmi2DoStep returned {status}")
+                if bar:
+                    bar.update(i + 1, t + h)
+        except KeyboardInterrupt:
+            completed, error = False, f"interrupted at t = {t:.6g} s"
+        except Exception as exc:
+            culprit = next((x for x in insts if x.last_error()), None)
+            detail = culprit.last_error() if culprit else str(exc)
+            who = culprit.name if culprit else "master"
+            completed, error = False, f"{who} failed at t = {t:.6g} s: {detail}"
+        finally:
+            self._flush(buf, nb, writer, stats, kept, keep)
+            if writer:
+                writer.close()
+            if bar:
+                bar.done()
+        result = RunResult(columns=list(self.variables), csv=Path(csv) if csv else None, rows=rows,
+                           completed=completed, error=error, wall_time=_time.perf_counter() - wall, steps=i)
+        if keep and kept:
+            allrows = np.vstack(kept)
+            result.time, result.data = allrows[:, 0], allrows[:, 1:]
+        if stats:
+            result.summary = stats.result()
+        return result
+
+    def _flush(self, buf, nb, writer, stats, kept, keep):
+        if nb == 0:
+            return
+        block = buf[:nb]
+        if writer:
+            writer.write(block)
+        if stats:
+            stats.add(block)
+        if keep:
+            kept.append(block.copy())
+
+
+def run(system, csv=None, keep=True, progress=None, **kw):
+    """Builds a Master for ``system`` (keyword arguments as Master's), runs it and closes it."""
+    m = Master(system, **kw)
+    try:
+        m.initialize()
+        return m.run(csv=csv, keep=keep, progress=progress)
+    finally:
+        m.close()
+
+
+class _CsvWriter:
+    """time, then <instance>.<variable> columns; %.17g round-trips every double."""
+
+    def __init__(self, path, columns):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.f = open(self.path, "w", newline="")
+        self.f.write(",".join(["time"] + list(columns)) + "\n")
+        self.f.flush()
+
+    def write(self, block):
+        np.savetxt(self.f, block, fmt="%.17g", delimiter=",")
+        self.f.flush()
+
+    def close(self):
+        self.f.close()
+
+
+class _Summary:
+    """Streaming statistics (memory independent of run length): mean yaw rate over the wriggle
+    window (least-squares slope), roll and pitch amplitudes at the wriggle frequency, largest
+    distance from the start."""
+
+    def __init__(self, system, columns):
+        self.col = {c: j + 1 for j, c in enumerate(columns)}
+        p = system.parameters.get("controller", {})
+        c = system.components.get("controller")
+        default = {}
+        if c is not None:
+            default = {v.name: float(v.start) for v in c.md.modelVariables
+                       if v.name.startswith("wriggle_") and v.start is not None}
+        self.F = float(p.get("wriggle_frequency", default.get("wriggle_frequency", 0.0)))
+        start = float(p.get("wriggle_start_time", default.get("wriggle_start_time", system.start_time)))
+        stop = float(p.get("wriggle_stop_time", default.get("wriggle_stop_time", math.inf)))
+        self.t0 = start + min(1.0, 0.25 * max(0.0, min(stop, system.stop_time) - start))
+        self.t1 = stop
+        self.S = np.zeros(5)  # n, sum t, sum y, sum t^2, sum t y
+        self.H = {"rigid_body.roll": 0j, "rigid_body.pitch": 0j}
+        self.nH = 0
+        self.pos0, self.drift = None, 0.0
+
+    def add(self, block):
+        t = block[:, 0]
+        k = (t >= self.t0) & (t <= self.t1)
+        if "rigid_body.yaw" in self.col and k.any():
+            tk, y = t[k], block[k, self.col["rigid_body.yaw"]]
+            self.S += [len(tk), tk.sum(), y.sum(), (tk * tk).sum(), (tk * y).sum()]
+            if self.F > 0:
+                e = np.exp(-2j * math.pi * self.F * tk)
+                for name in self.H:
+                    if name in self.col:
+                        self.H[name] += np.sum(block[k, self.col[name]] * e)
+                self.nH += len(tk)
+        pos = [self.col.get(f"rigid_body.pos_{a}") for a in "xyz"]
+        if all(pos):
+            P = block[:, pos]
+            if self.pos0 is None:
+                self.pos0 = P[0].copy()
+            self.drift = max(self.drift, float(np.max(np.linalg.norm(P - self.pos0, axis=1))))
+
+    def result(self):
+        out = {}
+        n, st, sy, stt, sty = self.S
+        if n >= 2 and n * stt - st * st > 0:
+            out["mean_yaw_rate"] = (n * sty - st * sy) / (n * stt - st * st)
+            out["window"] = (self.t0, self.t1)
+        if self.nH:
+            for name, acc in self.H.items():
+                out[name.split(".")[1] + "_amplitude"] = 2 * abs(acc) / self.nH
+            out["wriggle_frequency"] = self.F
+        if self.pos0 is not None:
+            out["max_position_drift"] = self.drift
+        return out
+
+
+class _Progress:
+    """A one-line progress bar on stderr, shown once a run has taken more than a second."""
+
+    def __init__(self, total, enabled):
+        self.total, self.enabled = max(1, total), enabled
+        self.start = _time.perf_counter()
+        self.last = 0.0
+        self.shown = False
+
+    def __bool__(self):
+        return self.enabled is not False
+
+    def update(self, i, t):
+        now = _time.perf_counter()
+        if now - self.last < 0.25:
+            return
+        self.last = now
+        elapsed = now - self.start
+        if not self.shown and (self.enabled is None and elapsed < 1.0):
+            return
+        self.shown = True
+        frac = i / self.total
+        eta = elapsed * (1 - frac) / frac if frac > 0 else 0.0
+        bar = "#" * int(30 * frac)
+        sys.stderr.write(f"\r  [{bar:<30s}] {100 * frac:5.1f} %  t = {t:8.4f} s  {eta:6.1f} s left ")
+        sys.stderr.flush()
+
+    def done(self):
+        if self.shown:
+            sys.stderr.write("\n")
+            sys.stderr.flush()

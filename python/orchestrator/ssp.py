@@ -1,0 +1,195 @@
+"""SSP 1.0 (System Structure and Parameterization) for systems: read an .ssd or a zipped .ssp,
+write both. What is written loads in libcosim (``CosimExecution.from_ssp_file``) unchanged:
+connectors of type Real, Integer or Boolean only (libcosim refuses Enumeration connectors;
+enumeration parameters are written as ssv:Integer), parameter values inline in
+ssd:ParameterBindings, and the step size as libcosim's osp:FixedStepAlgorithm annotation."""
+from __future__ import annotations
+
+import shutil
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path, PurePosixPath
+
+from .system import System, SystemError
+
+NS = {
+    "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+    "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+    "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+    "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+}
+for prefix, uri in NS.items():
+    ET.register_namespace(prefix, uri)
+OSP_TYPE = "com.opensimulationplatform"
+CONNECTOR_TYPES = {"Real": "Real", "Integer": "Integer", "Boolean": "Boolean"}
+
+
+def _q(prefix, tag):
+    return f"{{{NS[prefix]}}}{tag}"
+
+
+# ---------------------------------------------------------------- reading
+
+def load(path, workdir=None):
+    """A System from an .ssd file or a zipped .ssp (its FMUs under resources/). A .ssp is
+    extracted into ``workdir`` (default: a new temporary folder, kept while the System is)."""
+    path = Path(path)
+    if not path.exists():
+        raise SystemError(f"system file not found: {path}")
+    if path.suffix.lower() == ".ssd":
+        return read_ssd(path)
+    if not zipfile.is_zipfile(path):
+        raise SystemError(f"{path} is neither an .ssd file nor a zip archive (.ssp)")
+    out = Path(workdir or tempfile.mkdtemp(prefix="wriggle-ssp-"))
+    safe_extract(path, out)
+    ssd = out / "SystemStructure.ssd"
+    if not ssd.is_file():
+        raise SystemError(f"{path} has no SystemStructure.ssd at its root")
+    return read_ssd(ssd)
+
+
+def safe_extract(zip_path, dest):
+    """Extracts a zip, refusing members that would land outside ``dest``."""
+    dest = Path(dest).resolve()
+    with zipfile.ZipFile(zip_path) as z:
+        for member in z.infolist():
+            name = PurePosixPath(member.filename)
+            target = (dest / Path(*name.parts)).resolve() if name.parts else dest
+            if name.is_absolute() or ".." in name.parts or not str(target).startswith(str(dest)):
+                raise SystemError(f"{zip_path}: member {member.filename!r} would be extracted outside the target folder")
+        z.extractall(dest)
+
+
+def read_ssd(path):
+    path = Path(path)
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise SystemError(f"{path}: not valid XML ({exc})") from None
+    if root.tag != _q("ssd", "SystemStructureDescription"):
+        raise SystemError(f"{path}: the root element is {root.tag}, not ssd:SystemStructureDescription")
+    system_el = root.find("ssd:System", NS)
+    if system_el is None:
+        raise SystemError(f"{path}: no ssd:System element")
+    s = System(root.get("name") or system_el.get("name") or path.stem)
+    de = root.find("ssd:DefaultExperiment", NS)
+    if de is not None:
+        s.start_time = float(de.get("startTime", 0.0))
+        if de.get("stopTime") is not None:
+            s.stop_time = float(de.get("stopTime"))
+        fixed = de.find(".//osp:FixedStepAlgorithm", NS)
+        if fixed is not None and fixed.get("baseStepSize"):
+            s.step = float(fixed.get("baseStepSize"))
+    elements = system_el.find("ssd:Elements", NS)
+    for comp in (elements if elements is not None else []):
+        if comp.tag != _q("ssd", "Component"):
+            continue
+        name, source = comp.get("name"), comp.get("source")
+        if not name or not source:
+            raise SystemError(f"{path}: a component lacks its name or source")
+        fmu = (path.parent / source).resolve()
+        s.add(name, fmu)
+        for binding in comp.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+            pset = None
+            if binding.get("source"):
+                ssv = path.parent / binding.get("source")
+                if not ssv.is_file():
+                    raise SystemError(f"{path}: parameter file {binding.get('source')} of {name} not found")
+                pset = ET.parse(ssv).getroot()
+            else:
+                pset = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
+            if pset is None:
+                continue
+            for p in pset.findall("ssv:Parameters/ssv:Parameter", NS):
+                value_el = next(iter(p), None)
+                if value_el is None or value_el.get("value") is None:
+                    raise SystemError(f"{path}: parameter {name}.{p.get('name')} has no value")
+                s.set(f"{name}.{p.get('name')}", value_el.get("value"))
+    for c in system_el.findall("ssd:Connections/ssd:Connection", NS):
+        s.connect(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+    return s
+
+
+# ---------------------------------------------------------------- writing
+
+def _ssd_tree(system, source_of):
+    root = ET.Element(_q("ssd", "SystemStructureDescription"), {"name": system.name, "version": "1.0"})
+    sys_el = ET.SubElement(root, _q("ssd", "System"), {"name": system.name})
+    if system.description:
+        sys_el.set("description", system.description)
+    elements = ET.SubElement(sys_el, _q("ssd", "Elements"))
+    for comp in system.components.values():
+        c = ET.SubElement(elements, _q("ssd", "Component"),
+                          {"name": comp.name, "source": source_of(comp), "type": "application/x-fmu-sharedlibrary"})
+        conns = ET.SubElement(c, _q("ssd", "Connectors"))
+        for v in comp.md.modelVariables:
+            if v.causality in ("input", "output") and v.type in CONNECTOR_TYPES:
+                k = ET.SubElement(conns, _q("ssd", "Connector"), {"name": v.name, "kind": v.causality})
+                ET.SubElement(k, _q("ssc", CONNECTOR_TYPES[v.type]))
+        params = system.parameters.get(comp.name) or {}
+        if params:
+            pb = ET.SubElement(ET.SubElement(c, _q("ssd", "ParameterBindings")), _q("ssd", "ParameterBinding"))
+            pset = ET.SubElement(ET.SubElement(pb, _q("ssd", "ParameterValues")), _q("ssv", "ParameterSet"),
+                                 {"version": "1.0", "name": f"{comp.name}_parameters"})
+            plist = ET.SubElement(pset, _q("ssv", "Parameters"))
+            for name, value in params.items():
+                v = comp.variable(name)
+                p = ET.SubElement(plist, _q("ssv", "Parameter"), {"name": name})
+                if v.type == "Real":
+                    ET.SubElement(p, _q("ssv", "Real"), {"value": repr(float(value))})
+                elif v.type == "Boolean":
+                    ET.SubElement(p, _q("ssv", "Boolean"), {"value": "true" if value else "false"})
+                else:  # Integer and Enumeration
+                    ET.SubElement(p, _q("ssv", "Integer"), {"value": str(int(value))})
+    cons = ET.SubElement(sys_el, _q("ssd", "Connections"))
+    for k in system.connections:
+        ET.SubElement(cons, _q("ssd", "Connection"), {"startElement": k.src, "startConnector": k.src_var,
+                                                      "endElement": k.dst, "endConnector": k.dst_var})
+    de = ET.SubElement(root, _q("ssd", "DefaultExperiment"),
+                       {"startTime": repr(float(system.start_time)), "stopTime": repr(float(system.stop_time))})
+    ann = ET.SubElement(ET.SubElement(de, _q("ssd", "Annotations")), _q("ssc", "Annotation"), {"type": OSP_TYPE})
+    alg = ET.SubElement(ann, _q("osp", "Algorithm"))
+    ET.SubElement(alg, _q("osp", "FixedStepAlgorithm"), {"baseStepSize": repr(float(system.step))})
+    ET.indent(root)
+    return ET.ElementTree(root)
+
+
+def write_ssd(system, path, fmu_dir=None):
+    """Writes SystemStructure-style XML to ``path``; component sources are paths relative to
+    the .ssd (into ``fmu_dir`` if given, where the FMUs are copied)."""
+    system.check()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+
+    def source_of(comp):
+        target = comp.fmu
+        if fmu_dir is not None:
+            d = Path(fmu_dir)
+            d.mkdir(parents=True, exist_ok=True)
+            target = d / comp.fmu.name
+            if target.resolve() != comp.fmu.resolve():
+                shutil.copyfile(comp.fmu, target)
+        try:
+            return Path(target).resolve().relative_to(path.parent.resolve()).as_posix()
+        except ValueError:
+            return Path(target).resolve().as_uri()
+
+    _ssd_tree(system, source_of).write(path, encoding="UTF-8", xml_declaration=True)
+    return path
+
+
+def write_ssp(system, path):
+    """A zipped .ssp: SystemStructure.ssd at the root, the FMUs under resources/."""
+    system.check()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tree = _ssd_tree(system, lambda comp: f"resources/{comp.fmu.name}")
+    with tempfile.TemporaryDirectory() as tmp:
+        ssd = Path(tmp) / "SystemStructure.ssd"
+        tree.write(ssd, encoding="UTF-8", xml_declaration=True)
+        with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+            z.write(ssd, "SystemStructure.ssd")
+            for fmu in sorted({c.fmu.resolve() for c in system.components.values()}):
+                z.write(fmu, f"resources/{fmu.name}")
+    return path

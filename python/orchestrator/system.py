@@ -1,0 +1,298 @@
+"""A co-simulation system as data: components (FMU instances), connections between their
+ports, parameter values, and the default experiment. Built in code, read from SSP, written to
+SSP; checked against the FMUs' model descriptions so that a wrong name fails early with a
+message naming the thing and what would be right."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from fmpy import read_model_description
+
+DEG = math.pi / 180.0
+
+
+class SystemError(ValueError):
+    """A system, connection, parameter or swap that does not fit the FMUs."""
+
+
+@dataclass
+class Component:
+    name: str
+    fmu: Path
+
+    def __post_init__(self):
+        self.fmu = Path(self.fmu)
+        self._md = None
+
+    @property
+    def md(self):
+        if self._md is None:
+            if not self.fmu.is_file():
+                raise SystemError(f"component {self.name}: FMU file not found: {self.fmu}")
+            try:
+                self._md = read_model_description(str(self.fmu), validate=False)
+            except Exception as exc:
+                raise SystemError(f"component {self.name}: {self.fmu} is not a readable FMU ({exc})") from None
+            if self._md.coSimulation is None:
+                raise SystemError(f"component {self.name}: {self.fmu.name} is not a co-simulation FMU")
+        return self._md
+
+    @property
+    def variables(self):
+        return {v.name: v for v in self.md.modelVariables}
+
+    def variable(self, name, what="variable"):
+        v = self.variables.get(name)
+        if v is None:
+            raise SystemError(f"{self.name} ({self.fmu.name}) has no {what} {name!r}; it has: "
+                              + ", ".join(sorted(self.variables)))
+        return v
+
+    def ports(self, causality):
+        return [v.name for v in self.md.modelVariables if v.causality == causality]
+
+
+@dataclass(frozen=True)
+class Connection:
+    src: str
+    src_var: str
+    dst: str
+    dst_var: str
+
+    def __str__(self):
+        return f"{self.src}.{self.src_var} -> {self.dst}.{self.dst_var}"
+
+
+@dataclass
+class System:
+    name: str
+    components: dict = field(default_factory=dict)    # name -> Component, in insertion order
+    connections: list = field(default_factory=list)   # [Connection]
+    parameters: dict = field(default_factory=dict)    # name -> {variable: value}
+    start_time: float = 0.0
+    stop_time: float = 1.0
+    step: float = 1e-4
+    description: str = ""
+
+    # ---- building
+    def add(self, name, fmu):
+        if name in self.components:
+            raise SystemError(f"duplicate instance name {name!r}")
+        if not name or not name.replace("_", "").isalnum():
+            raise SystemError(f"instance name {name!r} must be a non-empty identifier")
+        self.components[name] = Component(name, fmu)
+        self.parameters.setdefault(name, {})
+        return self
+
+    def component(self, name):
+        c = self.components.get(name)
+        if c is None:
+            raise SystemError(f"unknown instance {name!r}; the system has: {', '.join(self.components)}")
+        return c
+
+    def connect(self, src, src_var, dst, dst_var=None):
+        c = Connection(src, src_var, dst, dst_var or src_var)
+        self.check_connection(c)
+        if any(k.dst == c.dst and k.dst_var == c.dst_var for k in self.connections):
+            raise SystemError(f"input {c.dst}.{c.dst_var} is already connected")
+        self.connections.append(c)
+        return self
+
+    def connect_all(self, src, dst, names):
+        for n in names:
+            self.connect(src, n, dst, n)
+        return self
+
+    def set(self, key, value):
+        """Set a start value or parameter: set("controller.wriggle_frequency", 10)."""
+        inst, _, var = key.partition(".")
+        if not var:
+            raise SystemError(f"{key!r}: expected <instance>.<variable>")
+        comp = self.component(inst)
+        v = comp.variable(var)
+        if v.causality not in ("parameter", "input") or v.variability == "constant":
+            raise SystemError(f"{key}: a {v.causality} cannot be set; settable are parameters and inputs")
+        self.parameters[inst][var] = coerce(v, value, key)
+        return self
+
+    def swap(self, name, fmu):
+        """Replace a component's FMU, keeping its connections and parameters."""
+        old = self.component(name)
+        new = Component(name, fmu)
+        ports = {v.name: v for v in new.md.modelVariables}
+        needed = sorted({k.src_var for k in self.connections if k.src == name} |
+                        {k.dst_var for k in self.connections if k.dst == name})
+        missing = [p for p in needed if p not in ports]
+        if missing:
+            offers = ", ".join(sorted(n for n, v in ports.items() if v.causality in ("input", "output")))
+            raise SystemError(f"cannot swap {name} to {new.fmu.name}: it lacks the connected port(s) "
+                              f"{', '.join(missing)}; it offers: {offers}")
+        dropped = [p for p in self.parameters[name] if p not in ports]
+        for p in dropped:  # parameters the new model does not have are not carried over
+            del self.parameters[name][p]
+        self.components[name] = new
+        for k in self.connections:
+            if name in (k.src, k.dst):
+                self.check_connection(k)
+        del old
+        return dropped
+
+    # ---- checks
+    def check_connection(self, c):
+        a, b = self.component(c.src), self.component(c.dst)
+        va, vb = a.variable(c.src_var, "output"), b.variable(c.dst_var, "input")
+        if va.causality != "output":
+            raise SystemError(f"connection {c}: {c.src}.{c.src_var} is a {va.causality}, not an output")
+        if vb.causality != "input":
+            what = "an output (output-to-output connection)" if vb.causality == "output" else f"a {vb.causality}"
+            raise SystemError(f"connection {c}: {c.dst}.{c.dst_var} is {what}, not an input")
+        if va.type != vb.type:
+            raise SystemError(f"connection {c}: type mismatch, {va.type} to {vb.type}")
+
+    def check(self):
+        if not self.components:
+            raise SystemError(f"system {self.name!r} has no components")
+        for c in self.components.values():
+            c.md  # noqa: B018 - reads and checks the FMU
+        for k in self.connections:
+            self.check_connection(k)
+        check_times(self.start_time, self.stop_time, self.step)
+        for inst, params in self.parameters.items():
+            for var, value in params.items():
+                self.component(inst).variable(var)
+        return self
+
+
+def check_times(start, stop, step):
+    if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
+        raise SystemError(f"step size must be positive and finite, got {step}")
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise SystemError(f"start and stop time must be finite, got {start} and {stop}")
+    if stop < start:
+        raise SystemError(f"stop time {stop} is before start time {start}")
+
+
+def coerce(var, value, key):
+    """A user's value (number or text) as the FMU variable's type."""
+    try:
+        if var.type == "Real":
+            x = float(value)
+            if not math.isfinite(x):
+                raise ValueError
+            return x
+        if var.type == "Boolean":
+            if isinstance(value, str):
+                if value.lower() in ("true", "1"):
+                    return True
+                if value.lower() in ("false", "0"):
+                    return False
+                raise ValueError
+            return bool(value)
+        if var.type in ("Integer", "Enumeration"):
+            if isinstance(value, str) and var.type == "Enumeration" and var.declaredType is not None:
+                names = [item.name for item in var.declaredType.items]
+                if value in names:
+                    return int(var.declaredType.items[names.index(value)].value)
+            x = float(value)
+            if x != int(x):
+                raise ValueError
+            return int(x)
+    except (TypeError, ValueError):
+        hint = ""
+        if var.type == "Enumeration" and var.declaredType is not None:
+            hint = " (one of " + ", ".join(f"{i.value}={i.name}" for i in var.declaredType.items) + ")"
+        raise SystemError(f"{key}: {value!r} is not a valid {var.type} value{hint}") from None
+    raise SystemError(f"{key}: variables of type {var.type} are not supported")
+
+
+# ---------------------------------------------------------------- the shipped systems
+
+BODY_STATE = ("roll", "pitch", "yaw", "omega_x", "omega_y", "omega_z",
+              "pos_x", "pos_y", "pos_z", "vel_x", "vel_y", "vel_z")
+KINEMATICS = tuple(f"{q}_{s}" for s in ("left", "right")
+                   for q in ("phi", "dphi", "ddphi", "theta", "dtheta", "ddtheta")) + ("Phi", "Phi_delta", "Phi_m")
+LOADS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
+
+
+def _three(name, aero, description):
+    from wriggle import fmu_path
+
+    s = System(name, description=description)
+    s.add("controller", fmu_path("FlightController"))
+    s.add("wing_aero", fmu_path(aero))
+    s.add("rigid_body", fmu_path("RigidBody"))
+    s.connect_all("controller", "wing_aero", KINEMATICS)
+    s.connect_all("wing_aero", "rigid_body", LOADS)
+    s.connect_all("rigid_body", "controller", BODY_STATE)
+    return s
+
+
+def kinematics():
+    """Sec. II, Fig. 3: the kinematic model (isotropic inertia, no drag, no gravity) driven by the
+    torque of eq. (1) from the controller's torque mode, 1000 deg/s at F = 120 Hz, delta = 90 deg.
+
+    Any isotropic J = j I makes w x (J w) vanish, so it is the paper's J = I model with the torque
+    scaled by j; j = J1 of Table I keeps the torques physical. The body starts on the zero-mean
+    solution (w(0) = -W [1, cos delta], pitch(0) = -W/(2 pi F) sin delta)."""
+    from wriggle import fmu_path
+
+    F, W, delta, j = 120.0, 1000 * DEG, 90 * DEG, 1.42e-9
+    s = System("kinematics", description=kinematics.__doc__.split("\n")[0], stop_time=0.5)
+    s.add("controller", fmu_path("FlightController"))
+    s.add("rigid_body", fmu_path("RigidBody"))
+    s.connect("controller", "torque_cmd_x", "rigid_body", "torque_x")
+    s.connect("controller", "torque_cmd_y", "rigid_body", "torque_y")
+    s.connect_all("rigid_body", "controller", BODY_STATE)
+    for k, v in dict(mode=1, k_d=0.0, torque_limit=1e-3, wriggle_frequency=F, wriggle_phase=delta,
+                     wriggle_torque_amplitude=j * W * 2 * math.pi * F).items():
+        s.set(f"controller.{k}", v)
+    for k, v in dict(J1=j, J2=j, J3=j, b_w=0.0, g=0.0, omega0_x=-W, omega0_y=-W * math.cos(delta),
+                     pitch0=-W / (2 * math.pi * F) * math.sin(delta)).items():
+        s.set(f"rigid_body.{k}", v)
+    return s
+
+
+def stroke_frequency():
+    """Sec. IV-A, Fig. 7: wriggling at the flapping frequency, oval deviation 15 deg, quasi-steady
+    wings, damping -k_d w through the kinematics."""
+    s = _three("stroke-frequency", "WingAeroQuasiSteady", stroke_frequency.__doc__.split("\n")[0])
+    s.set("controller.mode", 2)
+    s.set("controller.deviation_amplitude", 15 * DEG)
+    s.stop_time = 1.0
+    return s
+
+
+def stroke_averaged():
+    """Sec. IV-B, Fig. 8: stroke-averaged torques of eq. (1), T0 = 0.5 uN m at F = 10 Hz, with
+    damping -k_d w, through eq. (6)."""
+    s = _three("stroke-averaged", "WingAeroStrokeAveraged", stroke_averaged.__doc__.split("\n")[0])
+    s.set("controller.mode", 1)
+    s.set("controller.wriggle_frequency", 10.0)
+    s.set("controller.wriggle_torque_amplitude", 0.5e-6)
+    s.stop_time = 1.0
+    return s
+
+
+def flight():
+    """Sec. V, Figs. 9-10: closed-loop flight, 10 deg roll and pitch setpoint oscillations at
+    10 Hz from 1 s to 4 s (right turn), quasi-steady wings and the piezo actuator model."""
+    s = _three("flight", "WingAeroQuasiSteady", flight.__doc__.split("\n")[0])
+    s.set("controller.mode", 3)
+    s.set("controller.actuator", 2)
+    s.set("controller.wriggle_start_time", 1.0)
+    s.set("controller.wriggle_stop_time", 4.0)
+    s.stop_time = 4.5
+    return s
+
+
+SHIPPED = {"kinematics": kinematics, "stroke-frequency": stroke_frequency, "stroke-averaged": stroke_averaged,
+           "flight": flight}
+
+
+def shipped(name):
+    f = SHIPPED.get(name)
+    if f is None:
+        raise SystemError(f"no shipped system {name!r}; shipped: {', '.join(SHIPPED)}")
+    return f()
