@@ -141,7 +141,7 @@ class Runner {
     if (value < v->min || value > v->max) {
       std::string msg = v->name + " = " + std::to_string(value) + " is outside its valid range [" +
                         detail::format_value(v->min) + ", " + detail::format_value(v->max) + "]";
-      if (v->type == Type::enumeration) {
+      if (!v->items.empty()) {
         msg += "; valid values:";
         for (std::size_t i = 0; i < v->items.size(); ++i)
           msg += " " + std::to_string(i + 1) + "=" + v->items[i].first;

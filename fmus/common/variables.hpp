@@ -121,6 +121,15 @@ Variable<M> enumeration(std::string name, int M::*member, std::string type_name,
   v.min = 1; v.max = static_cast<double>(items.size()); v.items = std::move(items); return v;
 }
 
+// An Integer variable with named values 1, 2, ... : the portable form of an enumeration
+// (libcosim, among others, does not read FMI Enumeration variables). The names appear in the
+// description, the documentation and the error message for an invalid value.
+template <class M>
+Variable<M> choice(std::string name, int M::*member, std::vector<std::pair<std::string, std::string>> items) {
+  Variable<M> v = integer(std::move(name), member);
+  v.min = 1; v.max = static_cast<double>(items.size()); v.items = std::move(items); return v;
+}
+
 template <class M>
 using VariableTable = std::vector<Variable<M>>;
 

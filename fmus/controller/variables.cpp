@@ -20,15 +20,17 @@ const VariableTable<FlightController>& FlightController::variables() {
   const Variability T = Variability::tunable;
   static const VariableTable<M> table = [&] {
     VariableTable<M> t = {
-        enumeration("mode", &M::mode, "FlightController.Mode",
+        choice("mode", &M::mode,
                     {{"torque", "open-loop torque of eq. (1) plus damping -k_d w (Sec. IV-B, Fig. 8)"},
                      {"flapping", "hover flapping, optional oval deviation, damping through the kinematics (Sec. IV-A, Fig. 7)"},
                      {"flight", "closed-loop attitude, position and altitude control, wriggling setpoints (Sec. V, Figs. 9-10)"}})
-            .parameter().start(3).describe("experiment: 1 torque, 2 flapping, 3 flight"),
-        enumeration("actuator", &M::actuator, "FlightController.Actuator",
+            .parameter().start(3).describe("experiment: 1 torque (eq. 1 + damping, Fig. 8), 2 flapping (Fig. 7), "
+                                           "3 flight (closed loop, Figs. 9-10)"),
+        choice("actuator", &M::actuator,
                     {{"ideal", "the stroke follows the commanded sinusoid exactly"},
                      {"piezo", "second-order actuator-transmission-wing model from drive voltage to stroke"}})
-            .parameter().start(1).describe("1 ideal, 2 piezo (PHYSICS.md sec. 7)"),
+            .parameter().start(1).describe("actuator: 1 ideal (the stroke is the commanded sinusoid), 2 piezo "
+                                           "(second-order model from drive voltage, PHYSICS.md sec. 7)"),
         real("flapping_frequency", &M::flapping_frequency).parameter().start(120.0).range(1.0, 1000.0).unit("Hz")
             .describe("wingbeat frequency f [paper]"),
         real("mass", &M::mass).parameter().start(81e-6).range(1e-9, 10.0).unit("kg")

@@ -11,6 +11,9 @@ from t to t + h:
 - ``jacobi``: all connected outputs are read first, then all inputs set (what libcosim's fixed
   step algorithm does).
 
+Both start from consistent initial values: after initialization one sweep in dependency
+order gives every input its source's initial output.
+
 In the step loop values move in batches: one fmi2GetReal per (source, destination) pair into a
 preallocated ctypes buffer, one fmi2SetReal from the same buffer, no lookups by name and no
 allocation per step. Results stream to CSV through a bounded buffer; a failure mid-run keeps
@@ -245,6 +248,11 @@ class Master:
                 n = len(vrs)
                 self.rec.append((self.instances[name], (ctypes.c_uint * n)(*vrs), n, (ctypes.c_double * n)(),
                                  np.array(idx)))
+        # consistent initial values: one sweep in dependency order before the first step, so
+        # that every input starts from its source's initial output (libcosim does the same)
+        for L in self.links:
+            L.src.get_real(L.src.c, L.src_vr, L.n, L.buf)
+            L.dst.set_real(L.dst.c, L.dst_vr, L.n, L.buf)
 
     def close(self):
         for inst in self.instances.values():
@@ -291,9 +299,13 @@ class Master:
             self.initialize()
         insts = [self.instances[name] for name in self.order]
         try:
+            # The recorded values at t are the values transferred at t: read after the sweep in
+            # Gauss-Seidel (each source's inputs are set first), before the exchange in Jacobi.
+            jacobi = self.algorithm == "jacobi"
             for i in range(n + 1):
                 t = t0 + i * h
-                self._transfer()
+                if not jacobi:
+                    self._transfer()
                 if i % self.record_every == 0:
                     row = buf[nb]
                     row[0] = t
@@ -303,14 +315,18 @@ class Master:
                     if nb == block:
                         self._flush(buf, nb, writer, stats, kept, keep)
                         nb = 0
+                if jacobi:
+                    self._transfer()
                 if i == n:
                     break
+                # step to the next grid point exactly: t + dt lands on t0 + (i + 1) h
+                dt = (t0 + (i + 1) * h) - t
                 for inst in insts:
-                    status = inst.do_step(inst.c, t, h, 1)
+                    status = inst.do_step(inst.c, t, dt, 1)
                     if status > 1:  # pragma: no cover - fmpy raises first
                         raise MasterError(f"{inst.name}: fmi2DoStep returned {status}")
                 if bar:
-                    bar.update(i + 1, t + h)
+                    bar.update(i + 1, t + dt)
         except KeyboardInterrupt:
             completed, error = False, f"interrupted at t = {t:.6g} s"
         except Exception as exc:
@@ -345,12 +361,12 @@ class Master:
             kept.append(block.copy())
 
 
-def run(system, csv=None, keep=True, progress=None, **kw):
+def run(system, csv=None, keep=True, progress=None, summary=True, **kw):
     """Builds a Master for ``system`` (keyword arguments as Master's), runs it and closes it."""
     m = Master(system, **kw)
     try:
         m.initialize()
-        return m.run(csv=csv, keep=keep, progress=progress)
+        return m.run(csv=csv, keep=keep, progress=progress, summary=summary)
     finally:
         m.close()
 
