@@ -216,6 +216,10 @@ KINEMATICS = tuple(f"{q}_{s}" for s in ("left", "right")
 LOADS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
 
 
+def _first_paragraph(doc):
+    return " ".join(doc.split("\n\n")[0].split())
+
+
 def _three(name, aero, description):
     from wriggle import fmu_path
 
@@ -239,7 +243,7 @@ def kinematics():
     from wriggle import fmu_path
 
     F, W, delta, j = 120.0, 1000 * DEG, 90 * DEG, 1.42e-9
-    s = System("kinematics", description=kinematics.__doc__.split("\n")[0], stop_time=0.5)
+    s = System("kinematics", description=_first_paragraph(kinematics.__doc__), stop_time=0.5)
     s.add("controller", fmu_path("FlightController"))
     s.add("rigid_body", fmu_path("RigidBody"))
     s.connect("controller", "torque_cmd_x", "rigid_body", "torque_x")
@@ -257,7 +261,7 @@ def kinematics():
 def stroke_frequency():
     """Sec. IV-A, Fig. 7: wriggling at the flapping frequency, oval deviation 15 deg, quasi-steady
     wings, damping -k_d w through the kinematics."""
-    s = _three("stroke-frequency", "WingAeroQuasiSteady", stroke_frequency.__doc__.split("\n")[0])
+    s = _three("stroke-frequency", "WingAeroQuasiSteady", _first_paragraph(stroke_frequency.__doc__))
     s.set("controller.mode", 2)
     s.set("controller.deviation_amplitude", 15 * DEG)
     s.stop_time = 1.0
@@ -267,7 +271,7 @@ def stroke_frequency():
 def stroke_averaged():
     """Sec. IV-B, Fig. 8: stroke-averaged torques of eq. (1), T0 = 0.5 uN m at F = 10 Hz, with
     damping -k_d w, through eq. (6)."""
-    s = _three("stroke-averaged", "WingAeroStrokeAveraged", stroke_averaged.__doc__.split("\n")[0])
+    s = _three("stroke-averaged", "WingAeroStrokeAveraged", _first_paragraph(stroke_averaged.__doc__))
     s.set("controller.mode", 1)
     s.set("controller.wriggle_frequency", 10.0)
     s.set("controller.wriggle_torque_amplitude", 0.5e-6)
@@ -278,7 +282,7 @@ def stroke_averaged():
 def flight():
     """Sec. V, Figs. 9-10: closed-loop flight, 10 deg roll and pitch setpoint oscillations at
     10 Hz from 1 s to 4 s (right turn), quasi-steady wings and the piezo actuator model."""
-    s = _three("flight", "WingAeroQuasiSteady", flight.__doc__.split("\n")[0])
+    s = _three("flight", "WingAeroQuasiSteady", _first_paragraph(flight.__doc__))
     s.set("controller.mode", 3)
     s.set("controller.actuator", 2)
     s.set("controller.wriggle_start_time", 1.0)

@@ -5,7 +5,9 @@
     wriggle wingbeat [--out DIR]    one wingbeat, flat and oval, through the wing models (Figs. 5-6)
     wriggle calibrate               hinge stiffness, Phi_0 and the eq. (6) fit (writes calibration.hpp)
     wriggle fmus                    the FMUs this installation ships, with their paths
-    wriggle validate [FMU ...]      fmpy's validation of shipped FMUs (or given files)
+    wriggle run SYSTEM [options]    run a system (kinematics, stroke-frequency, stroke-averaged,
+                                    flight, or an .ssd/.ssp) through the fmpy master, CSV out
+    wriggle info|validate|export|crosscheck SYSTEM, wriggle plot CSV   (see wriggle CMD --help)
 
 Errors are one line on stderr and a non-zero exit; ``--debug`` shows the traceback.
 """
@@ -122,24 +124,6 @@ def _cmd_fmus(args):
     return 0
 
 
-def _cmd_validate(args):
-    from fmpy.validation import validate_fmu
-
-    from . import available_fmus, fmu_path
-
-    paths = [Path(p) for p in args.fmu] or [fmu_path(n) for n in available_fmus()]
-    bad = 0
-    for p in paths:
-        if not p.is_file():
-            raise FileNotFoundError(f"no FMU file {p}")
-        problems = validate_fmu(str(p))
-        print(f"{p.name}: {'no problems' if not problems else f'{len(problems)} problem(s)'}")
-        for prob in problems:
-            print(f"  {prob}")
-        bad += bool(problems)
-    return 1 if bad else 0
-
-
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="wriggle", description=__doc__.split("\n")[0])
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
@@ -176,9 +160,9 @@ def main(argv=None):
     p = sub.add_parser("fmus", help="list the FMUs this installation ships")
     p.set_defaults(func=_cmd_fmus)
 
-    p = sub.add_parser("validate", help="validate FMUs with fmpy")
-    p.add_argument("fmu", nargs="*", help="FMU files (default: every shipped FMU)")
-    p.set_defaults(func=_cmd_validate)
+    from .orchestrator.cli import add_commands
+
+    add_commands(sub)
 
     args = parser.parse_args(argv)
     try:

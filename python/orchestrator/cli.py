@@ -1,0 +1,263 @@
+"""The orchestrator's commands of the ``wriggle`` CLI: run, info, validate, plot, export,
+crosscheck. A SYSTEM is a shipped name (kinematics, stroke-frequency, stroke-averaged, flight)
+or a path to an .ssd or .ssp file."""
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+from .system import SHIPPED, SystemError, shipped
+
+DEG = 180 / math.pi
+
+
+def resolve(spec):
+    from .ssp import load
+
+    if spec in SHIPPED:
+        return shipped(spec)
+    p = Path(spec)
+    if p.suffix.lower() in (".ssd", ".ssp") or p.exists():
+        return load(p)
+    raise SystemError(f"{spec!r} is neither a shipped system ({', '.join(SHIPPED)}) nor an .ssd/.ssp file")
+
+
+def _apply_options(system, args):
+    for item in getattr(args, "swap", None) or []:
+        inst, sep, path = item.partition("=")
+        if not sep or not inst or not path:
+            raise SystemError(f"--swap {item!r}: expected <instance>=<path to FMU>")
+        if not Path(path).is_file():
+            raise SystemError(f"--swap {item!r}: FMU file not found: {path}")
+        dropped = system.swap(inst, path)
+        if dropped:
+            print(f"note: {inst}: the new FMU lacks the parameters {', '.join(dropped)}; they were dropped",
+                  file=sys.stderr)
+    for item in getattr(args, "set", None) or []:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise SystemError(f"--set {item!r}: expected <instance>.<variable>=<value>")
+        system.set(key.strip(), value.strip())
+    return system
+
+
+def _variables(args):
+    if not getattr(args, "variables", None):
+        return None
+    return [v.strip() for v in args.variables.split(",") if v.strip()]
+
+
+def cmd_run(args):
+    from .master import run
+
+    system = _apply_options(resolve(args.system), args)
+    out = Path(args.out or f"results/{system.name}.csv")
+    kw = dict(step=args.step, stop_time=args.stop_time, start_time=args.start_time, output_interval=args.output_interval,
+              variables=_variables(args), algorithm=args.algorithm)
+    res = run(system, csv=out, keep=False, progress=None if not args.quiet else False, **kw)
+    print(f"{system.name}: {res.steps} steps of {args.step or system.step:g} s in {res.wall_time:.2f} s, "
+          f"{res.rows} rows -> {out}")
+    s = res.summary
+    if "mean_yaw_rate" in s:
+        lo, hi = s["window"]
+        end = min(hi, args.stop_time if args.stop_time is not None else system.stop_time)
+        print(f"  mean yaw rate {s['mean_yaw_rate'] * DEG:.3f} deg/s over t = {lo:g} .. {end:g} s")
+    if "roll_amplitude" in s:
+        print(f"  roll / pitch amplitude at {s['wriggle_frequency']:g} Hz: {s['roll_amplitude'] * DEG:.3f} / "
+              f"{s['pitch_amplitude'] * DEG:.3f} deg")
+    if "max_position_drift" in s:
+        print(f"  largest distance from the start: {s['max_position_drift'] * 1e3:.3f} mm")
+    if not res.completed:
+        print(f"wriggle: error: run stopped: {res.error}; {res.rows} rows up to there are in {out}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_info(args):
+    from .master import execution_order
+
+    system = _apply_options(resolve(args.system), args)
+    system.check()
+    print(f"system {system.name}: {system.description}")
+    print(f"  default experiment: {system.start_time:g} .. {system.stop_time:g} s, step {system.step:g} s")
+    print(f"  step order (direct feedthrough first): {' -> '.join(execution_order(system))}")
+    for c in system.components.values():
+        md = c.md
+        print(f"\ncomponent {c.name}: {c.fmu.name} ({md.modelName} {md.version or ''}, GUID {md.guid})")
+        ins, outs = c.ports("input"), c.ports("output")
+        print(f"  inputs ({len(ins)}): {', '.join(ins)}")
+        print(f"  outputs ({len(outs)}): {', '.join(outs)}")
+        params = system.parameters.get(c.name) or {}
+        if params:
+            print("  parameters set: " + ", ".join(f"{k}={v!r}" for k, v in params.items()))
+    print(f"\nconnections ({len(system.connections)}):")
+    for k in system.connections:
+        print(f"  {k}")
+    return 0
+
+
+def cmd_validate(args):
+    from fmpy.validation import validate_fmu
+
+    paths = []
+    for spec in args.target:
+        if spec.lower().endswith(".fmu"):
+            if not Path(spec).is_file():
+                raise SystemError(f"FMU file not found: {spec}")
+            paths.append(Path(spec))
+        else:
+            system = resolve(spec)
+            system.check()
+            paths += [c.fmu for c in system.components.values()]
+    if not args.target:
+        from wriggle import available_fmus, fmu_path
+
+        paths = [fmu_path(n) for n in available_fmus()]
+    bad = 0
+    for p in dict.fromkeys(paths):
+        problems = validate_fmu(str(p))
+        print(f"{p.name}: {'no problems' if not problems else f'{len(problems)} problem(s)'}")
+        for prob in problems:
+            print(f"  {prob}")
+        bad += bool(problems)
+    return 1 if bad else 0
+
+
+def cmd_plot(args):
+    import numpy as np
+
+    csv = Path(args.csv)
+    if not csv.is_file():
+        raise SystemError(f"results file not found: {csv}")
+    with open(csv) as f:
+        header = f.readline().strip().split(",")
+    if not header or header[0] != "time":
+        raise SystemError(f"{csv}: the first column must be 'time' (a wriggle results CSV)")
+    data = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
+    names = _variables(args) or [h for h in header[1:] if h.startswith("rigid_body.")][:6] or header[1:7]
+    missing = [n for n in names if n not in header]
+    if missing:
+        raise SystemError(f"{csv} has no column(s) {', '.join(missing)}; it has: {', '.join(header[1:])}")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(names), 1, figsize=(9, 1.9 * len(names) + 0.8), sharex=True, squeeze=False,
+                             constrained_layout=True)
+    for ax, name in zip(axes[:, 0], names):
+        y = data[:, header.index(name)]
+        unit = _unit_label(name)
+        if unit == "deg":
+            y = y * DEG
+        ax.plot(data[:, 0], y)
+        ax.set_ylabel(f"{name}\n({unit})" if unit else name, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("time (s)")
+    fig.suptitle(csv.name)
+    out = Path(args.out or csv.with_suffix(".png"))
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    print(f"wrote {out}")
+    return 0
+
+
+def _unit_label(name):
+    var = name.split(".")[-1]
+    if var in ("roll", "pitch", "yaw") or var.startswith(("phi_", "theta_", "psi_", "Phi")):
+        return "deg"
+    if var.startswith(("pos_",)):
+        return "m"
+    if var.startswith(("vel_",)):
+        return "m/s"
+    if var.startswith("omega_"):
+        return "rad/s"
+    if var.startswith("torque"):
+        return "N m"
+    if var.startswith(("force", "lift", "thrust")):
+        return "N"
+    return ""
+
+
+def cmd_export(args):
+    from .ssp import write_ssd, write_ssp
+
+    system = _apply_options(resolve(args.system), args)
+    out = Path(args.out)
+    if out.suffix.lower() == ".ssd":
+        write_ssd(system, out, fmu_dir=out.parent / "resources")
+    elif out.suffix.lower() == ".ssp":
+        write_ssp(system, out)
+    else:
+        raise SystemError(f"{out}: the output must end in .ssp (zipped, FMUs inside) or .ssd")
+    print(f"wrote {out}")
+    return 0
+
+
+def cmd_crosscheck(args):
+    from . import crosscheck as cc
+
+    system = _apply_options(resolve(args.system), args)
+    system.check()
+    ok = True
+    rows = cc.against_libcosim(system, stop_time=args.duration, step=args.step)
+    text, worst = cc.report(rows, f"{system.name}: this master (Jacobi) against libcosim on the exported SSP, "
+                                  f"{args.duration:g} s")
+    print(text)
+    ok &= all(cc.agrees(r, 1e-9) for r in rows)
+    rows = cc.replay(system, stop_time=args.duration, step=args.step)
+    text, worst = cc.report(rows, f"\n{system.name}: each component alone under fmpy.simulate_fmu with its recorded "
+                                  f"inputs, {args.duration:g} s")
+    print(text)
+    ok &= all(cc.agrees(r, 1e-12) for r in rows)
+    print("\nagreement: " + ("yes (libcosim within 1e-9, replay within 1e-12)" if ok else "NO"))
+    return 0 if ok else 1
+
+
+def add_commands(sub):
+    def system_options(p, swap=True):
+        if swap:
+            p.add_argument("--swap", action="append", metavar="INSTANCE=FMU", help="replace a component's FMU")
+        p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help="set a parameter or start value")
+
+    p = sub.add_parser("run", help="run a system (shipped name or .ssd/.ssp), results to CSV")
+    p.add_argument("system")
+    system_options(p)
+    p.add_argument("--stop-time", type=float, help="s (default: the system's)")
+    p.add_argument("--start-time", type=float, help="s (default: the system's)")
+    p.add_argument("--step", type=float, help="communication step in s (default: the system's, 1e-4)")
+    p.add_argument("--output-interval", type=float, help="s between CSV rows (default: every step)")
+    p.add_argument("--variables", help="comma-separated <instance>.<variable> to record (default: every output)")
+    p.add_argument("--algorithm", choices=["gauss-seidel", "jacobi"], default="gauss-seidel")
+    p.add_argument("--out", help="results CSV (default: results/<system>.csv)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("info", help="components, ports, connections and parameters of a system")
+    p.add_argument("system")
+    system_options(p)
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("validate", help="fmpy validation of every FMU of a system (or of FMU files)")
+    p.add_argument("target", nargs="*", help="systems or .fmu files (default: every shipped FMU)")
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("plot", help="PNG of a results CSV")
+    p.add_argument("csv")
+    p.add_argument("--variables", help="comma-separated columns (default: the first rigid_body ones)")
+    p.add_argument("--out", help="PNG path (default: next to the CSV)")
+    p.set_defaults(func=cmd_plot)
+
+    p = sub.add_parser("export", help="write a system as .ssp (FMUs inside) or .ssd")
+    p.add_argument("system")
+    p.add_argument("out")
+    system_options(p)
+    p.set_defaults(func=cmd_export)
+
+    p = sub.add_parser("crosscheck", help="compare this master with libcosim and with per-FMU fmpy replays")
+    p.add_argument("system")
+    system_options(p)
+    p.add_argument("--duration", type=float, default=0.5, help="simulated seconds (default: %(default)s)")
+    p.add_argument("--step", type=float, default=None, help="communication step (default: the system's)")
+    p.set_defaults(func=cmd_crosscheck)

@@ -1,0 +1,255 @@
+"""The orchestrator (python/orchestrator): shipped systems from Python and the CLI, SSP round
+trips, swapping, the algebraic-loop check, cross-tool agreement with libcosim and fmpy, and a
+corpus of bad input that must each give a one-line error and a non-zero exit."""
+import math
+import subprocess
+import sys
+import zipfile
+
+import numpy as np
+import pytest
+
+import wriggle
+from wriggle.orchestrator import SHIPPED, System, SystemError, load, run, shipped, write_ssd, write_ssp
+from wriggle.orchestrator import crosscheck as cc
+from wriggle.orchestrator.master import execution_order
+
+DEG = math.pi / 180
+
+
+def cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "wriggle.cli", *args], capture_output=True, text=True, cwd=cwd,
+                          timeout=600)
+
+
+# ---------------------------------------------------------------- shipped systems
+
+@pytest.mark.parametrize("name", sorted(SHIPPED))
+def test_shipped_system_runs_from_python_with_documented_columns(name, tmp_path):
+    s = shipped(name)
+    assert set(s.components) <= {"controller", "wing_aero", "rigid_body"}
+    out = tmp_path / f"{name}.csv"
+    r = run(s, stop_time=0.05, csv=out, progress=False)
+    assert r.completed and r.rows == 501
+    header = out.read_text().splitlines()[0].split(",")
+    assert header[0] == "time"
+    assert all(h.partition(".")[0] in s.components and h.partition(".")[2] for h in header[1:])
+    data = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert data.shape == (501, len(header))
+    assert np.all(np.isfinite(data))
+    np.testing.assert_allclose(data[:, 0], np.arange(501) * 1e-4, atol=1e-15)
+
+
+@pytest.mark.parametrize("name", sorted(SHIPPED))
+def test_shipped_system_runs_from_the_cli(name, tmp_path):
+    out = tmp_path / "r.csv"
+    p = cli("run", name, "--stop-time", "0.02", "--out", str(out), "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert out.is_file() and f"{name}: 200 steps" in p.stdout
+
+
+def test_results_csv_reads_in_fmpy(tmp_path):
+    from fmpy.util import read_csv
+
+    out = tmp_path / "r.csv"
+    run(shipped("stroke-averaged"), stop_time=0.01, csv=out, progress=False)
+    table = read_csv(str(out))
+    assert "rigid_body.roll" in table.dtype.names and len(table) == 101
+
+
+def test_kinematics_system_turns_at_the_kinematic_rate():
+    """Through controller (torque mode) and RigidBody at 0.1 ms: within 0.5 % of the
+    second-order rate -(1/2) A^2 (2 pi F) for 1000 deg/s at 120 Hz (1.33 deg amplitude)."""
+    r = run(shipped("kinematics"), progress=False)
+    W, F = 1000 * DEG, 120.0
+    A = W / (2 * math.pi * F)
+    assert r.summary["mean_yaw_rate"] == pytest.approx(-0.5 * A * A * 2 * math.pi * F, rel=0.005)
+
+
+def test_gauss_seidel_and_jacobi_both_run_and_differ_only_slightly():
+    a = run(shipped("stroke-averaged"), stop_time=0.2, progress=False, variables=["rigid_body.roll"])
+    b = run(shipped("stroke-averaged"), stop_time=0.2, progress=False, variables=["rigid_body.roll"],
+            algorithm="jacobi")
+    assert not np.array_equal(a.data, b.data)
+    np.testing.assert_allclose(a.data, b.data, atol=0.02 * np.max(np.abs(a.data)))
+
+
+def test_failure_mid_run_keeps_the_rows_and_says_where(tmp_path):
+    s = shipped("kinematics")
+    s.set("rigid_body.J1", 1e-15)
+    s.set("rigid_body.J2", 1e-15)
+    s.set("rigid_body.J3", 1e-15)
+    s.set("controller.wriggle_torque_amplitude", 1e-3)
+    s.set("controller.wriggle_start_time", 0.2)  # the body spins up beyond any range from 0.2 s
+    out = tmp_path / "r.csv"
+    r = run(s, stop_time=0.5, csv=out, progress=False)
+    assert not r.completed
+    assert "failed at t = 0.200" in r.error and "outside its valid range" in r.error
+    lines = out.read_text().splitlines()
+    assert len(lines) == r.rows + 1 and 2000 <= r.rows < 2010
+    assert all(len(line.split(",")) == len(lines[0].split(",")) for line in lines)
+    p = cli("run", "kinematics", "--set", "rigid_body.J1=1e-15", "--set", "rigid_body.J2=1e-15",
+            "--set", "rigid_body.J3=1e-15", "--set", "controller.wriggle_torque_amplitude=1e-3",
+            "--set", "controller.wriggle_start_time=0.2", "--out", str(tmp_path / "c.csv"), "--quiet")
+    _one_line_error(p, "run stopped:", "failed at t = 0.200", "rows up to there are in")
+    assert all(len(line.split(",")) == len(lines[0].split(",")) for line in lines)
+
+
+# ---------------------------------------------------------------- SSP
+
+def test_ssp_round_trip_keeps_the_system(tmp_path):
+    s = shipped("flight")
+    s.set("controller.wriggle_frequency", 12.5)
+    ssp = write_ssp(s, tmp_path / "flight.ssp")
+    with zipfile.ZipFile(ssp) as z:
+        assert {"SystemStructure.ssd", "resources/FlightController.fmu"} <= set(z.namelist())
+    back = load(ssp, workdir=tmp_path / "x")
+    assert list(back.components) == list(s.components)
+    assert back.connections == s.connections
+    assert back.parameters["controller"]["wriggle_frequency"] == 12.5
+    assert back.parameters == s.parameters
+    assert (back.start_time, back.stop_time, back.step) == (s.start_time, s.stop_time, s.step)
+    ssd = write_ssd(s, tmp_path / "d" / "system.ssd", fmu_dir=tmp_path / "d" / "resources")
+    again = load(ssd)
+    a = run(again, stop_time=0.01, progress=False)
+    b = run(s, stop_time=0.01, progress=False)
+    np.testing.assert_array_equal(a.data, b.data)
+
+
+def test_zip_members_escaping_the_folder_are_refused(tmp_path):
+    bad = tmp_path / "evil.ssp"
+    with zipfile.ZipFile(bad, "w") as z:
+        z.writestr("SystemStructure.ssd", "<x/>")
+        z.writestr("../../escaped.txt", "no")
+    with pytest.raises(SystemError, match="outside the target folder"):
+        load(bad, workdir=tmp_path / "w")
+    assert not (tmp_path / "escaped.txt").exists()
+
+
+# ---------------------------------------------------------------- swapping and loops
+
+def test_swap_quasi_steady_for_stroke_averaged_in_flight():
+    s = shipped("flight")
+    s.swap("wing_aero", wriggle.fmu_path("WingAeroStrokeAveraged"))
+    r = run(s, stop_time=0.3, progress=False, variables=["rigid_body.pos_z", "wing_aero.force_z"])
+    assert r.completed
+    assert abs(r["rigid_body.pos_z"][-1]) < 1e-3
+
+
+def test_swap_to_an_fmu_lacking_ports_lists_missing_and_offered():
+    s = shipped("flight")
+    with pytest.raises(SystemError) as e:
+        s.swap("wing_aero", wriggle.fmu_path("RigidBody"))
+    msg = str(e.value)
+    assert "lacks the connected port(s)" in msg and "Phi_delta" in msg and "it offers: force_x" in msg
+
+
+def test_algebraic_loop_is_reported_by_name():
+    sa = wriggle.fmu_path("WingAeroStrokeAveraged")
+    s = System("loop").add("a", sa).add("b", sa)
+    s.connect("a", "force_z", "b", "Phi")
+    s.connect("b", "force_z", "a", "Phi")
+    with pytest.raises(SystemError, match=r"algebraic loop: .*a\.force_z => b.*b\.force_z => a"):
+        execution_order(s)
+
+
+def test_execution_order_puts_feedthrough_after_its_source():
+    order = execution_order(shipped("flight"))
+    assert order.index("controller") < order.index("wing_aero")
+
+
+# ---------------------------------------------------------------- cross-tool validation
+
+@pytest.fixture(scope="module")
+def flight():
+    return shipped("flight")
+
+
+def test_libcosim_matches_the_jacobi_run(flight):
+    """0.5 s of flight (quasi-steady wings, piezo): every connected signal within 1e-9 relative
+    (measured: 1e-13; the two masters differ only in how they represent time, integer
+    nanoseconds in libcosim)."""
+    rows = cc.against_libcosim(flight, stop_time=0.5)
+    assert len(rows) == len(cc.connected_outputs(flight)) == 33  # 15 kinematic, 6 loads, 12 body
+    bad = [r for r in rows if not cc.agrees(r, 1e-9)]
+    assert not bad, bad
+
+
+def test_each_component_replayed_under_fmpy_matches(flight):
+    rows = cc.replay(flight, stop_time=0.5)
+    bad = [r for r in rows if not cc.agrees(r, 1e-12)]
+    assert not bad, bad
+    assert len(rows) == sum(1 for c in flight.components.values() for v in c.md.modelVariables
+                            if v.causality == "output" and v.type == "Real")
+
+
+def test_crosscheck_command(tmp_path):
+    p = cli("crosscheck", "stroke-averaged", "--duration", "0.05")
+    assert p.returncode == 0, p.stdout + p.stderr
+    assert "agreement: yes" in p.stdout
+
+
+# ---------------------------------------------------------------- bad input
+
+def _one_line_error(p, *fragments):
+    assert p.returncode != 0
+    err = p.stderr.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("wriggle: error:"), p.stderr
+    assert "Traceback" not in p.stderr
+    for f in fragments:
+        assert f in err[0], err[0]
+
+
+@pytest.fixture(scope="module")
+def files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("bad")
+    (d / "notzip.ssp").write_text("plain text")
+    good = write_ssd(shipped("stroke-averaged"), d / "sys" / "good.ssd", fmu_dir=d / "sys" / "resources")
+    text = good.read_text()
+    variants = {
+        "unknown_instance.ssd": text.replace('startElement="controller"', 'startElement="controler"', 1),
+        "unknown_variable.ssd": text.replace('startConnector="phi_left"', 'startConnector="phi_lft"', 1),
+        "output_to_output.ssd": text.replace('endElement="rigid_body" endConnector="force_x"',
+                                             'endElement="rigid_body" endConnector="roll"', 1),
+        "duplicate.ssd": text.replace('name="wing_aero"', 'name="rigid_body"', 1),
+        "missing_fmu.ssd": text.replace("RigidBody.fmu", "NoSuch.fmu"),
+    }
+    for name, t in variants.items():
+        assert t != text, name
+        (d / "sys" / name).write_text(t)
+    return d
+
+
+@pytest.mark.parametrize("args,fragments", [
+    (["run", "no/such/system.ssp"], ["system file not found"]),
+    (["run", "NOTZIP"], ["neither an .ssd file nor a zip archive"]),
+    (["run", "flight", "--set", "controler.x=1"], ["unknown instance 'controler'", "controller, wing_aero"]),
+    (["run", "flight", "--set", "controller.wrigle_frequency=1"], ["has no variable 'wrigle_frequency'"]),
+    (["run", "flight", "--set", "controller.wriggle_frequency=fast"], ["not a valid Real value"]),
+    (["run", "flight", "--set", "rigid_body.roll=1"], ["a output cannot be set"]),
+    (["run", "flight", "--swap", "wing=X.fmu"], ["FMU file not found"]),
+    (["run", "flight", "--swap", "nobody=RB"], ["unknown instance 'nobody'"]),
+    (["run", "flight", "--step", "0"], ["step size must be positive"]),
+    (["run", "flight", "--step=-1e-4"], ["step size must be positive"]),
+    (["run", "flight", "--stop-time=-1"], ["is before start time"]),
+    (["run", "SYS/unknown_instance.ssd"], ["unknown instance 'controler'"]),
+    (["run", "SYS/unknown_variable.ssd"], ["has no output 'phi_lft'"]),
+    (["run", "SYS/output_to_output.ssd"], ["output-to-output"]),
+    (["run", "SYS/duplicate.ssd"], ["duplicate instance name 'rigid_body'"]),
+    (["run", "SYS/missing_fmu.ssd"], ["FMU file not found"]),
+    (["plot", "no.csv"], ["results file not found"]),
+    (["export", "flight", "out.txt"], ["must end in .ssp"]),
+    (["info", "nosuchsystem"], ["neither a shipped system"]),
+])
+def test_bad_input_is_one_line_and_non_zero(files, tmp_path, args, fragments):
+    rb = str(wriggle.fmu_path("RigidBody"))
+    args = [a.replace("NOTZIP", str(files / "notzip.ssp")).replace("SYS/", str(files / "sys") + "/")
+            .replace("=RB", "=" + rb) for a in args]
+    p = cli(*args, cwd=tmp_path)
+    _one_line_error(p, *fragments)
+
+
+def test_type_mismatched_connection_is_refused():
+    s = shipped("flight")
+    with pytest.raises(SystemError, match="is a output, not an output|type mismatch|not an input"):
+        s.connect("controller", "saturated", "rigid_body", "force_x")
