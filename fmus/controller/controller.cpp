@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "integrators.hpp"
+
 namespace wriggle {
 
 namespace {
@@ -193,15 +195,7 @@ std::string FlightController::step(double t, double h) {
         ds[2 * k + 1] = wn * wn * (gain_K * u - s[2 * k]) - 2.0 * z * wn * s[2 * k + 1];
       }
     };
-    double k1[4], k2[4], k3[4], k4[4], tmp[4];
-    rhs(t, piezo, k1);
-    for (int i = 0; i < 4; ++i) tmp[i] = piezo[i] + 0.5 * h * k1[i];
-    rhs(t + 0.5 * h, tmp, k2);
-    for (int i = 0; i < 4; ++i) tmp[i] = piezo[i] + 0.5 * h * k2[i];
-    rhs(t + 0.5 * h, tmp, k3);
-    for (int i = 0; i < 4; ++i) tmp[i] = piezo[i] + h * k3[i];
-    rhs(t + h, tmp, k4);
-    for (int i = 0; i < 4; ++i) piezo[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    rk4_step<4>(piezo, t, h, rhs);
     for (double p : piezo)
       if (!std::isfinite(p)) return "actuator state is no longer finite";
   }

@@ -1,7 +1,10 @@
 #include "rigid_body.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+
+#include "integrators.hpp"
 
 namespace wriggle {
 
@@ -17,7 +20,7 @@ constexpr double kPi = 3.14159265358979323846;
 double wrap_pi(double a) { return std::remainder(a, 2.0 * kPi); }
 
 // Eigen stores quaternions as (x, y, z, w); the state keeps (w, x, y, z) in x[0..3].
-Quaterniond quat_of(const RigidBody::State& s) { return Quaterniond(s[0], s[1], s[2], s[3]); }
+Quaterniond quat_of(const double* s) { return Quaterniond(s[0], s[1], s[2], s[3]); }
 
 }  // namespace
 
@@ -37,7 +40,7 @@ std::string RigidBody::initialize() {
   return {};
 }
 
-void RigidBody::derivative(const State& s, State& ds) const {
+void RigidBody::derivative(const double* s, double* ds) const {
   const Quaterniond q = quat_of(s);
   const Map<const Vector3d> w(&s[4]);
   const Map<const Vector3d> v(&s[7]);
@@ -63,23 +66,13 @@ void RigidBody::derivative(const State& s, State& ds) const {
   const Quaterniond qw(0.0, w.x(), w.y(), w.z());
   const Quaterniond dq = q * qw;
 
-  ds = {0.5 * dq.w(), 0.5 * dq.x(), 0.5 * dq.y(), 0.5 * dq.z(), dw.x(), dw.y(), dw.z(),
-        dv.x(), dv.y(), dv.z(), dp.x(), dp.y(), dp.z()};
+  const double out[13] = {0.5 * dq.w(), 0.5 * dq.x(), 0.5 * dq.y(), 0.5 * dq.z(), dw.x(), dw.y(), dw.z(),
+                          dv.x(), dv.y(), dv.z(), dp.x(), dp.y(), dp.z()};
+  std::copy(out, out + 13, ds);
 }
 
 std::string RigidBody::step(double, double h) {
-  State k1, k2, k3, k4, tmp;
-  auto axpy = [&](const State& k, double a) {
-    for (std::size_t i = 0; i < tmp.size(); ++i) tmp[i] = x[i] + a * k[i];
-  };
-  derivative(x, k1);
-  axpy(k1, 0.5 * h);
-  derivative(tmp, k2);
-  axpy(k2, 0.5 * h);
-  derivative(tmp, k3);
-  axpy(k3, h);
-  derivative(tmp, k4);
-  for (std::size_t i = 0; i < x.size(); ++i) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+  rk4_step<13>(x.data(), 0.0, h, [this](double, const double* s, double* ds) { derivative(s, ds); });
 
   const double n = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]);
   if (!std::isfinite(n) || n == 0.0) return "rigid-body state is no longer finite";
@@ -91,7 +84,7 @@ std::string RigidBody::step(double, double h) {
 }
 
 void RigidBody::update_outputs() {
-  const Matrix3d R = quat_of(x).toRotationMatrix();
+  const Matrix3d R = quat_of(x.data()).toRotationMatrix();
   roll = std::atan2(R(2, 1), R(2, 2));
   pitch = std::asin(std::fmax(-1.0, std::fmin(1.0, -R(2, 0))));
   // Unwrap: the new yaw is the previous one plus the wrapped change. Valid while yaw changes

@@ -52,7 +52,7 @@ struct RigidBody {
   void begin_step(double, double) {}  // inputs are held constant over the step
 
   // Time derivative of the state for the current inputs and parameters.
-  void derivative(const State& s, State& ds) const;
+  void derivative(const double* s, double* ds) const;  // 13 states in, 13 derivatives out
   // Outputs from the state (they do not depend on the inputs directly).
   void update_outputs();
 };

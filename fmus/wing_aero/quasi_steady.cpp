@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "integrators.hpp"
+
 namespace wriggle {
 
 std::string WingAeroQuasiSteady::initialize() {
@@ -61,15 +63,7 @@ std::string WingAeroQuasiSteady::step(double t, double h) {
   // Time within the communication step; exactly 0 for its first internal step, so the
   // result does not depend on how the master accumulates time.
   const double tau = t - t0;
-  double k1[4], k2[4], k3[4], k4[4], tmp[4];
-  rhs(tau, x, k1);
-  for (int i = 0; i < 4; ++i) tmp[i] = x[i] + 0.5 * h * k1[i];
-  rhs(tau + 0.5 * h, tmp, k2);
-  for (int i = 0; i < 4; ++i) tmp[i] = x[i] + 0.5 * h * k2[i];
-  rhs(tau + 0.5 * h, tmp, k3);
-  for (int i = 0; i < 4; ++i) tmp[i] = x[i] + h * k3[i];
-  rhs(tau + h, tmp, k4);
-  for (int i = 0; i < 4; ++i) x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+  rk4_step<4>(x, tau, h, [this](double s, const double* st, double* ds) { rhs(s, st, ds); });
   for (double xi : x)
     if (!std::isfinite(xi)) return "wing pitch state is no longer finite";
   if (std::fabs(x[0]) > 3.2 || std::fabs(x[2]) > 3.2)

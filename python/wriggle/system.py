@@ -1,6 +1,8 @@
-"""The shipped three-component system (controller, wing_aero, rigid_body) and a fixed-step
-loop that runs it, either through the FMUs (fmpy) or through the same C++ classes in
-wriggle._models. It is the reference semantics for the orchestrator of issue 5:
+"""An in-process loop over the three-component system (controller, wing_aero, rigid_body),
+through the same C++ classes as the FMUs (wriggle._models) or through the FMUs themselves.
+It is the fast path for studies and tests that need no FMI (about 6 us per step with
+stroke-averaged wings, against 36 us through fmpy); the FMI master over SSP systems is
+wriggle.orchestrator, with the same Gauss-Seidel semantics:
 
     at each communication point t:
       1. wing_aero inputs  <- controller outputs(t)   (kinematics; wing_aero has feedthrough)
@@ -17,11 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-BODY_STATE = ("roll", "pitch", "yaw", "omega_x", "omega_y", "omega_z",
-              "pos_x", "pos_y", "pos_z", "vel_x", "vel_y", "vel_z")
-KINEMATICS = tuple(f"{q}_{s}" for s in ("left", "right")
-                   for q in ("phi", "dphi", "ddphi", "theta", "dtheta", "ddtheta")) + ("Phi", "Phi_delta", "Phi_m")
-LOADS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
+from .orchestrator.system import BODY_STATE, KINEMATICS, LOADS
 
 # (from instance, to instance, variable names (same on both sides))
 CONNECTIONS = (
