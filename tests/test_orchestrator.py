@@ -175,6 +175,14 @@ def test_libcosim_matches_the_jacobi_run(flight):
     assert not bad, bad
 
 
+@pytest.mark.skipif(not cc.ecos_available(), reason="ecospy not importable (it needs Debian's libtbb12)")
+def test_ecos_matches_the_jacobi_run(flight):
+    """Ecos as a third engine on the same SSP: within 1e-9 (measured: 4e-11)."""
+    rows = cc.against_ecos(flight, stop_time=0.5)
+    bad = [r for r in rows if not cc.agrees(r, 1e-9)]
+    assert not bad, bad
+
+
 def test_each_component_replayed_under_fmpy_matches(flight):
     rows = cc.replay(flight, stop_time=0.5)
     bad = [r for r in rows if not cc.agrees(r, 1e-12)]

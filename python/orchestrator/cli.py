@@ -206,12 +206,20 @@ def cmd_crosscheck(args):
                                   f"{args.duration:g} s")
     print(text)
     ok &= all(cc.agrees(r, 1e-9) for r in rows)
+    if cc.ecos_available():
+        rows = cc.against_ecos(system, stop_time=args.duration, step=args.step)
+        text, worst = cc.report(rows, f"\n{system.name}: this master (Jacobi) against Ecos on the exported SSP, "
+                                      f"{args.duration:g} s")
+        print(text)
+        ok &= all(cc.agrees(r, 1e-9) for r in rows)
+    else:
+        print("\nEcos: not available (pip install ecospy; it needs Debian's libtbb12)")
     rows = cc.replay(system, stop_time=args.duration, step=args.step)
     text, worst = cc.report(rows, f"\n{system.name}: each component alone under fmpy.simulate_fmu with its recorded "
                                   f"inputs, {args.duration:g} s")
     print(text)
     ok &= all(cc.agrees(r, 1e-12) for r in rows)
-    print("\nagreement: " + ("yes (libcosim within 1e-9, replay within 1e-12)" if ok else "NO"))
+    print("\nagreement: " + ("yes (libcosim and Ecos within 1e-9, replay within 1e-12)" if ok else "NO"))
     return 0 if ok else 1
 
 

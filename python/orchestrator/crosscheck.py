@@ -2,7 +2,8 @@
 
 1. libcosim (the Open Simulation Platform's engine) runs the SSP this project exports, with
    the same step; this master runs it with the Jacobi scheme, which is libcosim's. Every
-   connected output is compared at every step.
+   connected output is compared at every step. Ecos (ecospy), where it loads, likewise; it
+   reads values after the exchange, so this master records them there for the comparison.
 2. Each component alone under ``fmpy.simulate_fmu``, driven by the inputs recorded in this
    master's Jacobi run, must reproduce its recorded outputs. (Jacobi records the outputs after
    each step, before the new inputs reach them, which is when simulate_fmu samples too; for a
@@ -87,6 +88,42 @@ def against_libcosim(system, stop_time=0.5, step=None):
                progress=False, summary=False)
     theirs = run_libcosim(system, stop_time, step, cols)
     return compare(ours.data[1:], theirs, cols)
+
+
+def run_ecos(system, stop_time, step, variables):
+    """Rows at t = step, 2 step, ... of the variables in Ecos (ecospy), which reads values after
+    it has exchanged them."""
+    from ecospy import EcosSimulation
+
+    from .ssp import PARAMETER_SET
+
+    with tempfile.TemporaryDirectory() as tmp:
+        ssp = write_ssp(system, Path(tmp) / f"{system.name}.ssp")
+        n = int(round(stop_time / step))
+        out = np.empty((n, len(variables)))
+        ids = [v.replace(".", "::", 1) for v in variables]
+        with EcosSimulation(ssp_path=str(ssp), step_size=step) as sim:
+            sim.init(parameter_set=PARAMETER_SET)
+            for k in range(n):
+                sim.step()
+                out[k] = [sim.get_real(i) for i in ids]
+        return out
+
+
+def against_ecos(system, stop_time=0.5, step=None):
+    step = step or system.step
+    cols = connected_outputs(system)
+    ours = run(system, stop_time=system.start_time + stop_time, step=step, algorithm="jacobi", variables=cols,
+               progress=False, summary=False, record="after-exchange")
+    return compare(ours.data[1:], run_ecos(system, stop_time, step, cols), cols)
+
+
+def ecos_available():
+    try:
+        import ecospy  # noqa: F401
+        return True
+    except Exception:  # not installed, or its shared library (needs Debian's libtbb12) does not load
+        return False
 
 
 def replay(system, stop_time=0.5, step=None):

@@ -178,7 +178,7 @@ def input_feeds_through(comp, input_name):
 
 class Master:
     def __init__(self, system: System, algorithm="gauss-seidel", step=None, start_time=None, stop_time=None,
-                 variables=None, output_interval=None):
+                 variables=None, output_interval=None, record="transferred"):
         if algorithm not in ALGORITHMS:
             raise SystemError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
         system.check()
@@ -192,6 +192,11 @@ class Master:
         if not (math.isfinite(self.output_interval) and self.output_interval > 0):
             raise SystemError(f"output interval must be positive, got {output_interval}")
         self.record_every = max(1, int(round(self.output_interval / self.step)))
+        if record not in ("transferred", "after-exchange"):
+            raise SystemError(f"record must be 'transferred' or 'after-exchange', got {record!r}")
+        # "transferred": the values moved at t (the default); "after-exchange": outputs read after
+        # all inputs at t are set (for Jacobi the feedthrough outputs then already see them)
+        self.record_after = record == "after-exchange"
         self.order = execution_order(system)
         self.variables = self._resolve_variables(variables)
         self.instances = {}
@@ -301,7 +306,7 @@ class Master:
         try:
             # The recorded values at t are the values transferred at t: read after the sweep in
             # Gauss-Seidel (each source's inputs are set first), before the exchange in Jacobi.
-            jacobi = self.algorithm == "jacobi"
+            jacobi = self.algorithm == "jacobi" and not self.record_after
             for i in range(n + 1):
                 t = t0 + i * h
                 if not jacobi:

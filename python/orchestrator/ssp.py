@@ -22,6 +22,9 @@ NS = {
 for prefix, uri in NS.items():
     ET.register_namespace(prefix, uri)
 OSP_TYPE = "com.opensimulationplatform"
+# Every component's parameters are written as a parameter set of this one name: libcosim
+# applies a component's first set, Ecos applies the sets of the name passed to its init().
+PARAMETER_SET = "default"
 CONNECTOR_TYPES = {"Real": "Real", "Integer": "Integer", "Boolean": "Boolean"}
 
 
@@ -131,7 +134,7 @@ def _ssd_tree(system, source_of):
         if params:
             pb = ET.SubElement(ET.SubElement(c, _q("ssd", "ParameterBindings")), _q("ssd", "ParameterBinding"))
             pset = ET.SubElement(ET.SubElement(pb, _q("ssd", "ParameterValues")), _q("ssv", "ParameterSet"),
-                                 {"version": "1.0", "name": f"{comp.name}_parameters"})
+                                 {"version": "1.0", "name": PARAMETER_SET})
             plist = ET.SubElement(pset, _q("ssv", "Parameters"))
             for name, value in params.items():
                 v = comp.variable(name)
