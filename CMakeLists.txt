@@ -51,3 +51,8 @@ pybind11_add_module(_models python/wriggle/_models.cpp)
 target_link_libraries(_models PRIVATE ${_model_libs})
 target_include_directories(_models PRIVATE ${WRIGGLE_COMMON_DIR})
 install(TARGETS _models LIBRARY DESTINATION wriggle)
+
+# The orchestrator's compiled step loop (python/wriggle/_kernel.cpp).
+pybind11_add_module(_kernel python/wriggle/_kernel.cpp)
+target_include_directories(_kernel PRIVATE ${WRIGGLE_FMI2_HEADERS})
+install(TARGETS _kernel LIBRARY DESTINATION wriggle)

@@ -328,3 +328,13 @@ def test_any_communication_step_size_converges(fmu_name, h):
     err_default = np.abs(_final_outputs(fmu_name, 1e-4) - ref)
     err = np.abs(_final_outputs(fmu_name, h) - ref)
     assert np.all(err <= err_default * 1.0001 + 1e-12 * np.maximum(np.abs(ref), 1e-3))
+
+
+def test_log_messages_reach_the_instance_that_sent_them(fmu_name, open_fmu):
+    """fmpy's native logger proxy is process-wide; messages are routed by componentEnvironment,
+    so with several instances alive each error lands in its own instance's log."""
+    a, b, c = open_fmu(fmu_name), open_fmu(fmu_name), open_fmu(fmu_name)
+    with pytest.raises(Exception):
+        b.slave.doStep(0.0, H)
+    assert not a.log and not c.log
+    assert b.log and "not allowed in state Instantiated" in b.last_error()

@@ -74,7 +74,19 @@ def test_gauss_seidel_and_jacobi_both_run_and_differ_only_slightly():
     np.testing.assert_allclose(a.data, b.data, atol=0.02 * np.max(np.abs(a.data)))
 
 
-def test_failure_mid_run_keeps_the_rows_and_says_where(tmp_path):
+@pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
+@pytest.mark.parametrize("name", ["flight", "stroke-averaged"])
+def test_compiled_kernel_and_python_loop_are_identical(name, algorithm):
+    """The C++ step loop makes the Python loop's calls in the Python loop's order: bit for bit."""
+    a = run(shipped(name), stop_time=0.2, progress=False, engine="python", algorithm=algorithm, output_interval=3e-4)
+    b = run(shipped(name), stop_time=0.2, progress=False, engine="kernel", algorithm=algorithm, output_interval=3e-4)
+    assert a.data.shape == b.data.shape == (667, len(a.columns))
+    assert np.array_equal(a.time, b.time) and np.array_equal(a.data, b.data)
+    assert a.summary == b.summary
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_failure_mid_run_keeps_the_rows_and_says_where(tmp_path, engine):
     s = shipped("kinematics")
     s.set("rigid_body.J1", 1e-15)
     s.set("rigid_body.J2", 1e-15)
@@ -82,7 +94,7 @@ def test_failure_mid_run_keeps_the_rows_and_says_where(tmp_path):
     s.set("controller.wriggle_torque_amplitude", 1e-3)
     s.set("controller.wriggle_start_time", 0.2)  # the body spins up beyond any range from 0.2 s
     out = tmp_path / "r.csv"
-    r = run(s, stop_time=0.5, csv=out, progress=False)
+    r = run(s, stop_time=0.5, csv=out, progress=False, engine=engine)
     assert not r.completed
     assert "failed at t = 0.200" in r.error and "outside its valid range" in r.error
     lines = out.read_text().splitlines()

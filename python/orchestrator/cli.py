@@ -54,7 +54,7 @@ def cmd_run(args):
     system = _apply_options(resolve(args.system), args)
     out = Path(args.out or f"results/{system.name}.csv")
     kw = dict(step=args.step, stop_time=args.stop_time, start_time=args.start_time, output_interval=args.output_interval,
-              variables=_variables(args), algorithm=args.algorithm)
+              variables=_variables(args), algorithm=args.algorithm, engine=args.engine)
     res = run(system, csv=out, keep=False, progress=None if not args.quiet else False, **kw)
     print(f"{system.name}: {res.steps} steps of {args.step or system.step:g} s in {res.wall_time:.2f} s, "
           f"{res.rows} rows -> {out}")
@@ -238,6 +238,9 @@ def add_commands(sub):
     p.add_argument("--output-interval", type=float, help="s between CSV rows (default: every step)")
     p.add_argument("--variables", help="comma-separated <instance>.<variable> to record (default: every output)")
     p.add_argument("--algorithm", choices=["gauss-seidel", "jacobi"], default="gauss-seidel")
+    p.add_argument("--engine", choices=["kernel", "python"], default="kernel",
+                   help="kernel: the step loop in C++ over the FMUs' function pointers (default); python: the same "
+                        "loop in Python, the reference")
     p.add_argument("--out", help="results CSV (default: results/<system>.csv)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_run)

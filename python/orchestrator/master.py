@@ -31,13 +31,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from fmpy import calloc, extract, free
-from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+from fmpy import extract
+from fmpy.fmi2 import FMU2Slave
 
 from .system import System, SystemError, check_times
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
+ENGINES = ("kernel", "python")
 
 
 class MasterError(RuntimeError):
@@ -77,29 +77,21 @@ class _Instance:
         self.name = comp.name
         self.comp = comp
         self.log = []
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(self._on_log)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:
-            from fmpy.logging import addLoggerProxy
+        from wriggle.fmi import make_callbacks
 
-            addLoggerProxy(ctypes.byref(cb))
-        except Exception:  # pragma: no cover
-            pass
-        self.callbacks = cb
+        self.callbacks, self._log_key = make_callbacks(self._on_log)
         md = comp.md
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier,
                              instanceName=comp.name)
-        self.call("fmi2Instantiate", self.fmu.instantiate, callbacks=cb)
+        self.call("fmi2Instantiate", self.fmu.instantiate, callbacks=self.callbacks)
         self.call("fmi2SetupExperiment", self.fmu.setupExperiment, startTime=start, stopTime=stop)
         self.c = self.fmu.component
         self.do_step = self.fmu.fmi2DoStep
         self.get_real = self.fmu.fmi2GetReal
         self.set_real = self.fmu.fmi2SetReal
 
-    def _on_log(self, env, instance, status, category, message):
-        self.log.append((status, (message or b"").decode(errors="replace")))
+    def _on_log(self, status, category, message):
+        self.log.append((status, message))
         del self.log[:-20]
 
     def last_error(self):
@@ -126,6 +118,8 @@ class _Instance:
                 self.call(f"setting {name}", self.fmu.setInteger, vr, [int(value)])
 
     def free(self):
+        from wriggle.fmi import release
+
         try:
             self.fmu.terminate()
         except Exception:
@@ -134,6 +128,7 @@ class _Instance:
             self.fmu.freeInstance()
         except Exception:
             pass
+        release(self._log_key)
 
 
 def execution_order(system):
@@ -178,9 +173,14 @@ def input_feeds_through(comp, input_name):
 
 class Master:
     def __init__(self, system: System, algorithm="gauss-seidel", step=None, start_time=None, stop_time=None,
-                 variables=None, output_interval=None, record="transferred"):
+                 variables=None, output_interval=None, record="transferred", engine="kernel"):
         if algorithm not in ALGORITHMS:
             raise SystemError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
+        if engine not in ENGINES:
+            raise SystemError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
+        # "kernel": the step loop in C++ (wriggle._kernel) over the FMUs' function pointers;
+        # "python": the same loop in Python, the reference (both give identical results)
+        self.engine = engine
         system.check()
         self.system = system
         self.algorithm = algorithm
@@ -253,11 +253,27 @@ class Master:
                 n = len(vrs)
                 self.rec.append((self.instances[name], (ctypes.c_uint * n)(*vrs), n, (ctypes.c_double * n)(),
                                  np.array(idx)))
+        if self.engine == "kernel":
+            self.schedule = self._make_schedule()
         # consistent initial values: one sweep in dependency order before the first step, so
         # that every input starts from its source's initial output (libcosim does the same)
         for L in self.links:
             L.src.get_real(L.src.c, L.src_vr, L.n, L.buf)
             L.dst.set_real(L.dst.c, L.dst_vr, L.n, L.buf)
+
+    def _make_schedule(self):
+        from wriggle import _kernel
+
+        def address(inst, name):
+            return ctypes.cast(getattr(inst.fmu.dll, name), ctypes.c_void_p).value
+
+        index = {name: k for k, name in enumerate(self.order)}
+        comps = [(address(i, "fmi2DoStep"), address(i, "fmi2GetReal"), address(i, "fmi2SetReal"),
+                  i.c if isinstance(i.c, int) else i.c.value)
+                 for i in (self.instances[n] for n in self.order)]
+        links = [(index[L.src.name], index[L.dst.name], list(L.src_vr), list(L.dst_vr)) for L in self.links]
+        rec = [(index[inst.name], list(vr), [int(j) + 1 for j in idx]) for inst, vr, n, buf, idx in self.rec]
+        return _kernel.Schedule(comps, links, rec, self.algorithm == "jacobi", not self.record_after)
 
     def close(self):
         for inst in self.instances.values():
@@ -303,6 +319,8 @@ class Master:
         if not self.instances:
             self.initialize()
         insts = [self.instances[name] for name in self.order]
+        if self.engine == "kernel":
+            return self._run_kernel(n, buf, writer, stats, kept, keep, bar, wall, insts, csv)
         try:
             # The recorded values at t are the values transferred at t: read after the sweep in
             # Gauss-Seidel (each source's inputs are set first), before the exchange in Jacobi.
@@ -347,6 +365,37 @@ class Master:
                 bar.done()
         result = RunResult(columns=list(self.variables), csv=Path(csv) if csv else None, rows=rows,
                            completed=completed, error=error, wall_time=_time.perf_counter() - wall, steps=i)
+        if keep and kept:
+            allrows = np.vstack(kept)
+            result.time, result.data = allrows[:, 0], allrows[:, 1:]
+        if stats:
+            result.summary = stats.result()
+        return result
+
+    def _run_kernel(self, n, buf, writer, stats, kept, keep, bar, wall, insts, csv):
+        h, t0 = self.step, self.start_time
+        i, rows, completed, error = 0, 0, True, None
+        try:
+            while i <= n:
+                i, nb, who, status, t_fail = self.schedule.run(t0, h, i, n, self.record_every, buf, 4096)
+                rows += nb
+                self._flush(buf, nb, writer, stats, kept, keep)
+                if who >= 0:
+                    inst = insts[who]
+                    completed = False
+                    error = f"{inst.name} failed at t = {t_fail:.6g} s: {inst.last_error() or f'fmi2 status {status}'}"
+                    break
+                if bar:
+                    bar.update(i, t0 + i * h)
+        except KeyboardInterrupt:
+            completed, error = False, f"interrupted at t = {t0 + i * h:.6g} s"
+        finally:
+            if writer:
+                writer.close()
+            if bar:
+                bar.done()
+        result = RunResult(columns=list(self.variables), csv=Path(csv) if csv else None, rows=rows,
+                           completed=completed, error=error, wall_time=_time.perf_counter() - wall, steps=min(i, n))
         if keep and kept:
             allrows = np.vstack(kept)
             result.time, result.data = allrows[:, 0], allrows[:, 1:]

@@ -5,6 +5,7 @@ be echoed); every failing FMI call raises ``FmuError`` carrying the FMU's own me
 """
 from __future__ import annotations
 
+import itertools
 import shutil
 import tempfile
 from ctypes import byref
@@ -21,6 +22,44 @@ from fmpy.fmi2 import (
 from fmpy import calloc, free
 
 _STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+
+# ---- logging: fmpy's native proxy (which formats the variadic message) keeps one Python
+# logger for the whole process, so every instance gets the same logger function and is told
+# apart by its componentEnvironment, a key into this registry.
+_HANDLERS = {}
+_KEYS = itertools.count(1)
+
+
+def _dispatch(env, instance, status, category, message):
+    handler = _HANDLERS.get(env or 0)
+    if handler is not None:
+        handler(status, (category or b"").decode(errors="replace"), (message or b"").decode(errors="replace"))
+
+
+_LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
+
+
+def make_callbacks(handler):
+    """fmi2CallbackFunctions whose log messages go to handler(status, category, message);
+    returns (callbacks, key); release(key) when the instance is freed."""
+    key = next(_KEYS)
+    _HANDLERS[key] = handler
+    cb = fmi2CallbackFunctions()
+    cb.logger = _LOGGER
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    cb.componentEnvironment = key
+    try:
+        from fmpy.logging import addLoggerProxy
+
+        addLoggerProxy(byref(cb))
+    except Exception:  # pragma: no cover - older fmpy: messages arrive unformatted
+        pass
+    return cb, key
+
+
+def release(key):
+    _HANDLERS.pop(key, None)
 
 
 class FmuError(RuntimeError):
@@ -41,16 +80,7 @@ class Fmu:
         self.log: list[tuple[str, str, str]] = []  # (status, category, message)
         self._echo = echo_log
         self._dir = extract(str(self.path), unzipdir=tempfile.mkdtemp(prefix="wriggle-fmu-"))
-        self._callbacks = fmi2CallbackFunctions()
-        self._callbacks.logger = fmi2CallbackLoggerTYPE(self._on_log)
-        self._callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        self._callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(byref(self._callbacks))
-        except Exception:  # pragma: no cover - older fmpy: messages arrive unformatted
-            pass
+        self._callbacks, self._log_key = make_callbacks(self._on_log)
         self.slave = FMU2Slave(
             guid=self.md.guid,
             unzipDirectory=self._dir,
@@ -61,9 +91,8 @@ class Fmu:
         self.time = 0.0
 
     # ---- logging
-    def _on_log(self, env, instance, status, category, message):
-        entry = (_STATUS[status] if 0 <= status < len(_STATUS) else str(status),
-                 (category or b"").decode(), (message or b"").decode())
+    def _on_log(self, status, category, message):
+        entry = (_STATUS[status] if 0 <= status < len(_STATUS) else str(status), category, message)
         self.log.append(entry)
         if self._echo:
             print(f"[{entry[0]}] {entry[2]}")
@@ -125,6 +154,7 @@ class Fmu:
                 self.slave.freeInstance()
             finally:
                 self.slave = None
+                release(self._log_key)
                 shutil.rmtree(self._dir, ignore_errors=True)
 
     def __enter__(self):

@@ -1,0 +1,160 @@
+// wriggle._kernel: the orchestrator's step loop in C++. Python (fmpy) loads and instantiates
+// the FMUs and plans the schedule (order, value references, links, recording); this kernel
+// runs that schedule for many steps per call through the FMUs' own fmi2DoStep / fmi2GetReal /
+// fmi2SetReal function pointers, so the hot loop pays no Python per call. It makes exactly the
+// calls, in exactly the order, of the Python loop in orchestrator/master.py, so both give
+// identical results (tested bit for bit).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cstdint>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "fmi2FunctionTypes.h"
+
+namespace py = pybind11;
+
+namespace {
+
+struct Component {
+  fmi2DoStepTYPE* do_step;
+  fmi2GetRealTYPE* get_real;
+  fmi2SetRealTYPE* set_real;
+  fmi2Component c;
+};
+
+struct Link {
+  int src, dst;
+  std::vector<fmi2ValueReference> src_vr, dst_vr;
+  std::vector<fmi2Real> buf;
+};
+
+struct Record {
+  int comp;
+  std::vector<fmi2ValueReference> vr;
+  std::vector<long> column;  // columns in the output row (0 is time)
+  std::vector<fmi2Real> buf;
+};
+
+template <class T>
+T* as_ptr(std::uintptr_t address) {
+  return reinterpret_cast<T*>(address);
+}
+
+class Schedule {
+ public:
+  // components: (fmi2DoStep, fmi2GetReal, fmi2SetReal, fmi2Component) addresses, in step order
+  // links: (src index, dst index, src value references, dst value references), in sweep order
+  // record: (component index, value references, output columns)
+  Schedule(const std::vector<std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t>>& components,
+           const std::vector<std::tuple<int, int, std::vector<unsigned>, std::vector<unsigned>>>& links,
+           const std::vector<std::tuple<int, std::vector<unsigned>, std::vector<long>>>& record, bool jacobi,
+           bool record_before_exchange)
+      : jacobi_(jacobi), record_before_(record_before_exchange) {
+    for (const auto& [d, g, s, c] : components)
+      comps_.push_back({as_ptr<fmi2DoStepTYPE>(d), as_ptr<fmi2GetRealTYPE>(g), as_ptr<fmi2SetRealTYPE>(s),
+                        reinterpret_cast<fmi2Component>(c)});
+    for (const auto& [src, dst, a, b] : links) {
+      if (a.size() != b.size()) throw py::value_error("link value references differ in length");
+      check_index(src);
+      check_index(dst);
+      links_.push_back({src, dst, {a.begin(), a.end()}, {b.begin(), b.end()}, std::vector<fmi2Real>(a.size())});
+    }
+    for (const auto& [comp, vr, col] : record) {
+      if (vr.size() != col.size()) throw py::value_error("record value references and columns differ in length");
+      check_index(comp);
+      records_.push_back({comp, {vr.begin(), vr.end()}, col, std::vector<fmi2Real>(vr.size())});
+    }
+  }
+
+  // Runs communication points i = i_begin .. n (t = t0 + i h), recording every `every` points
+  // into `out` from row 0 until it is full. Returns (next i, rows written, failed component or
+  // -1, fmi2 status of the failure, time of the failure).
+  std::tuple<long, long, int, int, double> run(double t0, double h, long i_begin, long n, long every,
+                                               py::array_t<double, py::array::c_style> out, long max_steps) {
+    auto o = out.mutable_unchecked<2>();
+    const long rows_cap = o.shape(0);
+    long rows = 0;
+    long i = i_begin;
+    const long i_stop = max_steps > 0 ? i_begin + max_steps : n + 1;
+    py::gil_scoped_release release;
+    for (; i <= n && i < i_stop; ++i) {
+      const double t = t0 + static_cast<double>(i) * h;
+      const bool rec = i % every == 0;
+      if (rec && rows == rows_cap) break;  // the caller flushes and calls again from i
+      int status = 0, who = -1;
+      if (!(jacobi_ && record_before_)) {
+        if (!transfer(status, who)) return {i, rows, who, status, t};
+      }
+      if (rec) {
+        double* row = o.mutable_data(rows, 0);
+        row[0] = t;
+        for (auto& r : records_) {
+          const Component& k = comps_[r.comp];
+          status = k.get_real(k.c, r.vr.data(), r.vr.size(), r.buf.data());
+          if (status > fmi2Warning) return {i, rows, r.comp, status, t};
+          for (std::size_t j = 0; j < r.vr.size(); ++j) row[r.column[j]] = r.buf[j];
+        }
+        ++rows;
+      }
+      if (jacobi_ && record_before_) {
+        if (!transfer(status, who)) return {i, rows, who, status, t};
+      }
+      if (i == n) { ++i; break; }
+      const double dt = (t0 + static_cast<double>(i + 1) * h) - t;
+      for (std::size_t c = 0; c < comps_.size(); ++c) {
+        status = comps_[c].do_step(comps_[c].c, t, dt, fmi2True);
+        if (status > fmi2Warning) return {i, rows, static_cast<int>(c), status, t};
+      }
+    }
+    return {i, rows, -1, 0, 0.0};
+  }
+
+ private:
+  void check_index(int k) const {
+    if (k < 0 || k >= static_cast<int>(comps_.size())) throw py::value_error("component index out of range");
+  }
+
+  bool transfer(int& status, int& who) {
+    if (!jacobi_) {
+      for (auto& L : links_) {
+        const Component& a = comps_[L.src];
+        const Component& b = comps_[L.dst];
+        if ((status = a.get_real(a.c, L.src_vr.data(), L.src_vr.size(), L.buf.data())) > fmi2Warning) { who = L.src; return false; }
+        if ((status = b.set_real(b.c, L.dst_vr.data(), L.dst_vr.size(), L.buf.data())) > fmi2Warning) { who = L.dst; return false; }
+      }
+      return true;
+    }
+    for (auto& L : links_) {
+      const Component& a = comps_[L.src];
+      if ((status = a.get_real(a.c, L.src_vr.data(), L.src_vr.size(), L.buf.data())) > fmi2Warning) { who = L.src; return false; }
+    }
+    for (auto& L : links_) {
+      const Component& b = comps_[L.dst];
+      if ((status = b.set_real(b.c, L.dst_vr.data(), L.dst_vr.size(), L.buf.data())) > fmi2Warning) { who = L.dst; return false; }
+    }
+    return true;
+  }
+
+  std::vector<Component> comps_;
+  std::vector<Link> links_;
+  std::vector<Record> records_;
+  bool jacobi_, record_before_;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(_kernel, m) {
+  m.doc() = "the orchestrator's compiled step loop over FMI 2.0 function pointers";
+  py::class_<Schedule>(m, "Schedule")
+      .def(py::init<const std::vector<std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t>>&,
+                    const std::vector<std::tuple<int, int, std::vector<unsigned>, std::vector<unsigned>>>&,
+                    const std::vector<std::tuple<int, std::vector<unsigned>, std::vector<long>>>&, bool, bool>(),
+           py::arg("components"), py::arg("links"), py::arg("record"), py::arg("jacobi"),
+           py::arg("record_before_exchange"))
+      .def("run", &Schedule::run, py::arg("t0"), py::arg("h"), py::arg("i_begin"), py::arg("n"), py::arg("every"),
+           py::arg("out"), py::arg("max_steps") = 0);
+}
