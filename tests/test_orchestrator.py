@@ -273,3 +273,17 @@ def test_type_mismatched_connection_is_refused():
     s = shipped("flight")
     with pytest.raises(SystemError, match="is a output, not an output|type mismatch|not an input"):
         s.connect("controller", "saturated", "rigid_body", "force_x")
+
+
+@pytest.mark.parametrize("name", ["flight", "stroke-averaged"])
+def test_monolithic_loop_equals_the_fmu_master(name):
+    """The benchmark's floor, the C++ model classes in one loop with no FMI, gives the master's
+    results bit for bit: the FMI layer changes nothing numerically."""
+    from wriggle import _models
+
+    s = shipped(name)
+    aero = s.components["wing_aero"].md.coSimulation.modelIdentifier
+    out = _models.run_three(aero, s.parameters, 1e-4, 2000)
+    r = run(s, stop_time=0.2, progress=False, variables=[f"rigid_body.{v}" for v in out])
+    for v, x in out.items():
+        assert r[f"rigid_body.{v}"][-1] == x, v

@@ -61,67 +61,108 @@ void BladeElementWing::setup() {
     const double a = 0.5 * c[i], y_h = 0.5 * c[i];  // semi-chord; mid-chord behind the axis
     am += (kPi * rho * a * a * y_h * y_h + kPi * rho * a * a * a * a / 8.0) * dr;
   }
+  S21 = S31 = S22 = S12 = S03 = S13 = S04 = 0.0;
+  for (int i = 0; i < n_strips; ++i) {
+    const double ri = r[i], ci = c[i];
+    S21 += ri * ri * ci * dr;
+    S31 += ri * ri * ri * ci * dr;
+    S22 += ri * ri * ci * ci * dr;
+    S12 += ri * ci * ci * dr;
+    S03 += ci * ci * ci * dr;
+    S13 += ri * ci * ci * ci * dr;
+    S04 += ci * ci * ci * ci * dr;
+  }
   const double sigma = mass / area;  // areal density
   I_ss = sigma * int_c3 / 3.0;       // int y^2 dm, y in [0, c]
   I_sc = -sigma * int_rc2 / 2.0;     // -int r y dm
   I_am = am;
 }
 
-WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dpsi, double ddpsi) const {
+WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dpsi, double ddpsi,
+                                  WingLoads* per_ddpsi) const {
   const WingFrame f = frame(k, psi, dpsi, ddpsi);
   const Vector3d root(0.0, root_offset, root_z);
   const double w_s = f.omega.dot(f.s);
   const double dw_s = f.domega.dot(f.s);
+  // velocity and acceleration of the pitch-axis point at unit radius (a strip at r: r times)
+  const Vector3d v = f.omega_sd.cross(f.s);
+  const Vector3d a = f.domega_sd.cross(f.s) + f.omega_sd.cross(v);
+  const double v_c = v.dot(f.c), v_n = v.dot(f.n);
+  const Vector3d sxn = f.s.cross(f.n), cxn = f.c.cross(f.n), rxn = root.cross(f.n);
+
+  // translational (quasi-steady) normal force, strip: K_tr r^2 c dr at y_cp = kappa c; sin and
+  // cos of the angle of attack come from the velocity components, alpha itself for the CoP
+  const double an = std::fabs(v_n), ac = std::fabs(v_c);
+  const double alpha = std::atan2(an, ac);  // 0 .. pi/2
+  const double V2 = v_c * v_c + v_n * v_n;
+  const double V = std::sqrt(V2);
+  const double sa = V > 0.0 ? an / V : 0.0, ca = V > 0.0 ? ac / V : 1.0;
+  const double CL = CL_max * (2.0 * sa * ca);
+  const double CD = 0.5 * (CD_90 + CD_0) - 0.5 * (CD_90 - CD_0) * (ca * ca - sa * sa);
+  const double CN = CL * ca + CD * sa;
+  const double K_tr = -std::copysign(1.0, v_n) * 0.5 * rho * V2 * CN;
+  const double cop = cop_slope * alpha / kPi + cop_offset;  // from the leading edge of the flow
+  const double kappa = v_c <= 0.0 ? cop : 1.0 - cop;       // leading edge leads unless v_c > 0
+  const double F_tr = K_tr * S21;
+
+  // rotational damping: pressure 1/2 rho C_rd (w_s y)|w_s y| over the chord y in [0, c];
+  // strip force q c^3/3 dr at y = 3c/4, moment q c^4/4 dr
+  const double q_rd = -0.5 * rho * C_rd * w_s * std::fabs(w_s);
+  const double F_rd = q_rd * S03 / 3.0;
+
+  // added mass (flat plate, semi-chord c/2, mid-chord c/2 behind the axis): strip force
+  // -pi rho (c/2)^2 dW/dt dr at mid-chord with dW/dt = r W1 + (c/2) dw_s, couple
+  // -pi rho (c/2)^4 / 8 dw_s dr about the span
   const Vector3d dn = f.omega.cross(f.n);
+  const double W1 = dn.dot(v) + f.n.dot(a);
+  const double pr = kPi * rho;
+  const double F_am = -pr / 4.0 * (W1 * S12 + 0.5 * dw_s * S03);
+  const double C_am = -pr / 128.0 * dw_s * S04;
+
   WingLoads out;
-  for (int i = 0; i < n_strips; ++i) {
-    const double ci = c[i];
-    const Vector3d rel = r[i] * f.s;
-    const Vector3d axis_point = root + rel;
-    const Vector3d v = f.omega_sd.cross(rel);
-    const Vector3d a = f.domega_sd.cross(rel) + f.omega_sd.cross(v);
-    const double v_c = v.dot(f.c), v_n = v.dot(f.n);
-
-    // translational (quasi-steady) normal force at the centre of pressure
-    const double V2 = v_c * v_c + v_n * v_n;
-    const double alpha = std::atan2(std::fabs(v_n), std::fabs(v_c));  // 0 .. pi/2
-    const double CL = CL_max * std::sin(2.0 * alpha);
-    const double CD = 0.5 * (CD_90 + CD_0) - 0.5 * (CD_90 - CD_0) * std::cos(2.0 * alpha);
-    const double CN = CL * std::cos(alpha) + CD * std::sin(alpha);
-    const double F_tr = -std::copysign(1.0, v_n) * 0.5 * rho * V2 * CN * ci * dr;
-    const double d_cp = (cop_slope * alpha / kPi + cop_offset) * ci;  // from the leading edge of the flow
-    const double y_cp = v_c <= 0.0 ? d_cp : ci - d_cp;                // leading edge leads unless v_c > 0
-
-    // rotational damping: pressure 1/2 rho C_rd (w_s y)|w_s y| over the chord y in [0, c]
-    const double q_rd = -0.5 * rho * C_rd * w_s * std::fabs(w_s);
-    const double F_rd = q_rd * ci * ci * ci / 3.0 * dr;     // int y|y| dy
-    const double M_rd = q_rd * ci * ci * ci * ci / 4.0 * dr; // int y^2|y| dy; acts at y = 3c/4
-
-    // added mass of the strip (flat plate, semi-chord a, mid-chord y_h behind the axis):
-    // normal force -pi rho a^2 dW/dt at mid-chord, and couple -pi rho a^4 / 8 dw_s/dt
-    const double ah = 0.5 * ci, y_h = 0.5 * ci;
-    const double dW = dn.dot(v) + f.n.dot(a) + y_h * dw_s;
-    const double F_am = -kPi * rho * ah * ah * dW * dr;
-    const double C_am = -kPi * rho * ah * ah * ah * ah / 8.0 * dw_s * dr;
-
-    out.force += (F_tr + F_rd + F_am) * f.n;
-    out.roll_from_lift += ((axis_point + y_cp * f.c).y() * F_tr + (axis_point + 0.75 * ci * f.c).y() * F_rd +
-                           (axis_point + y_h * f.c).y() * F_am) * f.n.z();
-    out.torque += (axis_point + y_cp * f.c).cross(F_tr * f.n) +
-                  (axis_point + 0.75 * ci * f.c).cross(F_rd * f.n) +
-                  (axis_point + y_h * f.c).cross(F_am * f.n) + C_am * f.s;
-    out.translational_moment += y_cp * F_tr;
-    out.damping_moment += M_rd;
-    out.added_mass_moment += y_h * F_am + C_am;
-  }
+  out.force = (F_tr + F_rd + F_am) * f.n;
+  out.torque = rxn * (F_tr + F_rd + F_am) + sxn * (K_tr * S31 + q_rd * S13 / 3.0 - pr / 4.0 * (W1 * S22 + 0.5 * dw_s * S13)) +
+               cxn * (K_tr * kappa * S22 + 0.75 * q_rd * S04 / 3.0 - pr / 8.0 * (W1 * S13 + 0.5 * dw_s * S04)) +
+               C_am * f.s;
+  out.translational_moment = K_tr * kappa * S22;
+  out.damping_moment = q_rd * S04 / 4.0;
+  out.added_mass_moment = -pr / 8.0 * (W1 * S13 + 0.5 * dw_s * S04) + C_am;
   out.hinge_moment = out.translational_moment + out.damping_moment + out.added_mass_moment;
+  out.roll_from_lift = f.n.z() * (root.y() * (F_tr + F_rd + F_am) +
+                                  f.s.y() * (K_tr * S31 + q_rd * S13 / 3.0 - pr / 4.0 * (W1 * S22 + 0.5 * dw_s * S13)) +
+                                  f.c.y() * (K_tr * kappa * S22 + 0.75 * q_rd * S04 / 3.0 -
+                                             pr / 8.0 * (W1 * S13 + 0.5 * dw_s * S04)));
+  if (per_ddpsi) {  // d/d(ddpsi): dw_s/dt grows by ddpsi (and dW/dt by (c/2) ddpsi)
+    WingLoads d;
+    const double F1 = -pr / 8.0 * S03, C1 = -pr / 128.0 * S04;
+    d.force = F1 * f.n;
+    d.torque = rxn * F1 + sxn * (-pr / 8.0 * S13) + cxn * (-pr / 16.0 * S04) + C1 * f.s;
+    d.added_mass_moment = -pr / 16.0 * S04 + C1;
+    d.hinge_moment = d.added_mass_moment;
+    d.roll_from_lift = f.n.z() * (root.y() * F1 + f.s.y() * (-pr / 8.0 * S13) + f.c.y() * (-pr / 16.0 * S04));
+    *per_ddpsi = d;
+  }
   return out;
 }
 
 double BladeElementWing::pitch_acceleration(const WingKinematics& k, double psi, double dpsi,
                                             double k_h) const {
+  return solve_pitch(k, psi, dpsi, k_h, loads(k, psi, dpsi, 0.0));
+}
+
+WingLoads BladeElementWing::loads_with_pitch_acceleration(const WingKinematics& k, double psi, double dpsi,
+                                                          double k_h, double* ddpsi) const {
+  WingLoads d;
+  WingLoads l = loads(k, psi, dpsi, 0.0, &d);
+  const double dd = solve_pitch(k, psi, dpsi, k_h, l);
+  l.add_scaled(d, dd);
+  if (ddpsi) *ddpsi = dd;
+  return l;
+}
+
+double BladeElementWing::solve_pitch(const WingKinematics& k, double psi, double dpsi, double k_h,
+                                     const WingLoads& l) const {
   const WingFrame f = frame(k, psi, dpsi, 0.0);
-  const WingLoads l = loads(k, psi, dpsi, 0.0);
   // Euler's equation for the wing about its root, span component, in wing axes (s, c, n):
   //   M_s = I_ss dw_s + I_sc dw_c + (I_nn - I_cc) w_c w_n - I_sc w_s w_n,  I_nn - I_cc = I_ss
   // (flat plate). dw_s = ddpsi + domega_sd . s; dw_c has no ddpsi.

@@ -31,6 +31,15 @@ struct WingLoads {
                               // rotational damping, added mass), N m
   double translational_moment = 0.0, damping_moment = 0.0, added_mass_moment = 0.0;
   double roll_from_lift = 0.0;  // the part sum(y F_z) of torque.x(): roll of the vertical forces
+
+  // The loads depend on ddpsi linearly (added mass only): loads(ddpsi) = loads(0) + ddpsi * d.
+  void add_scaled(const WingLoads& d, double a) {
+    force += a * d.force;
+    torque += a * d.torque;
+    hinge_moment += a * d.hinge_moment;
+    added_mass_moment += a * d.added_mass_moment;
+    roll_from_lift += a * d.roll_from_lift;
+  }
 };
 
 // Geometry and aerodynamic constants of a wing, and its strips (trivially copyable).
@@ -54,20 +63,34 @@ struct BladeElementWing {
   double I_ss = 0.0;        // pitch inertia about the leading edge, kg m^2
   double I_sc = 0.0;        // product of inertia -int(r y dm), kg m^2
   double I_am = 0.0;        // added-mass pitch inertia about the axis, kg m^2
+  // Planform moments S_mk = sum over strips of r^m c^k dr. Every strip's velocity and
+  // acceleration are proportional to its radius (they come from stroke and deviation about
+  // the root), so the angle of attack, C_N, the CoP fraction and the flow side are the same
+  // along the span and the strip sums factor into these moments exactly.
+  double S21 = 0, S31 = 0, S22 = 0, S12 = 0, S03 = 0, S13 = 0, S04 = 0;
 
   // Chord at radius r from the root: elliptical planform with the given length and mean
   // chord (area = length * mean_chord) [est: smooth distribution, PHYSICS.md sec. 5].
   double chord_at(double radius) const;
   void setup();
 
-  // Loads for the given kinematics and pitch state. ddpsi enters the added-mass terms only.
-  WingLoads loads(const WingKinematics& k, double psi, double dpsi, double ddpsi) const;
+  // Loads for the given kinematics and pitch state. ddpsi enters the added-mass terms only;
+  // if per_ddpsi is given it receives their derivative with respect to ddpsi.
+  WingLoads loads(const WingKinematics& k, double psi, double dpsi, double ddpsi,
+                  WingLoads* per_ddpsi = nullptr) const;
 
   // Pitch acceleration from the hinge equation
   //   (I_ss + I_am) ddpsi = M_aero(ddpsi = 0) - k_h psi - [inertial coupling to the stroke],
   // the inertial coupling being the span component of d(J Omega)/dt of the wing as a rigid
   // body (Euler's equation in wing axes).
   double pitch_acceleration(const WingKinematics& k, double psi, double dpsi, double k_h) const;
+
+  // The loads with the pitch acceleration of the hinge equation, in one sweep of the strips.
+  WingLoads loads_with_pitch_acceleration(const WingKinematics& k, double psi, double dpsi, double k_h,
+                                          double* ddpsi = nullptr) const;
+
+ private:
+  double solve_pitch(const WingKinematics& k, double psi, double dpsi, double k_h, const WingLoads& l0) const;
 };
 
 }  // namespace wriggle

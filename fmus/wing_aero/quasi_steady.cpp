@@ -75,10 +75,8 @@ std::string WingAeroQuasiSteady::step(double t, double h) {
 void WingAeroQuasiSteady::update_outputs() { outputs_from(input_kinematics(0), input_kinematics(1)); }
 
 void WingAeroQuasiSteady::outputs_from(const WingKinematics& left, const WingKinematics& right) {
-  const double dd_l = wing.pitch_acceleration(left, x[0], x[1], hinge_stiffness);
-  const double dd_r = wing.pitch_acceleration(right, x[2], x[3], hinge_stiffness);
-  const WingLoads L = wing.loads(left, x[0], x[1], dd_l);
-  const WingLoads R = wing.loads(right, x[2], x[3], dd_r);
+  const WingLoads L = wing.loads_with_pitch_acceleration(left, x[0], x[1], hinge_stiffness);
+  const WingLoads R = wing.loads_with_pitch_acceleration(right, x[2], x[3], hinge_stiffness);
   // The right wing is the mirror image (y -> -y) of the canonical one: a force mirrors as
   // (fx, -fy, fz), a torque (a pseudovector) as (-tx, ty, -tz).
   force_x = L.force.x() + R.force.x();

@@ -10,6 +10,89 @@
 namespace py = pybind11;
 using wriggle::PyModel;
 
+namespace {
+
+// The shipped three-component system stepped in one C++ loop with no FMI in between: the
+// floor against which the co-simulation masters are measured (bench/run.py). Same semantics
+// as the orchestrator's Gauss-Seidel scheme: controller outputs -> wing_aero inputs, wing
+// loads -> rigid_body, body state -> controller, then every model steps.
+template <class M>
+struct Part {
+  wriggle::Runner<M> r;
+  std::uint32_t vr(const std::string& name) const {
+    const auto& t = wriggle::Runner<M>::table();
+    for (std::size_t k = 0; k < t.size(); ++k)
+      if (t[k].name == name) return static_cast<std::uint32_t>(k);
+    throw py::key_error(std::string(M::info.identifier) + " has no variable " + name);
+  }
+  void set(const py::dict& params) {
+    for (auto item : params) {
+      const auto name = item.first.cast<std::string>();
+      const auto v = vr(name);
+      const auto& var = wriggle::Runner<M>::table()[v];
+      const std::string e = var.type == wriggle::Type::real ? r.set_real(v, item.second.cast<double>())
+                                                            : r.set_int(v, item.second.cast<int>());
+      if (!e.empty()) throw py::value_error(e);
+    }
+  }
+};
+
+template <class Aero>
+py::dict run_three(const py::dict& params, double h, long n) {
+  using wriggle::FlightController;
+  using wriggle::RigidBody;
+  Part<FlightController> ctl;
+  Part<Aero> aero;
+  Part<RigidBody> body;
+  auto get = [&](const char* k) { return params.contains(k) ? py::dict(params[k]) : py::dict(); };
+  ctl.set(get("controller"));
+  aero.set(get("wing_aero"));
+  body.set(get("rigid_body"));
+  std::string err = ctl.r.initialize();
+  if (err.empty()) err = aero.r.initialize();
+  if (err.empty()) err = body.r.initialize();
+  if (!err.empty()) throw py::value_error(err);
+  const std::vector<std::string> kin = {"phi_left", "dphi_left", "ddphi_left", "theta_left", "dtheta_left",
+                                        "ddtheta_left", "phi_right", "dphi_right", "ddphi_right", "theta_right",
+                                        "dtheta_right", "ddtheta_right", "Phi", "Phi_delta", "Phi_m"};
+  const std::vector<std::string> loads = {"force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z"};
+  const std::vector<std::string> state = {"roll", "pitch", "yaw", "omega_x", "omega_y", "omega_z",
+                                          "pos_x", "pos_y", "pos_z", "vel_x", "vel_y", "vel_z"};
+  std::vector<std::uint32_t> k1, k2, l1, l2, s1, s2;
+  for (const auto& x : kin) { k1.push_back(ctl.vr(x)); k2.push_back(aero.vr(x)); }
+  for (const auto& x : loads) { l1.push_back(aero.vr(x)); l2.push_back(body.vr(x)); }
+  for (const auto& x : state) { s1.push_back(body.vr(x)); s2.push_back(ctl.vr(x)); }
+  double v;
+  auto move = [&](auto& src, const std::vector<std::uint32_t>& a, auto& dst, const std::vector<std::uint32_t>& b) {
+    for (std::size_t j = 0; j < a.size(); ++j) {
+      src.r.get_real(a[j], v);
+      if (auto e = dst.r.set_real(b[j], v); !e.empty()) throw py::value_error(e);
+    }
+  };
+  {
+    py::gil_scoped_release release;
+    for (long i = 0; i < n; ++i) {
+      const double t = static_cast<double>(i) * h;
+      move(ctl, k1, aero, k2);
+      move(aero, l1, body, l2);
+      move(body, s1, ctl, s2);
+      const double dt = static_cast<double>(i + 1) * h - t;
+      std::string e = ctl.r.do_step(t, dt);
+      if (e.empty()) e = aero.r.do_step(t, dt);
+      if (e.empty()) e = body.r.do_step(t, dt);
+      if (!e.empty()) { py::gil_scoped_acquire a; throw py::value_error(e); }
+    }
+  }
+  py::dict out;
+  for (std::size_t j = 0; j < state.size(); ++j) {
+    body.r.get_real(s1[j], v);
+    out[state[j].c_str()] = v;
+  }
+  return out;
+}
+
+}  // namespace
+
 PYBIND11_MODULE(_models, m) {
   m.doc() = "wriggle model classes (the C++ physics inside the FMUs)";
   wriggle::bind_model<wriggle::RigidBody>(m);
@@ -27,6 +110,16 @@ PYBIND11_MODULE(_models, m) {
   m.attr("calibration") = cal;
   wriggle::bind_model<wriggle::WingAeroStrokeAveraged>(m);
   wriggle::bind_model<wriggle::FlightController>(m);
+  m.def(
+      "run_three",
+      [](const std::string& aero, const py::dict& params, double h, long n) {
+        if (aero == "WingAeroQuasiSteady") return run_three<wriggle::WingAeroQuasiSteady>(params, h, n);
+        if (aero == "WingAeroStrokeAveraged") return run_three<wriggle::WingAeroStrokeAveraged>(params, h, n);
+        throw py::value_error("aero must be WingAeroQuasiSteady or WingAeroStrokeAveraged, got " + aero);
+      },
+      py::arg("aero"), py::arg("parameters"), py::arg("h"), py::arg("n"),
+      "The controller / wing_aero / rigid_body system in one C++ loop, no FMI (the benchmark's floor); "
+      "returns the final body state.");
 
   // The blade-element core of one (canonical, left) wing, for tests and studies: loads for
   // prescribed kinematics and pitch state, and the pitch acceleration of the hinge equation.
