@@ -5,8 +5,9 @@
 Engines (each run in its own process, so that peak memory is its own):
   wriggle-kernel   this project's master, compiled step loop (the default engine)
   wriggle-python   this project's master, Python step loop (the reference)
-  fmpy-ssp         fmpy's own SSP runner (fmpy.ssp.simulation.simulate_ssp) on the exported SSP; its
-                   time includes loading the FMUs, which its API does not separate
+  fmpy-ssp         fmpy's own SSP runner (fmpy.ssp.simulation.simulate_ssp) on the exported SSP, the
+                   system's parameters passed as its parameter set; its time includes loading the
+                   FMUs, which its API does not separate
   fmpy-loop        the plain fmpy loop of fmpy's documentation: getReal/setReal/doStep per call
   libcosim         libcosimpy on the exported SSP (fixed-step Jacobi)
   ecos             ecospy on the exported SSP, where it loads
@@ -53,14 +54,26 @@ def one(engine, system_name, seconds):
         m.close()
         assert r.completed, r.error
     elif engine == "fmpy-ssp":
+        from fmpy.ssp.ssd import Parameter, ParameterSet
         from fmpy.ssp.simulation import simulate_ssp
 
         from wriggle.orchestrator import write_ssp
 
+        # fmpy's runner ignores the components' ParameterBindings; it takes one parameter set
+        # whose names are <instance>.<variable>
+        pset = ParameterSet(name="default")
+        for inst, params in s.parameters.items():
+            for name, value in params.items():
+                var = s.components[inst].variable(name)
+                p = Parameter(name=f"{inst}.{name}")
+                p.type = "Real" if var.type == "Real" else ("Boolean" if var.type == "Boolean" else "Integer")
+                p.value = repr(float(value)) if p.type == "Real" else (
+                    ("true" if value else "false") if p.type == "Boolean" else str(int(value)))
+                pset.parameters.append(p)
         with tempfile.TemporaryDirectory() as tmp:
             ssp = write_ssp(s, Path(tmp) / "s.ssp")
             t = time.perf_counter()
-            simulate_ssp(str(ssp), stop_time=seconds, step_size=STEP)
+            simulate_ssp(str(ssp), stop_time=seconds, step_size=STEP, parameter_set=pset)
             wall = time.perf_counter() - t
     elif engine == "fmpy-loop":
         wall = fmpy_loop(s, n)
