@@ -234,9 +234,24 @@ def files(tmp_path_factory):
         "duplicate.ssd": text.replace('name="wing_aero"', 'name="rigid_body"', 1),
         "missing_fmu.ssd": text.replace("RigidBody.fmu", "NoSuch.fmu"),
     }
+    variants["type_mismatch.ssd"] = text.replace('startElement="controller" startConnector="phi_left"',
+                                                 'startElement="controller" startConnector="saturated"', 1)
+    variants["corrupt_fmu.ssd"] = text.replace("resources/RigidBody.fmu", "resources/Corrupt.fmu")
+    variants["wrong_guid.ssd"] = text.replace("resources/RigidBody.fmu", "resources/WrongGuid.fmu")
     for name, t in variants.items():
         assert t != text, name
         (d / "sys" / name).write_text(t)
+    (d / "sys" / "resources" / "Corrupt.fmu").write_bytes(b"PK\x03\x04 this is not an FMU")
+    # an FMU whose modelDescription.xml claims another GUID than its binary
+    with zipfile.ZipFile(wriggle.fmu_path("RigidBody")) as src, \
+            zipfile.ZipFile(d / "sys" / "resources" / "WrongGuid.fmu", "w") as dst:
+        for item in src.infolist():
+            data = src.read(item)
+            if item.filename == "modelDescription.xml":
+                import re
+
+                data = re.sub(rb'guid="\{[0-9a-f-]+\}"', b'guid="{00000000-1111-2222-3333-444444444444}"', data)
+            dst.writestr(item, data)
     return d
 
 
@@ -257,6 +272,17 @@ def files(tmp_path_factory):
     (["run", "SYS/output_to_output.ssd"], ["output-to-output"]),
     (["run", "SYS/duplicate.ssd"], ["duplicate instance name 'rigid_body'"]),
     (["run", "SYS/missing_fmu.ssd"], ["FMU file not found"]),
+    (["run", "SYS/type_mismatch.ssd"], ["type mismatch, Boolean to Real"]),
+    (["run", "SYS/corrupt_fmu.ssd"], ["is not a readable FMU"]),
+    (["run", "SYS/wrong_guid.ssd"], ["rigid_body: fmi2Instantiate failed", "does not match this binary"]),
+    (["run", "flight", "--start-time", "2", "--stop-time", "1"], ["is before start time"]),
+    (["run", "flight", "--set", "controller.mode=fast"], ["not a valid Integer value"]),
+    (["run", "flight", "--set", "controller.mode=7"], ["mode = 7 is outside its valid range",
+                                                       "valid values: 1=torque 2=flapping 3=flight"]),
+    (["run", "flight", "--set", "nodot=1"], ["expected <instance>.<variable>"]),
+    (["run", "flight", "--output-interval", "0"], ["output interval must be positive"]),
+    (["run", "flight", "--variables", "rigid_body.nothing"], ["has no variable 'nothing'"]),
+    (["run", "flight", "--stop-time", "0.00015"], ["not a whole number of steps"]),
     (["plot", "no.csv"], ["results file not found"]),
     (["export", "flight", "out.txt"], ["must end in .ssp"]),
     (["info", "nosuchsystem"], ["neither a shipped system"]),
@@ -267,6 +293,8 @@ def test_bad_input_is_one_line_and_non_zero(files, tmp_path, args, fragments):
             .replace("=RB", "=" + rb) for a in args]
     p = cli(*args, cwd=tmp_path)
     _one_line_error(p, *fragments)
+    # nothing written outside the output path: the working folder holds at most results/
+    assert {x.name for x in tmp_path.iterdir()} <= {"results"}
 
 
 def test_type_mismatched_connection_is_refused():

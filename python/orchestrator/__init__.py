@@ -9,9 +9,9 @@
 Modules: ``system`` (the data model and the shipped systems), ``ssp`` (SSP/SSD read and
 write), ``master`` (the fixed-step master), ``crosscheck`` (libcosim and fmpy comparisons).
 """
-from .master import Master, RunResult, run
+from .master import Master, RunResult, StopRequest, run
 from .ssp import load, write_ssd, write_ssp
 from .system import SHIPPED, Component, Connection, System, SystemError, shipped
 
-__all__ = ["Component", "Connection", "Master", "RunResult", "SHIPPED", "System", "SystemError", "load", "run",
+__all__ = ["Component", "Connection", "Master", "RunResult", "SHIPPED", "StopRequest", "System", "SystemError", "load", "run",
            "shipped", "write_ssd", "write_ssp"]

@@ -49,7 +49,16 @@ def _variables(args):
 
 
 def cmd_run(args):
-    from .master import run
+    import signal
+
+    from .master import StopRequest, run
+
+    def stop(signum, frame):
+        StopRequest.request(f"interrupted by {signal.Signals(signum).name}")
+
+    StopRequest.clear()
+    signal.signal(signal.SIGINT, stop)
+    signal.signal(signal.SIGTERM, stop)
 
     system = _apply_options(resolve(args.system), args)
     out = Path(args.out or f"results/{system.name}.csv")
@@ -70,7 +79,9 @@ def cmd_run(args):
         print(f"  largest distance from the start: {s['max_position_drift'] * 1e3:.3f} mm")
     if not res.completed:
         print(f"wriggle: error: run stopped: {res.error}; {res.rows} rows up to there are in {out}", file=sys.stderr)
-        return 1
+        if res.error.startswith("interrupted by SIGTERM"):
+            return 143
+        return 130 if res.error.startswith("interrupted") else 1
     return 0
 
 

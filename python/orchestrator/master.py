@@ -40,6 +40,22 @@ ALGORITHMS = ("gauss-seidel", "jacobi")
 ENGINES = ("kernel", "python")
 
 
+class StopRequest:
+    """Set by a signal handler (the CLI installs one for SIGINT and SIGTERM): the run stops at
+    the next communication point, writes every row so far and says why. A flag rather than an
+    exception, so that no CSV row is ever cut in half."""
+
+    reason = None
+
+    @classmethod
+    def request(cls, reason):
+        cls.reason = reason
+
+    @classmethod
+    def clear(cls):
+        cls.reason = None
+
+
 class MasterError(RuntimeError):
     """A component failed during the run (the message names it, the time and its log)."""
 
@@ -342,6 +358,9 @@ class Master:
                     self._transfer()
                 if i == n:
                     break
+                if StopRequest.reason:
+                    completed, error = False, f"{StopRequest.reason} at t = {t:.6g} s"
+                    break
                 # step to the next grid point exactly: t + dt lands on t0 + (i + 1) h
                 dt = (t0 + (i + 1) * h) - t
                 for inst in insts:
@@ -377,13 +396,16 @@ class Master:
         i, rows, completed, error = 0, 0, True, None
         try:
             while i <= n:
-                i, nb, who, status, t_fail = self.schedule.run(t0, h, i, n, self.record_every, buf, 4096)
+                i, nb, who, status, t_fail = self.schedule.run(t0, h, i, n, self.record_every, buf, 2048)
                 rows += nb
                 self._flush(buf, nb, writer, stats, kept, keep)
                 if who >= 0:
                     inst = insts[who]
                     completed = False
                     error = f"{inst.name} failed at t = {t_fail:.6g} s: {inst.last_error() or f'fmi2 status {status}'}"
+                    break
+                if StopRequest.reason and i <= n:
+                    completed, error = False, f"{StopRequest.reason} at t = {t0 + i * h:.6g} s"
                     break
                 if bar:
                     bar.update(i, t0 + i * h)
