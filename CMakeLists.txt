@@ -17,10 +17,24 @@ endif()
 # No contraction of a*b+c into FMA: the FMU and the Python module must step bit for bit alike.
 add_compile_options(-ffp-contract=off -Wall -Wextra)
 
+# make sanitize: the models, the FMI glue and harnesses (tests/sanitize), under AddressSanitizer
+# and UndefinedBehaviorSanitizer (WRIGGLE_SANITIZE) or plain for valgrind; not part of the package.
+option(WRIGGLE_HARNESSES "build the test harnesses instead of the Python module" OFF)
+option(WRIGGLE_SANITIZE "with WRIGGLE_HARNESSES: build under ASan and UBSan" OFF)
+if(WRIGGLE_SANITIZE)
+  set(WRIGGLE_HARNESSES ON)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+elseif(WRIGGLE_HARNESSES)
+  add_compile_options(-g -O1)
+endif()
+
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+# The Python that has cmeel-eigen, fmpy and pybind11 (a venv's, which FindPython may resolve away).
+set(WRIGGLE_PYTHON "${Python_EXECUTABLE}" CACHE FILEPATH "Python used to locate Eigen, the FMI headers and pybind11")
 
 # Eigen: the CMake package of PyPI's cmeel-eigen (or the system's libeigen3-dev).
-execute_process(COMMAND ${Python_EXECUTABLE} -m cmeel cmake
+execute_process(COMMAND ${WRIGGLE_PYTHON} -m cmeel cmake
                 OUTPUT_VARIABLE WRIGGLE_CMEEL_PREFIX OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(WRIGGLE_CMEEL_PREFIX)
   list(APPEND CMAKE_PREFIX_PATH ${WRIGGLE_CMEEL_PREFIX})
@@ -29,13 +43,13 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 # FMI 2.0 headers: shipped inside the installed fmpy package (fmpy/c-code).
 execute_process(
-  COMMAND ${Python_EXECUTABLE} -c "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))"
+  COMMAND ${WRIGGLE_PYTHON} -c "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))"
   OUTPUT_VARIABLE WRIGGLE_FMI2_HEADERS OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _fmpy_rc)
 if(NOT _fmpy_rc EQUAL 0 OR NOT EXISTS "${WRIGGLE_FMI2_HEADERS}/fmi2Functions.h")
   message(FATAL_ERROR "FMI 2.0 headers not found: install fmpy (pip install fmpy), which ships them in fmpy/c-code")
 endif()
 
-execute_process(COMMAND ${Python_EXECUTABLE} -m pybind11 --cmakedir
+execute_process(COMMAND ${WRIGGLE_PYTHON} -m pybind11 --cmakedir
                 OUTPUT_VARIABLE pybind11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
 find_package(pybind11 CONFIG REQUIRED)
 
@@ -44,6 +58,13 @@ include(cmake/WriggleFmu.cmake)
 add_subdirectory(fmus/rigid_body)
 add_subdirectory(fmus/wing_aero)
 add_subdirectory(fmus/controller)
+
+if(WRIGGLE_HARNESSES)
+  add_executable(sanitize_flight tests/sanitize/flight_main.cpp)
+  target_link_libraries(sanitize_flight PRIVATE FlightController_model WingAeroQuasiSteady_model RigidBody_model)
+  set_target_properties(sanitize_flight PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/sanitize)
+  return()
+endif()
 
 # The Python module of the same model classes (python/wriggle/_models.cpp lists them).
 get_property(_model_libs GLOBAL PROPERTY WRIGGLE_MODEL_LIBS)

@@ -11,7 +11,7 @@ OUT    ?= results
 BUILD_REQS := scikit-build-core pybind11 cmeel-eigen fmpy cmake ninja
 SOURCES := $(shell find fmus python cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
 
-.PHONY: demo test install clean
+.PHONY: demo test sanitize install clean
 
 install: $(VENV)/.installed
 
@@ -31,6 +31,20 @@ demo: install
 
 test: install
 	$(BIN)/python -m pytest
+
+# The models and the FMI glue under AddressSanitizer + UndefinedBehaviorSanitizer (a fuzz corpus
+# of FMI call sequences per FMU and a full flight), then under valgrind (tests/sanitize/README.md).
+FUZZ_SEQUENCES ?= 20000
+sanitize: install
+	cmake -S . -B build/asan -G Ninja -DWRIGGLE_SANITIZE=ON -DWRIGGLE_PYTHON=$(abspath $(BIN))/python > /dev/null
+	cmake --build build/asan
+	for f in build/asan/sanitize/fuzz_*; do $$f $(FUZZ_SEQUENCES) || exit 1; done
+	build/asan/sanitize/sanitize_flight 4.5
+	cmake -S . -B build/valgrind -G Ninja -DWRIGGLE_HARNESSES=ON -DWRIGGLE_PYTHON=$(abspath $(BIN))/python > /dev/null
+	cmake --build build/valgrind
+	for f in build/valgrind/sanitize/fuzz_*; do \
+	  valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite $$f 300 || exit 1; done
+	valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite build/valgrind/sanitize/sanitize_flight 0.5
 
 clean:
 	rm -rf build $(VENV) $(OUT)

@@ -59,4 +59,12 @@ function(wriggle_add_fmu)
     COMMENT "Packing ${FMU_NAME}.fmu")
   add_custom_target(${FMU_NAME}_fmu ALL DEPENDS ${archive})
   install(FILES ${archive} DESTINATION wriggle/fmus)
+
+  if(WRIGGLE_HARNESSES)  # the FMU's entry points with a deterministic call-sequence fuzzer
+    configure_file(${WRIGGLE_COMMON_DIR}/fuzz_main.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${FMU_NAME}.cpp @ONLY)
+    add_executable(fuzz_${FMU_NAME} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${FMU_NAME}.cpp)
+    target_include_directories(fuzz_${FMU_NAME} PRIVATE ${WRIGGLE_FMI2_HEADERS})
+    target_link_libraries(fuzz_${FMU_NAME} PRIVATE ${FMU_NAME}_model)
+    set_target_properties(fuzz_${FMU_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/sanitize)
+  endif()
 endfunction()

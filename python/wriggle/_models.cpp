@@ -6,87 +6,48 @@
 #include "quasi_steady.hpp"
 #include "rigid_body.hpp"
 #include "stroke_averaged.hpp"
+#include "system_loop.hpp"
 
 namespace py = pybind11;
 using wriggle::PyModel;
 
 namespace {
 
-// The shipped three-component system stepped in one C++ loop with no FMI in between: the
-// floor against which the co-simulation masters are measured (bench/run.py). Same semantics
-// as the orchestrator's Gauss-Seidel scheme: controller outputs -> wing_aero inputs, wing
-// loads -> rigid_body, body state -> controller, then every model steps.
+// Parameters from a Python dict {name: value} into a runner.
 template <class M>
-struct Part {
-  wriggle::Runner<M> r;
-  std::uint32_t vr(const std::string& name) const {
-    const auto& t = wriggle::Runner<M>::table();
-    for (std::size_t k = 0; k < t.size(); ++k)
-      if (t[k].name == name) return static_cast<std::uint32_t>(k);
-    throw py::key_error(std::string(M::info.identifier) + " has no variable " + name);
+void set_parameters(wriggle::Runner<M>& r, const py::dict& params) {
+  for (auto item : params) {
+    const auto name = item.first.cast<std::string>();
+    const auto vr = wriggle::vr_of<M>(name);
+    if (vr == static_cast<std::uint32_t>(-1)) throw py::key_error(std::string(M::info.identifier) + " has no variable " + name);
+    const auto& var = wriggle::Runner<M>::table()[vr];
+    const std::string e = var.type == wriggle::Type::real ? r.set_real(vr, item.second.cast<double>())
+                                                          : r.set_int(vr, item.second.cast<int>());
+    if (!e.empty()) throw py::value_error(e);
   }
-  void set(const py::dict& params) {
-    for (auto item : params) {
-      const auto name = item.first.cast<std::string>();
-      const auto v = vr(name);
-      const auto& var = wriggle::Runner<M>::table()[v];
-      const std::string e = var.type == wriggle::Type::real ? r.set_real(v, item.second.cast<double>())
-                                                            : r.set_int(v, item.second.cast<int>());
-      if (!e.empty()) throw py::value_error(e);
-    }
-  }
-};
+}
 
 template <class Aero>
 py::dict run_three(const py::dict& params, double h, long n) {
   using wriggle::FlightController;
   using wriggle::RigidBody;
-  Part<FlightController> ctl;
-  Part<Aero> aero;
-  Part<RigidBody> body;
+  wriggle::SystemLoop<FlightController, Aero, RigidBody> loop;
   auto get = [&](const char* k) { return params.contains(k) ? py::dict(params[k]) : py::dict(); };
-  ctl.set(get("controller"));
-  aero.set(get("wing_aero"));
-  body.set(get("rigid_body"));
-  std::string err = ctl.r.initialize();
-  if (err.empty()) err = aero.r.initialize();
-  if (err.empty()) err = body.r.initialize();
-  if (!err.empty()) throw py::value_error(err);
-  const std::vector<std::string> kin = {"phi_left", "dphi_left", "ddphi_left", "theta_left", "dtheta_left",
-                                        "ddtheta_left", "phi_right", "dphi_right", "ddphi_right", "theta_right",
-                                        "dtheta_right", "ddtheta_right", "Phi", "Phi_delta", "Phi_m"};
-  const std::vector<std::string> loads = {"force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z"};
-  const std::vector<std::string> state = {"roll", "pitch", "yaw", "omega_x", "omega_y", "omega_z",
-                                          "pos_x", "pos_y", "pos_z", "vel_x", "vel_y", "vel_z"};
-  std::vector<std::uint32_t> k1, k2, l1, l2, s1, s2;
-  for (const auto& x : kin) { k1.push_back(ctl.vr(x)); k2.push_back(aero.vr(x)); }
-  for (const auto& x : loads) { l1.push_back(aero.vr(x)); l2.push_back(body.vr(x)); }
-  for (const auto& x : state) { s1.push_back(body.vr(x)); s2.push_back(ctl.vr(x)); }
-  double v;
-  auto move = [&](auto& src, const std::vector<std::uint32_t>& a, auto& dst, const std::vector<std::uint32_t>& b) {
-    for (std::size_t j = 0; j < a.size(); ++j) {
-      src.r.get_real(a[j], v);
-      if (auto e = dst.r.set_real(b[j], v); !e.empty()) throw py::value_error(e);
-    }
-  };
-  {
+  set_parameters(loop.ctl, get("controller"));
+  set_parameters(loop.aero, get("wing_aero"));
+  set_parameters(loop.body, get("rigid_body"));
+  std::string err = loop.initialize();
+  if (err.empty()) {
     py::gil_scoped_release release;
-    for (long i = 0; i < n; ++i) {
-      const double t = static_cast<double>(i) * h;
-      move(ctl, k1, aero, k2);
-      move(aero, l1, body, l2);
-      move(body, s1, ctl, s2);
-      const double dt = static_cast<double>(i + 1) * h - t;
-      std::string e = ctl.r.do_step(t, dt);
-      if (e.empty()) e = aero.r.do_step(t, dt);
-      if (e.empty()) e = body.r.do_step(t, dt);
-      if (!e.empty()) { py::gil_scoped_acquire a; throw py::value_error(e); }
-    }
+    err = loop.run(h, n);
   }
+  if (!err.empty()) throw py::value_error(err);
   py::dict out;
-  for (std::size_t j = 0; j < state.size(); ++j) {
-    body.r.get_real(s1[j], v);
-    out[state[j].c_str()] = v;
+  for (const char* x : {"roll", "pitch", "yaw", "omega_x", "omega_y", "omega_z", "pos_x", "pos_y", "pos_z",
+                        "vel_x", "vel_y", "vel_z"}) {
+    double v = 0.0;
+    loop.body.get_real(wriggle::vr_of<RigidBody>(x), v);
+    out[x] = v;
   }
   return out;
 }
