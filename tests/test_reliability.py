@@ -104,3 +104,49 @@ def test_state_serialized_in_one_process_continues_in_another(name, tmp_path, op
 
     there = np.load(io.BytesIO(child.stdout))
     assert np.array_equal(np.array(here), there)
+
+
+RESUME = textwrap.dedent("""
+    import pickle, sys
+    import numpy as np
+    from wriggle.orchestrator import Master, shipped
+    t_k, engine = float(sys.argv[1]), sys.argv[2]
+    m = Master(shipped("flight"), start_time=t_k, stop_time=0.6, engine=engine)
+    m.initialize()
+    m.restore_state(pickle.load(open(sys.argv[3], "rb")))
+    r = m.run(progress=False, summary=False)
+    np.save(sys.stdout.buffer, np.column_stack([r.time, r.data]))
+""")
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_flight_saved_at_a_random_point_continues_in_another_process(seed, tmp_path):
+    """Save the whole flight system at a random step, continue it in a new process (kernel or
+    Python loop), and get the uninterrupted run's rows bit for bit."""
+    import pickle
+    import random
+
+    from wriggle.orchestrator import Master, shipped
+
+    rng = random.Random(seed)
+    k = rng.randrange(100, 5000)
+    t_k = k * 1e-4
+    reference = Master(shipped("flight"), stop_time=0.6)
+    reference.initialize()
+    full = reference.run(progress=False, summary=False)
+    reference.close()
+    first = Master(shipped("flight"), stop_time=t_k)
+    first.initialize()
+    first.run(progress=False, summary=False)
+    blob = tmp_path / "state.pickle"
+    blob.write_bytes(pickle.dumps(first.save_state()))
+    first.close()
+    engine = rng.choice(["kernel", "python"])
+    child = subprocess.run([sys.executable, "-c", RESUME, repr(t_k), engine, str(blob)], capture_output=True,
+                           timeout=300)
+    assert child.returncode == 0, child.stderr.decode()
+    import io
+
+    resumed = np.load(io.BytesIO(child.stdout))
+    np.testing.assert_array_equal(resumed[:, 0], full.time[k:])
+    assert np.array_equal(resumed[:, 1:], full.data[k:])

@@ -100,7 +100,8 @@ class _Instance:
         self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier,
                              instanceName=comp.name)
         self.call("fmi2Instantiate", self.fmu.instantiate, callbacks=self.callbacks)
-        self.call("fmi2SetupExperiment", self.fmu.setupExperiment, startTime=start, stopTime=stop)
+        # no stop time is declared to the FMUs: a saved state may be continued past this run's end
+        self.call("fmi2SetupExperiment", self.fmu.setupExperiment, startTime=start)
         self.c = self.fmu.component
         self.do_step = self.fmu.fmi2DoStep
         self.get_real = self.fmu.fmi2GetReal
@@ -204,6 +205,14 @@ class Master:
         self.start_time = system.start_time if start_time is None else float(start_time)
         self.stop_time = system.stop_time if stop_time is None else float(stop_time)
         check_times(self.start_time, self.stop_time, self.step)
+        # Communication points lie on one grid, origin + i h, with the origin at the system's
+        # start time: a run that starts later (after restore_state) uses the same points, so it
+        # continues bit for bit.
+        self.origin = system.start_time
+        k0 = (self.start_time - self.origin) / self.step
+        if abs(k0 - round(k0)) > 1e-6:
+            raise SystemError(f"start time {self.start_time} is not on the step grid from {self.origin}")
+        self.i0 = int(round(k0))
         self.output_interval = self.step if output_interval is None else float(output_interval)
         if not (math.isfinite(self.output_interval) and self.output_interval > 0):
             raise SystemError(f"output interval must be positive, got {output_interval}")
@@ -291,6 +300,31 @@ class Master:
         rec = [(index[inst.name], list(vr), [int(j) + 1 for j in idx]) for inst, vr, n, buf, idx in self.rec]
         return _kernel.Schedule(comps, links, rec, self.algorithm == "jacobi", not self.record_after)
 
+    # ---- state: every component's serialized FMU state, for rollback or to continue elsewhere
+    def save_state(self):
+        """{instance: bytes}: the serialized FMU state of every component (fmi2SerializeFMUstate)."""
+        out = {}
+        for name, inst in self.instances.items():
+            state = inst.call("fmi2GetFMUstate", inst.fmu.getFMUstate)
+            try:
+                out[name] = bytes(inst.call("fmi2SerializeFMUstate", inst.fmu.serializeFMUstate, state))
+            finally:
+                inst.fmu.freeFMUstate(state)
+        return out
+
+    def restore_state(self, blobs):
+        """Sets every component to a state from save_state() (possibly of another process); then
+        run() continues from this Master's start time, which must be the saved state's time."""
+        missing = set(self.instances) - set(blobs)
+        if missing:
+            raise SystemError(f"saved state lacks the component(s) {', '.join(sorted(missing))}")
+        for name, inst in self.instances.items():
+            state = inst.call("fmi2DeSerializeFMUstate", inst.fmu.deSerializeFMUstate, blobs[name])
+            try:
+                inst.call("fmi2SetFMUstate", inst.fmu.setFMUstate, state)
+            finally:
+                inst.fmu.freeFMUstate(state)
+
     def close(self):
         for inst in self.instances.values():
             inst.free()
@@ -320,7 +354,7 @@ class Master:
         """Runs the system. csv: a path to stream results to; keep: also return them in memory.
         progress: None (automatic: a bar on stderr when the run takes more than a second),
         True or False."""
-        h, t0 = self.step, self.start_time
+        h, t0 = self.step, self.origin
         n = int(round((self.stop_time - t0) / h))
         if abs(t0 + n * h - self.stop_time) > 1e-9 * max(1.0, abs(self.stop_time)):
             raise SystemError(f"stop time {self.stop_time} is not a whole number of steps of {h} from {t0}")
@@ -329,7 +363,7 @@ class Master:
         buf = np.empty((block, 1 + len(self.variables)))
         kept, nb = [], 0
         rows = 0
-        bar = _Progress(n, progress)
+        bar = _Progress(n - self.i0, progress)
         wall = _time.perf_counter()
         error, completed, i, t = None, True, 0, t0
         if not self.instances:
@@ -341,11 +375,11 @@ class Master:
             # The recorded values at t are the values transferred at t: read after the sweep in
             # Gauss-Seidel (each source's inputs are set first), before the exchange in Jacobi.
             jacobi = self.algorithm == "jacobi" and not self.record_after
-            for i in range(n + 1):
+            for i in range(self.i0, n + 1):
                 t = t0 + i * h
                 if not jacobi:
                     self._transfer()
-                if i % self.record_every == 0:
+                if i % self.record_every == 0:  # the same rows whatever the start (grid-absolute)
                     row = buf[nb]
                     row[0] = t
                     self._record(row[1:])
@@ -368,7 +402,7 @@ class Master:
                     if status > 1:  # pragma: no cover - fmpy raises first
                         raise MasterError(f"{inst.name}: fmi2DoStep returned {status}")
                 if bar:
-                    bar.update(i + 1, t + dt)
+                    bar.update(i + 1 - self.i0, t + dt)
         except KeyboardInterrupt:
             completed, error = False, f"interrupted at t = {t:.6g} s"
         except Exception as exc:
@@ -392,8 +426,8 @@ class Master:
         return result
 
     def _run_kernel(self, n, buf, writer, stats, kept, keep, bar, wall, insts, csv):
-        h, t0 = self.step, self.start_time
-        i, rows, completed, error = 0, 0, True, None
+        h, t0 = self.step, self.origin
+        i, rows, completed, error = self.i0, 0, True, None
         try:
             while i <= n:
                 i, nb, who, status, t_fail = self.schedule.run(t0, h, i, n, self.record_every, buf, 2048)
@@ -408,7 +442,7 @@ class Master:
                     completed, error = False, f"{StopRequest.reason} at t = {t0 + i * h:.6g} s"
                     break
                 if bar:
-                    bar.update(i, t0 + i * h)
+                    bar.update(i - self.i0, t0 + i * h)
         except KeyboardInterrupt:
             completed, error = False, f"interrupted at t = {t0 + i * h:.6g} s"
         finally:
