@@ -19,6 +19,21 @@ constexpr double kPi = 3.14159265358979323846;
 
 double wrap_pi(double a) { return std::remainder(a, 2.0 * kPi); }
 
+// splitmix64: a small, fast generator whose whole state is one integer (serializable).
+std::uint64_t next(std::uint64_t& s) {
+  std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// A standard normal deviate (Box-Muller, one of the pair).
+double normal(std::uint64_t& s) {
+  const double u1 = (static_cast<double>(next(s) >> 11) + 0.5) * 0x1.0p-53;
+  const double u2 = static_cast<double>(next(s) >> 11) * 0x1.0p-53;
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
+}
+
 // Eigen stores quaternions as (x, y, z, w); the state keeps (w, x, y, z) in x[0..3].
 Quaterniond quat_of(const double* s) { return Quaterniond(s[0], s[1], s[2], s[3]); }
 
@@ -36,6 +51,11 @@ std::string RigidBody::initialize() {
   x = {q.w(), q.x(), q.y(), q.z(), omega0_x, omega0_y, omega0_z,
        vel0_x, vel0_y, vel0_z, pos0_x, pos0_y, pos0_z};
   yaw = yaw0;  // seeds the unwrapping: yaw continues from the initial value, whatever its turn
+  // the disturbance starts in its stationary distribution
+  rng = 0x6a09e667f3bcc909ULL ^ static_cast<std::uint64_t>(disturbance_seed);
+  disturbance_x = disturbance_torque_std * normal(rng);
+  disturbance_y = disturbance_torque_std * normal(rng);
+  disturbance_z = disturbance_torque_std * normal(rng);
   update_outputs();
   return {};
 }
@@ -56,7 +76,7 @@ void RigidBody::derivative(const double* s, double* ds) const {
   const Vector3d gravity_body = R.transpose() * Vector3d(0.0, 0.0, -m * g);
 
   const Vector3d f = Vector3d(force_x, force_y, force_z) + f_d + gravity_body;
-  const Vector3d tau = Vector3d(torque_x, torque_y, torque_z) + tau_d;
+  const Vector3d tau = Vector3d(torque_x + disturbance_x, torque_y + disturbance_y, torque_z + disturbance_z) + tau_d;
 
   // eq. (3): J dw/dt = tau - w x (J w);  eq. (7): m dv/dt = f - w x (m v)
   const Vector3d dw = (tau - w.cross(J.cwiseProduct(w))).cwiseQuotient(J);
@@ -72,6 +92,14 @@ void RigidBody::derivative(const double* s, double* ds) const {
 }
 
 std::string RigidBody::step(double, double h) {
+  if (disturbance_torque_std > 0.0) {
+    // Ornstein-Uhlenbeck torque per axis, exact over the step and held during it:
+    // tau <- a tau + std sqrt(1 - a^2) N(0, 1), a = exp(-h / time constant)
+    const double a = std::exp(-h / disturbance_time_constant), b = disturbance_torque_std * std::sqrt(1.0 - a * a);
+    disturbance_x = a * disturbance_x + b * normal(rng);
+    disturbance_y = a * disturbance_y + b * normal(rng);
+    disturbance_z = a * disturbance_z + b * normal(rng);
+  }
   rk4_step<13>(x.data(), 0.0, h, [this](double, const double* s, double* ds) { derivative(s, ds); });
 
   const double n = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]);

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 
 #include "variables.hpp"
@@ -29,6 +30,9 @@ struct RigidBody {
   double pos0_x, pos0_y, pos0_z;  // initial position, world frame (m)
   double vel0_x, vel0_y, vel0_z;  // initial CM velocity, body frame (m/s)
   double max_step;                // internal integration step limit (s)
+  double disturbance_torque_std;  // stochastic disturbance torque, standard deviation per axis (N m)
+  double disturbance_time_constant;  // its correlation time (s)
+  int disturbance_seed;           // its random seed
 
   // ---- inputs: applied at the CM, body frame
   double force_x, force_y, force_z;     // N
@@ -41,10 +45,12 @@ struct RigidBody {
   double pos_x, pos_y, pos_z;           // m, world
   double vel_x, vel_y, vel_z;           // m/s, body
   double q_w, q_x, q_y, q_z;            // attitude quaternion, body to world
+  double disturbance_x, disturbance_y, disturbance_z;  // the disturbance torque now, N m
 
-  // ---- state: q (4), w (3), v (3), p (3)
+  // ---- state: q (4), w (3), v (3), p (3); the disturbance's random generator
   using State = std::array<double, 13>;
   State x;
+  std::uint64_t rng;
 
   std::string initialize();
   std::string step(double t, double h);

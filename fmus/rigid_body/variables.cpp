@@ -96,6 +96,17 @@ const VariableTable<RigidBody>& RigidBody::variables() {
       real("q_x", &M::q_x).output().describe("attitude quaternion (body to world), x"),
       real("q_y", &M::q_y).output().describe("attitude quaternion (body to world), y"),
       real("q_z", &M::q_z).output().describe("attitude quaternion (body to world), z"),
+      // ---- stochastic disturbance torque (appended: value references above are unchanged)
+      real("disturbance_torque_std", &M::disturbance_torque_std).parameter().start(0.0).range(0.0, 1e-3).unit("N.m")
+          .describe("standard deviation of a random disturbance torque on each axis, an Ornstein-Uhlenbeck "
+                    "process standing in for the tether's pull [est; 0: none, the paper's model]"),
+      real("disturbance_time_constant", &M::disturbance_time_constant).parameter().start(0.1).range(1e-4, 1e3)
+          .unit("s").describe("correlation time of the disturbance torque [est]"),
+      integer("disturbance_seed", &M::disturbance_seed).parameter().start(1).range(0, 2147483647)
+          .describe("random seed of the disturbance torque (the same seed gives the same disturbance)"),
+      real("disturbance_x", &M::disturbance_x).output().unit("N.m").describe("disturbance torque now, body x"),
+      real("disturbance_y", &M::disturbance_y).output().unit("N.m").describe("disturbance torque now, body y"),
+      real("disturbance_z", &M::disturbance_z).output().unit("N.m").describe("disturbance torque now, body z"),
   };
   return table;
 }

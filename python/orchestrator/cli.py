@@ -234,6 +234,71 @@ def cmd_crosscheck(args):
     return 0 if ok else 1
 
 
+def cmd_sweep(args):
+    from . import sweep as sw
+    from .ssp import write_ssp
+
+    system = _apply_options(resolve(args.system), args)
+    system.check()
+    grids = [sw.parse_grid(g) for g in args.grid or []]
+    for key, values in grids:
+        inst, _, var = key.partition(".")
+        system.set(key, values[0])  # checks the name and the type now, not on the workers
+    if args.seeds and "rigid_body" not in system.components:
+        raise SystemError("--seeds needs a rigid_body component (its disturbance_seed)")
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as tmp:
+        data = write_ssp(system, Path(tmp) / "system.ssp").read_bytes()
+    sweep = sw.Sweep(data, grids=grids, seeds=args.seeds, stop_time=args.stop_time, step=args.step)
+    npoints = len(sweep.points())
+    engine = "dask" if args.dask else ("serial" if args.workers == 1 else "pool")
+    print(f"sweep of {system.name}: {npoints} runs on {engine}"
+          + (f" ({args.dask})" if args.dask else f" ({args.workers or 'all'} workers)"))
+    import time
+
+    t0 = time.perf_counter()
+    rows = sw.execute(sweep, engine=engine, workers=args.workers, dask=args.dask, progress=not args.quiet)
+    keys = [k for k, _ in grids] + ([sw.SEED_PARAMETER] if args.seeds else [])
+    out = Path(args.out or f"results/sweep_{system.name}.csv")
+    sw.write_csv(rows, out, keys)
+    sw.plot(rows, keys, out.with_suffix(".png"))
+    failed = [r for r in rows if r["status"] != "ok"]
+    print(f"{npoints} runs in {time.perf_counter() - t0:.1f} s, {len(failed)} failed -> {out}, {out.with_suffix('.png')}")
+    for r in failed[:5]:
+        print(f"  failed: {', '.join(f'{k}={r[k]:g}' for k in keys)}: {r['error']}", file=sys.stderr)
+    return 0
+
+
+def cmd_study(args):
+    from . import studies
+
+    out = Path(args.out or f"results/study_{args.name}")
+    print(f"study {args.name} -> {out}")
+    if args.name == "frequency":
+        res = studies.frequency(out, amplitude=args.amplitude / DEG, max_position_error=args.max_position_error,
+                                workers=args.workers, progress=not args.quiet)
+        print(f"{'F (Hz)':>7s} {'yaw rate (deg/s)':>17s} {'position error (mm)':>20s}")
+        for f, y, e in zip(res["frequencies"], res["yaw_rates_deg_s"], res["position_errors_mm"]):
+            print(f"{f:7g} {y:17.2f} {e:20.2f}")
+        rec = res["recommended"]
+        if rec:
+            print(f"recommended for |setpoints| = {args.amplitude:g} deg and a position error within "
+                  f"{args.max_position_error:g} mm: wriggle_frequency = {rec['wriggle_frequency']:g} Hz "
+                  f"({rec['yaw_rate_deg_s']:.1f} deg/s, {rec['position_error_mm']:.1f} mm)")
+        else:
+            print(f"no frequency keeps the position error within {args.max_position_error:g} mm")
+    elif args.name == "phase":
+        res = studies.phase(out, workers=args.workers, progress=not args.quiet)
+        print(f"yaw rate = {res['amplitude_deg_s']:.3f} sin(delta) deg/s; largest deviation "
+              f"{100 * res['worst_relative_deviation']:.2f} % of the amplitude")
+    else:
+        res = studies.amplitude(out, workers=args.workers, progress=not args.quiet)
+        print(f"{res['runs']} runs, {res['failed']} failed")
+    print(f"wrote {out}/{args.name}.csv and {out}/{args.name}.png")
+    return 0
+
+
 def add_commands(sub):
     def system_options(p, swap=True):
         if swap:
@@ -276,6 +341,30 @@ def add_commands(sub):
     p.add_argument("out")
     system_options(p)
     p.set_defaults(func=cmd_export)
+
+    p = sub.add_parser("sweep", help="parameter grids x random seeds, each a full run, one summary CSV")
+    p.add_argument("system")
+    system_options(p)
+    p.add_argument("--grid", action="append", metavar="INSTANCE.VAR=V1,V2|START:STOP:COUNT",
+                   help="a swept axis (repeat for a Cartesian product)")
+    p.add_argument("--seeds", type=int, default=0, help="random seeds of the disturbance torque per point")
+    p.add_argument("--stop-time", type=float, help="s (default: the system's)")
+    p.add_argument("--step", type=float, help="communication step (default: the system's)")
+    p.add_argument("--workers", type=int, help="processes (default: all cores; 1: serial)")
+    p.add_argument("--dask", metavar="SCHEDULER", help="run on a Dask cluster at SCHEDULER, or 'local' for a LocalCluster")
+    p.add_argument("--out", help="summary CSV (default: results/sweep_<system>.csv)")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("study", help="the shipped studies: phase, frequency (with a recommendation), amplitude")
+    p.add_argument("name", choices=["phase", "frequency", "amplitude"])
+    p.add_argument("--amplitude", type=float, default=10.0, help="frequency study: setpoint amplitude in deg")
+    p.add_argument("--max-position-error", type=float, default=10.0,
+                   help="frequency study: tolerated position error in mm (default %(default)s)")
+    p.add_argument("--workers", type=int)
+    p.add_argument("--out", help="output folder (default: results/study_<name>)")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("crosscheck", help="compare this master with libcosim and with per-FMU fmpy replays")
     p.add_argument("system")

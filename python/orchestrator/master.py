@@ -359,7 +359,7 @@ class Master:
         if abs(t0 + n * h - self.stop_time) > 1e-9 * max(1.0, abs(self.stop_time)):
             raise SystemError(f"stop time {self.stop_time} is not a whole number of steps of {h} from {t0}")
         writer = _CsvWriter(csv, self.variables) if csv else None
-        stats = _Summary(self.system, self.variables) if summary else None
+        stats = _Summary(self.system, self.variables, self.stop_time) if summary else None
         buf = np.empty((block, 1 + len(self.variables)))
         kept, nb = [], 0
         rows = 0
@@ -504,7 +504,7 @@ class _Summary:
     window (least-squares slope), roll and pitch amplitudes at the wriggle frequency, largest
     distance from the start."""
 
-    def __init__(self, system, columns):
+    def __init__(self, system, columns, stop_time):
         self.col = {c: j + 1 for j, c in enumerate(columns)}
         p = system.parameters.get("controller", {})
         c = system.components.get("controller")
@@ -515,7 +515,7 @@ class _Summary:
         self.F = float(p.get("wriggle_frequency", default.get("wriggle_frequency", 0.0)))
         start = float(p.get("wriggle_start_time", default.get("wriggle_start_time", system.start_time)))
         stop = float(p.get("wriggle_stop_time", default.get("wriggle_stop_time", math.inf)))
-        self.t0 = start + min(1.0, 0.25 * max(0.0, min(stop, system.stop_time) - start))
+        self.t0 = start + min(1.0, 0.25 * max(0.0, min(stop, stop_time) - start))
         self.t1 = stop
         self.S = np.zeros(5)  # n, sum t, sum y, sum t^2, sum t y
         self.H = {"rigid_body.roll": 0j, "rigid_body.pitch": 0j}

@@ -237,3 +237,22 @@ def test_diverging_state_is_an_error_not_a_nan(open_fmu):
     with pytest.raises(FmuError, match="no longer finite|diverged"):
         for _ in range(100000):
             f.step(1e-2)
+
+
+def test_disturbance_torque_is_a_seeded_ornstein_uhlenbeck_process():
+    """Stationary standard deviation as set (within 10 % over 200 correlation times), the
+    lag-one-time-constant autocorrelation near 1/e, reproducible per seed, zero by default."""
+    def series(seed, n=200000):
+        rb = make(dict(disturbance_torque_std=1e-7, disturbance_time_constant=0.01, disturbance_seed=seed,
+                       J1=1.0, J2=1.0, J3=1.0, g=0.0, b_w=0.0))
+        return run(rb, n, ["disturbance_x", "disturbance_y"])
+    a, b, c = series(1), series(1), series(2)
+    assert np.array_equal(a, b) and not np.array_equal(a, c)
+    x = a[:, 0]
+    assert np.std(x) == pytest.approx(1e-7, rel=0.1)
+    lag = 100  # one time constant at 0.1 ms
+    r = np.corrcoef(x[:-lag], x[lag:])[0, 1]
+    assert r == pytest.approx(math.exp(-1), abs=0.05)
+    assert abs(np.corrcoef(a[:, 0], a[:, 1])[0, 1]) < 0.1  # the axes are independent
+    quiet = run(make({}), 100, ["disturbance_x"])
+    assert np.all(quiet == 0.0)

@@ -1,0 +1,100 @@
+"""Sweeps: the Cartesian product of grids and seeds, the same per-run numbers from the serial
+loop, the process pool and a Dask LocalCluster, the sin(delta) law of the phase sweep, and a
+failing run that is reported without stopping the sweep."""
+import math
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wriggle.orchestrator import shipped, write_ssp
+from wriggle.orchestrator import sweep as sw
+
+
+def ssp_bytes(system):
+    with tempfile.TemporaryDirectory() as tmp:
+        return write_ssp(system, Path(tmp) / "s.ssp").read_bytes()
+
+
+@pytest.fixture(scope="module")
+def small():
+    s = shipped("stroke-averaged")
+    s.set("rigid_body.disturbance_torque_std", 5e-8)
+    return sw.Sweep(ssp_bytes(s), grids=[("controller.wriggle_frequency", [5.0, 10.0]),
+                                         ("controller.wriggle_phase", [1.5708, -1.5708])],
+                    seeds=2, stop_time=0.2)
+
+
+def test_grid_points_are_the_cartesian_product(small):
+    pts = small.points()
+    assert len(pts) == 8
+    assert {(p["controller.wriggle_frequency"], p["controller.wriggle_phase"], p[sw.SEED_PARAMETER]) for p in pts} \
+        == {(f, d, k) for f in (5.0, 10.0) for d in (1.5708, -1.5708) for k in (1, 2)}
+    assert sw.parse_grid("controller.wriggle_phase=0:3.1416:13")[1][12] == pytest.approx(3.1416)
+    with pytest.raises(sw.SystemError, match="start:stop:count"):
+        sw.parse_grid("controller.x=1:2")
+
+
+def test_serial_pool_and_dask_give_the_same_numbers(small):
+    pytest.importorskip("distributed")
+    serial = sw.execute(small, engine="serial", progress=False)
+    pool = sw.execute(small, engine="pool", workers=2, progress=False)
+    dask = sw.execute(small, engine="dask", dask="local", workers=2, progress=False)
+    assert all(r["status"] == "ok" for r in serial)
+    for a, b, c in zip(serial, pool, dask):
+        for k in sw.SUMMARY:
+            assert a[k] == b[k] == c[k], k
+    # the seeds matter: the disturbance differs between seeds
+    assert serial[0]["mean_yaw_rate_deg_s"] != serial[1]["mean_yaw_rate_deg_s"]
+
+
+def test_phase_sweep_follows_sin_delta():
+    """Kinematics system, 1000 deg/s at 120 Hz (1.33 deg attitude amplitude), delta = 0..180
+    deg: the mean yaw rate is C sin(delta) within 5 % of C (measured 0.3 %), and C within 1 %
+    of the second-order -(1/2) A^2 (2 pi F)."""
+    d = np.linspace(0, math.pi, 7)
+    rows = sw.execute(sw.Sweep(ssp_bytes(shipped("kinematics")), explicit=sw.kinematic_phase_points(d),
+                               stop_time=0.5), engine="pool", progress=False)
+    y = np.array([r["mean_yaw_rate_deg_s"] for r in rows])
+    C = np.sum(y * np.sin(d)) / np.sum(np.sin(d) ** 2)
+    assert np.max(np.abs(y - C * np.sin(d))) < 0.05 * abs(C)
+    W, F = 1000 * math.pi / 180, 120.0
+    A = W / (2 * math.pi * F)
+    assert C == pytest.approx(-0.5 * A * A * 2 * math.pi * F * 180 / math.pi, rel=0.01)
+
+
+def test_a_failing_run_is_reported_and_the_sweep_goes_on():
+    s = shipped("kinematics")
+    s.set("controller.wriggle_start_time", 0.05)
+    rows = sw.execute(sw.Sweep(ssp_bytes(s), grids=[("rigid_body.J1", [1.42e-9, 1e-15])], stop_time=0.1),
+                      engine="pool", progress=False)
+    assert [r["status"] for r in rows] == ["ok", "failed"]
+    assert "failed at t =" in rows[1]["error"] or "triangle" in rows[1]["error"]
+    assert math.isnan(rows[1]["mean_yaw_rate_deg_s"]) or rows[1]["status"] == "failed"
+
+
+def test_sweep_command_writes_csv_and_plot(tmp_path):
+    out = tmp_path / "s.csv"
+    p = subprocess.run([sys.executable, "-m", "wriggle.cli", "sweep", "stroke-averaged", "--grid",
+                        "controller.wriggle_frequency=5,10,20", "--stop-time", "0.2", "--out", str(out), "--quiet"],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    lines = out.read_text().splitlines()
+    assert lines[0].startswith("run,controller.wriggle_frequency,mean_yaw_rate_deg_s")
+    assert len(lines) == 4 and out.with_suffix(".png").is_file()
+
+
+def test_frequency_study_recommends_a_setting_within_the_tolerance(tmp_path):
+    from wriggle.orchestrator import studies
+
+    res = studies.frequency(tmp_path, max_position_error=5.0, progress=False)
+    rec = res["recommended"]
+    assert rec is not None and rec["position_error_mm"] <= 5.0
+    allowed = [abs(y) for y, e in zip(res["yaw_rates_deg_s"], res["position_errors_mm"]) if e <= 5.0]
+    assert rec["yaw_rate_deg_s"] == max(allowed)
+    # the paper's trade-off: the lowest frequency swings the body most
+    assert res["position_errors_mm"][0] == max(res["position_errors_mm"])
+    assert (tmp_path / "frequency.csv").is_file() and (tmp_path / "frequency.png").is_file()
