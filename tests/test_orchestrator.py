@@ -153,7 +153,8 @@ def test_swap_to_an_fmu_lacking_ports_lists_missing_and_offered():
     with pytest.raises(SystemError) as e:
         s.swap("wing_aero", wriggle.fmu_path("RigidBody"))
     msg = str(e.value)
-    assert "lacks the connected port(s)" in msg and "Phi_delta" in msg and "it offers: force_x" in msg
+    assert "lacks the connected port(s)" in msg and "Phi_delta" in msg.split("it offers:")[0]
+    assert "force_x" in msg.split("it offers:")[1]
 
 
 def test_algebraic_loop_is_reported_by_name():
