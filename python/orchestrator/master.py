@@ -416,8 +416,11 @@ class Master:
                 writer.close()
             if bar:
                 bar.done()
+        return self._result(csv, rows, completed, error, wall, i, kept, keep, stats)
+
+    def _result(self, csv, rows, completed, error, wall, steps, kept, keep, stats):
         result = RunResult(columns=list(self.variables), csv=Path(csv) if csv else None, rows=rows,
-                           completed=completed, error=error, wall_time=_time.perf_counter() - wall, steps=i)
+                           completed=completed, error=error, wall_time=_time.perf_counter() - wall, steps=steps)
         if keep and kept:
             allrows = np.vstack(kept)
             result.time, result.data = allrows[:, 0], allrows[:, 1:]
@@ -450,14 +453,7 @@ class Master:
                 writer.close()
             if bar:
                 bar.done()
-        result = RunResult(columns=list(self.variables), csv=Path(csv) if csv else None, rows=rows,
-                           completed=completed, error=error, wall_time=_time.perf_counter() - wall, steps=min(i, n))
-        if keep and kept:
-            allrows = np.vstack(kept)
-            result.time, result.data = allrows[:, 0], allrows[:, 1:]
-        if stats:
-            result.summary = stats.result()
-        return result
+        return self._result(csv, rows, completed, error, wall, min(i, n), kept, keep, stats)
 
     def _flush(self, buf, nb, writer, stats, kept, keep):
         if nb == 0:
