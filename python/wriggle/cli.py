@@ -113,6 +113,18 @@ def _cmd_flight(args):
     return 0
 
 
+def _cmd_reproduce(args):
+    from . import reproduce
+
+    out = Path(args.out)
+    t0 = time.perf_counter()
+    print(f"Reproducing the paper's experiments -> {out}")
+    reproduce.reproduce(out, progress=lambda m: print(f"  {m}", flush=True))
+    print(f"\n{(out / 'report.md').read_text()}")
+    print(f"wrote {out}/report.md and the figures ({time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
 def _cmd_fmus(args):
     from . import available_fmus, fmu_path
 
@@ -128,6 +140,10 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="wriggle", description=__doc__.split("\n")[0])
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("reproduce", help="every experiment of the paper: figures and report.md")
+    p.add_argument("--out", default="results/reproduce", help="output folder (default: %(default)s)")
+    p.set_defaults(func=_cmd_reproduce)
 
     p = sub.add_parser("flight", help="left and right wriggle turns in closed-loop flight (paper Sec. V, Fig. 9)")
     p.add_argument("--out", default="results/flight", help="output folder (default: %(default)s)")

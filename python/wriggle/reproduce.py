@@ -1,0 +1,259 @@
+"""``wriggle reproduce``: every experiment of the paper through the FMUs and the master at
+0.1 ms, the figures (PNG) and report.md, a table of quantity, paper value, this model, ratio
+and the command that produced it. Figures:
+
+- fig3_kinematics.png, fig3d_phase.png: Sec. II, the kinematic model (RigidBody FMU, J = I);
+- fig5_oval_7.5deg.png, fig5_oval_15deg.png, fig6_flat.png: one wingbeat (WingAeroQuasiSteady);
+- fig7_stroke_frequency.png: wriggling at the flapping frequency, oval deviation 0/7.5/15 deg
+  (the `stroke-frequency` system: controller, quasi-steady wings, body);
+- fig8_stroke_averaged.png: T0 = 0.5 uN m at F = 5, 10, 20 Hz with damping (`stroke-averaged`),
+  with an independent numpy integration of eqs. (2)-(4), (7), (8) under the same torques;
+- fig9_flight.png: closed-loop left and right turns (stroke-averaged wings);
+- fig10_events.png: 12 left and 12 right turns with the stochastic disturbance torque.
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+DEG = 180.0 / math.pi
+PAPER = {"fig7_yaw_15deg": 2.5, "left": 131.0, "right": -139.0, "roll_amp": 20.0, "pitch_amp": 10.0}
+
+
+# ---------------------------------------------------------------- Fig. 7
+
+def fig7(out, duration=2.0):
+    from .orchestrator import run, shipped
+
+    res = {}
+    for th in (0.0, 7.5, 15.0):
+        s = shipped("stroke-frequency")
+        s.set("controller.deviation_amplitude", th / DEG)
+        r = run(s, stop_time=duration, progress=False, summary=False, output_interval=2e-4,
+                variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"])
+        k = r.time >= 0.5
+        ok = r.completed and np.all(np.isfinite(r.data))
+        yaw_rate = float(np.polyfit(r.time[k], r["rigid_body.yaw"][k], 1)[0]) if ok and k.sum() > 2 else math.nan
+        res[th] = {"result": r, "yaw_rate": yaw_rate, "completed": r.completed, "error": r.error,
+                   "roll_amp": float(np.ptp(r["rigid_body.roll"][k]) / 2) if k.any() else math.nan,
+                   "pitch_amp": float(np.ptp(r["rigid_body.pitch"][k]) / 2) if k.any() else math.nan}
+    _plot_three(out / "fig7_stroke_frequency.png", {f"deviation {th:g} deg": v["result"] for th, v in res.items()},
+                "Wriggling at the flapping frequency (quasi-steady wings, oval deviation)")
+    return res
+
+
+# ---------------------------------------------------------------- Fig. 8 and its numpy reference
+
+def numpy_reference(F, T0, delta, k_d, duration, h=1e-4, p=None):
+    """Eqs. (2)-(4), (7), (8) in Euler angles with the torque of eq. (1) minus k_d w, lift m g
+    along body z, gravity and wing drag; RK4 at h with the torque continuous in time. Returns
+    (t, yaw)."""
+    p = p or dict(m=81e-6, J=np.array([1.42e-9, 1.34e-9, 0.45e-9]), r_w=np.array([0.0, 0.0, 7e-3]), b_w=2e-4, g=9.81)
+
+    def R(r, pt, y):
+        cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(pt), math.sin(pt), math.cos(y), math.sin(y)
+        return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                         [-sp, cp * sr, cp * cr]])
+
+    def rhs(t, x):
+        r, pt, y = x[0:3]
+        w, v = x[3:6], x[6:9]
+        w_f = 2 * math.pi * F
+        tau = np.array([T0 * math.sin(w_f * t), T0 * math.sin(w_f * t + delta), 0.0]) - k_d * w
+        f_d = -p["b_w"] * (v + np.cross(w, p["r_w"]))
+        f = np.array([0.0, 0.0, p["m"] * p["g"]]) + f_d + R(r, pt, y).T @ np.array([0.0, 0.0, -p["m"] * p["g"]])
+        tau = tau + np.cross(p["r_w"], f_d)
+        sr, cr, tp, cp = math.sin(r), math.cos(r), math.tan(pt), math.cos(pt)
+        W = np.array([[1, sr * tp, cr * tp], [0, cr, -sr], [0, sr / cp, cr / cp]])
+        return np.concatenate([W @ w, (tau - np.cross(w, p["J"] * w)) / p["J"], f / p["m"] - np.cross(w, v)])
+
+    n = int(round(duration / h))
+    x = np.zeros(9)
+    ts, yaw = np.arange(n + 1) * h, np.empty(n + 1)
+    yaw[0] = 0.0
+    for i in range(n):
+        t = i * h
+        k1 = rhs(t, x)
+        k2 = rhs(t + h / 2, x + h / 2 * k1)
+        k3 = rhs(t + h / 2, x + h / 2 * k2)
+        k4 = rhs(t + h, x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        yaw[i + 1] = x[2]
+    return ts, yaw
+
+
+def fig8(out, duration=3.0, reference=True):
+    from .orchestrator import run, shipped
+
+    res = {}
+    for F in (5.0, 10.0, 20.0):
+        s = shipped("stroke-averaged")
+        s.set("controller.wriggle_frequency", F)
+        r = run(s, stop_time=duration, progress=False, output_interval=2e-4,
+                variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"])
+        k = r.time >= 1.0
+        yaw_rate = float(np.polyfit(r.time[k], r["rigid_body.yaw"][k], 1)[0])
+        entry = {"result": r, "yaw_rate": yaw_rate, "roll_amp": r.summary["roll_amplitude"],
+                 "pitch_amp": r.summary["pitch_amplitude"]}
+        if reference:
+            t, yaw = numpy_reference(F, 0.5e-6, math.pi / 2, 1.5e-7, duration)
+            kk = t >= 1.0
+            entry["numpy_yaw_rate"] = float(np.polyfit(t[kk], yaw[kk], 1)[0])
+        res[F] = entry
+    _plot_three(out / "fig8_stroke_averaged.png", {f"F = {F:g} Hz": v["result"] for F, v in res.items()},
+                "Stroke-averaged torques of eq. (1), T0 = 0.5 uN m, with damping k_d")
+    return res
+
+
+def _plot_three(path, runs, title):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.2), constrained_layout=True)
+    for label, r in runs.items():
+        k = r.time <= 0.25
+        line, = a.plot(r.time[k], r["rigid_body.roll"][k] * DEG, label=f"{label} roll")
+        a.plot(r.time[k], r["rigid_body.pitch"][k] * DEG, "--", color=line.get_color(), label=f"{label} pitch")
+        b.plot(r.time, r["rigid_body.yaw"] * DEG, color=line.get_color(), label=label)
+    a.set_xlabel("time (s)")
+    a.set_ylabel("roll (solid), pitch (dashed) (deg)")
+    a.legend(fontsize=7)
+    b.set_xlabel("time (s)")
+    b.set_ylabel("yaw (deg)")
+    b.legend(fontsize=8)
+    for ax in (a, b):
+        ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+# ---------------------------------------------------------------- Fig. 10
+
+def fig10(out, events=12, disturbance=5e-8, start=1.0, stop=3.0):
+    """Left and right turns with the stochastic disturbance torque (seeds 1..events)."""
+    from .orchestrator import Master, shipped
+    from .orchestrator.studies import _flight_sa
+
+    curves = {}
+    for label, delta in (("left", -math.pi / 2), ("right", math.pi / 2)):
+        rows = []
+        for seed in range(1, events + 1):
+            s = _flight_sa()
+            s.set("controller.wriggle_start_time", start)
+            s.set("controller.wriggle_stop_time", stop)
+            s.set("controller.wriggle_phase", delta)
+            s.set("rigid_body.disturbance_torque_std", disturbance)
+            s.set("rigid_body.disturbance_seed", seed)
+            m = Master(s, stop_time=stop, output_interval=1e-3, variables=["rigid_body.yaw"])
+            m.initialize()
+            r = m.run(progress=False, summary=False)
+            m.close()
+            k = r.time >= start
+            rows.append((r.time[k] - start, (r["rigid_body.yaw"][k] - r["rigid_body.yaw"][k][0]) * DEG))
+        curves[label] = rows
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 1, figsize=(7, 7), sharex=True, constrained_layout=True)
+    summary = {}
+    for ax, (label, rows) in zip(axes, curves.items()):
+        t = rows[0][0]
+        Y = np.array([y for _, y in rows])
+        for y in Y:
+            ax.plot(t, y, color="0.7", lw=0.8)
+        ax.plot(t, Y.mean(axis=0), color="tab:blue", lw=2.5, label="mean of the events")
+        rates = np.array([np.polyfit(t, y, 1)[0] for y in Y])
+        summary[label] = {"mean": float(rates.mean()), "std": float(rates.std()), "rates": rates.tolist()}
+        ax.set_title(f"{events} {label} turns: {rates.mean():.1f} +- {rates.std():.1f} deg/s", fontsize=10)
+        ax.set_ylabel("yaw change (deg)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[-1].set_xlabel("time since the wriggle started (s)")
+    fig.savefig(out / "fig10_events.png", dpi=110)
+    plt.close(fig)
+    return summary
+
+
+# ---------------------------------------------------------------- all of it
+
+def reproduce(out_dir, progress=print):
+    from . import flight, kinematic, wingbeat, _models
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    rows = []
+
+    def row(quantity, paper, model, command, unit=""):
+        ratio = model / paper if isinstance(paper, (int, float)) and paper and isinstance(model, (int, float)) \
+            and math.isfinite(model) else None
+        rows.append((quantity, paper, model, ratio, command, unit))
+
+    progress("Fig. 3: kinematic model")
+    k = kinematic.study(out, progress=None)
+    for r in k:
+        if r["set"] == "b_fixed_rate":
+            row(f"Fig. 3b yaw rate at {r['F_Hz']:g} Hz, 1000 deg/s (vs second-order formula)",
+                r["second_order_deg_s"], r["mean_yaw_rate_deg_s"], "wriggle kinematic", "deg/s")
+    progress("Figs. 5-6: one wingbeat")
+    P0 = _models.calibration["Phi0"]
+    for th, name in ((0.0, "fig6_flat"), (7.5, "fig5_oval_7.5deg"), (15.0, "fig5_oval_15deg")):
+        b = wingbeat.run(P0, Theta=th / DEG, record=wingbeat.LOADS + ("lift", "psi_left", "phi_left", "theta_left",
+                                                                        "theta_right", "torque_x_lift"))
+        wingbeat.plot_wingbeats({f"deviation {th:g} deg": b}, out / f"{name}.png", f"One wingbeat at Phi_0, {th:g} deg")
+        if th:
+            d = wingbeat.phase_difference_deg(b.first_harmonic("torque_x"), b.first_harmonic("torque_y"))
+            row(f"Fig. 5 roll-pitch torque phase, deviation {th:g} deg", 90.0, abs(d), "wriggle wingbeat", "deg")
+    progress("Fig. 7: wriggling at the flapping frequency")
+    f7 = fig7(out)
+    for th, v in f7.items():
+        row(f"Fig. 7 mean yaw rate, deviation {th:g} deg" + ("" if v["completed"] else " (run failed)"),
+            PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG, "wriggle reproduce", "deg/s")
+    progress("Fig. 8: stroke-averaged torques")
+    f8 = fig8(out)
+    for F, v in f8.items():
+        row(f"Fig. 8 mean yaw rate at {F:g} Hz (vs independent numpy integration)", v["numpy_yaw_rate"] * DEG,
+            v["yaw_rate"] * DEG, "wriggle reproduce", "deg/s")
+    progress("Fig. 9: closed-loop turns")
+    f9 = flight.study(out, progress=None)
+    for label, s in f9.items():
+        key = label.split()[0]
+        row(f"Fig. 9 {label} mean yaw rate", PAPER[key], s["mean_yaw_rate"] * DEG, "wriggle flight", "deg/s")
+        row(f"Fig. 9 {label} roll amplitude", PAPER["roll_amp"], s["roll_amplitude"] * DEG, "wriggle flight", "deg")
+        row(f"Fig. 9 {label} pitch amplitude", PAPER["pitch_amp"], s["pitch_amplitude"] * DEG, "wriggle flight", "deg")
+        row(f"Fig. 9 {label}: kinematic prediction for the achieved amplitudes", s["predicted_yaw_rate"] * DEG,
+            s["mean_yaw_rate"] * DEG, "wriggle flight", "deg/s")
+    progress("Fig. 10: 12 left and 12 right turns with the disturbance torque")
+    f10 = fig10(out)
+    for label, s in f10.items():
+        row(f"Fig. 10 mean of 12 {label} turns (spread {s['std']:.1f} deg/s)", PAPER[label], s["mean"],
+            "wriggle reproduce", "deg/s")
+    write_report(out / "report.md", rows, time.perf_counter() - t0)
+    return rows
+
+
+def write_report(path, rows, seconds):
+    lines = ["# Reproduction of Fuller, Whitney & Wood (2015)", "",
+             f"Written by `wriggle reproduce` in {seconds:.0f} s; every number below is from that run (0.1 ms steps). "
+             "'ratio' is this model over the paper's value (or over the reference named in the row).", "",
+             "| quantity | paper / reference | this model | ratio | command |", "|---|---|---|---|---|"]
+    for q, paper, model, ratio, cmd, unit in rows:
+        pv = f"{paper:.3g} {unit}" if isinstance(paper, (int, float)) else str(paper)
+        mv = f"{model:.3g} {unit}" if isinstance(model, (int, float)) and math.isfinite(model) else "n/a"
+        rv = f"{ratio:.3f}" if ratio is not None else "-"
+        lines.append(f"| {q} | {pv} | {mv} | {rv} | `{cmd}` |")
+    lines += ["", "Known gaps (see the FMU READMEs and the issue notes): the hover amplitude is 30 deg (the robot's "
+              "is larger, this quasi-steady model is stronger), the oval roll torque is not in quadrature about the "
+              "CM, nothing in the paper's model damps yaw (so the quasi-steady runs pick up undamped yaw torques), "
+              "and the Fuller-2014 attitude gains attenuate the 10 Hz setpoints instead of resonating as the "
+              "robot did."]
+    Path(path).write_text("\n".join(lines) + "\n")
