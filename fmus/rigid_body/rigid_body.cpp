@@ -76,7 +76,9 @@ void RigidBody::derivative(const double* s, double* ds) const {
   const Vector3d gravity_body = R.transpose() * Vector3d(0.0, 0.0, -m * g);
 
   const Vector3d f = Vector3d(force_x, force_y, force_z) + f_d + gravity_body;
-  const Vector3d tau = Vector3d(torque_x + disturbance_x, torque_y + disturbance_y, torque_z + disturbance_z) + tau_d;
+  // flapping counter-torque: the wings' stroke-averaged drag resists body yaw, -c w_z (0 in the paper)
+  const Vector3d tau = Vector3d(torque_x + disturbance_x, torque_y + disturbance_y,
+                                torque_z + disturbance_z - yaw_damping * w.z()) + tau_d;
 
   // eq. (3): J dw/dt = tau - w x (J w);  eq. (7): m dv/dt = f - w x (m v)
   const Vector3d dw = (tau - w.cross(J.cwiseProduct(w))).cwiseQuotient(J);

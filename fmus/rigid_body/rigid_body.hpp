@@ -33,6 +33,7 @@ struct RigidBody {
   double disturbance_torque_std;  // stochastic disturbance torque, standard deviation per axis (N m)
   double disturbance_time_constant;  // its correlation time (s)
   int disturbance_seed;           // its random seed
+  double yaw_damping;             // stroke-averaged yaw damping of the flapping wings (N m s/rad)
 
   // ---- inputs: applied at the CM, body frame
   double force_x, force_y, force_z;     // N

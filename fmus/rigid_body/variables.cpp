@@ -107,6 +107,10 @@ const VariableTable<RigidBody>& RigidBody::variables() {
       real("disturbance_x", &M::disturbance_x).output().unit("N.m").describe("disturbance torque now, body x"),
       real("disturbance_y", &M::disturbance_y).output().unit("N.m").describe("disturbance torque now, body y"),
       real("disturbance_z", &M::disturbance_z).output().unit("N.m").describe("disturbance torque now, body z"),
+      real("yaw_damping", &M::yaw_damping).parameter().start(0.0).range(0.0, 1.0).unit("N.m.s/rad")
+          .describe("stroke-averaged yaw damping of the flapping wings (flapping counter-torque), torque -c w_z; "
+                    "0 in the paper's model; the quasi-steady wings' value is in fmus/wing_aero/calibration.md "
+                    "[est: python -m wriggle.calibrate]"),
   };
   return table;
 }

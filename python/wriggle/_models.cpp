@@ -68,6 +68,7 @@ PYBIND11_MODULE(_models, m) {
   cal["beta_1"] = wriggle::kBeta1;
   cal["alpha_2"] = wriggle::kAlpha2;
   cal["beta_2"] = wriggle::kBeta2;
+  cal["yaw_damping"] = wriggle::kYawDampingFlapping;
   m.attr("calibration") = cal;
   wriggle::bind_model<wriggle::WingAeroStrokeAveraged>(m);
   wriggle::bind_model<wriggle::FlightController>(m);

@@ -155,7 +155,14 @@ def convergence(Phi0, k_h):
     return rows
 
 
-def write_header(path, k_h, Phi0, const, command):
+def yaw_damping(Phi0, k_h, rate=1.0):
+    """The flapping counter-torque: -d(mean torque_z)/d(body yaw rate) at hover, by a central
+    difference of +-rate rad/s in the wings' stroke rates relative to the air (N m s/rad)."""
+    tz = [wingbeat.run(Phi0, parameters={"hinge_stiffness": k_h}, body_yaw_rate=r).mean("torque_z") for r in (rate, -rate)]
+    return -(tz[0] - tz[1]) / (2.0 * rate)
+
+
+def write_header(path, k_h, Phi0, const, command, c_yaw):
     lines = [
         "// Written by `" + command + "` (python/wriggle/calibrate.py); do not edit by hand.",
         "// The calibration of the wing aerodynamics: report in calibration.md next to this file.",
@@ -170,11 +177,14 @@ def write_header(path, k_h, Phi0, const, command):
     for key, name in (("alpha_l", "kAlphaL"), ("beta_l", "kBetaL"), ("alpha_1", "kAlpha1"), ("beta_1", "kBeta1"),
                       ("alpha_2", "kAlpha2"), ("beta_2", "kBeta2")):
         lines.append(f"constexpr double {name} = {float(const[key])!r};")
+    lines.append("// flapping counter-torque at hover: yaw damping of the quasi-steady wings (N m s/rad); an")
+    lines.append("// estimate for RigidBody.yaw_damping, which is 0 in the paper's model")
+    lines.append(f"constexpr double kYawDampingFlapping = {float(c_yaw)!r};")
     lines.append("}  // namespace wriggle")
     Path(path).write_text("\n".join(lines) + "\n")
 
 
-def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, seconds):
+def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw):
     mg = weight()
     out = [
         "# Wing aerodynamics calibration",
@@ -192,6 +202,8 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
         f"| cycle-averaged lift at Phi_0 | {beat.mean('force_z') * 1e3:.4f} mN |",
         f"| peak passive pitch at Phi_0 | {max(beat.peak('psi_left'), beat.peak('psi_right')) / DEG:.2f} deg |",
         f"| peak instantaneous lift at Phi_0 | {np.max(beat.series['force_z'][beat.window]) * 1e3:.3f} mN |",
+        f"| flapping counter-torque (yaw damping) at Phi_0 | {c_yaw:.4e} N m s/rad (time constant J3 / c = "
+        f"{0.45e-9 / c_yaw * 1e3:.1f} ms) |",
         "",
         "## Eq. (6) fit",
         "",
@@ -254,13 +266,15 @@ def main(argv=None):
         print(f"   {k} = {v:.6e}")
     for name, q in quality.items():
         print(f"   {name}: R^2 = {q['r2']:.5f}, largest residual {q['max_rel_to_range'] * 100:.2f} % of the largest value")
+    c_yaw = yaw_damping(Phi0, k_h)
+    print(f"   flapping counter-torque (yaw damping) at hover: {c_yaw:.4e} N m s/rad")
     print("3. convergence at Phi_0")
     conv = convergence(Phi0, k_h)
     for n, h, lift, rel, psi in conv:
         print(f"   strips {n:3d}, step {h:g} s: lift {lift * 1e3:.5f} mN ({rel * 100:+.3f} %)")
     seconds = time.perf_counter() - t0
-    write_header(src / "calibration.hpp", k_h, Phi0, const, command)
-    write_report(src / "calibration.md", k_h, Phi0, beat, const, quality, rows, conv, command, seconds)
+    write_header(src / "calibration.hpp", k_h, Phi0, const, command, c_yaw)
+    write_report(src / "calibration.md", k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw)
     print(f"wrote {src / 'calibration.hpp'} and {src / 'calibration.md'} ({seconds:.0f} s); rebuild to use them")
     return 0
 

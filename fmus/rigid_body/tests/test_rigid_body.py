@@ -256,3 +256,11 @@ def test_disturbance_torque_is_a_seeded_ornstein_uhlenbeck_process():
     assert abs(np.corrcoef(a[:, 0], a[:, 1])[0, 1]) < 0.1  # the axes are independent
     quiet = run(make({}), 100, ["disturbance_x"])
     assert np.all(quiet == 0.0)
+
+
+def test_yaw_damping_decays_the_yaw_rate_with_time_constant_J3_over_c():
+    c = 6.5e-8
+    rb = make(dict(yaw_damping=c, omega0_z=10.0, g=0.0, b_w=0.0))
+    w = run(rb, 100, ["omega_z"])[:, 0]  # 10 ms
+    assert w[-1] == pytest.approx(10.0 * math.exp(-0.01 * c / 0.45e-9), rel=1e-6)
+    assert run(make(dict(omega0_z=10.0, g=0.0, b_w=0.0)), 100, ["omega_z"])[-1, 0] == 10.0  # 0 by default
