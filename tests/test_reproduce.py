@@ -30,3 +30,76 @@ def test_numpy_reference_reduces_to_the_kinematic_model():
     rate = np.polyfit(t, yaw, 1)[0]
     A = W / Om
     assert rate == __import__("pytest").approx(-0.5 * A * A * Om, rel=0.05)
+
+
+# ---------------------------------------------------------------- Figs. 9-10
+
+import math  # noqa: E402
+
+import pytest  # noqa: E402
+
+from wriggle import flight  # noqa: E402
+
+DEG = 180 / math.pi
+
+
+@pytest.fixture(scope="module")
+def flight_test():
+    return flight.flight_test(None, progress=None)
+
+
+def test_fig9_flight_test_reproduces_the_robots_turns(flight_test):
+    """Flight-test configuration (documented in wriggle.flight.flight_test_parameters): 10 deg
+    setpoints at 10 Hz give roll and pitch near 20 and 10 deg (within 3 deg), roll leading or
+    lagging pitch by 90 deg (within 10 deg), and mean yaw rates within 25 % of the paper's
+    flight means, +131 and -139 deg/s, with the right signs (measured +110.8 and -110.8)."""
+    for label, paper in (("left turn", 131.0), ("right turn", -139.0)):
+        s = flight_test[label][1]
+        assert s["roll_amplitude"] * DEG == pytest.approx(20.0, abs=3.0)
+        assert s["pitch_amplitude"] * DEG == pytest.approx(10.0, abs=3.0)
+        assert abs(abs(s["phase"] * DEG) - 90.0) < 10.0
+        assert math.copysign(1, s["mean_yaw_rate"]) == math.copysign(1, paper)
+        assert s["mean_yaw_rate"] * DEG == pytest.approx(paper, rel=0.25)
+
+
+def test_fig9_kinematic_prediction_for_the_achieved_amplitudes(flight_test):
+    """The kinematic model's yaw rate for the achieved amplitudes and phase (the paper's dashed
+    line) agrees with the simulated turn within 10 % (measured 4.7 %)."""
+    for label in ("left turn", "right turn"):
+        s = flight_test[label][1]
+        assert s["mean_yaw_rate"] == pytest.approx(s["exact_predicted_yaw_rate"], rel=0.10)
+
+
+def test_fig10_twelve_turns_each_way_with_the_tether_disturbance(tmp_path):
+    """12 left and 12 right turns with the disturbance torque: the means within 25 % of the
+    paper's (measured +106.9 +- 30.2 and -110.8 +- 29.7 deg/s), the spread real (some events
+    turn much less than others, as the tether made them do)."""
+    from wriggle import reproduce
+
+    res = reproduce.fig10(tmp_path, events=12)
+    assert res["left"]["mean"] == pytest.approx(131.0, rel=0.25)
+    assert res["right"]["mean"] == pytest.approx(-139.0, rel=0.25)
+    for v in res.values():
+        assert len(v["rates"]) == 12 and v["std"] > 5.0
+    assert (tmp_path / "fig10_events.png").is_file()
+
+
+def test_fig3_trends():
+    """PHYSICS.md sec. 9 for Sec. II: higher F at fixed attitude amplitude turns faster; at fixed
+    rate amplitude lower F swings more and turns faster; the rate scales with either axis's
+    amplitude; the largest at delta = 90 deg, none at 0 and 180 deg."""
+    from wriggle import kinematic
+
+    w = lambda F: 2 * math.pi * F  # noqa: E731
+    A = 0.03
+    fixed_att = [abs(kinematic.run(F, A * w(F), engine="model").mean_yaw_rate) for F in (60, 120, 240)]
+    assert fixed_att[0] < fixed_att[1] < fixed_att[2]
+    W = 1000 / DEG
+    fixed_rate = [kinematic.run(F, W, engine="model") for F in (60, 120, 240)]
+    assert fixed_rate[0].A1 > fixed_rate[1].A1 > fixed_rate[2].A1
+    assert abs(fixed_rate[0].mean_yaw_rate) > abs(fixed_rate[1].mean_yaw_rate) > abs(fixed_rate[2].mean_yaw_rate)
+    roll = [abs(kinematic.run(120, r / DEG, W, engine="model").mean_yaw_rate) for r in (1000, 500, 0)]
+    assert roll[0] > roll[1] > roll[2] and roll[1] == pytest.approx(roll[0] / 2, rel=0.02) and roll[2] < 1e-9
+    phases = {d: abs(kinematic.run(120, W, delta=d / DEG, engine="model").mean_yaw_rate) for d in (0, 45, 90, 135, 180)}
+    assert max(phases, key=phases.get) == 90
+    assert phases[0] < 0.01 * phases[90] and phases[180] < 0.01 * phases[90]

@@ -131,7 +131,7 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
     pitch_setpoint += on * wriggle_pitch_amplitude * std::sin(w_f * tw + wriggle_phase);
     // inner loop: PID on the Euler angles, D on the body rates
     const double er = r_m - roll_setpoint, ep = p_m - pitch_setpoint;
-    tx = -(kp_attitude * er + kd_attitude * wx + ki_attitude * int_roll);
+    tx = -(kp_attitude * er + roll_rate_gain_scale * kd_attitude * wx + ki_attitude * int_roll);
     ty = -(kp_attitude * ep + kd_attitude * wy + ki_attitude * int_pitch);
     // altitude: weight feed-forward, PID, tilt compensation
     const double ez = z_setpoint - pos_z;

@@ -28,6 +28,7 @@ struct FlightController {
   double Phi_min, Phi_max, Phi_delta_max, Phi_m_max;          // kinematic limits
   double torque_limit, k_d;
   double kp_attitude, kd_attitude, ki_attitude;
+  double roll_rate_gain_scale;  // kd for roll = kd_attitude times this
   double kp_position, kd_position, attitude_limit;
   double thrust_feedforward, thrust_limit, kp_altitude, kd_altitude, ki_altitude;
   double x_setpoint, y_setpoint, z_setpoint;

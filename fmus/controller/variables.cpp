@@ -165,6 +165,11 @@ const VariableTable<FlightController>& FlightController::variables() {
     out("pitch_setpoint", &M::pitch_setpoint, "rad", "flight mode: pitch setpoint (position loop + wriggle)");
     t.push_back(boolean("saturated", &M::saturated).output()
                     .describe("true while a torque, thrust, kinematic or voltage limit clips the command"));
+    // appended: value references above are unchanged
+    t.push_back(real("roll_rate_gain_scale", &M::roll_rate_gain_scale).parameter(Variability::tunable).start(1.0)
+                    .range(0.0, 100.0)
+                    .describe("roll's rate gain is kd_attitude times this (1: the same as pitch); below 1 the roll loop "
+                              "resonates, as the robot's did near 10 Hz [paper Sec. V; est]"));
     return t;
   }();
   return table;

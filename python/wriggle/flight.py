@@ -28,7 +28,31 @@ RECORD = ["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.o
 AERO = {"stroke-averaged": "WingAeroStrokeAveraged", "quasi-steady": "WingAeroQuasiSteady"}
 
 
-def summarize(r, F, t0, t1):
+def flight_test_parameters():
+    """The configuration that stands in for the paper's flight tests (Sec. V, Figs. 9-10), each
+    choice an estimate documented here:
+    - the wings' flapping counter-torque as yaw damping (calibration.md; the paper's body model
+      has none, and without it every small yaw torque runs away);
+    - attitude rate gains lowered so that the loop has the robot's resonance near 10 Hz, roll
+      more than pitch ("roll oscillated about twice as much as pitch because of a resonance of
+      the feedback loop"): 10 deg setpoints then give about 20 deg of roll and 10 of pitch."""
+    from . import _models
+
+    return {"rigid_body.yaw_damping": _models.calibration["yaw_damping"],
+            "controller.kd_attitude": 7e-8, "controller.roll_rate_gain_scale": 0.43}
+
+
+def exact_kinematic_rate(A1, A2, F, phase):
+    """The kinematic model's yaw rate (RigidBody with J = I, eq. (1)) for attitude amplitudes
+    A1, A2 (rad) at F with pitch leading roll by phase: the paper's prediction line, beyond
+    second order."""
+    from . import kinematic
+
+    w = 2 * math.pi * F
+    return kinematic.run(F, A1 * w, A2 * w, delta=phase, duration=1.0, engine="model").mean_yaw_rate
+
+
+def summarize(r, F, t0, t1, exact=False):
     k = (r.time >= t0) & (r.time <= t1)
     t = r.time[k]
     R = harmonic(t, r["rigid_body.roll"][k], F)
@@ -47,11 +71,12 @@ def summarize(r, F, t0, t1):
         "mean_omega_z": float(np.mean(r["rigid_body.omega_z"][k])),
         "max_position_error": float(np.max(pos)),
         "saturated_fraction": float(np.mean(r["controller.saturated"][k])),
+        "exact_predicted_yaw_rate": exact_kinematic_rate(A1, A2, F, phase) if exact else None,
     }
 
 
 def run_turn(delta, F=10.0, roll_amplitude=10 / DEG, pitch_amplitude=10 / DEG, start=1.0, stop=4.0, aero="stroke-averaged",
-             step=1e-4, parameters=None, engine="model"):
+             step=1e-4, parameters=None, engine="model", exact=False):
     p = {"controller.mode": 3, "controller.wriggle_frequency": F, "controller.wriggle_phase": delta,
          "controller.wriggle_roll_amplitude": roll_amplitude, "controller.wriggle_pitch_amplitude": pitch_amplitude,
          "controller.wriggle_start_time": start, "controller.wriggle_stop_time": stop}
@@ -59,7 +84,7 @@ def run_turn(delta, F=10.0, roll_amplitude=10 / DEG, pitch_amplitude=10 / DEG, s
         p["controller.actuator"] = 2
     p.update(parameters or {})
     r = system.run(p, aero=AERO[aero], stop_time=stop + 0.5, step=step, record=RECORD, record_every=10, engine=engine)
-    return r, summarize(r, F, start + 1.0, stop)
+    return r, summarize(r, F, start + 1.0, stop, exact=exact)
 
 
 def write_csv(path, r):
@@ -102,6 +127,30 @@ def plot(turns, path, F, start, stop, title):
     fig.suptitle(title)
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def flight_test(out_dir=None, F=10.0, amplitude=10 / DEG, start=1.0, stop=4.0, progress=print):
+    """Left and right turns in the flight-test configuration, the commanded phase chosen so
+    that roll leads or lags pitch by 90 deg as measured on the robot (the two loops lag by
+    different amounts at 10 Hz). Returns {label: (result, summary)}."""
+    params = flight_test_parameters()
+    _, probe = run_turn(math.pi / 2, F, amplitude, amplitude, start, stop, parameters=params)
+    correction = math.pi / 2 - probe["phase"]  # achieved minus commanded, undone
+    turns = {}
+    for label, target in (("left turn", -math.pi / 2), ("right turn", math.pi / 2)):
+        if progress:
+            progress(f"  flight test, {label}: achieved phase target {target * DEG:+.0f} deg")
+        delta = target + correction  # the loops add the same phase difference to either sign
+        turns[label] = run_turn(delta, F, amplitude, amplitude, start, stop, parameters=params, exact=True)
+    if out_dir is not None:
+        out_dir = Path(out_dir)
+        out_dir.mkdir(parents=True, exist_ok=True)
+        for label, (r, s) in turns.items():
+            write_csv(out_dir / f"flight_test_{label.split()[0]}.csv", r)
+        plot(turns, out_dir / "fig9_flight_test.png", F, start, stop,
+             "Flight-test configuration (yaw damping, resonant attitude loop): setpoints "
+             f"{amplitude * DEG:g} deg at {F:g} Hz")
+    return turns
 
 
 def study(out_dir, aero="stroke-averaged", F=10.0, amplitude=10 / DEG, start=1.0, stop=4.0, progress=print):

@@ -8,8 +8,12 @@ and the command that produced it. Figures:
   (the `stroke-frequency` system: controller, quasi-steady wings, body);
 - fig8_stroke_averaged.png: T0 = 0.5 uN m at F = 5, 10, 20 Hz with damping (`stroke-averaged`),
   with an independent numpy integration of eqs. (2)-(4), (7), (8) under the same torques;
-- fig9_flight.png: closed-loop left and right turns (stroke-averaged wings);
-- fig10_events.png: 12 left and 12 right turns with the stochastic disturbance torque.
+- fig9_flight.png: closed-loop left and right turns with the paper's (Fuller 2014) gains, and
+  fig9_flight_test.png in the flight-test configuration (wriggle.flight.flight_test_parameters:
+  the wings' yaw damping and a resonant attitude loop, so that 10 deg setpoints give the
+  robot's 20 deg roll and 10 deg pitch, roll leading or lagging pitch by 90 deg);
+- fig10_events.png: 12 left and 12 right turns in that configuration with the stochastic
+  disturbance torque standing in for the tether (TETHER).
 """
 from __future__ import annotations
 
@@ -136,27 +140,28 @@ def _plot_three(path, runs, title):
 
 # ---------------------------------------------------------------- Fig. 10
 
-def fig10(out, events=12, disturbance=5e-8, start=1.0, stop=3.0):
-    """Left and right turns with the stochastic disturbance torque (seeds 1..events)."""
-    from .orchestrator import Master, shipped
-    from .orchestrator.studies import _flight_sa
+TETHER = {"rigid_body.disturbance_torque_std": 1e-7, "rigid_body.disturbance_time_constant": 0.1}
 
+
+def fig10(out, events=12, start=1.0, stop=4.0):
+    """12 left and 12 right turns in the flight-test configuration with the stochastic
+    disturbance torque standing in for the tether (TETHER: 0.1 uN m per axis, 0.1 s correlation
+    time [est]; seeds 1..events). Returns {label: {mean, std, rates}} of the yaw rates (deg/s)."""
+    from . import flight
+
+    params = flight.flight_test_parameters()
+    _, probe = flight.run_turn(math.pi / 2, parameters=params, start=start, stop=stop)
+    correction = math.pi / 2 - probe["phase"]
     curves = {}
-    for label, delta in (("left", -math.pi / 2), ("right", math.pi / 2)):
+    for label, target in (("left", -math.pi / 2), ("right", math.pi / 2)):
         rows = []
         for seed in range(1, events + 1):
-            s = _flight_sa()
-            s.set("controller.wriggle_start_time", start)
-            s.set("controller.wriggle_stop_time", stop)
-            s.set("controller.wriggle_phase", delta)
-            s.set("rigid_body.disturbance_torque_std", disturbance)
-            s.set("rigid_body.disturbance_seed", seed)
-            m = Master(s, stop_time=stop, output_interval=1e-3, variables=["rigid_body.yaw"])
-            m.initialize()
-            r = m.run(progress=False, summary=False)
-            m.close()
-            k = r.time >= start
-            rows.append((r.time[k] - start, (r["rigid_body.yaw"][k] - r["rigid_body.yaw"][k][0]) * DEG))
+            p = dict(params, **TETHER)
+            p["rigid_body.disturbance_seed"] = seed
+            r, s = flight.run_turn(target + correction, parameters=p, start=start, stop=stop)
+            k = (r.time >= start) & (r.time <= stop)
+            rows.append((r.time[k] - start, (r["rigid_body.yaw"][k] - r["rigid_body.yaw"][k][0]) * DEG,
+                         s["mean_yaw_rate"] * DEG))
         curves[label] = rows
     import matplotlib
 
@@ -167,17 +172,19 @@ def fig10(out, events=12, disturbance=5e-8, start=1.0, stop=3.0):
     summary = {}
     for ax, (label, rows) in zip(axes, curves.items()):
         t = rows[0][0]
-        Y = np.array([y for _, y in rows])
+        Y = np.array([y for _, y, _ in rows])
         for y in Y:
             ax.plot(t, y, color="0.7", lw=0.8)
         ax.plot(t, Y.mean(axis=0), color="tab:blue", lw=2.5, label="mean of the events")
-        rates = np.array([np.polyfit(t, y, 1)[0] for y in Y])
+        rates = np.array([rate for _, _, rate in rows])
         summary[label] = {"mean": float(rates.mean()), "std": float(rates.std()), "rates": rates.tolist()}
+        ax.axhline(0, color="k", lw=0.5)
         ax.set_title(f"{events} {label} turns: {rates.mean():.1f} +- {rates.std():.1f} deg/s", fontsize=10)
         ax.set_ylabel("yaw change (deg)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     axes[-1].set_xlabel("time since the wriggle started (s)")
+    fig.suptitle("Turns with a stochastic disturbance torque standing in for the tether")
     fig.savefig(out / "fig10_events.png", dpi=110)
     plt.close(fig)
     return summary
@@ -223,16 +230,22 @@ def reproduce(out_dir, progress=print):
     for F, v in f8.items():
         row(f"Fig. 8 mean yaw rate at {F:g} Hz (vs independent numpy integration)", v["numpy_yaw_rate"] * DEG,
             v["yaw_rate"] * DEG, "wriggle reproduce", "deg/s")
-    progress("Fig. 9: closed-loop turns")
+    progress("Fig. 9: closed-loop turns (the paper's gains, then the flight-test configuration)")
     f9 = flight.study(out, progress=None)
     for label, s in f9.items():
-        key = label.split()[0]
-        row(f"Fig. 9 {label} mean yaw rate", PAPER[key], s["mean_yaw_rate"] * DEG, "wriggle flight", "deg/s")
-        row(f"Fig. 9 {label} roll amplitude", PAPER["roll_amp"], s["roll_amplitude"] * DEG, "wriggle flight", "deg")
-        row(f"Fig. 9 {label} pitch amplitude", PAPER["pitch_amp"], s["pitch_amplitude"] * DEG, "wriggle flight", "deg")
-        row(f"Fig. 9 {label}: kinematic prediction for the achieved amplitudes", s["predicted_yaw_rate"] * DEG,
+        row(f"Fig. 9 {label}, Fuller-2014 gains, no yaw damping: mean yaw rate", PAPER[label.split()[0]],
             s["mean_yaw_rate"] * DEG, "wriggle flight", "deg/s")
-    progress("Fig. 10: 12 left and 12 right turns with the disturbance torque")
+    ft = flight.flight_test(out, progress=None)
+    for label, (r, s) in ft.items():
+        key = label.split()[0]
+        row(f"Fig. 9 {label}, flight-test configuration: mean yaw rate", PAPER[key], s["mean_yaw_rate"] * DEG,
+            "wriggle reproduce", "deg/s")
+        row(f"Fig. 9 {label}: roll amplitude", PAPER["roll_amp"], s["roll_amplitude"] * DEG, "wriggle reproduce", "deg")
+        row(f"Fig. 9 {label}: pitch amplitude", PAPER["pitch_amp"], s["pitch_amplitude"] * DEG, "wriggle reproduce",
+            "deg")
+        row(f"Fig. 9 {label}: simulated vs the kinematic model's rate for the achieved amplitudes",
+            s["exact_predicted_yaw_rate"] * DEG, s["mean_yaw_rate"] * DEG, "wriggle reproduce", "deg/s")
+    progress("Fig. 10: 12 left and 12 right turns with the disturbance torque (flight-test configuration)")
     f10 = fig10(out)
     for label, s in f10.items():
         row(f"Fig. 10 mean of 12 {label} turns (spread {s['std']:.1f} deg/s)", PAPER[label], s["mean"],
@@ -252,8 +265,10 @@ def write_report(path, rows, seconds):
         rv = f"{ratio:.3f}" if ratio is not None else "-"
         lines.append(f"| {q} | {pv} | {mv} | {rv} | `{cmd}` |")
     lines += ["", "Known gaps (see the FMU READMEs and the issue notes): the hover amplitude is 30 deg (the robot's "
-              "is larger, this quasi-steady model is stronger), the oval roll torque is not in quadrature about the "
-              "CM, nothing in the paper's model damps yaw (so the quasi-steady runs pick up undamped yaw torques), "
-              "and the Fuller-2014 attitude gains attenuate the 10 Hz setpoints instead of resonating as the "
-              "robot did."]
+              "is larger: this quasi-steady model is stronger); the oval roll torque is not in quadrature with the "
+              "pitch torque about the CM; nothing in the paper's body model damps yaw, so Figs. 7 and 8 (which use "
+              "it) pick up undamped yaw torques, while the flight-test rows use the wings' flapping counter-torque "
+              "as yaw damping; and the Fuller-2014 attitude gains attenuate the 10 Hz setpoints, so the "
+              "flight-test configuration lowers the rate gains (roll more than pitch) to give the robot's "
+              "resonance."]
     Path(path).write_text("\n".join(lines) + "\n")
