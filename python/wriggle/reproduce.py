@@ -7,7 +7,8 @@ and the command that produced it. Figures:
 - fig7_stroke_frequency.png: wriggling at the flapping frequency, oval deviation 0/7.5/15 deg
   (the `stroke-frequency` system: controller, quasi-steady wings, body);
 - fig8_stroke_averaged.png: T0 = 0.5 uN m at F = 5, 10, 20 Hz with damping (`stroke-averaged`),
-  with an independent numpy integration of eqs. (2)-(4), (7), (8) under the same torques;
+  with an independent numpy integration of eqs. (2)-(4), (7), (8) under the same torques (the
+  wing forces and torques the co-simulation applied, held over each step);
 - fig9_flight.png: closed-loop left and right turns with the paper's (Fuller 2014) gains, and
   fig9_flight_test.png in the flight-test configuration (wriggle.flight.flight_test_parameters:
   the wings' yaw damping and a resonant attitude loop, so that 10 deg setpoints give the
@@ -51,43 +52,38 @@ def fig7(out, duration=2.0):
 
 # ---------------------------------------------------------------- Fig. 8 and its numpy reference
 
-def numpy_reference(F, T0, delta, k_d, duration, h=1e-4, p=None):
-    """Eqs. (2)-(4), (7), (8) in Euler angles with the torque of eq. (1) minus k_d w, lift m g
-    along body z, gravity and wing drag; RK4 at h with the torque continuous in time. Returns
-    (t, yaw)."""
+
+def numpy_replay(time, loads, h=1e-4, p=None):
+    """Eqs. (2)-(4), (7), (8) in Euler angles (numpy, RK4 at h) driven by recorded wing forces
+    and torques (rows of force_x..torque_z at each communication point, held over the step, as
+    the co-simulation applies them). Returns yaw at the recorded times."""
     p = p or dict(m=81e-6, J=np.array([1.42e-9, 1.34e-9, 0.45e-9]), r_w=np.array([0.0, 0.0, 7e-3]), b_w=2e-4, g=9.81)
 
-    def R(r, pt, y):
-        cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(pt), math.sin(pt), math.cos(y), math.sin(y)
-        return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-                         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-                         [-sp, cp * sr, cp * cr]])
-
-    def rhs(t, x):
+    def rhs(x, f_in, tau_in):
         r, pt, y = x[0:3]
         w, v = x[3:6], x[6:9]
-        w_f = 2 * math.pi * F
-        tau = np.array([T0 * math.sin(w_f * t), T0 * math.sin(w_f * t + delta), 0.0]) - k_d * w
+        cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(pt), math.sin(pt), math.cos(y), math.sin(y)
+        R = np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                      [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                      [-sp, cp * sr, cp * cr]])
         f_d = -p["b_w"] * (v + np.cross(w, p["r_w"]))
-        f = np.array([0.0, 0.0, p["m"] * p["g"]]) + f_d + R(r, pt, y).T @ np.array([0.0, 0.0, -p["m"] * p["g"]])
-        tau = tau + np.cross(p["r_w"], f_d)
-        sr, cr, tp, cp = math.sin(r), math.cos(r), math.tan(pt), math.cos(pt)
-        W = np.array([[1, sr * tp, cr * tp], [0, cr, -sr], [0, sr / cp, cr / cp]])
+        f = f_in + f_d + R.T @ np.array([0.0, 0.0, -p["m"] * p["g"]])
+        tau = tau_in + np.cross(p["r_w"], f_d)
+        W = np.array([[1, sr * sp / cp, cr * sp / cp], [0, cr, -sr], [0, sr / cp, cr / cp]])
         return np.concatenate([W @ w, (tau - np.cross(w, p["J"] * w)) / p["J"], f / p["m"] - np.cross(w, v)])
 
-    n = int(round(duration / h))
     x = np.zeros(9)
-    ts, yaw = np.arange(n + 1) * h, np.empty(n + 1)
+    yaw = np.empty(len(time))
     yaw[0] = 0.0
-    for i in range(n):
-        t = i * h
-        k1 = rhs(t, x)
-        k2 = rhs(t + h / 2, x + h / 2 * k1)
-        k3 = rhs(t + h / 2, x + h / 2 * k2)
-        k4 = rhs(t + h, x + h * k3)
+    for i in range(len(time) - 1):
+        f_in, tau_in = loads[i, :3], loads[i, 3:]
+        k1 = rhs(x, f_in, tau_in)
+        k2 = rhs(x + h / 2 * k1, f_in, tau_in)
+        k3 = rhs(x + h / 2 * k2, f_in, tau_in)
+        k4 = rhs(x + h * k3, f_in, tau_in)
         x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         yaw[i + 1] = x[2]
-    return ts, yaw
+    return yaw
 
 
 def fig8(out, duration=3.0, reference=True):
@@ -97,16 +93,16 @@ def fig8(out, duration=3.0, reference=True):
     for F in (5.0, 10.0, 20.0):
         s = shipped("stroke-averaged")
         s.set("controller.wriggle_frequency", F)
-        r = run(s, stop_time=duration, progress=False, output_interval=2e-4,
-                variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"])
+        loads = [f"wing_aero.{q}" for q in ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")]
+        r = run(s, stop_time=duration, progress=False, output_interval=1e-4,
+                variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"] + loads)
         k = r.time >= 1.0
         yaw_rate = float(np.polyfit(r.time[k], r["rigid_body.yaw"][k], 1)[0])
         entry = {"result": r, "yaw_rate": yaw_rate, "roll_amp": r.summary["roll_amplitude"],
                  "pitch_amp": r.summary["pitch_amplitude"]}
-        if reference:
-            t, yaw = numpy_reference(F, 0.5e-6, math.pi / 2, 1.5e-7, duration)
-            kk = t >= 1.0
-            entry["numpy_yaw_rate"] = float(np.polyfit(t[kk], yaw[kk], 1)[0])
+        if reference:  # the same torques: those the wings applied in the co-simulation
+            yaw = numpy_replay(r.time, np.column_stack([r[q] for q in loads]))
+            entry["numpy_yaw_rate"] = float(np.polyfit(r.time[k], yaw[k], 1)[0])
         res[F] = entry
     _plot_three(out / "fig8_stroke_averaged.png", {f"F = {F:g} Hz": v["result"] for F, v in res.items()},
                 "Stroke-averaged torques of eq. (1), T0 = 0.5 uN m, with damping k_d")
