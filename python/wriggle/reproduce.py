@@ -30,13 +30,14 @@ PAPER = {"fig7_yaw_15deg": 2.5, "left": 131.0, "right": -139.0, "roll_amp": 20.0
 
 # ---------------------------------------------------------------- Fig. 7
 
-def fig7(out, duration=2.0):
+def fig7(out, duration=2.0, yaw_damping=0.0):
     from .orchestrator import run, shipped
 
     res = {}
     for th in (0.0, 7.5, 15.0):
         s = shipped("stroke-frequency")
         s.set("controller.deviation_amplitude", th / DEG)
+        s.set("rigid_body.yaw_damping", yaw_damping)
         r = run(s, stop_time=duration, progress=False, summary=False, output_interval=2e-4,
                 variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"])
         k = r.time >= 0.5
@@ -45,8 +46,10 @@ def fig7(out, duration=2.0):
         res[th] = {"result": r, "yaw_rate": yaw_rate, "completed": r.completed, "error": r.error,
                    "roll_amp": float(np.ptp(r["rigid_body.roll"][k]) / 2) if k.any() else math.nan,
                    "pitch_amp": float(np.ptp(r["rigid_body.pitch"][k]) / 2) if k.any() else math.nan}
-    _plot_three(out / "fig7_stroke_frequency.png", {f"deviation {th:g} deg": v["result"] for th, v in res.items()},
-                "Wriggling at the flapping frequency (quasi-steady wings, oval deviation)")
+    name = "fig7_stroke_frequency.png" if yaw_damping == 0 else "fig7_stroke_frequency_yaw_damped.png"
+    _plot_three(out / name, {f"deviation {th:g} deg": v["result"] for th, v in res.items()},
+                "Wriggling at the flapping frequency (quasi-steady wings, oval deviation)"
+                + ("" if yaw_damping == 0 else ", with the wings' yaw damping"))
     return res
 
 
@@ -221,6 +224,12 @@ def reproduce(out_dir, progress=print):
     for th, v in f7.items():
         row(f"Fig. 7 mean yaw rate, deviation {th:g} deg" + ("" if v["completed"] else " (run failed)"),
             PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG, "wriggle reproduce", "deg/s")
+    f7d = fig7(out, yaw_damping=_models.calibration["yaw_damping"])
+    for th, v in f7d.items():
+        row(f"Fig. 7 mean yaw rate, deviation {th:g} deg, with the wings' yaw damping",
+            PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG, "wriggle reproduce", "deg/s")
+        row(f"Fig. 7 roll oscillation (half peak-to-peak), deviation {th:g} deg, with yaw damping (paper: 1-2 deg)", "-",
+            v["roll_amp"] * DEG, "wriggle reproduce", "deg")
     progress("Fig. 8: stroke-averaged torques")
     f8 = fig8(out)
     for F, v in f8.items():
