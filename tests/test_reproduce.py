@@ -99,3 +99,17 @@ def test_fig3_trends():
     phases = {d: abs(kinematic.run(120, W, delta=d / DEG, engine="model").mean_yaw_rate) for d in (0, 45, 90, 135, 180)}
     assert max(phases, key=phases.get) == 90
     assert phases[0] < 0.01 * phases[90] and phases[180] < 0.01 * phases[90]
+
+
+def test_fig7_wriggling_at_the_flapping_frequency(tmp_path):
+    """The paper's method (roll and pitch torques of the wings, yaw damped; see reproduce.fig7):
+    the mean yaw rate at 15 deg deviation within a factor of 2 of the paper's 2.5 deg/s
+    (measured 1.98), rising with the deviation (0.68 at 7.5 deg), below 5 % of that at 0 deg,
+    and the body's attitude oscillating at 120 Hz by 0.5-3 deg (pitch, measured 0.68 deg)."""
+    res = reproduce.fig7(tmp_path)
+    y = {th: abs(v["yaw_rate"]) * DEG for th, v in res.items()}
+    assert 2.5 / 2 <= y[15.0] <= 2.5 * 2
+    assert y[0.0] < y[7.5] < y[15.0]
+    assert y[0.0] < 0.05 * y[15.0]
+    for v in res.values():
+        assert 0.5 <= max(v["pitch_amp"], v["roll_amp"]) * DEG <= 3.0

@@ -5,7 +5,8 @@ and the command that produced it. Figures:
 - fig3_kinematics.png, fig3d_phase.png: Sec. II, the kinematic model (RigidBody FMU, J = I);
 - fig5_oval_7.5deg.png, fig5_oval_15deg.png, fig6_flat.png: one wingbeat (WingAeroQuasiSteady);
 - fig7_stroke_frequency.png: wriggling at the flapping frequency, oval deviation 0/7.5/15 deg
-  (the `stroke-frequency` system: controller, quasi-steady wings, body);
+  (the `stroke-frequency` system), the body driven by the wings' roll and pitch torques as in
+  the paper, yaw damped (see fig7); fig7_stroke_frequency_as_shipped.png without those two;
 - fig8_stroke_averaged.png: T0 = 0.5 uN m at F = 5, 10, 20 Hz with damping (`stroke-averaged`),
   with an independent numpy integration of eqs. (2)-(4), (7), (8) under the same torques (the
   wing forces and torques the co-simulation applied, held over each step);
@@ -30,26 +31,39 @@ PAPER = {"fig7_yaw_15deg": 2.5, "left": 131.0, "right": -139.0, "roll_amp": 20.0
 
 # ---------------------------------------------------------------- Fig. 7
 
-def fig7(out, duration=2.0, yaw_damping=0.0):
+def fig7(out, duration=3.0, paper_method=True):
+    """Wriggling at the flapping frequency, oval deviation 0, 7.5, 15 deg (`stroke-frequency`).
+    With paper_method, as the paper did: the body is driven by the wings' roll and pitch torques
+    (the torques its Fig. 5 plots; the wings' yaw torque is left unconnected), and yaw is damped
+    by the wings' flapping counter-torque (the flight-test assumption; the paper's body model
+    has none and the attitude oscillations here are not in quadrature, so their inertial yaw
+    term would run away). Without it: the shipped system as it is."""
+    from . import _models
     from .orchestrator import run, shipped
+    from .signals import harmonic
 
     res = {}
     for th in (0.0, 7.5, 15.0):
         s = shipped("stroke-frequency")
         s.set("controller.deviation_amplitude", th / DEG)
-        s.set("rigid_body.yaw_damping", yaw_damping)
-        r = run(s, stop_time=duration, progress=False, summary=False, output_interval=2e-4,
+        if paper_method:
+            s.connections = [k for k in s.connections if not (k.src == "wing_aero" and k.src_var == "torque_z")]
+            s.set("rigid_body.yaw_damping", _models.calibration["yaw_damping"])
+        r = run(s, stop_time=duration, progress=False, summary=False, output_interval=1e-4,
                 variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"])
-        k = r.time >= 0.5
-        ok = r.completed and np.all(np.isfinite(r.data))
-        yaw_rate = float(np.polyfit(r.time[k], r["rigid_body.yaw"][k], 1)[0]) if ok and k.sum() > 2 else math.nan
-        res[th] = {"result": r, "yaw_rate": yaw_rate, "completed": r.completed, "error": r.error,
-                   "roll_amp": float(np.ptp(r["rigid_body.roll"][k]) / 2) if k.any() else math.nan,
-                   "pitch_amp": float(np.ptp(r["rigid_body.pitch"][k]) / 2) if k.any() else math.nan}
-    name = "fig7_stroke_frequency.png" if yaw_damping == 0 else "fig7_stroke_frequency_yaw_damped.png"
+        ok = r.completed and bool(np.all(np.isfinite(r.data)))
+        k = (r.time > 1.0) & (r.time <= 1.0 + 240 / 120.0)  # 240 whole wingbeats after a settling second
+        entry = {"result": r, "completed": ok, "error": r.error, "yaw_rate": math.nan, "roll_amp": math.nan,
+                 "pitch_amp": math.nan}
+        if ok and k.sum() > 2:
+            entry["yaw_rate"] = float(np.polyfit(r.time[k], r["rigid_body.yaw"][k], 1)[0])
+            entry["roll_amp"] = float(abs(harmonic(r.time[k], r["rigid_body.roll"][k], 120.0)))
+            entry["pitch_amp"] = float(abs(harmonic(r.time[k], r["rigid_body.pitch"][k], 120.0)))
+        res[th] = entry
+    name = "fig7_stroke_frequency.png" if paper_method else "fig7_stroke_frequency_as_shipped.png"
     _plot_three(out / name, {f"deviation {th:g} deg": v["result"] for th, v in res.items()},
                 "Wriggling at the flapping frequency (quasi-steady wings, oval deviation)"
-                + ("" if yaw_damping == 0 else ", with the wings' yaw damping"))
+                + (": roll and pitch torques, yaw damped" if paper_method else ": as shipped"))
     return res
 
 
@@ -220,16 +234,14 @@ def reproduce(out_dir, progress=print):
             d = wingbeat.phase_difference_deg(b.first_harmonic("torque_x"), b.first_harmonic("torque_y"))
             row(f"Fig. 5 roll-pitch torque phase, deviation {th:g} deg", 90.0, abs(d), "wriggle wingbeat", "deg")
     progress("Fig. 7: wriggling at the flapping frequency")
-    f7 = fig7(out)
-    for th, v in f7.items():
-        row(f"Fig. 7 mean yaw rate, deviation {th:g} deg" + ("" if v["completed"] else " (run failed)"),
-            PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG, "wriggle reproduce", "deg/s")
-    f7d = fig7(out, yaw_damping=_models.calibration["yaw_damping"])
-    for th, v in f7d.items():
-        row(f"Fig. 7 mean yaw rate, deviation {th:g} deg, with the wings' yaw damping",
-            PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG, "wriggle reproduce", "deg/s")
-        row(f"Fig. 7 roll oscillation (half peak-to-peak), deviation {th:g} deg, with yaw damping (paper: 1-2 deg)", "-",
-            v["roll_amp"] * DEG, "wriggle reproduce", "deg")
+    for method, f7 in ((True, fig7(out)), (False, fig7(out, duration=2.0, paper_method=False))):
+        how = "roll and pitch torques, yaw damped" if method else "as shipped: all torques, no yaw damping"
+        for th, v in f7.items():
+            row(f"Fig. 7 mean yaw rate, deviation {th:g} deg ({how})" + ("" if v["completed"] else ", run failed"),
+                PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG, "wriggle reproduce", "deg/s")
+            if method:
+                row(f"Fig. 7 pitch / roll oscillation at 120 Hz, deviation {th:g} deg (paper: 1-2 deg)", "-",
+                    v["pitch_amp"] * DEG, "wriggle reproduce", f"deg (roll {v['roll_amp'] * DEG:.2f} deg)")
     progress("Fig. 8: stroke-averaged torques")
     f8 = fig8(out)
     for F, v in f8.items():
