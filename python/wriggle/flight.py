@@ -117,8 +117,9 @@ def plot(turns, path, F, start, stop, title):
         bottom.plot(r.time, yaw, "k", label=f"yaw theta_e3: {s['mean_yaw_rate'] * DEG:.1f} deg/s")
         k0 = np.argmin(np.abs(r.time - start))
         tt = np.linspace(start, stop, 50)
-        bottom.plot(tt, yaw[k0] + s["predicted_yaw_rate"] * DEG * (tt - start), "--", color="tab:blue",
-                    label=f"kinematic prediction for these amplitudes: {s['predicted_yaw_rate'] * DEG:.1f} deg/s")
+        pred = s["exact_predicted_yaw_rate"] if s.get("exact_predicted_yaw_rate") is not None else s["predicted_yaw_rate"]
+        bottom.plot(tt, yaw[k0] + pred * DEG * (tt - start), "--", color="tab:blue",
+                    label=f"kinematic model for these amplitudes: {pred * DEG:.1f} deg/s")
         bottom.axvspan(start, stop, color="0.9", zorder=0)
         bottom.set_xlabel("time (s)")
         bottom.set_ylabel("yaw (deg)")

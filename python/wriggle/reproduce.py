@@ -163,8 +163,9 @@ def fig10(out, events=12, start=1.0, stop=4.0):
     from . import flight
 
     params = flight.flight_test_parameters()
-    _, probe = flight.run_turn(math.pi / 2, parameters=params, start=start, stop=stop)
+    _, probe = flight.run_turn(math.pi / 2, parameters=params, start=start, stop=stop, exact=True)
     correction = math.pi / 2 - probe["phase"]
+    prediction = abs(probe["exact_predicted_yaw_rate"]) * DEG  # the paper's dashed line, undisturbed
     curves = {}
     for label, target in (("left", -math.pi / 2), ("right", math.pi / 2)):
         rows = []
@@ -189,6 +190,8 @@ def fig10(out, events=12, start=1.0, stop=4.0):
         for y in Y:
             ax.plot(t, y, color="0.7", lw=0.8)
         ax.plot(t, Y.mean(axis=0), color="tab:blue", lw=2.5, label="mean of the events")
+        sign = 1.0 if label == "left" else -1.0
+        ax.plot(t, sign * prediction * t, "k--", label=f"kinematic model, undisturbed: {sign * prediction:.1f} deg/s")
         rates = np.array([rate for _, _, rate in rows])
         summary[label] = {"mean": float(rates.mean()), "std": float(rates.std()), "rates": rates.tolist()}
         ax.axhline(0, color="k", lw=0.5)
