@@ -286,9 +286,10 @@ def write_report(path, rows, seconds):
         lines.append(f"| {q} | {pv} | {mv} | {rv} | `{cmd}` |")
     lines += ["", "Known gaps (see the FMU READMEs and the issue notes): the hover amplitude is 30 deg (the robot's "
               "is larger: this quasi-steady model is stronger); the oval roll torque is not in quadrature with the "
-              "pitch torque about the CM; nothing in the paper's body model damps yaw, so Figs. 7 and 8 (which use "
-              "it) pick up undamped yaw torques, while the flight-test rows use the wings' flapping counter-torque "
-              "as yaw damping; and the Fuller-2014 attitude gains attenuate the 10 Hz setpoints, so the "
+              "pitch torque about the CM; nothing in the paper's body model damps yaw, so with every wing torque "
+              "connected the ovals spin the body (the 'as shipped' Fig. 7 rows), while the other Fig. 7 rows (the "
+              "paper's method: roll and pitch torques only) and the flight-test rows add the wings' flapping "
+              "counter-torque as yaw damping; and the Fuller-2014 attitude gains attenuate the 10 Hz setpoints, so the "
               "flight-test configuration lowers the rate gains (roll more than pitch) to give the robot's "
               "resonance."]
     Path(path).write_text("\n".join(lines) + "\n")
