@@ -113,3 +113,22 @@ def test_fig7_wriggling_at_the_flapping_frequency(tmp_path):
     assert y[0.0] < 0.05 * y[15.0]
     for v in res.values():
         assert 0.5 <= max(v["pitch_amp"], v["roll_amp"]) * DEG <= 3.0
+
+
+def test_flight_command_prints_both_configurations_and_writes_their_files(tmp_path, capsys):
+    """The main job's headline: `wriggle flight` runs the flight-test configuration and the
+    shipped defaults. The flight-test turns must have the paper's signs and be within 25 % of
+    its means (as the Fig. 9 target); a lost-control marker must not appear."""
+    from wriggle import cli
+
+    assert cli.main(["flight", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "lost control" not in out
+    for name in ("fig9_flight_test.png", "flight_test_left.csv", "flight_test_right.csv", "fig9_flight.png",
+                 "flight_left.csv", "flight_right.csv"):
+        assert (tmp_path / name).stat().st_size > 0, name
+    block = out.split("flight-test configuration", 1)[1].split("Fuller-2014", 1)[0]
+    rates = {line.split()[0]: float(line.split()[2]) for line in block.splitlines()
+             if line.startswith(("left turn", "right turn"))}
+    assert 0.75 * 131 <= rates["left"] <= 1.25 * 131
+    assert -1.25 * 139 <= rates["right"] <= -0.75 * 139

@@ -85,6 +85,21 @@ def _cmd_calibrate(args):
     return calibrate.main(["--source", args.source])
 
 
+def _flight_table(res, exact):
+    deg = 180 / math.pi
+    pred = "exact kin." if exact else "predicted"
+    print(f"{'turn':11s} {'yaw rate':>9s} {'roll amp':>9s} {'pitch amp':>9s} {'phase':>6s} {pred:>10s} "
+          f"{'omega_z':>8s} {'max pos err':>11s}")
+    print(f"{'':11s} {'(deg/s)':>9s} {'(deg)':>9s} {'(deg)':>9s} {'(deg)':>6s} {'(deg/s)':>10s} {'(deg/s)':>8s} "
+          f"{'(mm)':>11s}")
+    for label, s in res.items():
+        p = s["exact_predicted_yaw_rate"] if exact else s["predicted_yaw_rate"]
+        print(f"{label:11s} {s['mean_yaw_rate'] * deg:9.2f} {s['roll_amplitude'] * deg:9.2f} "
+              f"{s['pitch_amplitude'] * deg:9.2f} {s['phase'] * deg:6.1f} {p * deg:10.2f} "
+              f"{s['mean_omega_z'] * deg:8.2f} {s['max_position_error'] * 1e3:11.2f}"
+              + ("  lost control (over 0.1 m from the hover point)" if s["max_position_error"] > 0.1 else ""))
+
+
 def _cmd_flight(args):
     from . import flight
 
@@ -93,23 +108,31 @@ def _cmd_flight(args):
     print(f"Wriggle-steering flight: closed loop, {args.aero} aerodynamics, setpoints {args.amplitude:g} deg at "
           f"{args.frequency:g} Hz from {args.start:g} s to {args.stop:g} s")
     t0 = time.perf_counter()
-    res = flight.study(out, aero=args.aero, F=args.frequency, amplitude=args.amplitude / deg, start=args.start,
-                       stop=args.stop)
-    print()
-    print(f"{'turn':11s} {'yaw rate':>9s} {'roll amp':>9s} {'pitch amp':>9s} {'phase':>6s} {'predicted':>9s} "
-          f"{'omega_z':>8s} {'max pos err':>11s}")
-    print(f"{'':11s} {'(deg/s)':>9s} {'(deg)':>9s} {'(deg)':>9s} {'(deg)':>6s} {'(deg/s)':>9s} {'(deg/s)':>8s} "
-          f"{'(mm)':>11s}")
-    for label, s in res.items():
-        print(f"{label:11s} {s['mean_yaw_rate'] * deg:9.2f} {s['roll_amplitude'] * deg:9.2f} "
-              f"{s['pitch_amplitude'] * deg:9.2f} {s['phase'] * deg:6.1f} {s['predicted_yaw_rate'] * deg:9.2f} "
-              f"{s['mean_omega_z'] * deg:8.2f} {s['max_position_error'] * 1e3:11.2f}")
+    kw = dict(aero=args.aero, F=args.frequency, amplitude=args.amplitude / deg, start=args.start, stop=args.stop)
+    wrote = []
+    if args.configuration is None:  # the flight-test tuning is for the stroke-averaged wings
+        args.configuration = "both" if args.aero == "stroke-averaged" else "fuller-2014"
+    if args.configuration in ("both", "flight-test") and args.aero != "stroke-averaged":
+        print("warning: the flight-test configuration was tuned with the stroke-averaged wings; with the "
+              "quasi-steady wings (ideal or piezo actuator) it loses control once the wriggle starts")
+    if args.configuration in ("both", "flight-test"):
+        print("\nflight-test configuration (flight.flight_test_parameters(): the wings' flapping counter-torque as "
+              "yaw damping,\nrate gains lowered for the robot's 10 Hz resonance, commanded phase set for 90 deg "
+              "achieved)")
+        turns = flight.flight_test(out, **kw)
+        _flight_table({label: s for label, (r, s) in turns.items()}, exact=True)
+        wrote += ["fig9_flight_test.png", "flight_test_left.csv", "flight_test_right.csv"]
+    if args.configuration in ("both", "fuller-2014"):
+        print("\nFuller-2014 gains, no yaw damping (the shipped defaults)")
+        res = flight.study(out, **kw)
+        _flight_table(res, exact=False)
+        wrote += ["fig9_flight.png", "flight_left.csv", "flight_right.csv"]
     print("(yaw rate: least-squares slope from 1 s after the wriggle starts to its end; phase: pitch leads roll; "
-          "predicted: -(1/2) A_roll A_pitch 2 pi F sin(phase); omega_z: mean body yaw rate, the inertial part "
+          "predicted: -(1/2) A_roll A_pitch 2 pi F sin(phase); exact kin.: the kinematic model, eq. (1), "
+          "integrated for the achieved amplitudes and phase; omega_z: mean body yaw rate, the inertial part "
           "(J1 - J2) w_x w_y / J3 that the kinematic formula leaves out)")
-    print(f"paper, flight tests: +131 deg/s left, -139 deg/s right, with about 20 deg roll and 10 deg pitch")
-    print(f"\nwrote {out}/fig9_flight.png, {out}/flight_left.csv, {out}/flight_right.csv "
-          f"({time.perf_counter() - t0:.1f} s)")
+    print("paper, flight tests: +131 deg/s left, -139 deg/s right, with about 20 deg roll and 10 deg pitch")
+    print(f"\nwrote {', '.join(f'{out}/{w}' for w in wrote)} ({time.perf_counter() - t0:.1f} s)")
     return 0
 
 
@@ -154,6 +177,10 @@ def main(argv=None):
                    help="roll and pitch setpoint amplitude in deg (default: %(default)s)")
     p.add_argument("--start", type=float, default=1.0, help="wriggle start time in s (default: %(default)s)")
     p.add_argument("--stop", type=float, default=4.0, help="wriggle stop time in s (default: %(default)s)")
+    p.add_argument("--configuration", choices=["both", "flight-test", "fuller-2014"], default=None,
+                   help="flight-test: yaw damping and the resonant attitude loop standing in for the paper's robot "
+                        "(tuned for the stroke-averaged wings); fuller-2014: the shipped defaults (default: both "
+                        "with stroke-averaged wings, fuller-2014 with quasi-steady)")
     p.set_defaults(func=_cmd_flight)
 
     p = sub.add_parser("kinematic", help="kinematic wriggle study (paper Sec. II, Fig. 3)")

@@ -130,26 +130,28 @@ def plot(turns, path, F, start, stop, title):
     plt.close(fig)
 
 
-def flight_test(out_dir=None, F=10.0, amplitude=10 / DEG, start=1.0, stop=4.0, progress=print):
+def flight_test(out_dir=None, F=10.0, amplitude=10 / DEG, start=1.0, stop=4.0, progress=print,
+                aero="stroke-averaged"):
     """Left and right turns in the flight-test configuration, the commanded phase chosen so
     that roll leads or lags pitch by 90 deg as measured on the robot (the two loops lag by
     different amounts at 10 Hz). Returns {label: (result, summary)}."""
     params = flight_test_parameters()
-    _, probe = run_turn(math.pi / 2, F, amplitude, amplitude, start, stop, parameters=params)
+    _, probe = run_turn(math.pi / 2, F, amplitude, amplitude, start, stop, aero=aero, parameters=params)
     correction = math.pi / 2 - probe["phase"]  # achieved minus commanded, undone
     turns = {}
     for label, target in (("left turn", -math.pi / 2), ("right turn", math.pi / 2)):
         if progress:
             progress(f"  flight test, {label}: achieved phase target {target * DEG:+.0f} deg")
         delta = target + correction  # the loops add the same phase difference to either sign
-        turns[label] = run_turn(delta, F, amplitude, amplitude, start, stop, parameters=params, exact=True)
+        turns[label] = run_turn(delta, F, amplitude, amplitude, start, stop, aero=aero, parameters=params,
+                                exact=True)
     if out_dir is not None:
         out_dir = Path(out_dir)
         out_dir.mkdir(parents=True, exist_ok=True)
         for label, (r, s) in turns.items():
             write_csv(out_dir / f"flight_test_{label.split()[0]}.csv", r)
         plot(turns, out_dir / "fig9_flight_test.png", F, start, stop,
-             "Flight-test configuration (yaw damping, resonant attitude loop): setpoints "
+             f"Flight-test configuration (yaw damping, resonant attitude loop, {aero} aerodynamics): setpoints "
              f"{amplitude * DEG:g} deg at {F:g} Hz")
     return turns
 
