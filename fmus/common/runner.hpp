@@ -209,7 +209,7 @@ class Runner {
   std::string initialize() {
     s_.dirty = 1;
     if (auto e = refresh(); !e.empty()) return e;
-    if (auto e = check_outputs("after initialization"); !e.empty()) return e;
+    if (const auto* v = nonfinite_output()) return diverged(*v, "after initialization");
     s_.phase = Phase::running;
     return {};
   }
@@ -240,7 +240,8 @@ class Runner {
     }
     s_.time = t + h;
     s_.inputs_changed = 0;
-    return check_outputs("at t = " + detail::format_value(s_.time) + " s");
+    if (const auto* v = nonfinite_output()) return diverged(*v, "at t = " + detail::format_value(s_.time) + " s");
+    return {};
   }
 
   // ---- state: a snapshot is the whole runner, so a restored state continues bit for bit.
@@ -322,15 +323,18 @@ class Runner {
     return v->name + " is a fixed parameter and can only be set before initialization";
   }
 
-  std::string check_outputs(const std::string& when) const {
-    for (const auto& v : table()) {
-      if (v.causality != Causality::output || v.type != Type::real) continue;
-      const double x = s_.model.*v.real_member;
-      if (!std::isfinite(x))
-        return "output " + v.name + " became " + detail::format_value(x) + " " + when +
-               "; the state diverged";
-    }
-    return {};
+  // The first Real output that is not finite, or null. The error message is only built when
+  // there is one: this runs after every communication step.
+  const Variable<M>* nonfinite_output() const {
+    for (const auto& v : table())
+      if (v.causality == Causality::output && v.type == Type::real && !std::isfinite(s_.model.*v.real_member))
+        return &v;
+    return nullptr;
+  }
+
+  std::string diverged(const Variable<M>& v, const std::string& when) const {
+    return "output " + v.name + " became " + detail::format_value(s_.model.*v.real_member) + " " + when +
+           "; the state diverged";
   }
 
   Snapshot s_;
