@@ -130,14 +130,21 @@ def plot(turns, path, F, start, stop, title):
     plt.close(fig)
 
 
+def phase_correction(params, F=10.0, amplitude=10 / DEG, start=1.0, stop=4.0, aero="stroke-averaged"):
+    """The two attitude loops lag by different amounts at F, so the achieved phase is not the
+    commanded one. A probe turn commanded at +90 deg measures the difference; returns
+    (achieved minus commanded, undone; the probe's summary, with the exact kinematic rate)."""
+    _, probe = run_turn(math.pi / 2, F, amplitude, amplitude, start, stop, aero=aero, parameters=params, exact=True)
+    return math.pi / 2 - probe["phase"], probe
+
+
 def flight_test(out_dir=None, F=10.0, amplitude=10 / DEG, start=1.0, stop=4.0, progress=print,
                 aero="stroke-averaged"):
     """Left and right turns in the flight-test configuration, the commanded phase chosen so
     that roll leads or lags pitch by 90 deg as measured on the robot (the two loops lag by
     different amounts at 10 Hz). Returns {label: (result, summary)}."""
     params = flight_test_parameters()
-    _, probe = run_turn(math.pi / 2, F, amplitude, amplitude, start, stop, aero=aero, parameters=params)
-    correction = math.pi / 2 - probe["phase"]  # achieved minus commanded, undone
+    correction, _ = phase_correction(params, F, amplitude, start, stop, aero)
     turns = {}
     for label, target in (("left turn", -math.pi / 2), ("right turn", math.pi / 2)):
         if progress:

@@ -163,8 +163,7 @@ def fig10(out, events=12, start=1.0, stop=4.0):
     from . import flight
 
     params = flight.flight_test_parameters()
-    _, probe = flight.run_turn(math.pi / 2, parameters=params, start=start, stop=stop, exact=True)
-    correction = math.pi / 2 - probe["phase"]
+    correction, probe = flight.phase_correction(params, start=start, stop=stop)
     prediction = abs(probe["exact_predicted_yaw_rate"]) * DEG  # the paper's dashed line, undisturbed
     curves = {}
     for label, target in (("left", -math.pi / 2), ("right", math.pi / 2)):
@@ -259,12 +258,12 @@ def reproduce(out_dir, progress=print):
     for label, (r, s) in ft.items():
         key = label.split()[0]
         row(f"Fig. 9 {label}, flight-test configuration: mean yaw rate", PAPER[key], s["mean_yaw_rate"] * DEG,
-            "wriggle reproduce", "deg/s")
-        row(f"Fig. 9 {label}: roll amplitude", PAPER["roll_amp"], s["roll_amplitude"] * DEG, "wriggle reproduce", "deg")
-        row(f"Fig. 9 {label}: pitch amplitude", PAPER["pitch_amp"], s["pitch_amplitude"] * DEG, "wriggle reproduce",
+            "wriggle flight", "deg/s")
+        row(f"Fig. 9 {label}: roll amplitude", PAPER["roll_amp"], s["roll_amplitude"] * DEG, "wriggle flight", "deg")
+        row(f"Fig. 9 {label}: pitch amplitude", PAPER["pitch_amp"], s["pitch_amplitude"] * DEG, "wriggle flight",
             "deg")
         row(f"Fig. 9 {label}: simulated vs the kinematic model's rate for the achieved amplitudes",
-            s["exact_predicted_yaw_rate"] * DEG, s["mean_yaw_rate"] * DEG, "wriggle reproduce", "deg/s")
+            s["exact_predicted_yaw_rate"] * DEG, s["mean_yaw_rate"] * DEG, "wriggle flight", "deg/s")
     progress("Fig. 10: 12 left and 12 right turns with the disturbance torque (flight-test configuration)")
     f10 = fig10(out)
     for label, s in f10.items():
