@@ -3,6 +3,11 @@
 
 namespace wriggle {
 
+// Relative tolerance on step sizes and times: two that differ by less are the same step or
+// the same instant. Far above the rounding of a communication grid (1e-16 per operation,
+// ~1e-12 after 1e4 accumulated additions), far below any step a user would choose on purpose.
+inline constexpr double kStepTolerance = 1e-9;
+
 // One classical Runge-Kutta step of x' = f(t, x) for N states, in place:
 //   rhs(t, const double* x, double* dxdt)
 template <int N, class Rhs>

@@ -29,6 +29,7 @@
 #include <utility>
 #include <vector>
 
+#include "integrators.hpp"
 #include "variables.hpp"
 
 namespace wriggle {
@@ -215,20 +216,22 @@ class Runner {
   }
 
   // One communication step [t, t + h]: inputs are held constant over it, and the model is
-  // advanced in n equal internal steps, n the least with h / n <= max_internal_step().
+  // advanced in n equal internal steps, n the least with h / n <= max_internal_step() to within
+  // a relative 1e-9. The tolerance makes n insensitive to how an importer rounds h: a step of
+  // (k+1) h - k h exceeds h by a few ulp and must not be split in two.
   std::string do_step(double t, double h) {
     if (s_.phase != Phase::running) return "the model is not initialized";
     if (!std::isfinite(h) || h <= 0.0)
       return "communication step size must be positive and finite, got " + detail::format_value(h);
-    if (!std::isfinite(t) || std::fabs(t - s_.time) > 1e-9 * std::fmax(1.0, std::fabs(s_.time)))
+    if (!std::isfinite(t) || std::fabs(t - s_.time) > kStepTolerance * std::fmax(1.0, std::fabs(s_.time)))
       return "communication point " + detail::format_value(t) + " does not match the model time " +
              detail::format_value(s_.time);
-    if (s_.stop_defined && t + h > s_.stop_time + 1e-9 * std::fmax(1.0, std::fabs(s_.stop_time)))
+    if (s_.stop_defined && t + h > s_.stop_time + kStepTolerance * std::fmax(1.0, std::fabs(s_.stop_time)))
       return "step to " + detail::format_value(t + h) + " would pass the stop time " +
              detail::format_value(s_.stop_time);
     const double hmax = s_.model.max_internal_step();
     const double ratio = h / hmax;
-    long n = static_cast<long>(std::ceil(ratio * (1.0 - 1e-12)));
+    long n = static_cast<long>(std::ceil(ratio * (1.0 - kStepTolerance)));
     if (n < 1) n = 1;
     if (n > 100000000L)
       return "communication step " + detail::format_value(h) + " s would need more than 1e8 internal steps";

@@ -56,10 +56,9 @@ class SystemLoop {
       for (const auto& [a, b] : kin_) { ctl.get_real(a, v); if (auto e = aero.set_real(b, v); !e.empty()) return e; }
       for (const auto& [a, b] : loads_) { aero.get_real(a, v); if (auto e = body.set_real(b, v); !e.empty()) return e; }
       for (const auto& [a, b] : state_) { body.get_real(a, v); if (auto e = ctl.set_real(b, v); !e.empty()) return e; }
-      const double dt = static_cast<double>(i + 1) * h - t;
-      std::string e = ctl.do_step(t, dt);
-      if (e.empty()) e = aero.do_step(t, dt);
-      if (e.empty()) e = body.do_step(t, dt);
+      std::string e = ctl.do_step(t, h);  // the same h every step, as the master passes it
+      if (e.empty()) e = aero.do_step(t, h);
+      if (e.empty()) e = body.do_step(t, h);
       if (!e.empty()) return e;
     }
     return {};

@@ -37,8 +37,10 @@ std::string FlightController::initialize() {
   // altitude integrator trimmed for hover: the loop starts at thrust = m g, not at the
   // feed-forward alone (the paper's flights start after a hover that trims the controller)
   int_z = ki_altitude > 0.0 ? (1.0 - thrust_feedforward) * mass * g / ki_altitude : 0.0;
-  notch = Biquad{};
+  design_notch(control_period);
   notch_primed = 0;
+  sample_origin = t0;
+  next_sample = 0;
   // The outputs at the start are the command for the first step: open-loop signals only (no
   // output depends on the inputs), evaluated at the middle of the first control period.
   command(t0 - 0.5 * control_period, control_period, false);
@@ -179,10 +181,20 @@ double FlightController::filter(int k, double x) {
 void FlightController::begin_step(double, double) {}
 
 std::string FlightController::step(double t, double h) {
-  // The control law runs once per internal step (period control_period or less), on the
-  // inputs of the current communication step; its command acts from t + h.
-  if (notch.h != h) design_notch(h);
-  command(t + h, h);
+  // The control law samples at sample_origin + k control_period, on the inputs of the current
+  // communication step; the command of the sample at t_k acts from t_k + control_period for one
+  // period. An internal step [t, t + h] (h <= control_period, the runner's limit) takes every
+  // sample that falls in it, t_k < t + h, up to a relative 1e-9 of the period: a sample time
+  // and a step end that differ by rounding are the same instant. With steps of exactly one
+  // period on the grid, that is one sample at the start of each step.
+  const double Tc = control_period;
+  const double tol = kStepTolerance * Tc;
+  for (int guard = 0; guard < 4; ++guard) {  // at most two samples fit in one internal step
+    const double tk = sample_origin + static_cast<double>(next_sample) * Tc;
+    if (!(tk < t + h - tol)) break;
+    command(tk + Tc, Tc);
+    ++next_sample;
+  }
   if (actuator == kPiezo) {
     // phi'' = w_n^2 (K u - phi) - 2 zeta w_n phi',  u = v_off + v_amp cos(w t + lag): the drive leads by
     // the model's phase lag at f, so the stroke is Phi_m + A cos(w t) in steady state

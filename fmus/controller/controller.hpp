@@ -57,6 +57,10 @@ struct FlightController {
   double amp[2], v_amp[2], v_off;     // per-wing stroke amplitude (rad), drive amplitude / offset (V)
   double gain_K;                      // actuator DC gain (rad/V), from Phi_nominal
   double now;                         // time of the current outputs
+  // The control law samples on an absolute grid, sample_origin + k control_period (k an
+  // integer counted from the start time), whatever the importer's step sizes and rounding.
+  double sample_origin;
+  long long next_sample;              // k of the next sample the control law has not yet taken
   // Digital notch (biquad) at the flapping frequency on roll, pitch, omega_x, omega_y: the
   // wingbeat itself rocks the body at f, which a stroke-averaged control law must not chase.
   struct Biquad {

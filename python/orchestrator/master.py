@@ -395,14 +395,14 @@ class Master:
                 if StopRequest.reason:
                     completed, error = False, f"{StopRequest.reason} at t = {t:.6g} s"
                     break
-                # step to the next grid point exactly: t + dt lands on t0 + (i + 1) h
-                dt = (t0 + (i + 1) * h) - t
+                # every step is [t0 + i h, t0 + i h + h] with the same h: the points are computed
+                # from the integer i, never accumulated, and the FMUs see one step size
                 for inst in insts:
-                    status = inst.do_step(inst.c, t, dt, 1)
+                    status = inst.do_step(inst.c, t, h, 1)
                     if status > 1:  # pragma: no cover - fmpy raises first
                         raise MasterError(f"{inst.name}: fmi2DoStep returned {status}")
                 if bar:
-                    bar.update(i + 1 - self.i0, t + dt)
+                    bar.update(i + 1 - self.i0, t0 + (i + 1) * h)
         except KeyboardInterrupt:
             completed, error = False, f"interrupted at t = {t:.6g} s"
         except Exception as exc:

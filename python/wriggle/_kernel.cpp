@@ -104,9 +104,9 @@ class Schedule {
         if (!transfer(status, who)) return {i, rows, who, status, t};
       }
       if (i == n) { ++i; break; }
-      const double dt = (t0 + static_cast<double>(i + 1) * h) - t;
+      // the same h every step; the points t0 + i h come from the integer i, never accumulated
       for (std::size_t c = 0; c < comps_.size(); ++c) {
-        status = comps_[c].do_step(comps_[c].c, t, dt, fmi2True);
+        status = comps_[c].do_step(comps_[c].c, t, h, fmi2True);
         if (status > fmi2Warning) return {i, rows, static_cast<int>(c), status, t};
       }
     }
