@@ -3,8 +3,8 @@
 Importers compute communication points and step sizes in floating point: some pass the
 nominal h every step, others the difference of two grid points, h_k = (k+1) h - k h, which
 differs from h by a few ulp (and on a large share of steps exceeds h by more than 1e-12
-relative). Each shipped FMU is driven here for 10 s at h = 0.1 ms both ways, with the same
-inputs, through its FMI 2.0 binary (fmpy's ctypes functions, nothing of ours in between), and
+relative), others accumulate the time, t += h. Each shipped FMU is driven here for 10 s at
+h = 0.1 ms each way, with the same inputs, through its FMI 2.0 binary (fmpy's ctypes functions, nothing of ours in between), and
 every Real output must agree to 1e-12 of its range.
 
 Why 1e-12: the two step sizes differ by at most ~1e-20 s (a few ulp of 1e-4), i.e. ~1e-16
@@ -15,7 +15,8 @@ signal's range. A model that splits some steps in two, or samples its controller
 instead of 1e-4 s on those steps, differs at 1e-6 or more.
 
 Before the fix (ceil(h / max_step * (1 - 1e-12)) internal steps, the control law once per
-internal step) FlightController failed this test by orders of magnitude.
+internal step, the drive phase at the importer's t) FlightController, RigidBody and
+WingAeroQuasiSteady failed this test by orders of magnitude.
 """
 import ctypes
 import math
@@ -70,8 +71,10 @@ CASES = {
 }
 
 
-def drive(name, rounded):
-    """Outputs every EVERY steps over STEPS steps of H; step sizes exact or as differences."""
+def drive(name, rounding):
+    """Outputs every EVERY steps over STEPS steps of H. rounding: None (t = k h and the same h
+    every step), "difference" (t = k h, h_k = (k+1) h - k h: fmusim, the Compliance Checker) or
+    "accumulated" (t summed step by step, off by ~1e-13 s after 1e5 steps)."""
     from wriggle.fmi import Fmu
 
     params, inputs = CASES[name]
@@ -88,9 +91,14 @@ def drive(name, rounded):
         dp = ctypes.POINTER(ctypes.c_double)
         base = u.ctypes.data
         rows = []
+        t_acc = 0.0
         for k in range(STEPS):
-            t = k * H
-            h = (k + 1) * H - k * H if rounded else H
+            t, h = k * H, H
+            if rounding == "difference":
+                h = (k + 1) * H - k * H
+            elif rounding == "accumulated":
+                t = t_acc
+            t_acc += h
             s.fmi2SetReal(s.component, in_vr, len(names), ctypes.cast(base + 8 * k * len(names), dp))
             assert s.fmi2DoStep(s.component, t, h, fmi2True) == 0
             if (k + 1) % EVERY == 0:
@@ -107,10 +115,11 @@ def test_the_rounded_steps_are_what_importers_pass():
     assert np.count_nonzero(d > 1e-12) > 100
 
 
+@pytest.mark.parametrize("rounding", ["difference", "accumulated"])
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_outputs_do_not_depend_on_how_the_step_size_is_rounded(name):
-    cols, exact = drive(name, rounded=False)
-    _, rounded = drive(name, rounded=True)
+def test_outputs_do_not_depend_on_how_the_importer_rounds_h_or_t(name, rounding):
+    cols, exact = drive(name, None)
+    _, rounded = drive(name, rounding)
     span = exact.max(axis=0) - exact.min(axis=0)
     moving = span > 0
     # the comparison means something only where outputs move over the 10 s
@@ -118,4 +127,4 @@ def test_outputs_do_not_depend_on_how_the_step_size_is_rounded(name):
     diff = np.abs(exact - rounded).max(axis=0)
     rel = np.where(moving, diff / np.where(moving, span, 1.0), diff)
     worst = int(np.argmax(rel))
-    assert rel[worst] <= 1e-12, f"{name}.{cols[worst]} differs by {rel[worst]:.3e} of its range"
+    assert rel[worst] <= 1e-12, f"{name}.{cols[worst]} differs by {rel[worst]:.3e} of its range ({rounding})"

@@ -188,10 +188,12 @@ std::string FlightController::step(double t, double h) {
   // and a step end that differ by rounding are the same instant. With steps of exactly one
   // period on the grid, that is one sample at the start of each step.
   const double Tc = control_period;
-  const double tol = kStepTolerance * Tc;
+  const double t_end = on_grid(t + h);
+  t = on_grid(t);
+  const double tol = time_tolerance(t_end);
   for (int guard = 0; guard < 4; ++guard) {  // at most two samples fit in one internal step
     const double tk = sample_origin + static_cast<double>(next_sample) * Tc;
-    if (!(tk < t + h - tol)) break;
+    if (!(tk < t_end - tol)) break;
     command(tk + Tc, Tc);
     ++next_sample;
   }
@@ -211,9 +213,23 @@ std::string FlightController::step(double t, double h) {
     for (double p : piezo)
       if (!std::isfinite(p)) return "actuator state is no longer finite";
   }
-  now = t + h;
+  now = t_end;
   update_outputs();
   return {};
+}
+
+double FlightController::time_tolerance(double t) const {
+  // the runner's tolerance on communication points, kept well inside one control period
+  return std::min(kStepTolerance * std::max(1.0, std::fabs(t)), 1e-3 * control_period);
+}
+
+double FlightController::on_grid(double t) const {
+  // An importer's time, accumulated or computed, that lies within rounding of a sample
+  // instant is that instant: the drive phase cos(w t) then does not carry the importer's
+  // rounding (an accumulated t is off by ~1e-13 s after 1e5 steps, 1e-10 of the stroke).
+  const double k = std::nearbyint((t - sample_origin) / control_period);
+  const double tk = sample_origin + k * control_period;
+  return std::fabs(tk - t) <= time_tolerance(t) ? tk : t;
 }
 
 void FlightController::update_outputs() {

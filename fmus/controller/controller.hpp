@@ -87,6 +87,8 @@ struct FlightController {
  private:
   void command(double t_cmd, double h, bool feedback = true);
   double wriggle_envelope(double t) const;
+  double time_tolerance(double t) const;
+  double on_grid(double t) const;
   void design_notch(double h);
   double filter(int k, double x);
 };
