@@ -29,8 +29,19 @@ demo: install
 	$(BIN)/wriggle kinematic --out $(OUT)/kinematic
 	$(BIN)/wriggle wingbeat --out $(OUT)/wingbeat
 
-test: install
-	$(BIN)/python -m pytest
+# fmusim, the Modelica Association's reference FMU simulator, is the independent importer of
+# the cross-tool tests; it is built from the sources vendored in ../shared (Debian's zlib,
+# libxml2, minizip and SUNDIALS headers are installed by its script if missing). Where there is
+# no ../shared, the tests that need it skip and say so.
+FMUSIM_SCRIPT ?= ../shared/tools/fmusim/build.sh
+FMUSIM := build/fmusim/fmusim
+
+$(FMUSIM):
+	@if [ -f $(FMUSIM_SCRIPT) ]; then bash $(FMUSIM_SCRIPT) $(FMUSIM) > /dev/null; \
+	else echo "note: $(FMUSIM_SCRIPT) not found: the fmusim cross-checks will skip"; fi
+
+test: install $(FMUSIM)
+	@if [ -x $(FMUSIM) ]; then $(BIN)/python -m pytest; else WRIGGLE_ALLOW_NO_FMUSIM=1 $(BIN)/python -m pytest; fi
 
 # The models and the FMI glue under AddressSanitizer + UndefinedBehaviorSanitizer (a fuzz corpus
 # of FMI call sequences per FMU and a full flight), then under valgrind (tests/sanitize/README.md).

@@ -1,5 +1,5 @@
 """The orchestrator (python/orchestrator): shipped systems from Python and the CLI, SSP round
-trips, swapping, the algebraic-loop check, cross-tool agreement with libcosim and fmpy, and a
+trips, swapping, the algebraic-loop check, and a
 corpus of bad input that must each give a one-line error and a non-zero exit."""
 import math
 import subprocess
@@ -11,7 +11,6 @@ import pytest
 
 import wriggle
 from wriggle.orchestrator import SHIPPED, System, SystemError, load, run, shipped, write_ssd, write_ssp
-from wriggle.orchestrator import crosscheck as cc
 from wriggle.orchestrator.master import execution_order
 
 DEG = math.pi / 180
@@ -172,43 +171,6 @@ def test_execution_order_puts_feedthrough_after_its_source():
 
 
 # ---------------------------------------------------------------- cross-tool validation
-
-@pytest.fixture(scope="module")
-def flight():
-    return shipped("flight")
-
-
-def test_libcosim_matches_the_jacobi_run(flight):
-    """0.5 s of flight (quasi-steady wings, piezo): every connected signal within 1e-9 relative
-    (measured: 1e-13; the two masters differ only in how they represent time, integer
-    nanoseconds in libcosim)."""
-    rows = cc.against_libcosim(flight, stop_time=0.5)
-    assert len(rows) == len(cc.connected_outputs(flight)) == 33  # 15 kinematic, 6 loads, 12 body
-    bad = [r for r in rows if not cc.agrees(r, 1e-9)]
-    assert not bad, bad
-
-
-@pytest.mark.skipif(not cc.ecos_available(), reason="ecospy not importable (it needs Debian's libtbb12)")
-def test_ecos_matches_the_jacobi_run(flight):
-    """Ecos as a third engine on the same SSP: within 1e-9 (measured: 4e-11)."""
-    rows = cc.against_ecos(flight, stop_time=0.5)
-    bad = [r for r in rows if not cc.agrees(r, 1e-9)]
-    assert not bad, bad
-
-
-def test_each_component_replayed_under_fmpy_matches(flight):
-    rows = cc.replay(flight, stop_time=0.5)
-    bad = [r for r in rows if not cc.agrees(r, 1e-12)]
-    assert not bad, bad
-    assert len(rows) == sum(1 for c in flight.components.values() for v in c.md.modelVariables
-                            if v.causality == "output" and v.type == "Real")
-
-
-def test_crosscheck_command(tmp_path):
-    p = cli("crosscheck", "stroke-averaged", "--duration", "0.05")
-    assert p.returncode == 0, p.stdout + p.stderr
-    assert "agreement: yes" in p.stdout
-
 
 # ---------------------------------------------------------------- bad input
 

@@ -235,7 +235,12 @@ class Runner {
     if (n < 1) n = 1;
     if (n > 100000000L)
       return "communication step " + detail::format_value(h) + " s would need more than 1e8 internal steps";
-    const double sub = h / static_cast<double>(n);
+    // An internal step within rounding of the limit is the limit, exactly: a model then takes
+    // bit-identical steps whether the importer passes h, (k+1) h - k h or an accumulated
+    // difference, and a replay of an open-loop unstable component (the body without its
+    // controller) does not amplify ulps of h into visible differences.
+    double sub = h / static_cast<double>(n);
+    if (std::fabs(sub - hmax) <= kStepTolerance * hmax) sub = hmax;
     s_.model.begin_step(t, h);
     for (long i = 0; i < n; ++i) {
       if (auto e = s_.model.step(t + static_cast<double>(i) * sub, sub); !e.empty())

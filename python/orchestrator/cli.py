@@ -211,27 +211,31 @@ def cmd_crosscheck(args):
 
     system = _apply_options(resolve(args.system), args)
     system.check()
-    ok = True
-    rows = cc.against_libcosim(system, stop_time=args.duration, step=args.step)
-    text, worst = cc.report(rows, f"{system.name}: this master (Jacobi) against libcosim on the exported SSP, "
-                                  f"{args.duration:g} s")
-    print(text)
-    ok &= all(cc.agrees(r, 1e-9) for r in rows)
-    if cc.ecos_available():
-        rows = cc.against_ecos(system, stop_time=args.duration, step=args.step)
-        text, worst = cc.report(rows, f"\n{system.name}: this master (Jacobi) against Ecos on the exported SSP, "
-                                      f"{args.duration:g} s")
-        print(text)
-        ok &= all(cc.agrees(r, 1e-9) for r in rows)
+    stop = system.stop_time if args.stop_time is None else args.stop_time
+    print(f"crosscheck of {system.name} over t = {system.start_time:g} .. {stop:g} s, step {args.step or system.step:g} s"
+          + ("" if args.stop_time is not None else " (its default experiment)"))
+    engines = [e.strip() for e in args.engines.split(",") if e.strip()]
+    unknown = [e for e in engines if e not in ("libcosim", "ecos", "fmusim")]
+    if unknown:
+        raise SystemError(f"--engines: unknown engine(s) {', '.join(unknown)}; choose from libcosim, ecos, fmusim")
+    try:
+        results = cc.crosscheck(system, stop_time=stop, step=args.step, engines=engines,
+                                progress=lambda msg: print(f"  {msg}", file=sys.stderr, flush=True))
+    except cc.CrosscheckError as exc:
+        raise SystemError(str(exc)) from None
+    for c in results:
+        print()
+        print(c.report(all_rows=args.all))
+    refused = [c for c in results if c.refusal]
+    bad = [c for c in results if not c.refusal and not c.agrees]
+    print()
+    if refused:
+        print(f"agreement: NOT SHOWN ({len(refused)} comparison(s) cannot support it: {refused[0].refusal})")
+    elif bad:
+        print(f"agreement: NO ({', '.join(c.engine for c in bad)})")
     else:
-        print("\nEcos: not available (pip install ecospy; it needs Debian's libtbb12)")
-    rows = cc.replay(system, stop_time=args.duration, step=args.step)
-    text, worst = cc.report(rows, f"\n{system.name}: each component alone under fmpy.simulate_fmu with its recorded "
-                                  f"inputs, {args.duration:g} s")
-    print(text)
-    ok &= all(cc.agrees(r, 1e-12) for r in rows)
-    print("\nagreement: " + ("yes (libcosim and Ecos within 1e-9, replay within 1e-12)" if ok else "NO"))
-    return 0 if ok else 1
+        print(f"agreement: yes, {len(results)} comparisons, every signal within {cc.RTOL:g} of its range")
+    return 0 if not refused and not bad else 1
 
 
 def cmd_sweep(args):
@@ -366,9 +370,12 @@ def add_commands(sub):
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_study)
 
-    p = sub.add_parser("crosscheck", help="compare this master with libcosim and with per-FMU fmpy replays")
+    p = sub.add_parser("crosscheck", help="compare this master with libcosim, Ecos and per-FMU fmusim replays over "
+                                          "the whole experiment")
     p.add_argument("system")
     system_options(p)
-    p.add_argument("--duration", type=float, default=0.5, help="simulated seconds (default: %(default)s)")
+    p.add_argument("--stop-time", type=float, help="s (default: the system's, the whole default experiment)")
     p.add_argument("--step", type=float, default=None, help="communication step (default: the system's)")
+    p.add_argument("--engines", default="libcosim,ecos,fmusim", help="comma-separated (default: %(default)s)")
+    p.add_argument("--all", action="store_true", help="list every signal, not only the farthest")
     p.set_defaults(func=cmd_crosscheck)

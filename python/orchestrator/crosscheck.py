@@ -1,25 +1,50 @@
-"""Cross-tool validation of a system:
+"""Cross-tool validation of a system over its whole default experiment.
 
 1. libcosim (the Open Simulation Platform's engine) runs the SSP this project exports, with
    the same step; this master runs it with the Jacobi scheme, which is libcosim's. Every
    connected output is compared at every step. Ecos (ecospy), where it loads, likewise; it
    reads values after the exchange, so this master records them there for the comparison.
-2. Each component alone under ``fmpy.simulate_fmu``, driven by the inputs recorded in this
-   master's Jacobi run, must reproduce its recorded outputs. (Jacobi records the outputs after
-   each step, before the new inputs reach them, which is when simulate_fmu samples too; for a
-   component with direct feedthrough the two conventions differ by one step.)
+2. Each component alone under fmusim, the Modelica Association's reference FMU simulator
+   (built from the vendored sources by ``../shared/tools/fmusim/build.sh``), driven by the
+   inputs recorded in this master's Jacobi run, must reproduce its recorded outputs. (Jacobi
+   records a step's outputs before the new inputs reach them, which is when fmusim samples.)
 
-Both give max absolute and relative differences per component."""
+Agreement means every compared signal within ``RTOL`` = 1e-9 of its range over the window.
+Why 1e-9: the engines run the same binaries on the same time grid; what may differ is how
+each computes t and h (integer nanoseconds in libcosim, t0 + k h in fmusim, accumulated in
+Ecos), which the FMUs absorb to within ~1e-16 relative per step (tests/test_time_grid.py).
+Over 1e4-1e5 steps of a stable run that stays below 1e-12; any modelling or coupling
+difference (a one-step delay of a 10 Hz signal is 6e-3 of its range) is far above 1e-9.
+
+A comparison is evidence only if it looks where the effect is: the window must reach past
+the wriggle's start, and the compared signals must vary in it. ``Comparison.refusal`` says
+why a window cannot support a claim of agreement; such a comparison never "agrees".
+
+A replayed component that is unstable on its own (the rigid body hovers only under the
+controller's feedback) amplifies differences of one ulp exponentially; the report gives the
+difference at each quarter of the window, so such growth is seen as growth, not as
+disagreement of the tools, and the tolerance is not widened for it."""
 from __future__ import annotations
 
 import math
+import os
+import shutil
+import subprocess
 import tempfile
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .master import run
 from .ssp import write_ssp
+
+RTOL = 1e-9
+NOISE = 1e-15  # absolute: differences this small are rounding of quantities that are zero exactly
+
+
+class CrosscheckError(RuntimeError):
+    """A reference tool is missing or failed."""
 
 
 def connected_outputs(system):
@@ -32,16 +57,129 @@ def connected_outputs(system):
     return out
 
 
+def _parameter(system, key, default=None):
+    inst, _, var = key.partition(".")
+    if inst not in system.components:
+        return default
+    if var in system.parameters.get(inst, {}):
+        return float(system.parameters[inst][var])
+    v = system.components[inst].variables.get(var)
+    return float(v.start) if v is not None and v.start is not None else default
+
+
+def wriggle_window(system, stop_time):
+    """(start, stop) of the wriggle within [start_time, stop_time], or None if the system has
+    no wriggle generator (no controller)."""
+    start = _parameter(system, "controller.wriggle_start_time")
+    if start is None:
+        return None
+    stop = _parameter(system, "controller.wriggle_stop_time", math.inf)
+    return max(start, system.start_time), min(stop, stop_time)
+
+
+@dataclass
+class Comparison:
+    """One engine's run against this master's, signal by signal."""
+    engine: str
+    window: tuple
+    time: np.ndarray = field(repr=False)
+    columns: list = field(default_factory=list)
+    ours: np.ndarray = field(default=None, repr=False)
+    theirs: np.ndarray = field(default=None, repr=False)
+    refusal: str = None
+    wriggle: tuple = None
+
+    def __post_init__(self):
+        d = np.abs(self.ours - self.theirs)
+        self.max_abs = d.max(axis=0) if len(d) else np.zeros(len(self.columns))
+        self.span = (self.theirs.max(axis=0) - self.theirs.min(axis=0)) if len(d) else np.zeros(len(self.columns))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            self.rel = np.where(self.span > 0, self.max_abs / np.where(self.span > 0, self.span, 1), 0.0)
+        self.rel = np.where((self.span == 0) & (self.max_abs > NOISE), np.inf, self.rel)
+        self.ok = (self.max_abs <= NOISE) | (self.rel <= RTOL)
+        if self.refusal is None:
+            self.refusal = self._refusal()
+
+    def _refusal(self):
+        if not len(self.time):
+            return "nothing was compared"
+        varying = self.span > 0
+        if not varying.any():
+            return "every compared signal is constant over the window"
+        if self.wriggle is not None:
+            w0, w1 = self.wriggle
+            if self.window[1] <= w0:
+                return (f"the window {self.window[0]:g} .. {self.window[1]:g} s ends before the wriggle starts at "
+                        f"{w0:g} s")
+            k = (self.time >= w0) & (self.time <= w1)
+            moving = [c for j, c in enumerate(self.columns)
+                      if c.split(".")[-1] in ("roll", "pitch", "yaw") and k.any() and np.ptp(self.theirs[k, j]) > 0]
+            if any(c.split(".")[-1] in ("roll", "pitch", "yaw") for c in self.columns) and not moving:
+                return "the body's roll, pitch and yaw are constant during the wriggle"
+        return None
+
+    @property
+    def agrees(self):
+        return self.refusal is None and bool(self.ok.all())
+
+    @property
+    def worst(self):
+        rel = np.where(self.max_abs > NOISE, self.rel, 0.0)
+        return float(rel.max()) if len(rel) else 0.0
+
+    def growth(self, parts=4):
+        """(t, largest relative difference up to t) at each of `parts` equal parts of the window."""
+        out = []
+        n = len(self.time)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = np.abs(self.ours - self.theirs) / np.where(self.span > 0, self.span, np.inf)
+        for q in range(1, parts + 1):
+            m = max(1, (n * q) // parts)
+            out.append((float(self.time[m - 1]), float(np.max(rel[:m])) if rel.size else 0.0))
+        return out
+
+    def report(self, all_rows=False):
+        lines = [f"{self.engine}, t = {self.window[0]:g} .. {self.window[1]:g} s, {len(self.time)} points",
+                 f"  {'signal':34s} {'range':>11s} {'max abs diff':>13s} {'/ range':>10s}"]
+        order = np.argsort(-np.where(self.max_abs > NOISE, self.rel, 0.0))
+        shown = order if all_rows else order[:8]
+        for j in shown:
+            mark = "" if self.ok[j] else "   <-- beyond 1e-9"
+            if self.span[j] == 0:
+                mark += "   (constant)"
+            lines.append(f"  {self.columns[j]:34s} {self.span[j]:11.3e} {self.max_abs[j]:13.3e} {self.rel[j]:10.2e}{mark}")
+        if not all_rows and len(order) > len(shown):
+            lines.append(f"  ... {len(order) - len(shown)} more signals, each closer")
+        varying = int(np.count_nonzero(self.span > 0))
+        lines.append(f"  {varying} of {len(self.columns)} signals vary over the window")
+        lines.append("  largest difference / range up to t: " +
+                     ", ".join(f"{t:g} s: {r:.1e}" for t, r in self.growth()))
+        if self.refusal:
+            lines.append(f"  NOT EVIDENCE: {self.refusal}")
+        else:
+            lines.append(f"  {'agrees' if self.agrees else 'DISAGREES'}: largest difference {self.worst:.2e} of a "
+                         f"signal's range (tolerance {RTOL:g})")
+        return "\n".join(lines)
+
+
+def _ours(system, stop_time, step, variables, record="transferred"):
+    res = run(system, stop_time=stop_time, step=step, algorithm="jacobi", variables=variables, progress=False,
+              summary=False, record=record)
+    if not res.completed:
+        raise CrosscheckError(f"this master's run failed: {res.error}")
+    return res
+
+
 def run_libcosim(system, stop_time, step, variables):
-    """Rows at t = step, 2 step, ..., of the variables, as libcosim's last-value observer sees
-    them after each step."""
+    """Rows at t = t0 + step, t0 + 2 step, ... of the variables, as libcosim's last-value
+    observer sees them after each step."""
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
 
     log_output_level(CosimLogLevel.ERROR)
     with tempfile.TemporaryDirectory() as tmp:
-        ssp = write_ssp(system, Path(tmp) / f"{system.name}.ssp")
+        ssp = write_ssp(system, Path(tmp) / "system.ssp")
         ex = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(step * 1e9)))
         obs = CosimObserver.create_last_value()
         ex.add_observer(obs)
@@ -53,69 +191,54 @@ def run_libcosim(system, stop_time, step, variables):
             groups.setdefault(inst, ([], []))
             groups[inst][0].append(j)
             groups[inst][1].append(refs[inst][var])
-        n = int(round(stop_time / step))
+        n = int(round((stop_time - system.start_time) / step))
         out = np.empty((n, len(variables)))
         for k in range(n):
-            ex.step()
+            if not ex.step():
+                raise CrosscheckError(f"libcosim failed at step {k + 1}")
             for inst, (cols, vrs) in groups.items():
                 out[k, cols] = obs.last_real_values(index[inst], vrs)
         return out
 
 
-NOISE = 1e-15  # absolute: differences this small are rounding of quantities that are zero exactly
-
-
-def compare(a, b, columns):
-    """(signal, max abs diff, max abs diff / max |signal|) per column."""
-    rows = []
-    for j, name in enumerate(columns):
-        d = float(np.max(np.abs(a[:, j] - b[:, j]))) if len(a) else 0.0
-        scale = float(np.max(np.abs(b[:, j]))) if len(b) else 0.0
-        rows.append((name, d, d / scale if scale > 0 else 0.0))
-    return rows
-
-
-def agrees(row, rtol):
-    """A compared signal agrees if its difference is within rtol of its size, or is noise."""
-    name, d, rel = row
-    return d <= NOISE or rel <= rtol
-
-
-def against_libcosim(system, stop_time=0.5, step=None):
+def against_libcosim(system, stop_time=None, step=None):
     step = step or system.step
+    stop_time = system.stop_time if stop_time is None else stop_time
     cols = connected_outputs(system)
-    ours = run(system, stop_time=system.start_time + stop_time, step=step, algorithm="jacobi", variables=cols,
-               progress=False, summary=False)
+    ours = _ours(system, stop_time, step, cols)
     theirs = run_libcosim(system, stop_time, step, cols)
-    return compare(ours.data[1:], theirs, cols)
+    return Comparison("libcosim on the exported SSP (this master: Jacobi)", (system.start_time, stop_time),
+                      ours.time[1:], cols, ours.data[1:], theirs, wriggle=wriggle_window(system, stop_time))
 
 
 def run_ecos(system, stop_time, step, variables):
-    """Rows at t = step, 2 step, ... of the variables in Ecos (ecospy), which reads values after
+    """Rows at t = t0 + step, ... of the variables in Ecos (ecospy), which reads values after
     it has exchanged them."""
     from ecospy import EcosSimulation
 
     from .ssp import PARAMETER_SET
 
     with tempfile.TemporaryDirectory() as tmp:
-        ssp = write_ssp(system, Path(tmp) / f"{system.name}.ssp")
-        n = int(round(stop_time / step))
+        ssp = write_ssp(system, Path(tmp) / "system.ssp")
+        n = int(round((stop_time - system.start_time) / step))
         out = np.empty((n, len(variables)))
         ids = [v.replace(".", "::", 1) for v in variables]
         with EcosSimulation(ssp_path=str(ssp), step_size=step) as sim:
-            sim.init(parameter_set=PARAMETER_SET)
+            sim.init(start_time=system.start_time, parameter_set=PARAMETER_SET)
             for k in range(n):
                 sim.step()
                 out[k] = [sim.get_real(i) for i in ids]
         return out
 
 
-def against_ecos(system, stop_time=0.5, step=None):
+def against_ecos(system, stop_time=None, step=None):
     step = step or system.step
+    stop_time = system.stop_time if stop_time is None else stop_time
     cols = connected_outputs(system)
-    ours = run(system, stop_time=system.start_time + stop_time, step=step, algorithm="jacobi", variables=cols,
-               progress=False, summary=False, record="after-exchange")
-    return compare(ours.data[1:], run_ecos(system, stop_time, step, cols), cols)
+    ours = _ours(system, stop_time, step, cols, record="after-exchange")
+    return Comparison("Ecos on the exported SSP (this master: Jacobi, read after the exchange)",
+                      (system.start_time, stop_time), ours.time[1:], cols, ours.data[1:],
+                      run_ecos(system, stop_time, step, cols), wriggle=wriggle_window(system, stop_time))
 
 
 def ecos_available():
@@ -126,43 +249,127 @@ def ecos_available():
         return False
 
 
-def replay(system, stop_time=0.5, step=None):
-    """Each component under fmpy.simulate_fmu with its recorded inputs; (component.output,
-    max abs diff, max rel diff) rows."""
-    from fmpy import simulate_fmu
+# ---------------------------------------------------------------- fmusim
 
+def find_fmusim():
+    """The fmusim binary: $WRIGGLE_FMUSIM, build/fmusim/fmusim of the source tree, or fmusim on
+    PATH; None if there is none."""
+    env = os.environ.get("WRIGGLE_FMUSIM")
+    if env:
+        return env if Path(env).is_file() else None
+    here = Path(__file__).resolve()
+    for root in [Path.cwd(), *here.parents]:
+        p = root / "build" / "fmusim" / "fmusim"
+        if p.is_file():
+            return str(p)
+    return shutil.which("fmusim")
+
+
+def _value_text(v):
+    if isinstance(v, bool):
+        return "1" if v else "0"
+    if isinstance(v, int):
+        return str(v)
+    return repr(float(v))
+
+
+# fmusim looks up each input by a linear search from the first row at every step, so one run
+# over n steps costs O(n^2); the replay runs in chunks of this many steps, each continuing
+# from the previous one's serialized FMU state (fmusim's --initial/--final-fmu-state-file,
+# which exercises fmi2SerializeFMUstate and fmi2DeSerializeFMUstate in another importer too).
+CHUNK = 2000
+
+
+def _fmusim_chunk(fmusim, comp, tmp, tag, t_a, n, step, inputs, values, start_values, outs, state_in, state_out):
+    """One fmusim run of comp over n steps from t_a; returns its output rows after t_a."""
+    # the time column as fmusim computes its communication points, t_a + k h, so that every
+    # input is read at a row's time exactly (no interpolation between rows)
+    times = t_a + np.arange(n + 1, dtype=np.float64) * step
+    out_csv = Path(tmp) / f"{tag}_out.csv"
+    cmd = [fmusim, "--interface-type", "cs", "--start-time", repr(t_a), "--stop-time", repr(float(times[-1])),
+           "--output-interval", repr(step), "--output-file", str(out_csv), "--final-fmu-state-file", str(state_out)]
+    if inputs:
+        path = Path(tmp) / f"{tag}_in.csv"
+        np.savetxt(path, np.column_stack([times, values]), fmt="%.17g", delimiter=",", comments="",
+                   header=",".join(["time"] + inputs))
+        cmd += ["--input-file", str(path)]
+    if state_in is None:
+        for name, value in start_values.items():
+            cmd += ["--start-value", name, _value_text(value)]
+    else:  # parameters are in the state; fixed parameters cannot be set after initialization
+        cmd += ["--initial-fmu-state-file", str(state_in)]
+    for o in outs:
+        cmd += ["--output-variable", o]
+    cmd.append(str(comp.fmu))
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode != 0:
+        msg = (p.stderr or p.stdout).strip().splitlines()
+        raise CrosscheckError(f"fmusim failed on {comp.name} from t = {t_a:g} s: {msg[-1] if msg else p.returncode}")
+    with open(out_csv) as f:
+        header = [h.strip().strip('"') for h in f.readline().split(",")]
+    rows = np.loadtxt(out_csv, delimiter=",", skiprows=1, ndmin=2)
+    if len(rows) != n + 1:
+        raise CrosscheckError(f"fmusim gave {len(rows)} rows for {comp.name} from t = {t_a:g} s, expected {n + 1}")
+    return rows, header
+
+
+def replay_fmusim(system, stop_time=None, step=None, fmusim=None, chunk=CHUNK):
+    """Each component alone under fmusim with the inputs recorded in this master's Jacobi
+    run; one Comparison per component (its Real outputs)."""
+    fmusim = fmusim or find_fmusim()
+    if not fmusim:
+        raise CrosscheckError("fmusim not found: build it with ../shared/tools/fmusim/build.sh (writes "
+                              "build/fmusim/fmusim) or set WRIGGLE_FMUSIM")
     step = step or system.step
+    stop_time = system.stop_time if stop_time is None else stop_time
     everything = [f"{c.name}.{v.name}" for c in system.components.values() for v in c.md.modelVariables
                   if v.causality == "output" and v.type == "Real"]
-    res = run(system, stop_time=system.start_time + stop_time, step=step, variables=everything, progress=False,
-              summary=False, algorithm="jacobi")
-    rows = []
-    for comp in system.components.values():
-        ins = [k for k in system.connections if k.dst == comp.name]
-        names = [k.dst_var for k in ins]
-        dtype = [("time", np.float64)] + [(n, np.float64) for n in names]
-        signal = np.zeros(len(res.time), dtype=dtype)
-        signal["time"] = res.time
-        for k in ins:
-            signal[k.dst_var] = res[f"{k.src}.{k.src_var}"]
-        outs = [v.name for v in comp.md.modelVariables if v.causality == "output" and v.type == "Real"]
-        sim = simulate_fmu(str(comp.fmu), start_time=system.start_time, stop_time=system.start_time + stop_time,
-                           step_size=step, output_interval=step, input=signal if names else None,
-                           start_values=dict(system.parameters.get(comp.name, {})), output=outs,
-                           apply_default_start_values=False)
-        mine = np.column_stack([res[f"{comp.name}.{o}"] for o in outs])
-        theirs = np.column_stack([sim[o] for o in outs])
-        n = min(len(mine), len(theirs))
-        rows += compare(mine[:n], theirs[:n], [f"{comp.name}.{o}" for o in outs])
-    return rows
+    res = _ours(system, stop_time, step, everything)
+    n_total = len(res.time) - 1
+    out = []
+    with tempfile.TemporaryDirectory(prefix="wriggle-fmusim-") as tmp:
+        for comp in system.components.values():
+            ins = [k for k in system.connections if k.dst == comp.name]
+            outs = [v.name for v in comp.md.modelVariables if v.causality == "output" and v.type == "Real"]
+            u = np.column_stack([res[f"{k.src}.{k.src_var}"] for k in ins]) if ins else None
+            params = system.parameters.get(comp.name, {})
+            pieces, state, a = [], None, 0
+            while a < n_total:
+                n = min(chunk, n_total - a)
+                t_a = system.start_time + a * step
+                state_out = Path(tmp) / f"{comp.name}_{a}.state"
+                rows, header = _fmusim_chunk(fmusim, comp, tmp, f"{comp.name}_{a}", t_a, n, step,
+                                             [k.dst_var for k in ins], u[a:a + n + 1] if ins else None,
+                                             params, outs, state, state_out)
+                pieces.append(rows if a == 0 else rows[1:])
+                state, a = state_out, a + n
+            theirs = np.vstack(pieces)
+            if np.max(np.abs(theirs[:, 0] - res.time)) > 1e-9 * max(1.0, abs(stop_time)):
+                raise CrosscheckError(f"fmusim's time points for {comp.name} are not this master's")
+            cols = [f"{comp.name}.{o}" for o in outs]
+            mine = np.column_stack([res[c] for c in cols])
+            them = np.column_stack([theirs[:, header.index(o)] for o in outs])
+            out.append(Comparison(f"{comp.name} alone under fmusim, inputs as recorded",
+                                  (system.start_time, stop_time), res.time, cols, mine, them,
+                                  wriggle=wriggle_window(system, stop_time)))
+    return out
 
 
-def report(rows, title):
-    """A table; the largest relative difference ignores signals whose differences are noise."""
-    lines = [title, f"{'signal':34s} {'max abs diff':>14s} {'max rel diff':>14s}"]
-    for name, a, r in rows:
-        lines.append(f"{name:34s} {a:14.3e} {r:14.3e}" + ("   (noise)" if a <= NOISE and r > 0 else ""))
-    worst = max((r for _, a, r in rows if a > NOISE), default=0.0)
-    lines.append(f"{'largest relative difference':34s} {'':14s} {worst:14.3e}  (absolute differences <= "
-                 f"{NOISE:g} count as rounding noise)")
-    return "\n".join(lines), worst
+def crosscheck(system, stop_time=None, step=None, engines=("libcosim", "ecos", "fmusim"), progress=None):
+    """Every available engine against this master; a list of Comparisons. Ecos is skipped
+    (with a note through progress) where ecospy does not load."""
+    out = []
+    say = progress or (lambda msg: None)
+    if "libcosim" in engines:
+        say("libcosim ...")
+        out.append(against_libcosim(system, stop_time, step))
+    if "ecos" in engines:
+        if ecos_available():
+            say("Ecos ...")
+            out.append(against_ecos(system, stop_time, step))
+        else:
+            say("Ecos: not available (pip install ecospy; it needs Debian's libtbb12)")
+    if "fmusim" in engines:
+        say("fmusim, component by component ...")
+        out += replay_fmusim(system, stop_time, step)
+    return out
