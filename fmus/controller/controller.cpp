@@ -43,7 +43,7 @@ std::string FlightController::initialize() {
   next_sample = 0;
   // The outputs at the start are the command for the first step: open-loop signals only (no
   // output depends on the inputs), evaluated at the middle of the first control period.
-  command(t0 - 0.5 * control_period, control_period, false);
+  command(t0, control_period, false);  // acts over [t0, t0 + Tc], open-loop signals at t0 + Tc / 2
   now = t0;
   // the actuator starts in its periodic steady state for the initial drive
   for (int w = 0; w < 2; ++w) {
@@ -105,17 +105,18 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
   const double t_mid = t_cmd + 0.5 * h;
   const double tw = t_mid - wriggle_start_time;
   const double on = wriggle_envelope(t_mid);
+  const double delta = wriggle_phase + wriggle_phase_offset;
   double tx = 0.0, ty = 0.0, thrust = mass * g;
   roll_setpoint = pitch_setpoint = 0.0;
   if (mode == kTorque) {
-    tx = on * wriggle_torque_amplitude * std::sin(w_f * tw) - k_d * wx;
-    ty = on * wriggle_torque_amplitude * std::sin(w_f * tw + wriggle_phase) - k_d * wy;
+    tx = on * wriggle_roll_torque_scale * wriggle_torque_amplitude * std::sin(w_f * tw) - k_d * wx;
+    ty = on * wriggle_torque_amplitude * std::sin(w_f * tw + delta) - k_d * wy;
   } else if (mode == kFlapping) {
     tx = -k_d * wx;
     ty = -k_d * wy;
   } else if (!feedback) {  // the first command, before any measurement: setpoints, hover thrust
     roll_setpoint = on * wriggle_roll_amplitude * std::sin(w_f * tw);
-    pitch_setpoint = on * wriggle_pitch_amplitude * std::sin(w_f * tw + wriggle_phase);
+    pitch_setpoint = on * wriggle_pitch_amplitude * std::sin(w_f * tw + delta);
   } else {
     // outer loop: position error and velocity in the heading frame (yaw removed)
     const double cy = std::cos(yaw), sy = std::sin(yaw);
@@ -130,7 +131,7 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
     pitch_setpoint = clip(kp_position * ehx - kd_position * vhx, -attitude_limit, attitude_limit);
     roll_setpoint = clip(-(kp_position * ehy - kd_position * vhy), -attitude_limit, attitude_limit);
     roll_setpoint += on * wriggle_roll_amplitude * std::sin(w_f * tw);
-    pitch_setpoint += on * wriggle_pitch_amplitude * std::sin(w_f * tw + wriggle_phase);
+    pitch_setpoint += on * wriggle_pitch_amplitude * std::sin(w_f * tw + delta);
     // inner loop: PID on the Euler angles, D on the body rates
     const double er = r_m - roll_setpoint, ep = p_m - pitch_setpoint;
     tx = -(kp_attitude * er + roll_rate_gain_scale * kd_attitude * wx + ki_attitude * int_roll);

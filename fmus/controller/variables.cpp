@@ -97,6 +97,13 @@ const VariableTable<FlightController>& FlightController::variables() {
             .describe("flight mode: pitch setpoint oscillation amplitude (rad) [paper: 10 deg]"),
         real("wriggle_torque_amplitude", &M::wriggle_torque_amplitude).parameter(T).start(0.5e-6).range(0.0, 1.0).unit("N.m")
             .describe("torque mode: T0 of eq. (1) (N m) [paper: 0.5 uN m]"),
+        real("wriggle_roll_torque_scale", &M::wriggle_roll_torque_scale).parameter(T).start(1.0).range(0.0, 10.0)
+            .describe("torque mode: the roll torque amplitude is this times T0, the pitch amplitude T0 (Fig. 3c varies "
+                      "the roll rate amplitude against a fixed pitch one) [paper: 1]"),
+        real("wriggle_phase_offset", &M::wriggle_phase_offset).parameter(T).start(0.0).range(-3.2, 3.2).unit("rad")
+            .describe("added to wriggle_phase in the generator: a configuration's compensation of the phase its "
+                      "attitude loops add between the roll and pitch setpoints and the achieved angles, so that "
+                      "wriggle_phase = +-90 deg gives +-90 deg achieved [0; flight-test: measured, see flight.py]"),
         real("wriggle_start_time", &M::wriggle_start_time).parameter(T).start(0.0).range(0.0, 1e6).unit("s")
             .describe("wriggling starts at this time (s); phases are counted from it"),
         real("wriggle_stop_time", &M::wriggle_stop_time).parameter(T).start(1e6).range(0.0, 1e6).unit("s")

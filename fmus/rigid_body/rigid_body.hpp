@@ -34,6 +34,7 @@ struct RigidBody {
   double disturbance_time_constant;  // its correlation time (s)
   int disturbance_seed;           // its random seed
   double yaw_damping;             // stroke-averaged yaw damping of the flapping wings (N m s/rad)
+  double k_d;                     // feedback torque -k_d w added to the body, all axes (N m s/rad)
 
   // ---- inputs: applied at the CM, body frame
   double force_x, force_y, force_z;     // N

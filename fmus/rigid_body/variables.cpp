@@ -111,6 +111,10 @@ const VariableTable<RigidBody>& RigidBody::variables() {
           .describe("stroke-averaged yaw damping of the flapping wings (flapping counter-torque), torque -c w_z; "
                     "0 in the paper's model; the quasi-steady wings' value is in fmus/wing_aero/calibration.md "
                     "[est: python -m wriggle.calibrate]"),
+      real("k_d", &M::k_d).parameter().start(0.0).range(0.0, 1.0).unit("N.m.s/rad")
+          .describe("the paper's simulation feedback torque tau_c = -k_d w on all three axes, applied to the body "
+                    "(\"an additional feedback torque was added to the simulation\", Sec. V-B) [paper: 1.5e-7 in "
+                    "Fig. 8; 0 otherwise]"),
   };
   return table;
 }

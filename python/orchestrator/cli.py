@@ -34,12 +34,20 @@ def _apply_options(system, args):
         if dropped:
             print(f"note: {inst}: the new FMU lacks the parameters {', '.join(dropped)}; they were dropped",
                   file=sys.stderr)
-    for item in getattr(args, "set", None) or []:
+    for key, value in parse_settings(getattr(args, "set", None)):
+        system.set(key, value)
+    return system
+
+
+def parse_settings(items):
+    """--set items as [(key, value text)]."""
+    out = []
+    for item in items or []:
         key, sep, value = item.partition("=")
         if not sep:
             raise SystemError(f"--set {item!r}: expected <instance>.<variable>=<value>")
-        system.set(key.strip(), value.strip())
-    return system
+        out.append((key.strip(), value.strip()))
+    return out
 
 
 def _variables(args):
@@ -67,16 +75,10 @@ def cmd_run(args):
     res = run(system, csv=out, keep=False, progress=None if not args.quiet else False, **kw)
     print(f"{system.name}: {res.steps} steps of {args.step or system.step:g} s in {res.wall_time:.2f} s, "
           f"{res.rows} rows -> {out}")
-    s = res.summary
-    if "mean_yaw_rate" in s:
-        lo, hi = s["window"]
-        end = min(hi, args.stop_time if args.stop_time is not None else system.stop_time)
-        print(f"  mean yaw rate {s['mean_yaw_rate'] * DEG:.3f} deg/s over t = {lo:g} .. {end:g} s")
-    if "roll_amplitude" in s:
-        print(f"  roll / pitch amplitude at {s['wriggle_frequency']:g} Hz: {s['roll_amplitude'] * DEG:.3f} / "
-              f"{s['pitch_amplitude'] * DEG:.3f} deg")
-    if "max_position_drift" in s:
-        print(f"  largest distance from the start: {s['max_position_drift'] * 1e3:.3f} mm")
+    from .analysis import describe
+
+    for line in describe(res.summary):
+        print(f"  {line}")
     if not res.completed:
         print(f"wriggle: error: run stopped: {res.error}; {res.rows} rows up to there are in {out}", file=sys.stderr)
         if res.error.startswith("interrupted by SIGTERM"):

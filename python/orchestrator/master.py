@@ -224,6 +224,13 @@ class Master:
         self.record_after = record == "after-exchange"
         self.order = execution_order(system)
         self.variables = self._resolve_variables(variables)
+        # recorded at every communication point: the requested variables, then what the
+        # summary needs; rows reach the CSV every record_every points, the summary every point
+        from .analysis import SUMMARY_VARIABLES
+
+        self.columns = self.variables + [v for v in SUMMARY_VARIABLES if v not in self.variables
+                                         and v.partition(".")[0] in system.components
+                                         and v.partition(".")[2] in system.components[v.partition(".")[0]].variables]
         self.instances = {}
         self._tmp = None
 
@@ -271,10 +278,10 @@ class Master:
         # recording: one batched get per component
         self.rec = []
         for name in self.order:
-            idx = [j for j, key in enumerate(self.variables) if key.partition(".")[0] == name]
+            idx = [j for j, key in enumerate(self.columns) if key.partition(".")[0] == name]
             if idx:
                 comp = self.system.components[name]
-                vrs = [comp.variable(self.variables[j].partition(".")[2]).valueReference for j in idx]
+                vrs = [comp.variable(self.columns[j].partition(".")[2]).valueReference for j in idx]
                 n = len(vrs)
                 self.rec.append((self.instances[name], (ctypes.c_uint * n)(*vrs), n, (ctypes.c_double * n)(),
                                  np.array(idx)))
@@ -358,14 +365,16 @@ class Master:
         n = int(round((self.stop_time - t0) / h))
         if abs(t0 + n * h - self.stop_time) > 1e-9 * max(1.0, abs(self.stop_time)):
             raise SystemError(f"stop time {self.stop_time} is not a whole number of steps of {h} from {t0}")
+        from .analysis import Summary
+
         writer = _CsvWriter(csv, self.variables) if csv else None
-        stats = _Summary(self.system, self.variables, self.stop_time) if summary else None
-        buf = np.empty((block, 1 + len(self.variables)))
+        stats = Summary(self.system, self.columns, self.stop_time, h) if summary else None
+        buf = np.empty((block, 1 + len(self.columns)))
         kept, nb = [], 0
         rows = 0
         bar = _Progress(n - self.i0, progress)
         wall = _time.perf_counter()
-        error, completed, i, t = None, True, 0, t0
+        error, completed, i, t, i_first = None, True, 0, t0, self.i0
         if not self.instances:
             self.initialize()
         insts = [self.instances[name] for name in self.order]
@@ -379,15 +388,15 @@ class Master:
                 t = t0 + i * h
                 if not jacobi:
                     self._transfer()
-                if i % self.record_every == 0:  # the same rows whatever the start (grid-absolute)
-                    row = buf[nb]
-                    row[0] = t
-                    self._record(row[1:])
-                    nb += 1
-                    rows += 1
-                    if nb == block:
-                        self._flush(buf, nb, writer, stats, kept, keep)
-                        nb = 0
+                if nb == 0:
+                    i_first = i
+                row = buf[nb]
+                row[0] = t
+                self._record(row[1:])
+                nb += 1
+                if nb == block:
+                    rows += self._flush(buf, nb, i_first, writer, stats, kept, keep)
+                    nb = 0
                 if jacobi:
                     self._transfer()
                 if i == n:
@@ -411,7 +420,8 @@ class Master:
             who = culprit.name if culprit else "master"
             completed, error = False, f"{who} failed at t = {t:.6g} s: {detail}"
         finally:
-            self._flush(buf, nb, writer, stats, kept, keep)
+            if nb:
+                rows += self._flush(buf, nb, i_first, writer, stats, kept, keep)
             if writer:
                 writer.close()
             if bar:
@@ -433,9 +443,9 @@ class Master:
         i, rows, completed, error = self.i0, 0, True, None
         try:
             while i <= n:
-                i, nb, who, status, t_fail = self.schedule.run(t0, h, i, n, self.record_every, buf, 2048)
-                rows += nb
-                self._flush(buf, nb, writer, stats, kept, keep)
+                i_first = i
+                i, nb, who, status, t_fail = self.schedule.run(t0, h, i, n, 1, buf, 2048)
+                rows += self._flush(buf, nb, i_first, writer, stats, kept, keep)
                 if who >= 0:
                     inst = insts[who]
                     completed = False
@@ -455,16 +465,22 @@ class Master:
                 bar.done()
         return self._result(csv, rows, completed, error, wall, min(i, n), kept, keep, stats)
 
-    def _flush(self, buf, nb, writer, stats, kept, keep):
+    def _flush(self, buf, nb, i_first, writer, stats, kept, keep):
+        """Rows of communication points i_first .. i_first + nb - 1: all to the summary, every
+        record_every-th (grid-absolute, so the same rows whatever the start) with the requested
+        columns to the CSV and memory. Returns how many rows were written."""
         if nb == 0:
-            return
+            return 0
         block = buf[:nb]
-        if writer:
-            writer.write(block)
         if stats:
             stats.add(block)
-        if keep:
-            kept.append(block.copy())
+        first = (-i_first) % self.record_every
+        out = block[first::self.record_every, :1 + len(self.variables)]
+        if writer and len(out):
+            writer.write(out)
+        if keep and len(out):
+            kept.append(out.copy())
+        return len(out)
 
 
 def run(system, csv=None, keep=True, progress=None, summary=True, **kw):
@@ -493,63 +509,6 @@ class _CsvWriter:
 
     def close(self):
         self.f.close()
-
-
-class _Summary:
-    """Streaming statistics (memory independent of run length): mean yaw rate over the wriggle
-    window (least-squares slope), roll and pitch amplitudes at the wriggle frequency, largest
-    distance from the start."""
-
-    def __init__(self, system, columns, stop_time):
-        self.col = {c: j + 1 for j, c in enumerate(columns)}
-        p = system.parameters.get("controller", {})
-        c = system.components.get("controller")
-        default = {}
-        if c is not None:
-            default = {v.name: float(v.start) for v in c.md.modelVariables
-                       if v.name.startswith("wriggle_") and v.start is not None}
-        self.F = float(p.get("wriggle_frequency", default.get("wriggle_frequency", 0.0)))
-        start = float(p.get("wriggle_start_time", default.get("wriggle_start_time", system.start_time)))
-        stop = float(p.get("wriggle_stop_time", default.get("wriggle_stop_time", math.inf)))
-        self.t0 = start + min(1.0, 0.25 * max(0.0, min(stop, stop_time) - start))
-        self.t1 = stop
-        self.S = np.zeros(5)  # n, sum t, sum y, sum t^2, sum t y
-        self.H = {"rigid_body.roll": 0j, "rigid_body.pitch": 0j}
-        self.nH = 0
-        self.pos0, self.drift = None, 0.0
-
-    def add(self, block):
-        t = block[:, 0]
-        k = (t >= self.t0) & (t <= self.t1)
-        if "rigid_body.yaw" in self.col and k.any():
-            tk, y = t[k], block[k, self.col["rigid_body.yaw"]]
-            self.S += [len(tk), tk.sum(), y.sum(), (tk * tk).sum(), (tk * y).sum()]
-            if self.F > 0:
-                e = np.exp(-2j * math.pi * self.F * tk)
-                for name in self.H:
-                    if name in self.col:
-                        self.H[name] += np.sum(block[k, self.col[name]] * e)
-                self.nH += len(tk)
-        pos = [self.col.get(f"rigid_body.pos_{a}") for a in "xyz"]
-        if all(pos):
-            P = block[:, pos]
-            if self.pos0 is None:
-                self.pos0 = P[0].copy()
-            self.drift = max(self.drift, float(np.max(np.linalg.norm(P - self.pos0, axis=1))))
-
-    def result(self):
-        out = {}
-        n, st, sy, stt, sty = self.S
-        if n >= 2 and n * stt - st * st > 0:
-            out["mean_yaw_rate"] = (n * sty - st * sy) / (n * stt - st * st)
-            out["window"] = (self.t0, self.t1)
-        if self.nH:
-            for name, acc in self.H.items():
-                out[name.split(".")[1] + "_amplitude"] = 2 * abs(acc) / self.nH
-            out["wriggle_frequency"] = self.F
-        if self.pos0 is not None:
-            out["max_position_drift"] = self.drift
-        return out
 
 
 class _Progress:

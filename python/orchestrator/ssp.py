@@ -18,7 +18,9 @@ NS = {
     "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
     "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
     "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+    "wr": "urn:wriggle:ssp:1",
 }
+WRIGGLE_TYPE = "org.wriggle.derived"  # annotation: the system's derivation rules, by name
 for prefix, uri in NS.items():
     ET.register_namespace(prefix, uri)
 OSP_TYPE = "com.opensimulationplatform"
@@ -111,6 +113,12 @@ def read_ssd(path):
                 s.set(f"{name}.{p.get('name')}", value_el.get("value"))
     for c in system_el.findall("ssd:Connections/ssd:Connection", NS):
         s.connect(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+    for ann in system_el.findall("ssd:Annotations/ssc:Annotation", NS):
+        if ann.get("type") != WRIGGLE_TYPE:
+            continue
+        s.pinned = {p.get("key") for p in ann.findall("wr:Pinned", NS) if p.get("key")}
+        for d in ann.findall("wr:Derivation", NS):
+            s.add_derivation(d.get("name"))
     return s
 
 
@@ -149,6 +157,15 @@ def _ssd_tree(system, source_of):
     for k in system.connections:
         ET.SubElement(cons, _q("ssd", "Connection"), {"startElement": k.src, "startConnector": k.src_var,
                                                       "endElement": k.dst, "endConnector": k.dst_var})
+    if system.derived:
+        # the values are written computed (above); the rules travel by name so that this project's
+        # tools recompute them when a source is set (other tools ignore the annotation)
+        ann = ET.SubElement(ET.SubElement(sys_el, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
+                            {"type": WRIGGLE_TYPE})
+        for name in system.derived:
+            ET.SubElement(ann, _q("wr", "Derivation"), {"name": name})
+        for key in sorted(system.pinned):
+            ET.SubElement(ann, _q("wr", "Pinned"), {"key": key})
     de = ET.SubElement(root, _q("ssd", "DefaultExperiment"),
                        {"startTime": repr(float(system.start_time)), "stopTime": repr(float(system.stop_time))})
     ann = ET.SubElement(ET.SubElement(de, _q("ssd", "Annotations")), _q("ssc", "Annotation"), {"type": OSP_TYPE})

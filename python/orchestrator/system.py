@@ -75,6 +75,8 @@ class System:
     stop_time: float = 1.0
     step: float = 1e-4
     description: str = ""
+    derived: list = field(default_factory=list)       # names of DERIVATIONS that apply to this system
+    pinned: set = field(default_factory=set)          # derived targets the user set explicitly
 
     # ---- building
     def add(self, name, fmu):
@@ -105,8 +107,10 @@ class System:
             self.connect(src, n, dst, n)
         return self
 
-    def set(self, key, value):
-        """Set a start value or parameter: set("controller.wriggle_frequency", 10)."""
+    def set(self, key, value, _derived=False):
+        """Set a start value or parameter: set("controller.wriggle_frequency", 10). Values the
+        system derives from this one (its ``derived`` rules) follow; a derived value set here
+        directly is pinned: the rules leave it as set."""
         inst, _, var = key.partition(".")
         if not var:
             raise SystemError(f"{key!r}: expected <instance>.<variable>")
@@ -115,7 +119,41 @@ class System:
         if v.causality not in ("parameter", "input") or v.variability == "constant":
             raise SystemError(f"{key}: a {v.causality} cannot be set; settable are parameters and inputs")
         self.parameters[inst][var] = coerce(v, value, key)
+        if not _derived:
+            if any(key in DERIVATIONS[d].targets for d in self.derived):
+                self.pinned.add(key)
+            self.derive(changed=key)
         return self
+
+    def value(self, key):
+        """The value a parameter will have: as set, else the FMU's start value."""
+        inst, _, var = key.partition(".")
+        if var in self.parameters.get(inst, {}):
+            return self.parameters[inst][var]
+        v = self.component(inst).variable(var)
+        return float(v.start) if v.type == "Real" else int(float(v.start))
+
+    def add_derivation(self, name):
+        if name not in DERIVATIONS:
+            raise SystemError(f"unknown derivation {name!r}; known: {', '.join(DERIVATIONS)}")
+        if name not in self.derived:
+            self.derived.append(name)
+        self.derive()
+        return self
+
+    def derive(self, changed=None):
+        """Recomputes the derived values (all, or those that depend on ``changed``)."""
+        for name in self.derived:
+            d = DERIVATIONS[name]
+            if changed is not None and changed not in d.sources:
+                continue
+            if not all(k.partition(".")[0] in self.components and
+                       k.partition(".")[2] in self.components[k.partition(".")[0]].variables
+                       for k in d.sources + d.targets):
+                continue  # the rule does not apply to these models (e.g. a swapped wing model)
+            for key, value in d.compute(self.value).items():
+                if key not in self.pinned:
+                    self.set(key, value, _derived=True)
 
     def swap(self, name, fmu):
         """Replace a component's FMU, keeping its connections and parameters."""
@@ -137,6 +175,7 @@ class System:
             if name in (k.src, k.dst):
                 self.check_connection(k)
         del old
+        self.derive()
         return dropped
 
     # ---- checks
@@ -220,6 +259,50 @@ def _first_paragraph(doc):
     return " ".join(doc.split("\n\n")[0].split())
 
 
+@dataclass(frozen=True)
+class Derivation:
+    """Parameters a system computes from others, so that they follow when a user sets the
+    source (``--set``, a sweep, the API). The rule is stored by name in the SSPs this project
+    writes and re-applied when they are read; other tools get the values computed for the
+    configuration exported."""
+    name: str
+    sources: tuple
+    targets: tuple
+    compute: object  # callable(value) -> {target: value}; value(key) reads the system
+    doc: str = ""
+
+
+def _zero_mean_start(value):
+    """The kinematic wriggle's zero-mean solution for the controller's torque mode, eq. (1)
+    with tau = T0 [s sin(w t), sin(w t + delta)] on an isotropic body: w(0) = -[s T0 / (J1 w),
+    T0 cos(delta) / (J2 w)], pitch(0) = -T0 sin(delta) / (J2 w^2), so that rates and angles
+    oscillate about zero (Fig. 3) instead of drifting."""
+    F = float(value("controller.wriggle_frequency"))
+    w = 2 * math.pi * F
+    T0 = float(value("controller.wriggle_torque_amplitude"))
+    sc = float(value("controller.wriggle_roll_torque_scale"))
+    d = float(value("controller.wriggle_phase")) + float(value("controller.wriggle_phase_offset"))
+    J1, J2 = float(value("rigid_body.J1")), float(value("rigid_body.J2"))
+    if w <= 0:
+        return {}
+    return {"rigid_body.omega0_x": -sc * T0 / (J1 * w), "rigid_body.omega0_y": -T0 * math.cos(d) / (J2 * w),
+            "rigid_body.pitch0": -T0 * math.sin(d) / (J2 * w * w)}
+
+
+DERIVATIONS = {d.name: d for d in (
+    Derivation("zero-mean-wriggle-start",
+               ("controller.wriggle_frequency", "controller.wriggle_torque_amplitude",
+                "controller.wriggle_roll_torque_scale", "controller.wriggle_phase", "controller.wriggle_phase_offset",
+                "rigid_body.J1", "rigid_body.J2"),
+               ("rigid_body.omega0_x", "rigid_body.omega0_y", "rigid_body.pitch0"), _zero_mean_start,
+               _zero_mean_start.__doc__),
+    Derivation("wing-root-at-body", ("rigid_body.r_w_z",), ("wing_aero.root_z",),
+               lambda value: {"wing_aero.root_z": float(value("rigid_body.r_w_z"))},
+               "the wings' root height above the CM is the body's r_w_z (one geometry, two models; "
+               "skipped where the wing model has no root_z)"),
+)}
+
+
 def _three(name, aero, description):
     from wriggle import fmu_path
 
@@ -230,16 +313,19 @@ def _three(name, aero, description):
     s.connect_all("controller", "wing_aero", KINEMATICS)
     s.connect_all("wing_aero", "rigid_body", LOADS)
     s.connect_all("rigid_body", "controller", BODY_STATE)
+    s.add_derivation("wing-root-at-body")
     return s
 
 
 def kinematics():
     """Sec. II, Fig. 3: the kinematic model (isotropic inertia, no drag, no gravity) driven by the
-    torque of eq. (1) from the controller's torque mode, 1000 deg/s at F = 120 Hz, delta = 90 deg.
+    torque of eq. (1) from the controller's torque mode, 1000 deg/s at F = 120 Hz, delta = 90 deg,
+    0.5 s (60 cycles).
 
     Any isotropic J = j I makes w x (J w) vanish, so it is the paper's J = I model with the torque
     scaled by j; j = J1 of Table I keeps the torques physical. The body starts on the zero-mean
-    solution (w(0) = -W [1, cos delta], pitch(0) = -W/(2 pi F) sin delta)."""
+    solution (derived: rigid_body.omega0_x, omega0_y and pitch0 follow wriggle_frequency,
+    wriggle_phase, wriggle_torque_amplitude and wriggle_roll_torque_scale)."""
     from wriggle import fmu_path
 
     F, W, delta, j = 120.0, 1000 * DEG, 90 * DEG, 1.42e-9
@@ -252,47 +338,104 @@ def kinematics():
     for k, v in dict(mode=1, k_d=0.0, torque_limit=1e-3, wriggle_frequency=F, wriggle_phase=delta,
                      wriggle_torque_amplitude=j * W * 2 * math.pi * F).items():
         s.set(f"controller.{k}", v)
-    for k, v in dict(J1=j, J2=j, J3=j, b_w=0.0, g=0.0, omega0_x=-W, omega0_y=-W * math.cos(delta),
-                     pitch0=-W / (2 * math.pi * F) * math.sin(delta)).items():
+    for k, v in dict(J1=j, J2=j, J3=j, b_w=0.0, g=0.0).items():
         s.set(f"rigid_body.{k}", v)
+    s.add_derivation("zero-mean-wriggle-start")
+    return s
+
+
+def wingbeat():
+    """Sec. III, Figs. 5-6: the quasi-steady wings alone under the controller's flapping mode at
+    the hover amplitude (eq. (6) inverted for the weight), flat stroke; 12 wingbeats at 120 Hz
+    from rest (the passive pitch settles in about 9). Oval strokes: --set
+    controller.deviation_amplitude=<rad>."""
+    from wriggle import fmu_path
+
+    s = System("wingbeat", description=_first_paragraph(wingbeat.__doc__), stop_time=0.1)
+    s.add("controller", fmu_path("FlightController"))
+    s.add("wing_aero", fmu_path("WingAeroQuasiSteady"))
+    s.connect_all("controller", "wing_aero", KINEMATICS)
+    s.set("controller.mode", 2)
     return s
 
 
 def stroke_frequency():
     """Sec. IV-A, Fig. 7: wriggling at the flapping frequency, oval deviation 15 deg, quasi-steady
-    wings, damping -k_d w through the kinematics."""
+    wings, damping -k_d w through the kinematics, 3 s. As in the paper, the body is driven by the
+    wings' roll and pitch torques (the torques its Fig. 5 plots): the wings' yaw torque is not
+    connected, and yaw is damped by the wings' flapping counter-torque (rigid_body.yaw_damping,
+    the estimate of fmus/wing_aero/calibration.md; the paper's body has none and this model's
+    oval stroke adds a mean yaw torque of its own, which would otherwise run away)."""
+    from wriggle import _models
+
     s = _three("stroke-frequency", "WingAeroQuasiSteady", _first_paragraph(stroke_frequency.__doc__))
+    s.connections = [k for k in s.connections if not (k.src == "wing_aero" and k.src_var == "torque_z")]
     s.set("controller.mode", 2)
     s.set("controller.deviation_amplitude", 15 * DEG)
-    s.stop_time = 1.0
+    s.set("rigid_body.yaw_damping", _models.calibration["yaw_damping"])
+    s.stop_time = 3.0
     return s
 
 
 def stroke_averaged():
-    """Sec. IV-B, Fig. 8: stroke-averaged torques of eq. (1), T0 = 0.5 uN m at F = 10 Hz, with
-    damping -k_d w, through eq. (6)."""
+    """Sec. IV-B, Fig. 8: stroke-averaged torques of eq. (1), T0 = 0.5 uN m at F = 10 Hz, through
+    eq. (6), and the paper's simulation feedback torque tau_c = -k_d w, k_d = 1.5e-7 N m s/rad,
+    on all three axes of the body (rigid_body.k_d; the controller adds none), 3 s."""
     s = _three("stroke-averaged", "WingAeroStrokeAveraged", _first_paragraph(stroke_averaged.__doc__))
     s.set("controller.mode", 1)
+    s.set("controller.k_d", 0.0)
     s.set("controller.wriggle_frequency", 10.0)
     s.set("controller.wriggle_torque_amplitude", 0.5e-6)
-    s.stop_time = 1.0
+    s.set("rigid_body.k_d", 1.5e-7)
+    s.stop_time = 3.0
     return s
 
 
 def flight():
-    """Sec. V, Figs. 9-10: closed-loop flight, 10 deg roll and pitch setpoint oscillations at
-    10 Hz from 1 s to 4 s (right turn), quasi-steady wings and the piezo actuator model."""
-    s = _three("flight", "WingAeroQuasiSteady", _first_paragraph(flight.__doc__))
+    """Sec. V, Fig. 9 with the shipped defaults: closed-loop flight (Fuller 2014 gains), 10 deg
+    roll and pitch setpoint oscillations at 10 Hz from 1 s to 4 s, pitch leading by 90 deg
+    (right turn), stroke-averaged wings, ideal drive. Quasi-steady wings: --swap
+    wing_aero=WingAeroQuasiSteady.fmu --set controller.actuator=2 (the piezo model)."""
+    s = _three("flight", "WingAeroStrokeAveraged", _first_paragraph(flight.__doc__))
     s.set("controller.mode", 3)
-    s.set("controller.actuator", 2)
     s.set("controller.wriggle_start_time", 1.0)
     s.set("controller.wriggle_stop_time", 4.0)
     s.stop_time = 4.5
     return s
 
 
-SHIPPED = {"kinematics": kinematics, "stroke-frequency": stroke_frequency, "stroke-averaged": stroke_averaged,
-           "flight": flight}
+# The flight-test configuration's estimates (documented in flight_test()'s docstring).
+FLIGHT_TEST_KD_ATTITUDE = 7e-8       # N m s/rad
+FLIGHT_TEST_ROLL_RATE_SCALE = 0.43
+# Measured: the phase the two attitude loops add between the setpoints and the achieved
+# angles at 10 Hz in this configuration, undone (`wriggle flight` prints the achieved phase;
+# tests/test_experiments.py checks that the turns stay within 2 deg of +-90).
+FLIGHT_TEST_PHASE_OFFSET_RAD = -37.65 * DEG
+
+
+def flight_test():
+    """Sec. V, Figs. 9-10, the configuration standing in for the paper's flight tests: flight with
+    two documented estimates, the wings' flapping counter-torque as yaw damping
+    (rigid_body.yaw_damping, fmus/wing_aero/calibration.md; the paper's body has none) and
+    attitude rate gains lowered so that the loop has the robot's resonance near 10 Hz, roll more
+    than pitch (kd_attitude 7e-8 N m s/rad, roll_rate_gain_scale 0.43): 10 deg setpoints give
+    about 20 deg of roll and 10 of pitch. controller.wriggle_phase_offset compensates the phase
+    the two loops add at 10 Hz, so that wriggle_phase = +90 deg (right turn, the default) or
+    -90 deg (left) is achieved."""
+    from wriggle import _models
+
+    s = flight()
+    s.name = "flight-test"
+    s.description = _first_paragraph(flight_test.__doc__)
+    s.set("rigid_body.yaw_damping", _models.calibration["yaw_damping"])
+    s.set("controller.kd_attitude", FLIGHT_TEST_KD_ATTITUDE)
+    s.set("controller.roll_rate_gain_scale", FLIGHT_TEST_ROLL_RATE_SCALE)
+    s.set("controller.wriggle_phase_offset", FLIGHT_TEST_PHASE_OFFSET_RAD)
+    return s
+
+
+SHIPPED = {"kinematics": kinematics, "wingbeat": wingbeat, "stroke-frequency": stroke_frequency,
+           "stroke-averaged": stroke_averaged, "flight": flight, "flight-test": flight_test}
 
 
 def shipped(name):

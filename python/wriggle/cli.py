@@ -24,10 +24,10 @@ def _cmd_kinematic(args):
     from . import kinematic
 
     out = Path(args.out)
-    print(f"Kinematic wriggle study (paper Fig. 3) through the RigidBody FMU, {args.duration} s per run, "
-          f"0.1 ms steps")
+    print(f"Kinematic wriggle study (paper Fig. 3): the kinematics system through the FMI master, {args.duration} s "
+          f"per run, 0.1 ms steps")
     t0 = time.perf_counter()
-    rows = kinematic.study(out, duration=args.duration, engine=args.engine)
+    rows = kinematic.study(out, duration=args.duration)
     print()
     print(f"{'set':17s} {'case':9s} {'F':>5s} {'A_roll':>7s} {'A_pitch':>7s} {'delta':>6s} "
           f"{'yaw rate':>10s} {'2nd order':>10s} {'ratio':>7s}")
@@ -85,53 +85,60 @@ def _cmd_calibrate(args):
     return calibrate.main(["--source", args.source])
 
 
-def _flight_table(res, exact):
+def _flight_table(res):
     deg = 180 / math.pi
-    pred = "exact kin." if exact else "predicted"
-    print(f"{'turn':11s} {'yaw rate':>9s} {'roll amp':>9s} {'pitch amp':>9s} {'phase':>6s} {pred:>10s} "
-          f"{'omega_z':>8s} {'max pos err':>11s}")
-    print(f"{'':11s} {'(deg/s)':>9s} {'(deg)':>9s} {'(deg)':>9s} {'(deg)':>6s} {'(deg/s)':>10s} {'(deg/s)':>8s} "
-          f"{'(mm)':>11s}")
-    for label, s in res.items():
-        p = s["exact_predicted_yaw_rate"] if exact else s["predicted_yaw_rate"]
-        print(f"{label:11s} {s['mean_yaw_rate'] * deg:9.2f} {s['roll_amplitude'] * deg:9.2f} "
-              f"{s['pitch_amplitude'] * deg:9.2f} {s['phase'] * deg:6.1f} {p * deg:10.2f} "
-              f"{s['mean_omega_z'] * deg:8.2f} {s['max_position_error'] * 1e3:11.2f}"
-              + ("  lost control (over 0.1 m from the hover point)" if s["max_position_error"] > 0.1 else ""))
+    print(f"{'turn':11s} {'yaw rate':>9s} {'roll amp':>9s} {'pitch amp':>9s} {'phase':>6s} {'kinematic':>10s} "
+          f"{'ratio':>6s} {'max pos err':>11s}")
+    print(f"{'':11s} {'(deg/s)':>9s} {'(deg)':>9s} {'(deg)':>9s} {'(deg)':>6s} {'(deg/s)':>10s} {'':>6s} {'(mm)':>11s}")
+    from .flight import lost_control
+
+    for label, r in res.items():
+        s = r.summary
+        if "mean_yaw_rate" in s:
+            rate = f"{s['mean_yaw_rate'] * deg:9.2f}"
+            ratio = f"{s['mean_yaw_rate'] / s['predicted_yaw_rate']:6.3f}" if s.get("predicted_yaw_rate") else ""
+        else:
+            rate, ratio = f"{'spin-up':>9s}", ""
+        amps = (f"{s['roll_amplitude'] * deg:9.2f} {s['pitch_amplitude'] * deg:9.2f} {s['phase'] * deg:6.1f} "
+                f"{s['predicted_yaw_rate'] * deg:10.2f}") if "roll_amplitude" in s else f"{'':37s}"
+        line = f"{label:11s} {rate} {amps} {ratio:>6s} {s.get('max_position_error', math.nan) * 1e3:11.2f}"
+        if s.get("yaw_accelerating"):
+            line += (f"  yaw accelerating: {s['yaw_rate_start'] * deg:+.1f} -> {s['yaw_rate_end'] * deg:+.1f} deg/s, "
+                     f"no mean rate")
+        if lost_control(r):
+            line += "  lost control (over 0.1 m from the hover point)" if r.completed else f"  failed: {r.error}"
+        print(line)
 
 
 def _cmd_flight(args):
     from . import flight
+    from .orchestrator.cli import parse_settings
 
-    deg = 180 / math.pi
     out = Path(args.out)
-    print(f"Wriggle-steering flight: closed loop, {args.aero} aerodynamics, setpoints {args.amplitude:g} deg at "
-          f"{args.frequency:g} Hz from {args.start:g} s to {args.stop:g} s")
+    settings = parse_settings(args.set)
+    print(f"Wriggle-steering flight: closed loop through the FMI master, {args.aero} wings, setpoints "
+          f"{args.amplitude:g} deg at {args.frequency:g} Hz")
     t0 = time.perf_counter()
-    kw = dict(aero=args.aero, F=args.frequency, amplitude=args.amplitude / deg, start=args.start, stop=args.stop)
+    kw = dict(aero=args.aero, F=args.frequency, amplitude=args.amplitude * math.pi / 180, settings=settings)
+    configurations = ["flight-test", "defaults"] if args.configuration == "both" else [args.configuration]
+    if "flight-test" in configurations and args.aero != "stroke-averaged":
+        print("warning: the flight-test configuration was tuned with the stroke-averaged wings")
     wrote = []
-    if args.configuration is None:  # the flight-test tuning is for the stroke-averaged wings
-        args.configuration = "both" if args.aero == "stroke-averaged" else "fuller-2014"
-    if args.configuration in ("both", "flight-test") and args.aero != "stroke-averaged":
-        print("warning: the flight-test configuration was tuned with the stroke-averaged wings; with the "
-              "quasi-steady wings (ideal or piezo actuator) it loses control once the wriggle starts")
-    if args.configuration in ("both", "flight-test"):
-        print("\nflight-test configuration (flight.flight_test_parameters(): the wings' flapping counter-torque as "
-              "yaw damping,\nrate gains lowered for the robot's 10 Hz resonance, commanded phase set for 90 deg "
-              "achieved)")
-        turns = flight.flight_test(out, **kw)
-        _flight_table({label: s for label, (r, s) in turns.items()}, exact=True)
-        wrote += ["fig9_flight_test.png", "flight_test_left.csv", "flight_test_right.csv"]
-    if args.configuration in ("both", "fuller-2014"):
-        print("\nFuller-2014 gains, no yaw damping (the shipped defaults)")
-        res = flight.study(out, **kw)
-        _flight_table(res, exact=False)
-        wrote += ["fig9_flight.png", "flight_left.csv", "flight_right.csv"]
-    print("(yaw rate: least-squares slope from 1 s after the wriggle starts to its end; phase: pitch leads roll; "
-          "predicted: -(1/2) A_roll A_pitch 2 pi F sin(phase); exact kin.: the kinematic model, eq. (1), "
-          "integrated for the achieved amplitudes and phase; omega_z: mean body yaw rate, the inertial part "
-          "(J1 - J2) w_x w_y / J3 that the kinematic formula leaves out)")
+    window = None
+    for conf in configurations:
+        s = flight.system(conf, **kw)
+        print(f"\n{s.name}: {s.description}")
+        res = flight.turns(conf, out, **kw)
+        _flight_table(res)
+        window = next(iter(res.values())).summary.get("window")
+        stem = s.name.replace("-", "_")
+        wrote += [f"fig9_{stem}.png", f"{stem}_left.csv", f"{stem}_right.csv"]
+    if window:
+        print(f"(yaw rate: slope of yaw over t = {window[0]:g} .. {window[1]:g} s, whole wriggle cycles, reported when "
+              f"yaw grows linearly; phase: pitch leads roll; kinematic: eq. (4) with the achieved roll and pitch "
+              f"oscillations prescribed and omega_3 = 0; ratio: yaw rate / kinematic)")
     print("paper, flight tests: +131 deg/s left, -139 deg/s right, with about 20 deg roll and 10 deg pitch")
+    print(f"the same runs: wriggle run flight-test --set controller.wriggle_phase=-1.5708 (left), =1.5708 (right)")
     print(f"\nwrote {', '.join(f'{out}/{w}' for w in wrote)} ({time.perf_counter() - t0:.1f} s)")
     return 0
 
@@ -175,19 +182,17 @@ def main(argv=None):
     p.add_argument("--frequency", type=float, default=10.0, help="wriggle frequency F in Hz (default: %(default)s)")
     p.add_argument("--amplitude", type=float, default=10.0,
                    help="roll and pitch setpoint amplitude in deg (default: %(default)s)")
-    p.add_argument("--start", type=float, default=1.0, help="wriggle start time in s (default: %(default)s)")
-    p.add_argument("--stop", type=float, default=4.0, help="wriggle stop time in s (default: %(default)s)")
-    p.add_argument("--configuration", choices=["both", "flight-test", "fuller-2014"], default=None,
-                   help="flight-test: yaw damping and the resonant attitude loop standing in for the paper's robot "
-                        "(tuned for the stroke-averaged wings); fuller-2014: the shipped defaults (default: both "
-                        "with stroke-averaged wings, fuller-2014 with quasi-steady)")
+    p.add_argument("--configuration", choices=["both", "flight-test", "defaults"], default="both",
+                   help="flight-test: the shipped system flight-test (yaw damping and the resonant attitude loop "
+                        "standing in for the paper's robot); defaults: the shipped system flight (Fuller 2014 "
+                        "gains); default: both")
+    p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE",
+                   help="set a parameter of the system, as in wriggle run")
     p.set_defaults(func=_cmd_flight)
 
     p = sub.add_parser("kinematic", help="kinematic wriggle study (paper Sec. II, Fig. 3)")
     p.add_argument("--out", default="results/kinematic", help="output folder (default: %(default)s)")
     p.add_argument("--duration", type=float, default=0.5, help="simulated seconds per run (default: %(default)s)")
-    p.add_argument("--engine", choices=["fmu", "model"], default="fmu",
-                   help="fmu: the RigidBody FMU through fmpy; model: the same C++ class through wriggle._models")
     p.set_defaults(func=_cmd_kinematic)
 
     p = sub.add_parser("wingbeat", help="one wingbeat of flat and oval kinematics (paper Figs. 5-6)")

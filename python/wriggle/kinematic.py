@@ -1,16 +1,18 @@
-"""The kinematic wriggle of the paper's Sec. II, run through the RigidBody FMU.
+"""The kinematic wriggle of the paper's Sec. II: the shipped ``kinematics`` system
+(FlightController in torque mode driving the RigidBody FMU) run by the FMI master.
 
-With J = I, no drag and no gravity the RigidBody FMU is the paper's kinematic model. It is
-driven by the torque of eq. (1),
+With an isotropic inertia J = j I, no drag and no gravity the RigidBody FMU is the paper's
+kinematic model (w x J w vanishes; the torque is scaled by j). It is driven by the torque of
+eq. (1),
 
-    tau = T0 [sin(2 pi F t), sin(2 pi F t + delta), 0],
+    tau = T0 [s sin(2 pi F t), sin(2 pi F t + delta), 0],
 
-per axis with its own amplitude T0_i = W_i (2 pi F), W_i being the body-rate amplitude. The
-initial state is that of the zero-mean solution, w(0) = -W [1, cos(delta)] and
-pitch(0) = -A2 sin(delta), so rates and angles oscillate about zero as in eq. (5) and the
-paper's Fig. 3, and the attitude does not drift. The torque of each
-communication step [t, t + h] is sampled at its midpoint t + h/2: a zero-order hold sampled
-at t would add a bias of T0 h / 2 to the rates, which integrates to an attitude drift.
+T0 = j W2 (2 pi F) and s = W1 / W2, W_i being the body-rate amplitudes. The initial state is
+that of the zero-mean solution, w(0) = -[W1, W2 cos(delta)] and pitch(0) = -A2 sin(delta)
+(the system derives it from those parameters), so rates and angles oscillate about zero as
+in eq. (5) and the paper's Fig. 3, and the attitude does not drift. The controller samples
+the torque at the middle of each 0.1 ms hold interval: sampling at its start would add a
+bias of T0 h / 2 to the rates, which integrates to an attitude drift.
 
 Sign convention (z up, yaw positive counter-clockwise seen from above): to second order in
 the attitude amplitudes A_i = W_i / (2 pi F) the cycle-averaged yaw rate is
@@ -51,6 +53,7 @@ class KinematicRun:
     cycles: int
     time: np.ndarray
     series: dict = field(repr=False)
+    summary: dict = field(default_factory=dict, repr=False)
 
     @property
     def A1(self):
@@ -62,99 +65,50 @@ class KinematicRun:
 
     @property
     def mean_yaw_rate(self):
-        """(yaw(T) - yaw(0)) / T over whole cycles (rad/s)."""
-        yaw = self.series["yaw"]
-        return (yaw[-1] - yaw[0]) / (self.time[-1] - self.time[0])
+        """The master's summary: the slope of yaw over the analysis window (rad/s)."""
+        return self.summary.get("mean_yaw_rate", math.nan)
 
     @property
     def predicted_yaw_rate(self):
         return second_order_yaw_rate(self.A1, self.A2, self.F, self.delta)
 
 
-class _FmuEngine:
-    def __init__(self):
-        from . import fmu_path
-        from .fmi import Fmu
+def system(F, W1, W2=None, delta=math.pi / 2, duration=0.5):
+    """The shipped ``kinematics`` system set for frequency F (Hz), body-rate amplitudes W1
+    (roll), W2 (pitch) in rad/s and phase delta (rad), over whole cycles of ``duration``; its
+    zero-mean initial state follows (a derivation of the system)."""
+    from .orchestrator import shipped
 
-        self.fmu = Fmu(fmu_path("RigidBody"), instance_name="rigid_body")
-        self.vr_torque = [self.fmu.vr("torque_x"), self.fmu.vr("torque_y")]
-        self.vr_out = [self.fmu.vr(n) for n in RECORDED]
-
-    def initialize(self, params):
-        self.fmu.initialize(**params)
-
-    def set_torque(self, tx, ty):
-        self.fmu.slave.setReal(self.vr_torque, [tx, ty])
-
-    def step(self, t, h):
-        self.fmu.slave.doStep(t, h)
-
-    def outputs(self):
-        return self.fmu.slave.getReal(self.vr_out)
-
-    def close(self):
-        self.fmu.close()
-
-
-class _ModelEngine:
-    def __init__(self):
-        from ._models import RigidBody
-
-        self.m = RigidBody()
-        self.vr_torque = np.array([RigidBody.vr("torque_x"), RigidBody.vr("torque_y")], dtype=np.uint32)
-        self.vr_out = np.array([RigidBody.vr(n) for n in RECORDED], dtype=np.uint32)
-
-    def initialize(self, params):
-        for k, v in params.items():
-            self.m.set(k, v)
-        self.m.initialize()
-
-    def set_torque(self, tx, ty):
-        self.m.set_real(self.vr_torque, np.array([tx, ty]))
-
-    def step(self, t, h):
-        self.m.do_step(t, h)
-
-    def outputs(self):
-        return self.m.get_real(self.vr_out)
-
-    def close(self):
-        pass
-
-
-ENGINES = {"fmu": _FmuEngine, "model": _ModelEngine}
-
-
-def run(F, W1, W2=None, delta=math.pi / 2, duration=0.5, step=1e-4, engine="fmu", parameters=None):
-    """Kinematic wriggle at frequency F (Hz) with body-rate amplitudes W1 (roll), W2 (pitch)
-    in rad/s and phase delta (rad). ``engine``: "fmu" (the FMU through fmpy) or "model" (the
-    same C++ class through wriggle._models)."""
-    if F <= 0 or step <= 0 or duration <= 0:
-        raise ValueError("F, step and duration must be positive")
+    if F <= 0 or duration <= 0:
+        raise ValueError("F and duration must be positive")
     W2 = W1 if W2 is None else W2
-    omega = 2.0 * math.pi * F
-    cycles, n = whole_cycles(F, duration, step)
-    params = dict(KINEMATIC_PARAMETERS)
-    params.update(omega0_x=-W1, omega0_y=-W2 * math.cos(delta), pitch0=-(W2 / omega) * math.sin(delta))
-    params.update(parameters or {})
-    T1, T2 = W1 * omega, W2 * omega
+    s = shipped("kinematics")
+    j = float(s.value("rigid_body.J2"))
+    w = 2.0 * math.pi * F
+    ref = W2 if W2 > 0 else W1
+    s.set("controller.wriggle_frequency", F)
+    s.set("controller.wriggle_torque_amplitude", j * ref * w)
+    s.set("controller.wriggle_roll_torque_scale", W1 / ref if ref > 0 else 0.0)
+    s.set("controller.wriggle_phase", delta)
+    cycles, n = whole_cycles(F, duration, s.step)
+    s.stop_time = n * s.step
+    return s, W2, cycles
 
-    eng = ENGINES[engine]()
-    try:
-        eng.initialize(params)
-        out = np.empty((n + 1, len(RECORDED)))
-        out[0] = eng.outputs()
-        for i in range(n):
-            t = i * step
-            tm = t + 0.5 * step
-            eng.set_torque(T1 * math.sin(omega * tm), T2 * math.sin(omega * tm + delta))
-            eng.step(t, step)
-            out[i + 1] = eng.outputs()
-    finally:
-        eng.close()
-    time = np.arange(n + 1) * step
-    return KinematicRun(F, W1, W2, delta, step, cycles, time,
-                        {name: out[:, k] for k, name in enumerate(RECORDED)})
+
+def run(F, W1, W2=None, delta=math.pi / 2, duration=0.5):
+    """Kinematic wriggle through the master on the ``kinematics`` system; the body's outputs at
+    every step and the master's summary."""
+    from .orchestrator import run as master_run
+
+    s, W2, cycles = system(F, W1, W2, delta, duration)
+    if W2 == 0:  # the torque amplitude is set from W2; with W2 = 0 the pitch axis gets none
+        s.set("controller.wriggle_roll_torque_scale", 1.0)
+        s.set("controller.wriggle_torque_amplitude", 0.0)
+    r = master_run(s, variables=[f"rigid_body.{n}" for n in RECORDED], progress=False)
+    if not r.completed:
+        raise RuntimeError(f"kinematic run failed: {r.error}")
+    return KinematicRun(F, W1, W2, delta, s.step, cycles, r.time,
+                        {name: r[f"rigid_body.{name}"] for name in RECORDED}, r.summary)
 
 
 def write_csv(path, runs_by_label):
@@ -172,7 +126,7 @@ def write_csv(path, runs_by_label):
             w.writerow(row)
 
 
-def study(out_dir, duration=0.5, engine="fmu", progress=print):
+def study(out_dir, duration=0.5, progress=print):
     """The Fig. 3 study: (a) fixed attitude amplitude, (b) fixed body-rate amplitude, at
     F = 60, 120, 240 Hz; (c) roll rate amplitude 1000, 500, 0 deg/s against pitch 1000 deg/s;
     (d) phase sweep delta = 0..180 deg. Writes summary.csv, one time-series CSV per set and
@@ -193,7 +147,7 @@ def study(out_dir, duration=0.5, engine="fmu", progress=print):
     for set_name, cases in sets.items():
         runs[set_name] = {}
         for label, kw in cases.items():
-            r = run(duration=duration, engine=engine, **kw)
+            r = run(duration=duration, **kw)
             runs[set_name][label] = r
             done += 1
             pred = r.predicted_yaw_rate

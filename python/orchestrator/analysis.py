@@ -1,0 +1,167 @@
+"""One analysis for every command: the summary of a run, computed one way whichever door the
+run came through (``wriggle run``, ``flight``, ``kinematic``, ``study``, ``sweep``,
+``reproduce``, the Python API), from every communication point (not from the rows a user
+chose to write), streaming so that memory does not grow with the run.
+
+The window. Wriggling runs from ``controller.wriggle_start_time`` to ``wriggle_stop_time`` (or
+the stop time). The analysis window ends there and starts after a settling time, min(1 s, a
+quarter of the wriggle), trimmed to whole wriggle cycles, so that oscillations at F average
+out exactly. Systems without a controller are summarised over their whole run.
+
+What is reported (SI units, angles in rad):
+
+- ``mean_yaw_rate``: the slope of yaw over the window, reported only when yaw grows linearly
+  there. A quadratic is fitted; if the yaw rate changes across the window by more than 10 %
+  of its mean (plus 1e-3 rad/s), the body is spinning up, and the summary says so
+  (``yaw_accelerating``) and gives ``yaw_rate_start`` and ``yaw_rate_end`` instead.
+- ``roll_amplitude``, ``pitch_amplitude`` at the wriggle frequency, and ``phase``: how far
+  pitch leads roll (rad; > 0 turns right).
+- ``predicted_yaw_rate``: eq. (4) integrated with the achieved oscillations prescribed,
+  roll = A1 sin(w t), pitch = A2 sin(w t + phase), omega_3 = 0 (``kinematic_yaw_rate``); and
+  ``second_order_yaw_rate``, -(1/2) A1 A2 w sin(phase), its small-amplitude limit.
+- ``max_position_error``: the largest distance of the CM from where it started, whole run.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+SUMMARY_VARIABLES = ("rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_x",
+                     "rigid_body.pos_y", "rigid_body.pos_z")
+LINEARITY = 0.10        # relative change of the yaw rate across the window still called "linear"
+LINEARITY_FLOOR = 1e-3  # rad/s: below this, changes of the rate are noise
+
+
+def second_order_yaw_rate(A1, A2, F, phase):
+    """Cycle-averaged yaw rate (rad/s) to second order in the attitude amplitudes (rad)."""
+    return -0.5 * A1 * A2 * (2.0 * math.pi * F) * math.sin(phase)
+
+
+def kinematic_yaw_rate(A1, A2, F, phase, samples=4096):
+    """The kinematic model's cycle-averaged yaw rate (rad/s) for prescribed Euler angles
+    roll = A1 sin(w t), pitch = A2 sin(w t + phase) and no body yaw rate (omega_3 = 0).
+    Eq. (4) then gives omega_2 = pitch' / cos(roll) and yaw' = sin(roll) omega_2 / cos(pitch)
+    = tan(roll) pitch' / cos(pitch), averaged here over one cycle (the integrand is a smooth
+    periodic function, so the trapezoidal rule on ``samples`` points is exact to rounding)."""
+    w = 2.0 * math.pi * F
+    wt = np.arange(samples) * (2.0 * math.pi / samples)
+    roll = A1 * np.sin(wt)
+    pitch = A2 * np.sin(wt + phase)
+    dpitch = A2 * w * np.cos(wt + phase)
+    return float(np.mean(np.tan(roll) * dpitch / np.cos(pitch)))
+
+
+def _parameter(system, key, default=None):
+    inst, _, var = key.partition(".")
+    if inst not in system.components:
+        return default
+    if var in system.parameters.get(inst, {}):
+        return float(system.parameters[inst][var])
+    v = system.components[inst].variables.get(var)
+    return float(v.start) if v is not None and v.start is not None else default
+
+
+def analysis_window(system, stop_time):
+    """(t0, t1, F): the summary's window and the wriggle frequency (0 without a controller)."""
+    start = _parameter(system, "controller.wriggle_start_time")
+    if start is None:
+        return system.start_time, stop_time, 0.0
+    F = _parameter(system, "controller.wriggle_frequency", 0.0)
+    if _parameter(system, "controller.mode") == 2:  # flapping: the wriggle is the wingbeat's own
+        F = _parameter(system, "controller.flapping_frequency", 0.0)
+    start = max(start, system.start_time)
+    end = min(_parameter(system, "controller.wriggle_stop_time", math.inf), stop_time)
+    t0 = start + min(1.0, 0.25 * max(0.0, end - start))
+    if F > 0 and end > t0:
+        cycles = math.floor((end - t0) * F + 1e-9)
+        if cycles >= 1:
+            t0 = end - cycles / F
+    return t0, end, F
+
+
+class Summary:
+    """Streaming statistics of a run; add(block) with rows [time, columns...], then result()."""
+
+    def __init__(self, system, columns, stop_time, step):
+        self.col = {c: j + 1 for j, c in enumerate(columns)}
+        self.t0, self.t1, self.F = analysis_window(system, stop_time)
+        self.tol = 1e-9 * max(1.0, abs(stop_time)) + 1e-3 * step  # a point on the window's edge is in it
+        self.mid = 0.5 * (self.t0 + self.t1)
+        self.S = np.zeros(8)  # n, sum tau, tau^2, tau^3, tau^4, y, tau y, tau^2 y  (tau = t - mid)
+        self.H = {"roll": 0j, "pitch": 0j}
+        self.nH = 0
+        self.pos0, self.drift = None, 0.0
+
+    def add(self, block):
+        t = block[:, 0]
+        k = (t >= self.t0 - self.tol) & (t <= self.t1 + self.tol)
+        if "rigid_body.yaw" in self.col and k.any():
+            tau, y = t[k] - self.mid, block[k, self.col["rigid_body.yaw"]]
+            tau2 = tau * tau
+            self.S += [len(tau), tau.sum(), tau2.sum(), (tau2 * tau).sum(), (tau2 * tau2).sum(), y.sum(),
+                       (tau * y).sum(), (tau2 * y).sum()]
+            if self.F > 0:
+                e = np.exp(-2j * math.pi * self.F * t[k])
+                for name in self.H:
+                    if f"rigid_body.{name}" in self.col:
+                        self.H[name] += np.sum(block[k, self.col[f"rigid_body.{name}"]] * e)
+                self.nH += int(k.sum())
+        pos = [self.col.get(f"rigid_body.pos_{a}") for a in "xyz"]
+        if all(pos):
+            P = block[:, pos]
+            if self.pos0 is None:
+                self.pos0 = P[0].copy()
+            self.drift = max(self.drift, float(np.max(np.linalg.norm(P - self.pos0, axis=1))))
+
+    def result(self):
+        out = {"window": (self.t0, self.t1)}
+        n, s1, s2, s3, s4, sy, s1y, s2y = self.S
+        if n >= 3:
+            A = np.array([[n, s1, s2], [s1, s2, s3], [s2, s3, s4]])
+            b = np.array([sy, s1y, s2y])
+            try:
+                a0, rate, c = np.linalg.solve(A, b)
+            except np.linalg.LinAlgError:
+                a0 = rate = c = math.nan
+            T = self.t1 - self.t0
+            change = abs(2.0 * c * T)  # yaw rate at the window's end minus at its start
+            if change <= LINEARITY * abs(rate) + LINEARITY_FLOOR:
+                out["mean_yaw_rate"] = float(rate)
+                out["yaw_accelerating"] = False
+            else:
+                out["yaw_accelerating"] = True
+                out["yaw_rate_start"] = float(rate - c * T)
+                out["yaw_rate_end"] = float(rate + c * T)
+        if self.nH and self.F > 0:
+            R = 2.0 * self.H["roll"] / self.nH
+            P = 2.0 * self.H["pitch"] / self.nH
+            A1, A2 = abs(R), abs(P)
+            phase = float(np.angle(P / R)) if A1 > 0 and A2 > 0 else 0.0
+            out.update(wriggle_frequency=self.F, roll_amplitude=A1, pitch_amplitude=A2, phase=phase,
+                       predicted_yaw_rate=kinematic_yaw_rate(A1, A2, self.F, phase),
+                       second_order_yaw_rate=second_order_yaw_rate(A1, A2, self.F, phase))
+        if self.pos0 is not None:
+            out["max_position_error"] = self.drift
+        return out
+
+
+def describe(summary, deg=180.0 / math.pi):
+    """Lines for a person, angles in degrees, each with its window."""
+    s = summary
+    lines = []
+    t0, t1 = s.get("window", (math.nan, math.nan))
+    if "mean_yaw_rate" in s:
+        lines.append(f"mean yaw rate {s['mean_yaw_rate'] * deg:+.3f} deg/s over t = {t0:g} .. {t1:g} s "
+                     f"(yaw grows linearly there)")
+    elif s.get("yaw_accelerating"):
+        lines.append(f"yaw is accelerating over t = {t0:g} .. {t1:g} s, no mean rate: from "
+                     f"{s['yaw_rate_start'] * deg:+.1f} to {s['yaw_rate_end'] * deg:+.1f} deg/s (spinning up)")
+    if "roll_amplitude" in s:
+        lines.append(f"roll / pitch amplitude at {s['wriggle_frequency']:g} Hz: {s['roll_amplitude'] * deg:.3f} / "
+                     f"{s['pitch_amplitude'] * deg:.3f} deg, pitch leading roll by {s['phase'] * deg:+.1f} deg")
+        lines.append(f"kinematic prediction for them: {s['predicted_yaw_rate'] * deg:+.3f} deg/s "
+                     f"(second order: {s['second_order_yaw_rate'] * deg:+.3f})")
+    if "max_position_error" in s:
+        lines.append(f"largest distance from the start: {s['max_position_error'] * 1e3:.3f} mm (whole run)")
+    return lines
