@@ -31,16 +31,28 @@ import tempfile
 import time
 from pathlib import Path
 
-SYSTEMS = ("kinematics", "stroke-averaged", "flight")
+# flight-quasi-steady: the shipped flight system with the blade-element wings and the piezo drive
+# swapped in (the heaviest configuration: 20 strips, passive hinge, actuator ODE)
+SYSTEMS = ("kinematics", "stroke-averaged", "flight", "flight-quasi-steady")
+
+
+def build(name):
+    from wriggle import fmu_path
+    from wriggle.orchestrator import shipped
+
+    if name == "flight-quasi-steady":
+        s = shipped("flight")
+        s.swap("wing_aero", fmu_path("WingAeroQuasiSteady"))
+        s.set("controller.actuator", 2)
+        return s
+    return shipped(name)
 ENGINES = ("wriggle-kernel", "wriggle-python", "fmpy-ssp", "fmpy-loop", "libcosim", "ecos", "monolithic")
 STEP = 1e-4
 
 
 def one(engine, system_name, seconds):
     """Runs in a child process; returns {"wall": s, "steps": n}."""
-    from wriggle.orchestrator import shipped
-
-    s = shipped(system_name)
+    s = build(system_name)
     n = int(round(seconds / STEP))
     if engine in ("wriggle-kernel", "wriggle-python"):
         from wriggle.orchestrator import Master
@@ -233,7 +245,7 @@ def main(argv=None):
             r = results[(system, engine)]
             shown = f"{r['wall']:.3f} s" if "wall" in r else r["note"]
             print(f"  {system:16s} {engine:15s} {shown}", flush=True)
-    memory = {sec: child("wriggle-kernel", "flight", sec) for sec in (5.0, 60.0)}
+    memory = {sec: child("wriggle-kernel", "flight-quasi-steady", sec) for sec in (5.0, 60.0)}
 
     lines = ["# Benchmark", "",
              f"`{Path(sys.executable).name} bench/run.py --seconds {args.seconds:g} --repeats {args.repeats}`, "
@@ -255,7 +267,7 @@ def main(argv=None):
             us = 1e6 * r["wall"] / r["steps"]
             ratio = f"{r['wall'] / base:.2f}" if base else "-"
             lines.append(f"| {system} | {engine} | {r['wall']:.3f} | {rtf:.2f} | {us:.1f} | {r['rss']:.0f} | {ratio} |")
-    lines += ["", "Peak memory against simulated time (flight, wriggle-kernel, results streamed to nowhere):", "",
+    lines += ["", "Peak memory against simulated time (flight-quasi-steady, wriggle-kernel, results streamed to nowhere):", "",
               "| simulated time | wall (s) | peak memory (MiB) |", "|---|---|---|"]
     for sec, r in memory.items():
         if "error" in r:

@@ -13,7 +13,7 @@ DEG = 180 / math.pi
 def test_fig8_lower_frequency_swings_more_and_turns_faster(tmp_path):
     """Fig. 8 (T0 = 0.5 uN m, damping k_d, stroke-averaged wings): from F = 5 to 20 Hz the
     attitude amplitudes and the mean yaw rate fall monotonically (the paper's statement)."""
-    res = reproduce.fig8(tmp_path, duration=2.0, reference=False)
+    res = reproduce.fig8(tmp_path, reference=False)
     F = sorted(res)
     yaw = [abs(res[f]["yaw_rate"]) for f in F]
     roll = [res[f]["roll_amp"] for f in F]
@@ -26,12 +26,17 @@ def test_fig8_lower_frequency_swings_more_and_turns_faster(tmp_path):
 
 def test_fig8_agrees_with_an_independent_numpy_integration_under_the_same_torques(tmp_path):
     """The wing forces and torques the co-simulation applied, fed to a numpy RK4 integration of
-    eqs. (2)-(4), (7), (8) written in Euler angles: the mean yaw rate agrees within 2 % at every
-    frequency (measured: 4e-10; the two differ in formulation, quaternions against Euler angles)."""
-    res = reproduce.fig8(tmp_path, duration=1.5)
+    eqs. (2)-(4), (7), (8) written in Euler angles with tau_c = -k_d w: the yaw histories agree
+    to 1e-9 rad and the mean yaw rates to 1e-6 relative at every frequency (measured: 8e-13 rad;
+    the two differ only in formulation, quaternions against Euler angles, so rounding is all that
+    separates them; dropping tau_c's yaw component or the drag moment changes the rate by more
+    than 10 %). The yaw must grow linearly over the window (a mean rate exists) and turn."""
+    res = reproduce.fig8(tmp_path)
     for F, v in res.items():
-        assert v["yaw_rate"] == pytest.approx(v["numpy_yaw_rate"], rel=0.02), F
-        assert abs(v["yaw_rate"]) > 0.1 / DEG  # a real turn, not two zeros
+        assert v["linear"], F
+        assert v["numpy_max_yaw_difference"] < 1e-9, F
+        assert v["yaw_rate"] == pytest.approx(v["numpy_yaw_rate"], rel=1e-6), F
+        assert abs(v["yaw_rate"]) > 0.5 / DEG  # a real turn, not two zeros
 
 
 # ---------------------------------------------------------------- Figs. 9-10
@@ -41,29 +46,31 @@ from wriggle import flight  # noqa: E402
 
 @pytest.fixture(scope="module")
 def flight_test():
-    return flight.flight_test(None, progress=None)
+    return {label: r.summary for label, r in flight.turns("flight-test").items()}
 
 
 def test_fig9_flight_test_reproduces_the_robots_turns(flight_test):
-    """Flight-test configuration (documented in wriggle.flight.flight_test_parameters): 10 deg
-    setpoints at 10 Hz give roll and pitch near 20 and 10 deg (within 3 deg), roll leading or
-    lagging pitch by 90 deg (within 10 deg), and mean yaw rates within 25 % of the paper's
-    flight means, +131 and -139 deg/s, with the right signs (measured +110.8 and -110.8)."""
+    """The shipped flight-test system (documented in wriggle.orchestrator.system.flight_test): 10
+    deg setpoints at 10 Hz give roll and pitch near 20 and 10 deg (within 3 deg), roll leading or
+    lagging pitch by 90 deg (within 2 deg: the system's phase offset is measured for that), and
+    mean yaw rates within 25 % of the paper's flight means, +131 and -139 deg/s, with the right
+    signs (measured +111.3 and -111.3)."""
     for label, paper in (("left turn", 131.0), ("right turn", -139.0)):
-        s = flight_test[label][1]
+        s = flight_test[label]
         assert s["roll_amplitude"] * DEG == pytest.approx(20.0, abs=3.0)
         assert s["pitch_amplitude"] * DEG == pytest.approx(10.0, abs=3.0)
-        assert abs(abs(s["phase"] * DEG) - 90.0) < 10.0
+        assert abs(abs(s["phase"] * DEG) - 90.0) < 2.0
+        assert math.copysign(1, s["phase"]) == -math.copysign(1, paper)
         assert math.copysign(1, s["mean_yaw_rate"]) == math.copysign(1, paper)
         assert s["mean_yaw_rate"] * DEG == pytest.approx(paper, rel=0.25)
 
 
 def test_fig9_kinematic_prediction_for_the_achieved_amplitudes(flight_test):
     """The kinematic model's yaw rate for the achieved amplitudes and phase (the paper's dashed
-    line) agrees with the simulated turn within 10 % (measured 4.7 %)."""
+    line) agrees with the simulated turn within 10 % (measured 0.6 %)."""
     for label in ("left turn", "right turn"):
-        s = flight_test[label][1]
-        assert s["mean_yaw_rate"] == pytest.approx(s["exact_predicted_yaw_rate"], rel=0.10)
+        s = flight_test[label]
+        assert s["mean_yaw_rate"] == pytest.approx(s["predicted_yaw_rate"], rel=0.10)
 
 
 def test_fig10_twelve_turns_each_way_with_the_tether_disturbance(tmp_path):
@@ -88,15 +95,15 @@ def test_fig3_trends():
 
     w = lambda F: 2 * math.pi * F  # noqa: E731
     A = 0.03
-    fixed_att = [abs(kinematic.run(F, A * w(F), engine="model").mean_yaw_rate) for F in (60, 120, 240)]
+    fixed_att = [abs(kinematic.run(F, A * w(F)).mean_yaw_rate) for F in (60, 120, 240)]
     assert fixed_att[0] < fixed_att[1] < fixed_att[2]
     W = 1000 / DEG
-    fixed_rate = [kinematic.run(F, W, engine="model") for F in (60, 120, 240)]
+    fixed_rate = [kinematic.run(F, W) for F in (60, 120, 240)]
     assert fixed_rate[0].A1 > fixed_rate[1].A1 > fixed_rate[2].A1
     assert abs(fixed_rate[0].mean_yaw_rate) > abs(fixed_rate[1].mean_yaw_rate) > abs(fixed_rate[2].mean_yaw_rate)
-    roll = [abs(kinematic.run(120, r / DEG, W, engine="model").mean_yaw_rate) for r in (1000, 500, 0)]
+    roll = [abs(kinematic.run(120, r / DEG, W).mean_yaw_rate) for r in (1000, 500, 0)]
     assert roll[0] > roll[1] > roll[2] and roll[1] == pytest.approx(roll[0] / 2, rel=0.02) and roll[2] < 1e-9
-    phases = {d: abs(kinematic.run(120, W, delta=d / DEG, engine="model").mean_yaw_rate) for d in (0, 45, 90, 135, 180)}
+    phases = {d: abs(kinematic.run(120, W, delta=d / DEG).mean_yaw_rate) for d in (0, 45, 90, 135, 180)}
     assert max(phases, key=phases.get) == 90
     assert phases[0] < 0.01 * phases[90] and phases[180] < 0.01 * phases[90]
 
@@ -127,8 +134,14 @@ def test_flight_command_prints_both_configurations_and_writes_their_files(tmp_pa
     for name in ("fig9_flight_test.png", "flight_test_left.csv", "flight_test_right.csv", "fig9_flight.png",
                  "flight_left.csv", "flight_right.csv"):
         assert (tmp_path / name).stat().st_size > 0, name
-    block = out.split("flight-test configuration", 1)[1].split("Fuller-2014", 1)[0]
+    block = out.split("\nflight-test:", 1)[1].split("\nflight:", 1)[0]
     rates = {line.split()[0]: float(line.split()[2]) for line in block.splitlines()
              if line.startswith(("left turn", "right turn"))}
     assert 0.75 * 131 <= rates["left"] <= 1.25 * 131
     assert -1.25 * 139 <= rates["right"] <= -0.75 * 139
+    # one experiment, one answer: wriggle run on the same system prints the same rate
+    from wriggle.orchestrator import run, shipped
+
+    s = shipped("flight-test")
+    s.set("controller.wriggle_phase", -math.pi / 2)
+    assert round(run(s, progress=False, keep=False).summary["mean_yaw_rate"] * DEG, 2) == rates["left"]

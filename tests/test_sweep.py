@@ -46,21 +46,23 @@ def test_serial_pool_and_dask_give_the_same_numbers(small):
     assert all(r["status"] == "ok" for r in serial)
     for a, b, c in zip(serial, pool, dask):
         for k in sw.SUMMARY:
-            assert a[k] == b[k] == c[k], k
+            assert a[k] == b[k] == c[k] or all(math.isnan(x[k]) for x in (a, b, c)), k
     # the seeds matter: the disturbance differs between seeds
     assert serial[0]["mean_yaw_rate_deg_s"] != serial[1]["mean_yaw_rate_deg_s"]
 
 
 def test_phase_sweep_follows_sin_delta():
-    """Kinematics system, 1000 deg/s at 120 Hz (1.33 deg attitude amplitude), delta = 0..180
-    deg: the mean yaw rate is C sin(delta) within 5 % of C (measured 0.3 %), and C within 1 %
-    of the second-order -(1/2) A^2 (2 pi F)."""
+    """Kinematics system, 1000 deg/s at 120 Hz (1.33 deg attitude amplitude), a grid of the
+    phase alone, delta = 0..180 deg: the system derives the zero-mean initial state from the
+    phase on every worker, so the mean yaw rate is C sin(delta) within 0.5 % of C (measured
+    0.06 %; before the derivation a phase sweep drifted 65 deg in roll and gave -721 deg/s at
+    30 deg), and C within 1 % of the second-order -(1/2) A^2 (2 pi F)."""
     d = np.linspace(0, math.pi, 7)
-    rows = sw.execute(sw.Sweep(ssp_bytes(shipped("kinematics")), explicit=sw.kinematic_phase_points(d),
-                               stop_time=0.5), engine="pool", progress=False)
+    rows = sw.execute(sw.Sweep(ssp_bytes(shipped("kinematics")), grids=[("controller.wriggle_phase", list(d))]),
+                      engine="pool", progress=False)
     y = np.array([r["mean_yaw_rate_deg_s"] for r in rows])
     C = np.sum(y * np.sin(d)) / np.sum(np.sin(d) ** 2)
-    assert np.max(np.abs(y - C * np.sin(d))) < 0.05 * abs(C)
+    assert np.max(np.abs(y - C * np.sin(d))) < 0.005 * abs(C)
     W, F = 1000 * math.pi / 180, 120.0
     A = W / (2 * math.pi * F)
     assert C == pytest.approx(-0.5 * A * A * 2 * math.pi * F * 180 / math.pi, rel=0.01)

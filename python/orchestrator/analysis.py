@@ -11,9 +11,11 @@ out exactly. Systems without a controller are summarised over their whole run.
 What is reported (SI units, angles in rad):
 
 - ``mean_yaw_rate``: the slope of yaw over the window, reported only when yaw grows linearly
-  there. A quadratic is fitted; if the yaw rate changes across the window by more than 10 %
-  of its mean (plus 1e-3 rad/s), the body is spinning up, and the summary says so
-  (``yaw_accelerating``) and gives ``yaw_rate_start`` and ``yaw_rate_end`` instead.
+  there. Yaw is averaged over each wriggle cycle first (so the ripple at F and its harmonics
+  cancel instead of biasing a least-squares slope) and a quadratic is fitted to the cycle
+  means; if the yaw rate changes across the window by more than 10 % of its mean (plus
+  1e-3 rad/s), the body is spinning up, and the summary says so (``yaw_accelerating``) and
+  gives ``yaw_rate_start`` and ``yaw_rate_end`` instead.
 - ``roll_amplitude``, ``pitch_amplitude`` at the wriggle frequency, and ``phase``: how far
   pitch leads roll (rad; > 0 turns right).
 - ``predicted_yaw_rate``: eq. (4) integrated with the achieved oscillations prescribed,
@@ -88,7 +90,8 @@ class Summary:
         self.t0, self.t1, self.F = analysis_window(system, stop_time)
         self.tol = 1e-9 * max(1.0, abs(stop_time)) + 1e-3 * step  # a point on the window's edge is in it
         self.mid = 0.5 * (self.t0 + self.t1)
-        self.S = np.zeros(8)  # n, sum tau, tau^2, tau^3, tau^4, y, tau y, tau^2 y  (tau = t - mid)
+        self.cycles = {}  # cycle index -> [points, sum t, sum yaw] (F > 0: one bin per wriggle cycle)
+        self.S = np.zeros(8)  # F = 0: n, sum tau, tau^2, tau^3, tau^4, y, tau y, tau^2 y  (tau = t - mid)
         self.H = {"roll": 0j, "pitch": 0j}
         self.nH = 0
         self.pos0, self.drift = None, 0.0
@@ -97,16 +100,29 @@ class Summary:
         t = block[:, 0]
         k = (t >= self.t0 - self.tol) & (t <= self.t1 + self.tol)
         if "rigid_body.yaw" in self.col and k.any():
-            tau, y = t[k] - self.mid, block[k, self.col["rigid_body.yaw"]]
-            tau2 = tau * tau
-            self.S += [len(tau), tau.sum(), tau2.sum(), (tau2 * tau).sum(), (tau2 * tau2).sum(), y.sum(),
-                       (tau * y).sum(), (tau2 * y).sum()]
+            y = block[k, self.col["rigid_body.yaw"]]
             if self.F > 0:
-                e = np.exp(-2j * math.pi * self.F * t[k])
+                # half-open cycles [t0 + j/F, t0 + (j+1)/F); the point at t1 closes the last one
+                j = np.minimum(np.floor((t[k] - self.t0) * self.F + 1e-6).astype(int),
+                               int(round((self.t1 - self.t0) * self.F)) - 1)
+                for c in np.unique(j):
+                    m = j == c
+                    acc = self.cycles.setdefault(int(c), [0, 0.0, 0.0])
+                    acc[0] += int(m.sum())
+                    acc[1] += float(t[k][m].sum())
+                    acc[2] += float(y[m].sum())
+            else:
+                tau = t[k] - self.mid
+                tau2 = tau * tau
+                self.S += [len(tau), tau.sum(), tau2.sum(), (tau2 * tau).sum(), (tau2 * tau2).sum(), y.sum(),
+                           (tau * y).sum(), (tau2 * y).sum()]
+            if self.F > 0:  # over whole cycles, half-open: the closing point would leak
+                kh = k & (t < self.t1 - self.tol)
+                e = np.exp(-2j * math.pi * self.F * t[kh])
                 for name in self.H:
                     if f"rigid_body.{name}" in self.col:
-                        self.H[name] += np.sum(block[k, self.col[f"rigid_body.{name}"]] * e)
-                self.nH += int(k.sum())
+                        self.H[name] += np.sum(block[kh, self.col[f"rigid_body.{name}"]] * e)
+                self.nH += int(kh.sum())
         pos = [self.col.get(f"rigid_body.pos_{a}") for a in "xyz"]
         if all(pos):
             P = block[:, pos]
@@ -116,6 +132,12 @@ class Summary:
 
     def result(self):
         out = {"window": (self.t0, self.t1)}
+        if self.cycles:  # the cycle means, as points of the fit
+            pts = np.array([[a[1] / a[0], a[2] / a[0]] for _, a in sorted(self.cycles.items()) if a[0]])
+            tau, y = pts[:, 0] - self.mid, pts[:, 1]
+            tau2 = tau * tau
+            self.S = np.array([len(tau), tau.sum(), tau2.sum(), (tau2 * tau).sum(), (tau2 * tau2).sum(), y.sum(),
+                               (tau * y).sum(), (tau2 * y).sum()])
         n, s1, s2, s3, s4, sy, s1y, s2y = self.S
         if n >= 3:
             A = np.array([[n, s1, s2], [s1, s2, s3], [s2, s3, s4]])
@@ -144,6 +166,17 @@ class Summary:
         if self.pos0 is not None:
             out["max_position_error"] = self.drift
         return out
+
+
+def summarize(system, time, series, stop_time=None, step=None):
+    """The same summary for arrays already in memory ({"rigid_body.yaw": array, ...} at every
+    communication point), e.g. an independent reference integration."""
+    cols = list(series)
+    stop_time = float(time[-1]) if stop_time is None else stop_time
+    step = step or system.step
+    s = Summary(system, cols, stop_time, step)
+    s.add(np.column_stack([np.asarray(time)] + [np.asarray(series[c]) for c in cols]))
+    return s.result()
 
 
 def describe(summary, deg=180.0 / math.pi):

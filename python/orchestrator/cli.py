@@ -1,6 +1,6 @@
 """The orchestrator's commands of the ``wriggle`` CLI: run, info, validate, plot, export,
-crosscheck. A SYSTEM is a shipped name (kinematics, stroke-frequency, stroke-averaged, flight)
-or a path to an .ssd or .ssp file."""
+crosscheck, sweep, study. A SYSTEM is a shipped name (kinematics, wingbeat, stroke-frequency,
+stroke-averaged, flight, flight-test) or a path to an .ssd or .ssp file."""
 from __future__ import annotations
 
 import math
@@ -107,6 +107,15 @@ def cmd_info(args):
     print(f"\nconnections ({len(system.connections)}):")
     for k in system.connections:
         print(f"  {k}")
+    if system.derived:
+        from .system import DERIVATIONS
+
+        print("\nderived values (recomputed when a source is set; a target set by --set is pinned):")
+        for name in system.derived:
+            d = DERIVATIONS[name]
+            print(f"  {name}: {', '.join(d.targets)} from {', '.join(d.sources)}")
+        if system.pinned:
+            print(f"  pinned: {', '.join(sorted(system.pinned))}")
     return 0
 
 

@@ -1,11 +1,11 @@
 """Studies shipped as commands (``wriggle study NAME``), each a sweep on every core:
 
 - ``phase``: the kinematics system, delta = 0..180 deg, with the sin(delta) fit;
-- ``frequency``: closed-loop flight (stroke-averaged wings), setpoints of the given amplitude at
+- ``frequency``: the shipped ``flight`` system (stroke-averaged wings), setpoints of the given amplitude at
   F = 2..20 Hz: yaw rate against the largest position error, the trade-off of the paper's
   conclusions (lower F turns faster but swings the body more); the recommended setting is the
   fastest turn whose position error stays within ``--max-position-error``;
-- ``amplitude``: closed-loop flight at 10 Hz over a grid of roll and pitch setpoint amplitudes
+- ``amplitude``: the ``flight`` system at 10 Hz over a grid of roll and pitch setpoint amplitudes
   (heat map).
 """
 from __future__ import annotations
@@ -27,17 +27,6 @@ DEG = 180.0 / math.pi
 def _bytes(system):
     with tempfile.TemporaryDirectory() as tmp:
         return write_ssp(system, Path(tmp) / "s.ssp").read_bytes()
-
-
-def _flight_sa():
-    from wriggle import fmu_path
-
-    s = shipped("flight")
-    s.swap("wing_aero", fmu_path("WingAeroStrokeAveraged"))
-    s.set("controller.actuator", 1)
-    s.set("controller.wriggle_start_time", 0.5)
-    s.set("controller.wriggle_stop_time", 3.0)
-    return s
 
 
 def _plot(path, x, ys, xlabel, labels, title, twin=None):
@@ -66,12 +55,13 @@ def phase(out_dir, workers=None, progress=True):
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     d = np.linspace(0, math.pi, 13)
-    rows = sw.execute(sw.Sweep(_bytes(shipped("kinematics")), explicit=sw.kinematic_phase_points(d), stop_time=0.5),
+    # the kinematics system derives its zero-mean initial state from the phase (a derivation)
+    rows = sw.execute(sw.Sweep(_bytes(shipped("kinematics")), grids=[("controller.wriggle_phase", list(d))]),
                       workers=workers, progress=progress)
     y = np.array([r["mean_yaw_rate_deg_s"] for r in rows])
     C = float(np.sum(y * np.sin(d)) / np.sum(np.sin(d) ** 2))
     worst = float(np.max(np.abs(y - C * np.sin(d))) / abs(C))
-    sw.write_csv(rows, out_dir / "phase.csv", ["controller.wriggle_phase", "rigid_body.omega0_y", "rigid_body.pitch0"])
+    sw.write_csv(rows, out_dir / "phase.csv", ["controller.wriggle_phase"])
     fine = np.linspace(0, math.pi, 181)
     import matplotlib
 
@@ -94,14 +84,17 @@ def phase(out_dir, workers=None, progress=True):
 def frequency(out_dir, amplitude=10 / DEG, max_position_error=10.0, workers=None, progress=True):
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    s = _flight_sa()
+    s = shipped("flight")
     s.set("controller.wriggle_roll_amplitude", amplitude)
     s.set("controller.wriggle_pitch_amplitude", amplitude)
     F = [2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 14.0, 20.0]
-    rows = sw.execute(sw.Sweep(_bytes(s), grids=[("controller.wriggle_frequency", F)], stop_time=3.0),
-                      workers=workers, progress=progress)
+    rows = sw.execute(sw.Sweep(_bytes(s), grids=[("controller.wriggle_frequency", F)]), workers=workers,
+                      progress=progress)
     sw.write_csv(rows, out_dir / "frequency.csv", ["controller.wriggle_frequency"])
-    yaw = np.array([r["mean_yaw_rate_deg_s"] for r in rows])
+    # the mean yaw rate where yaw is linear over the window; where it accelerates (no yaw damping
+    # in the defaults), the rate at the window's end, flagged in the CSV by an empty mean
+    yaw = np.array([r["mean_yaw_rate_deg_s"] if math.isfinite(r["mean_yaw_rate_deg_s"]) else r["yaw_rate_end_deg_s"]
+                    for r in rows])
     err = np.array([r["max_position_error_mm"] for r in rows])
     _plot(out_dir / "frequency.png", F, [yaw], "wriggle frequency F (Hz)", ["mean yaw rate"],
           f"Closed-loop flight, setpoints {amplitude * DEG:g} deg, stroke-averaged wings", twin=err)
@@ -117,7 +110,7 @@ def amplitude(out_dir, workers=None, progress=True):
     out_dir.mkdir(parents=True, exist_ok=True)
     amps = [a / DEG for a in (0.0, 5.0, 10.0, 15.0, 20.0)]
     keys = ["controller.wriggle_roll_amplitude", "controller.wriggle_pitch_amplitude"]
-    rows = sw.execute(sw.Sweep(_bytes(_flight_sa()), grids=[(keys[0], amps), (keys[1], amps)], stop_time=3.0),
+    rows = sw.execute(sw.Sweep(_bytes(shipped("flight")), grids=[(keys[0], amps), (keys[1], amps)]),
                       workers=workers, progress=progress)
     sw.write_csv(rows, out_dir / "amplitude.csv", keys)
     sw.plot(rows, keys, out_dir / "amplitude.png")

@@ -26,7 +26,8 @@ from .system import SystemError
 
 DEG = 180.0 / math.pi
 SEED_PARAMETER = "rigid_body.disturbance_seed"
-SUMMARY = ("mean_yaw_rate_deg_s", "roll_amplitude_deg", "pitch_amplitude_deg", "max_position_error_mm")
+SUMMARY = ("mean_yaw_rate_deg_s", "yaw_rate_start_deg_s", "yaw_rate_end_deg_s", "roll_amplitude_deg",
+           "pitch_amplitude_deg", "phase_deg", "predicted_yaw_rate_deg_s", "max_position_error_mm")
 
 
 def parse_grid(text):
@@ -77,17 +78,6 @@ class Sweep:
         return out
 
 
-def kinematic_phase_points(deltas, F=120.0, W=1000 / DEG):
-    """Points of a phase sweep on the kinematics system: each delta with the zero-mean initial
-    state it needs (w(0) = -W [1, cos delta], pitch(0) = -W/(2 pi F) sin delta), so that no
-    run drifts."""
-    out = []
-    for d in deltas:
-        out.append({"controller.wriggle_phase": float(d), "rigid_body.omega0_y": -W * math.cos(d),
-                    "rigid_body.pitch0": -W / (2 * math.pi * F) * math.sin(d)})
-    return out
-
-
 # ---------------------------------------------------------------- one run (on any worker)
 
 _CACHE = {}  # digest -> path of the extracted system on this worker
@@ -120,11 +110,14 @@ def run_point(data, params, fixed, stop_time, step):
                                  "rigid_body.pos_y", "rigid_body.pos_z") if v.partition(".")[0] in system.components]
         r = run(system, stop_time=stop_time, step=step, variables=variables, output_interval=1e-3, keep=False,
                 progress=False)
-        s = r.summary
-        row["mean_yaw_rate_deg_s"] = float(s.get("mean_yaw_rate", math.nan)) * DEG
-        row["roll_amplitude_deg"] = float(s.get("roll_amplitude", math.nan)) * DEG
-        row["pitch_amplitude_deg"] = float(s.get("pitch_amplitude", math.nan)) * DEG
-        row["max_position_error_mm"] = float(s.get("max_position_drift", math.nan)) * 1e3
+        s = r.summary  # the master's (wriggle.orchestrator.analysis): the same numbers as wriggle run
+        for key, name, scale in (("mean_yaw_rate", "mean_yaw_rate_deg_s", DEG),
+                                 ("yaw_rate_start", "yaw_rate_start_deg_s", DEG),
+                                 ("yaw_rate_end", "yaw_rate_end_deg_s", DEG),
+                                 ("roll_amplitude", "roll_amplitude_deg", DEG), ("pitch_amplitude", "pitch_amplitude_deg", DEG),
+                                 ("phase", "phase_deg", DEG), ("predicted_yaw_rate", "predicted_yaw_rate_deg_s", DEG),
+                                 ("max_position_error", "max_position_error_mm", 1e3)):
+            row[name] = float(s.get(key, math.nan)) * scale
         if not r.completed:
             row["status"], row["error"] = "failed", r.error
     except Exception as exc:  # recorded, the sweep goes on

@@ -5,8 +5,8 @@
     wriggle wingbeat [--out DIR]    one wingbeat, flat and oval, through the wing models (Figs. 5-6)
     wriggle calibrate               hinge stiffness, Phi_0 and the eq. (6) fit (writes calibration.hpp)
     wriggle fmus                    the FMUs this installation ships, with their paths
-    wriggle run SYSTEM [options]    run a system (kinematics, stroke-frequency, stroke-averaged,
-                                    flight, or an .ssd/.ssp) through the fmpy master, CSV out
+    wriggle run SYSTEM [options]    run a system (kinematics, wingbeat, stroke-frequency, stroke-averaged,
+                                    flight, flight-test, or an .ssd/.ssp) through the FMI master, CSV out
     wriggle info|validate|export|crosscheck SYSTEM, wriggle plot CSV   (see wriggle CMD --help)
 
 Errors are one line on stderr and a non-zero exit; ``--debug`` shows the traceback.
@@ -43,22 +43,22 @@ def _cmd_kinematic(args):
 
 
 def _cmd_wingbeat(args):
-    from . import _models, wingbeat
+    from . import wingbeat
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    Phi0 = _models.calibration["Phi0"]
     deg = math.pi / 180
     beats = {}
-    print(f"Wingbeats at 120 Hz, Phi_0 = {Phi0 / deg:.2f} deg, WingAeroQuasiSteady at 0.1 ms")
+    print(f"Wingbeats at 120 Hz: the wingbeat system (controller in flapping mode at the hover amplitude, "
+          f"WingAeroQuasiSteady) through the FMI master at 0.1 ms")
     print(f"{'kinematics':22s} {'lift':>8s} {'peak psi':>9s} {'roll 1st':>9s} {'pitch 1st':>9s} {'roll-pitch':>10s} "
           f"{'of y F_z':>9s}")
     print(f"{'':22s} {'(mN)':>8s} {'(deg)':>9s} {'(uN m)':>9s} {'(uN m)':>9s} {'(deg)':>10s} {'(deg)':>9s}")
     rows = []
     for Th in args.deviation:
         label = "flat" if Th == 0 else f"oval, deviation {Th:g} deg"
-        b = wingbeat.run(Phi0, Theta=Th * deg, record=wingbeat.LOADS + ("lift", "psi_left", "phi_left", "theta_left",
-                                                                         "theta_right", "torque_x_lift"))
+        b = wingbeat.through_master(Th * deg)
+        Phi0 = float(b.series["Phi"][-1])
         beats[label] = b
         r, p, rl = (b.first_harmonic(n) for n in ("torque_x", "torque_y", "torque_x_lift"))
         d = wingbeat.phase_difference_deg(r, p) if abs(r) > 1e-12 else float("nan")

@@ -5,17 +5,19 @@ and the command that produced it. Figures:
 - fig3_kinematics.png, fig3d_phase.png: Sec. II, the kinematic model (RigidBody FMU, J = I);
 - fig5_oval_7.5deg.png, fig5_oval_15deg.png, fig6_flat.png: one wingbeat (WingAeroQuasiSteady);
 - fig7_stroke_frequency.png: wriggling at the flapping frequency, oval deviation 0/7.5/15 deg
-  (the `stroke-frequency` system), the body driven by the wings' roll and pitch torques as in
-  the paper, yaw damped (see fig7); fig7_stroke_frequency_as_shipped.png without those two;
-- fig8_stroke_averaged.png: T0 = 0.5 uN m at F = 5, 10, 20 Hz with damping (`stroke-averaged`),
-  with an independent numpy integration of eqs. (2)-(4), (7), (8) under the same torques (the
-  wing forces and torques the co-simulation applied, held over each step);
-- fig9_flight.png: closed-loop left and right turns with the paper's (Fuller 2014) gains, and
-  fig9_flight_test.png in the flight-test configuration (wriggle.flight.flight_test_parameters:
-  the wings' yaw damping and a resonant attitude loop, so that 10 deg setpoints give the
-  robot's 20 deg roll and 10 deg pitch, roll leading or lagging pitch by 90 deg);
-- fig10_events.png: 12 left and 12 right turns in that configuration with the stochastic
+  (the shipped `stroke-frequency` system: the body driven by the wings' roll and pitch torques
+  as in the paper, yaw damped); fig7_stroke_frequency_all_torques.png with every torque and no
+  yaw damping;
+- fig8_stroke_averaged.png: the `stroke-averaged` system at F = 5, 10, 20 Hz (T0 = 0.5 uN m,
+  tau_c = -k_d w on the body), with an independent numpy integration of eqs. (2)-(4), (7), (8)
+  under the same wing loads;
+- fig9_flight.png, fig9_flight_test.png: left and right turns of the `flight` (shipped
+  defaults) and `flight-test` systems;
+- fig10_events.png: 12 left and 12 right turns of `flight-test` with the stochastic
   disturbance torque standing in for the tether (TETHER).
+
+Every experiment is a shipped system run by the FMI master, summarised by
+wriggle.orchestrator.analysis; each report row names the command that gives its number.
 """
 from __future__ import annotations
 
@@ -31,39 +33,40 @@ PAPER = {"fig7_yaw_15deg": 2.5, "left": 131.0, "right": -139.0, "roll_amp": 20.0
 
 # ---------------------------------------------------------------- Fig. 7
 
-def fig7(out, duration=3.0, paper_method=True):
-    """Wriggling at the flapping frequency, oval deviation 0, 7.5, 15 deg (`stroke-frequency`).
-    With paper_method, as the paper did: the body is driven by the wings' roll and pitch torques
-    (the torques its Fig. 5 plots; the wings' yaw torque is left unconnected), and yaw is damped
-    by the wings' flapping counter-torque (the flight-test assumption; the paper's body model
-    has none and the attitude oscillations here are not in quadrature, so their inertial yaw
-    term would run away). Without it: the shipped system as it is."""
-    from . import _models
+def _rate(summary):
+    """The summary's mean yaw rate, or (when yaw accelerates) the rate at the window's end."""
+    if "mean_yaw_rate" in summary:
+        return summary["mean_yaw_rate"]
+    return summary.get("yaw_rate_end", math.nan)
+
+
+def fig7(out, duration=None, paper_method=True):
+    """Wriggling at the flapping frequency, oval deviation 0, 7.5, 15 deg: the shipped
+    `stroke-frequency` system (the paper's method: the body driven by the wings' roll and pitch
+    torques, yaw damped; see its description). Without paper_method, a variant with every wing
+    torque connected and no yaw damping (what issue 13's body-aware wings address)."""
     from .orchestrator import run, shipped
-    from .signals import harmonic
 
     res = {}
     for th in (0.0, 7.5, 15.0):
         s = shipped("stroke-frequency")
         s.set("controller.deviation_amplitude", th / DEG)
-        if paper_method:
-            s.connections = [k for k in s.connections if not (k.src == "wing_aero" and k.src_var == "torque_z")]
-            s.set("rigid_body.yaw_damping", _models.calibration["yaw_damping"])
-        r = run(s, stop_time=duration, progress=False, summary=False, output_interval=1e-4,
-                variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"])
+        if not paper_method:
+            s.connect("wing_aero", "torque_z", "rigid_body", "torque_z")
+            s.set("rigid_body.yaw_damping", 0.0)
+        if duration is not None:
+            s.stop_time = duration
+        r = run(s, progress=False, variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"])
+        sm = r.summary
         ok = r.completed and bool(np.all(np.isfinite(r.data)))
-        k = (r.time > 1.0) & (r.time <= 1.0 + 240 / 120.0)  # 240 whole wingbeats after a settling second
-        entry = {"result": r, "completed": ok, "error": r.error, "yaw_rate": math.nan, "roll_amp": math.nan,
-                 "pitch_amp": math.nan}
-        if ok and k.sum() > 2:
-            entry["yaw_rate"] = float(np.polyfit(r.time[k], r["rigid_body.yaw"][k], 1)[0])
-            entry["roll_amp"] = float(abs(harmonic(r.time[k], r["rigid_body.roll"][k], 120.0)))
-            entry["pitch_amp"] = float(abs(harmonic(r.time[k], r["rigid_body.pitch"][k], 120.0)))
-        res[th] = entry
-    name = "fig7_stroke_frequency.png" if paper_method else "fig7_stroke_frequency_as_shipped.png"
+        res[th] = {"result": r, "completed": ok, "error": r.error, "summary": sm,
+                   "yaw_rate": _rate(sm) if ok else math.nan, "accelerating": bool(sm.get("yaw_accelerating")),
+                   "roll_amp": sm.get("roll_amplitude", math.nan) if ok else math.nan,
+                   "pitch_amp": sm.get("pitch_amplitude", math.nan) if ok else math.nan}
+    name = "fig7_stroke_frequency.png" if paper_method else "fig7_stroke_frequency_all_torques.png"
     _plot_three(out / name, {f"deviation {th:g} deg": v["result"] for th, v in res.items()},
                 "Wriggling at the flapping frequency (quasi-steady wings, oval deviation)"
-                + (": roll and pitch torques, yaw damped" if paper_method else ": as shipped"))
+                + (": roll and pitch torques, yaw damped" if paper_method else ": every torque, no yaw damping"))
     return res
 
 
@@ -71,10 +74,12 @@ def fig7(out, duration=3.0, paper_method=True):
 
 
 def numpy_replay(time, loads, h=1e-4, p=None):
-    """Eqs. (2)-(4), (7), (8) in Euler angles (numpy, RK4 at h) driven by recorded wing forces
-    and torques (rows of force_x..torque_z at each communication point, held over the step, as
-    the co-simulation applies them). Returns yaw at the recorded times."""
-    p = p or dict(m=81e-6, J=np.array([1.42e-9, 1.34e-9, 0.45e-9]), r_w=np.array([0.0, 0.0, 7e-3]), b_w=2e-4, g=9.81)
+    """Eqs. (2)-(4), (7), (8) in Euler angles (numpy, RK4 at h) with the paper's feedback torque
+    tau_c = -k_d w, driven by recorded wing forces and torques (rows of force_x..torque_z at
+    each communication point, held over the step, as the co-simulation applies them). Returns
+    yaw at the recorded times."""
+    p = p or dict(m=81e-6, J=np.array([1.42e-9, 1.34e-9, 0.45e-9]), r_w=np.array([0.0, 0.0, 7e-3]), b_w=2e-4, g=9.81,
+                  k_d=1.5e-7)
 
     def rhs(x, f_in, tau_in):
         r, pt, y = x[0:3]
@@ -85,7 +90,7 @@ def numpy_replay(time, loads, h=1e-4, p=None):
                       [-sp, cp * sr, cp * cr]])
         f_d = -p["b_w"] * (v + np.cross(w, p["r_w"]))
         f = f_in + f_d + R.T @ np.array([0.0, 0.0, -p["m"] * p["g"]])
-        tau = tau_in + np.cross(p["r_w"], f_d)
+        tau = tau_in + np.cross(p["r_w"], f_d) - p["k_d"] * w  # the paper's tau_c = -k_d w on every axis
         W = np.array([[1, sr * sp / cp, cr * sp / cp], [0, cr, -sr], [0, sr / cp, cr / cp]])
         return np.concatenate([W @ w, (tau - np.cross(w, p["J"] * w)) / p["J"], f / p["m"] - np.cross(w, v)])
 
@@ -103,7 +108,10 @@ def numpy_replay(time, loads, h=1e-4, p=None):
     return yaw
 
 
-def fig8(out, duration=3.0, reference=True):
+def fig8(out, reference=True):
+    """The shipped `stroke-averaged` system (eq. (1) torques through eq. (6), tau_c = -k_d w on
+    all three axes of the body) at F = 5, 10, 20 Hz; the yaw rate is the master's summary, and
+    an independent numpy integration under the same wing loads is fitted over the same window."""
     from .orchestrator import run, shipped
 
     res = {}
@@ -111,18 +119,21 @@ def fig8(out, duration=3.0, reference=True):
         s = shipped("stroke-averaged")
         s.set("controller.wriggle_frequency", F)
         loads = [f"wing_aero.{q}" for q in ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")]
-        r = run(s, stop_time=duration, progress=False, output_interval=1e-4,
-                variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"] + loads)
-        k = r.time >= 1.0
-        yaw_rate = float(np.polyfit(r.time[k], r["rigid_body.yaw"][k], 1)[0])
-        entry = {"result": r, "yaw_rate": yaw_rate, "roll_amp": r.summary["roll_amplitude"],
-                 "pitch_amp": r.summary["pitch_amplitude"]}
+        r = run(s, progress=False, variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"] + loads)
+        sm = r.summary
+        entry = {"result": r, "summary": sm, "yaw_rate": _rate(sm), "roll_amp": sm["roll_amplitude"],
+                 "pitch_amp": sm["pitch_amplitude"], "linear": "mean_yaw_rate" in sm}
         if reference:  # the same torques: those the wings applied in the co-simulation
+            from .orchestrator.analysis import summarize
+
             yaw = numpy_replay(r.time, np.column_stack([r[q] for q in loads]))
-            entry["numpy_yaw_rate"] = float(np.polyfit(r.time[k], yaw[k], 1)[0])
+            ref = summarize(s, r.time, {"rigid_body.yaw": yaw, "rigid_body.roll": r["rigid_body.roll"],
+                                        "rigid_body.pitch": r["rigid_body.pitch"]})
+            entry["numpy_yaw_rate"] = _rate(ref)  # the same analysis on the numpy yaw
+            entry["numpy_max_yaw_difference"] = float(np.max(np.abs(yaw - r["rigid_body.yaw"])))
         res[F] = entry
     _plot_three(out / "fig8_stroke_averaged.png", {f"F = {F:g} Hz": v["result"] for F, v in res.items()},
-                "Stroke-averaged torques of eq. (1), T0 = 0.5 uN m, with damping k_d")
+                "Stroke-averaged torques of eq. (1), T0 = 0.5 uN m, feedback torque -k_d w on the body")
     return res
 
 
@@ -156,25 +167,25 @@ def _plot_three(path, runs, title):
 TETHER = {"rigid_body.disturbance_torque_std": 1e-7, "rigid_body.disturbance_time_constant": 0.1}
 
 
-def fig10(out, events=12, start=1.0, stop=4.0):
-    """12 left and 12 right turns in the flight-test configuration with the stochastic
+def fig10(out, events=12):
+    """12 left and 12 right turns of the shipped `flight-test` system with the stochastic
     disturbance torque standing in for the tether (TETHER: 0.1 uN m per axis, 0.1 s correlation
     time [est]; seeds 1..events). Returns {label: {mean, std, rates}} of the yaw rates (deg/s)."""
     from . import flight
 
-    params = flight.flight_test_parameters()
-    correction, probe = flight.phase_correction(params, start=start, stop=stop)
-    prediction = abs(probe["exact_predicted_yaw_rate"]) * DEG  # the paper's dashed line, undisturbed
+    undisturbed = flight.turn(flight.system("flight-test"), math.pi / 2)
+    prediction = abs(undisturbed.summary["predicted_yaw_rate"]) * DEG  # the paper's dashed line
+    s0 = flight.system("flight-test")
+    start, stop = s0.value("controller.wriggle_start_time"), s0.value("controller.wriggle_stop_time")
     curves = {}
-    for label, target in (("left", -math.pi / 2), ("right", math.pi / 2)):
+    for label, phase in (("left", -math.pi / 2), ("right", math.pi / 2)):
         rows = []
         for seed in range(1, events + 1):
-            p = dict(params, **TETHER)
-            p["rigid_body.disturbance_seed"] = seed
-            r, s = flight.run_turn(target + correction, parameters=p, start=start, stop=stop)
+            s = flight.system("flight-test", settings=list(TETHER.items()) + [("rigid_body.disturbance_seed", seed)])
+            r = flight.turn(s, phase)
             k = (r.time >= start) & (r.time <= stop)
             rows.append((r.time[k] - start, (r["rigid_body.yaw"][k] - r["rigid_body.yaw"][k][0]) * DEG,
-                         s["mean_yaw_rate"] * DEG))
+                         _rate(r.summary) * DEG))
         curves[label] = rows
     import matplotlib
 
@@ -208,7 +219,7 @@ def fig10(out, events=12, start=1.0, stop=4.0):
 # ---------------------------------------------------------------- all of it
 
 def reproduce(out_dir, progress=print):
-    from . import flight, kinematic, wingbeat, _models
+    from . import flight, kinematic, wingbeat
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -227,43 +238,53 @@ def reproduce(out_dir, progress=print):
             row(f"Fig. 3b yaw rate at {r['F_Hz']:g} Hz, 1000 deg/s (vs second-order formula)",
                 r["second_order_deg_s"], r["mean_yaw_rate_deg_s"], "wriggle kinematic", "deg/s")
     progress("Figs. 5-6: one wingbeat")
-    P0 = _models.calibration["Phi0"]
     for th, name in ((0.0, "fig6_flat"), (7.5, "fig5_oval_7.5deg"), (15.0, "fig5_oval_15deg")):
-        b = wingbeat.run(P0, Theta=th / DEG, record=wingbeat.LOADS + ("lift", "psi_left", "phi_left", "theta_left",
-                                                                        "theta_right", "torque_x_lift"))
+        b = wingbeat.through_master(th / DEG)
         wingbeat.plot_wingbeats({f"deviation {th:g} deg": b}, out / f"{name}.png", f"One wingbeat at Phi_0, {th:g} deg")
         if th:
             d = wingbeat.phase_difference_deg(b.first_harmonic("torque_x"), b.first_harmonic("torque_y"))
             row(f"Fig. 5 roll-pitch torque phase, deviation {th:g} deg", 90.0, abs(d), "wriggle wingbeat", "deg")
     progress("Fig. 7: wriggling at the flapping frequency")
     for method, f7 in ((True, fig7(out)), (False, fig7(out, duration=2.0, paper_method=False))):
-        how = "roll and pitch torques, yaw damped" if method else "as shipped: all torques, no yaw damping"
+        how = "roll and pitch torques, yaw damped" if method else "every torque, no yaw damping"
         for th, v in f7.items():
-            row(f"Fig. 7 mean yaw rate, deviation {th:g} deg ({how})" + ("" if v["completed"] else ", run failed"),
-                PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG, "wriggle reproduce", "deg/s")
+            note = "" if v["completed"] else ", run failed"
+            if v["completed"] and v["accelerating"]:
+                sm = v["summary"]
+                note = (f", yaw accelerating from {sm['yaw_rate_start'] * DEG:.2f} to {sm['yaw_rate_end'] * DEG:.2f}"
+                        f" deg/s over t = {sm['window'][0]:g} .. {sm['window'][1]:g} s: the rate at the end")
+            cmd = (f"wriggle run stroke-frequency --set controller.deviation_amplitude={th / DEG:.6g}" if method
+                   else "wriggle reproduce")
+            row(f"Fig. 7 yaw rate, deviation {th:g} deg ({how}){note}",
+                PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG, cmd, "deg/s")
             if method:
                 row(f"Fig. 7 pitch / roll oscillation at 120 Hz, deviation {th:g} deg (paper: 1-2 deg)", "-",
-                    v["pitch_amp"] * DEG, "wriggle reproduce", f"deg (roll {v['roll_amp'] * DEG:.2f} deg)")
+                    v["pitch_amp"] * DEG, cmd, f"deg (roll {v['roll_amp'] * DEG:.2f} deg)")
     progress("Fig. 8: stroke-averaged torques")
     f8 = fig8(out)
     for F, v in f8.items():
-        row(f"Fig. 8 mean yaw rate at {F:g} Hz (vs independent numpy integration)", v["numpy_yaw_rate"] * DEG,
-            v["yaw_rate"] * DEG, "wriggle reproduce", "deg/s")
-    progress("Fig. 9: closed-loop turns (the paper's gains, then the flight-test configuration)")
-    f9 = flight.study(out, progress=None)
-    for label, s in f9.items():
-        row(f"Fig. 9 {label}, Fuller-2014 gains, no yaw damping: mean yaw rate", PAPER[label.split()[0]],
-            s["mean_yaw_rate"] * DEG, "wriggle flight", "deg/s")
-    ft = flight.flight_test(out, progress=None)
-    for label, (r, s) in ft.items():
-        key = label.split()[0]
-        row(f"Fig. 9 {label}, flight-test configuration: mean yaw rate", PAPER[key], s["mean_yaw_rate"] * DEG,
-            "wriggle flight", "deg/s")
-        row(f"Fig. 9 {label}: roll amplitude", PAPER["roll_amp"], s["roll_amplitude"] * DEG, "wriggle flight", "deg")
-        row(f"Fig. 9 {label}: pitch amplitude", PAPER["pitch_amp"], s["pitch_amplitude"] * DEG, "wriggle flight",
-            "deg")
-        row(f"Fig. 9 {label}: simulated vs the kinematic model's rate for the achieved amplitudes",
-            s["exact_predicted_yaw_rate"] * DEG, s["mean_yaw_rate"] * DEG, "wriggle flight", "deg/s")
+        row(f"Fig. 8 mean yaw rate at {F:g} Hz (vs independent numpy integration under the same wing loads; "
+            f"yaw differs by at most {v['numpy_max_yaw_difference']:.1e} rad)", v["numpy_yaw_rate"] * DEG,
+            v["yaw_rate"] * DEG, f"wriggle run stroke-averaged --set controller.wriggle_frequency={F:g}", "deg/s")
+    progress("Fig. 9: closed-loop turns (the shipped defaults, then the flight-test configuration)")
+    for conf, name in (("defaults", "flight"), ("flight-test", "flight-test")):
+        res = flight.turns(conf, out)
+        for label, r in res.items():
+            s = r.summary
+            key = label.split()[0]
+            cmd = f"wriggle run {name} --set controller.wriggle_phase={'-' if key == 'left' else ''}1.5708"
+            if "mean_yaw_rate" not in s:
+                row(f"Fig. 9 {label}, {name}: yaw accelerating (no mean rate) from {s['yaw_rate_start'] * DEG:.1f} "
+                    f"to {s['yaw_rate_end'] * DEG:.1f} deg/s; the rate at the end", PAPER[key],
+                    s["yaw_rate_end"] * DEG, cmd, "deg/s")
+            else:
+                row(f"Fig. 9 {label}, {name}: mean yaw rate", PAPER[key], s["mean_yaw_rate"] * DEG, cmd, "deg/s")
+            row(f"Fig. 9 {label}, {name}: roll amplitude", PAPER["roll_amp"], s["roll_amplitude"] * DEG, cmd, "deg")
+            row(f"Fig. 9 {label}, {name}: pitch amplitude", PAPER["pitch_amp"], s["pitch_amplitude"] * DEG, cmd, "deg")
+            if "mean_yaw_rate" in s:
+                row(f"Fig. 9 {label}, {name}: simulated vs the kinematic model for the achieved amplitudes "
+                    f"(phase {s['phase'] * DEG:+.1f} deg)", s["predicted_yaw_rate"] * DEG, s["mean_yaw_rate"] * DEG,
+                    cmd, "deg/s")
     progress("Fig. 10: 12 left and 12 right turns with the disturbance torque (flight-test configuration)")
     f10 = fig10(out)
     for label, s in f10.items():
@@ -286,9 +307,9 @@ def write_report(path, rows, seconds):
     lines += ["", "Known gaps (see the FMU READMEs and the issue notes): the hover amplitude is 30 deg (the robot's "
               "is larger: this quasi-steady model is stronger); the oval roll torque is not in quadrature with the "
               "pitch torque about the CM; nothing in the paper's body model damps yaw, so with every wing torque "
-              "connected the ovals spin the body (the 'as shipped' Fig. 7 rows), while the other Fig. 7 rows (the "
+              "connected the ovals spin the body (the 'every torque' Fig. 7 rows), while the other Fig. 7 rows (the "
               "paper's method: roll and pitch torques only) and the flight-test rows add the wings' flapping "
-              "counter-torque as yaw damping; and the Fuller-2014 attitude gains attenuate the 10 Hz setpoints, so the "
-              "flight-test configuration lowers the rate gains (roll more than pitch) to give the robot's "
-              "resonance."]
+              "counter-torque as yaw damping; and the Fuller-2014 attitude gains attenuate the 10 Hz setpoints (and, without yaw damping, "
+              "the (J1 - J2) w_x w_y / J3 term spins the body up: the `flight` rows), so the flight-test "
+              "configuration lowers the rate gains (roll more than pitch) to give the robot's resonance."]
     Path(path).write_text("\n".join(lines) + "\n")

@@ -61,8 +61,11 @@ class Wingbeat:
 def run(Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, f=FLAPPING_FREQUENCY, settle=9, average=3, step=1e-4, body_yaw_rate=0.0,
         model="WingAeroQuasiSteady", parameters=None, record=LOADS + ("lift", "lift_left", "lift_right", "psi_left",
                                                                        "psi_right")):
-    """Drives a wing model (a class of wriggle._models) with prescribed kinematics; returns the
-    recorded outputs, sampled at the communication points with the inputs of that instant."""
+    """Drives one wing model class (wriggle._models, no FMI) with prescribed kinematics; returns
+    the recorded outputs, sampled at the communication points with the inputs of that instant.
+    For the calibration (which fits the model, so it drives it at any amplitude and body rate)
+    and the wing model's unit tests; the experiments use the ``wingbeat`` system through the
+    master (through_master)."""
     from . import _models
 
     cls = getattr(_models, model)
@@ -88,6 +91,32 @@ def run(Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, f=FLAPPING_FREQUENCY, settle=9
         if i < n:
             m.do_step(t[i], step)
     return Wingbeat(f, step, t, {k: out[:, j] for j, k in enumerate(names)}, slice(nset, n))
+
+
+def through_master(Theta=0.0, settle=9, average=3, settings=()):
+    """One wingbeat experiment as the shipped ``wingbeat`` system (the controller's flapping
+    mode at the hover amplitude driving WingAeroQuasiSteady) run by the FMI master; the
+    deviation Theta (rad) as controller.deviation_amplitude. Outputs at every step; the
+    averaging window is the last ``average`` cycles after ``settle``."""
+    from .orchestrator import run, shipped
+
+    s = shipped("wingbeat")
+    s.set("controller.deviation_amplitude", Theta)
+    for key, value in settings:
+        s.set(key, value)
+    f = float(s.value("controller.flapping_frequency"))
+    _, nset = whole_cycles(f, settle / f, s.step)
+    _, nwin = whole_cycles(f, average / f, s.step)
+    n = nset + nwin
+    s.stop_time = n * s.step
+    wing = [v.name for v in s.component("wing_aero").md.modelVariables if v.causality == "output" and v.type == "Real"]
+    kin = ["phi_left", "theta_left", "theta_right", "Phi"]
+    r = run(s, variables=[f"wing_aero.{v}" for v in wing] + [f"controller.{v}" for v in kin], progress=False)
+    if not r.completed:
+        raise RuntimeError(f"wingbeat run failed: {r.error}")
+    series = {v: r[f"wing_aero.{v}"] for v in wing}
+    series.update({v: r[f"controller.{v}"] for v in kin})
+    return Wingbeat(f, s.step, r.time, series, slice(nset, n))
 
 
 def phase_difference_deg(a, b):

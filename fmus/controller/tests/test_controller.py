@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from wriggle import _models, system
+from wriggle import _models
 from wriggle.fmi import FmuError
 from wriggle.signals import harmonic, whole_cycles
 
@@ -159,13 +159,28 @@ def test_torque_mode_follows_eq1():
         assert m.get("torque_cmd_y") == pytest.approx(on * 0.5e-6 * math.sin(2 * math.pi * 10 * tw + math.pi / 2), abs=1e-18)
 
 
+def _flight(settings, aero=None, stop_time=1.0, variables=("rigid_body.yaw",)):
+    """The shipped flight system through the master, with settings applied."""
+    from wriggle import fmu_path
+    from wriggle.orchestrator import run, shipped
+
+    s = shipped("flight")
+    if aero:
+        s.swap("wing_aero", fmu_path(aero))
+    for k, v in settings.items():
+        s.set(k, v)
+    r = run(s, stop_time=stop_time, variables=list(variables), output_interval=1e-3, progress=False)
+    assert r.completed, r.error
+    return r
+
+
 @pytest.mark.parametrize("delta,sign", [(90 * DEG, -1), (-90 * DEG, +1)])
 def test_turn_direction_in_closed_loop(delta, sign):
     """Flight mode with stroke-averaged aerodynamics, wriggling from 0.2 s: delta > 0 (roll
     lagging pitch) turns right, yaw decreasing; delta < 0 turns left."""
-    r = system.run({"controller.wriggle_phase": delta, "controller.wriggle_start_time": 0.2}, stop_time=1.0,
-                   record=["rigid_body.yaw"], record_every=10)
-    rate = system.mean_rate(r.time, r["rigid_body.yaw"], 0.4, 1.0)
+    r = _flight({"controller.wriggle_phase": delta, "controller.wriggle_start_time": 0.2})
+    k = r.time >= 0.4
+    rate = float(np.polyfit(r.time[k], r["rigid_body.yaw"][k], 1)[0])
     assert sign * rate > 1 * DEG  # more than 1 deg/s in the commanded direction
 
 
@@ -176,11 +191,10 @@ def test_closed_loop_hover_recovers_from_a_10_degree_tilt(aero, actuator):
     """From 10 deg of roll the robot stays upright and within 1 cm of its start for 5 s, with
     stroke-averaged aerodynamics and an ideal actuator, and with quasi-steady aerodynamics and
     the piezo model."""
-    r = system.run({"rigid_body.roll0": 10 * DEG, "controller.actuator": actuator,
-                    "controller.wriggle_start_time": 1e5, "controller.wriggle_stop_time": 1e5}, aero=aero,
-                   stop_time=5.0, record_every=10,
-                   record=["rigid_body.roll", "rigid_body.pitch", "rigid_body.pos_x", "rigid_body.pos_y",
-                           "rigid_body.pos_z"])
+    r = _flight({"rigid_body.roll0": 10 * DEG, "controller.actuator": actuator,
+                 "controller.wriggle_start_time": 1e5, "controller.wriggle_stop_time": 1e5}, aero=aero,
+                stop_time=5.0, variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.pos_x",
+                                          "rigid_body.pos_y", "rigid_body.pos_z"])
     dist = np.sqrt(r["rigid_body.pos_x"] ** 2 + r["rigid_body.pos_y"] ** 2 + r["rigid_body.pos_z"] ** 2)
     assert np.max(dist) < 0.01
     tilt = np.maximum(np.abs(r["rigid_body.roll"]), np.abs(r["rigid_body.pitch"]))
@@ -188,15 +202,6 @@ def test_closed_loop_hover_recovers_from_a_10_degree_tilt(aero, actuator):
     # body by 0.7 deg with quasi-steady aerodynamics, and the command acts one step late)
     assert np.max(tilt) <= 12 * DEG
     assert np.max(tilt[r.time > 1.0]) < 1 * DEG
-
-
-def test_closed_loop_through_the_fmus_equals_the_python_module():
-    """The same 0.2 s of the system through fmpy and the FMUs, and through wriggle._models:
-    bit for bit."""
-    p = {"rigid_body.roll0": 5 * DEG, "controller.wriggle_start_time": 0.05}
-    a = system.run(p, stop_time=0.2, engine="fmu")
-    b = system.run(p, stop_time=0.2, engine="model")
-    np.testing.assert_array_equal(a.data, b.data)
 
 
 # ---------------------------------------------------------------- bad input

@@ -124,20 +124,20 @@ def test_euler_outputs_follow_the_papers_convention():
 def test_kinematic_wriggle_matches_second_order_formula(F, A):
     """Mean yaw rate within 3 % of -(1/2) A1 A2 (2 pi F) sin(delta) for attitude amplitudes up
     to 0.1 rad (the neglected terms are O(A^2) relative: ~1 % at 0.1 rad)."""
-    r = kinematic.run(F, W1=A * 2 * math.pi * F, delta=math.pi / 2, duration=0.25, engine="fmu")
+    r = kinematic.run(F, W1=A * 2 * math.pi * F, delta=math.pi / 2, duration=0.25)
     assert r.mean_yaw_rate == pytest.approx(r.predicted_yaw_rate, rel=0.03)
     assert r.mean_yaw_rate < 0  # delta > 0: right turn (see wriggle.kinematic)
 
 
 def test_kinematic_wriggle_vanishes_at_zero_and_180_degrees():
     W = 1000 / kinematic.DEG
-    at90 = kinematic.run(120.0, W, delta=math.pi / 2, engine="fmu").mean_yaw_rate
+    at90 = kinematic.run(120.0, W, delta=math.pi / 2).mean_yaw_rate
     for delta in (0.0, math.pi):
-        r = kinematic.run(120.0, W, delta=delta, engine="fmu")
+        r = kinematic.run(120.0, W, delta=delta)
         assert abs(r.mean_yaw_rate) < 0.01 * abs(at90)
         assert np.ptp(r.series["yaw"]) > 0  # yaw does move within a cycle, its mean does not
     # the turn direction flips with the sign of delta
-    left = kinematic.run(120.0, W, delta=-math.pi / 2, engine="fmu").mean_yaw_rate
+    left = kinematic.run(120.0, W, delta=-math.pi / 2).mean_yaw_rate
     assert left == pytest.approx(-at90, rel=1e-9)
 
 

@@ -1,0 +1,111 @@
+"""The one analysis (wriggle.orchestrator.analysis) against numbers known independently: the
+kinematic prediction against a numpy integration of eq. (4) written here, the summary against
+synthetic signals of known rate, amplitude and phase, and the summary's independence of the
+rows a user chose to write."""
+import math
+
+import numpy as np
+import pytest
+
+from wriggle.orchestrator import analysis, run, shipped
+
+DEG = math.pi / 180
+
+
+def integrate_eq4(A1, A2, F, delta, cycles=20, n=2000):
+    """Eq. (4) integrated forward (RK4) with the Euler angles roll = A1 sin(w t) and pitch =
+    A2 sin(w t + delta) prescribed and omega_3 = 0: omega_2 from the pitch row, theta_2' =
+    cos(roll) omega_2 - sin(roll) omega_3, and yaw from the third row, theta_3' = (sin(roll)
+    omega_2 + cos(roll) omega_3) / cos(pitch). Returns the mean yaw rate over whole cycles."""
+    w = 2 * math.pi * F
+
+    def yaw_rate(t):
+        r, p = A1 * math.sin(w * t), A2 * math.sin(w * t + delta)
+        dp = A2 * w * math.cos(w * t + delta)
+        omega2, omega3 = dp / math.cos(r), 0.0
+        return (math.sin(r) * omega2 + math.cos(r) * omega3) / math.cos(p)
+
+    T = cycles / F
+    h = T / (cycles * n)
+    yaw, t = 0.0, 0.0
+    for _ in range(cycles * n):
+        k1, k2, k4 = yaw_rate(t), yaw_rate(t + h / 2), yaw_rate(t + h)
+        yaw += h / 6 * (k1 + 4 * k2 + k4)
+        t += h
+    return yaw / T
+
+
+@pytest.mark.parametrize("A1,A2,F,delta", [(20, 10, 10, 90), (20, 10, 10, -90), (5, 5, 120, 45), (30, 15, 5, 120)])
+def test_kinematic_prediction_matches_an_independent_integration_of_eq4(A1, A2, F, delta):
+    """Agreement to 1e-9 relative: both are exact for a smooth periodic integrand (the
+    trapezoidal rule of the model, RK4 here at 2000 steps per cycle, error ~1e-13)."""
+    ref = integrate_eq4(A1 * DEG, A2 * DEG, F, delta * DEG)
+    got = analysis.kinematic_yaw_rate(A1 * DEG, A2 * DEG, F, delta * DEG)
+    assert got == pytest.approx(ref, rel=1e-9)
+    # beyond second order: 20 / 10 deg at 10 Hz is 3.6 % above -(1/2) A1 A2 w sin(delta)
+    so = analysis.second_order_yaw_rate(A1 * DEG, A2 * DEG, F, delta * DEG)
+    assert abs(got) > abs(so)
+
+
+def test_the_prediction_for_the_papers_flight_amplitudes():
+    """20 / 10 deg at 10 Hz in quadrature: -113.6 deg/s (the paper's 12 % and 18 % errors on
+    +131 and -139 deg/s imply a prediction of 114-118 deg/s; the old Euler-as-rate formula gave
+    105.8)."""
+    assert analysis.kinematic_yaw_rate(20 * DEG, 10 * DEG, 10, 90 * DEG) / DEG == pytest.approx(-113.57, abs=0.01)
+
+
+class _Stub:
+    """A system-like object for the analysis window: a controller with wriggle parameters."""
+
+    def __init__(self, start=1.0, stop=4.0, F=10.0):
+        class C:
+            variables = {}
+        self.components = {"controller": C()}
+        self.parameters = {"controller": {"wriggle_start_time": start, "wriggle_stop_time": stop,
+                                          "wriggle_frequency": F, "mode": 3}}
+        self.start_time = 0.0
+
+
+def _summary(t, yaw, roll, pitch, F=10.0):
+    s = analysis.Summary(_Stub(F=F), ["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_x",
+                                      "rigid_body.pos_y", "rigid_body.pos_z"], 4.5, 1e-4)
+    z = np.zeros_like(t)
+    block = np.column_stack([t, roll, pitch, yaw, 1e-3 * np.sin(t), z, z])
+    for k in range(0, len(t), 997):  # in blocks of odd size, as the master streams them
+        s.add(block[k:k + 997])
+    return s.result()
+
+
+def test_summary_recovers_known_rate_amplitudes_and_phase():
+    t = np.arange(45001) * 1e-4
+    w = 2 * math.pi * 10
+    roll, pitch = 0.3 * np.sin(w * t + 0.2), 0.1 * np.sin(w * t + 0.2 + 1.0)
+    yaw = -1.7 * t + 0.05 * np.sin(2 * w * t)  # a linear turn with a ripple at 2F
+    r = _summary(t, yaw, roll, pitch)
+    assert r["window"] == pytest.approx((1.8, 4.0))
+    assert r["mean_yaw_rate"] == pytest.approx(-1.7, rel=1e-9)
+    assert r["roll_amplitude"] == pytest.approx(0.3, rel=1e-9)
+    assert r["pitch_amplitude"] == pytest.approx(0.1, rel=1e-9)
+    assert r["phase"] == pytest.approx(1.0, abs=1e-9)  # pitch leads roll by 1 rad
+    assert r["predicted_yaw_rate"] == pytest.approx(analysis.kinematic_yaw_rate(0.3, 0.1, 10, 1.0))
+    assert r["max_position_error"] == pytest.approx(1e-3, rel=1e-6)
+
+
+def test_an_accelerating_yaw_has_no_mean_rate():
+    """Yaw spinning up (rate from -0.5 to -2.7 rad/s over the window): the summary says so and
+    gives the rates at the window's ends instead of a slope that depends on the window."""
+    t = np.arange(45001) * 1e-4
+    yaw = -0.5 * (t - 1.8) ** 2 - 0.5 * (t - 1.8)
+    r = _summary(t, yaw, 0.1 * np.sin(20 * math.pi * t), 0.1 * np.cos(20 * math.pi * t))
+    assert r["yaw_accelerating"] and "mean_yaw_rate" not in r
+    assert r["yaw_rate_start"] == pytest.approx(-0.5, rel=1e-6)
+    assert r["yaw_rate_end"] == pytest.approx(-0.5 - 2.2, rel=1e-6)
+
+
+def test_the_summary_does_not_depend_on_the_rows_written():
+    """The summary sees every communication point: writing every 10th row or every row, or
+    recording other variables, gives the same numbers to the last bit."""
+    s = shipped("flight-test")
+    a = run(s, progress=False, keep=False, output_interval=1e-3).summary
+    b = run(s, progress=False, keep=False, variables=["controller.thrust_cmd"]).summary
+    assert a == b and "mean_yaw_rate" in a
