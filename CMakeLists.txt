@@ -73,7 +73,7 @@ target_link_libraries(_models PRIVATE ${_model_libs})
 target_include_directories(_models PRIVATE ${WRIGGLE_COMMON_DIR})
 install(TARGETS _models LIBRARY DESTINATION wriggle)
 
-# The orchestrator's compiled step loop (python/wriggle/_kernel.cpp).
-pybind11_add_module(_kernel python/wriggle/_kernel.cpp)
+# The master's compiled step loop (python/orchestrator/_kernel.cpp), beside the master it serves.
+pybind11_add_module(_kernel python/orchestrator/_kernel.cpp)
 target_include_directories(_kernel PRIVATE ${WRIGGLE_FMI2_HEADERS})
-install(TARGETS _kernel LIBRARY DESTINATION wriggle)
+install(TARGETS _kernel LIBRARY DESTINATION wriggle/orchestrator)

@@ -6,7 +6,7 @@ from this tree (``make test`` does both).
 import pytest
 
 import wriggle
-from wriggle.fmi import Fmu
+from wriggle.orchestrator.fmu import Fmu
 
 # Per FMU: input values that make its state move (used by the FMU-independent tests of the
 # FMI layer, e.g. state round trips). A new FMU adds its entry here.

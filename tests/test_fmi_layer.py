@@ -13,7 +13,7 @@ from fmpy.validation import validate_fmu
 
 import wriggle
 from wriggle import _models
-from wriggle.fmi import FmuError
+from wriggle.orchestrator.fmu import FmuError
 
 from conftest import EXERCISE_INPUTS, EXERCISE_PARAMETERS
 

@@ -21,7 +21,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import wriggle
-from wriggle.fmi import make_callbacks, release
+from wriggle.orchestrator.fmu import make_callbacks, release
 
 from conftest import shipped_fmus
 

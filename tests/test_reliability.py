@@ -63,7 +63,7 @@ CHILD = textwrap.dedent("""
     import numpy as np
     sys.path.insert(0, {root!r})
     import wriggle
-    from wriggle.fmi import Fmu
+    from wriggle.orchestrator.fmu import Fmu
     name, blob_path, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
     params, inputs = json.loads(sys.argv[4]), json.loads(sys.argv[5])
     f = Fmu(wriggle.fmu_path(name))

@@ -75,7 +75,7 @@ def drive(name, rounding):
     """Outputs every EVERY steps over STEPS steps of H. rounding: None (t = k h and the same h
     every step), "difference" (t = k h, h_k = (k+1) h - k h: fmusim, the Compliance Checker) or
     "accumulated" (t summed step by step, off by ~1e-13 s after 1e5 steps)."""
-    from wriggle.fmi import Fmu
+    from wriggle.orchestrator.fmu import Fmu
 
     params, inputs = CASES[name]
     with Fmu(wriggle.fmu_path(name), instance_name=name) as f:

@@ -24,16 +24,16 @@ from __future__ import annotations
 import ctypes
 import math
 import shutil
-import sys
 import tempfile
 import time as _time
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from fmpy import extract
-from fmpy.fmi2 import FMU2Slave
 
+from .fmu import Fmu
+
+from .results import CsvWriter, Progress, RunResult
 from .system import System, SystemError, check_times
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
@@ -60,23 +60,6 @@ class MasterError(RuntimeError):
     """A component failed during the run (the message names it, the time and its log)."""
 
 
-@dataclass
-class RunResult:
-    columns: list
-    time: np.ndarray = None
-    data: np.ndarray = None      # rows x columns, when kept in memory
-    csv: Path = None
-    rows: int = 0
-    completed: bool = True
-    error: str = None
-    summary: dict = field(default_factory=dict)
-    wall_time: float = 0.0
-    steps: int = 0
-
-    def __getitem__(self, name):
-        return self.data[:, self.columns.index(name)]
-
-
 class _Link:
     """Outputs of one source component to inputs of one destination, as ctypes buffers."""
 
@@ -88,34 +71,20 @@ class _Link:
         self.buf = (ctypes.c_double * n)()
 
 
-class _Instance:
-    def __init__(self, comp, unzipdir, start, stop):
-        self.name = comp.name
+class _Instance(Fmu):
+    """A component of the running system: the one FMU handle (fmu.Fmu) on the master's shared
+    extracted copy, with its FMI function pointers at hand for the step loop."""
+
+    def __init__(self, comp, unzipdir, start):
+        super().__init__(comp.fmu, instance_name=comp.name, unzipdir=unzipdir, md=comp.md, log_limit=20)
         self.comp = comp
-        self.log = []
-        from wriggle.fmi import make_callbacks
-
-        self.callbacks, self._log_key = make_callbacks(self._on_log)
-        md = comp.md
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier,
-                             instanceName=comp.name)
-        self.call("fmi2Instantiate", self.fmu.instantiate, callbacks=self.callbacks)
         # no stop time is declared to the FMUs: a saved state may be continued past this run's end
-        self.call("fmi2SetupExperiment", self.fmu.setupExperiment, startTime=start)
-        self.c = self.fmu.component
-        self.do_step = self.fmu.fmi2DoStep
-        self.get_real = self.fmu.fmi2GetReal
-        self.set_real = self.fmu.fmi2SetReal
-
-    def _on_log(self, status, category, message):
-        self.log.append((status, message))
-        del self.log[:-20]
-
-    def last_error(self):
-        for status, msg in reversed(self.log):
-            if status >= 3:
-                return msg
-        return None
+        self.call("fmi2SetupExperiment", self.slave.setupExperiment, None, start)
+        self.fmu = self.slave
+        self.c = self.slave.component
+        self.do_step = self.slave.fmi2DoStep
+        self.get_real = self.slave.fmi2GetReal
+        self.set_real = self.slave.fmi2SetReal
 
     def call(self, what, fn, *args, **kw):
         try:
@@ -128,24 +97,14 @@ class _Instance:
             v = self.comp.variable(name)
             vr = [v.valueReference]
             if v.type == "Real":
-                self.call(f"setting {name}", self.fmu.setReal, vr, [float(value)])
+                self.call(f"setting {name}", self.slave.setReal, vr, [float(value)])
             elif v.type == "Boolean":
-                self.call(f"setting {name}", self.fmu.setBoolean, vr, [bool(value)])
+                self.call(f"setting {name}", self.slave.setBoolean, vr, [bool(value)])
             else:
-                self.call(f"setting {name}", self.fmu.setInteger, vr, [int(value)])
+                self.call(f"setting {name}", self.slave.setInteger, vr, [int(value)])
 
     def free(self):
-        from wriggle.fmi import release
-
-        try:
-            self.fmu.terminate()
-        except Exception:
-            pass
-        try:
-            self.fmu.freeInstance()
-        except Exception:
-            pass
-        release(self._log_key)
+        self.close(terminate=True)
 
 
 def execution_order(system):
@@ -195,7 +154,7 @@ class Master:
             raise SystemError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
         if engine not in ENGINES:
             raise SystemError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
-        # "kernel": the step loop in C++ (wriggle._kernel) over the FMUs' function pointers;
+        # "kernel": the step loop in C++ (wriggle.orchestrator._kernel) over the FMUs' function pointers;
         # "python": the same loop in Python, the reference (both give identical results)
         self.engine = engine
         system.check()
@@ -257,7 +216,7 @@ class Master:
                 key = str(comp.fmu.resolve())
                 if key not in unzipped:
                     unzipped[key] = extract(key, unzipdir=str(Path(self._tmp) / f"{len(unzipped)}_{comp.fmu.stem}"))
-                inst = _Instance(comp, unzipped[key], self.start_time, self.stop_time)
+                inst = _Instance(comp, unzipped[key], self.start_time)
                 self.instances[name] = inst
                 inst.set_start_values(self.system.parameters.get(name, {}))
                 inst.call("fmi2EnterInitializationMode", inst.fmu.enterInitializationMode)
@@ -294,7 +253,7 @@ class Master:
             L.dst.set_real(L.dst.c, L.dst_vr, L.n, L.buf)
 
     def _make_schedule(self):
-        from wriggle import _kernel
+        from . import _kernel
 
         def address(inst, name):
             return ctypes.cast(getattr(inst.fmu.dll, name), ctypes.c_void_p).value
@@ -367,12 +326,12 @@ class Master:
             raise SystemError(f"stop time {self.stop_time} is not a whole number of steps of {h} from {t0}")
         from .analysis import Summary
 
-        writer = _CsvWriter(csv, self.variables) if csv else None
+        writer = CsvWriter(csv, self.variables) if csv else None
         stats = Summary(self.system, self.columns, self.stop_time, h) if summary else None
         buf = np.empty((block, 1 + len(self.columns)))
         kept, nb = [], 0
         rows = 0
-        bar = _Progress(n - self.i0, progress)
+        bar = Progress(n - self.i0, progress)
         wall = _time.perf_counter()
         error, completed, i, t, i_first = None, True, 0, t0, self.i0
         if not self.instances:
@@ -491,54 +450,3 @@ def run(system, csv=None, keep=True, progress=None, summary=True, **kw):
         return m.run(csv=csv, keep=keep, progress=progress, summary=summary)
     finally:
         m.close()
-
-
-class _CsvWriter:
-    """time, then <instance>.<variable> columns; %.17g round-trips every double."""
-
-    def __init__(self, path, columns):
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.f = open(self.path, "w", newline="")
-        self.f.write(",".join(["time"] + list(columns)) + "\n")
-        self.f.flush()
-
-    def write(self, block):
-        np.savetxt(self.f, block, fmt="%.17g", delimiter=",")
-        self.f.flush()
-
-    def close(self):
-        self.f.close()
-
-
-class _Progress:
-    """A one-line progress bar on stderr, shown once a run has taken more than a second."""
-
-    def __init__(self, total, enabled):
-        self.total, self.enabled = max(1, total), enabled
-        self.start = _time.perf_counter()
-        self.last = 0.0
-        self.shown = False
-
-    def __bool__(self):
-        return self.enabled is not False
-
-    def update(self, i, t):
-        now = _time.perf_counter()
-        if now - self.last < 0.25:
-            return
-        self.last = now
-        elapsed = now - self.start
-        if not self.shown and (self.enabled is None and elapsed < 1.0):
-            return
-        self.shown = True
-        frac = i / self.total
-        eta = elapsed * (1 - frac) / frac if frac > 0 else 0.0
-        bar = "#" * int(30 * frac)
-        sys.stderr.write(f"\r  [{bar:<30s}] {100 * frac:5.1f} %  t = {t:8.4f} s  {eta:6.1f} s left ")
-        sys.stderr.flush()
-
-    def done(self):
-        if self.shown:
-            sys.stderr.write("\n")
-            sys.stderr.flush()

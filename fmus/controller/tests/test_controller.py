@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from wriggle import _models
-from wriggle.fmi import FmuError
+from wriggle.orchestrator.fmu import FmuError
 from wriggle.signals import harmonic, whole_cycles
 
 DEG = math.pi / 180

@@ -9,7 +9,7 @@ from fmpy import simulate_fmu
 import wriggle
 from wriggle import kinematic
 from wriggle._models import RigidBody
-from wriggle.fmi import FmuError
+from wriggle.orchestrator.fmu import FmuError
 
 H = 1e-4
 TABLE_I = dict(m=81e-6, J=(1.42e-9, 1.34e-9, 0.45e-9), r_w=(0.0, 0.0, 7e-3), b_w=2e-4, g=9.81)

@@ -8,7 +8,7 @@ import pytest
 
 import wriggle
 from wriggle import _models, calibrate, wingbeat
-from wriggle.fmi import FmuError
+from wriggle.orchestrator.fmu import FmuError
 
 DEG = math.pi / 180
 QS = _models.WingAeroQuasiSteady

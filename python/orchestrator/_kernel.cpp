@@ -1,4 +1,4 @@
-// wriggle._kernel: the orchestrator's step loop in C++. Python (fmpy) loads and instantiates
+// wriggle.orchestrator._kernel: the master's step loop in C++. Python (fmpy) loads and instantiates
 // the FMUs and plans the schedule (order, value references, links, recording); this kernel
 // runs that schedule for many steps per call through the FMUs' own fmi2DoStep / fmi2GetReal /
 // fmi2SetReal function pointers, so the hot loop pays no Python per call. It makes exactly the

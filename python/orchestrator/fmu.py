@@ -1,7 +1,9 @@
-"""A thin, strict handle on one FMI 2.0 co-simulation FMU instance, on fmpy.
+"""The one handle on an FMI 2.0 co-simulation FMU instance, on fmpy: the master's components
+and the tests' single FMUs alike.
 
-Variables are addressed by name; the FMU's log messages are kept in ``Fmu.log`` (and can
-be echoed); every failing FMI call raises ``FmuError`` carrying the FMU's own message.
+Variables are addressed by name; the FMU's log messages are kept in ``Fmu.log`` (the last
+``log_limit``, and can be echoed); every failing FMI call raises ``FmuError`` carrying the
+FMU's own message, prefixed by the instance name.
 """
 from __future__ import annotations
 
@@ -67,19 +69,28 @@ class FmuError(RuntimeError):
 
 
 class Fmu:
-    """One instance of an FMU file. Use as a context manager, or call ``close()``."""
+    """One instance of an FMU file. Use as a context manager, or call ``close()``.
 
-    def __init__(self, path, instance_name="fmu", echo_log=False, logging_on=False):
+    unzipdir: an extracted copy to share between instances (not removed by close()); by
+    default the FMU is extracted into a temporary folder of its own. md: its model description,
+    if already read."""
+
+    def __init__(self, path, instance_name="fmu", echo_log=False, logging_on=False, unzipdir=None, md=None,
+                 log_limit=None):
         self.path = Path(path)
         if not self.path.is_file():
             raise FileNotFoundError(f"FMU not found: {self.path}")
-        self.md = read_model_description(str(self.path), validate=False)
+        self.md = md or read_model_description(str(self.path), validate=False)
         if self.md.coSimulation is None:
             raise FmuError(f"{self.path.name} is not a co-simulation FMU")
+        self.name = instance_name
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.log: list[tuple[str, str, str]] = []  # (status, category, message)
+        self._log_limit = log_limit
         self._echo = echo_log
-        self._dir = extract(str(self.path), unzipdir=tempfile.mkdtemp(prefix="wriggle-fmu-"))
+        self._owned = unzipdir is None
+        self._dir = extract(str(self.path), unzipdir=tempfile.mkdtemp(prefix="wriggle-fmu-")) if unzipdir is None \
+            else str(unzipdir)
         self._callbacks, self._log_key = make_callbacks(self._on_log)
         self.slave = FMU2Slave(
             guid=self.md.guid,
@@ -87,13 +98,25 @@ class Fmu:
             modelIdentifier=self.md.coSimulation.modelIdentifier,
             instanceName=instance_name,
         )
-        self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging_on)
+        self._call("fmi2Instantiate", lambda: self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging_on))
         self.time = 0.0
+
+    @property
+    def time(self):
+        """The FMU's current communication point (s)."""
+        return self._time
+
+    @time.setter
+    def time(self, t):  # setting it (initialize, a restored state) starts a new step grid there
+        self._time = float(t)
+        self._origin, self._h, self._n = self._time, None, 0
 
     # ---- logging
     def _on_log(self, status, category, message):
         entry = (_STATUS[status] if 0 <= status < len(_STATUS) else str(status), category, message)
         self.log.append(entry)
+        if self._log_limit:
+            del self.log[:-self._log_limit]
         if self._echo:
             print(f"[{entry[0]}] {entry[2]}")
 
@@ -108,7 +131,10 @@ class Fmu:
             return fn(*args)
         except Exception as exc:
             msg = self.last_error() or str(exc)
-            raise FmuError(f"{self.path.stem}: {what} failed: {msg}") from None
+            who = self.path.stem if self.name == "fmu" else self.name
+            raise FmuError(f"{who}: {what} failed: {msg}") from None
+
+    call = _call
 
     # ---- variables by name
     def vr(self, name):
@@ -145,17 +171,28 @@ class Fmu:
         self.time = start_time
 
     def step(self, h):
+        """One communication step of h from the current time. Steps of one size land on
+        origin + n h (n counted), never on an accumulated sum."""
         self._call("fmi2DoStep", self.slave.doStep, self.time, h)
-        self.time += h
+        if h != self._h:
+            self._origin, self._h, self._n = self._time, h, 0
+        self._n += 1
+        self._time = self._origin + self._n * h
 
-    def close(self):
+    def close(self, terminate=False):
         if self.slave is not None:
             try:
+                if terminate:
+                    try:
+                        self.slave.terminate()
+                    except Exception:
+                        pass
                 self.slave.freeInstance()
             finally:
                 self.slave = None
                 release(self._log_key)
-                shutil.rmtree(self._dir, ignore_errors=True)
+                if self._owned:
+                    shutil.rmtree(self._dir, ignore_errors=True)
 
     def __enter__(self):
         return self
