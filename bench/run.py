@@ -102,7 +102,7 @@ def one(engine, system_name, seconds):
             ex = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(STEP * 1e9)))
             ex.add_observer(CosimObserver.create_last_value())
             t = time.perf_counter()
-            ex.simulate_until(target_time=int(round(seconds * 1e9)))
+            assert ex.simulate_until(target_time=int(round(seconds * 1e9))), "libcosim failed"
             wall = time.perf_counter() - t
     elif engine == "ecos":
         from ecospy import EcosSimulation

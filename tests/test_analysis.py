@@ -109,3 +109,13 @@ def test_the_summary_does_not_depend_on_the_rows_written():
     a = run(s, progress=False, keep=False, output_interval=1e-3).summary
     b = run(s, progress=False, keep=False, variables=["controller.thrust_cmd"]).summary
     assert a == b and "mean_yaw_rate" in a
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_rows_written_are_the_same_with_and_without_a_summary(engine):
+    """Without a summary the master records only the rows it writes; they are the same rows,
+    bit for bit, on the same grid-absolute points."""
+    s = shipped("flight")
+    a = run(s, stop_time=0.3, output_interval=7e-4, progress=False, engine=engine)
+    b = run(s, stop_time=0.3, output_interval=7e-4, progress=False, engine=engine, summary=False)
+    assert a.rows == b.rows == 429 and np.array_equal(a.time, b.time) and np.array_equal(a.data, b.data)

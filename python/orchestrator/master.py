@@ -347,15 +347,16 @@ class Master:
                 t = t0 + i * h
                 if not jacobi:
                     self._transfer()
-                if nb == 0:
-                    i_first = i
-                row = buf[nb]
-                row[0] = t
-                self._record(row[1:])
-                nb += 1
-                if nb == block:
-                    rows += self._flush(buf, nb, i_first, writer, stats, kept, keep)
-                    nb = 0
+                if stats or i % self.record_every == 0:  # without a summary, only the rows written
+                    if nb == 0:
+                        i_first = i
+                    row = buf[nb]
+                    row[0] = t
+                    self._record(row[1:])
+                    nb += 1
+                    if nb == block:
+                        rows += self._flush(buf, nb, i_first, writer, stats, kept, keep)
+                        nb = 0
                 if jacobi:
                     self._transfer()
                 if i == n:
@@ -403,7 +404,10 @@ class Master:
         try:
             while i <= n:
                 i_first = i
-                i, nb, who, status, t_fail = self.schedule.run(t0, h, i, n, 1, buf, 2048)
+                every = 1 if stats else self.record_every  # without a summary, only the rows written
+                i, nb, who, status, t_fail = self.schedule.run(t0, h, i, n, every, buf, 2048)
+                if every > 1 and nb:  # the kernel's first row is the first grid-absolute multiple
+                    i_first = i_first + (-i_first) % every
                 rows += self._flush(buf, nb, i_first, writer, stats, kept, keep)
                 if who >= 0:
                     inst = insts[who]
@@ -433,8 +437,10 @@ class Master:
         block = buf[:nb]
         if stats:
             stats.add(block)
-        first = (-i_first) % self.record_every
-        out = block[first::self.record_every, :1 + len(self.variables)]
+            first = (-i_first) % self.record_every
+            out = block[first::self.record_every, :1 + len(self.variables)]
+        else:  # recorded every record_every points already
+            out = block[:, :1 + len(self.variables)]
         if writer and len(out):
             writer.write(out)
         if keep and len(out):
