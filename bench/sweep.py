@@ -23,7 +23,11 @@ def main(argv=None):
     ap.add_argument("--seconds", type=float, default=3.0)
     ap.add_argument("--out", default=str(Path(__file__).with_name("SWEEP.md")))
     args = ap.parse_args(argv)
-    s = shipped("flight")
+    from wriggle import fmu_path
+
+    s = shipped("flight")  # with the quasi-steady wings and the piezo drive: runs worth distributing
+    s.swap("wing_aero", fmu_path("WingAeroQuasiSteady"))
+    s.set("controller.actuator", 2)
     s.set("rigid_body.disturbance_torque_std", 5e-8)
     s.set("controller.wriggle_start_time", 0.25 * args.seconds)
     with tempfile.TemporaryDirectory() as tmp:

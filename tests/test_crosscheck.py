@@ -28,10 +28,18 @@ def need_fmusim():
         pytest.fail("fmusim not found: run ../shared/tools/fmusim/build.sh (make test does) or set WRIGGLE_FMUSIM")
 
 
-@pytest.mark.parametrize("name", sorted(SHIPPED))
+def _system(name):
+    if name == "flight, quasi-steady wings and piezo drive":
+        from wriggle import flight
+
+        return flight.system("defaults", aero="quasi-steady")
+    return shipped(name)
+
+
+@pytest.mark.parametrize("name", sorted(SHIPPED) + ["flight, quasi-steady wings and piezo drive"])
 def test_every_engine_agrees_over_the_whole_default_experiment(name):
     need_fmusim()
-    s = shipped(name)
+    s = _system(name)
     results = cc.crosscheck(s)
     engines = {c.engine.split()[0] for c in results}
     assert "libcosim" in engines

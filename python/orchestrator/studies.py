@@ -101,6 +101,7 @@ def frequency(out_dir, amplitude=10 / DEG, max_position_error=10.0, workers=None
     ok = [(abs(y), f, e) for y, f, e, r in zip(yaw, F, err, rows) if r["status"] == "ok" and e <= max_position_error]
     best = max(ok) if ok else None
     return {"frequencies": F, "yaw_rates_deg_s": yaw.tolist(), "position_errors_mm": err.tolist(),
+            "accelerating": [not math.isfinite(r["mean_yaw_rate_deg_s"]) for r in rows],
             "recommended": None if best is None else {"wriggle_frequency": best[1], "yaw_rate_deg_s": best[0],
                                                       "position_error_mm": best[2]}}
 

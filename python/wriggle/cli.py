@@ -310,8 +310,9 @@ def cmd_study(args):
         res = studies.frequency(out, amplitude=args.amplitude / DEG, max_position_error=args.max_position_error,
                                 workers=args.workers, progress=not args.quiet)
         print(f"{'F (Hz)':>7s} {'yaw rate (deg/s)':>17s} {'position error (mm)':>20s}")
-        for f, y, e in zip(res["frequencies"], res["yaw_rates_deg_s"], res["position_errors_mm"]):
-            print(f"{f:7g} {y:17.2f} {e:20.2f}")
+        for f, y, e, acc in zip(res["frequencies"], res["yaw_rates_deg_s"], res["position_errors_mm"],
+                                res["accelerating"]):
+            print(f"{f:7g} {y:17.2f} {e:20.2f}" + ("  yaw accelerating: the rate at the window's end" if acc else ""))
         rec = res["recommended"]
         if rec:
             print(f"recommended for |setpoints| = {args.amplitude:g} deg and a position error within "
@@ -322,7 +323,7 @@ def cmd_study(args):
     elif args.name == "phase":
         res = studies.phase(out, workers=args.workers, progress=not args.quiet)
         print(f"yaw rate = {res['amplitude_deg_s']:.3f} sin(delta) deg/s; largest deviation "
-              f"{100 * res['worst_relative_deviation']:.2f} % of the amplitude")
+              f"{100 * res['worst_relative_deviation']:.3f} % of the amplitude")
     else:
         res = studies.amplitude(out, workers=args.workers, progress=not args.quiet)
         print(f"{res['runs']} runs, {res['failed']} failed")
