@@ -51,6 +51,7 @@ sanitize: install
 	cmake --build build/asan
 	for f in build/asan/sanitize/fuzz_*; do $$f $(FUZZ_SEQUENCES) || exit 1; done
 	build/asan/sanitize/sanitize_flight 4.5
+	build/asan/sanitize/runner_check
 	cmake -S . -B build/valgrind -G Ninja -DWRIGGLE_HARNESSES=ON -DWRIGGLE_PYTHON=$(abspath $(BIN))/python > /dev/null
 	cmake --build build/valgrind
 	for f in build/valgrind/sanitize/fuzz_*; do \

@@ -44,7 +44,9 @@ def test_kinematic_prediction_matches_an_independent_integration_of_eq4(A1, A2, 
     assert got == pytest.approx(ref, rel=1e-9)
     # beyond second order: 20 / 10 deg at 10 Hz is 3.6 % above -(1/2) A1 A2 w sin(delta)
     so = analysis.second_order_yaw_rate(A1 * DEG, A2 * DEG, F, delta * DEG)
-    assert abs(got) > abs(so)
+    assert abs(got) > abs(so) and math.copysign(1, so) == math.copysign(1, got) == -math.copysign(1, delta)
+    # the second order alone, against its closed form: -(1/2) A1 A2 w sin(delta)
+    assert so == pytest.approx(-0.5 * A1 * A2 * DEG * DEG * 2 * math.pi * F * math.sin(delta * DEG), rel=1e-12)
 
 
 def test_the_prediction_for_the_papers_flight_amplitudes():

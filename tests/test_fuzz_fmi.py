@@ -5,6 +5,10 @@ infinities, denormals, 1e300). Properties, after every call:
 - the call returns OK, Warning, Discard or Error, never Fatal, and the process survives;
 - every Error comes with a logged error message from the FMU (category logStatusError);
 - a Real output read with status OK is finite (bad values are refused, never turned into NaN);
+- an oracle of the FMI 2.0 co-simulation state machine, written here from the standard
+  (FMI 2.0.4, sec. 4.2.4 and 2.1.3) and independent of the glue, agrees with every answer:
+  a call the current state does not allow is refused as such, a call it allows is never
+  refused for the state; after any fmi2Error the instance is in the error state;
 and at the end of each sequence, after fmi2Reset, the instance initializes and steps again.
 
 SEQUENCES examples per FMU (derandomized, so CI runs the same corpus every time); the count is
@@ -33,6 +37,23 @@ steps = st.one_of(st.sampled_from([1e-4, 2.5e-4, 1e-3, 0.0, -1e-4, math.nan, mat
                   st.floats(min_value=-1.0, max_value=1.0))
 
 
+# The FMI 2.0 co-simulation states this glue has (no asynchronous steps, so no StepInProgress,
+# StepFailed or StepCanceled) and, per function, the states that allow it.
+INST, INIT, STEP, TERM, ERR = "Instantiated", "InitializationMode", "StepComplete", "Terminated", "Error"
+ANY = {INST, INIT, STEP, TERM, ERR}
+ALLOWED = {
+    "setup": {INST}, "enter": {INST}, "exit": {INIT}, "step": {STEP}, "terminate": {STEP},
+    "reset": ANY, "debug": ANY,
+    "get_real": {INIT, STEP, TERM, ERR}, "get_int": {INIT, STEP, TERM, ERR}, "get_bool": {INIT, STEP, TERM, ERR},
+    "set_real": {INST, INIT, STEP}, "set_int": {INST, INIT, STEP}, "set_bool": {INST, INIT, STEP},
+    # fmi2GetFMUstate is not among what the error state allows (restore, reset, free, getters)
+    "get_state": {INST, INIT, STEP, TERM}, "set_state": ANY, "free_state": ANY, "serialize": ANY,
+    "deserialize": ANY,
+}
+# On success: the next state (None: unchanged; set_state / deserialize: handled in run_op).
+NEXT = {"enter": INIT, "exit": STEP, "step": STEP, "terminate": TERM, "reset": INST}
+
+
 class Harness:
     """One loaded FMU, instantiated afresh for every sequence (the library stays loaded)."""
 
@@ -52,9 +73,13 @@ class Harness:
     def fresh(self):
         self.log.clear()
         self.slave.instantiate(callbacks=self.callbacks)
-        self.states = []
+        self.states = []       # FMU states handed out, and the oracle's state of each (None: unknown)
+        self.state_modes = []
         self.blobs = []
+        self.blob_modes = []
         self.time = 0.0
+        self.mode = INST       # the oracle's state of the instance (None: unknown, until a reset)
+        self.checked = 0       # calls the oracle judged
 
     def free(self):
         self.slave.fmi2FreeInstance(self.slave.component)
@@ -107,61 +132,98 @@ def operations(nvars):
 
 
 def run_op(h, op):
+    """One call, judged by the state-machine oracle where it knows the state."""
+    kind = op[0]
+    mode = h.mode
+    n = len(h.log)
+    status = _run_op(h, op)
+    if status is None or mode is None:  # not called (no state to use), or the state is unknown
+        return
+    h.checked += 1
+    new = [msg for st, cat, msg in h.log[n:] if st == 3]
+    refused_for_state = any("not allowed in state" in m for m in new)
+    if mode not in ALLOWED[kind]:
+        assert status == 3 and refused_for_state, (h.name, kind, mode, status, new)
+    else:
+        assert not refused_for_state, (h.name, kind, mode, new)
+    if status == 3:
+        h.mode = ERR
+    elif status in (0, 1) and kind in NEXT and h.mode == mode:
+        h.mode = NEXT[kind]
+
+
+def _run_op(h, op):
+    """Makes the call; returns its status, or None if it was not made."""
     s = h.slave
     kind = op[0]
+    status = None
     if kind == "setup":
-        h.call(s.setupExperiment, None, op[1])
+        status, _ = h.call(s.setupExperiment, None, op[1])
     elif kind == "enter":
-        h.call(s.enterInitializationMode)
+        status, _ = h.call(s.enterInitializationMode)
     elif kind == "exit":
-        h.call(s.exitInitializationMode)
+        status, _ = h.call(s.exitInitializationMode)
     elif kind == "step":
         t = h.time if op[2] else h.time + 0.5
         status, _ = h.call(s.doStep, t, op[1])
         if status == 0:
             h.time = t + op[1]
     elif kind == "set_real":
-        h.call(s.setReal, [op[1]], [op[2]])
+        status, _ = h.call(s.setReal, [op[1]], [op[2]])
     elif kind == "get_real":
         status, res = h.call(s.getReal, [op[1]])
         if status == 0 and op[1] in h.outputs:
             assert math.isfinite(res[0]), (h.name, op, res)
     elif kind == "set_int":
-        h.call(s.setInteger, [op[1]], [op[2]])
+        status, _ = h.call(s.setInteger, [op[1]], [op[2]])
     elif kind == "get_int":
-        h.call(s.getInteger, [op[1]])
+        status, _ = h.call(s.getInteger, [op[1]])
     elif kind == "set_bool":
-        h.call(s.setBoolean, [op[1]], [op[2]])
+        status, _ = h.call(s.setBoolean, [op[1]], [op[2]])
     elif kind == "get_bool":
-        h.call(s.getBoolean, [op[1]])
+        status, _ = h.call(s.getBoolean, [op[1]])
     elif kind == "reset":
         status, _ = h.call(s.reset)
         if status == 0:
             h.time = 0.0
+            h.mode = INST  # known again, whatever it was
     elif kind == "terminate":
-        h.call(s.terminate)
+        status, _ = h.call(s.terminate)
     elif kind == "get_state":
         status, state = h.call(s.getFMUstate)
         if status == 0:
             h.states.append(state)
+            h.state_modes.append(h.mode)
     elif kind == "set_state" and h.states:
-        h.call(s.setFMUstate, h.states[op[1] % len(h.states)])
+        k = op[1] % len(h.states)
+        status, _ = h.call(s.setFMUstate, h.states[k])
+        if status == 0:
+            h.mode = h.state_modes[k]  # the instance is back in the state it was saved in
     elif kind == "free_state" and h.states:
-        state = h.states.pop(op[1] % len(h.states))
-        h.call(s.freeFMUstate, state)
+        k = op[1] % len(h.states)
+        state = h.states.pop(k)
+        h.state_modes.pop(k)
+        status, _ = h.call(s.freeFMUstate, state)
     elif kind == "serialize" and h.states:
-        status, blob = h.call(s.serializeFMUstate, h.states[op[1] % len(h.states)])
+        k = op[1] % len(h.states)
+        status, blob = h.call(s.serializeFMUstate, h.states[k])
         if status == 0:
             h.blobs.append(bytes(blob))
+            h.blob_modes.append(h.state_modes[k])
     elif kind == "deserialize":
-        blob = bytearray(h.blobs[op[1] % len(h.blobs)]) if h.blobs else bytearray(op[2])
+        k = op[1] % len(h.blobs) if h.blobs else None
+        blob = bytearray(h.blobs[k]) if h.blobs else bytearray(op[2])
         if blob:
             blob[op[2] % len(blob)] ^= op[3]  # possibly corrupted (op[3] = 0 leaves it intact)
         status, state = h.call(s.deSerializeFMUstate, bytes(blob))
         if status == 0:
             h.states.append(state)
+            # an intact blob restores the state it was made from; a corrupted one that was
+            # accepted may carry any valid state: unknown to the oracle
+            h.state_modes.append(h.blob_modes[k] if k is not None and op[3] == 0 else None)
     elif kind == "debug":
-        h.call(s.setDebugLogging, op[1], [])
+        status, _ = h.call(s.setDebugLogging, op[1], [])
+    return status
 
 
 def still_usable(h):
@@ -185,11 +247,14 @@ def test_fmi_call_sequences_never_crash_and_errors_are_logged(harness):
         try:
             for op in ops:
                 run_op(harness, op)
+            judged.append(harness.checked)
             still_usable(harness)
         finally:
             harness.free()
 
+    judged = []
     check()
+    assert sum(judged) > 4 * SEQUENCES  # the oracle judged many calls per sequence (measured ~5.8), not a few
 
 
 def test_foreign_pointers_are_refused(harness):

@@ -69,13 +69,36 @@ def test_phase_sweep_follows_sin_delta():
 
 
 def test_a_failing_run_is_reported_and_the_sweep_goes_on():
+    """The second point's body (inertia 1e-15 kg m^2) spins beyond any range once the torque
+    starts at 0.05 s: it fails mid-run, after initializing and stepping, and is recorded with
+    its error and no numbers; the points on either side still run and have their numbers."""
     s = shipped("kinematics")
     s.set("controller.wriggle_start_time", 0.05)
-    rows = sw.execute(sw.Sweep(ssp_bytes(s), grids=[("rigid_body.J1", [1.42e-9, 1e-15])], stop_time=0.1),
+    rows = sw.execute(sw.Sweep(ssp_bytes(s), grids=[("rigid_body.J1", [1.42e-9, 1e-15, 1.42e-9])], stop_time=0.1),
                       engine="pool", progress=False)
-    assert [r["status"] for r in rows] == ["ok", "failed"]
-    assert "failed at t =" in rows[1]["error"] or "triangle" in rows[1]["error"]
-    assert math.isnan(rows[1]["mean_yaw_rate_deg_s"]) or rows[1]["status"] == "failed"
+    assert [r["status"] for r in rows] == ["ok", "failed", "ok"]
+    assert "failed at t = 0.05" in rows[1]["error"], rows[1]["error"]  # mid-run, not at initialization
+    assert all(math.isnan(rows[1][k]) for k in sw.SUMMARY)
+    for r in (rows[0], rows[2]):
+        assert math.isfinite(r["roll_amplitude_deg"]) and r["roll_amplitude_deg"] > 0
+
+
+def test_pool_rows_are_in_submission_order_when_runs_take_unequal_times():
+    """Points whose runs take very different times (internal steps of 2 us against 0.1 ms, 50x
+    the work) finish out of order on the pool; each row must still be its own point's, as the
+    serial loop gives them. The frequencies make every point's numbers different, so a row
+    stored in completion order would not match."""
+    s = shipped("stroke-averaged")
+    grid = [("controller.wriggle_frequency", [5.0, 10.0, 20.0]), ("rigid_body.max_step", [2e-6, 1e-4])]
+    sweep = sw.Sweep(ssp_bytes(s), grids=grid, stop_time=0.3)
+    serial = sw.execute(sweep, engine="serial", progress=False)
+    pool = sw.execute(sweep, engine="pool", workers=2, progress=False)
+    assert len({round(r["roll_amplitude_deg"], 9) for r in serial}) == 3
+    for a, b in zip(serial, pool):
+        assert a["controller.wriggle_frequency"] == b["controller.wriggle_frequency"]
+        assert a["rigid_body.max_step"] == b["rigid_body.max_step"]
+        for k in sw.SUMMARY:
+            assert a[k] == b[k] or (math.isnan(a[k]) and math.isnan(b[k])), k
 
 
 def test_sweep_command_writes_csv_and_plot(tmp_path):

@@ -110,6 +110,9 @@ def run_point(data, params, fixed, stop_time, step):
                                  "rigid_body.pos_y", "rigid_body.pos_z") if v.partition(".")[0] in system.components]
         r = run(system, stop_time=stop_time, step=step, variables=variables, output_interval=1e-3, keep=False,
                 progress=False)
+        if not r.completed:  # a run that stopped has no summary to report: its numbers would be partial
+            row["status"], row["error"] = "failed", r.error
+            return {**row, **{k: math.nan for k in SUMMARY}}
         s = r.summary  # the master's (wriggle.orchestrator.analysis): the same numbers as wriggle run
         for key, name, scale in (("mean_yaw_rate", "mean_yaw_rate_deg_s", DEG),
                                  ("yaw_rate_start", "yaw_rate_start_deg_s", DEG),
@@ -118,8 +121,6 @@ def run_point(data, params, fixed, stop_time, step):
                                  ("phase", "phase_deg", DEG), ("predicted_yaw_rate", "predicted_yaw_rate_deg_s", DEG),
                                  ("max_position_error", "max_position_error_mm", 1e3)):
             row[name] = float(s.get(key, math.nan)) * scale
-        if not r.completed:
-            row["status"], row["error"] = "failed", r.error
     except Exception as exc:  # recorded, the sweep goes on
         row["status"], row["error"] = "failed", f"{type(exc).__name__}: {exc}".splitlines()[0]
     for k in SUMMARY:

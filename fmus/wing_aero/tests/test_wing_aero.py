@@ -24,9 +24,11 @@ def hover():
 # ---------------------------------------------------------------- hover calibration
 
 def test_cycle_averaged_lift_at_phi0_carries_the_weight(hover):
-    """The calibration (calibration.hpp) is current: lift at Phi_0 = m g within 1 %."""
+    """The calibration (calibration.hpp) is current: lift at Phi_0 = m g within 1 %, carried
+    equally by the two wings of a symmetric stroke (mirror images: to rounding)."""
     assert hover.mean("force_z") == pytest.approx(MG, rel=0.01)
-    assert hover.mean("lift") == hover.mean("force_z")
+    assert hover.mean("lift_left") == pytest.approx(hover.mean("lift_right"), rel=1e-12)
+    assert hover.mean("lift_left") + hover.mean("lift_right") == pytest.approx(hover.mean("force_z"), rel=1e-12)
 
 
 def test_peak_passive_pitch_at_hover_is_plausible(hover):
@@ -287,15 +289,22 @@ def test_stroke_averaged_model_matches_quasi_steady_over_the_calibrated_range():
 
 
 def test_stroke_averaged_torque_sizes():
-    """PHYSICS.md sec. 6: torques of order 1 uN m for Phi_delta, Phi_m of order 10 deg."""
+    """PHYSICS.md sec. 6: torques of order 1 uN m for Phi_delta, Phi_m of order 10 deg, and the
+    model is eq. (6) with the calibrated constants, computed here independently:
+    F = alpha_l Phi - beta_l, tau_x = (alpha_1 Phi - beta_1) Phi_delta, tau_y = (alpha_2 Phi -
+    beta_2) Phi_m."""
+    c = _models.calibration
     m = _models.WingAeroStrokeAveraged()
-    m.set("Phi", PHI0)
-    m.set("Phi_delta", 10 * DEG)
-    m.set("Phi_m", 10 * DEG)
+    P, Pd, Pm = PHI0 + 3 * DEG, 10 * DEG, -8 * DEG
+    m.set("Phi", P)
+    m.set("Phi_delta", Pd)
+    m.set("Phi_m", Pm)
     m.initialize()
     assert 0.3e-6 < abs(m.get("torque_x")) < 5e-6
     assert 0.3e-6 < abs(m.get("torque_y")) < 5e-6
-    assert m.get("force_z") == pytest.approx(MG + _models.calibration["alpha_l"] * 0.0, rel=1e-12)
+    assert m.get("force_z") == pytest.approx(c["alpha_l"] * P - c["beta_l"], rel=1e-12)
+    assert m.get("torque_x") == pytest.approx((c["alpha_1"] * P - c["beta_1"]) * Pd, rel=1e-12)
+    assert m.get("torque_y") == pytest.approx((c["alpha_2"] * P - c["beta_2"]) * Pm, rel=1e-12)
 
 
 def test_both_models_share_the_connection_interface():
@@ -358,3 +367,37 @@ def test_too_soft_hinge_is_an_error_not_a_nan(open_fmu):
         for i in range(2000):
             f.slave.setReal(vin, list(wingbeat.wing_kinematics(i * 1e-4, 120.0, 1.0)))
             f.step(1e-4)
+
+
+def test_each_wing_alone_gives_the_mirror_image_of_the_other():
+    """Only the left wing flapping (the right one held at rest), then only the right one with
+    the same kinematics: the body loads are mirror images about the x-z plane, so force_x,
+    force_z and torque_y are equal and force_y, torque_x and torque_z opposite. This checks each
+    of the right wing's mirror signs on its own (a flipped sign in one of them breaks one
+    line), unlike a symmetric stroke, where an error can cancel."""
+    f, h = 120.0, 1e-4
+    out = {}
+    for side in ("left", "right"):
+        m = QS()
+        names = [f"{q}_{s}" for s in ("left", "right") for q in ("phi", "dphi", "ddphi", "theta", "dtheta", "ddtheta")]
+        vin = np.array([QS.vr(n) for n in names], dtype=np.uint32)
+        loads = ["force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z"]
+        vout = np.array([QS.vr(n) for n in loads], dtype=np.uint32)
+        t = np.arange(601) * h
+        kin = wingbeat.wing_kinematics(t, f, PHI0, 0.0, 0.1, 7.5 * DEG)[:6]  # a wing with offset and deviation
+        rest = np.zeros_like(kin)
+        u = np.vstack([kin, rest]) if side == "left" else np.vstack([rest, kin])
+        m.set_real(vin, u[:, 0].copy())
+        m.initialize()
+        rows = []
+        for i in range(len(t)):
+            m.set_real(vin, u[:, i].copy())
+            rows.append(m.get_real(vout))
+            if i < len(t) - 1:
+                m.do_step(t[i], h)
+        out[side] = np.array(rows)
+    L, R = out["left"], out["right"]
+    scale = np.abs(L).max(axis=0)
+    for j, sign in enumerate((1, -1, 1, -1, 1, -1)):
+        assert scale[j] > 0
+        np.testing.assert_allclose(R[:, j], sign * L[:, j], atol=1e-12 * scale[j], rtol=0)
