@@ -269,3 +269,45 @@ def test_foreign_pointers_are_refused(harness):
         still_usable(harness)
     finally:
         harness.free()
+
+
+# Ways into each state from a fresh instance (each op as run_op takes it).
+PATHS = {
+    INST: [],
+    INIT: [("setup", 0.0), ("enter",)],
+    STEP: [("setup", 0.0), ("enter",), ("exit",), ("step", 1e-4, True)],
+    TERM: [("setup", 0.0), ("enter",), ("exit",), ("terminate",)],
+    ERR: [("setup", 0.0), ("enter",), ("exit",), ("step", 1e-4, False)],  # a step at the wrong time
+}
+PROBES = [("setup", 0.0), ("enter",), ("exit",), ("step", 1e-4, True), ("terminate",), ("reset",), ("debug", False),
+          ("get_real", 0), ("get_int", 0), ("get_bool", 0), ("set_real", 0, 1.0), ("set_int", 0, 1),
+          ("set_bool", 0, True), ("get_state",), ("set_state", 0), ("free_state", 0), ("serialize", 0),
+          ("deserialize", 0, 0, 0)]
+
+
+@pytest.mark.parametrize("state", [INST, INIT, STEP, TERM, ERR])
+def test_every_call_in_every_state_is_judged_by_the_oracle(harness, state):
+    """Not left to chance: each FMI call of the table in each state this glue has, the state
+    reached by a fixed path; the oracle (ALLOWED) decides whether it must be refused. A state
+    used by set_state / serialize is saved in the state under test first."""
+    for probe in PROBES:
+        harness.fresh()
+        try:
+            for op in PATHS[state]:
+                run_op(harness, op)
+            assert harness.mode == state, (state, harness.mode)
+            if probe[0] in ("set_state", "free_state", "serialize", "deserialize"):
+                # a state to use, saved in the state under test where that is allowed, else earlier
+                if state in ALLOWED["get_state"]:
+                    run_op(harness, ("get_state",))
+                    run_op(harness, ("serialize", 0))
+                assert harness.mode == state
+            before = harness.checked
+            run_op(harness, probe)
+            if probe[0] in ("set_state", "free_state", "serialize") and not harness.states:
+                continue  # nothing to use in the error state (no state can be taken there)
+            if probe[0] == "deserialize" and not harness.blobs:
+                continue
+            assert harness.checked == before + 1, (state, probe)
+        finally:
+            harness.free()
