@@ -24,7 +24,7 @@ struct WingFrame {
   Vector3d domega;          // its time derivative
 };
 
-WingFrame frame(const WingKinematics& k, double psi, double dpsi, double ddpsi) {
+WingFrame frame(const WingKinematics& k, double psi, double dpsi, double ddpsi, const BodyMotion* body = nullptr) {
   WingFrame f;
   const Matrix3d Rs = Rz(-k.phi);
   const Matrix3d Rsd = Rs * Rx(k.theta);
@@ -36,6 +36,13 @@ WingFrame frame(const WingKinematics& k, double psi, double dpsi, double ddpsi) 
   const Vector3d e_theta = Rs * Vector3d::UnitX();
   f.omega_sd = w_stroke + k.dtheta * e_theta;
   f.domega_sd = -k.ddphi * Vector3d::UnitZ() + k.ddtheta * e_theta + k.dtheta * w_stroke.cross(e_theta);
+  if (body) {
+    // absolute angular velocity of the span axis: the body's plus the stroke's; its inertial
+    // rate of change gains the transport term w_b x w_rel (the body's own angular acceleration
+    // is not known here and is left out)
+    f.domega_sd += body->omega.cross(f.omega_sd);
+    f.omega_sd += body->omega;
+  }
   f.omega = f.omega_sd + dpsi * f.s;
   f.domega = f.domega_sd + ddpsi * f.s + dpsi * f.omega_sd.cross(f.s);
   return f;
@@ -79,8 +86,9 @@ void BladeElementWing::setup() {
 }
 
 WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dpsi, double ddpsi,
-                                  WingLoads* per_ddpsi) const {
-  const WingFrame f = frame(k, psi, dpsi, ddpsi);
+                                  WingLoads* per_ddpsi, const BodyMotion* body) const {
+  if (body && !body->moving()) body = nullptr;  // at rest: exactly the still-air model
+  const WingFrame f = frame(k, psi, dpsi, ddpsi, body);
   const Vector3d root(0.0, root_offset, root_z);
   const double w_s = f.omega.dot(f.s);
   const double dw_s = f.domega.dot(f.s);
@@ -103,7 +111,34 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
   const double K_tr = -std::copysign(1.0, v_n) * 0.5 * rho * V2 * CN;
   const double cop = cop_slope * alpha / kPi + cop_offset;  // from the leading edge of the flow
   const double kappa = v_c <= 0.0 ? cop : 1.0 - cop;       // leading edge leads unless v_c > 0
-  const double F_tr = K_tr * S21;
+  // the translational force, its first moments along the span and the chord, and its moment
+  // about the pitch axis: F = sum f_i, T_s = sum r_i f_i, T_c = sum y_cp,i f_i, M = the same
+  double F_tr = K_tr * S21, T_s = K_tr * S31, T_c = K_tr * kappa * S22, M_tr = K_tr * kappa * S22;
+  if (body) {
+    // A moving body adds the root's velocity u0 = v + w_b x root to every strip, so the strip
+    // velocity u0 + r v is no longer proportional to r: angle of attack, C_N and the centre of
+    // pressure vary along the span, and the strips are summed one by one.
+    const Vector3d u0 = body->vel + body->omega.cross(root);
+    F_tr = T_s = T_c = M_tr = 0.0;
+    for (int i = 0; i < n_strips; ++i) {
+      const Vector3d u = u0 + r[i] * v;
+      const double uc = u.dot(f.c), un = u.dot(f.n);
+      const double aun = std::fabs(un), auc = std::fabs(uc);
+      const double U2 = uc * uc + un * un;
+      const double U = std::sqrt(U2);
+      const double s_a = U > 0.0 ? aun / U : 0.0, c_a = U > 0.0 ? auc / U : 1.0;
+      const double CN_i = CL_max * (2.0 * s_a * c_a) * c_a +
+                          (0.5 * (CD_90 + CD_0) - 0.5 * (CD_90 - CD_0) * (c_a * c_a - s_a * s_a)) * s_a;
+      const double K_i = -std::copysign(1.0, un) * 0.5 * rho * U2 * CN_i;
+      const double cop_i = cop_slope * std::atan2(aun, auc) / kPi + cop_offset;
+      const double kappa_i = uc <= 0.0 ? cop_i : 1.0 - cop_i;
+      const double f_i = K_i * c[i] * dr;
+      F_tr += f_i;
+      T_s += r[i] * f_i;
+      T_c += kappa_i * c[i] * f_i;
+      M_tr += K_i * kappa_i * c[i] * c[i] * dr;
+    }
+  }
 
   // rotational damping: pressure 1/2 rho C_rd (w_s y)|w_s y| over the chord y in [0, c];
   // strip force q c^3/3 dr at y = 3c/4, moment q c^4/4 dr
@@ -121,16 +156,16 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
 
   WingLoads out;
   out.force = (F_tr + F_rd + F_am) * f.n;
-  out.torque = rxn * (F_tr + F_rd + F_am) + sxn * (K_tr * S31 + q_rd * S13 / 3.0 - pr / 4.0 * (W1 * S22 + 0.5 * dw_s * S13)) +
-               cxn * (K_tr * kappa * S22 + 0.75 * q_rd * S04 / 3.0 - pr / 8.0 * (W1 * S13 + 0.5 * dw_s * S04)) +
+  out.torque = rxn * (F_tr + F_rd + F_am) + sxn * (T_s + q_rd * S13 / 3.0 - pr / 4.0 * (W1 * S22 + 0.5 * dw_s * S13)) +
+               cxn * (T_c + 0.75 * q_rd * S04 / 3.0 - pr / 8.0 * (W1 * S13 + 0.5 * dw_s * S04)) +
                C_am * f.s;
-  out.translational_moment = K_tr * kappa * S22;
+  out.translational_moment = M_tr;
   out.damping_moment = q_rd * S04 / 4.0;
   out.added_mass_moment = -pr / 8.0 * (W1 * S13 + 0.5 * dw_s * S04) + C_am;
   out.hinge_moment = out.translational_moment + out.damping_moment + out.added_mass_moment;
   out.roll_from_lift = f.n.z() * (root.y() * (F_tr + F_rd + F_am) +
-                                  f.s.y() * (K_tr * S31 + q_rd * S13 / 3.0 - pr / 4.0 * (W1 * S22 + 0.5 * dw_s * S13)) +
-                                  f.c.y() * (K_tr * kappa * S22 + 0.75 * q_rd * S04 / 3.0 -
+                                  f.s.y() * (T_s + q_rd * S13 / 3.0 - pr / 4.0 * (W1 * S22 + 0.5 * dw_s * S13)) +
+                                  f.c.y() * (T_c + 0.75 * q_rd * S04 / 3.0 -
                                              pr / 8.0 * (W1 * S13 + 0.5 * dw_s * S04)));
   if (per_ddpsi) {  // d/d(ddpsi): dw_s/dt grows by ddpsi (and dW/dt by (c/2) ddpsi)
     WingLoads d;
@@ -146,23 +181,25 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
 }
 
 double BladeElementWing::pitch_acceleration(const WingKinematics& k, double psi, double dpsi,
-                                            double k_h) const {
-  return solve_pitch(k, psi, dpsi, k_h, loads(k, psi, dpsi, 0.0));
+                                            double k_h, const BodyMotion* body) const {
+  if (body && !body->moving()) body = nullptr;
+  return solve_pitch(k, psi, dpsi, k_h, loads(k, psi, dpsi, 0.0, nullptr, body), body);
 }
 
 WingLoads BladeElementWing::loads_with_pitch_acceleration(const WingKinematics& k, double psi, double dpsi,
-                                                          double k_h, double* ddpsi) const {
+                                                          double k_h, double* ddpsi, const BodyMotion* body) const {
+  if (body && !body->moving()) body = nullptr;
   WingLoads d;
-  WingLoads l = loads(k, psi, dpsi, 0.0, &d);
-  const double dd = solve_pitch(k, psi, dpsi, k_h, l);
+  WingLoads l = loads(k, psi, dpsi, 0.0, &d, body);
+  const double dd = solve_pitch(k, psi, dpsi, k_h, l, body);
   l.add_scaled(d, dd);
   if (ddpsi) *ddpsi = dd;
   return l;
 }
 
 double BladeElementWing::solve_pitch(const WingKinematics& k, double psi, double dpsi, double k_h,
-                                     const WingLoads& l) const {
-  const WingFrame f = frame(k, psi, dpsi, 0.0);
+                                     const WingLoads& l, const BodyMotion* body) const {
+  const WingFrame f = frame(k, psi, dpsi, 0.0, body);
   // Euler's equation for the wing about its root, span component, in wing axes (s, c, n):
   //   M_s = I_ss dw_s + I_sc dw_c + (I_nn - I_cc) w_c w_n - I_sc w_s w_n,  I_nn - I_cc = I_ss
   // (flat plate). dw_s = ddpsi + domega_sd . s; dw_c has no ddpsi.

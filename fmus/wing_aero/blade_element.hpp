@@ -24,6 +24,22 @@ struct WingKinematics {
   double theta, dtheta, ddtheta;  // stroke deviation (rad) and its time derivatives
 };
 
+// The body's motion relative to still air, body frame: angular velocity and CM velocity. The
+// canonical (left) wing sees it as given; the right wing, the mirror image, sees its mirror
+// (omega -> (-wx, wy, -wz), v -> (vx, -vy, vz)). Body accelerations are not inputs: the added
+// mass and the hinge's inertial coupling see the body's rates, not their rates of change.
+struct BodyMotion {
+  Eigen::Vector3d omega = Eigen::Vector3d::Zero();
+  Eigen::Vector3d vel = Eigen::Vector3d::Zero();
+  bool moving() const { return !omega.isZero(0.0) || !vel.isZero(0.0); }
+  BodyMotion mirrored() const {
+    BodyMotion m;
+    m.omega = Eigen::Vector3d(-omega.x(), omega.y(), -omega.z());
+    m.vel = Eigen::Vector3d(vel.x(), -vel.y(), vel.z());
+    return m;
+  }
+};
+
 struct WingLoads {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();   // body frame (canonical wing), N
   Eigen::Vector3d torque = Eigen::Vector3d::Zero();  // about the CM, body frame, N m
@@ -76,21 +92,24 @@ struct BladeElementWing {
 
   // Loads for the given kinematics and pitch state. ddpsi enters the added-mass terms only;
   // if per_ddpsi is given it receives their derivative with respect to ddpsi.
+  // body: the body's motion (null or at rest: the still-air model, bit for bit as before).
   WingLoads loads(const WingKinematics& k, double psi, double dpsi, double ddpsi,
-                  WingLoads* per_ddpsi = nullptr) const;
+                  WingLoads* per_ddpsi = nullptr, const BodyMotion* body = nullptr) const;
 
   // Pitch acceleration from the hinge equation
   //   (I_ss + I_am) ddpsi = M_aero(ddpsi = 0) - k_h psi - [inertial coupling to the stroke],
   // the inertial coupling being the span component of d(J Omega)/dt of the wing as a rigid
   // body (Euler's equation in wing axes).
-  double pitch_acceleration(const WingKinematics& k, double psi, double dpsi, double k_h) const;
+  double pitch_acceleration(const WingKinematics& k, double psi, double dpsi, double k_h,
+                            const BodyMotion* body = nullptr) const;
 
   // The loads with the pitch acceleration of the hinge equation, in one sweep of the strips.
   WingLoads loads_with_pitch_acceleration(const WingKinematics& k, double psi, double dpsi, double k_h,
-                                          double* ddpsi = nullptr) const;
+                                          double* ddpsi = nullptr, const BodyMotion* body = nullptr) const;
 
  private:
-  double solve_pitch(const WingKinematics& k, double psi, double dpsi, double k_h, const WingLoads& l0) const;
+  double solve_pitch(const WingKinematics& k, double psi, double dpsi, double k_h, const WingLoads& l0,
+                     const BodyMotion* body) const;
 };
 
 }  // namespace wriggle

@@ -15,5 +15,17 @@ constexpr double kAlpha2 = -2.3065562610332986e-05;
 constexpr double kBeta2 = -4.5901371068626455e-06;
 // flapping counter-torque at hover: yaw damping of the quasi-steady wings (N m s/rad); an
 // estimate for RigidBody.yaw_damping, which is 0 in the paper's model
-constexpr double kYawDampingFlapping = 6.458517354628474e-08;
+constexpr double kYawDampingFlapping = 7.330200377028736e-08;
+// body-motion derivatives of the cycle-mean wing loads at hover, the quasi-steady wings feeling
+// the body (WingAeroStrokeAveraged's damping; load += derivative * motion)
+constexpr double kD_dfx_dvx = -0.0004985594347053063;  // d force_x / d vel_x, N s/m
+constexpr double kD_dfx_dwy = -2.513624200581016e-06;  // d force_x / d omega_y, N s/rad
+constexpr double kD_dty_dvx = -1.957496465791807e-06;  // d torque_y / d vel_x, N s
+constexpr double kD_dty_dwy = -1.4196617528432967e-08;  // d torque_y / d omega_y, N m s/rad
+constexpr double kD_dfy_dvy = -4.656801149180255e-05;  // d force_y / d vel_y, N s/m
+constexpr double kD_dfy_dwx = 2.634739413776015e-07;  // d force_y / d omega_x, N s/rad
+constexpr double kD_dtx_dvy = 8.695750708108711e-07;  // d torque_x / d vel_y, N s
+constexpr double kD_dtx_dwx = -2.547982602216837e-08;  // d torque_x / d omega_x, N m s/rad
+constexpr double kD_dfz_dvz = -0.00015206611675142913;  // d force_z / d vel_z, N s/m
+constexpr double kD_dtz_dwz = -7.330200377028736e-08;  // d torque_z / d omega_z, N m s/rad
 }  // namespace wriggle

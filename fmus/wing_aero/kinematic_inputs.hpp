@@ -41,6 +41,27 @@ void append_kinematic_inputs(VariableTable<M>& t) {
                   .describe("cycle parameter: mean stroke angle offset, + forward, eq. (6)"));
 }
 
+// The body's motion, as RigidBody outputs it (same names): angular velocity and CM velocity,
+// body frame. Appended after a model's outputs (value references only grow at the end).
+template <class M>
+void append_body_motion_inputs(VariableTable<M>& t) {
+  const char* axis[3] = {"x", "y", "z"};
+  double M::*w[3] = {&M::omega_x, &M::omega_y, &M::omega_z};
+  double M::*v[3] = {&M::vel_x, &M::vel_y, &M::vel_z};
+  for (int k = 0; k < 3; ++k)
+    t.push_back(real(std::string("omega_") + axis[k], w[k]).input().start(0.0).range(-1e4, 1e4).unit("rad/s")
+                    .describe(std::string("body angular velocity, body ") + axis[k] +
+                              " (RigidBody.omega_" + axis[k] + "): the wings feel the body's rotation"));
+  for (int k = 0; k < 3; ++k)
+    t.push_back(real(std::string("vel_") + axis[k], v[k]).input().start(0.0).range(-1e3, 1e3).unit("m/s")
+                    .describe(std::string("body CM velocity, body ") + axis[k] + " (RigidBody.vel_" + axis[k] +
+                              "): the wings feel the body's translation"));
+}
+
+inline std::vector<std::string> body_motion_input_names() {
+  return {"omega_x", "omega_y", "omega_z", "vel_x", "vel_y", "vel_z"};
+}
+
 inline std::vector<std::string> kinematic_input_names() {
   std::vector<std::string> n;
   for (const char* s : {"left", "right"})

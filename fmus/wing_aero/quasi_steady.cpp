@@ -46,6 +46,15 @@ void WingAeroQuasiSteady::begin_step(double t, double) {
   kin0[1] = input_kinematics(1);
 }
 
+const BodyMotion* WingAeroQuasiSteady::body_motion(int w, BodyMotion& buf) const {
+  BodyMotion b;
+  b.omega = Eigen::Vector3d(omega_x, omega_y, omega_z);
+  b.vel = Eigen::Vector3d(vel_x, vel_y, vel_z);
+  if (!b.moving()) return nullptr;
+  buf = w == 0 ? b : b.mirrored();
+  return &buf;
+}
+
 WingKinematics WingAeroQuasiSteady::kinematics_at(int w, double s) const {
   const WingKinematics& k = kin0[w];
   return {k.phi + s * (k.dphi + 0.5 * s * k.ddphi), k.dphi + s * k.ddphi, k.ddphi,
@@ -54,8 +63,10 @@ WingKinematics WingAeroQuasiSteady::kinematics_at(int w, double s) const {
 
 void WingAeroQuasiSteady::rhs(double tau, const double* s, double* ds) const {
   for (int w = 0; w < 2; ++w) {
+    BodyMotion buf;
     ds[2 * w] = s[2 * w + 1];
-    ds[2 * w + 1] = wing.pitch_acceleration(kinematics_at(w, tau), s[2 * w], s[2 * w + 1], hinge_stiffness);
+    ds[2 * w + 1] = wing.pitch_acceleration(kinematics_at(w, tau), s[2 * w], s[2 * w + 1], hinge_stiffness,
+                                            body_motion(w, buf));
   }
 }
 
@@ -75,8 +86,9 @@ std::string WingAeroQuasiSteady::step(double t, double h) {
 void WingAeroQuasiSteady::update_outputs() { outputs_from(input_kinematics(0), input_kinematics(1)); }
 
 void WingAeroQuasiSteady::outputs_from(const WingKinematics& left, const WingKinematics& right) {
-  const WingLoads L = wing.loads_with_pitch_acceleration(left, x[0], x[1], hinge_stiffness);
-  const WingLoads R = wing.loads_with_pitch_acceleration(right, x[2], x[3], hinge_stiffness);
+  BodyMotion bl, br;
+  const WingLoads L = wing.loads_with_pitch_acceleration(left, x[0], x[1], hinge_stiffness, nullptr, body_motion(0, bl));
+  const WingLoads R = wing.loads_with_pitch_acceleration(right, x[2], x[3], hinge_stiffness, nullptr, body_motion(1, br));
   // The right wing is the mirror image (y -> -y) of the canonical one: a force mirrors as
   // (fx, -fy, fz), a torque (a pseudovector) as (-tx, ty, -tz).
   force_x = L.force.x() + R.force.x();

@@ -27,6 +27,7 @@ struct WingAeroQuasiSteady {
   double phi_left, dphi_left, ddphi_left, theta_left, dtheta_left, ddtheta_left;
   double phi_right, dphi_right, ddphi_right, theta_right, dtheta_right, ddtheta_right;
   double Phi, Phi_delta, Phi_m;  // cycle parameters: not used by this model
+  double omega_x, omega_y, omega_z, vel_x, vel_y, vel_z;  // the body's motion (RigidBody outputs)
 
   // ---- outputs
   double force_x, force_y, force_z, torque_x, torque_y, torque_z;
@@ -52,6 +53,8 @@ struct WingAeroQuasiSteady {
   // dphi s + ddphi s^2 / 2 (likewise theta), so the stroke is not held piecewise constant.
   WingKinematics kinematics_at(int w, double s) const;
   WingKinematics input_kinematics(int w) const;
+  // The body's motion as wing w sees it (the right wing is the mirror image); null at rest.
+  const BodyMotion* body_motion(int w, BodyMotion& buf) const;
 
  private:
   void rhs(double tau, const double* s, double* ds) const;

@@ -59,7 +59,8 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
             .describe("number of spanwise blade elements [convergence study, README]"),
     };
     append_kinematic_inputs(t);
-    const auto kin = kinematic_input_names();
+    auto kin = kinematic_input_names();
+    for (const auto& n : body_motion_input_names()) kin.push_back(n);
     auto out = [&](const char* name, double M::*m, const char* unit, const char* what, bool feed) {
       auto v = real(name, m).output().describe(what);
       if (*unit) v = v.unit(unit);
@@ -86,6 +87,7 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
     out("torque_x_lift", &M::torque_x_lift, "N.m",
         "part of torque_x from the wings' vertical forces (sum of y F_z); the rest, torque_x - torque_x_lift, "
         "comes mainly from lift tilted sideways by the stroke deviation, acting root_z above the CM", true);
+    append_body_motion_inputs(t);
     return t;
   }();
   return table;

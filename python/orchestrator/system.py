@@ -306,7 +306,14 @@ DERIVATIONS = {d.name: d for d in (
 )}
 
 
-def _three(name, aero, description):
+BODY_MOTION = ("omega_x", "omega_y", "omega_z", "vel_x", "vel_y", "vel_z")
+
+
+def _three(name, aero, description, coupled=False):
+    """controller -> wing_aero -> rigid_body -> controller. coupled: the wings also feel the
+    body's motion (rigid_body's rates and velocity to wing_aero), and since they then supply the
+    damping, the body's own stand-ins for it are zero (RigidBody.b_w, eq. (8)'s drag, and
+    yaw_damping): nothing is counted twice."""
     from wriggle import fmu_path
 
     s = System(name, description=description)
@@ -316,6 +323,10 @@ def _three(name, aero, description):
     s.connect_all("controller", "wing_aero", KINEMATICS)
     s.connect_all("wing_aero", "rigid_body", LOADS)
     s.connect_all("rigid_body", "controller", BODY_STATE)
+    if coupled:
+        s.connect_all("rigid_body", "wing_aero", BODY_MOTION)
+        s.set("rigid_body.b_w", 0.0)
+        s.set("rigid_body.yaw_damping", 0.0)
     s.add_derivation("wing-root-at-body")
     return s
 
@@ -397,9 +408,10 @@ def stroke_averaged():
 def flight():
     """Sec. V, Fig. 9 with the shipped defaults: closed-loop flight (Fuller 2014 gains), 10 deg
     roll and pitch setpoint oscillations at 10 Hz from 1 s to 4 s, pitch leading by 90 deg
-    (right turn), stroke-averaged wings, ideal drive. Quasi-steady wings: --swap
-    wing_aero=WingAeroQuasiSteady.fmu --set controller.actuator=2 (the piezo model)."""
-    s = _three("flight", "WingAeroStrokeAveraged", _first_paragraph(flight.__doc__))
+    (right turn), stroke-averaged wings that feel the body (their damping of its rates and
+    velocity replaces the body's eq. (8) drag, b_w = 0), ideal drive. Quasi-steady wings:
+    --swap wing_aero=WingAeroQuasiSteady.fmu --set controller.actuator=2 (the piezo model)."""
+    s = _three("flight", "WingAeroStrokeAveraged", _first_paragraph(flight.__doc__), coupled=True)
     s.set("controller.mode", 3)
     s.set("controller.wriggle_start_time", 1.0)
     s.set("controller.wriggle_stop_time", 4.0)
@@ -408,29 +420,26 @@ def flight():
 
 
 # The flight-test configuration's estimates (documented in flight_test()'s docstring).
-FLIGHT_TEST_KD_ATTITUDE = 7e-8       # N m s/rad
-FLIGHT_TEST_ROLL_RATE_SCALE = 0.43
+FLIGHT_TEST_KD_ATTITUDE = 6.7e-8     # N m s/rad
+FLIGHT_TEST_ROLL_RATE_SCALE = 0.205  # the wings' own roll damping adds to it
 # Measured: the phase the two attitude loops add between the setpoints and the achieved
 # angles at 10 Hz in this configuration, undone (`wriggle flight` prints the achieved phase;
 # tests/test_experiments.py checks that the turns stay within 2 deg of +-90).
-FLIGHT_TEST_PHASE_OFFSET_RAD = -37.65 * DEG
+FLIGHT_TEST_PHASE_OFFSET_RAD = -37.09 * DEG
 
 
 def flight_test():
-    """Sec. V, Figs. 9-10, the configuration standing in for the paper's flight tests: flight with
-    two documented estimates, the wings' flapping counter-torque as yaw damping
-    (rigid_body.yaw_damping, fmus/wing_aero/calibration.md; the paper's body has none) and
-    attitude rate gains lowered so that the loop has the robot's resonance near 10 Hz, roll more
-    than pitch (kd_attitude 7e-8 N m s/rad, roll_rate_gain_scale 0.43): 10 deg setpoints give
-    about 20 deg of roll and 10 of pitch. controller.wriggle_phase_offset compensates the phase
-    the two loops add at 10 Hz, so that wriggle_phase = +90 deg (right turn, the default) or
-    -90 deg (left) is achieved."""
-    from wriggle import _models
-
+    """Sec. V, Figs. 9-10, the configuration standing in for the paper's flight tests: the flight
+    system (stroke-averaged wings that feel the body, so the wings' flapping counter-torque
+    damps yaw and nothing is hand-set) with attitude rate gains lowered so that the loop has
+    the robot's resonance near 10 Hz, roll more than pitch (kd_attitude 6.7e-8 N m s/rad,
+    roll_rate_gain_scale 0.205; estimates): 10 deg setpoints give about 20 deg of roll and 10
+    of pitch. controller.wriggle_phase_offset compensates the phase the two loops add at 10 Hz
+    (-37.09 deg, measured), so that wriggle_phase = +90 deg (right turn, the default) or -90 deg
+    (left) is achieved."""
     s = flight()
     s.name = "flight-test"
     s.description = _first_paragraph(flight_test.__doc__)
-    s.set("rigid_body.yaw_damping", _models.calibration["yaw_damping"])
     s.set("controller.kd_attitude", FLIGHT_TEST_KD_ATTITUDE)
     s.set("controller.roll_rate_gain_scale", FLIGHT_TEST_ROLL_RATE_SCALE)
     s.set("controller.wriggle_phase_offset", FLIGHT_TEST_PHASE_OFFSET_RAD)

@@ -89,10 +89,14 @@ PYBIND11_MODULE(_models, m) {
   wriggle::bind_model<QS>(m)
       .def(
           "wing_loads",
-          [](const PyModel<QS>& p, std::array<double, 6> k, double psi, double dpsi, double ddpsi) {
+          [](const PyModel<QS>& p, std::array<double, 6> k, double psi, double dpsi, double ddpsi,
+             std::array<double, 3> body_omega, std::array<double, 3> body_vel) {
             if (!p.initialized()) throw py::value_error("initialize() the model first");
             const wriggle::WingKinematics kin{k[0], k[1], k[2], k[3], k[4], k[5]};
-            const auto l = p.model().wing.loads(kin, psi, dpsi, ddpsi);
+            wriggle::BodyMotion b;
+            b.omega = Eigen::Vector3d(body_omega[0], body_omega[1], body_omega[2]);
+            b.vel = Eigen::Vector3d(body_vel[0], body_vel[1], body_vel[2]);
+            const auto l = p.model().wing.loads(kin, psi, dpsi, ddpsi, nullptr, &b);
             py::dict d;
             d["force"] = std::array<double, 3>{l.force.x(), l.force.y(), l.force.z()};
             d["torque"] = std::array<double, 3>{l.torque.x(), l.torque.y(), l.torque.z()};
@@ -104,7 +108,9 @@ PYBIND11_MODULE(_models, m) {
             return d;
           },
           py::arg("kinematics"), py::arg("psi"), py::arg("dpsi"), py::arg("ddpsi"),
-          "Loads on the canonical (left) wing: kinematics = (phi, dphi, ddphi, theta, dtheta, ddtheta).")
+          py::arg("body_omega") = std::array<double, 3>{0, 0, 0}, py::arg("body_vel") = std::array<double, 3>{0, 0, 0},
+          "Loads on the canonical (left) wing: kinematics = (phi, dphi, ddphi, theta, dtheta, ddtheta); the "
+          "body's angular velocity and CM velocity (body frame) as the wing sees them.")
       .def(
           "pitch_acceleration",
           [](const PyModel<QS>& p, std::array<double, 6> k, double psi, double dpsi) {

@@ -155,14 +155,56 @@ def convergence(Phi0, k_h):
     return rows
 
 
-def yaw_damping(Phi0, k_h, rate=1.0):
-    """The flapping counter-torque: -d(mean torque_z)/d(body yaw rate) at hover, by a central
-    difference of +-rate rad/s in the wings' stroke rates relative to the air (N m s/rad)."""
-    tz = [wingbeat.run(Phi0, parameters={"hinge_stiffness": k_h}, body_yaw_rate=r).mean("torque_z") for r in (rate, -rate)]
-    return -(tz[0] - tz[1]) / (2.0 * rate)
+# The body-motion derivatives of the cycle-mean wing loads that WingAeroStrokeAveraged carries:
+# (parameter, load, motion, unit). By the wings' mirror symmetry the others vanish at hover
+# (fore-aft and pitch couple with vel_x and omega_y, side and roll with vel_y and omega_x).
+DAMPING = (
+    ("dfx_dvx", "force_x", "vel_x", "N s/m"), ("dfx_dwy", "force_x", "omega_y", "N s/rad"),
+    ("dty_dvx", "torque_y", "vel_x", "N s"), ("dty_dwy", "torque_y", "omega_y", "N m s/rad"),
+    ("dfy_dvy", "force_y", "vel_y", "N s/m"), ("dfy_dwx", "force_y", "omega_x", "N s/rad"),
+    ("dtx_dvy", "torque_x", "vel_y", "N s"), ("dtx_dwx", "torque_x", "omega_x", "N m s/rad"),
+    ("dfz_dvz", "force_z", "vel_z", "N s/m"), ("dtz_dwz", "torque_z", "omega_z", "N m s/rad"),
+)
+DAMPING_STEP = {"omega_x": 0.5, "omega_y": 0.5, "omega_z": 0.5, "vel_x": 0.02, "vel_y": 0.02, "vel_z": 0.02}
 
 
-def write_header(path, k_h, Phi0, const, command, c_yaw):
+def body_damping(Phi0, k_h, scale=1.0):
+    """The cycle-mean loads' derivatives with respect to the body's motion at hover, by central
+    differences of +-scale * DAMPING_STEP, the quasi-steady wings feeling the body's rates and
+    velocity (WingAeroQuasiSteady's body-motion inputs). Returns {motion: {load: derivative}}."""
+    out = {}
+    for motion, d in DAMPING_STEP.items():
+        d *= scale
+        p = wingbeat.run(Phi0, parameters={"hinge_stiffness": k_h}, body={motion: d})
+        m = wingbeat.run(Phi0, parameters={"hinge_stiffness": k_h}, body={motion: -d})
+        out[motion] = {load: (p.mean(load) - m.mean(load)) / (2 * d) for load in wingbeat.LOADS}
+    return out
+
+
+def damping_fit(Phi0, k_h):
+    """The ten derivatives, their linearity (the same derivative from 4x larger motions) and how
+    small the neglected entries are (the largest of them against the kept entry of its load)."""
+    small, large = body_damping(Phi0, k_h), body_damping(Phi0, k_h, scale=4.0)
+    kept = {(load, motion) for _, load, motion, _ in DAMPING}
+    coef = {name: small[motion][load] for name, load, motion, _ in DAMPING}
+    linearity = {name: large[motion][load] / small[motion][load] - 1.0 for name, load, motion, _ in DAMPING}
+    # each neglected entry, as the load it would add at the step against the kept loads there
+    neglected = 0.0
+    for motion, d in DAMPING_STEP.items():
+        for load in wingbeat.LOADS:
+            if (load, motion) in kept:
+                continue
+            ref = max(abs(small[mo][load]) * DAMPING_STEP[mo] for _, lo, mo, _ in DAMPING if lo == load)
+            neglected = max(neglected, abs(small[motion][load]) * d / ref)
+    return coef, linearity, neglected
+
+
+def yaw_damping(Phi0, k_h):
+    """The flapping counter-torque: -d(mean torque_z)/d(omega_z) at hover (N m s/rad)."""
+    return -body_damping(Phi0, k_h)["omega_z"]["torque_z"]
+
+
+def write_header(path, k_h, Phi0, const, command, c_yaw, damping):
     lines = [
         "// Written by `" + command + "` (python/wriggle/calibrate.py); do not edit by hand.",
         "// The calibration of the wing aerodynamics: report in calibration.md next to this file.",
@@ -180,11 +222,15 @@ def write_header(path, k_h, Phi0, const, command, c_yaw):
     lines.append("// flapping counter-torque at hover: yaw damping of the quasi-steady wings (N m s/rad); an")
     lines.append("// estimate for RigidBody.yaw_damping, which is 0 in the paper's model")
     lines.append(f"constexpr double kYawDampingFlapping = {float(c_yaw)!r};")
+    lines.append("// body-motion derivatives of the cycle-mean wing loads at hover, the quasi-steady wings feeling")
+    lines.append("// the body (WingAeroStrokeAveraged's damping; load += derivative * motion)")
+    for name, load, motion, unit in DAMPING:
+        lines.append(f"constexpr double kD_{name} = {float(damping[name])!r};  // d {load} / d {motion}, {unit}")
     lines.append("}  // namespace wriggle")
     Path(path).write_text("\n".join(lines) + "\n")
 
 
-def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw):
+def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw, damping=None):
     mg = weight()
     out = [
         "# Wing aerodynamics calibration",
@@ -241,6 +287,20 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
         out.append(f"| {n} | {h:g} | {lift * 1e3:.5f} | {rel * 100:+.3f} % | {psi / DEG:.3f} |")
     out += ["", "Defaults: 20 strips, 0.1 ms internal step (doubling the strips or halving the step changes "
             "the mean lift by the amounts above)."]
+    if damping:
+        coef, lin, neglected = damping
+        out += ["", "## Body-motion damping (the wings feeling the body)", "",
+                "Cycle-mean load derivatives at hover (Phi_0, 9 settling and 3 averaged wingbeats), the quasi-steady "
+                "wings driven with a constant body angular velocity or CM velocity (their `omega_*`, `vel_*` inputs), "
+                "central differences of +-0.5 rad/s and +-0.02 m/s. They are WingAeroStrokeAveraged's defaults "
+                "(load += derivative x motion). Linearity: the same derivative from motions 4x larger "
+                "(+-2 rad/s, +-0.08 m/s).", "",
+                "| derivative | value | unit | change at 4x the motion |", "|---|---|---|---|"]
+        for name, load, motion, unit in DAMPING:
+            out.append(f"| d {load} / d {motion} (`{name}`) | {coef[name]:.4e} | {unit} | {lin[name] * 100:+.2f} % |")
+        out += ["", f"The other 26 entries of the 6 x 6 derivative matrix, which the stroke-averaged model leaves out, "
+                f"add at most {neglected * 100:.2g} % of a kept entry's load at the same motion (the wings' mirror "
+                f"symmetry zeroes them at hover)."]
     Path(path).write_text("\n".join(out) + "\n")
 
 
@@ -266,15 +326,20 @@ def main(argv=None):
         print(f"   {k} = {v:.6e}")
     for name, q in quality.items():
         print(f"   {name}: R^2 = {q['r2']:.5f}, largest residual {q['max_rel_to_range'] * 100:.2f} % of the largest value")
-    c_yaw = yaw_damping(Phi0, k_h)
+    coef, lin, neglected = damping_fit(Phi0, k_h)
+    c_yaw = -coef["dtz_dwz"]
     print(f"   flapping counter-torque (yaw damping) at hover: {c_yaw:.4e} N m s/rad")
+    for name, load, motion, unit in DAMPING:
+        print(f"   d {load} / d {motion} = {coef[name]:+.4e} {unit} (at 4x the motion: {lin[name] * 100:+.2f} %)")
+    print(f"   neglected entries: at most {neglected * 100:.2g} % of a kept one's load")
     print("3. convergence at Phi_0")
     conv = convergence(Phi0, k_h)
     for n, h, lift, rel, psi in conv:
         print(f"   strips {n:3d}, step {h:g} s: lift {lift * 1e3:.5f} mN ({rel * 100:+.3f} %)")
     seconds = time.perf_counter() - t0
-    write_header(src / "calibration.hpp", k_h, Phi0, const, command, c_yaw)
-    write_report(src / "calibration.md", k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw)
+    write_header(src / "calibration.hpp", k_h, Phi0, const, command, c_yaw, coef)
+    write_report(src / "calibration.md", k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw,
+                 (coef, lin, neglected))
     print(f"wrote {src / 'calibration.hpp'} and {src / 'calibration.md'} ({seconds:.0f} s); rebuild to use them")
     return 0
 

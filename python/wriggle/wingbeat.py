@@ -58,11 +58,16 @@ class Wingbeat:
         return harmonic(self.time[self.window], self.series[name][self.window], self.f)
 
 
+BODY_MOTION = ("omega_x", "omega_y", "omega_z", "vel_x", "vel_y", "vel_z")
+
+
 def run(Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, f=FLAPPING_FREQUENCY, settle=9, average=3, step=1e-4, body_yaw_rate=0.0,
         model="WingAeroQuasiSteady", parameters=None, record=LOADS + ("lift", "lift_left", "lift_right", "psi_left",
-                                                                       "psi_right")):
+                                                                       "psi_right"), body=None):
     """Drives one wing model class (wriggle._models, no FMI) with prescribed kinematics; returns
     the recorded outputs, sampled at the communication points with the inputs of that instant.
+    body: {"omega_z": 1.0, ...}, the body's motion (BODY_MOTION inputs, body frame), held
+    constant; body_yaw_rate: the old approximation of a yawing body by the stroke rates alone.
     For the calibration (which fits the model, so it drives it at any amplitude and body rate)
     and the wing model's unit tests; the experiments use the ``wingbeat`` system through the
     master (through_master)."""
@@ -82,6 +87,8 @@ def run(Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, f=FLAPPING_FREQUENCY, settle=9
     t = np.arange(n + 1) * step
     kin = wing_kinematics(t, f, Phi, Phi_delta, Phi_m, Theta, body_yaw_rate)
     m.set_real(vcyc, np.array([Phi, Phi_delta, Phi_m]))
+    for k, v in (body or {}).items():
+        m.set(k, v)
     m.set_real(vin, kin[:, 0].copy())
     m.initialize()
     out = np.empty((n + 1, len(names)))

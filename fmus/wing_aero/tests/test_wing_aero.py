@@ -312,7 +312,7 @@ def test_both_models_share_the_connection_interface():
     sa = {v["name"]: v for v in _models.WingAeroStrokeAveraged.variables()}
     inputs = [n for n, v in qs.items() if v["causality"] == "input"]
     assert inputs == [n for n, v in sa.items() if v["causality"] == "input"]
-    assert set(wingbeat.KINEMATIC_INPUTS + ["Phi", "Phi_delta", "Phi_m"]) == set(inputs)
+    assert set(wingbeat.KINEMATIC_INPUTS + ["Phi", "Phi_delta", "Phi_m"] + list(wingbeat.BODY_MOTION)) == set(inputs)
     for out in wingbeat.LOADS + ("lift",):
         assert qs[out]["causality"] == sa[out]["causality"] == "output"
         assert qs[out]["unit"] == sa[out]["unit"]
@@ -401,3 +401,103 @@ def test_each_wing_alone_gives_the_mirror_image_of_the_other():
     for j, sign in enumerate((1, -1, 1, -1, 1, -1)):
         assert scale[j] > 0
         np.testing.assert_allclose(R[:, j], sign * L[:, j], atol=1e-12 * scale[j], rtol=0)
+
+
+# ---------------------------------------------------------------- wings that feel the body
+
+def _mean_loads(body):
+    b = wingbeat.run(PHI0, body=body)
+    return {n: b.mean(n) for n in wingbeat.LOADS}
+
+
+def test_zero_body_motion_is_the_still_air_model_bit_for_bit():
+    """Body-motion inputs set to exactly zero take the still-air path: every output of a
+    wingbeat equal to the last bit."""
+    a = wingbeat.run(PHI0, Theta=7.5 * DEG)
+    b = wingbeat.run(PHI0, Theta=7.5 * DEG, body={n: 0.0 for n in wingbeat.BODY_MOTION})
+    for name in a.series:
+        assert np.array_equal(a.series[name], b.series[name]), name
+
+
+def test_the_strip_sum_of_a_moving_body_converges_to_the_factored_still_air_sum():
+    """A body motion of 1e-9 m/s takes the strip-by-strip path (the velocity is no longer
+    proportional to the radius); it must give the still-air planform-moment sums to rounding
+    (1e-9 relative of each load's range: the motion itself changes them by ~1e-9 / 5 m/s)."""
+    a = wingbeat.run(PHI0, Theta=7.5 * DEG)
+    b = wingbeat.run(PHI0, Theta=7.5 * DEG, body={"vel_x": 1e-9})
+    for name in wingbeat.LOADS:
+        span = np.ptp(a.series[name])
+        assert np.max(np.abs(a.series[name] - b.series[name])) <= 1e-9 * span, name
+
+
+@pytest.mark.parametrize("motion,load,step", [("omega_z", "torque_z", 1.0), ("omega_x", "torque_x", 1.0),
+                                              ("omega_y", "torque_y", 1.0), ("vel_x", "force_x", 0.05),
+                                              ("vel_y", "force_y", 0.05), ("vel_z", "force_z", 0.05)])
+def test_body_motion_is_damped_by_the_flapping_wings(motion, load, step):
+    """Hover flapping with the body turning or moving at a constant rate: the cycle-mean load on
+    that axis opposes the motion, in both directions (Hedrick, Cheng & Deng 2009: flapping
+    counter-torques and counter-forces)."""
+    rest = _mean_loads(None)[load]
+    for sign in (1.0, -1.0):
+        moved = _mean_loads({motion: sign * step})[load]
+        assert sign * (moved - rest) < 0, (motion, sign, moved, rest)
+
+
+def test_a_yawing_body_gets_the_flapping_counter_torque_of_the_calibration():
+    """The cycle-mean yaw torque at omega_z = 0.3 rad/s against the stroke-averaged model's
+    linear damping at the same rate (the fit, calibration.md): within 1 % (the fit's linearity
+    is 0.00 % at 4x its step)."""
+    tz = _mean_loads({"omega_z": 0.3})["torque_z"]
+    sa = _models.WingAeroStrokeAveraged()
+    sa.set("Phi", PHI0)
+    sa.set("omega_z", 0.3)
+    sa.initialize()
+    assert tz < 0 and sa.get("torque_z") == pytest.approx(tz, rel=0.01)
+
+
+def test_translational_force_of_a_moving_body_against_an_independent_numpy_strip_sum():
+    """One wing at one instant of the stroke, the body translating at (0.3, -0.2, 0.1) m/s: the
+    change of the wing force from still air equals a numpy blade-element sum written here,
+    strip by strip, of the translational force with the strip velocity u0 + r v (rotational
+    damping and added mass do not see a pure translation). Tolerance 1e-9 relative: the same
+    equations summed in another order."""
+    m = QS()
+    m.initialize()
+    geo = m.wing_geometry()
+    p = {v["name"]: v["start"] for v in QS.variables()}
+    kin = (0.3, 800.0, -2e5, 0.05, 10.0, 1e3)
+    psi, dpsi = 0.6, -50.0
+    vel = np.array([0.3, -0.2, 0.1])
+    still = m.wing_loads(kin, psi, dpsi, 0.0)
+    moving = m.wing_loads(kin, psi, dpsi, 0.0, body_vel=tuple(vel))
+
+    def R(axis, a):
+        c, s = math.cos(a), math.sin(a)
+        return {"x": np.array([[1, 0, 0], [0, c, -s], [0, s, c]]), "y": np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
+                "z": np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])}[axis]
+
+    phi, dphi, _, theta, dtheta, _ = kin
+    Rs = R("z", -phi)
+    Rsd = Rs @ R("x", theta)
+    Rw = Rsd @ R("y", psi)
+    s_ax, n_ax = Rsd @ [0, 1, 0], Rw @ [-1, 0, 0]
+    c_ax = Rw @ [0, 0, -1]
+    omega = -dphi * np.array([0, 0, 1.0]) + dtheta * (Rs @ [1, 0, 0])
+    v1 = np.cross(omega, s_ax)  # velocity of the axis at unit radius
+
+    def translational_force(u0):
+        F = 0.0
+        for r, c in zip(geo["r"], geo["c"]):
+            u = u0 + r * v1
+            un, uc = u @ n_ax, u @ c_ax
+            U2 = un * un + uc * uc
+            sa, ca = abs(un) / math.sqrt(U2), abs(uc) / math.sqrt(U2)
+            CL = p["CL_max"] * 2 * sa * ca
+            CD = 0.5 * (p["CD_90"] + p["CD_0"]) - 0.5 * (p["CD_90"] - p["CD_0"]) * (ca * ca - sa * sa)
+            F += -math.copysign(1.0, un) * 0.5 * p["rho"] * U2 * (CL * ca + CD * sa) * c * geo["dr"]
+        return F * n_ax
+
+    expected = translational_force(vel) - translational_force(np.zeros(3))
+    got = np.array(moving["force"]) - np.array(still["force"])
+    assert np.linalg.norm(expected) > 1e-6 * np.linalg.norm(still["force"])  # the motion matters
+    np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-9 * np.linalg.norm(still["force"]))
