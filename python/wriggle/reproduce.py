@@ -51,7 +51,14 @@ def fig7(out, duration=None, paper_method=True):
     for th in (0.0, 7.5, 15.0):
         s = shipped("stroke-frequency")
         s.set("controller.deviation_amplitude", th / DEG)
-        if not paper_method:
+        if paper_method == "coupled":  # every torque, the wings feeling the body: their own damping
+            from .orchestrator.system import BODY_MOTION
+
+            s.connect("wing_aero", "torque_z", "rigid_body", "torque_z")
+            s.connect_all("rigid_body", "wing_aero", BODY_MOTION)
+            s.set("rigid_body.yaw_damping", 0.0)
+            s.set("rigid_body.b_w", 0.0)
+        elif not paper_method:
             s.connect("wing_aero", "torque_z", "rigid_body", "torque_z")
             s.set("rigid_body.yaw_damping", 0.0)
         if duration is not None:
@@ -63,10 +70,12 @@ def fig7(out, duration=None, paper_method=True):
                    "yaw_rate": _rate(sm) if ok else math.nan, "accelerating": bool(sm.get("yaw_accelerating")),
                    "roll_amp": sm.get("roll_amplitude", math.nan) if ok else math.nan,
                    "pitch_amp": sm.get("pitch_amplitude", math.nan) if ok else math.nan}
-    name = "fig7_stroke_frequency.png" if paper_method else "fig7_stroke_frequency_all_torques.png"
+    name, how = {True: ("fig7_stroke_frequency.png", ": roll and pitch torques, yaw damped"),
+                 False: ("fig7_stroke_frequency_all_torques.png", ": every torque, no yaw damping"),
+                 "coupled": ("fig7_stroke_frequency_coupled.png",
+                             ": every torque, wings that feel the body")}[paper_method]
     _plot_three(out / name, {f"deviation {th:g} deg": v["result"] for th, v in res.items()},
-                "Wriggling at the flapping frequency (quasi-steady wings, oval deviation)"
-                + (": roll and pitch torques, yaw damped" if paper_method else ": every torque, no yaw damping"))
+                "Wriggling at the flapping frequency (quasi-steady wings, oval deviation)" + how)
     return res
 
 
@@ -245,19 +254,21 @@ def reproduce(out_dir, progress=print):
             d = wingbeat.phase_difference_deg(b.first_harmonic("torque_x"), b.first_harmonic("torque_y"))
             row(f"Fig. 5 roll-pitch torque phase, deviation {th:g} deg", 90.0, abs(d), "wriggle wingbeat", "deg")
     progress("Fig. 7: wriggling at the flapping frequency")
-    for method, f7 in ((True, fig7(out)), (False, fig7(out, duration=2.0, paper_method=False))):
-        how = "roll and pitch torques, yaw damped" if method else "every torque, no yaw damping"
+    for method, f7 in ((True, fig7(out)), (False, fig7(out, duration=2.0, paper_method=False)),
+                       ("coupled", fig7(out, paper_method="coupled"))):
+        how = {True: "roll and pitch torques, yaw damped", False: "every torque, no yaw damping",
+               "coupled": "every torque, wings that feel the body"}[method]
         for th, v in f7.items():
             note = "" if v["completed"] else ", run failed"
             if v["completed"] and v["accelerating"]:
                 sm = v["summary"]
                 note = (f", yaw accelerating from {sm['yaw_rate_start'] * DEG:.2f} to {sm['yaw_rate_end'] * DEG:.2f}"
                         f" deg/s over t = {sm['window'][0]:g} .. {sm['window'][1]:g} s: the rate at the end")
-            cmd = (f"wriggle run stroke-frequency --set controller.deviation_amplitude={th / DEG:.6g}" if method
-                   else "wriggle reproduce")
+            cmd = (f"wriggle run stroke-frequency --set controller.deviation_amplitude={th / DEG:.6g}"
+                   if method is True else "wriggle reproduce")
             row(f"Fig. 7 yaw rate, deviation {th:g} deg ({how}){note}",
                 PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG, cmd, "deg/s")
-            if method:
+            if method is True:
                 row(f"Fig. 7 pitch / roll oscillation at 120 Hz, deviation {th:g} deg (paper: 1-2 deg)", "-",
                     v["pitch_amp"] * DEG, cmd, f"deg (roll {v['roll_amp'] * DEG:.2f} deg)")
     progress("Fig. 8: stroke-averaged torques")
@@ -285,6 +296,28 @@ def reproduce(out_dir, progress=print):
                 row(f"Fig. 9 {label}, {name}: simulated vs the kinematic model for the achieved amplitudes "
                     f"(phase {s['phase'] * DEG:+.1f} deg)", s["predicted_yaw_rate"] * DEG, s["mean_yaw_rate"] * DEG,
                     cmd, "deg/s")
+    progress("Wings that feel the body: their damping, and the closed loop with quasi-steady wings")
+    from . import _models
+    from .calibrate import DAMPING
+
+    coef = {v["name"]: v["start"] for v in _models.WingAeroStrokeAveraged.variables()}
+    for name, load, motion, unit in DAMPING:
+        ref = -2e-4 if name in ("dfx_dvx", "dfy_dvy", "dfz_dvz") else "-"  # the paper's b_w, the body's drag
+        row(f"wings' damping d {load} / d {motion} at hover (reference: -b_w of the paper's eq. (8) where it "
+            f"has one)", ref, coef[name], "wriggle calibrate", unit)
+    for label, r in flight.turns("defaults", aero="quasi-steady").items():
+        s = r.summary
+        key = label.split()[0]
+        cmd = (f"wriggle run flight --swap wing_aero=WingAeroQuasiSteady.fmu --set controller.actuator=2 "
+               f"--set controller.wriggle_phase={'-' if key == 'left' else ''}1.5708")
+        if "mean_yaw_rate" in s:
+            row(f"Fig. 9 {label}, flight with quasi-steady wings that feel the body (no hand-set damping): mean yaw "
+                f"rate vs the kinematic model for its {s['roll_amplitude'] * DEG:.2f} / {s['pitch_amplitude'] * DEG:.2f} "
+                f"deg", s["predicted_yaw_rate"] * DEG, s["mean_yaw_rate"] * DEG, cmd, "deg/s")
+        else:
+            row(f"Fig. 9 {label}, flight with quasi-steady wings: yaw accelerating from "
+                f"{s['yaw_rate_start'] * DEG:.1f} to {s['yaw_rate_end'] * DEG:.1f} deg/s", PAPER[key],
+                s["yaw_rate_end"] * DEG, cmd, "deg/s")
     progress("Fig. 10: 12 left and 12 right turns with the disturbance torque (flight-test configuration)")
     f10 = fig10(out)
     for label, s in f10.items():
