@@ -32,18 +32,23 @@ import time
 from pathlib import Path
 
 # flight-quasi-steady: the shipped flight system with the blade-element wings and the piezo drive
-# swapped in (the heaviest configuration: 20 strips, passive hinge, actuator ODE)
-SYSTEMS = ("kinematics", "stroke-averaged", "flight", "flight-quasi-steady")
+# swapped in (the heaviest configuration: 20 strips summed one by one since the wings feel the
+# body, passive hinge, actuator ODE); flight-quasi-steady-still-air: the same with the wings
+# not fed the body's motion (the planform-moment sums)
+SYSTEMS = ("kinematics", "stroke-averaged", "flight", "flight-quasi-steady", "flight-quasi-steady-still-air")
 
 
 def build(name):
     from wriggle import fmu_path
     from wriggle.orchestrator import shipped
 
-    if name == "flight-quasi-steady":
+    if name.startswith("flight-quasi-steady"):
         s = shipped("flight")
         s.swap("wing_aero", fmu_path("WingAeroQuasiSteady"))
         s.set("controller.actuator", 2)
+        if name.endswith("still-air"):
+            s.connections = [k for k in s.connections if not (k.src == "rigid_body" and k.dst == "wing_aero")]
+            s.set("rigid_body.b_w", 2e-4)
         return s
     return shipped(name)
 ENGINES = ("wriggle-kernel", "wriggle-python", "fmpy-ssp", "fmpy-loop", "libcosim", "ecos", "monolithic")
@@ -123,8 +128,9 @@ def one(engine, system_name, seconds):
         if "wing_aero" not in s.components:
             return {"wall": None, "steps": n, "note": "not a controller/wing_aero/rigid_body system"}
         aero = s.components["wing_aero"].md.coSimulation.modelIdentifier
+        coupled = any(k.src == "rigid_body" and k.dst == "wing_aero" for k in s.connections)
         t = time.perf_counter()
-        _models.run_three(aero, s.parameters, STEP, n)
+        _models.run_three(aero, s.parameters, STEP, n, coupled)
         wall = time.perf_counter() - t
     else:
         raise ValueError(engine)

@@ -273,8 +273,11 @@ def test_monolithic_loop_equals_the_fmu_master(name):
     from wriggle import _models
 
     s = shipped(name)
+    s.set("controller.wriggle_start_time", 0.05)  # compare where the body moves (and, coupled, the wings feel it)
     aero = s.components["wing_aero"].md.coSimulation.modelIdentifier
-    out = _models.run_three(aero, s.parameters, 1e-4, 2000)
-    r = run(s, stop_time=0.2, progress=False, variables=[f"rigid_body.{v}" for v in out])
+    coupled = any(k.src == "rigid_body" and k.dst == "wing_aero" for k in s.connections)
+    out = _models.run_three(aero, s.parameters, 1e-4, 3000, coupled)
+    r = run(s, stop_time=0.3, progress=False, variables=[f"rigid_body.{v}" for v in out])
+    assert abs(out["roll"]) > 1e-3 and abs(out["omega_x"]) > 1e-2  # the body moves
     for v, x in out.items():
         assert r[f"rigid_body.{v}"][-1] == x, v

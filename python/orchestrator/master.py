@@ -114,7 +114,9 @@ def execution_order(system):
     feeds = {}  # dst -> set of src whose outputs reach dst's outputs within the step
     for k in system.connections:
         dst = system.components[k.dst]
-        if input_feeds_through(dst, k.dst_var):
+        # dst's input is current at t only if its source's output is: when that output depends
+        # directly on the source's inputs, the source's inputs must be set first
+        if output_depends_on_inputs(system.components[k.src], k.src_var):
             feeds.setdefault(k.dst, {})[k.src] = k
     order, state = [], {}
 
@@ -136,14 +138,16 @@ def execution_order(system):
     return order
 
 
-def input_feeds_through(comp, input_name):
-    md = comp.md
-    for unknown in md.outputs:
+def output_depends_on_inputs(comp, output_name):
+    """Whether the output has direct feedthrough from any input (ModelStructure/Outputs; an
+    output whose dependencies are not declared depends on everything)."""
+    for unknown in comp.md.outputs:
+        if unknown.variable.name != output_name:
+            continue
         deps = unknown.dependencies
-        if deps is None:  # not declared: depends on everything
+        if deps is None:
             return True
-        if any(d.name == input_name for d in deps):
-            return True
+        return any(d.causality == "input" for d in deps)
     return False
 
 

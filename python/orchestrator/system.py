@@ -425,7 +425,7 @@ FLIGHT_TEST_ROLL_RATE_SCALE = 0.205  # the wings' own roll damping adds to it
 # Measured: the phase the two attitude loops add between the setpoints and the achieved
 # angles at 10 Hz in this configuration, undone (`wriggle flight` prints the achieved phase;
 # tests/test_experiments.py checks that the turns stay within 2 deg of +-90).
-FLIGHT_TEST_PHASE_OFFSET_RAD = -37.09 * DEG
+FLIGHT_TEST_PHASE_OFFSET_RAD = -36.48 * DEG
 
 
 def flight_test():
@@ -435,7 +435,7 @@ def flight_test():
     the robot's resonance near 10 Hz, roll more than pitch (kd_attitude 6.7e-8 N m s/rad,
     roll_rate_gain_scale 0.205; estimates): 10 deg setpoints give about 20 deg of roll and 10
     of pitch. controller.wriggle_phase_offset compensates the phase the two loops add at 10 Hz
-    (-37.09 deg, measured), so that wriggle_phase = +90 deg (right turn, the default) or -90 deg
+    (-36.48 deg, measured), so that wriggle_phase = +90 deg (right turn, the default) or -90 deg
     (left) is achieved."""
     s = flight()
     s.name = "flight-test"

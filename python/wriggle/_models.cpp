@@ -28,7 +28,7 @@ void set_parameters(wriggle::Runner<M>& r, const py::dict& params) {
 }
 
 template <class Aero>
-py::dict run_three(const py::dict& params, double h, long n) {
+py::dict run_three(const py::dict& params, double h, long n, bool coupled) {
   using wriggle::FlightController;
   using wriggle::RigidBody;
   wriggle::SystemLoop<FlightController, Aero, RigidBody> loop;
@@ -36,7 +36,7 @@ py::dict run_three(const py::dict& params, double h, long n) {
   set_parameters(loop.ctl, get("controller"));
   set_parameters(loop.aero, get("wing_aero"));
   set_parameters(loop.body, get("rigid_body"));
-  std::string err = loop.initialize();
+  std::string err = loop.initialize(coupled);
   if (err.empty()) {
     py::gil_scoped_release release;
     err = loop.run(h, n);
@@ -74,12 +74,12 @@ PYBIND11_MODULE(_models, m) {
   wriggle::bind_model<wriggle::FlightController>(m);
   m.def(
       "run_three",
-      [](const std::string& aero, const py::dict& params, double h, long n) {
-        if (aero == "WingAeroQuasiSteady") return run_three<wriggle::WingAeroQuasiSteady>(params, h, n);
-        if (aero == "WingAeroStrokeAveraged") return run_three<wriggle::WingAeroStrokeAveraged>(params, h, n);
+      [](const std::string& aero, const py::dict& params, double h, long n, bool coupled) {
+        if (aero == "WingAeroQuasiSteady") return run_three<wriggle::WingAeroQuasiSteady>(params, h, n, coupled);
+        if (aero == "WingAeroStrokeAveraged") return run_three<wriggle::WingAeroStrokeAveraged>(params, h, n, coupled);
         throw py::value_error("aero must be WingAeroQuasiSteady or WingAeroStrokeAveraged, got " + aero);
       },
-      py::arg("aero"), py::arg("parameters"), py::arg("h"), py::arg("n"),
+      py::arg("aero"), py::arg("parameters"), py::arg("h"), py::arg("n"), py::arg("coupled") = false,
       "The controller / wing_aero / rigid_body system in one C++ loop, no FMI (the benchmark's floor); "
       "returns the final body state.");
 

@@ -337,12 +337,15 @@ def write_report(path, rows, seconds):
         mv = f"{model:.3g} {unit}" if isinstance(model, (int, float)) and math.isfinite(model) else "n/a"
         rv = f"{ratio:.3f}" if ratio is not None else "-"
         lines.append(f"| {q} | {pv} | {mv} | {rv} | `{cmd}` |")
-    lines += ["", "Known gaps (see the FMU READMEs and the issue notes): the hover amplitude is 30 deg (the robot's "
-              "is larger: this quasi-steady model is stronger); the oval roll torque is not in quadrature with the "
-              "pitch torque about the CM; nothing in the paper's body model damps yaw, so with every wing torque "
-              "connected the ovals spin the body (the 'every torque' Fig. 7 rows), while the other Fig. 7 rows (the "
-              "paper's method: roll and pitch torques only) and the flight-test rows add the wings' flapping "
-              "counter-torque as yaw damping; and the Fuller-2014 attitude gains attenuate the 10 Hz setpoints (and, without yaw damping, "
-              "the (J1 - J2) w_x w_y / J3 term spins the body up: the `flight` rows), so the flight-test "
-              "configuration lowers the rate gains (roll more than pitch) to give the robot's resonance."]
+    lines += ["", "Known gaps and findings (see the FMU READMEs and the issue notes): the hover amplitude is 30 deg (the "
+              "robot's is larger: this quasi-steady model is stronger); the oval roll torque is not in quadrature with "
+              "the pitch torque about the CM; the paper's body model damps nothing about yaw, so with every wing torque "
+              "on still-air wings the ovals spin the body (the 'every torque, no yaw damping' Fig. 7 rows). With wings "
+              "that feel the body the damping comes from the wings (the 'wings' damping' rows, against the paper's "
+              "b_w): the flight systems then turn steadily at the kinematic rate with stroke-averaged wings, at about "
+              "half of it with quasi-steady wings (the wriggle's own stroke modulation makes a yaw torque against the "
+              "turn), and the oval stroke's own mean yaw couple turns the body at 175 deg/s at 15 deg deviation, far "
+              "more than the wriggle of Fig. 7 (the 'wings that feel the body' rows). The Fuller-2014 attitude gains "
+              "attenuate the 10 Hz setpoints, so the flight-test configuration lowers the rate gains (roll more than "
+              "pitch) to give the robot's resonance; it is tuned for the stroke-averaged wings."]
     Path(path).write_text("\n".join(lines) + "\n")
