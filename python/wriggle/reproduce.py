@@ -344,7 +344,7 @@ def write_report(path, rows, seconds):
               "that feel the body the damping comes from the wings (the 'wings' damping' rows, against the paper's "
               "b_w): the flight systems then turn steadily at the kinematic rate with stroke-averaged wings, at about "
               "half of it with quasi-steady wings (the wriggle's own stroke modulation makes a yaw torque against the "
-              "turn), and the oval stroke's own mean yaw couple turns the body at 175 deg/s at 15 deg deviation, far "
+              "turn), and the oval stroke's own mean yaw couple turns the body at about 150 deg/s at 15 deg deviation, far "
               "more than the wriggle of Fig. 7 (the 'wings that feel the body' rows). The Fuller-2014 attitude gains "
               "attenuate the 10 Hz setpoints, so the flight-test configuration lowers the rate gains (roll more than "
               "pitch) to give the robot's resonance; it is tuned for the stroke-averaged wings."]
