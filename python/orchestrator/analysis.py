@@ -64,6 +64,16 @@ def _parameter(system, key, default=None):
     return float(v.start) if v is not None and v.start is not None else default
 
 
+def wriggle_window(system, stop_time):
+    """(start, stop) of the wriggle within [start_time, stop_time], or None if the system has
+    no wriggle generator (no controller)."""
+    start = _parameter(system, "controller.wriggle_start_time")
+    if start is None:
+        return None
+    stop = _parameter(system, "controller.wriggle_stop_time", math.inf)
+    return max(start, system.start_time), min(stop, stop_time)
+
+
 def analysis_window(system, stop_time):
     """(t0, t1, F): the summary's window and the wriggle frequency (0 without a controller)."""
     start = _parameter(system, "controller.wriggle_start_time")

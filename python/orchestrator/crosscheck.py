@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .analysis import wriggle_window
 from .master import run
 from .ssp import write_ssp
 
@@ -55,26 +56,6 @@ def connected_outputs(system):
             seen.add(key)
             out.append(key)
     return out
-
-
-def _parameter(system, key, default=None):
-    inst, _, var = key.partition(".")
-    if inst not in system.components:
-        return default
-    if var in system.parameters.get(inst, {}):
-        return float(system.parameters[inst][var])
-    v = system.components[inst].variables.get(var)
-    return float(v.start) if v is not None and v.start is not None else default
-
-
-def wriggle_window(system, stop_time):
-    """(start, stop) of the wriggle within [start_time, stop_time], or None if the system has
-    no wriggle generator (no controller)."""
-    start = _parameter(system, "controller.wriggle_start_time")
-    if start is None:
-        return None
-    stop = _parameter(system, "controller.wriggle_stop_time", math.inf)
-    return max(start, system.start_time), min(stop, stop_time)
 
 
 @dataclass
