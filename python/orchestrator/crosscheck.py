@@ -26,7 +26,6 @@ difference at each quarter of the window, so such growth is seen as growth, not 
 disagreement of the tools, and the tolerance is not widened for it."""
 from __future__ import annotations
 
-import math
 import os
 import shutil
 import subprocess
