@@ -11,7 +11,7 @@ OUT    ?= results
 BUILD_REQS := scikit-build-core pybind11 cmeel-eigen fmpy cmake ninja
 SOURCES := $(shell find fmus python cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
 
-.PHONY: demo test sanitize install clean
+.PHONY: demo test sanitize install clean mutate
 
 install: $(VENV)/.installed
 
@@ -57,6 +57,11 @@ sanitize: install
 	for f in build/valgrind/sanitize/fuzz_*; do \
 	  valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite $$f 300 || exit 1; done
 	valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite build/valgrind/sanitize/sanitize_flight 0.5
+
+# Mutation testing: a curated list of source mutants (tools/mutate.py), each applied alone,
+# rebuilt and run against its tests; the table goes to bench/MUTATION.md (about 20 min).
+mutate: install
+	$(BIN)/python tools/mutate.py
 
 clean:
 	rm -rf build $(VENV) $(OUT)

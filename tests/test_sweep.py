@@ -54,7 +54,7 @@ def test_serial_pool_and_dask_give_the_same_numbers(small):
 def test_phase_sweep_follows_sin_delta():
     """Kinematics system, 1000 deg/s at 120 Hz (1.33 deg attitude amplitude), a grid of the
     phase alone, delta = 0..180 deg: the system derives the zero-mean initial state from the
-    phase on every worker, so the mean yaw rate is C sin(delta) within 0.5 % of C (measured
+    phase on every worker, so the mean yaw rate is C sin(delta) within 0.1 % of C (measured
     0.06 %; before the derivation a phase sweep drifted 65 deg in roll and gave -721 deg/s at
     30 deg), and C within 1 % of the second-order -(1/2) A^2 (2 pi F)."""
     d = np.linspace(0, math.pi, 7)
@@ -62,7 +62,7 @@ def test_phase_sweep_follows_sin_delta():
                       engine="pool", progress=False)
     y = np.array([r["mean_yaw_rate_deg_s"] for r in rows])
     C = np.sum(y * np.sin(d)) / np.sum(np.sin(d) ** 2)
-    assert np.max(np.abs(y - C * np.sin(d))) < 0.005 * abs(C)
+    assert np.max(np.abs(y - C * np.sin(d))) < 0.001 * abs(C)
     W, F = 1000 * math.pi / 180, 120.0
     A = W / (2 * math.pi * F)
     assert C == pytest.approx(-0.5 * A * A * 2 * math.pi * F * 180 / math.pi, rel=0.01)

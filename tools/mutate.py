@@ -1,0 +1,177 @@
+"""Mutation testing with a curated, versioned list of mutants (`make mutate`).
+
+Each mutant is one small semantic change to the source (a sign flip, a dropped term, a
+state-machine hole, an off-by-one, a loosened tolerance), with the tests that should catch
+it. The runner applies one mutant at a time to the working tree, rebuilds and reinstalls
+incrementally when it touches C++ (the Python files are copied into the installed package),
+runs those tests, records killed (the tests fail) or survived, and restores the file. It
+prints the score and every survivor, and writes the table to bench/MUTATION.md.
+
+    .venv/bin/python tools/mutate.py [--only SUBSTRING] [--out bench/MUTATION.md]
+
+A mutant whose text is not found any more fails the run: the list must follow the code.
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+PY = ROOT / ".venv" / "bin" / "python"
+
+# (id, file, original text, mutated text, what it breaks, tests: pytest arguments)
+MUTANTS = [
+    # ---- rigid body
+    ("rb-gyro", "fmus/rigid_body/rigid_body.cpp", "(tau - w.cross(J.cwiseProduct(w)))",
+     "(tau + w.cross(J.cwiseProduct(w)))", "sign of the gyroscopic term of eq. (3)", ["fmus/rigid_body/tests"]),
+    ("rb-drag-moment", "fmus/rigid_body/rigid_body.cpp", "+ tau_d - k_d * w;", "- k_d * w;",
+     "the drag moment r_w x f_d dropped", ["fmus/rigid_body/tests"]),
+    ("rb-kd-sign", "fmus/rigid_body/rigid_body.cpp", "+ tau_d - k_d * w;", "+ tau_d + k_d * w;",
+     "the paper's feedback torque tau_c with the wrong sign", ["tests/test_reproduce.py", "-k", "fig8"]),
+    ("rb-gravity-frame", "fmus/rigid_body/rigid_body.cpp", "R.transpose() * Vector3d(0.0, 0.0, -m * g)",
+     "R * Vector3d(0.0, 0.0, -m * g)", "gravity in the wrong frame", ["fmus/rigid_body/tests"]),
+    # ---- the shared runner and glue
+    ("runner-tolerance", "fmus/common/integrators.hpp", "kStepTolerance = 1e-9;", "kStepTolerance = 1e-12;",
+     "a step 1e-12 too long split in two again", ["tests/test_time_grid.py"]),
+    ("runner-snap", "fmus/common/runner.hpp", "if (std::fabs(sub - hmax) <= kStepTolerance * hmax) sub = hmax;",
+     "", "internal steps not snapped to the limit", ["tests/test_crosscheck.py", "-k", "flight-test"]),
+    ("glue-dostep-terminated", "fmus/common/fmi2_glue.hpp", '"fmi2DoStep", kStepComplete,',
+     '"fmi2DoStep", kStepComplete | kTerminated,', "fmi2DoStep allowed after fmi2Terminate",
+     ["tests/test_fuzz_fmi.py"]),
+    ("glue-getstate-error", "fmus/common/fmi2_glue.hpp",
+     "constexpr unsigned kSaveModes = kInstantiated | kInitialization | kStepComplete | kTerminated;",
+     "constexpr unsigned kSaveModes = kInstantiated | kInitialization | kStepComplete | kTerminated | kError;",
+     "fmi2GetFMUstate allowed in the error state", ["tests/test_fuzz_fmi.py"]),
+    # ---- controller
+    ("ctl-on-grid", "fmus/controller/controller.cpp", "return std::fabs(tk - t) <= time_tolerance(t) ? tk : t;",
+     "return t;", "the importer's rounded time reaches the drive phase", ["tests/test_time_grid.py"]),
+    ("ctl-first-command", "fmus/controller/controller.cpp", "  command(t0, control_period, false);",
+     "  command(t0 - 0.5 * control_period, control_period, false);",
+     "the first command half a period early", ["tests/test_sweep.py", "-k", "phase"]),
+    ("ctl-piezo-damping", "fmus/controller/controller.cpp", "- 2.0 * z * wn * s[2 * k + 1];",
+     "+ 2.0 * z * wn * s[2 * k + 1];", "negative actuator damping", ["fmus/controller/tests"]),
+    # ---- wings
+    ("qs-right-mirror-fx", "fmus/wing_aero/quasi_steady.cpp", "force_x = L.force.x() + R.force.x();",
+     "force_x = L.force.x() - R.force.x();", "the right wing's fore-aft force mirrored wrongly",
+     ["fmus/wing_aero/tests"]),
+    ("qs-body-root-rotation", "fmus/wing_aero/blade_element.cpp",
+     "const Vector3d u0 = body->vel + body->omega.cross(root);", "const Vector3d u0 = body->vel;",
+     "the wing root's velocity from the body's rotation dropped", ["fmus/wing_aero/tests"]),
+    ("qs-body-mirror", "fmus/wing_aero/quasi_steady.cpp", "buf = w == 0 ? b : b.mirrored();", "buf = b;",
+     "the right wing sees the body's motion unmirrored", ["fmus/wing_aero/tests"]),
+    ("sa-yaw-damping", "fmus/wing_aero/stroke_averaged.hpp", "torque_z = dtz_dwz * omega_z;", "torque_z = 0.0;",
+     "the stroke-averaged wings' yaw damping dropped", ["tests/test_coupled.py", "fmus/wing_aero/tests"]),
+    ("loop-motion-order", "fmus/common/system_loop.hpp",
+     "      for (const auto& [a, b] : motion_) { body.get_real(a, v); if (auto e = aero.set_real(b, v); !e.empty()) return e; }\n",
+     "", "the monolithic loop does not feed the body's motion to the wings",
+     ["tests/test_orchestrator.py", "-k", "monolithic"]),
+    # ---- the analysis, the master, crosscheck, sweeps, systems (Python: no rebuild)
+    ("an-amplitude", "python/orchestrator/analysis.py", "R = 2.0 * self.H[\"roll\"] / self.nH",
+     "R = 1.0 * self.H[\"roll\"] / self.nH", "the roll amplitude halved", ["tests/test_analysis.py"]),
+    ("an-linearity", "python/orchestrator/analysis.py", "LINEARITY = 0.10 ", "LINEARITY = 10.0 ",
+     "an accelerating yaw reported as a mean rate", ["tests/test_analysis.py"]),
+    ("an-second-order-sign", "python/orchestrator/analysis.py",
+     "return -0.5 * A1 * A2 * (2.0 * math.pi * F) * math.sin(phase)",
+     "return 0.5 * A1 * A2 * (2.0 * math.pi * F) * math.sin(phase)", "the second-order prediction's sign",
+     ["tests/test_analysis.py"]),
+    ("an-kinematic-tan", "python/orchestrator/analysis.py", "np.tan(roll) * dpitch / np.cos(pitch)",
+     "np.sin(roll) * dpitch", "the kinematic prediction cut to second order", ["tests/test_analysis.py"]),
+    ("master-decimation", "python/orchestrator/master.py", "first = (-i_first) % self.record_every",
+     "first = 0", "CSV rows off the grid-absolute points", ["tests/test_analysis.py"]),
+    ("cc-tolerance", "python/orchestrator/crosscheck.py", "RTOL = 1e-9", "RTOL = 1.0",
+     "agreement called at any difference", ["tests/test_crosscheck.py", "-k", "sees"]),
+    ("cc-refusal", "python/orchestrator/crosscheck.py", "        if self.wriggle is not None:",
+     "        if False:", "a window before the wriggle accepted", ["tests/test_crosscheck.py", "-k", "refused"]),
+    ("sweep-order", "python/orchestrator/sweep.py", "rows[futures[f]] = f.result()",
+     "rows[sorted(futures.values())[sum(r is not None for r in rows)]] = f.result()",
+     "pool rows stored in completion order", ["tests/test_sweep.py", "-k", "unequal"]),
+    ("derive-sign", "python/orchestrator/system.py", '"rigid_body.omega0_y": -T0 * math.cos(d) / (J2 * w)',
+     '"rigid_body.omega0_y": T0 * math.cos(d) / (J2 * w)', "the zero-mean start's pitch rate sign",
+     ["tests/test_sweep.py", "-k", "phase"]),
+    ("ssp-derivations-lost", "python/orchestrator/ssp.py", "            s.add_derivation(d.get(\"name\"))",
+     "            pass", "derivations not re-attached when an SSP is read", ["tests/test_sweep.py", "-k", "phase"]),
+    ("gs-order", "python/orchestrator/master.py",
+     "if output_depends_on_inputs(system.components[k.src], k.src_var):",
+     "if output_depends_on_inputs(system.components[k.dst], k.dst_var):",
+     "Gauss-Seidel ordered by the destination's feedthrough",
+     ["tests/test_orchestrator.py", "-k", "monolithic or kernel"]),
+]
+
+
+def install():
+    r = subprocess.run(["make", "install"], cwd=ROOT, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError("build failed:\n" + r.stdout[-2000:] + r.stderr[-2000:])
+
+
+def sync_python():
+    site = next((ROOT / ".venv" / "lib").glob("python3*/site-packages/wriggle"))
+    for src, dst in ((ROOT / "python" / "wriggle", site), (ROOT / "python" / "orchestrator", site / "orchestrator")):
+        for f in src.glob("*.py"):
+            shutil.copy2(f, dst / f.name)
+
+
+def run_tests(args):
+    r = subprocess.run([str(PY), "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *args], cwd=ROOT,
+                       capture_output=True, text=True, timeout=1800)
+    return r.returncode
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--only", help="run the mutants whose id contains this")
+    ap.add_argument("--out", default=str(ROOT / "bench" / "MUTATION.md"))
+    args = ap.parse_args(argv)
+    mutants = [m for m in MUTANTS if not args.only or args.only in m[0]]
+    results = []
+    t_start = time.perf_counter()
+    for mid, rel, old, new, what, tests in mutants:
+        path = ROOT / rel
+        text = path.read_text()
+        if text.count(old) != 1:
+            raise SystemExit(f"mutant {mid}: the original text occurs {text.count(old)} times in {rel}; update the list")
+        compiled = not rel.endswith(".py")
+        t0 = time.perf_counter()
+        try:
+            path.write_text(text.replace(old, new))
+            if compiled:
+                install()
+            else:
+                sync_python()
+            rc = run_tests(tests)
+            status = "killed" if rc != 0 else "SURVIVED"
+        except RuntimeError as exc:
+            status, rc = "killed (does not build)", -1
+            print(exc, file=sys.stderr)
+        finally:
+            path.write_text(text)
+        results.append((mid, rel, what, " ".join(tests), status, time.perf_counter() - t0))
+        print(f"  {mid:24s} {status:24s} {time.perf_counter() - t0:6.1f} s  {what}", flush=True)
+    # back to the unmutated build
+    if any(not m[1].endswith(".py") for m in mutants):
+        install()
+    sync_python()
+    killed = sum(r[4].startswith("killed") for r in results)
+    score = killed / len(results) if results else 0.0
+    lines = ["# Mutation testing", "",
+             f"`.venv/bin/python tools/mutate.py` (`make mutate`), {time.strftime('%Y-%m-%d')}, "
+             f"{time.perf_counter() - t_start:.0f} s: {killed} of {len(results)} curated mutants killed "
+             f"({100 * score:.0f} %). Each is applied alone, rebuilt where it is C++, and run against the tests "
+             "named; the list is in tools/mutate.py.", "",
+             "| mutant | file | what it breaks | tests run | result |", "|---|---|---|---|---|"]
+    for mid, rel, what, tests, status, _ in results:
+        lines.append(f"| {mid} | {rel} | {what} | `{tests}` | {status} |")
+    survivors = [r for r in results if not r[4].startswith("killed")]
+    lines += ["", "Survivors: " + (", ".join(r[0] for r in survivors) if survivors else "none") + "."]
+    if not args.only:
+        Path(args.out).write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0 if not survivors else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
