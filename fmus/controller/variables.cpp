@@ -103,7 +103,7 @@ const VariableTable<FlightController>& FlightController::variables() {
         real("wriggle_phase_offset", &M::wriggle_phase_offset).parameter(T).start(0.0).range(-3.2, 3.2).unit("rad")
             .describe("added to wriggle_phase in the generator: a configuration's compensation of the phase its "
                       "attitude loops add between the roll and pitch setpoints and the achieved angles, so that "
-                      "wriggle_phase = +-90 deg gives +-90 deg achieved [0; flight-test: measured, see flight.py]"),
+                      "wriggle_phase = +-90 deg gives +-90 deg achieved [0; the flight-test system: measured, see wriggle.orchestrator.system]"),
         real("wriggle_start_time", &M::wriggle_start_time).parameter(T).start(0.0).range(0.0, 1e6).unit("s")
             .describe("wriggling starts at this time (s); phases are counted from it"),
         real("wriggle_stop_time", &M::wriggle_stop_time).parameter(T).start(1e6).range(0.0, 1e6).unit("s")
