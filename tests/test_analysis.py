@@ -60,12 +60,17 @@ class _Stub:
     """A system-like object for the analysis window: a controller with wriggle parameters."""
 
     def __init__(self, start=1.0, stop=4.0, F=10.0):
-        class C:
-            variables = {}
-        self.components = {"controller": C()}
         self.parameters = {"controller": {"wriggle_start_time": start, "wriggle_stop_time": stop,
                                           "wriggle_frequency": F, "mode": 3}}
+
+        class C:
+            variables = dict.fromkeys(self.parameters["controller"])
+        self.components = {"controller": C()}
         self.start_time = 0.0
+
+    def value(self, key):
+        inst, _, var = key.partition(".")
+        return self.parameters[inst][var]
 
 
 def _summary(t, yaw, roll, pitch, F=10.0):

@@ -158,7 +158,6 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
 void FlightController::design_notch(double h) {
   // bilinear transform of (s^2 + w0^2) / (s^2 + (w0/Q) s + w0^2), prewarped at w0
   notch = Biquad{};
-  notch.h = h;
   if (!(notch_quality > 0.0) || flapping_frequency >= 0.5 / h) return;  // off, or above Nyquist
   const double w0 = 2.0 * kPi * flapping_frequency;
   const double k = w0 / std::tan(0.5 * w0 * h);  // 2/h, prewarped

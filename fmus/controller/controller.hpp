@@ -66,7 +66,7 @@ struct FlightController {
   // Digital notch (biquad) at the flapping frequency on roll, pitch, omega_x, omega_y: the
   // wingbeat itself rocks the body at f, which a stroke-averaged control law must not chase.
   struct Biquad {
-    double b0 = 1, b1 = 0, b2 = 0, a1 = 0, a2 = 0, h = 0;  // coefficients, for sample period h
+    double b0 = 1, b1 = 0, b2 = 0, a1 = 0, a2 = 0;  // coefficients, for the control period
   } notch;
   double notch_state[4][4];           // per signal: x[n-1], x[n-2], y[n-1], y[n-2]
   int notch_primed;                   // first sample seen

@@ -55,13 +55,11 @@ def kinematic_yaw_rate(A1, A2, F, phase, samples=4096):
 
 
 def _parameter(system, key, default=None):
+    """System.value as a float, or default where the system has no such variable."""
     inst, _, var = key.partition(".")
-    if inst not in system.components:
+    if inst not in system.components or var not in system.components[inst].variables:
         return default
-    if var in system.parameters.get(inst, {}):
-        return float(system.parameters[inst][var])
-    v = system.components[inst].variables.get(var)
-    return float(v.start) if v is not None and v.start is not None else default
+    return float(system.value(key))
 
 
 def wriggle_window(system, stop_time):

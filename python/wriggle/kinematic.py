@@ -82,13 +82,14 @@ def system(F, W1, W2=None, delta=math.pi / 2, duration=0.5):
     if F <= 0 or duration <= 0:
         raise ValueError("F and duration must be positive")
     W2 = W1 if W2 is None else W2
+    if not W2 > 0:  # T0 comes from the pitch amplitude, the roll one from the scale
+        raise ValueError("the pitch rate amplitude W2 must be positive")
     s = shipped("kinematics")
     j = float(s.value("rigid_body.J2"))
     w = 2.0 * math.pi * F
-    ref = W2 if W2 > 0 else W1
     s.set("controller.wriggle_frequency", F)
-    s.set("controller.wriggle_torque_amplitude", j * ref * w)
-    s.set("controller.wriggle_roll_torque_scale", W1 / ref if ref > 0 else 0.0)
+    s.set("controller.wriggle_torque_amplitude", j * W2 * w)
+    s.set("controller.wriggle_roll_torque_scale", W1 / W2)
     s.set("controller.wriggle_phase", delta)
     cycles, n = whole_cycles(F, duration, s.step)
     s.stop_time = n * s.step
@@ -101,9 +102,6 @@ def run(F, W1, W2=None, delta=math.pi / 2, duration=0.5):
     from .orchestrator import run as master_run
 
     s, W2, cycles = system(F, W1, W2, delta, duration)
-    if W2 == 0:  # the torque amplitude is set from W2; with W2 = 0 the pitch axis gets none
-        s.set("controller.wriggle_roll_torque_scale", 1.0)
-        s.set("controller.wriggle_torque_amplitude", 0.0)
     r = master_run(s, variables=[f"rigid_body.{n}" for n in RECORDED], progress=False)
     if not r.completed:
         raise RuntimeError(f"kinematic run failed: {r.error}")

@@ -26,16 +26,13 @@ FLAPPING_FREQUENCY = 120.0  # Hz [paper]
 DEG = 180.0 / math.pi
 
 
-def wing_kinematics(t, f, Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, body_yaw_rate=0.0):
-    """The 12 kinematic inputs (KINEMATIC_INPUTS order) at time t (scalar or array).
-    body_yaw_rate (rad/s): the stroke rates relative to the air of a body yawing at that rate
-    (the left wing's stroke slows by it, the right wing's speeds up), used to estimate the
-    wings' yaw damping (the root's own motion, 1.5 mm from the axis, is neglected)."""
+def wing_kinematics(t, f, Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0):
+    """The 12 kinematic inputs (KINEMATIC_INPUTS order) at time t (scalar or array)."""
     w = 2.0 * math.pi * f
     c, s = np.cos(w * t), np.sin(w * t)
     out = []
-    for amp, dev, sign in ((Phi + 0.5 * Phi_delta, Theta, -1.0), (Phi - 0.5 * Phi_delta, -Theta, 1.0)):
-        out += [Phi_m + amp * c, -amp * w * s + sign * body_yaw_rate, -amp * w * w * c,
+    for amp, dev in ((Phi + 0.5 * Phi_delta, Theta), (Phi - 0.5 * Phi_delta, -Theta)):
+        out += [Phi_m + amp * c, -amp * w * s, -amp * w * w * c,
                 dev * s, dev * w * c, -dev * w * w * s]
     return np.array(out)
 
@@ -61,13 +58,13 @@ class Wingbeat:
 BODY_MOTION = ("omega_x", "omega_y", "omega_z", "vel_x", "vel_y", "vel_z")
 
 
-def run(Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, f=FLAPPING_FREQUENCY, settle=9, average=3, step=1e-4, body_yaw_rate=0.0,
+def run(Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, f=FLAPPING_FREQUENCY, settle=9, average=3, step=1e-4,
         model="WingAeroQuasiSteady", parameters=None, record=LOADS + ("lift", "lift_left", "lift_right", "psi_left",
                                                                        "psi_right"), body=None):
     """Drives one wing model class (wriggle._models, no FMI) with prescribed kinematics; returns
     the recorded outputs, sampled at the communication points with the inputs of that instant.
     body: {"omega_z": 1.0, ...}, the body's motion (BODY_MOTION inputs, body frame), held
-    constant; body_yaw_rate: the old approximation of a yawing body by the stroke rates alone.
+    constant.
     For the calibration (which fits the model, so it drives it at any amplitude and body rate)
     and the wing model's unit tests; the experiments use the ``wingbeat`` system through the
     master (through_master)."""
@@ -85,7 +82,7 @@ def run(Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, f=FLAPPING_FREQUENCY, settle=9
     _, nset = whole_cycles(f, settle / f, step)
     n = nset + nwin
     t = np.arange(n + 1) * step
-    kin = wing_kinematics(t, f, Phi, Phi_delta, Phi_m, Theta, body_yaw_rate)
+    kin = wing_kinematics(t, f, Phi, Phi_delta, Phi_m, Theta)
     m.set_real(vcyc, np.array([Phi, Phi_delta, Phi_m]))
     for k, v in (body or {}).items():
         m.set(k, v)
