@@ -322,12 +322,15 @@ def test_long_step_is_split_into_internal_steps(fmu_name):
 def test_any_communication_step_size_converges(fmu_name, h):
     """2.5e-4 (three internal steps of 0.083 ms) and 5e-5 (one of 0.05 ms) are both finer
     internally than the 0.1 ms default, so each is at least as close to a 0.01 ms reference
-    as the default is (the fixed-step integrators converge; slack of 1e-12 absolute for
-    outputs the default already gets to rounding)."""
+    as the default is, in the largest error relative to each output's size (the fixed-step
+    integrators converge). Output by output the errors of two step sizes can differ in sign
+    and partly cancel, so the comparison is of the worst output, with slack of 1e-12 for
+    outputs the default already gets to rounding."""
     ref = _final_outputs(fmu_name, 1e-5)
-    err_default = np.abs(_final_outputs(fmu_name, 1e-4) - ref)
-    err = np.abs(_final_outputs(fmu_name, h) - ref)
-    assert np.all(err <= err_default * 1.0001 + 1e-12 * np.maximum(np.abs(ref), 1e-3))
+    scale = np.maximum(np.abs(ref), 1e-3)
+    err_default = np.max(np.abs(_final_outputs(fmu_name, 1e-4) - ref) / scale)
+    err = np.max(np.abs(_final_outputs(fmu_name, h) - ref) / scale)
+    assert err <= err_default * 1.0001 + 1e-12
 
 
 def test_log_messages_reach_the_instance_that_sent_them(fmu_name, open_fmu):

@@ -49,8 +49,8 @@ const VariableTable<FlightController>& FlightController::variables() {
             .describe("controller's eq. (6) pitch constant [fit]"),
         real("beta_2", &M::beta_2).parameter().start(kBeta2).range(-1.0, 1.0).unit("N.m/rad")
             .describe("controller's eq. (6) pitch constant [fit]"),
-        real("Phi_min", &M::Phi_min).parameter().start(20 * deg).range(0.0, 1.6).unit("rad")
-            .describe("smallest stroke amplitude commanded [est: keeps eq. (6)'s pitch gain away from its zero at 11 deg]"),
+        real("Phi_min", &M::Phi_min).parameter().start(25 * deg).range(0.0, 1.6).unit("rad")
+            .describe("smallest stroke amplitude commanded [est: keeps eq. (6)'s pitch gain away from its zero at 20 deg]"),
         real("Phi_max", &M::Phi_max).parameter().start(45 * deg).range(0.0, 1.6).unit("rad")
             .describe("largest stroke amplitude commanded [est: actuator stroke limit]"),
         real("Phi_delta_max", &M::Phi_delta_max).parameter().start(15 * deg).range(0.0, 1.6).unit("rad")

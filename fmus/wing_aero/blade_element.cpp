@@ -68,7 +68,7 @@ void BladeElementWing::setup() {
     const double a = 0.5 * c[i], y_h = 0.5 * c[i];  // semi-chord; mid-chord behind the axis
     am += (kPi * rho * a * a * y_h * y_h + kPi * rho * a * a * a * a / 8.0) * dr;
   }
-  S21 = S31 = S22 = S12 = S03 = S13 = S04 = 0.0;
+  S21 = S31 = S22 = S12 = S03 = S13 = S04 = S02 = 0.0;
   for (int i = 0; i < n_strips; ++i) {
     const double ri = r[i], ci = c[i];
     S21 += ri * ri * ci * dr;
@@ -78,9 +78,12 @@ void BladeElementWing::setup() {
     S03 += ci * ci * ci * dr;
     S13 += ri * ci * ci * ci * dr;
     S04 += ci * ci * ci * ci * dr;
+    S02 += ci * ci * dr;
   }
-  const double sigma = mass / area;  // areal density
+  // the spar's mass lies on the pitch axis (y = 0) and adds nothing to these moments
+  const double sigma = (1.0 - spar_fraction) * mass / area;  // areal density of the membrane
   I_ss = sigma * int_c3 / 3.0;       // int y^2 dm, y in [0, c]
+  S_c = sigma * S02 / 2.0;           // int y dm
   I_sc = -sigma * int_rc2 / 2.0;     // -int r y dm
   I_am = am;
 }
@@ -114,11 +117,12 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
   // the translational force, its first moments along the span and the chord, and its moment
   // about the pitch axis: F = sum f_i, T_s = sum r_i f_i, T_c = sum y_cp,i f_i, M = the same
   double F_tr = K_tr * S21, T_s = K_tr * S31, T_c = K_tr * kappa * S22, M_tr = K_tr * kappa * S22;
+  // the body's velocity at the wing root (zero at rest)
+  const Vector3d u0 = body ? Vector3d(body->vel + body->omega.cross(root)) : Vector3d::Zero();
   if (body) {
     // A moving body adds the root's velocity u0 = v + w_b x root to every strip, so the strip
     // velocity u0 + r v is no longer proportional to r: angle of attack, C_N and the centre of
     // pressure vary along the span, and the strips are summed one by one.
-    const Vector3d u0 = body->vel + body->omega.cross(root);
     F_tr = T_s = T_c = M_tr = 0.0;
     for (int i = 0; i < n_strips; ++i) {
       const Vector3d u = u0 + r[i] * v;
@@ -145,28 +149,51 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
   const double q_rd = -0.5 * rho * C_rd * w_s * std::fabs(w_s);
   const double F_rd = q_rd * S03 / 3.0;
 
-  // added mass (flat plate, semi-chord c/2, mid-chord c/2 behind the axis): strip force
-  // -pi rho (c/2)^2 dW/dt dr at mid-chord with dW/dt = r W1 + (c/2) dw_s, couple
-  // -pi rho (c/2)^4 / 8 dw_s dr about the span
+  // Added mass (flat plate, semi-chord c/2, mid-chord c/2 behind the axis). A strip's added
+  // mass m_a = pi rho (c/2)^2 dr moves with the normal velocity W = w0 + r v_n + (c/2) w_s of
+  // its mid-chord point (w0 = u0 . n from the body's motion); the potential-flow impulse is
+  // m_a W n, and its force -d(m_a W n)/dt = -m_a (dW/dt n + W dn/dt) with dn/dt = w x n. Over
+  // a periodic wingbeat it averages to zero. The normal-only form (full_added_mass false)
+  // keeps -m_a dW/dt n. Both act at mid-chord; the in-plane part W dn/dt has no moment about
+  // the pitch axis. Couple of the pitch rotation: -pi rho (c/2)^4/8 (dw_s s + w_s ds/dt) dr.
+  // The Munk moment of the impulse is left out: the steady pitching moment is in the
+  // measured centre of pressure.
   const Vector3d dn = f.omega.cross(f.n);
-  const double W1 = dn.dot(v) + f.n.dot(a);
+  const double W1 = dn.dot(v) + f.n.dot(a);  // d/dt of the unit-radius normal velocity
+  double w0 = 0.0, dw0 = 0.0;
+  if (body) {  // u0 is fixed in the body frame, which turns at w_b
+    w0 = u0.dot(f.n);
+    dw0 = body->omega.cross(u0).dot(f.n) + u0.dot(dn);
+  }
   const double pr = kPi * rho;
-  const double F_am = -pr / 4.0 * (W1 * S12 + 0.5 * dw_s * S03);
-  const double C_am = -pr / 128.0 * dw_s * S04;
+  const double kf = full_added_mass ? 1.0 : 0.0;
+  // along n: sums of m_a dW/dt, and their moments r and c/2 along span and chord
+  const double An = -pr / 4.0 * (dw0 * S02 + W1 * S12 + 0.5 * dw_s * S03);
+  const double An_s = -pr / 4.0 * (dw0 * S12 + W1 * S22 + 0.5 * dw_s * S13);
+  const double An_c = -pr / 8.0 * (dw0 * S03 + W1 * S13 + 0.5 * dw_s * S04);
+  // along dn/dt: sums of m_a W (zero in the normal-only form)
+  const double Ae = -kf * pr / 4.0 * (w0 * S02 + v_n * S12 + 0.5 * w_s * S03);
+  const double Ae_s = -kf * pr / 4.0 * (w0 * S12 + v_n * S22 + 0.5 * w_s * S13);
+  const double Ae_c = -kf * pr / 8.0 * (w0 * S03 + v_n * S13 + 0.5 * w_s * S04);
+  const double I_a = pr / 128.0 * S04;
+  const double C_am = -I_a * dw_s;
+  const Vector3d couple = C_am * f.s - kf * I_a * w_s * f.omega.cross(f.s);
+
+  // normal force and its moments along span and chord (translational, damping, added mass)
+  const double Fn = F_tr + F_rd + An;
+  const double Fn_s = T_s + q_rd * S13 / 3.0 + An_s;
+  const double Fn_c = T_c + 0.75 * q_rd * S04 / 3.0 + An_c;
 
   WingLoads out;
-  out.force = (F_tr + F_rd + F_am) * f.n;
-  out.torque = rxn * (F_tr + F_rd + F_am) + sxn * (T_s + q_rd * S13 / 3.0 - pr / 4.0 * (W1 * S22 + 0.5 * dw_s * S13)) +
-               cxn * (T_c + 0.75 * q_rd * S04 / 3.0 - pr / 8.0 * (W1 * S13 + 0.5 * dw_s * S04)) +
-               C_am * f.s;
+  out.force = Fn * f.n + Ae * dn;
+  out.torque = rxn * Fn + sxn * Fn_s + cxn * Fn_c + root.cross(dn) * Ae + f.s.cross(dn) * Ae_s +
+               f.c.cross(dn) * Ae_c + couple;
   out.translational_moment = M_tr;
   out.damping_moment = q_rd * S04 / 4.0;
-  out.added_mass_moment = -pr / 8.0 * (W1 * S13 + 0.5 * dw_s * S04) + C_am;
+  out.added_mass_moment = An_c + C_am;
   out.hinge_moment = out.translational_moment + out.damping_moment + out.added_mass_moment;
-  out.roll_from_lift = f.n.z() * (root.y() * (F_tr + F_rd + F_am) +
-                                  f.s.y() * (T_s + q_rd * S13 / 3.0 - pr / 4.0 * (W1 * S22 + 0.5 * dw_s * S13)) +
-                                  f.c.y() * (T_c + 0.75 * q_rd * S04 / 3.0 -
-                                             pr / 8.0 * (W1 * S13 + 0.5 * dw_s * S04)));
+  out.roll_from_lift = f.n.z() * (root.y() * Fn + f.s.y() * Fn_s + f.c.y() * Fn_c) +
+                       dn.z() * (root.y() * Ae + f.s.y() * Ae_s + f.c.y() * Ae_c);
   if (per_ddpsi) {  // d/d(ddpsi): dw_s/dt grows by ddpsi (and dW/dt by (c/2) ddpsi)
     WingLoads d;
     const double F1 = -pr / 8.0 * S03, C1 = -pr / 128.0 * S04;

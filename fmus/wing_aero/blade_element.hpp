@@ -65,7 +65,11 @@ struct BladeElementWing {
   // parameters
   double length, mean_chord;    // m
   double root_offset, root_z;   // m: root at (0, root_offset, root_z) from the CM
-  double mass;                  // kg, spread uniformly over the planform
+  double mass;                  // kg
+  double spar_fraction = 0.0;   // fraction of the mass on the leading-edge spar (the pitch
+                                // axis); the rest is spread uniformly over the planform
+  bool full_added_mass = true;  // added-mass force -d(m_a W n)/dt (potential-flow impulse);
+                                // false: the normal-only -m_a dW/dt n
   double rho;                   // kg/m^3
   double CL_max, CD_0, CD_90;   // translational coefficients (Dickinson et al. 1999)
   double cop_slope, cop_offset; // centre of pressure: d_cp / c = cop_slope |alpha| / pi + cop_offset
@@ -76,14 +80,15 @@ struct BladeElementWing {
   std::array<double, kMaxStrips> r{}, c{};  // strip mid-radius (m) and chord (m)
   double dr = 0.0;
   double area = 0.0;        // m^2
-  double I_ss = 0.0;        // pitch inertia about the leading edge, kg m^2
+  double I_ss = 0.0;        // pitch inertia about the leading edge, int y^2 dm, kg m^2
+  double S_c = 0.0;         // chordwise first moment about the leading edge, int y dm, kg m
   double I_sc = 0.0;        // product of inertia -int(r y dm), kg m^2
   double I_am = 0.0;        // added-mass pitch inertia about the axis, kg m^2
   // Planform moments S_mk = sum over strips of r^m c^k dr. Every strip's velocity and
   // acceleration are proportional to its radius (they come from stroke and deviation about
   // the root), so the angle of attack, C_N, the CoP fraction and the flow side are the same
   // along the span and the strip sums factor into these moments exactly.
-  double S21 = 0, S31 = 0, S22 = 0, S12 = 0, S03 = 0, S13 = 0, S04 = 0;
+  double S21 = 0, S31 = 0, S22 = 0, S12 = 0, S03 = 0, S13 = 0, S04 = 0, S02 = 0;
 
   // Chord at radius r from the root: elliptical planform with the given length and mean
   // chord (area = length * mean_chord) [est: smooth distribution, PHYSICS.md sec. 5].

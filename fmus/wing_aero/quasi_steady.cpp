@@ -15,6 +15,8 @@ std::string WingAeroQuasiSteady::initialize() {
   wing.root_offset = root_offset;
   wing.root_z = root_z;
   wing.mass = wing_mass;
+  wing.spar_fraction = wing_spar_fraction;
+  wing.full_added_mass = added_mass_form == 1;
   wing.rho = rho;
   wing.CL_max = CL_max;
   wing.CD_0 = CD_0;
@@ -24,7 +26,7 @@ std::string WingAeroQuasiSteady::initialize() {
   wing.C_rd = C_rd;
   wing.n_strips = n_strips;
   wing.setup();
-  if (!(wing.I_ss > 0.0) || !(wing.I_am > 0.0)) return "wing pitch inertia is not positive";
+  if (!(wing.I_ss >= 0.0) || !(wing.I_am > 0.0)) return "wing pitch inertia is not positive";
   if (cop_slope * 0.5 + cop_offset > 1.0)
     return "centre of pressure at alpha = 90 deg lies behind the trailing edge (cop_slope / 2 + cop_offset > 1)";
   x[0] = psi0_left; x[1] = 0.0; x[2] = psi0_right; x[3] = 0.0;

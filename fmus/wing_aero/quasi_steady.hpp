@@ -22,6 +22,8 @@ struct WingAeroQuasiSteady {
   double psi0_left, psi0_right; // initial pitch angles, rad
   double max_step;              // internal step limit, s
   int n_strips;
+  double wing_spar_fraction;    // fraction of wing_mass on the leading-edge spar (pitch axis)
+  int added_mass_form;          // 1 potential-flow impulse -d(m_a W n)/dt, 2 normal-only
 
   // ---- inputs (shared interface with WingAeroStrokeAveraged)
   double phi_left, dphi_left, ddphi_left, theta_left, dtheta_left, ddtheta_left;

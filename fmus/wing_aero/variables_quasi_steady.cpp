@@ -29,8 +29,8 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
         real("root_z", &M::root_z).parameter().start(7e-3).range(-1.0, 1.0).unit("m")
             .describe("height of the wing roots above the CM; bind to RigidBody.r_w_z [paper, Table I]"),
         real("wing_mass", &M::wing_mass).parameter().start(0.75e-6).range(1e-9, 1e-2).unit("kg")
-            .describe("mass of one wing, uniform over the planform; sets the pitch inertia "
-                      "[src/est: 0.5-1.0 mg]"),
+            .describe("mass of one wing: wing_spar_fraction of it on the leading-edge spar, the rest "
+                      "uniform over the planform; sets the pitch inertia [src/est: 0.5-1.0 mg]"),
         real("rho", &M::rho).parameter().start(1.225).range(0.0, 100.0).unit("kg/m3")
             .describe("air density [PHYSICS.md sec. 5]"),
         real("CL_max", &M::CL_max).parameter().start(1.8).range(0.0, 10.0)
@@ -88,6 +88,17 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
         "part of torque_x from the wings' vertical forces (sum of y F_z); the rest, torque_x - torque_x_lift, "
         "comes mainly from lift tilted sideways by the stroke deviation, acting root_z above the CM", true);
     append_body_motion_inputs(t);
+    t.push_back(real("wing_spar_fraction", &M::wing_spar_fraction).parameter().start(0.5)
+                    .range(0.0, 1.0)
+                    .describe("fraction of wing_mass carried by the leading-edge spar, on the pitch axis; the "
+                              "rest (membrane, veins) is spread uniformly over the planform. Sets the pitch "
+                              "inertia and the chordwise first moment [est, README: Wing inertia]"));
+    t.push_back(choice("added_mass_form", &M::added_mass_form,
+                       {{"impulse", "potential-flow impulse: force -d(m_a W n)/dt, zero cycle mean"},
+                        {"normal", "normal-only: -m_a (dW/dt) n (Sane & Dickinson 2002 style)"}})
+                    .parameter().start(1)
+                    .describe("added-mass force: 1 impulse, -d(m_a W n)/dt (potential flow; averages to zero "
+                              "over a cycle), 2 normal-only, -m_a dW/dt n [README: Added mass]"));
     return t;
   }();
   return table;

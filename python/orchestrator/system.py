@@ -420,22 +420,22 @@ def flight():
 
 
 # The flight-test configuration's estimates (documented in flight_test()'s docstring).
-FLIGHT_TEST_KD_ATTITUDE = 6.7e-8     # N m s/rad
-FLIGHT_TEST_ROLL_RATE_SCALE = 0.205  # the wings' own roll damping adds to it
+FLIGHT_TEST_KD_ATTITUDE = 6.4e-8     # N m s/rad
+FLIGHT_TEST_ROLL_RATE_SCALE = 0.15   # the wings' own roll damping adds to it
 # Measured: the phase the two attitude loops add between the setpoints and the achieved
 # angles at 10 Hz in this configuration, undone (`wriggle flight` prints the achieved phase;
-# tests/test_experiments.py checks that the turns stay within 2 deg of +-90).
-FLIGHT_TEST_PHASE_OFFSET_RAD = -36.48 * DEG
+# tests/test_reproduce.py checks that the turns stay within 2 deg of +-90).
+FLIGHT_TEST_PHASE_OFFSET_RAD = -38.77 * DEG
 
 
 def flight_test():
     """Sec. V, Figs. 9-10, the configuration standing in for the paper's flight tests: the flight
     system (stroke-averaged wings that feel the body, so the wings' flapping counter-torque
     damps yaw and nothing is hand-set) with attitude rate gains lowered so that the loop has
-    the robot's resonance near 10 Hz, roll more than pitch (kd_attitude 6.7e-8 N m s/rad,
-    roll_rate_gain_scale 0.205; estimates): 10 deg setpoints give about 20 deg of roll and 10
+    the robot's resonance near 10 Hz, roll more than pitch (kd_attitude 6.4e-8 N m s/rad,
+    roll_rate_gain_scale 0.15; estimates): 10 deg setpoints give about 20 deg of roll and 10
     of pitch. controller.wriggle_phase_offset compensates the phase the two loops add at 10 Hz
-    (-36.48 deg, measured), so that wriggle_phase = +90 deg (right turn, the default) or -90 deg
+    (-38.77 deg, measured), so that wriggle_phase = +90 deg (right turn, the default) or -90 deg
     (left) is achieved."""
     s = flight()
     s.name = "flight-test"

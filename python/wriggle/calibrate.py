@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from . import wingbeat
+from .signals import harmonic
 
 DEG = math.pi / 180.0
 PSI_PEAK_TARGET = 52.5 * DEG
@@ -84,18 +85,85 @@ def hover(k_h, mg=None, **kw):
     return Phi0, wingbeat.run(Phi0, parameters=params, **kw)
 
 
-def tune_hinge(target=PSI_PEAK_TARGET, progress=print):
+def tune_hinge(target=PSI_PEAK_TARGET, progress=print, parameters=None, bracket=(2e-6, 1.5e-5)):
+    parameters = dict(parameters or {})
+
     def err(log_k):
-        Phi0, b = hover(math.exp(log_k))
+        try:
+            Phi0, b = hover(math.exp(log_k), parameters=parameters)
+        except ValueError as e:  # a hinge too soft for any hover: the pitch runs away
+            if progress:
+                progress(f"  k_h = {math.exp(log_k):.4e} N m/rad: {e}")
+            return math.pi
         psi = max(b.peak("psi_left"), b.peak("psi_right"))
         if progress:
             progress(f"  k_h = {math.exp(log_k):.4e} N m/rad: Phi_0 = {Phi0 / DEG:.3f} deg, "
                      f"peak pitch {psi / DEG:.3f} deg")
         return psi - target
 
-    k_h = math.exp(solve(err, math.log(5e-6), math.log(1.5e-5), tol=1e-7))
-    Phi0, beat = hover(k_h)
+    # the default bracket is the hinge's estimated range (the parameter's documentation)
+    k_h = math.exp(solve(err, math.log(bracket[0]), math.log(bracket[1]), tol=1e-7))
+    Phi0, beat = hover(k_h, parameters=parameters)
     return k_h, Phi0, beat
+
+
+def pitch_lead(beat, Phi):
+    """Phase (deg) by which the first harmonic of the left wing's passive pitch leads that of
+    its stroke speed, phi = Phi cos(w t) (0: the pitch peaks with the stroke speed, symmetric
+    rotation; > 0: advanced)."""
+    t = beat.time[beat.window]
+    w = 2 * math.pi * beat.f
+    hp = harmonic(t, beat.series["psi_left"][beat.window], beat.f)
+    hv = harmonic(t, -Phi * w * np.sin(w * t), beat.f)
+    d = math.degrees(np.angle(hp) - np.angle(hv))
+    # psi swings the other way on the back stroke: compare modulo 180 deg
+    return (d + 90.0) % 180.0 - 90.0
+
+
+def flapping_counter_torque_reference(Phi0, f=wingbeat.FLAPPING_FREQUENCY):
+    """The flapping counter-torque model's yaw damping (Hedrick, Cheng & Deng 2009, Science 324:
+    252), written for this wing: a body yaw rate W adds W rho_r to the speed of a strip at
+    distance rho_r = r + root_offset from the yaw axis, against the stroke on one half-stroke
+    and with it on the other; the drag 1/2 rho C_D c (u|u|) dr then changes on average by
+    rho C_D <|u|> c W rho_r dr, with u = r dphi/dt and <|dphi/dt|> = 4 f Phi. Two wings:
+    c = 2 rho C_D 4 f Phi int c r (r + root_offset)^2 dr, with C_D held at the mid-stroke angle of
+    attack of the 52.5 deg peak pitch (37.5 deg) and the pitch held still. N m s/rad."""
+    from . import _models
+
+    p = {v["name"]: v["start"] for v in _models.WingAeroQuasiSteady.variables()}
+    R, cbar, r0 = p["wing_length"], p["mean_chord"], p["root_offset"]
+    r = (np.arange(2000) + 0.5) * R / 2000
+    c = 4 * cbar / math.pi * np.sqrt(1 - (2 * r / R - 1) ** 2)
+    alpha = math.pi / 2 - PSI_PEAK_TARGET
+    C_D = 0.5 * (p["CD_90"] + p["CD_0"]) - 0.5 * (p["CD_90"] - p["CD_0"]) * math.cos(2 * alpha)
+    return 2 * p["rho"] * C_D * 4 * f * Phi0 * float(np.sum(c * r * (r + r0) ** 2) * R / 2000), C_D
+
+
+INERTIA_VARIANTS = [(form, spar) for form in (1, 2) for spar in (0.0, 0.5, 0.8)]
+ADDED_MASS_FORMS = {1: "impulse", 2: "normal-only"}
+
+
+def inertia_study(progress=print):
+    """The wing's mass distribution and added-mass form against hover: for each variant the
+    hinge re-tuned to the 52.5 deg peak pitch, then Phi_0, the pitch's phase lead, and (the two
+    forms share the pitch dynamics exactly: the impulse's extra, in-plane force has no moment
+    about the pitch axis) the normal-only form's mean added-mass lift at the impulse form's
+    hover, lift(normal) - lift(impulse) with everything else equal."""
+    rows = []
+    for form, spar in INERTIA_VARIANTS:
+        params = {"added_mass_form": form, "wing_spar_fraction": spar}
+        k_h, Phi0, beat = tune_hinge(progress=None, parameters=params, bracket=(1e-6, 3e-5))
+        other = wingbeat.run(Phi0, parameters=dict(params, hinge_stiffness=k_h, added_mass_form=3 - form))
+        share = (other.mean("force_z") - beat.mean("force_z")) * (1 if form == 1 else -1)
+        rows.append(dict(form=form, spar=spar, k_h=k_h, Phi0=Phi0, lead=pitch_lead(beat, Phi0),
+                         lift=beat.mean("force_z"), peak_lift=float(np.max(beat.series["force_z"][beat.window])),
+                         normal_mean=share))
+        if progress:
+            r = rows[-1]
+            progress(f"   {ADDED_MASS_FORMS[form]:11s} spar {spar:.1f}: k_h {k_h:.3e} N m/rad, Phi_0 "
+                     f"{Phi0 / DEG:.2f} deg, pitch lead {r['lead']:.1f} deg, normal-only mean added-mass lift "
+                     f"{share * 1e3:.3f} mN")
+    return rows
 
 
 def grid_points(Phi0, n=GRID_POINTS):
@@ -230,7 +298,8 @@ def write_header(path, k_h, Phi0, const, command, c_yaw, damping):
     Path(path).write_text("\n".join(lines) + "\n")
 
 
-def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw, damping=None):
+def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw, damping=None,
+                 inertia=None):
     mg = weight()
     out = [
         "# Wing aerodynamics calibration",
@@ -250,6 +319,10 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
         f"| peak instantaneous lift at Phi_0 | {np.max(beat.series['force_z'][beat.window]) * 1e3:.3f} mN |",
         f"| flapping counter-torque (yaw damping) at Phi_0 | {c_yaw:.4e} N m s/rad (time constant J3 / c = "
         f"{0.45e-9 / c_yaw * 1e3:.1f} ms) |",
+        "| the flapping counter-torque model for this wing (Hedrick, Cheng & Deng 2009; "
+        f"C_D = {flapping_counter_torque_reference(Phi0)[1]:.2f} at mid-stroke, pitch held still) | "
+        f"{flapping_counter_torque_reference(Phi0)[0]:.4e} N m s/rad "
+        f"({(flapping_counter_torque_reference(Phi0)[0] / c_yaw - 1) * 100:+.0f} %) |",
         "",
         "## Eq. (6) fit",
         "",
@@ -301,6 +374,20 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
         out += ["", f"The other 26 entries of the 6 x 6 derivative matrix, which the stroke-averaged model leaves out, "
                 f"add at most {neglected * 100:.2g} % of a kept entry's load at the same motion (the wings' mirror "
                 f"symmetry zeroes them at hover)."]
+    if inertia:
+        out += ["", "## Wing inertia and added mass", "",
+                "Each row re-tunes the hinge to the 52.5 deg peak pitch and finds the hover amplitude again. `spar`: "
+                "the fraction of `wing_mass` on the leading-edge spar (`wing_spar_fraction`; 0 is a uniform plate). "
+                "Pitch lead: the passive pitch's first harmonic ahead of the stroke speed's. The last column is the "
+                "mean lift of the normal-only added-mass force, -m_a dW/dt n, at that row's hover: the impulse "
+                "form -d(m_a W n)/dt averages to zero, and the difference between the forms is exactly this mean "
+                "(their pitch dynamics are identical).", "",
+                "| added mass | spar | k_h (N m/rad) | Phi_0 (deg) | pitch lead (deg) | peak lift (mN) | "
+                "normal-only mean added-mass lift (mN, share of m g) |", "|---|---|---|---|---|---|---|"]
+        for r in inertia:
+            out.append(f"| {ADDED_MASS_FORMS[r['form']]} | {r['spar']:.1f} | {r['k_h']:.3e} | {r['Phi0'] / DEG:.2f} "
+                       f"| {r['lead']:.1f} | {r['peak_lift'] * 1e3:.3f} | {r['normal_mean'] * 1e3:.3f} "
+                       f"({r['normal_mean'] / mg * 100:.0f} %) |")
     Path(path).write_text("\n".join(out) + "\n")
 
 
@@ -336,10 +423,12 @@ def main(argv=None):
     conv = convergence(Phi0, k_h)
     for n, h, lift, rel, psi in conv:
         print(f"   strips {n:3d}, step {h:g} s: lift {lift * 1e3:.5f} mN ({rel * 100:+.3f} %)")
+    print("4. wing inertia and added-mass form (each re-tuned)")
+    inertia = inertia_study()
     seconds = time.perf_counter() - t0
     write_header(src / "calibration.hpp", k_h, Phi0, const, command, c_yaw, coef)
     write_report(src / "calibration.md", k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw,
-                 (coef, lin, neglected))
+                 (coef, lin, neglected), inertia)
     print(f"wrote {src / 'calibration.hpp'} and {src / 'calibration.md'} ({seconds:.0f} s); rebuild to use them")
     return 0
 

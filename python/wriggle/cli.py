@@ -443,8 +443,9 @@ def _cmd_wingbeat(args):
     print(f"Wingbeats at 120 Hz: the wingbeat system (controller in flapping mode at the hover amplitude, "
           f"WingAeroQuasiSteady) through the FMI master at 0.1 ms")
     print(f"{'kinematics':22s} {'lift':>8s} {'peak psi':>9s} {'roll 1st':>9s} {'pitch 1st':>9s} {'roll-pitch':>10s} "
-          f"{'of y F_z':>9s}")
-    print(f"{'':22s} {'(mN)':>8s} {'(deg)':>9s} {'(uN m)':>9s} {'(uN m)':>9s} {'(deg)':>10s} {'(deg)':>9s}")
+          f"{'of y F_z':>9s} {'at roots':>9s}")
+    print(f"{'':22s} {'(mN)':>8s} {'(deg)':>9s} {'(uN m)':>9s} {'(uN m)':>9s} {'(deg)':>10s} {'(deg)':>9s} "
+          f"{'(deg)':>9s}")
     rows = []
     for Th in args.deviation:
         label = "flat" if Th == 0 else f"oval, deviation {Th:g} deg"
@@ -454,12 +455,18 @@ def _cmd_wingbeat(args):
         r, p, rl = (b.first_harmonic(n) for n in ("torque_x", "torque_y", "torque_x_lift"))
         d = wingbeat.phase_difference_deg(r, p) if abs(r) > 1e-12 else float("nan")
         dl = wingbeat.phase_difference_deg(rl, p) if abs(rl) > 1e-12 else float("nan")
-        rows.append((Th, b.mean("lift"), b.peak("psi_left"), abs(r), abs(p), d, dl))
+        ra = wingbeat.roll_about_roots(b)
+        da = wingbeat.phase_difference_deg(ra, p) if abs(ra) > 1e-12 else float("nan")
+        rows.append((Th, b.mean("lift"), b.peak("psi_left"), abs(r), abs(p), d, dl, da))
         print(f"{label:22s} {b.mean('lift') * 1e3:8.4f} {b.peak('psi_left') / deg:9.2f} {abs(r) * 1e6:9.3f} "
-              f"{abs(p) * 1e6:9.3f} {d:10.1f} {dl:9.1f}")
+              f"{abs(p) * 1e6:9.3f} {d:10.1f} {dl:9.1f} {da:9.1f}")
+    print("(roll-pitch: phase of the roll fundamental about the CM minus the pitch one; of y F_z: of the wings' "
+          "vertical forces only; at roots: roll about the wing roots' midpoint, without the sideways force's "
+          "moment root_z F_y)")
     with open(out / "wingbeat_summary.csv", "w") as f:
         f.write("deviation_deg,mean_lift_N,peak_psi_rad,roll_first_harmonic_Nm,pitch_first_harmonic_Nm,"
-                "roll_minus_pitch_phase_deg,roll_of_vertical_forces_minus_pitch_phase_deg\n")
+                "roll_minus_pitch_phase_deg,roll_of_vertical_forces_minus_pitch_phase_deg,"
+                "roll_about_roots_minus_pitch_phase_deg\n")
         for row in rows:
             f.write(",".join(repr(float(x)) for x in row) + "\n")
     for label, b in beats.items():

@@ -63,11 +63,19 @@ def fig7(out, duration=None, paper_method=True):
             s.set("rigid_body.yaw_damping", 0.0)
         if duration is not None:
             s.stop_time = duration
-        r = run(s, progress=False, variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"])
+        r = run(s, progress=False, variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw",
+                                              "rigid_body.omega_x", "rigid_body.omega_y", "rigid_body.omega_z"])
         sm = r.summary
         ok = r.completed and bool(np.all(np.isfinite(r.data)))
+        # the body-axis yaw rate over the analysis window: without attitude control the body's
+        # attitude wanders by degrees, and the Euler yaw rate picks up its omega_y, not only omega_z
+        body = math.nan
+        if ok and "window" in sm:
+            w = (r.time >= sm["window"][0]) & (r.time < sm["window"][1])
+            body = float(np.mean(r["rigid_body.omega_z"][w]))
         res[th] = {"result": r, "completed": ok, "error": r.error, "summary": sm,
                    "yaw_rate": _rate(sm) if ok else math.nan, "accelerating": bool(sm.get("yaw_accelerating")),
+                   "body_yaw_rate": body,
                    "roll_amp": sm.get("roll_amplitude", math.nan) if ok else math.nan,
                    "pitch_amp": sm.get("pitch_amplitude", math.nan) if ok else math.nan}
     name, how = {True: ("fig7_stroke_frequency.png", ": roll and pitch torques, yaw damped"),
@@ -252,10 +260,16 @@ def reproduce(out_dir, progress=print):
         wingbeat.plot_wingbeats({f"deviation {th:g} deg": b}, out / f"{name}.png", f"One wingbeat at Phi_0, {th:g} deg")
         if th:
             d = wingbeat.phase_difference_deg(b.first_harmonic("torque_x"), b.first_harmonic("torque_y"))
-            row(f"Fig. 5 roll-pitch torque phase, deviation {th:g} deg", 90.0, abs(d), "wriggle wingbeat", "deg")
+            row(f"Fig. 5 roll-pitch torque phase about the CM, deviation {th:g} deg", 90.0, abs(d), "wriggle wingbeat",
+                "deg")
+            da = wingbeat.phase_difference_deg(wingbeat.roll_about_roots(b), b.first_harmonic("torque_y"))
+            row(f"Fig. 5 roll-pitch torque phase about the wing roots' midpoint, deviation {th:g} deg", 90.0, abs(da),
+                "wriggle wingbeat", "deg")
     progress("Fig. 7: wriggling at the flapping frequency")
+    f7_all = {}
     for method, f7 in ((True, fig7(out)), (False, fig7(out, duration=2.0, paper_method=False)),
                        ("coupled", fig7(out, paper_method="coupled"))):
+        f7_all[method] = f7
         how = {True: "roll and pitch torques, yaw damped", False: "every torque, no yaw damping",
                "coupled": "every torque, wings that feel the body"}[method]
         for th, v in f7.items():
@@ -268,6 +282,8 @@ def reproduce(out_dir, progress=print):
                    if method is True else "wriggle reproduce")
             row(f"Fig. 7 yaw rate, deviation {th:g} deg ({how}){note}",
                 PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG, cmd, "deg/s")
+            row(f"Fig. 7 body-axis yaw rate omega_z (window mean), deviation {th:g} deg ({how})",
+                PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["body_yaw_rate"] * DEG, cmd, "deg/s")
             if method is True:
                 row(f"Fig. 7 pitch / roll oscillation at 120 Hz, deviation {th:g} deg (paper: 1-2 deg)", "-",
                     v["pitch_amp"] * DEG, cmd, f"deg (roll {v['roll_amp'] * DEG:.2f} deg)")
@@ -323,11 +339,15 @@ def reproduce(out_dir, progress=print):
     for label, s in f10.items():
         row(f"Fig. 10 mean of 12 {label} turns (spread {s['std']:.1f} deg/s)", PAPER[label], s["mean"],
             "wriggle reproduce", "deg/s")
-    write_report(out / "report.md", rows, time.perf_counter() - t0)
+    oval = f7_all.get("coupled", {}).get(15.0, {})
+    oval_rate = ((abs(oval["yaw_rate"]) * DEG, bool(oval.get("accelerating"))) if oval.get("completed") else None)
+    write_report(out / "report.md", rows, time.perf_counter() - t0, oval_rate=oval_rate)
     return rows
 
 
-def write_report(path, rows, seconds):
+def write_report(path, rows, seconds, oval_rate=None):
+    """report.md from the rows; oval_rate: (|yaw rate| deg/s, accelerating) of the 15 deg oval
+    with every torque and wings that feel the body, for the findings paragraph."""
     lines = ["# Reproduction of Fuller, Whitney & Wood (2015)", "",
              f"Written by `wriggle reproduce` in {seconds:.0f} s; every number below is from that run (0.1 ms steps). "
              "'ratio' is this model over the paper's value (or over the reference named in the row).", "",
@@ -337,15 +357,22 @@ def write_report(path, rows, seconds):
         mv = f"{model:.3g} {unit}" if isinstance(model, (int, float)) and math.isfinite(model) else "n/a"
         rv = f"{ratio:.3f}" if ratio is not None else "-"
         lines.append(f"| {q} | {pv} | {mv} | {rv} | `{cmd}` |")
-    lines += ["", "Known gaps and findings (see the FMU READMEs and the issue notes): the hover amplitude is 30 deg (the "
-              "robot's is larger: this quasi-steady model is stronger); the oval roll torque is not in quadrature with "
-              "the pitch torque about the CM; the paper's body model damps nothing about yaw, so with every wing torque "
-              "on still-air wings the ovals spin the body (the 'every torque, no yaw damping' Fig. 7 rows). With wings "
-              "that feel the body the damping comes from the wings (the 'wings' damping' rows, against the paper's "
-              "b_w): the flight systems then turn steadily at the kinematic rate with stroke-averaged wings, at about "
-              "half of it with quasi-steady wings (the wriggle's own stroke modulation makes a yaw torque against the "
-              "turn), and the oval stroke's own mean yaw couple turns the body at about 150 deg/s at 15 deg deviation, far "
-              "more than the wriggle of Fig. 7 (the 'wings that feel the body' rows). The Fuller-2014 attitude gains "
-              "attenuate the 10 Hz setpoints, so the flight-test configuration lowers the rate gains (roll more than "
-              "pitch) to give the robot's resonance; it is tuned for the stroke-averaged wings."]
+    from . import _models
+
+    oval = (f"{oval_rate[0]:.0f} deg/s" + (" (accelerating)" if oval_rate[1] else "")) if oval_rate else "n/a"
+    lines += ["", "Known gaps and findings (see the FMU READMEs and the issue notes): the hover amplitude is "
+              f"{_models.calibration['Phi0'] * DEG:.1f} deg (the robot's is larger: this quasi-steady model is "
+              "stronger); the oval roll torque is nearly in phase with the pitch torque about the CM, not in "
+              "quadrature (the Fig. 5 rows; fmus/wing_aero/README.md explains it), so less of it turns the body in "
+              "Fig. 7; without attitude control the Fig. 7 body's attitude wanders and its Euler yaw rate "
+              "accelerates, while the body-axis rate is steady (the omega_z rows); the paper's body model damps "
+              "nothing about yaw, so with every wing torque on still-air wings the ovals spin the body (the 'every "
+              "torque, no yaw damping' Fig. 7 rows). With wings that feel the body the damping comes from the wings "
+              "(the 'wings' damping' rows, against the paper's b_w): the flight systems then turn steadily at the "
+              "kinematic rate with stroke-averaged wings, below it with quasi-steady wings (the wriggle's own stroke "
+              f"modulation makes a yaw torque against the turn), and the oval stroke's own mean yaw couple turns the "
+              f"body at {oval} at 15 deg deviation, far more than the wriggle of Fig. 7 (the 'wings that feel "
+              "the body' rows). The Fuller-2014 attitude gains attenuate the 10 Hz setpoints, so the flight-test "
+              "configuration lowers the rate gains (roll more than pitch) to give the robot's resonance; it is tuned "
+              "for the stroke-averaged wings."]
     Path(path).write_text("\n".join(lines) + "\n")

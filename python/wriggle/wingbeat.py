@@ -123,6 +123,18 @@ def through_master(Theta=0.0, settle=9, average=3, settings=()):
     return Wingbeat(f, s.step, r.time, series, slice(nset, n))
 
 
+def roll_about_roots(beat, root_z=None):
+    """First harmonic of the roll torque about the wing roots' midpoint (0, 0, root_z) rather
+    than the CM: tau_x + root_z F_y (tau_P = tau_CM - P x F). root_z defaults to the wing
+    model's (WingAeroQuasiSteady.root_z)."""
+    if root_z is None:
+        from . import _models
+
+        v = {x["name"]: x for x in _models.WingAeroQuasiSteady.variables()}
+        root_z = v["root_z"]["start"]
+    return beat.first_harmonic("torque_x") + root_z * beat.first_harmonic("force_y")
+
+
 def phase_difference_deg(a, b):
     """Phase of harmonic a minus that of b, in (-180, 180] deg."""
     d = math.degrees(np.angle(a) - np.angle(b))

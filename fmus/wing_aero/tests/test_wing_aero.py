@@ -78,25 +78,35 @@ def test_oval_roll_torque_grows_with_deviation(oval):
     assert abs(oval[7.5].mean("torque_x")) < 1e-12
 
 
-def test_oval_roll_torque_has_a_quadrature_part_that_turns_the_body(oval):
-    """What drives the wriggle is the part of the roll fundamental in quadrature with the
-    pitch fundamental (yaw rate ~ sin of their phase difference). It is a sizeable fraction
-    of the roll fundamental and grows with the deviation."""
+ROOT_Z = QS.variables()[[v["name"] for v in QS.variables()].index("root_z")]["start"]
+
+
+def _fig5_phases(b):
+    """Phases (deg) to the pitch fundamental of the roll fundamental about the CM, about the
+    wing roots' midpoint (0, 0, root_z), and of the part between them, -root_z F_y (the
+    sideways force acting root_z above the CM)."""
+    r, p, fy = (b.first_harmonic(n) for n in ("torque_x", "torque_y", "force_y"))
+    about_roots = r + ROOT_Z * fy  # tau_P = tau_CM - P x F, x component, P = (0, 0, root_z)
+    return (wingbeat.phase_difference_deg(r, p), wingbeat.phase_difference_deg(about_roots, p),
+            wingbeat.phase_difference_deg(-ROOT_Z * fy, p), abs(r), abs(about_roots), abs(ROOT_Z * fy))
+
+
+def test_fig5_finding_the_roll_fundamental_is_not_in_quadrature_with_pitch(oval):
+    """A documented finding (README, Fig. 5): the paper's oval roll torque is 90 deg from the
+    pitch torque; in this model it is not. About the wing roots' midpoint the roll fundamental
+    lags the pitch one by about 53 deg (measured -52.8 / -54.9 deg at 7.5 / 15 deg deviation);
+    about the CM the deviated wings' sideways force, whose moment -root_z F_y is near the pitch
+    phase (+35.9 / +36.5 deg) and as large as the rest, pulls it to -4.2 / -8.3 deg. Bands of
+    +-15 deg around the measured phases: a sign error in the sideways force or the roll arm
+    moves them by far more. The quadrature part that turns the body grows with the deviation."""
     q = {}
-    for Th, b in oval.items():
-        r, p = b.first_harmonic("torque_x"), b.first_harmonic("torque_y")
-        q[Th] = abs(r) * abs(math.sin(math.radians(wingbeat.phase_difference_deg(r, p))))
-        assert q[Th] > 0.3 * abs(r)
-    assert q[15.0] > 1.8 * q[7.5]
-
-
-@pytest.mark.xfail(strict=True, reason="known deviation from the paper's Fig. 5, see fmus/wing_aero/README.md: "
-                   "about the CM the deviated wings' sideways-tilted lift adds a roll torque in phase with the "
-                   "pitch torque; the fundamental is measured at -29 deg from pitch, not 90 +- 15 deg")
-def test_oval_roll_fundamental_is_90_degrees_from_pitch_as_in_the_paper(oval):
-    b = oval[7.5]
-    d = wingbeat.phase_difference_deg(b.first_harmonic("torque_x"), b.first_harmonic("torque_y"))
-    assert abs(abs(d) - 90) <= 15
+    for Th, (cm, roots, side, a_cm, a_roots, a_side) in ((Th, _fig5_phases(b)) for Th, b in oval.items()):
+        assert -20 <= cm <= 10, (Th, cm)
+        assert -70 <= roots <= -38, (Th, roots)
+        assert 20 <= side <= 52, (Th, side)
+        assert 0.5 * a_roots <= a_side <= 2 * a_roots  # the sideways part is not a correction
+        q[Th] = a_cm * abs(math.sin(math.radians(cm)))
+    assert q[15.0] > 1.8 * q[7.5] > 0
 
 
 # ---------------------------------------------------------------- convergence
@@ -184,18 +194,25 @@ def numpy_wing_loads(p, kin, psi, dpsi, ddpsi):
         w_s = Om @ s
         q = -0.5 * rho * p["C_rd"] * w_s * abs(w_s)
         F_rd, M_rd = q * c ** 3 / 3 * dr, q * c ** 4 / 4 * dr
-        # added mass: normal velocity W of the mid-chord material point, differentiated
+        # added mass: normal velocity W of the mid-chord material point, differentiated; the
+        # impulse form adds -m_a W dn/dt (the impulse m_a W n turning with the wing) and the
+        # couple's -I_a w_s ds/dt
         Q0 = P0 + 0.5 * c * c0
+        W = n @ (dR @ Q0)
         W_dot = (dR @ n0) @ (dR @ Q0) + n @ (ddR @ Q0)
         a = 0.5 * c
-        F_am = -math.pi * rho * a * a * W_dot * dr
-        C_am = -math.pi * rho * a ** 4 / 8 * (dOm @ s) * dr
-        for F, y in ((F_tr, y_cp), (F_rd, 0.75 * c), (F_am, 0.5 * c)):
+        m_a = math.pi * rho * a * a * dr
+        impulse = p.get("added_mass_form", 1) == 1
+        F_am = -m_a * (W_dot * n + (W * (dR @ n0) if impulse else 0.0))
+        I_a = math.pi * rho * a ** 4 / 8 * dr
+        C_am = -I_a * ((dOm @ s) * s + ((Om @ s) * (dR @ s0) if impulse else 0.0))
+        for F, y in ((F_tr * n, y_cp), (F_rd * n, 0.75 * c), (F_am, 0.5 * c)):
             point = root + R @ (P0 + y * c0)
-            force += F * n
-            torque += np.cross(point, F * n)
-        torque += C_am * s
-        hinge += y_cp * F_tr + M_rd + 0.5 * c * F_am + C_am
+            force += F
+            torque += np.cross(point, F)
+            hinge += s @ np.cross(R @ (y * c0), F)  # moment about the pitch axis
+        torque += C_am
+        hinge += C_am @ s  # (the damping force at 3c/4 carries M_rd)
     return force, torque, hinge
 
 
@@ -208,7 +225,7 @@ def numpy_pitch_residual(p, kin, psi, dpsi, ddpsi, hinge_aero):
     dr = L / N
     r = (np.arange(N) + 0.5) * dr
     c = 4 * cbar / math.pi * np.sqrt(1 - (2 * r / L - 1) ** 2)
-    sigma = p["wing_mass"] / np.sum(c * dr)
+    sigma = (1 - p.get("wing_spar_fraction", 0.0)) * p["wing_mass"] / np.sum(c * dr)  # the spar: on the axis
     # points (0, r, -y), y in [0, c]: exact chordwise moments
     m0, m1, m2 = sigma * c * dr, sigma * c ** 2 / 2 * dr, sigma * c ** 3 / 3 * dr
     Iyy_r2 = np.sum(m0 * r * r)
@@ -224,13 +241,49 @@ def numpy_pitch_residual(p, kin, psi, dpsi, ddpsi, hinge_aero):
     return s @ dH - (hinge_aero - p["hinge_stiffness"] * psi)
 
 
-@pytest.fixture(scope="module")
-def qs_model():
+# the default wing, the normal-only added mass, and a wing with most of its mass on the spar
+WING_VARIANTS = [{}, {"added_mass_form": 2}, {"wing_spar_fraction": 0.8, "added_mass_form": 1}]
+
+
+@pytest.fixture(scope="module", params=WING_VARIANTS, ids=["default", "normal-only", "spar-0.8"])
+def qs_model(request):
     m = QS()
+    for k, v in request.param.items():
+        m.set(k, v)
     m.initialize()
     params = {v["name"]: m.get(v["name"]) for v in QS.variables() if v["causality"] == "parameter"}
     params["n_strips"] = int(params["n_strips"])
+    params["added_mass_form"] = int(params["added_mass_form"])
     return m, params
+
+
+def test_the_impulse_added_mass_force_averages_to_zero_over_a_wingbeat():
+    """With the translational and damping coefficients set to zero only the added mass acts. Its
+    impulse form -d(m_a W n)/dt is the derivative of a periodic quantity, so its mean over a
+    prescribed periodic wingbeat vanishes (uniform samples of a smooth periodic function: the
+    mean of the derivative is zero to rounding, here below 1e-9 of the peak); the normal-only
+    form's mean lift is a sizeable part of its peak (an advanced pitch correlates W with the
+    turning of n)."""
+    f, w = 120.0, 2 * math.pi * 120.0
+    means = {}
+    for form in (1, 2):
+        m = QS()
+        for k in ("CL_max", "CD_0", "CD_90", "C_rd"):
+            m.set(k, 0.0)
+        m.set("added_mass_form", form)
+        m.initialize()
+        F = []
+        for t in np.linspace(0, 1 / f, 64, endpoint=False):
+            kin = list(wingbeat.wing_kinematics(t, f, 0.6, 0.0, 0.0, 7.5 * DEG)[:6])
+            psi = 0.9 * math.sin(w * t + 1.2)
+            dpsi, ddpsi = 0.9 * w * math.cos(w * t + 1.2), -0.9 * w * w * math.sin(w * t + 1.2)
+            F.append(m.wing_loads(kin, psi, dpsi, ddpsi)["force"])
+        F = np.array(F)
+        means[form] = (np.abs(F.mean(axis=0)), np.abs(F).max())
+    mean, peak = means[1]
+    assert np.all(mean < 1e-9 * peak), mean / peak
+    mean, peak = means[2]
+    assert mean[2] > 0.05 * peak  # the normal-only form has a mean lift
 
 
 def test_strip_equations_agree_with_numpy_reference(qs_model):
@@ -458,9 +511,10 @@ def test_a_yawing_body_gets_the_flapping_counter_torque_of_the_calibration():
 def test_translational_force_of_a_moving_body_against_an_independent_numpy_strip_sum():
     """One wing at one instant of the stroke, the body translating at (0.3, -0.2, 0.1) m/s: the
     change of the wing force from still air equals a numpy blade-element sum written here,
-    strip by strip, of the translational force with the strip velocity u0 + r v (rotational
-    damping and added mass do not see a pure translation). Tolerance 1e-9 relative: the same
-    equations summed in another order."""
+    strip by strip, of the translational force with the strip velocity u0 + r v and of the added
+    mass's share, -m_a (d(u0.n)/dt n + (u0.n) dn/dt), the impulse form's (rotational damping
+    does not see a pure translation). Tolerance 1e-9 relative: the same equations summed in
+    another order."""
     m = QS()
     m.initialize()
     geo = m.wing_geometry()
@@ -497,7 +551,11 @@ def test_translational_force_of_a_moving_body_against_an_independent_numpy_strip
             F += -math.copysign(1.0, un) * 0.5 * p["rho"] * U2 * (CL * ca + CD * sa) * c * geo["dr"]
         return F * n_ax
 
-    expected = translational_force(vel) - translational_force(np.zeros(3))
+    Omega = omega + dpsi * s_ax  # the wing's angular velocity
+    dn = np.cross(Omega, n_ax)
+    added_mass = sum(-math.pi * p["rho"] * (c / 2) ** 2 * geo["dr"] * ((vel @ dn) * n_ax + (vel @ n_ax) * dn)
+                     for c in geo["c"])
+    expected = translational_force(vel) - translational_force(np.zeros(3)) + added_mass
     got = np.array(moving["force"]) - np.array(still["force"])
     assert np.linalg.norm(expected) > 1e-6 * np.linalg.norm(still["force"])  # the motion matters
     np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-9 * np.linalg.norm(still["force"]))
