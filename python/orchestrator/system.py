@@ -426,6 +426,12 @@ FLIGHT_TEST_ROLL_RATE_SCALE = 0.15   # the wings' own roll damping adds to it
 # angles at 10 Hz in this configuration, undone (`wriggle flight` prints the achieved phase;
 # tests/test_reproduce.py checks that the turns stay within 2 deg of +-90).
 FLIGHT_TEST_PHASE_OFFSET_RAD = -38.77 * DEG
+# The same configuration with the quasi-steady wings and the piezo drive (wriggle.flight.system
+# with aero="quasi-steady"): the roll rate loop needs its full gain there (x 0.15 drifts 0.8 m
+# from hover: the drive's second-order lag with the blade-element wings leaves the lowered roll
+# loop unstable), and its loops add another phase at 10 Hz; measured the same way.
+FLIGHT_TEST_QS_SETTINGS = {"controller.kd_attitude": 5.5e-8, "controller.roll_rate_gain_scale": 1.0,
+                           "controller.wriggle_phase_offset": 5.3 * DEG}
 
 
 def flight_test():

@@ -27,14 +27,20 @@ LOST = 0.1  # m from the hover point: the run has lost control
 
 def system(configuration="flight-test", aero="stroke-averaged", F=None, amplitude=None, settings=()):
     """The shipped system of a configuration, with the quasi-steady wings and the piezo drive
-    swapped in if asked, and the user's settings (``[(key, value)]``) applied last."""
+    swapped in if asked (the flight-test configuration then with its quasi-steady gains,
+    wriggle.orchestrator.system.FLIGHT_TEST_QS_SETTINGS), and the user's settings
+    (``[(key, value)]``) applied last."""
     from . import fmu_path
     from .orchestrator import shipped
+    from .orchestrator.system import FLIGHT_TEST_QS_SETTINGS
 
     s = shipped(CONFIGURATIONS[configuration])
     if aero == "quasi-steady":
         s.swap("wing_aero", fmu_path("WingAeroQuasiSteady"))
         s.set("controller.actuator", 2)
+        if configuration == "flight-test":
+            for key, value in FLIGHT_TEST_QS_SETTINGS.items():
+                s.set(key, value)
     elif aero != "stroke-averaged":
         raise ValueError(f"unknown aerodynamics {aero!r}; choose stroke-averaged or quasi-steady")
     if F is not None:
