@@ -234,11 +234,26 @@ def coerce(var, value, key):
                 names = [item.name for item in var.declaredType.items]
                 if value in names:
                     return int(var.declaredType.items[names.index(value)].value)
-            x = float(value)
-            if x != int(x):
+            if isinstance(value, bool):
                 raise ValueError
-            return int(x)
-    except (TypeError, ValueError):
+            if isinstance(value, str):
+                n = int(value.strip(), 10)  # an integer literal; "1e20" or "2.0" are not
+            elif isinstance(value, float):
+                if not value.is_integer():
+                    raise ValueError
+                n = int(value)
+            else:
+                n = int(value)
+            if not -2 ** 31 <= n < 2 ** 31:  # fmi2Integer is a 32-bit int: a larger one would wrap
+                raise SystemError(f"{key}: {value!r} is outside the 32-bit range of an FMI {var.type} "
+                                  f"({-2 ** 31} .. {2 ** 31 - 1}); the FMU checks its own range on top")
+            if var.type == "Enumeration" and var.declaredType is not None:
+                if n not in [int(i.value) for i in var.declaredType.items]:
+                    raise ValueError
+            return n
+    except (TypeError, ValueError, OverflowError) as exc:
+        if isinstance(exc, SystemError):  # this module's SystemError is a ValueError: already worded
+            raise
         hint = ""
         if var.type == "Enumeration" and var.declaredType is not None:
             hint = " (one of " + ", ".join(f"{i.value}={i.name}" for i in var.declaredType.items) + ")"
