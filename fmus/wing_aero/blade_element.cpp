@@ -83,7 +83,6 @@ void BladeElementWing::setup() {
   // the spar's mass lies on the pitch axis (y = 0) and adds nothing to these moments
   const double sigma = (1.0 - spar_fraction) * mass / area;  // areal density of the membrane
   I_ss = sigma * int_c3 / 3.0;       // int y^2 dm, y in [0, c]
-  S_c = sigma * S02 / 2.0;           // int y dm
   I_sc = -sigma * int_rc2 / 2.0;     // -int r y dm
   I_am = am;
 }
@@ -99,7 +98,6 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
   const Vector3d v = f.omega_sd.cross(f.s);
   const Vector3d a = f.domega_sd.cross(f.s) + f.omega_sd.cross(v);
   const double v_c = v.dot(f.c), v_n = v.dot(f.n);
-  const Vector3d sxn = f.s.cross(f.n), cxn = f.c.cross(f.n), rxn = root.cross(f.n);
 
   // translational (quasi-steady) normal force, strip: K_tr r^2 c dr at y_cp = kappa c; sin and
   // cos of the angle of attack come from the velocity components, alpha itself for the CoP
@@ -184,24 +182,28 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
   const double Fn_s = T_s + q_rd * S13 / 3.0 + An_s;
   const double Fn_c = T_c + 0.75 * q_rd * S04 / 3.0 + An_c;
 
+  // a force F along a direction e spread over the wing acts about the CM as arm x e, with
+  // arm = root F + s (its span moment) + c (its chord moment)
+  const Vector3d arm_n = root * Fn + f.s * Fn_s + f.c * Fn_c;
+  const Vector3d arm_e = root * Ae + f.s * Ae_s + f.c * Ae_c;
+
   WingLoads out;
   out.force = Fn * f.n + Ae * dn;
-  out.torque = rxn * Fn + sxn * Fn_s + cxn * Fn_c + root.cross(dn) * Ae + f.s.cross(dn) * Ae_s +
-               f.c.cross(dn) * Ae_c + couple;
+  out.torque = arm_n.cross(f.n) + arm_e.cross(dn) + couple;
   out.translational_moment = M_tr;
   out.damping_moment = q_rd * S04 / 4.0;
   out.added_mass_moment = An_c + C_am;
   out.hinge_moment = out.translational_moment + out.damping_moment + out.added_mass_moment;
-  out.roll_from_lift = f.n.z() * (root.y() * Fn + f.s.y() * Fn_s + f.c.y() * Fn_c) +
-                       dn.z() * (root.y() * Ae + f.s.y() * Ae_s + f.c.y() * Ae_c);
+  out.roll_from_lift = f.n.z() * arm_n.y() + dn.z() * arm_e.y();
   if (per_ddpsi) {  // d/d(ddpsi): dw_s/dt grows by ddpsi (and dW/dt by (c/2) ddpsi)
     WingLoads d;
     const double F1 = -pr / 8.0 * S03, C1 = -pr / 128.0 * S04;
     d.force = F1 * f.n;
-    d.torque = rxn * F1 + sxn * (-pr / 8.0 * S13) + cxn * (-pr / 16.0 * S04) + C1 * f.s;
+    const Vector3d arm = root * F1 + f.s * (-pr / 8.0 * S13) + f.c * (-pr / 16.0 * S04);
+    d.torque = arm.cross(f.n) + C1 * f.s;
     d.added_mass_moment = -pr / 16.0 * S04 + C1;
     d.hinge_moment = d.added_mass_moment;
-    d.roll_from_lift = f.n.z() * (root.y() * F1 + f.s.y() * (-pr / 8.0 * S13) + f.c.y() * (-pr / 16.0 * S04));
+    d.roll_from_lift = f.n.z() * arm.y();
     *per_ddpsi = d;
   }
   return out;

@@ -81,7 +81,6 @@ struct BladeElementWing {
   double dr = 0.0;
   double area = 0.0;        // m^2
   double I_ss = 0.0;        // pitch inertia about the leading edge, int y^2 dm, kg m^2
-  double S_c = 0.0;         // chordwise first moment about the leading edge, int y dm, kg m
   double I_sc = 0.0;        // product of inertia -int(r y dm), kg m^2
   double I_am = 0.0;        // added-mass pitch inertia about the axis, kg m^2
   // Planform moments S_mk = sum over strips of r^m c^k dr. Every strip's velocity and

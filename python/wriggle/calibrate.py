@@ -127,16 +127,19 @@ def flapping_counter_torque_reference(Phi0, f=wingbeat.FLAPPING_FREQUENCY):
     and with it on the other; the drag 1/2 rho C_D c (u|u|) dr then changes on average by
     rho C_D <|u|> c W rho_r dr, with u = r dphi/dt and <|dphi/dt|> = 4 f Phi. Two wings:
     c = 2 rho C_D 4 f Phi int c r (r + root_offset)^2 dr, with C_D held at the mid-stroke angle of
-    attack of the 52.5 deg peak pitch (37.5 deg) and the pitch held still. N m s/rad."""
+    attack of the 52.5 deg peak pitch (37.5 deg) and the pitch held still, over the default
+    wing's strips. Returns (c in N m s/rad, C_D)."""
     from . import _models
 
-    p = {v["name"]: v["start"] for v in _models.WingAeroQuasiSteady.variables()}
-    R, cbar, r0 = p["wing_length"], p["mean_chord"], p["root_offset"]
-    r = (np.arange(2000) + 0.5) * R / 2000
-    c = 4 * cbar / math.pi * np.sqrt(1 - (2 * r / R - 1) ** 2)
+    m = _models.WingAeroQuasiSteady()
+    m.initialize()
+    geo = m.wing_geometry()
+    r, c = np.array(geo["r"]), np.array(geo["c"])
+    p = {k: m.get(k) for k in ("root_offset", "rho", "CD_0", "CD_90")}
     alpha = math.pi / 2 - PSI_PEAK_TARGET
     C_D = 0.5 * (p["CD_90"] + p["CD_0"]) - 0.5 * (p["CD_90"] - p["CD_0"]) * math.cos(2 * alpha)
-    return 2 * p["rho"] * C_D * 4 * f * Phi0 * float(np.sum(c * r * (r + r0) ** 2) * R / 2000), C_D
+    integral = float(np.sum(c * r * (r + p["root_offset"]) ** 2) * geo["dr"])
+    return 2 * p["rho"] * C_D * 4 * f * Phi0 * integral, C_D
 
 
 INERTIA_VARIANTS = [(form, spar) for form in (1, 2) for spar in (0.0, 0.5, 0.8)]
@@ -301,6 +304,7 @@ def write_header(path, k_h, Phi0, const, command, c_yaw, damping):
 def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw, damping=None,
                  inertia=None):
     mg = weight()
+    c_ref, C_D_ref = flapping_counter_torque_reference(Phi0)
     out = [
         "# Wing aerodynamics calibration",
         "",
@@ -320,9 +324,8 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
         f"| flapping counter-torque (yaw damping) at Phi_0 | {c_yaw:.4e} N m s/rad (time constant J3 / c = "
         f"{0.45e-9 / c_yaw * 1e3:.1f} ms) |",
         "| the flapping counter-torque model for this wing (Hedrick, Cheng & Deng 2009; "
-        f"C_D = {flapping_counter_torque_reference(Phi0)[1]:.2f} at mid-stroke, pitch held still) | "
-        f"{flapping_counter_torque_reference(Phi0)[0]:.4e} N m s/rad "
-        f"({(flapping_counter_torque_reference(Phi0)[0] / c_yaw - 1) * 100:+.0f} %) |",
+        f"C_D = {C_D_ref:.2f} at mid-stroke, pitch held still) | {c_ref:.4e} N m s/rad "
+        f"({(c_ref / c_yaw - 1) * 100:+.0f} %) |",
         "",
         "## Eq. (6) fit",
         "",

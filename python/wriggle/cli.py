@@ -519,9 +519,11 @@ def _cmd_flight(args):
     kw = dict(aero=args.aero, F=args.frequency, amplitude=args.amplitude * math.pi / 180, settings=settings)
     configurations = ["flight-test", "defaults"] if args.configuration == "both" else [args.configuration]
     if "flight-test" in configurations and args.aero != "stroke-averaged":
-        print("flight-test with quasi-steady wings and the piezo drive: its own gains (kd_attitude 5.5e-8 N m s/rad, "
-              "roll_rate_gain_scale 1, wriggle_phase_offset +5.3 deg; wriggle.orchestrator.system."
-              "FLIGHT_TEST_QS_SETTINGS)")
+        from .orchestrator.system import FLIGHT_TEST_QS_SETTINGS
+
+        gains = ", ".join(f"{k} = {v:.4g}" for k, v in FLIGHT_TEST_QS_SETTINGS.items())
+        print(f"flight-test with quasi-steady wings and the piezo drive takes its own gains (SI units): {gains} "
+              "(wriggle.orchestrator.system.FLIGHT_TEST_QS_SETTINGS)")
     wrote = []
     window = None
     for conf in configurations:

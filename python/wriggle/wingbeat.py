@@ -44,6 +44,7 @@ class Wingbeat:
     time: np.ndarray
     series: dict = field(repr=False)
     window: slice = field(default_factory=lambda: slice(None))  # averaging window (whole cycles)
+    root_z: float = 7e-3  # m: height of the wing roots above the CM in this run
 
     def mean(self, name):
         return float(np.mean(self.series[name][self.window]))
@@ -94,7 +95,8 @@ def run(Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, f=FLAPPING_FREQUENCY, settle=9
         out[i] = m.get_real(vout)
         if i < n:
             m.do_step(t[i], step)
-    return Wingbeat(f, step, t, {k: out[:, j] for j, k in enumerate(names)}, slice(nset, n))
+    root_z = m.get("root_z") if any(v["name"] == "root_z" for v in cls.variables()) else 0.0
+    return Wingbeat(f, step, t, {k: out[:, j] for j, k in enumerate(names)}, slice(nset, n), root_z)
 
 
 def through_master(Theta=0.0, settle=9, average=3, settings=()):
@@ -120,19 +122,13 @@ def through_master(Theta=0.0, settle=9, average=3, settings=()):
         raise RuntimeError(f"wingbeat run failed: {r.error}")
     series = {v: r[f"wing_aero.{v}"] for v in wing}
     series.update({v: r[f"controller.{v}"] for v in kin})
-    return Wingbeat(f, s.step, r.time, series, slice(nset, n))
+    return Wingbeat(f, s.step, r.time, series, slice(nset, n), float(s.value("wing_aero.root_z")))
 
 
-def roll_about_roots(beat, root_z=None):
-    """First harmonic of the roll torque about the wing roots' midpoint (0, 0, root_z) rather
-    than the CM: tau_x + root_z F_y (tau_P = tau_CM - P x F). root_z defaults to the wing
-    model's (WingAeroQuasiSteady.root_z)."""
-    if root_z is None:
-        from . import _models
-
-        v = {x["name"]: x for x in _models.WingAeroQuasiSteady.variables()}
-        root_z = v["root_z"]["start"]
-    return beat.first_harmonic("torque_x") + root_z * beat.first_harmonic("force_y")
+def roll_about_roots(beat):
+    """First harmonic of the roll torque about the wing roots' midpoint (0, 0, root_z) of the
+    run rather than the CM: tau_x + root_z F_y (tau_P = tau_CM - P x F)."""
+    return beat.first_harmonic("torque_x") + beat.root_z * beat.first_harmonic("force_y")
 
 
 def phase_difference_deg(a, b):
