@@ -8,14 +8,21 @@
 //   fmi2SetFMUstate, fmi2Reset and fmi2FreeInstance lead on (FMI 2.0.4, sec. 2.1.3);
 // - every error is reported through the importer's logger (category logStatusError),
 //   whether or not debug logging is on; no exception crosses the C boundary;
-// - no global mutable state: each fmi2Instantiate owns all it uses;
+// - each fmi2Instantiate owns all it uses; the one shared object per FMU binary is the
+//   registry of its live instances, so that a handle of another FMU type, a freed handle or
+//   any other pointer is refused (and reported through a live instance's logger) instead of
+//   dereferenced;
 // - fmi2Get/SetFMUstate and state serialization copy the whole state, so a restored
 //   instance continues bit for bit. States handed out are tracked, so a foreign or freed
 //   pointer is refused instead of dereferenced.
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <cstdarg>
+#include <cstdio>
+#include <mutex>
+#include <unordered_set>
 #include <cstring>
 #include <exception>
 #include <memory>
@@ -55,7 +62,13 @@ inline std::string mode_list(unsigned mask) {
   return s;
 }
 
-constexpr std::uint64_t kInstanceMagic = 0x5752474c464d4932ULL;  // "WRGLFMI2"
+// The tag at the start of every instance: "WRGLFMI2" mixed with the model's fingerprint, so
+// that each FMU type (and version) has its own.
+template <class M>
+std::uint64_t instance_tag() {
+  static const std::uint64_t tag = 0x5752474c464d4932ULL ^ model_fingerprint<M>();
+  return tag;
+}
 
 template <class M>
 struct Instance {
@@ -65,7 +78,7 @@ struct Instance {
     unsigned mode;
   };
 
-  std::uint64_t magic = kInstanceMagic;
+  std::uint64_t magic = instance_tag<M>();
   std::string name;
   fmi2CallbackFunctions callbacks{};
   bool debug_logging = false;
@@ -93,18 +106,57 @@ struct Instance {
   }
 };
 
+// The live instances of this FMU binary. Lookups of the most recent handle take no lock (an
+// importer calls one instance many times in a row); any other handle is looked up under the
+// lock. Never destroyed, so a call during static destruction still finds it.
 template <class M>
-Instance<M>* cast(fmi2Component c) {
+struct Registry {
+  std::mutex mutex;
+  std::unordered_set<const void*> live;
+  std::atomic<const void*> recent{nullptr};
+  const Instance<M>* newest = nullptr;  // whose logger reports a refused handle
+};
+
+template <class M>
+Registry<M>& registry() {
+  static auto* r = new Registry<M>();
+  return *r;
+}
+
+template <class M>
+void report_bad_handle(Registry<M>& r, const void* c, const char* fn) {
+  if (!r.newest || !r.newest->callbacks.logger) return;  // no live instance to report through
+  char addr[32];
+  std::snprintf(addr, sizeof addr, "%p", c);
+  r.newest->log(fmi2Error, "logStatusError",
+                std::string(fn) + ": handle " + addr + " is not a live " + M::info.identifier +
+                    " instance (freed, or from another FMU); the call is refused");
+}
+
+// The instance behind a handle, or null (after reporting it) if the handle is not a live
+// instance of this FMU.
+template <class M>
+Instance<M>* cast(fmi2Component c, const char* fn = "fmi2 call") {
+  if (!c) return nullptr;
+  auto& r = registry<M>();
+  if (r.recent.load(std::memory_order_acquire) != c) {
+    std::lock_guard<std::mutex> lock(r.mutex);
+    if (!r.live.count(c)) {
+      report_bad_handle(r, c, fn);
+      return nullptr;
+    }
+    r.recent.store(c, std::memory_order_release);
+  }
   auto* inst = static_cast<Instance<M>*>(c);
-  return inst && inst->magic == kInstanceMagic ? inst : nullptr;
+  return inst->magic == instance_tag<M>() ? inst : nullptr;
 }
 
 // Runs body(instance) if the instance is in one of the allowed modes; turns a refusal, an
 // error message or an exception into fmi2Error with a log line.
 template <class M, class Body>
 fmi2Status guarded(fmi2Component c, const char* fn, unsigned allowed, Body&& body) {
-  Instance<M>* inst = cast<M>(c);
-  if (!inst) return fmi2Error;  // not an instance of this FMU: nothing to log through
+  Instance<M>* inst = cast<M>(c, fn);
+  if (!inst) return fmi2Error;  // not a live instance of this FMU: reported through another, if any
   if (!(inst->mode & allowed))
     return inst->fail(fn, std::string("not allowed in state ") + mode_name(inst->mode) +
                               " (allowed in: " + mode_list(allowed) + ")");
@@ -145,6 +197,10 @@ fmi2Component instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2S
     inst->name = name;
     inst->callbacks = *functions;
     inst->debug_logging = logging_on != fmi2False;
+    auto& r = registry<M>();
+    std::lock_guard<std::mutex> lock(r.mutex);
+    r.live.insert(inst.get());
+    r.newest = inst.get();
     return inst.release();
   } catch (...) {
     return complain("out of memory");
@@ -153,7 +209,17 @@ fmi2Component instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2S
 
 template <class M>
 void free_instance(fmi2Component c) {
-  delete cast<M>(c);
+  Instance<M>* inst = cast<M>(c, "fmi2FreeInstance");
+  if (!inst) return;  // not live: freeing it again or a foreign pointer is refused, not a double free
+  {
+    auto& r = registry<M>();
+    std::lock_guard<std::mutex> lock(r.mutex);
+    r.live.erase(inst);
+    r.recent.store(nullptr, std::memory_order_release);
+    if (r.newest == inst)
+      r.newest = r.live.empty() ? nullptr : static_cast<const Instance<M>*>(*r.live.begin());
+  }
+  delete inst;
 }
 
 template <class M>
@@ -423,7 +489,8 @@ fmi2Status deserialize_state(fmi2Component c, const fmi2Byte bytes[], size_t siz
       return i.fail("fmi2DeSerializeFMUstate", e);
     std::uint32_t mode = 0;
     std::memcpy(&mode, in + Runner<M>::serialized_size(), sizeof mode);
-    if (!(mode & kSaveModes)) return i.fail("fmi2DeSerializeFMUstate", "serialized state has an invalid mode");
+    if (!(mode & kSaveModes) || (mode & (mode - 1)) != 0)
+      return i.fail("fmi2DeSerializeFMUstate", "serialized state has an invalid mode word " + std::to_string(mode));
     saved->mode = mode;
     if (*state) {
       auto* existing = i.find_state(*state);

@@ -1,7 +1,17 @@
 // Fixed-step integrators shared by the models (plain C++, no FMI).
 #pragma once
 
+#include <cmath>
+#include <cstddef>
+
 namespace wriggle {
+
+// Whether n doubles are all finite (a restored state's internal members, on_restore()).
+inline bool all_finite(const double* x, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isfinite(x[i])) return false;
+  return true;
+}
 
 // Relative tolerance on step sizes and times: two that differ by less are the same step or
 // the same instant. Far above the rounding of a communication grid (1e-16 per operation,

@@ -17,6 +17,10 @@
 //                                         // inputs set for it are the model's inputs now
 // and optionally
 //   void set_start_time(double t0);       // called before initialize() with the start time
+//   std::string on_restore();             // a deserialized state, before it is accepted:
+//                                         // re-derive what follows from the (checked)
+//                                         // parameters, check the internal state (finite,
+//                                         // valid words); "" or why it is refused
 // Errors are returned as text, never thrown, so the model stays free of FMI and exceptions.
 #pragma once
 
@@ -34,9 +38,18 @@
 
 namespace wriggle {
 
+// Internal steps one communication step may take: bounds how long a single fmi2DoStep can
+// run (about a second for the slowest model), so that an importer's stop request is honoured.
+inline constexpr long kMaxInternalSteps = 1000000L;
+
 enum class Phase : int { configuring = 0, running = 1 };
 
 namespace detail {
+template <class M, class = void>
+struct has_on_restore : std::false_type {};
+template <class M>
+struct has_on_restore<M, std::void_t<decltype(std::declval<M&>().on_restore())>> : std::true_type {};
+
 template <class M, class = void>
 struct has_set_start_time : std::false_type {};
 template <class M>
@@ -233,8 +246,11 @@ class Runner {
     const double ratio = h / hmax;
     long n = static_cast<long>(std::ceil(ratio * (1.0 - kStepTolerance)));
     if (n < 1) n = 1;
-    if (n > 100000000L)
-      return "communication step " + detail::format_value(h) + " s would need more than 1e8 internal steps";
+    if (n > kMaxInternalSteps)
+      return "communication step " + detail::format_value(h) + " s would need " + std::to_string(n) +
+             " internal steps of at most " + detail::format_value(hmax) + " s; the limit is " +
+             std::to_string(kMaxInternalSteps) + " per step (so that a step ends within seconds): use a "
+             "smaller communication step";
     // An internal step within rounding of the limit is the limit, exactly: a model then takes
     // bit-identical steps whether the importer passes h, (k+1) h - k h or an accumulated
     // difference, and a replay of an open-loop unstable component (the body without its
@@ -265,20 +281,31 @@ class Runner {
   const Snapshot& snapshot() const { return s_; }
   void restore(const Snapshot& s) { s_ = s; }
 
+  // A serialized state: this header, then the Snapshot's bytes. The checksum (FNV-1a, 64 bit,
+  // over the Snapshot's bytes) tells a damaged or edited blob; a blob whose checksum was
+  // recomputed is still checked value by value (validate) before it is accepted.
   static constexpr std::uint32_t kMagic = 0x4c475257;  // "WRGL"
-  static constexpr std::uint32_t kFormat = 1;
+  static constexpr std::uint32_t kFormat = 2;
   struct Header {
     std::uint32_t magic;
     std::uint32_t format;
     std::uint64_t fingerprint;
     std::uint64_t size;
+    std::uint64_t checksum;
   };
   static std::size_t serialized_size() { return sizeof(Header) + sizeof(Snapshot); }
 
+  static std::uint64_t checksum(const unsigned char* body, std::size_t n) {
+    std::uint64_t h = 14695981039346656037ULL;
+    detail::fnv1a(h, body, n);
+    return h;
+  }
+
   void serialize(unsigned char* out) const {
-    const Header h{kMagic, kFormat, model_fingerprint<M>(), sizeof(Snapshot)};
+    std::memcpy(out + sizeof(Header), &s_, sizeof s_);
+    const Header h{kMagic, kFormat, model_fingerprint<M>(), sizeof(Snapshot),
+                   checksum(out + sizeof(Header), sizeof(Snapshot))};
     std::memcpy(out, &h, sizeof h);
-    std::memcpy(out + sizeof h, &s_, sizeof s_);
   }
 
   // Parses a serialized state without changing this runner; "" or the reason it was refused.
@@ -293,7 +320,45 @@ class Runner {
     if (h.fingerprint != model_fingerprint<M>() || h.size != sizeof(Snapshot))
       return std::string("serialized state belongs to another model or version than ") +
              M::info.identifier + " " + M::info.version;
-    std::memcpy(&out, data + sizeof h, sizeof out);
+    if (h.checksum != checksum(data + sizeof h, sizeof(Snapshot)))
+      return "serialized state is damaged: its checksum does not match its contents";
+    Snapshot s;
+    std::memcpy(&s, data + sizeof h, sizeof s);
+    if (auto e = validate(s); !e.empty()) return "serialized state refused: " + e;
+    out = s;
+    return {};
+  }
+
+  // The values of a restored snapshot, as the setters and the step would have left them:
+  // words valid, times finite, every Real of the table finite, parameters and inputs within
+  // their ranges, integers and enumerations within theirs; then the model's own check.
+  static std::string validate(Snapshot& s) {
+    auto flag = [](int v) { return v == 0 || v == 1; };
+    const int phase = static_cast<int>(s.phase);
+    if (phase != static_cast<int>(Phase::configuring) && phase != static_cast<int>(Phase::running))
+      return "its phase word is " + std::to_string(phase);
+    if (!flag(s.stop_defined) || !flag(s.dirty) || !flag(s.inputs_changed)) return "its flags are not 0 or 1";
+    if (!std::isfinite(s.time) || !std::isfinite(s.stop_time)) return "its time is not finite";
+    for (const auto& v : table()) {
+      if (v.real_member) {
+        const double x = s.model.*v.real_member;
+        if (!std::isfinite(x)) return v.name + " is " + detail::format_value(x);
+        const bool ranged = v.causality == Causality::parameter || v.causality == Causality::input;
+        if (ranged && (x < v.min || x > v.max))
+          return v.name + " = " + detail::format_value(x) + " is outside its range [" +
+                 detail::format_value(v.min) + ", " + detail::format_value(v.max) + "]";
+      } else if (v.int_member) {
+        const int x = s.model.*v.int_member;
+        if (x < v.min || x > v.max)
+          return v.name + " = " + std::to_string(x) + " is outside its range [" + detail::format_value(v.min) +
+                 ", " + detail::format_value(v.max) + "]";
+      }
+    }
+    // the internal state only means something once initialized (initialize() sets it anew)
+    if constexpr (detail::has_on_restore<M>::value) {
+      if (s.phase == Phase::running)
+        if (auto e = s.model.on_restore(); !e.empty()) return e;
+    }
     return {};
   }
 

@@ -22,6 +22,16 @@ double FlightController::drive_phase_lag() const {
   return std::atan2(2.0 * piezo_damping_ratio * r, 1.0 - r * r);
 }
 
+std::string FlightController::on_restore() {
+  const double internal[] = {int_roll, int_pitch, int_z, piezo[0], piezo[1], piezo[2], piezo[3], amp[0], amp[1],
+                             v_amp[0], v_amp[1], v_off, gain_K, now, sample_origin,
+                             notch.b0, notch.b1, notch.b2, notch.a1, notch.a2};
+  if (!all_finite(internal, sizeof internal / sizeof internal[0]) || !all_finite(&notch_state[0][0], 16))
+    return "the controller's internal state is not finite";
+  if (next_sample < 0 || (notch_primed != 0 && notch_primed != 1)) return "the controller's sample counters are invalid";
+  return {};
+}
+
 std::string FlightController::initialize() {
   if (!(Phi_min < Phi_max)) return "Phi_min must be below Phi_max";
   if (alpha_1 * Phi_min - beta_1 == 0.0 || alpha_2 * Phi_min - beta_2 == 0.0 ||

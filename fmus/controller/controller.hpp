@@ -72,6 +72,7 @@ struct FlightController {
   int notch_primed;                   // first sample seen
 
   std::string initialize();
+  std::string on_restore();  // a deserialized state: the filter and loop states finite
   void set_start_time(double t0) { now = t0; }
   void begin_step(double t, double h);
   std::string step(double t, double h);

@@ -60,6 +60,14 @@ std::string RigidBody::initialize() {
   return {};
 }
 
+std::string RigidBody::on_restore() {
+  if (!all_finite(x.data(), x.size())) return "the body's state is not finite";
+  const double n2 = x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3];
+  // every step renormalises q; a saved one is a unit quaternion to rounding
+  if (std::fabs(n2 - 1.0) > 1e-9) return "the attitude quaternion is not of unit length";
+  return {};
+}
+
 void RigidBody::derivative(const double* s, double* ds) const {
   const Quaterniond q = quat_of(s);
   const Map<const Vector3d> w(&s[4]);

@@ -58,6 +58,7 @@ struct RigidBody {
   std::string step(double t, double h);
   double max_internal_step() const { return max_step; }
   void begin_step(double, double) {}  // inputs are held constant over the step
+  std::string on_restore();           // a deserialized state: finite, a unit quaternion
 
   // Time derivative of the state for the current inputs and parameters.
   void derivative(const double* s, double* ds) const;  // 13 states in, 13 derivatives out

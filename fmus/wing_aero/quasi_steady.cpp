@@ -6,7 +6,7 @@
 
 namespace wriggle {
 
-std::string WingAeroQuasiSteady::initialize() {
+std::string WingAeroQuasiSteady::derive_wing() {
   if (n_strips > BladeElementWing::kMaxStrips)
     return "n_strips = " + std::to_string(n_strips) + " exceeds " + std::to_string(BladeElementWing::kMaxStrips);
   wing = BladeElementWing{};
@@ -29,11 +29,26 @@ std::string WingAeroQuasiSteady::initialize() {
   if (!(wing.I_ss >= 0.0) || !(wing.I_am > 0.0)) return "wing pitch inertia is not positive";
   if (cop_slope * 0.5 + cop_offset > 1.0)
     return "centre of pressure at alpha = 90 deg lies behind the trailing edge (cop_slope / 2 + cop_offset > 1)";
+  return {};
+}
+
+std::string WingAeroQuasiSteady::initialize() {
+  if (auto e = derive_wing(); !e.empty()) return e;
   x[0] = psi0_left; x[1] = 0.0; x[2] = psi0_right; x[3] = 0.0;
   kin0[0] = input_kinematics(0);
   kin0[1] = input_kinematics(1);
   t0 = 0.0;
   update_outputs();
+  return {};
+}
+
+std::string WingAeroQuasiSteady::on_restore() {
+  // the geometry is a function of the parameters (checked already): derived again rather than
+  // trusted from the blob, so it is exactly what initialize() gave
+  if (auto e = derive_wing(); !e.empty()) return e;
+  const double k[] = {kin0[0].phi, kin0[0].dphi, kin0[0].ddphi, kin0[0].theta, kin0[0].dtheta, kin0[0].ddtheta,
+                      kin0[1].phi, kin0[1].dphi, kin0[1].ddphi, kin0[1].theta, kin0[1].dtheta, kin0[1].ddtheta, t0};
+  if (!all_finite(x, 4) || !all_finite(k, 13)) return "the wings' pitch state is not finite";
   return {};
 }
 

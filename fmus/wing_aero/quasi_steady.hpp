@@ -45,6 +45,7 @@ struct WingAeroQuasiSteady {
   double t0;                        // its time
 
   std::string initialize();
+  std::string on_restore();  // a deserialized state: geometry re-derived, pitch state finite
   void begin_step(double t, double h);
   std::string step(double t, double h);
   void update_outputs();
@@ -59,6 +60,7 @@ struct WingAeroQuasiSteady {
   const BodyMotion* body_motion(int w, BodyMotion& buf) const;
 
  private:
+  std::string derive_wing();  // the wing's geometry from the parameters
   void rhs(double tau, const double* s, double* ds) const;
   void outputs_from(const WingKinematics& left, const WingKinematics& right);
 };

@@ -4,6 +4,7 @@
 // fmi2SetReal function pointers, so the hot loop pays no Python per call. It makes exactly the
 // calls, in exactly the order, of the Python loop in orchestrator/master.py, so both give
 // identical results (tested bit for bit).
+#include <chrono>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -73,6 +74,8 @@ class Schedule {
   // Runs communication points i = i_begin .. n (t = t0 + i h), recording every `every` points
   // into `out` from row 0 until it is full. Returns (next i, rows written, failed component or
   // -1, fmi2 status of the failure, time of the failure).
+  static constexpr std::chrono::milliseconds kReturnAfter{100};
+
   std::tuple<long, long, int, int, double> run(double t0, double h, long i_begin, long n, long every,
                                                py::array_t<double, py::array::c_style> out, long max_steps) {
     auto o = out.mutable_unchecked<2>();
@@ -80,8 +83,12 @@ class Schedule {
     long rows = 0;
     long i = i_begin;
     const long i_stop = max_steps > 0 ? i_begin + max_steps : n + 1;
+    // back to Python at least every kReturnAfter of wall time, whatever the steps cost, so that
+    // a signal handler (SIGINT, SIGTERM: the master's stop request) runs within it
+    const auto deadline = std::chrono::steady_clock::now() + kReturnAfter;
     py::gil_scoped_release release;
     for (; i <= n && i < i_stop; ++i) {
+      if (((i - i_begin) & 15) == 15 && std::chrono::steady_clock::now() > deadline) break;
       const double t = t0 + static_cast<double>(i) * h;
       const bool rec = i % every == 0;
       if (rec && rows == rows_cap) break;  // the caller flushes and calls again from i
