@@ -96,7 +96,8 @@ def test_failure_mid_run_keeps_the_rows_and_says_where(tmp_path, engine):
     r = run(s, stop_time=0.5, csv=out, progress=False, engine=engine)
     assert not r.completed
     assert "failed at t = 0.200" in r.error and "outside its valid range" in r.error
-    lines = out.read_text().splitlines()
+    assert r.csv == tmp_path / "r.partial.csv" and not out.exists()  # only a complete run writes r.csv
+    lines = r.csv.read_text().splitlines()
     assert len(lines) == r.rows + 1 and 2000 <= r.rows < 2010
     assert all(len(line.split(",")) == len(lines[0].split(",")) for line in lines)
     p = cli("run", "kinematics", "--set", "rigid_body.J1=1e-15", "--set", "rigid_body.J2=1e-15",

@@ -23,17 +23,28 @@ def wriggle_cli(*args, **kw):
 
 @pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_interrupted_run_keeps_every_row_and_says_where(tmp_path, sig, code):
+    """The rows stream into a file of the run's own beside --out; an interrupted run leaves
+    them in r.partial.csv (never in r.csv, which only a complete run writes), every row whole,
+    and removes its temporary folders."""
     out = tmp_path / "r.csv"
-    p = wriggle_cli("run", "flight", "--stop-time", "60", "--out", str(out), "--quiet")
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    p = wriggle_cli("run", "flight", "--stop-time", "60", "--out", str(out), "--quiet",
+                    env={**os.environ, "TMPDIR": str(tmp)})
     deadline = time.time() + 60
-    while time.time() < deadline and (not out.exists() or out.stat().st_size < 200_000):
+    while time.time() < deadline and sum(f.stat().st_size for f in tmp_path.glob(".r.csv.*.tmp")) < 200_000:
         time.sleep(0.05)
+    assert any(tmp.iterdir()), "the run extracts its FMUs into a temporary folder"
     p.send_signal(sig)
     stdout, stderr = p.communicate(timeout=60)
     assert p.returncode == code, stderr
     err = stderr.strip().splitlines()
     assert len(err) == 1 and f"interrupted by {sig.name} at t = " in err[0] and "Traceback" not in stderr
-    lines = out.read_text().splitlines()
+    partial = tmp_path / "r.partial.csv"
+    assert not out.exists() and str(partial) in err[0]
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["r.partial.csv", "tmp"]
+    assert list(tmp.iterdir()) == []  # the temporary folders are gone
+    lines = partial.read_text().splitlines()
     width = len(lines[0].split(","))
     assert all(len(line.split(",")) == width for line in lines[1:])  # no row cut in half
     t = np.array([float(line.split(",", 1)[0]) for line in lines[1:]])

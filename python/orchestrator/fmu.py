@@ -8,12 +8,10 @@ FMU's own message, prefixed by the instance name.
 from __future__ import annotations
 
 import itertools
-import shutil
-import tempfile
 from ctypes import byref
 from pathlib import Path
 
-from fmpy import extract, read_model_description
+from fmpy import read_model_description
 from fmpy.fmi2 import (
     FMU2Slave,
     fmi2CallbackAllocateMemoryTYPE,
@@ -22,6 +20,8 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 from fmpy import calloc, free
+
+from .files import extract, temporary_folder
 
 _STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
 
@@ -88,9 +88,8 @@ class Fmu:
         self.log: list[tuple[str, str, str]] = []  # (status, category, message)
         self._log_limit = log_limit
         self._echo = echo_log
-        self._owned = unzipdir is None
-        self._dir = extract(str(self.path), unzipdir=tempfile.mkdtemp(prefix="wriggle-fmu-")) if unzipdir is None \
-            else str(unzipdir)
+        self._owned_dir = temporary_folder("wriggle-fmu-") if unzipdir is None else None
+        self._dir = str(extract(self.path, self._owned_dir.path)) if unzipdir is None else str(unzipdir)
         self._callbacks, self._log_key = make_callbacks(self._on_log)
         self.slave = FMU2Slave(
             guid=self.md.guid,
@@ -191,8 +190,8 @@ class Fmu:
             finally:
                 self.slave = None
                 release(self._log_key)
-                if self._owned:
-                    shutil.rmtree(self._dir, ignore_errors=True)
+                if self._owned_dir is not None:
+                    self._owned_dir.cleanup()
 
     def __enter__(self):
         return self

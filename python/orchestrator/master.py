@@ -23,20 +23,19 @@ from __future__ import annotations
 
 import ctypes
 import math
-import shutil
-import tempfile
 import time as _time
 from pathlib import Path
 
 import numpy as np
-from fmpy import extract
 
+from .files import extract, temporary_folder
 from .fmu import Fmu
 
 from .results import CsvWriter, Progress, RunResult
 from .system import System, SystemError, check_times
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
+MAX_STEPS = 10**9  # communication steps per run, unless raised: a mistyped stop time fails at once
 ENGINES = ("kernel", "python")
 
 
@@ -153,7 +152,7 @@ def output_depends_on_inputs(comp, output_name):
 
 class Master:
     def __init__(self, system: System, algorithm="gauss-seidel", step=None, start_time=None, stop_time=None,
-                 variables=None, output_interval=None, record="transferred", engine="kernel"):
+                 variables=None, output_interval=None, record="transferred", engine="kernel", max_steps=MAX_STEPS):
         if algorithm not in ALGORITHMS:
             raise SystemError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
         if engine not in ENGINES:
@@ -179,7 +178,16 @@ class Master:
         self.output_interval = self.step if output_interval is None else float(output_interval)
         if not (math.isfinite(self.output_interval) and self.output_interval > 0):
             raise SystemError(f"output interval must be positive, got {output_interval}")
-        self.record_every = max(1, int(round(self.output_interval / self.step)))
+        k = self.output_interval / self.step
+        if k < 1 - 1e-9 or abs(k - round(k)) > 1e-9 * k:
+            lo, hi = max(1, math.floor(k)), max(1, math.ceil(k))
+            raise SystemError(f"output interval {self.output_interval:g} s is not a whole multiple of the step "
+                              f"{self.step:g} s ({k:.6g} steps); use {lo * self.step:g} s or {hi * self.step:g} s")
+        self.record_every = max(1, int(round(k)))
+        steps = (self.stop_time - self.start_time) / self.step
+        if steps > max_steps:
+            raise SystemError(f"t = {self.start_time:g} .. {self.stop_time:g} s at steps of {self.step:g} s is "
+                              f"{steps:.3g} steps; the limit is {max_steps:.3g} (max_steps, --max-steps raises it)")
         if record not in ("transferred", "after-exchange"):
             raise SystemError(f"record must be 'transferred' or 'after-exchange', got {record!r}")
         # "transferred": the values moved at t (the default); "after-exchange": outputs read after
@@ -212,14 +220,15 @@ class Master:
 
     # ---- set-up
     def initialize(self):
-        self._tmp = tempfile.mkdtemp(prefix="wriggle-master-")
+        self._tmp = temporary_folder("wriggle-master-")
         unzipped = {}
         try:
             for name in self.order:
                 comp = self.system.components[name]
                 key = str(comp.fmu.resolve())
                 if key not in unzipped:
-                    unzipped[key] = extract(key, unzipdir=str(Path(self._tmp) / f"{len(unzipped)}_{comp.fmu.stem}"))
+                    unzipped[key] = str(extract(key, self._tmp.path / f"{len(unzipped)}_{comp.fmu.stem}",
+                                                what=f"{name} ({comp.fmu})"))
                 inst = _Instance(comp, unzipped[key], self.start_time)
                 self.instances[name] = inst
                 inst.set_start_values(self.system.parameters.get(name, {}))
@@ -300,7 +309,7 @@ class Master:
             inst.free()
         self.instances = {}
         if self._tmp:
-            shutil.rmtree(self._tmp, ignore_errors=True)
+            self._tmp.cleanup()
             self._tmp = None
 
     # ---- the loop
@@ -383,17 +392,21 @@ class Master:
             detail = culprit.last_error() if culprit else str(exc)
             who = culprit.name if culprit else "master"
             completed, error = False, f"{who} failed at t = {t:.6g} s: {detail}"
+        except BaseException:  # SystemExit and the like: the rows so far stay, as partial
+            completed = False
+            raise
         finally:
             if nb:
                 rows += self._flush(buf, nb, i_first, writer, stats, kept, keep)
             if writer:
-                writer.close()
+                writer.close(completed)
+                csv = writer.final
             if bar:
                 bar.done()
         return self._result(csv, rows, completed, error, wall, i, kept, keep, stats)
 
     def _result(self, csv, rows, completed, error, wall, steps, kept, keep, stats):
-        result = RunResult(columns=list(self.variables), csv=Path(csv) if csv else None, rows=rows,
+        result = RunResult(columns=list(self.variables), csv=Path(csv) if csv is not None else None, rows=rows,
                            completed=completed, error=error, wall_time=_time.perf_counter() - wall, steps=steps)
         if keep and kept:
             allrows = np.vstack(kept)
@@ -425,9 +438,13 @@ class Master:
                     bar.update(i - self.i0, t0 + i * h)
         except KeyboardInterrupt:
             completed, error = False, f"interrupted at t = {t0 + i * h:.6g} s"
+        except BaseException:  # an error of the master itself: the rows so far stay, as partial
+            completed = False
+            raise
         finally:
             if writer:
-                writer.close()
+                writer.close(completed)
+                csv = writer.final
             if bar:
                 bar.done()
         return self._result(csv, rows, completed, error, wall, min(i, n), kept, keep, stats)

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .files import ResultFile
+
 
 @dataclass
 class RunResult:
@@ -30,21 +32,28 @@ class RunResult:
 
 
 class CsvWriter:
-    """time, then <instance>.<variable> columns; %.17g round-trips every double."""
+    """time, then <instance>.<variable> columns; %.17g round-trips every double. Written
+    beside ``path`` and renamed into place by ``close(completed=True)``; a run that did not
+    complete leaves its rows in <stem>.partial.csv (files.ResultFile). ``final`` is where the
+    rows are once closed."""
 
     def __init__(self, path, columns):
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.f = open(self.path, "w", newline="")
+        self.file = ResultFile(self.path)
+        self.f = self.file.f
         self.f.write(",".join(["time"] + list(columns)) + "\n")
         self.f.flush()
+
+    @property
+    def final(self):
+        return self.file.final
 
     def write(self, block):
         np.savetxt(self.f, block, fmt="%.17g", delimiter=",")
         self.f.flush()
 
-    def close(self):
-        self.f.close()
+    def close(self, completed=True):
+        return self.file.commit() if completed else self.file.abandon()
 
 
 class Progress:

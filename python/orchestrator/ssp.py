@@ -11,6 +11,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path, PurePosixPath
 
+from .files import extract, temporary_folder
 from .system import System, SystemError
 
 NS = {
@@ -38,7 +39,8 @@ def _q(prefix, tag):
 
 def load(path, workdir=None):
     """A System from an .ssd file or a zipped .ssp (its FMUs under resources/). A .ssp is
-    extracted into ``workdir`` (default: a new temporary folder, kept while the System is)."""
+    extracted (bounded: files.LIMITS) into ``workdir``, or by default into a temporary folder
+    that the System owns: it is removed with the System or at exit."""
     path = Path(path)
     if not path.exists():
         raise SystemError(f"system file not found: {path}")
@@ -46,28 +48,52 @@ def load(path, workdir=None):
         return read_ssd(path)
     if not zipfile.is_zipfile(path):
         raise SystemError(f"{path} is neither an .ssd file nor a zip archive (.ssp)")
-    out = Path(workdir or tempfile.mkdtemp(prefix="wriggle-ssp-"))
-    safe_extract(path, out)
-    ssd = out / "SystemStructure.ssd"
-    if not ssd.is_file():
-        raise SystemError(f"{path} has no SystemStructure.ssd at its root")
-    return read_ssd(ssd)
+    owned = None
+    if workdir is None:
+        owned = temporary_folder("wriggle-ssp-")
+        out = owned.path
+    else:
+        out = Path(workdir)
+    try:
+        safe_extract(path, out)
+        ssd = out / "SystemStructure.ssd"
+        if not ssd.is_file():
+            raise SystemError(f"{path} has no SystemStructure.ssd at its root")
+        system = read_ssd(ssd, archive=path)
+    except BaseException:
+        if owned is not None:
+            owned.cleanup()
+        raise
+    system.workdir = owned  # keeps the extracted FMUs while the System lives
+    return system
 
 
 def safe_extract(zip_path, dest):
-    """Extracts a zip, refusing members that would land outside ``dest``."""
-    dest = Path(dest).resolve()
-    with zipfile.ZipFile(zip_path) as z:
-        for member in z.infolist():
-            name = PurePosixPath(member.filename)
-            target = (dest / Path(*name.parts)).resolve() if name.parts else dest
-            if name.is_absolute() or ".." in name.parts or not str(target).startswith(str(dest)):
-                raise SystemError(f"{zip_path}: member {member.filename!r} would be extracted outside the target folder")
-        z.extractall(dest)
+    """Extracts a zip, refusing members that would land outside ``dest`` and archives past
+    the size and member limits (files.LIMITS)."""
+    return extract(zip_path, dest)
 
 
-def read_ssd(path):
+def _inside(folder, ref, what, where, kind):
+    """The file an SSP refers to, which must lie inside ``folder`` (the archive's root or the
+    .ssd's folder): no absolute paths, URIs or ``..`` that lead out."""
+    if not ref or "://" in ref or ref.startswith("file:"):
+        raise SystemError(f"{where}: {what} {ref!r} is not a relative path inside the {kind}")
+    p = PurePosixPath(ref.replace("\\", "/"))
+    root = Path(folder).resolve()
+    target = (root / Path(*p.parts)).resolve() if p.parts else root
+    if p.is_absolute() or (target != root and root not in target.parents):
+        raise SystemError(f"{where}: {what} {ref!r} lies outside the {kind}; a system may only refer to "
+                          f"files inside it")
+    return target
+
+
+def read_ssd(path, archive=None):
+    """A System from an .ssd; every file it refers to must lie inside its folder (inside the
+    archive, when ``archive`` names the .ssp it was extracted from)."""
     path = Path(path)
+    where = archive or path
+    kind = "archive" if archive else "folder of the .ssd"
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
@@ -93,15 +119,18 @@ def read_ssd(path):
         name, source = comp.get("name"), comp.get("source")
         if not name or not source:
             raise SystemError(f"{path}: a component lacks its name or source")
-        fmu = (path.parent / source).resolve()
+        fmu = _inside(path.parent, source, f"component {name}: source", where, kind)
         s.add(name, fmu)
         for binding in comp.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
             pset = None
             if binding.get("source"):
-                ssv = path.parent / binding.get("source")
+                ssv = _inside(path.parent, binding.get("source"), f"component {name}: parameter file", where, kind)
                 if not ssv.is_file():
-                    raise SystemError(f"{path}: parameter file {binding.get('source')} of {name} not found")
-                pset = ET.parse(ssv).getroot()
+                    raise SystemError(f"{where}: parameter file {binding.get('source')} of {name} not found")
+                try:
+                    pset = ET.parse(ssv).getroot()
+                except ET.ParseError as exc:
+                    raise SystemError(f"{where}: parameter file {binding.get('source')}: not valid XML ({exc})") from None
             else:
                 pset = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
             if pset is None:
@@ -177,23 +206,27 @@ def _ssd_tree(system, source_of):
 
 def write_ssd(system, path, fmu_dir=None):
     """Writes SystemStructure-style XML to ``path``; component sources are paths relative to
-    the .ssd (into ``fmu_dir`` if given, where the FMUs are copied)."""
+    the .ssd. FMUs already in the .ssd's folder (or below it) are referred to where they are;
+    the others are copied into ``fmu_dir`` (default: resources/ beside the .ssd), because a
+    system may only refer to files inside its folder."""
     system.check()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    folder = path.parent.resolve()
+    d = Path(fmu_dir) if fmu_dir is not None else path.parent / "resources"
 
     def source_of(comp):
-        target = comp.fmu
-        if fmu_dir is not None:
-            d = Path(fmu_dir)
+        target = comp.fmu.resolve()
+        if fmu_dir is not None or folder not in target.parents:
             d.mkdir(parents=True, exist_ok=True)
-            target = d / comp.fmu.name
-            if target.resolve() != comp.fmu.resolve():
-                shutil.copyfile(comp.fmu, target)
+            copy = d / comp.fmu.name
+            if copy.resolve() != target:
+                shutil.copyfile(comp.fmu, copy)
+            target = copy.resolve()
         try:
-            return Path(target).resolve().relative_to(path.parent.resolve()).as_posix()
+            return target.relative_to(folder).as_posix()
         except ValueError:
-            return Path(target).resolve().as_uri()
+            raise SystemError(f"{path}: fmu_dir {d} is not inside the .ssd's folder {folder}") from None
 
     _ssd_tree(system, source_of).write(path, encoding="UTF-8", xml_declaration=True)
     return path

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import csv
 import math
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from . import sweep as sw
+from .files import temporary_folder
 from .ssp import write_ssp
 from .system import shipped
 
@@ -25,8 +25,8 @@ DEG = 180.0 / math.pi
 
 
 def _bytes(system):
-    with tempfile.TemporaryDirectory() as tmp:
-        return write_ssp(system, Path(tmp) / "s.ssp").read_bytes()
+    with temporary_folder() as tmp:
+        return write_ssp(system, tmp / "s.ssp").read_bytes()
 
 
 def _plot(path, x, ys, xlabel, labels, title, twin=None):
@@ -56,12 +56,11 @@ def phase(out_dir, workers=None, progress=True):
     out_dir.mkdir(parents=True, exist_ok=True)
     d = np.linspace(0, math.pi, 13)
     # the kinematics system derives its zero-mean initial state from the phase (a derivation)
-    rows = sw.execute(sw.Sweep(_bytes(shipped("kinematics")), grids=[("controller.wriggle_phase", list(d))]),
-                      workers=workers, progress=progress)
+    rows = sw.run_to_csv(sw.Sweep(_bytes(shipped("kinematics")), grids=[("controller.wriggle_phase", list(d))]),
+                         out_dir / "phase.csv", ["controller.wriggle_phase"], workers=workers, progress=progress)
     y = np.array([r["mean_yaw_rate_deg_s"] for r in rows])
     C = float(np.sum(y * np.sin(d)) / np.sum(np.sin(d) ** 2))
     worst = float(np.max(np.abs(y - C * np.sin(d))) / abs(C))
-    sw.write_csv(rows, out_dir / "phase.csv", ["controller.wriggle_phase"])
     fine = np.linspace(0, math.pi, 181)
     import matplotlib
 
@@ -88,9 +87,8 @@ def frequency(out_dir, amplitude=10 / DEG, max_position_error=10.0, workers=None
     s.set("controller.wriggle_roll_amplitude", amplitude)
     s.set("controller.wriggle_pitch_amplitude", amplitude)
     F = [2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 14.0, 20.0]
-    rows = sw.execute(sw.Sweep(_bytes(s), grids=[("controller.wriggle_frequency", F)]), workers=workers,
-                      progress=progress)
-    sw.write_csv(rows, out_dir / "frequency.csv", ["controller.wriggle_frequency"])
+    rows = sw.run_to_csv(sw.Sweep(_bytes(s), grids=[("controller.wriggle_frequency", F)]), out_dir / "frequency.csv",
+                         ["controller.wriggle_frequency"], workers=workers, progress=progress)
     # the mean yaw rate where yaw is linear over the window; where it accelerates (no yaw damping
     # in the defaults), the rate at the window's end, flagged in the CSV by an empty mean
     yaw = np.array([r["mean_yaw_rate_deg_s"] if math.isfinite(r["mean_yaw_rate_deg_s"]) else r["yaw_rate_end_deg_s"]
@@ -111,9 +109,8 @@ def amplitude(out_dir, workers=None, progress=True):
     out_dir.mkdir(parents=True, exist_ok=True)
     amps = [a / DEG for a in (0.0, 5.0, 10.0, 15.0, 20.0)]
     keys = ["controller.wriggle_roll_amplitude", "controller.wriggle_pitch_amplitude"]
-    rows = sw.execute(sw.Sweep(_bytes(shipped("flight")), grids=[(keys[0], amps), (keys[1], amps)]),
-                      workers=workers, progress=progress)
-    sw.write_csv(rows, out_dir / "amplitude.csv", keys)
+    rows = sw.run_to_csv(sw.Sweep(_bytes(shipped("flight")), grids=[(keys[0], amps), (keys[1], amps)]),
+                         out_dir / "amplitude.csv", keys, workers=workers, progress=progress)
     sw.plot(rows, keys, out_dir / "amplitude.png")
     return {"runs": len(rows), "failed": sum(r["status"] != "ok" for r in rows)}
 

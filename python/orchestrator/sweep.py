@@ -10,18 +10,17 @@ same bytes, so the per-run numbers are identical whichever ran them.
 from __future__ import annotations
 
 import csv
-import hashlib
 import itertools
 import math
 import os
 import sys
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from .files import ResultFile, partial_path, temporary_folder
 from .system import SystemError
 
 DEG = 180.0 / math.pi
@@ -80,37 +79,46 @@ class Sweep:
 
 # ---------------------------------------------------------------- one run (on any worker)
 
-_CACHE = {}  # digest -> path of the extracted system on this worker
+def _worker_init():
+    """Pool workers: SIGINT (a Ctrl-C reaching the whole process group) is left to the main
+    process, which stops the sweep; SIGTERM stops the run in hand at its next block of steps
+    (the master's StopRequest), so its temporary folders are removed before the worker exits."""
+    import signal
+
+    from .master import StopRequest
+
+    StopRequest.clear()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, lambda signum, frame: StopRequest.request("interrupted by SIGTERM"))
 
 
-def _system_from_bytes(data):
-    """A fresh System from the SSP bytes; extracted once per worker process."""
-    from .ssp import read_ssd, safe_extract
-
-    digest = hashlib.sha256(data).hexdigest()[:16]
-    ssd = _CACHE.get(digest)
-    if ssd is None:
-        folder = Path(tempfile.mkdtemp(prefix=f"wriggle-sweep-{digest}-"))
-        (folder / "system.ssp").write_bytes(data)
-        safe_extract(folder / "system.ssp", folder / "x")
-        ssd = _CACHE[digest] = folder / "x" / "SystemStructure.ssd"
-    return read_ssd(ssd)
+def _interrupted_row():
+    return {"status": "interrupted", "error": "", **{k: math.nan for k in SUMMARY}}
 
 
 def run_point(data, params, fixed, stop_time, step):
-    """One co-simulation; a summary row. Never raises: a failure is a row with its error."""
+    """One co-simulation; a summary row. Never raises: a failure is a row with its error; a run
+    stopped by a signal is a row of status "interrupted", which a sweep does not record. The
+    system is extracted into a temporary folder of this run's own, removed when it ends."""
+    from .master import StopRequest, run
+    from .ssp import load
+
+    if StopRequest.reason:
+        return _interrupted_row()
     row = {"status": "ok", "error": ""}
     try:
-        from .master import run
-
-        system = _system_from_bytes(data)
-        for key, value in {**fixed, **params}.items():
-            system.set(key, value)
-        variables = [v for v in ("rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_x",
-                                 "rigid_body.pos_y", "rigid_body.pos_z") if v.partition(".")[0] in system.components]
-        r = run(system, stop_time=stop_time, step=step, variables=variables, output_interval=1e-3, keep=False,
-                progress=False)
+        with temporary_folder("wriggle-sweep-") as folder:
+            (folder / "system.ssp").write_bytes(data)
+            system = load(folder / "system.ssp", workdir=folder / "x")
+            for key, value in {**fixed, **params}.items():
+                system.set(key, value)
+            variables = [v for v in ("rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_x",
+                                     "rigid_body.pos_y", "rigid_body.pos_z") if v.partition(".")[0] in system.components]
+            r = run(system, stop_time=stop_time, step=step, variables=variables, output_interval=1e-3, keep=False,
+                    progress=False)
         if not r.completed:  # a run that stopped has no summary to report: its numbers would be partial
+            if StopRequest.reason:
+                return _interrupted_row()
             row["status"], row["error"] = "failed", r.error
             return {**row, **{k: math.nan for k in SUMMARY}}
         s = r.summary  # the master's (wriggle.orchestrator.analysis): the same numbers as wriggle run
@@ -130,27 +138,84 @@ def run_point(data, params, fixed, stop_time, step):
 
 # ---------------------------------------------------------------- engines
 
-def execute(sweep, engine="pool", workers=None, dask=None, progress=True):
-    """Runs every point; returns the rows (dicts: the point's parameters, then the summary)."""
+class Interrupted(KeyboardInterrupt):
+    """A sweep stopped by a signal (StopRequest) or a KeyboardInterrupt: the workers are
+    stopped; ``finished`` runs were recorded before it."""
+
+    def __init__(self, reason, finished, total):
+        super().__init__(reason)
+        self.reason, self.finished, self.total = reason, finished, total
+
+
+DASK_CONNECT_TIMEOUT = 5.0  # s: an unreachable scheduler fails within this, naming its address
+
+
+def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row=None, skip=()):
+    """Runs every point (except the indices in ``skip``) and returns the rows in the points'
+    order (dicts: the point's parameters, then the summary; None for a skipped point).
+    ``on_row(k, row)`` is called as each run finishes, in completion order. A stop request
+    (master.StopRequest, set by the command line's SIGINT/SIGTERM handler) or a
+    KeyboardInterrupt stops the workers and raises Interrupted; no worker is left running."""
+    from .master import StopRequest
+
     points = sweep.points()
+    todo = [k for k in range(len(points)) if k not in set(skip)]
     args = (sweep.fixed, sweep.stop_time, sweep.step)
-    bar = _Bar(len(points), progress)
+    bar = _Bar(len(todo), progress)
     rows = [None] * len(points)
+    finished = 0
+
+    def record(k, r):
+        nonlocal finished
+        if r["status"] == "interrupted":
+            return
+        rows[k] = {**points[k], **r}
+        finished += 1
+        if on_row is not None:
+            on_row(k, rows[k])
+        bar.tick()
+
+    def stopped(reason=None):
+        bar.done()
+        return Interrupted(reason or StopRequest.reason or "interrupted", finished, len(todo))
+
     if engine == "serial":
-        for k, p in enumerate(points):
-            rows[k] = run_point(sweep.system_bytes, p, *args)
-            bar.tick()
+        try:
+            for k in todo:
+                if StopRequest.reason:
+                    raise stopped()
+                record(k, run_point(sweep.system_bytes, points[k], *args))
+            if StopRequest.reason and finished < len(todo):
+                raise stopped()
+        except Interrupted:
+            raise
+        except KeyboardInterrupt:
+            raise stopped("interrupted") from None
     elif engine == "pool":
-        from concurrent.futures import ProcessPoolExecutor, as_completed
+        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
         n = workers or os.cpu_count() or 1
-        with ProcessPoolExecutor(max_workers=n) as ex:
-            futures = {ex.submit(run_point, sweep.system_bytes, p, *args): k for k, p in enumerate(points)}
-            for f in as_completed(futures):
-                rows[futures[f]] = f.result()
-                bar.tick()
+        ex = ProcessPoolExecutor(max_workers=n, initializer=_worker_init)
+        pending = {}
+        try:
+            pending = {ex.submit(run_point, sweep.system_bytes, points[k], *args): k for k in todo}
+            while pending:
+                done, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+                for f in done:
+                    record(pending.pop(f), f.result())
+                if StopRequest.reason and pending:
+                    raise stopped()
+        except BaseException as exc:
+            _stop_pool(ex, pending)
+            if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, Interrupted):
+                raise stopped("interrupted") from None
+            raise
+        ex.shutdown(wait=True)
     elif engine == "dask":
-        from distributed import Client, LocalCluster, as_completed
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise SystemError("the dask engine needs the distributed package: pip install 'dask[distributed]'") from None
 
         cluster = None
         if dask in (None, "local"):
@@ -158,14 +223,27 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True):
                                    processes=True, dashboard_address=None)
             client = Client(cluster)
         else:
-            client = Client(dask)
+            try:
+                client = Client(dask, timeout=DASK_CONNECT_TIMEOUT)
+            except (OSError, TimeoutError, ValueError) as exc:
+                raise SystemError(f"--dask {dask}: no Dask scheduler answered within {DASK_CONNECT_TIMEOUT:g} s "
+                                  f"({type(exc).__name__}); is the address right and the scheduler running?") from None
+        pending = {}
         try:
             data = client.scatter(sweep.system_bytes, broadcast=True)  # the FMUs travel once per worker
-            futures = [client.submit(run_point, data, p, *args, pure=False) for p in points]
-            index = {f.key: k for k, f in enumerate(futures)}
-            for f in as_completed(futures):
-                rows[index[f.key]] = f.result()
-                bar.tick()
+            pending = {client.submit(run_point, data, points[k], *args, pure=False): k for k in todo}
+            while pending:
+                for f in [f for f in pending if f.done()]:
+                    record(pending.pop(f), f.result())
+                if StopRequest.reason and pending:
+                    raise stopped()
+                if pending:
+                    time.sleep(0.05)
+        except KeyboardInterrupt as exc:
+            client.cancel(list(pending))
+            if not isinstance(exc, Interrupted):
+                raise stopped("interrupted") from None
+            raise
         finally:
             client.close()
             if cluster is not None:
@@ -173,20 +251,160 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True):
     else:
         raise SystemError(f"unknown sweep engine {engine!r}; choose serial, pool or dask")
     bar.done()
-    return [{**p, **r} for p, r in zip(points, rows)]
+    return rows
+
+
+def _stop_pool(ex, pending, grace=10.0):
+    """Stops a process pool now: pending runs cancelled, running ones asked to stop (SIGTERM:
+    each stops at its next block of steps and removes its files), any still alive after
+    ``grace`` seconds killed. Returns when no worker process is left."""
+    import signal
+
+    for f in pending:
+        f.cancel()
+    procs = list((getattr(ex, "_processes", None) or {}).values())
+    for p in procs:
+        try:
+            os.kill(p.pid, signal.SIGTERM)
+        except (ProcessLookupError, TypeError):
+            pass
+    ex.shutdown(wait=False, cancel_futures=True)
+    deadline = time.monotonic() + grace
+    for p in procs:
+        p.join(max(0.0, deadline - time.monotonic()))
+        if p.is_alive():
+            p.kill()
+            p.join(1.0)
+
+
+# ---------------------------------------------------------------- the summary CSV
+
+def columns_of(keys):
+    return ["run"] + list(keys) + list(SUMMARY) + ["status", "error"]
+
+
+def _line(k, r, columns):
+    return [k] + [repr(float(r[c])) if isinstance(r.get(c), (float, int, np.floating, np.integer))
+                  and not isinstance(r.get(c), bool) else r.get(c, "") for c in columns[1:]]
 
 
 def write_csv(rows, path, keys):
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    columns = ["run"] + keys + list(SUMMARY) + ["status", "error"]
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f)
+    """The summary CSV of finished rows (in the points' order), written atomically."""
+    columns = columns_of(keys)
+    with ResultFile(path) as out:
+        w = csv.writer(out.f)
         w.writerow(columns)
         for k, r in enumerate(rows):
-            w.writerow([k] + [repr(float(r[c])) if isinstance(r.get(c), (float, np.floating)) else r.get(c, "")
-                              for c in columns[1:]])
-    return path
+            if r is not None:
+                w.writerow(_line(k, r, columns))
+    return Path(path)
+
+
+def _parse_row(rec, keys):
+    row = {}
+    for c, v in rec.items():
+        if c in ("status", "error"):
+            row[c] = v
+        elif c != "run":
+            row[c] = float(v) if v != "" else math.nan
+    return row
+
+
+class SweepCsv:
+    """The summary CSV of a sweep as it runs: one row per finished run, flushed, in
+    <stem>.partial.csv beside ``out`` (locked, so a second sweep to the same file is refused
+    while this one runs); ``finish()`` writes ``out`` in the points' order and removes the
+    partial file; after an interrupt the partial file stays. ``resume``: the rows already in
+    the partial file (or in ``out``) are kept and their points are not run again."""
+
+    def __init__(self, out, keys, points, resume=False):
+        import fcntl
+
+        self.out, self.partial = Path(out), partial_path(out)
+        self.keys, self.columns = list(keys), columns_of(keys)
+        self.out.parent.mkdir(parents=True, exist_ok=True)
+        fd = os.open(self.partial, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            raise SystemError(f"another sweep is writing {self.out} (its rows go to {self.partial}); wait for it "
+                              f"to finish or choose another --out") from None
+        self.f = os.fdopen(fd, "r+", newline="")
+        self.done = {}
+        if resume:
+            self.done = self._read(points)
+        self.f.seek(0)
+        self.f.truncate()
+        self._w = csv.writer(self.f)
+        self._w.writerow(self.columns)
+        for k in sorted(self.done):
+            self._w.writerow(_line(k, self.done[k], self.columns))
+        self.f.flush()
+
+    def _read(self, points):
+        text = self.f.read()
+        source = self.partial
+        if not text.strip() and self.out.is_file():
+            text, source = self.out.read_text(), self.out
+        if not text.strip():
+            return {}
+        if not text.endswith("\n"):  # a line cut by a kill: dropped, its point runs again
+            text = text[:text.rfind("\n") + 1]
+        lines = list(csv.reader(text.splitlines()))
+        if not lines or lines[0] != self.columns:
+            raise SystemError(f"--resume: {source} has the columns {','.join(lines[0]) if lines else '(none)'}; this "
+                              f"sweep writes {','.join(self.columns)}: not the same sweep")
+        done = {}
+        for rec in lines[1:]:
+            if len(rec) != len(self.columns):
+                continue
+            d = dict(zip(self.columns, rec))
+            try:
+                k = int(d["run"])
+                row = _parse_row(d, self.keys)
+            except ValueError:
+                raise SystemError(f"--resume: {source}: row {rec[:2]} is not a sweep row") from None
+            if not 0 <= k < len(points) or any(row[key] != float(points[k][key]) for key in self.keys):
+                raise SystemError(f"--resume: {source}: run {k} has other parameter values than this sweep's point "
+                                  f"{k}: not the same sweep (the same --grid and --seeds as the first run?)")
+            done[k] = {**points[k], **row}
+        return done
+
+    def write(self, k, row):
+        self._w.writerow(_line(k, row, self.columns))
+        self.f.flush()
+
+    def finish(self, rows):
+        final = write_csv(rows, self.out, self.keys)
+        self.f.close()
+        self.partial.unlink(missing_ok=True)
+        return final
+
+    def close(self):
+        if not self.f.closed:
+            self.f.close()
+
+
+def run_to_csv(sweep, out, keys, resume=False, **kw):
+    """execute() with the summary streamed to ``out`` (SweepCsv). Returns the rows of every
+    point (the resumed ones included); on Interrupted the finished rows are in the partial
+    file, whose path the exception carries as ``.partial``."""
+    points = sweep.points()
+    sink = SweepCsv(out, keys, points, resume=resume)
+    try:
+        rows = execute(sweep, on_row=sink.write, skip=set(sink.done), **kw)
+    except Interrupted as exc:
+        sink.close()
+        exc.partial, exc.resumed = sink.partial, len(sink.done)
+        raise
+    except BaseException:
+        sink.close()
+        raise
+    for k, r in sink.done.items():
+        rows[k] = r
+    sink.finish(rows)
+    return rows
 
 
 def plot(rows, keys, path, quantity="mean_yaw_rate_deg_s"):

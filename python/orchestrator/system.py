@@ -77,6 +77,7 @@ class System:
     description: str = ""
     derived: list = field(default_factory=list)       # names of DERIVATIONS that apply to this system
     pinned: set = field(default_factory=set)          # derived targets the user set explicitly
+    workdir: object = field(default=None, repr=False, compare=False)  # a loaded .ssp's extracted files
 
     # ---- building
     def add(self, name, fmu):

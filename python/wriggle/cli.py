@@ -25,6 +25,10 @@ from .orchestrator.system import SHIPPED, SystemError, shipped
 DEG = 180 / math.pi
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, outside the commands that turn it into a stop request."""
+
+
 # ---------------------------------------------------------------- systems: run, info, validate, plot, export,
 # crosscheck, sweep, study
 
@@ -35,8 +39,23 @@ def resolve(spec):
         return shipped(spec)
     p = Path(spec)
     if p.suffix.lower() in (".ssd", ".ssp") or p.exists():
-        return load(p)
+        system = load(p)
+        system.source_file = p
+        return system
     raise SystemError(f"{spec!r} is neither a shipped system ({', '.join(SHIPPED)}) nor an .ssd/.ssp file")
+
+
+def inputs_of(system):
+    """The files a command reads for this system: its .ssd/.ssp and its FMUs."""
+    return [getattr(system, "source_file", None)] + [c.fmu for c in system.components.values()]
+
+
+def default_out(pattern, system):
+    """A default output path from the system's name, sanitized: a name inside a file never
+    decides where anything is written (results/<name>.csv at most)."""
+    from .orchestrator.files import default_name
+
+    return Path("results") / pattern.format(default_name(system.name))
 
 
 def _apply_options(system, args):
@@ -72,10 +91,12 @@ def _variables(args):
     return [v.strip() for v in args.variables.split(",") if v.strip()]
 
 
-def cmd_run(args):
+def _stop_on_signals():
+    """SIGINT and SIGTERM become a stop request that the master (and a sweep) honours at its
+    next block of steps: the rows so far are kept and the exit code says which signal."""
     import signal
 
-    from .orchestrator.master import StopRequest, run
+    from .orchestrator.master import StopRequest
 
     def stop(signum, frame):
         StopRequest.request(f"interrupted by {signal.Signals(signum).name}")
@@ -84,22 +105,32 @@ def cmd_run(args):
     signal.signal(signal.SIGINT, stop)
     signal.signal(signal.SIGTERM, stop)
 
+
+def _exit_code(reason):
+    return 143 if "SIGTERM" in (reason or "") else 130
+
+
+def cmd_run(args):
+    from .orchestrator.files import check_output
+    from .orchestrator.master import run
+
+    _stop_on_signals()
     system = _apply_options(resolve(args.system), args)
-    out = Path(args.out or f"results/{system.name}.csv")
+    out = Path(args.out) if args.out else default_out("{}.csv", system)
+    check_output(out, inputs_of(system))
     kw = dict(step=args.step, stop_time=args.stop_time, start_time=args.start_time, output_interval=args.output_interval,
-              variables=_variables(args), algorithm=args.algorithm, engine=args.engine)
+              variables=_variables(args), algorithm=args.algorithm, engine=args.engine, max_steps=args.max_steps)
     res = run(system, csv=out, keep=False, progress=None if not args.quiet else False, **kw)
     print(f"{system.name}: {res.steps} steps of {args.step or system.step:g} s in {res.wall_time:.2f} s, "
-          f"{res.rows} rows -> {out}")
+          f"{res.rows} rows -> {res.csv}")
     from .orchestrator.analysis import describe
 
     for line in describe(res.summary):
         print(f"  {line}")
     if not res.completed:
-        print(f"wriggle: error: run stopped: {res.error}; {res.rows} rows up to there are in {out}", file=sys.stderr)
-        if res.error.startswith("interrupted by SIGTERM"):
-            return 143
-        return 130 if res.error.startswith("interrupted") else 1
+        print(f"wriggle: error: run stopped: {res.error}; the {res.rows} rows up to there are in {res.csv}",
+              file=sys.stderr)
+        return _exit_code(res.error) if res.error.startswith("interrupted") else 1
     return 0
 
 
@@ -265,39 +296,62 @@ def cmd_crosscheck(args):
     return 0 if not refused and not bad else 1
 
 
+MAX_RUNS = 100_000  # runs per sweep unless --max-runs says more
+
+
 def cmd_sweep(args):
     from .orchestrator import sweep as sw
+    from .orchestrator.files import check_output, temporary_folder
     from .orchestrator.ssp import write_ssp
 
+    if args.seeds is not None and args.seeds < 1:
+        raise SystemError(f"--seeds {args.seeds}: give at least 1 seed (leave it out for no seed axis)")
     system = _apply_options(resolve(args.system), args)
     system.check()
     grids = [sw.parse_grid(g) for g in args.grid or []]
+    seen = set()
     for key, values in grids:
-        inst, _, var = key.partition(".")
+        if key in seen:
+            raise SystemError(f"--grid {key} is given twice; give each swept variable once, with all its values")
+        seen.add(key)
         system.set(key, values[0])  # checks the name and the type now, not on the workers
     if args.seeds and "rigid_body" not in system.components:
         raise SystemError("--seeds needs a rigid_body component (its disturbance_seed)")
-    import tempfile
-
-    with tempfile.TemporaryDirectory() as tmp:
-        data = write_ssp(system, Path(tmp) / "system.ssp").read_bytes()
-    sweep = sw.Sweep(data, grids=grids, seeds=args.seeds, stop_time=args.stop_time, step=args.step)
-    npoints = len(sweep.points())
+    if args.seeds and sw.SEED_PARAMETER in seen:
+        raise SystemError(f"--seeds and --grid {sw.SEED_PARAMETER} both set the seed; use one of them")
+    npoints = math.prod(len(v) for _, v in grids) * (args.seeds or 1)
+    if npoints > args.max_runs:
+        raise SystemError(f"the grid has {npoints} runs, more than {args.max_runs}; --max-runs {npoints} "
+                          f"runs it anyway")
+    out = Path(args.out) if args.out else default_out("sweep_{}.csv", system)
+    check_output(out, inputs_of(system))
+    with temporary_folder() as tmp:
+        data = write_ssp(system, tmp / "system.ssp").read_bytes()
+    sweep = sw.Sweep(data, grids=grids, seeds=args.seeds or 0, stop_time=args.stop_time, step=args.step)
     engine = "dask" if args.dask else ("serial" if args.workers == 1 else "pool")
-    print(f"sweep of {system.name}: {npoints} runs on {engine}"
-          + (f" ({args.dask})" if args.dask else f" ({args.workers or 'all'} workers)"))
-    import time
-
-    t0 = time.perf_counter()
-    rows = sw.execute(sweep, engine=engine, workers=args.workers, dask=args.dask, progress=not args.quiet)
     keys = [k for k, _ in grids] + ([sw.SEED_PARAMETER] if args.seeds else [])
-    out = Path(args.out or f"results/sweep_{system.name}.csv")
-    sw.write_csv(rows, out, keys)
+    print(f"sweep of {system.name}: {npoints} runs on {engine}"
+          + (f" ({args.dask})" if args.dask else f" ({args.workers or 'all'} workers)"), flush=True)
+    _stop_on_signals()
+    t0 = time.perf_counter()
+    try:
+        rows = sw.run_to_csv(sweep, out, keys, resume=args.resume, engine=engine, workers=args.workers,
+                             dask=args.dask, progress=not args.quiet)
+    except sw.Interrupted as exc:
+        left = exc.total - exc.finished
+        print(f"wriggle: sweep {exc.reason}: {exc.finished} of {exc.total} runs finished"
+              + (f" (and {exc.resumed} from before)" if exc.resumed else "")
+              + f"; their rows are in {exc.partial}; the same command with --resume runs the other {left}",
+              file=sys.stderr)
+        return _exit_code(exc.reason)
     sw.plot(rows, keys, out.with_suffix(".png"))
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{npoints} runs in {time.perf_counter() - t0:.1f} s, {len(failed)} failed -> {out}, {out.with_suffix('.png')}")
     for r in failed[:5]:
         print(f"  failed: {', '.join(f'{k}={r[k]:g}' for k in keys)}: {r['error']}", file=sys.stderr)
+    if failed and len(failed) == len(rows):
+        print(f"wriggle: error: every run of the sweep failed; the first: {failed[0]['error']}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -305,7 +359,8 @@ def cmd_study(args):
     from .orchestrator import studies
 
     out = Path(args.out or f"results/study_{args.name}")
-    print(f"study {args.name} -> {out}")
+    print(f"study {args.name} -> {out}", flush=True)
+    _stop_on_signals()
     if args.name == "frequency":
         res = studies.frequency(out, amplitude=args.amplitude / DEG, max_position_error=args.max_position_error,
                                 workers=args.workers, progress=not args.quiet)
@@ -331,11 +386,36 @@ def cmd_study(args):
     return 0
 
 
+def extraction_options(p):
+    from .orchestrator.files import LIMITS
+
+    p.add_argument("--max-extract-size", metavar="SIZE",
+                   help=f"largest uncompressed size of an .ssp or .fmu to extract, in bytes or with a unit "
+                        f"(500MB, 4GiB; default {LIMITS.extract_bytes >> 30} GiB)")
+    p.add_argument("--max-extract-members", type=int, metavar="N",
+                   help=f"most members of an .ssp or .fmu to extract (default {LIMITS.members})")
+
+
+def apply_limits(args):
+    from .orchestrator.files import LIMITS, parse_size
+
+    if getattr(args, "max_extract_size", None):
+        try:
+            LIMITS.extract_bytes = parse_size(args.max_extract_size)
+        except ValueError as exc:
+            raise SystemError(f"--max-extract-size: {exc}") from None
+    if getattr(args, "max_extract_members", None) is not None:
+        if args.max_extract_members < 1:
+            raise SystemError(f"--max-extract-members {args.max_extract_members}: must be at least 1")
+        LIMITS.members = args.max_extract_members
+
+
 def add_commands(sub):
     def system_options(p, swap=True):
         if swap:
             p.add_argument("--swap", action="append", metavar="INSTANCE=FMU", help="replace a component's FMU")
         p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help="set a parameter or start value")
+        extraction_options(p)
 
     p = sub.add_parser("run", help="run a system (shipped name or .ssd/.ssp), results to CSV")
     p.add_argument("system")
@@ -349,7 +429,10 @@ def add_commands(sub):
     p.add_argument("--engine", choices=["kernel", "python"], default="kernel",
                    help="kernel: the step loop in C++ over the FMUs' function pointers (default); python: the same "
                         "loop in Python, the reference")
-    p.add_argument("--out", help="results CSV (default: results/<system>.csv)")
+    p.add_argument("--max-steps", type=float, default=1e9,
+                   help="refuse a run of more communication steps than this (default %(default)g)")
+    p.add_argument("--out", help="results CSV (default: results/<system>.csv, from the system's name made safe; "
+                                 "written beside it and renamed when complete, <stem>.partial.csv if the run stops)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_run)
 
@@ -360,6 +443,7 @@ def add_commands(sub):
 
     p = sub.add_parser("validate", help="fmpy validation of every FMU of a system (or of FMU files)")
     p.add_argument("target", nargs="*", help="systems or .fmu files (default: every shipped FMU)")
+    extraction_options(p)
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("plot", help="PNG of a results CSV")
@@ -379,12 +463,17 @@ def add_commands(sub):
     system_options(p)
     p.add_argument("--grid", action="append", metavar="INSTANCE.VAR=V1,V2|START:STOP:COUNT",
                    help="a swept axis (repeat for a Cartesian product)")
-    p.add_argument("--seeds", type=int, default=0, help="random seeds of the disturbance torque per point")
+    p.add_argument("--seeds", type=int, help="random seeds 1..N of the disturbance torque per point (N >= 1)")
     p.add_argument("--stop-time", type=float, help="s (default: the system's)")
     p.add_argument("--step", type=float, help="communication step (default: the system's)")
     p.add_argument("--workers", type=int, help="processes (default: all cores; 1: serial)")
     p.add_argument("--dask", metavar="SCHEDULER", help="run on a Dask cluster at SCHEDULER, or 'local' for a LocalCluster")
-    p.add_argument("--out", help="summary CSV (default: results/sweep_<system>.csv)")
+    p.add_argument("--out", help="summary CSV (default: results/sweep_<system>.csv); rows stream to "
+                                 "<stem>.partial.csv as runs finish")
+    p.add_argument("--resume", action="store_true",
+                   help="keep the rows already in the partial (or finished) CSV and run only the other points")
+    p.add_argument("--max-runs", type=int, default=MAX_RUNS,
+                   help="refuse a grid of more runs than this (default %(default)s)")
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_sweep)
 
@@ -612,11 +701,26 @@ def main(argv=None):
     add_commands(sub)
 
     args = parser.parse_args(argv)
+    import signal
+
+    def terminated(signum, frame):  # a normal exit, so that temporary folders are removed
+        raise Terminated("interrupted by SIGTERM")
+
+    signal.signal(signal.SIGTERM, terminated)
     try:
+        apply_limits(args)
         return args.func(args)
-    except KeyboardInterrupt:
-        print("wriggle: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        reason = getattr(exc, "reason", None) or (str(exc) if isinstance(exc, Terminated) else "interrupted")
+        partial = getattr(exc, "partial", None)
+        print(f"wriggle: {reason}" + (f"; the finished runs' rows are in {partial}" if partial else ""),
+              file=sys.stderr)
+        return _exit_code(reason)
+    except BrokenPipeError:  # wriggle ... | head: the reader has gone; nothing to say
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except SystemExit:
         raise
     except Exception as exc:  # one line for the user, the traceback only with --debug

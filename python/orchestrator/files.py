@@ -1,0 +1,225 @@
+"""What the orchestrator reads and writes, and the limits it holds files to.
+
+- ``extract``: unpacks a zip (an .ssp, an .fmu) into a folder, refusing members that would land
+  outside it, and bounded: at most ``LIMITS.extract_bytes`` uncompressed bytes and
+  ``LIMITS.members`` members, counted while inflating (a header may lie about its sizes).
+- ``temporary_folder``: a folder under the system's temporary directory that is removed when
+  its owner is done with it, when the process exits (also after SIGINT or SIGTERM, which the
+  command line turns into a normal exit) and on error.
+- ``ResultFile``: a results file written beside its final name and renamed into place when
+  complete; on a failure or an interrupt the rows so far stay, in ``<stem>.partial<suffix>``.
+  Two runs writing the same path therefore never leave a file with rows of both.
+- ``default_name``: a file name from a system's name (which comes from a file, so it must not
+  decide where anything is written).
+- ``check_output``: an output path must not be one of the run's inputs.
+"""
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import stat
+import tempfile
+import weakref
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path, PurePosixPath
+
+from .system import SystemError
+
+
+class FileLimitError(SystemError):
+    """A file breaks one of the limits (too large, too many members, a path escaping)."""
+
+
+@dataclass
+class Limits:
+    extract_bytes: int = 2 << 30   # uncompressed bytes per archive (2 GiB)
+    members: int = 10000           # members per archive
+
+
+LIMITS = Limits()
+
+_SIZE = re.compile(r"^\s*([0-9]*\.?[0-9]+(?:[eE][+-]?[0-9]+)?)\s*([kKMGT]i?B?|B)?\s*$")
+_UNITS = {"": 1, "B": 1, "k": 1e3, "K": 1e3, "M": 1e6, "G": 1e9, "T": 1e12,
+          "Ki": 1 << 10, "Mi": 1 << 20, "Gi": 1 << 30, "Ti": 1 << 40}
+
+
+def parse_size(text):
+    """'500MB', '2GiB', '1e9' -> bytes (int)."""
+    m = _SIZE.match(str(text))
+    if not m:
+        raise ValueError(f"{text!r} is not a size (bytes, or with a unit: 500MB, 2GiB)")
+    unit = (m.group(2) or "").rstrip("B")
+    return int(float(m.group(1)) * _UNITS[unit])
+
+
+def _human(n):
+    for unit, f in (("GiB", 1 << 30), ("MiB", 1 << 20), ("KiB", 1 << 10)):
+        if n >= f:
+            return f"{n / f:.3g} {unit}"
+    return f"{n} bytes"
+
+
+# ---------------------------------------------------------------- extraction
+
+def extract(zip_path, dest, what=None):
+    """Extracts ``zip_path`` into ``dest`` (created), bounded by LIMITS; raises FileLimitError
+    naming the file and the limit (and removes what it had written) when one is exceeded.
+    ``what`` names the archive in messages (default: its path)."""
+    what = what or str(zip_path)
+    dest = Path(dest)
+    dest.mkdir(parents=True, exist_ok=True)
+    root = dest.resolve()
+    try:
+        z = zipfile.ZipFile(zip_path)
+    except (zipfile.BadZipFile, OSError) as exc:
+        raise FileLimitError(f"{what}: not a readable zip archive ({exc})") from None
+    with z:
+        members = z.infolist()
+        if len(members) > LIMITS.members:
+            raise FileLimitError(f"{what} has {len(members)} members; the limit is {LIMITS.members} "
+                                 f"(--max-extract-members raises it)")
+        declared = sum(m.file_size for m in members)
+        if declared > LIMITS.extract_bytes:
+            raise FileLimitError(f"{what} would inflate to {_human(declared)}; the limit is "
+                                 f"{_human(LIMITS.extract_bytes)} (--max-extract-size raises it)")
+        targets = []
+        for m in members:
+            name = PurePosixPath(m.filename.replace("\\", "/"))
+            if name.is_absolute() or ".." in name.parts or re.match(r"^[A-Za-z]:", m.filename):
+                raise FileLimitError(f"{what}: member {m.filename!r} would be extracted outside the target folder")
+            target = (root / Path(*name.parts)).resolve() if name.parts else root
+            if target != root and root not in target.parents:
+                raise FileLimitError(f"{what}: member {m.filename!r} would be extracted outside the target folder")
+            if stat.S_ISLNK(m.external_attr >> 16):
+                raise FileLimitError(f"{what}: member {m.filename!r} is a symbolic link; links are not extracted")
+            targets.append((m, target))
+        total = 0
+        try:
+            for m, target in targets:
+                if m.is_dir():
+                    target.mkdir(parents=True, exist_ok=True)
+                    continue
+                target.parent.mkdir(parents=True, exist_ok=True)
+                with z.open(m) as src, open(target, "wb") as out:
+                    while True:
+                        chunk = src.read(1 << 20)
+                        if not chunk:
+                            break
+                        total += len(chunk)
+                        if total > LIMITS.extract_bytes:  # the header lied about the size
+                            raise FileLimitError(f"{what} inflates past {_human(LIMITS.extract_bytes)}, the limit "
+                                                 f"(--max-extract-size raises it)")
+                        out.write(chunk)
+        except FileLimitError:
+            shutil.rmtree(dest, ignore_errors=True)
+            raise
+        except (zipfile.BadZipFile, OSError, EOFError, RuntimeError) as exc:  # CRC errors, encrypted members
+            shutil.rmtree(dest, ignore_errors=True)
+            raise FileLimitError(f"{what}: cannot be extracted ({exc})") from None
+    return dest
+
+
+# ---------------------------------------------------------------- temporary folders
+
+class temporary_folder:
+    """A temporary folder (``.path``), removed by ``cleanup()``, by leaving a ``with`` block,
+    when the object is garbage collected, or at interpreter exit, whichever comes first."""
+
+    def __init__(self, prefix="wriggle-"):
+        self.path = Path(tempfile.mkdtemp(prefix=prefix))
+        self._finalizer = weakref.finalize(self, shutil.rmtree, str(self.path), True)
+
+    def cleanup(self):
+        self._finalizer()
+
+    def __enter__(self):
+        return self.path
+
+    def __exit__(self, *exc):
+        self.cleanup()
+
+    def __fspath__(self):
+        return str(self.path)
+
+
+# ---------------------------------------------------------------- outputs
+
+def partial_path(path):
+    """Where a results file's rows go when its run did not finish: <stem>.partial<suffix>."""
+    path = Path(path)
+    return path.with_name(f"{path.stem}.partial{path.suffix}")
+
+
+class ResultFile:
+    """A results file opened for writing (text): ``.f`` is the stream. It is written to a file
+    of this process's own beside the target; ``commit()`` renames it into place, ``abandon()``
+    keeps it as the partial file (see partial_path). Returns the final path."""
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.{id(self):x}.tmp")
+        self.f = open(self.tmp, "w", newline="")
+        self.final = None
+
+    def commit(self):
+        if self.final is None:
+            self.f.close()
+            os.replace(self.tmp, self.path)
+            stale = partial_path(self.path)
+            if stale.exists():  # the rows of an earlier unfinished run, now superseded
+                stale.unlink()
+            self.final = self.path
+        return self.final
+
+    def abandon(self):
+        if self.final is None:
+            self.f.close()
+            self.final = partial_path(self.path)
+            os.replace(self.tmp, self.final)
+        return self.final
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, exc_type, *rest):
+        if exc_type is None:
+            self.commit()
+        else:
+            self.abandon()
+
+
+def write_text(path, text):
+    """Writes a whole text file atomically (beside it, then renamed)."""
+    with ResultFile(path) as r:
+        r.f.write(text)
+    return Path(path)
+
+
+_UNSAFE = re.compile(r"[^A-Za-z0-9._+-]+")
+
+
+def default_name(name, fallback="system"):
+    """A file-name stem from a name that came from a file: letters, digits and . _ + - only, no
+    leading dot, at most 80 characters; nothing that could name a folder."""
+    stem = _UNSAFE.sub("_", str(name or "")).strip("._-")[:80]
+    return stem or fallback
+
+
+def same_file(a, b):
+    a, b = Path(a), Path(b)
+    try:
+        if a.exists() and b.exists():
+            return os.path.samefile(a, b)
+    except OSError:
+        pass
+    return a.resolve() == b.resolve()
+
+
+def check_output(out, inputs, option="--out"):
+    """Refuses an output path that is one of the inputs (a system file, an FMU, a CSV read)."""
+    for p in inputs:
+        if p is not None and same_file(out, p):
+            raise FileLimitError(f"{option} {out} is an input of this command; choose another path")
