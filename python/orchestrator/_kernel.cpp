@@ -85,10 +85,19 @@ class Schedule {
     const long i_stop = max_steps > 0 ? i_begin + max_steps : n + 1;
     // back to Python at least every kReturnAfter of wall time, whatever the steps cost, so that
     // a signal handler (SIGINT, SIGTERM: the master's stop request) runs within it
-    const auto deadline = std::chrono::steady_clock::now() + kReturnAfter;
+    // (the clock is read every `stride` steps, the stride doubling while steps are fast)
+    auto last = std::chrono::steady_clock::now();
+    const auto deadline = last + kReturnAfter;
+    long stride = 1, next_check = i_begin + 1;
     py::gil_scoped_release release;
     for (; i <= n && i < i_stop; ++i) {
-      if (((i - i_begin) & 15) == 15 && std::chrono::steady_clock::now() > deadline) break;
+      if (i >= next_check) {
+        const auto now = std::chrono::steady_clock::now();
+        if (now > deadline) break;
+        if (now - last < std::chrono::milliseconds(1) && stride < 1024) stride *= 2;
+        last = now;
+        next_check = i + stride;
+      }
       const double t = t0 + static_cast<double>(i) * h;
       const bool rec = i % every == 0;
       if (rec && rows == rows_cap) break;  // the caller flushes and calls again from i

@@ -69,7 +69,6 @@ def extract(zip_path, dest, what=None):
     ``what`` names the archive in messages (default: its path)."""
     what = what or str(zip_path)
     dest = Path(dest)
-    dest.mkdir(parents=True, exist_ok=True)
     root = dest.resolve()
     try:
         z = zipfile.ZipFile(zip_path)
@@ -96,6 +95,7 @@ def extract(zip_path, dest, what=None):
                 raise FileLimitError(f"{what}: member {m.filename!r} is a symbolic link; links are not extracted")
             targets.append((m, target))
         total = 0
+        dest.mkdir(parents=True, exist_ok=True)
         try:
             for m, target in targets:
                 if m.is_dir():

@@ -29,6 +29,13 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, outside the commands that turn it into a stop request."""
 
 
+class Parser(argparse.ArgumentParser):
+    """Argument errors as one line, naming the command and where its help is."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 # ---------------------------------------------------------------- systems: run, info, validate, plot, export,
 # crosscheck, sweep, study
 
@@ -226,6 +233,11 @@ def cmd_plot(args):
     axes[-1, 0].set_xlabel("time (s)")
     fig.suptitle(csv.name)
     out = Path(args.out or csv.with_suffix(".png"))
+    from .orchestrator.files import check_output
+
+    check_output(out, [csv])
+    if out.suffix.lower() not in (".png", ".pdf", ".svg"):
+        raise SystemError(f"--out {out}: a figure file ends in .png, .pdf or .svg")
     fig.savefig(out, dpi=110)
     plt.close(fig)
     print(f"wrote {out}")
@@ -252,8 +264,11 @@ def _unit_label(name):
 def cmd_export(args):
     from .orchestrator.ssp import write_ssd, write_ssp
 
+    from .orchestrator.files import check_output
+
     system = _apply_options(resolve(args.system), args)
     out = Path(args.out)
+    check_output(out, inputs_of(system), option="the output")
     if out.suffix.lower() == ".ssd":
         write_ssd(system, out, fmu_dir=out.parent / "resources")
     elif out.suffix.lower() == ".ssp":
@@ -348,7 +363,7 @@ def cmd_sweep(args):
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{npoints} runs in {time.perf_counter() - t0:.1f} s, {len(failed)} failed -> {out}, {out.with_suffix('.png')}")
     for r in failed[:5]:
-        print(f"  failed: {', '.join(f'{k}={r[k]:g}' for k in keys)}: {r['error']}", file=sys.stderr)
+        print(f"  failed: {', '.join(f'{k}={r[k]:g}' for k in keys)}: {r['error']}")
     if failed and len(failed) == len(rows):
         print(f"wriggle: error: every run of the sweep failed; the first: {failed[0]['error']}", file=sys.stderr)
         return 1
@@ -657,9 +672,9 @@ def _cmd_fmus(args):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="wriggle", description=__doc__.split("\n")[0])
+    parser = Parser(prog="wriggle", description=__doc__.split("\n")[0])
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
 
     p = sub.add_parser("reproduce", help="every experiment of the paper: figures and report.md")
     p.add_argument("--out", default="results/reproduce", help="output folder (default: %(default)s)")
@@ -706,6 +721,7 @@ def main(argv=None):
     def terminated(signum, frame):  # a normal exit, so that temporary folders are removed
         raise Terminated("interrupted by SIGTERM")
 
+    saved = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
     signal.signal(signal.SIGTERM, terminated)
     try:
         apply_limits(args)
@@ -726,8 +742,11 @@ def main(argv=None):
     except Exception as exc:  # one line for the user, the traceback only with --debug
         if args.debug:
             raise
-        print(f"wriggle: error: {exc}", file=sys.stderr)
+        print(f"wriggle: error: {exc}".splitlines()[0], file=sys.stderr)
         return 1
+    finally:  # main() called from Python (tests, notebooks) leaves the caller's handlers as they were
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
 
 
 if __name__ == "__main__":
