@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from . import wingbeat
+from .orchestrator.files import write_text
 from .signals import harmonic
 
 DEG = math.pi / 180.0
@@ -298,7 +299,7 @@ def write_header(path, k_h, Phi0, const, command, c_yaw, damping):
     for name, load, motion, unit in DAMPING:
         lines.append(f"constexpr double kD_{name} = {float(damping[name])!r};  // d {load} / d {motion}, {unit}")
     lines.append("}  // namespace wriggle")
-    Path(path).write_text("\n".join(lines) + "\n")
+    write_text(path, "\n".join(lines) + "\n")
 
 
 def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw, damping=None,
@@ -391,7 +392,7 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
             out.append(f"| {ADDED_MASS_FORMS[r['form']]} | {r['spar']:.1f} | {r['k_h']:.3e} | {r['Phi0'] / DEG:.2f} "
                        f"| {r['lead']:.1f} | {r['peak_lift'] * 1e3:.3f} | {r['normal_mean'] * 1e3:.3f} "
                        f"({r['normal_mean'] / mg * 100:.0f} %) |")
-    Path(path).write_text("\n".join(out) + "\n")
+    write_text(path, "\n".join(out) + "\n")
 
 
 def main(argv=None):

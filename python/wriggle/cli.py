@@ -567,7 +567,10 @@ def _cmd_wingbeat(args):
     print("(roll-pitch: phase of the roll fundamental about the CM minus the pitch one; of y F_z: of the wings' "
           "vertical forces only; at roots: roll about the wing roots' midpoint, without the sideways force's "
           "moment root_z F_y)")
-    with open(out / "wingbeat_summary.csv", "w") as f:
+    from .orchestrator.files import ResultFile
+
+    with ResultFile(out / "wingbeat_summary.csv") as summary:
+        f = summary.f
         f.write("deviation_deg,mean_lift_N,peak_psi_rad,roll_first_harmonic_Nm,pitch_first_harmonic_Nm,"
                 "roll_minus_pitch_phase_deg,roll_of_vertical_forces_minus_pitch_phase_deg,"
                 "roll_about_roots_minus_pitch_phase_deg\n")

@@ -31,6 +31,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .orchestrator.files import ResultFile
+
 from .signals import whole_cycles
 
 KINEMATIC_PARAMETERS = {"J1": 1.0, "J2": 1.0, "J3": 1.0, "b_w": 0.0, "g": 0.0}
@@ -113,7 +115,8 @@ def write_csv(path, runs_by_label):
     """One CSV per run set: time, then <label>.rigid_body.<variable> columns (SI units)."""
     labels = list(runs_by_label)
     n = min(len(r.time) for r in runs_by_label.values())
-    with open(path, "w", newline="") as f:
+    with ResultFile(path) as out:
+        f = out.f
         w = csv.writer(f)
         w.writerow(["time"] + [f"{lab}.rigid_body.{v}" for lab in labels for v in RECORDED])
         first = runs_by_label[labels[0]]
@@ -162,8 +165,8 @@ def study(out_dir, duration=0.5, progress=print):
                          f"mean yaw rate {r.mean_yaw_rate * DEG:9.3f} deg/s")
         if set_name != "d_phase":
             write_csv(out_dir / f"{set_name}.csv", runs[set_name])
-    with open(out_dir / "summary.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+    with ResultFile(out_dir / "summary.csv") as out:
+        w = csv.DictWriter(out.f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
     plot_study(runs, out_dir / "fig3_kinematics.png")

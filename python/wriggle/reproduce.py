@@ -27,6 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .orchestrator.files import write_text
+
 DEG = 180.0 / math.pi
 PAPER = {"fig7_yaw_15deg": 2.5, "left": 131.0, "right": -139.0, "roll_amp": 20.0, "pitch_amp": 10.0}
 
@@ -375,4 +377,4 @@ def write_report(path, rows, seconds, oval_rate=None):
               "the body' rows). The Fuller-2014 attitude gains attenuate the 10 Hz setpoints, so the flight-test "
               "configuration lowers the rate gains (roll more than pitch) to give the robot's resonance; it is tuned "
               "for the stroke-averaged wings."]
-    Path(path).write_text("\n".join(lines) + "\n")
+    write_text(path, "\n".join(lines) + "\n")
