@@ -273,14 +273,28 @@ SWEEP = ["sweep", "stroke-averaged", "--grid", "controller.wriggle_frequency=2:2
          "--workers", "2", "--quiet"]
 
 
-@pytest.mark.parametrize("sig,code,group", [(signal.SIGINT, 130, True), (signal.SIGTERM, 143, False),
-                                            (signal.SIGTERM, 143, True)])
-def test_an_interrupted_sweep_keeps_its_rows_stops_its_workers_and_resumes(tmp_path, sig, code, group):
+def _children(pid):
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                fields = (d / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(d.name))
+    return out
+
+
+@pytest.mark.parametrize("sig,code,target", [(signal.SIGINT, 130, "group"), (signal.SIGTERM, 143, "main"),
+                                             (signal.SIGTERM, 143, "group"), (signal.SIGTERM, 143, "workers")])
+def test_an_interrupted_sweep_keeps_its_rows_stops_its_workers_and_resumes(tmp_path, sig, code, target):
     """Ten runs of 6e5 steps on two workers; the signal comes after the second row is in the
-    partial CSV, to the main process or to its whole process group (a terminal's Ctrl-C, a
-    batch system's kill). Every finished row stays, no process of the group is left, nothing
-    stays in the temporary folder, and --resume runs only the other points: the final CSV
-    equals the rows of an uninterrupted sweep."""
+    partial CSV, to the main process, to its whole process group (a terminal's Ctrl-C, a batch
+    system's kill) or to the workers alone (which then return their points unfinished, and
+    the queue with them, before the main process knows). Every finished row stays, no process
+    of the group is left, nothing stays in the temporary folder, and --resume runs only the
+    other points: the final CSV equals the rows of an uninterrupted sweep."""
     out = tmp_path / "s.csv"
     partial = tmp_path / "s.partial.csv"
     tmp = tmp_path / "tmp"
@@ -291,10 +305,15 @@ def test_an_interrupted_sweep_keeps_its_rows_stops_its_workers_and_resumes(tmp_p
     deadline = time.time() + 300
     while time.time() < deadline and (not partial.exists() or len(partial.read_text().splitlines()) < 3):
         time.sleep(0.1)
-    if group:
+    if target == "group":
         os.killpg(proc.pid, sig)
-    else:
+    elif target == "main":
         proc.send_signal(sig)
+    else:
+        workers = [p for p in _children(proc.pid)]
+        assert workers
+        for w in workers:
+            os.kill(w, sig)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == code, err
     assert "Traceback" not in err

@@ -164,10 +164,12 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
     bar = _Bar(len(todo), progress)
     rows = [None] * len(points)
     finished = 0
+    cut = []  # points whose run was stopped by a signal to the worker (not recorded)
 
     def record(k, r):
         nonlocal finished
         if r["status"] == "interrupted":
+            cut.append(k)
             return
         rows[k] = {**points[k], **r}
         finished += 1
@@ -177,7 +179,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
 
     def stopped(reason=None):
         bar.done()
-        return Interrupted(reason or StopRequest.reason or "interrupted", finished, len(todo))
+        return Interrupted(reason or StopRequest.reason or "interrupted by SIGTERM (to a worker)", finished, len(todo))
 
     if engine == "serial":
         try:
@@ -205,6 +207,8 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
                     record(pending.pop(f), f.result())
                 if StopRequest.reason and pending:
                     raise stopped()
+            if cut:  # the workers were signalled and returned their points unfinished
+                raise stopped()
         except BaseException as exc:
             _stop_pool(ex, pending)
             if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, Interrupted):
@@ -239,6 +243,8 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
                     raise stopped()
                 if pending:
                     time.sleep(0.05)
+            if cut:
+                raise stopped()
         except KeyboardInterrupt as exc:
             client.cancel(list(pending))
             if not isinstance(exc, Interrupted):
