@@ -23,12 +23,13 @@ double FlightController::drive_phase_lag() const {
 }
 
 std::string FlightController::on_restore() {
-  const double internal[] = {int_roll, int_pitch, int_z, piezo[0], piezo[1], piezo[2], piezo[3], amp[0], amp[1],
+  const double internal[] = {int_roll, int_pitch, int_z, int_heading, piezo[0], piezo[1], piezo[2], piezo[3], amp[0], amp[1],
                              v_amp[0], v_amp[1], v_off, gain_K, now, sample_origin,
                              notch.b0, notch.b1, notch.b2, notch.a1, notch.a2};
   if (!all_finite(internal, sizeof internal / sizeof internal[0]) || !all_finite(&notch_state[0][0], 16))
     return "the controller's internal state is not finite";
-  if (next_sample < 0 || (notch_primed != 0 && notch_primed != 1)) return "the controller's sample counters are invalid";
+  if (next_sample < 0 || (notch_primed != 0 && notch_primed != 1) || (heading_hold != 0 && heading_hold != 1))
+    return "the controller's sample counters are invalid";
   return {};
 }
 
@@ -41,6 +42,16 @@ std::string FlightController::initialize() {
            "cannot be inverted there";
   if (!(alpha_l > 0.0)) return "alpha_l must be positive (lift grows with the stroke amplitude)";
   if (wriggle_stop_time < wriggle_start_time) return "wriggle_stop_time is before wriggle_start_time";
+  if (mode == kHeading) {
+    if (!(heading_gain > 0.0)) return "heading mode needs heading_gain > 0 (1/s)";
+    if (!(heading_rate_max > 0.0)) return "heading mode needs heading_rate_max > 0 (rad/s): the yaw rate of the full wriggle";
+    if (!(wriggle_roll_amplitude > 0.0 && wriggle_pitch_amplitude > 0.0))
+      return "heading mode needs wriggle_roll_amplitude and wriggle_pitch_amplitude > 0: the full wriggle";
+    if (!(wriggle_frequency > 0.0)) return "heading mode needs wriggle_frequency > 0";
+  }
+  int_heading = 0.0;
+  heading_hold = 0;
+  heading_error = yaw_rate_command = 0.0;
   gain_K = Phi_nominal / (drive_nominal_amplitude * drive_gain_ratio());
   int_roll = int_pitch = 0.0;
   const double t0 = now;  // the start time (set_start_time)
@@ -97,6 +108,34 @@ double FlightController::wriggle_envelope(double t) const {
   return (t >= wriggle_start_time && t < wriggle_stop_time) ? 1.0 : 0.0;
 }
 
+void FlightController::heading_loop(double h, double& scale, double& delta) {
+  // The heading error, wrapped: yaw is unwrapped (RigidBody counts whole turns), the error is
+  // taken the short way round, so a setpoint of yaw + 2 pi asks for no turn at all.
+  const double e = std::remainder(yaw_setpoint - yaw, 2.0 * kPi);
+  heading_error = e;
+  // PI on the error to a yaw-rate command. Holding, the proportional term is off and the
+  // integral held: the wriggle keeps only the bias it has learnt (none: it stops; a steady yaw
+  // torque: just enough to cancel it). The hold starts once the error is within a quarter of
+  // heading_band and ends when it leaves heading_band (hysteresis: no chatter at the band's
+  // edge). The integral acts only within heading_integral_zone of the setpoint (integral
+  // separation: a large turn does not wind it up into an overshoot), is clamped to the rate
+  // limit and does not grow while the command saturates (anti-windup).
+  if (heading_hold && std::fabs(e) > heading_band) heading_hold = 0;
+  else if (!heading_hold && std::fabs(e) <= 0.25 * heading_band) heading_hold = 1;
+  const double p = heading_hold ? 0.0 : heading_gain * e;
+  const double r = p + int_heading;
+  const double r_sat = clip(r, -heading_rate_max, heading_rate_max);
+  if (!heading_hold && r == r_sat && std::fabs(e) <= heading_integral_zone)
+    int_heading = clip(int_heading + heading_integral_gain * e * h, -heading_rate_max, heading_rate_max);
+  yaw_rate_command = r_sat;
+  // The mean yaw rate of a wriggle grows as roll amplitude x pitch amplitude (eq. (4) to second
+  // order): both scaled by sqrt(|r| / r_max) make it proportional to |r|, with r_max the rate of
+  // the full wriggle (wriggle_roll_amplitude, wriggle_pitch_amplitude). Pitch leading roll by
+  // +90 deg turns right (yaw decreasing), by -90 deg left.
+  scale = std::sqrt(std::fabs(r_sat) / heading_rate_max);
+  delta = (r_sat >= 0.0 ? -0.5 : 0.5) * kPi;
+}
+
 void FlightController::command(double t_cmd, double h, bool feedback) {
   // Feedback uses the measurements at the start of the step. The command acts from t_cmd, the
   // end of this step, and is held for one step: open-loop signals (the wriggle) are evaluated at
@@ -115,7 +154,13 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
   const double t_mid = t_cmd + 0.5 * h;
   const double tw = t_mid - wriggle_start_time;
   const double on = wriggle_envelope(t_mid);
-  const double delta = wriggle_phase + wriggle_phase_offset;
+  double delta = wriggle_phase + wriggle_phase_offset;
+  double scale = 1.0;  // of the wriggle's amplitudes: 1, or the heading loop's
+  if (mode == kHeading) {
+    if (on > 0.0 && feedback) heading_loop(h, scale, delta);
+    else if (on > 0.0) scale = 0.0;  // before any measurement: no turn commanded yet
+    delta += wriggle_phase_offset;
+  }
   double tx = 0.0, ty = 0.0, thrust = mass * g;
   roll_setpoint = pitch_setpoint = 0.0;
   if (mode == kTorque) {
@@ -125,8 +170,8 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
     tx = -k_d * wx;
     ty = -k_d * wy;
   } else if (!feedback) {  // the first command, before any measurement: setpoints, hover thrust
-    roll_setpoint = on * wriggle_roll_amplitude * std::sin(w_f * tw);
-    pitch_setpoint = on * wriggle_pitch_amplitude * std::sin(w_f * tw + delta);
+    roll_setpoint = on * scale * wriggle_roll_amplitude * std::sin(w_f * tw);
+    pitch_setpoint = on * scale * wriggle_pitch_amplitude * std::sin(w_f * tw + delta);
   } else {
     // outer loop: position error and velocity in the heading frame (yaw removed)
     const double cy = std::cos(yaw), sy = std::sin(yaw);
@@ -140,8 +185,8 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
     // positive pitch tilts the thrust toward +x, positive roll toward -y
     pitch_setpoint = clip(kp_position * ehx - kd_position * vhx, -attitude_limit, attitude_limit);
     roll_setpoint = clip(-(kp_position * ehy - kd_position * vhy), -attitude_limit, attitude_limit);
-    roll_setpoint += on * wriggle_roll_amplitude * std::sin(w_f * tw);
-    pitch_setpoint += on * wriggle_pitch_amplitude * std::sin(w_f * tw + delta);
+    roll_setpoint += on * scale * wriggle_roll_amplitude * std::sin(w_f * tw);
+    pitch_setpoint += on * scale * wriggle_pitch_amplitude * std::sin(w_f * tw + delta);
     // inner loop: PID on the Euler angles, D on the body rates
     const double er = r_m - roll_setpoint, ep = p_m - pitch_setpoint;
     tx = -(kp_attitude * er + roll_rate_gain_scale * kd_attitude * wx + ki_attitude * int_roll);

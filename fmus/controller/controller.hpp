@@ -17,7 +17,7 @@ struct FlightController {
   static const ModelInfo info;
   static const VariableTable<FlightController>& variables();
 
-  enum Mode { kTorque = 1, kFlapping = 2, kFlight = 3 };
+  enum Mode { kTorque = 1, kFlapping = 2, kFlight = 3, kHeading = 4 };
   enum Actuator { kIdeal = 1, kPiezo = 2 };
 
   // ---- parameters (values, units and sources in variables.cpp)
@@ -40,6 +40,8 @@ struct FlightController {
   double Phi_nominal;  // stroke amplitude the nominal drive gives (sets the gain K)
   double notch_quality;  // Q of the feedback notch at the flapping frequency; 0 = no notch
   double control_period; // the control law's sample period (s); also the actuator model's step
+  // heading mode: yaw_setpoint (an input) through a PI loop to the wriggle's direction and size
+  double heading_gain, heading_integral_gain, heading_rate_max, heading_band, heading_integral_zone;
 
   // ---- inputs: RigidBody outputs
   double roll, pitch, yaw, omega_x, omega_y, omega_z, pos_x, pos_y, pos_z, vel_x, vel_y, vel_z;
@@ -51,10 +53,15 @@ struct FlightController {
   double torque_cmd_x, torque_cmd_y, torque_cmd_z, thrust_cmd;
   double voltage_left, voltage_right;
   double roll_setpoint, pitch_setpoint;
+  double yaw_setpoint;                // heading mode input: the commanded heading (rad)
+  double heading_error;               // heading mode: yaw_setpoint - yaw, wrapped to [-pi, pi] (rad)
+  double yaw_rate_command;            // heading mode: the yaw rate the wriggle is sized for (rad/s)
   int saturated;
 
   // ---- state
   double int_roll, int_pitch, int_z;  // integrals of the attitude and altitude errors
+  double int_heading;                 // heading mode: the integral term, a yaw rate (rad/s)
+  int heading_hold;                   // heading mode: 1 while holding (inside the band)
   double piezo[4];                    // phi_L, dphi_L, phi_R, dphi_R of the actuator model
   double amp[2], v_amp[2], v_off;     // per-wing stroke amplitude (rad), drive amplitude / offset (V)
   double gain_K;                      // actuator DC gain (rad/V), from Phi_nominal
@@ -90,6 +97,8 @@ struct FlightController {
  private:
   void command(double t_cmd, double h, bool feedback = true);
   double wriggle_envelope(double t) const;
+  // heading mode: the wriggle's amplitude scale (0..1) and phase for the heading error now
+  void heading_loop(double h, double& scale, double& delta);
   double time_tolerance(double t) const;
   double on_grid(double t) const;
   void design_notch(double h);

@@ -23,9 +23,11 @@ const VariableTable<FlightController>& FlightController::variables() {
         choice("mode", &M::mode,
                     {{"torque", "open-loop torque of eq. (1) plus damping -k_d w (Sec. IV-B, Fig. 8)"},
                      {"flapping", "hover flapping, optional oval deviation, damping through the kinematics (Sec. IV-A, Fig. 7)"},
-                     {"flight", "closed-loop attitude, position and altitude control, wriggling setpoints (Sec. V, Figs. 9-10)"}})
+                     {"flight", "closed-loop attitude, position and altitude control, wriggling setpoints (Sec. V, Figs. 9-10)"},
+                     {"heading", "flight, with the wriggle sized and directed by a heading loop on yaw_setpoint"}})
             .parameter().start(3).describe("experiment: 1 torque (eq. 1 + damping, Fig. 8), 2 flapping (Fig. 7), "
-                                           "3 flight (closed loop, Figs. 9-10)"),
+                                           "3 flight (closed loop, Figs. 9-10), 4 heading (flight with a heading "
+                                           "loop: turn to yaw_setpoint and hold it)"),
         choice("actuator", &M::actuator,
                     {{"ideal", "the stroke follows the commanded sinusoid exactly"},
                      {"piezo", "second-order actuator-transmission-wing model from drive voltage to stroke"}})
@@ -177,6 +179,31 @@ const VariableTable<FlightController>& FlightController::variables() {
                     .range(0.0, 100.0)
                     .describe("roll's rate gain is kd_attitude times this (1: the same as pitch); below 1 the roll loop "
                               "resonates, as the robot's did near 10 Hz [paper Sec. V; est]"));
+    t.push_back(real("yaw_setpoint", &M::yaw_setpoint).input().start(0.0).range(-1e6, 1e6).unit("rad")
+                    .describe("heading mode: the commanded heading (rad); the error to the unwrapped yaw is taken the "
+                              "short way round, within [-pi, pi]"));
+    t.push_back(real("heading_gain", &M::heading_gain).parameter(T).start(3.0).range(0.0, 1e3).unit("1/s")
+                    .describe("heading mode: yaw-rate command per radian of heading error [est: a closed-loop time "
+                              "constant of 1/3 s, three times the yaw rate's response to a change of wriggle at 10 Hz]"));
+    t.push_back(real("heading_integral_gain", &M::heading_integral_gain).parameter(T).start(1.0).range(0.0, 1e4)
+                    .unit("1/s2")
+                    .describe("heading mode: integral gain, yaw-rate command per radian-second of error; rejects a "
+                              "steady yaw torque [est: heading_gain^2 / 9, a PI zero three times slower than the loop]"));
+    t.push_back(real("heading_rate_max", &M::heading_rate_max).parameter(T).start(0.0995).range(0.0, 1e3).unit("rad/s")
+                    .describe("heading mode: the mean yaw rate of the full wriggle (wriggle_roll_amplitude, "
+                              "wriggle_pitch_amplitude at wriggle_frequency), the loop's rate limit and its map from rate "
+                              "to amplitude [measured: 5.70 deg/s, wriggle run flight with these defaults; the heading "
+                              "systems set their own]"));
+    t.push_back(real("heading_band", &M::heading_band).parameter(T).start(2 * deg).range(0.0, 3.2).unit("rad")
+                    .describe("heading mode: within +- this of the setpoint the proportional term is off and the "
+                              "integral held: the wriggle stops, or keeps only what cancels a steady yaw torque [est: "
+                              "below the 5 deg settling band]"));
+    t.push_back(real("heading_integral_zone", &M::heading_integral_zone).parameter(T).start(10 * deg).range(0.0, 3.2)
+                    .unit("rad")
+                    .describe("heading mode: the integral acts only while the heading error is within +- this "
+                              "(integral separation: a large turn does not wind it up) [est: five heading_bands]"));
+    out("heading_error", &M::heading_error, "rad", "heading mode: yaw_setpoint - yaw, wrapped to [-pi, pi]");
+    out("yaw_rate_command", &M::yaw_rate_command, "rad/s", "heading mode: the yaw rate the wriggle is sized for");
     return t;
   }();
   return table;

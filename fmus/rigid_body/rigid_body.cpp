@@ -86,8 +86,8 @@ void RigidBody::derivative(const double* s, double* ds) const {
   const Vector3d f = Vector3d(force_x, force_y, force_z) + f_d + gravity_body;
   // flapping counter-torque: the wings' stroke-averaged drag resists body yaw, -c w_z (0 in the paper)
   // and the paper's simulation feedback torque tau_c = -k_d w (Sec. V-B; 0 unless a system sets it)
-  const Vector3d tau = Vector3d(torque_x + disturbance_x, torque_y + disturbance_y,
-                                torque_z + disturbance_z - yaw_damping * w.z()) + tau_d - k_d * w;
+  const Vector3d tau = Vector3d(torque_x + disturbance_x + disturbance_bias_x, torque_y + disturbance_y + disturbance_bias_y,
+                                torque_z + disturbance_z + disturbance_bias_z - yaw_damping * w.z()) + tau_d - k_d * w;
 
   // eq. (3): J dw/dt = tau - w x (J w);  eq. (7): m dv/dt = f - w x (m v)
   const Vector3d dw = (tau - w.cross(J.cwiseProduct(w))).cwiseQuotient(J);

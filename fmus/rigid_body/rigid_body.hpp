@@ -32,6 +32,7 @@ struct RigidBody {
   double max_step;                // internal integration step limit (s)
   double disturbance_torque_std;  // stochastic disturbance torque, standard deviation per axis (N m)
   double disturbance_time_constant;  // its correlation time (s)
+  double disturbance_bias_x, disturbance_bias_y, disturbance_bias_z;  // constant disturbance torque (N m)
   int disturbance_seed;           // its random seed
   double yaw_damping;             // stroke-averaged yaw damping of the flapping wings (N m s/rad)
   double k_d;                     // feedback torque -k_d w added to the body, all axes (N m s/rad)

@@ -115,6 +115,14 @@ const VariableTable<RigidBody>& RigidBody::variables() {
           .describe("the paper's simulation feedback torque tau_c = -k_d w on all three axes, applied to the body "
                     "(\"an additional feedback torque was added to the simulation\", Sec. V-B) [paper: 1.5e-7 in "
                     "Fig. 8; 0 otherwise]"),
+      // appended: value references above are unchanged
+      real("disturbance_bias_x", &M::disturbance_bias_x).parameter(Variability::tunable).start(0.0).range(-1e-3, 1e-3)
+          .unit("N.m").describe("constant disturbance torque, body x, added to the random one (a tether's steady pull) [est: 0]"),
+      real("disturbance_bias_y", &M::disturbance_bias_y).parameter(Variability::tunable).start(0.0).range(-1e-3, 1e-3)
+          .unit("N.m").describe("constant disturbance torque, body y [est: 0]"),
+      real("disturbance_bias_z", &M::disturbance_bias_z).parameter(Variability::tunable).start(0.0).range(-1e-3, 1e-3)
+          .unit("N.m").describe("constant disturbance torque, body z: a steady yaw bias such as a tether's twist "
+                                "(the paper's Fig. 10 turns fight one) [est: 0]"),
   };
   return table;
 }

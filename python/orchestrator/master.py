@@ -152,7 +152,8 @@ def output_depends_on_inputs(comp, output_name):
 
 class Master:
     def __init__(self, system: System, algorithm="gauss-seidel", step=None, start_time=None, stop_time=None,
-                 variables=None, output_interval=None, record="transferred", engine="kernel", max_steps=MAX_STEPS):
+                 variables=None, output_interval=None, record="transferred", engine="kernel", max_steps=MAX_STEPS,
+                 inputs=None):
         if algorithm not in ALGORITHMS:
             raise SystemError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
         if engine not in ENGINES:
@@ -202,8 +203,37 @@ class Master:
         self.columns = self.variables + [v for v in SUMMARY_VARIABLES if v not in self.variables
                                          and v.partition(".")[0] in system.components
                                          and v.partition(".")[2] in system.components[v.partition(".")[0]].variables]
+        self.inputs = self._resolve_inputs(inputs or {})
         self.instances = {}
         self._tmp = None
+
+    def _resolve_inputs(self, inputs):
+        """{"<instance>.<input>": [(t, value), ...]}: signals the master plays into unconnected Real
+        inputs, held from each time on (zero-order hold; a value applies from the first
+        communication point at or after its time). Returns {point index: [(instance, vr, value)]}."""
+        out = {}
+        for key, table in inputs.items():
+            inst, _, var = key.partition(".")
+            v = self.system.component(inst).variable(var, "input")
+            if v.causality != "input" or v.type != "Real":
+                raise SystemError(f"--input {key}: a signal can drive a Real input; {key} is a {v.causality} of type "
+                                  f"{v.type}")
+            if any(k.dst == inst and k.dst_var == var for k in self.system.connections):
+                raise SystemError(f"--input {key}: the input is connected; a signal drives only unconnected inputs")
+            times = [float(t) for t, _ in table]
+            if not table or any(not math.isfinite(t) for t in times) or times != sorted(times):
+                raise SystemError(f"--input {key}: the times must be finite and increasing")
+            for t, value in table:
+                value = float(value)
+                if not math.isfinite(value):
+                    raise SystemError(f"--input {key}: value {value} at t = {t} is not finite")
+                i = max(self.i0, math.ceil((float(t) - self.origin) / self.step - 1e-9))
+                out.setdefault(i, {})[key] = (inst, v.valueReference, value)  # the latest entry for a point wins
+        return {i: list(d.values()) for i, d in sorted(out.items())}
+
+    def _play_inputs(self, i):
+        for inst, vr, value in self.inputs.get(i, ()):
+            self.instances[inst].call(f"setting {inst} input", self.instances[inst].slave.setReal, [vr], [value])
 
     def _resolve_variables(self, variables):
         if variables is None:  # every Real output of every component
@@ -358,6 +388,8 @@ class Master:
             jacobi = self.algorithm == "jacobi" and not self.record_after
             for i in range(self.i0, n + 1):
                 t = t0 + i * h
+                if self.inputs:
+                    self._play_inputs(i)
                 if not jacobi:
                     self._transfer()
                 if stats or i % self.record_every == 0:  # without a summary, only the rows written
@@ -419,10 +451,16 @@ class Master:
         h, t0 = self.step, self.origin
         i, rows, completed, error = self.i0, 0, True, None
         try:
+            changes = [k for k in self.inputs if k >= i]
             while i <= n:
                 i_first = i
                 every = 1 if stats else self.record_every  # without a summary, only the rows written
-                i, nb, who, status, t_fail = self.schedule.run(t0, h, i, n, every, buf, 2048)
+                if self.inputs:
+                    self._play_inputs(i)
+                    changes = [k for k in changes if k > i]
+                # the kernel stops before the next point where a signal changes (max_steps)
+                limit = min(2048, changes[0] - i) if changes else 2048
+                i, nb, who, status, t_fail = self.schedule.run(t0, h, i, n, every, buf, limit)
                 if every > 1 and nb:  # the kernel's first row is the first grid-absolute multiple
                     i_first = i_first + (-i_first) % every
                 rows += self._flush(buf, nb, i_first, writer, stats, kept, keep)

@@ -468,8 +468,55 @@ def flight_test():
     return s
 
 
+# The mean yaw rates of the full wriggle (10 deg setpoints at 10 Hz) in the flight-test
+# configuration, the heading loop's rate limit and its map from rate to wriggle amplitude.
+# Measured, the mean of |left| and |right|: `wriggle flight --configuration flight-test` (stroke-
+# averaged wings: +112.3 / -112.3 deg/s) and the same with `--aero quasi-steady` (+85.6 / -85.8).
+HEADING_RATE_MAX = {"stroke-averaged": 112.3 * DEG, "quasi-steady": 85.7 * DEG}
+HEADING_STEP = 90 * DEG      # the shipped heading systems' step: +90 deg ...
+HEADING_START = 0.5          # s: ... after half a second of hover
+
+
+def _heading(s, aero):
+    s.set("controller.mode", 4)
+    s.set("controller.yaw_setpoint", HEADING_STEP)
+    s.set("controller.heading_rate_max", HEADING_RATE_MAX[aero])
+    s.set("controller.wriggle_start_time", HEADING_START)
+    s.set("controller.wriggle_stop_time", 1e6)
+    s.stop_time = 4.0
+    return s
+
+
+def heading():
+    """Heading regulation: the flight-test configuration (stroke-averaged wings that feel the
+    body) with the controller in heading mode: after 0.5 s of hover the heading loop turns the
+    robot to yaw_setpoint (+90 deg) by wriggling, and holds it (controller.heading_*; an input,
+    so a master or a script can move it in time)."""
+    s = flight_test()
+    s.name = "heading"
+    s.description = _first_paragraph(heading.__doc__)
+    return _heading(s, "stroke-averaged")
+
+
+def heading_quasi_steady():
+    """Heading regulation with the quasi-steady wings and the piezo drive: the heading system with
+    wing_aero = WingAeroQuasiSteady, controller.actuator = piezo and the flight-test gains of the
+    quasi-steady wings (FLIGHT_TEST_QS_SETTINGS)."""
+    from wriggle import fmu_path
+
+    s = flight_test()
+    s.name = "heading-quasi-steady"
+    s.description = _first_paragraph(heading_quasi_steady.__doc__)
+    s.swap("wing_aero", fmu_path("WingAeroQuasiSteady"))
+    s.set("controller.actuator", 2)
+    for key, value in FLIGHT_TEST_QS_SETTINGS.items():
+        s.set(key, value)
+    return _heading(s, "quasi-steady")
+
+
 SHIPPED = {"kinematics": kinematics, "wingbeat": wingbeat, "stroke-frequency": stroke_frequency,
-           "stroke-averaged": stroke_averaged, "flight": flight, "flight-test": flight_test}
+           "stroke-averaged": stroke_averaged, "flight": flight, "flight-test": flight_test, "heading": heading,
+           "heading-quasi-steady": heading_quasi_steady}
 
 
 def shipped(name):

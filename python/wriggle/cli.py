@@ -92,6 +92,23 @@ def parse_settings(items):
     return out
 
 
+def parse_inputs(items):
+    """--input INSTANCE.VAR=FILE.csv items as {key: [(t, value)]}: a CSV of time and value
+    (header time,<name>; a name ending in _deg is in degrees, else SI units)."""
+    from .heading import read_schedule
+
+    out = {}
+    for item in items or []:
+        key, sep, path = item.partition("=")
+        if not sep or "." not in key or not path:
+            raise SystemError(f"--input {item!r}: expected <instance>.<input>=<file.csv>")
+        try:
+            out[key.strip()] = read_schedule(path)
+        except ValueError as exc:
+            raise SystemError(f"--input {key}: {exc}") from None
+    return out
+
+
 def _variables(args):
     if not getattr(args, "variables", None):
         return None
@@ -126,7 +143,8 @@ def cmd_run(args):
     out = Path(args.out) if args.out else default_out("{}.csv", system)
     check_output(out, inputs_of(system))
     kw = dict(step=args.step, stop_time=args.stop_time, start_time=args.start_time, output_interval=args.output_interval,
-              variables=_variables(args), algorithm=args.algorithm, engine=args.engine, max_steps=args.max_steps)
+              variables=_variables(args), algorithm=args.algorithm, engine=args.engine, max_steps=args.max_steps,
+              inputs=parse_inputs(args.input))
     res = run(system, csv=out, keep=False, progress=None if not args.quiet else False, **kw)
     print(f"{system.name}: {res.steps} steps of {args.step or system.step:g} s in {res.wall_time:.2f} s, "
           f"{res.rows} rows -> {res.csv}")
@@ -444,6 +462,9 @@ def add_commands(sub):
     p.add_argument("--engine", choices=["kernel", "python"], default="kernel",
                    help="kernel: the step loop in C++ over the FMUs' function pointers (default); python: the same "
                         "loop in Python, the reference")
+    p.add_argument("--input", action="append", metavar="INSTANCE.VAR=FILE.csv",
+                   help="play a signal into an unconnected Real input: a CSV with the header time,<name> (SI units; "
+                        "a name ending in _deg is in degrees), held from each time on")
     p.add_argument("--max-steps", type=float, default=1e9,
                    help="refuse a run of more communication steps than this (default %(default)g)")
     p.add_argument("--out", help="results CSV (default: results/<system>.csv, from the system's name made safe; "
@@ -651,6 +672,68 @@ def _cmd_flight(args):
     return 0
 
 
+def _cmd_heading(args):
+    from . import heading as hd
+    from .orchestrator.files import ResultFile
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    settings = parse_settings(args.set)
+    _stop_on_signals()
+    s = hd.system(args.aero, settings)
+    t_step = s.value("controller.wriggle_start_time")
+    print(f"Heading regulation: the {s.name} system through the FMI master, heading loop on from "
+          f"{t_step:g} s (hover before), full wriggle {s.value('controller.wriggle_roll_amplitude') * DEG:g} / "
+          f"{s.value('controller.wriggle_pitch_amplitude') * DEG:g} deg at {s.value('controller.wriggle_frequency'):g} Hz "
+          f"= {s.value('controller.heading_rate_max') * DEG:.1f} deg/s")
+    runs, rows = [], []
+    if args.schedule:
+        try:
+            schedule = hd.read_schedule(args.schedule)
+        except ValueError as exc:
+            raise SystemError(f"--schedule: {exc}") from None
+        stop = args.stop_time or max(schedule[-1][0] + 3.0, 4.0)
+        r, s = hd.step_response(None, args.aero, stop, settings, out / "heading_schedule.csv", schedule=schedule)
+        if not r.completed:
+            raise SystemError(f"the run stopped: {r.error}")
+        runs.append((f"schedule {Path(args.schedule).name}", r, None))
+        for tk, target, m in hd.schedule_metrics(r, schedule, s):
+            rows.append({"time_s": tk, "target_deg": target * DEG, **m.row()})
+    else:
+        for target in args.target or [90.0]:
+            stop = args.stop_time or 5.0
+            csv = out / f"heading_{target:+g}deg.csv".replace("+", "p").replace("-", "m")
+            r, s = hd.step_response(target / DEG, args.aero, stop, settings, csv)
+            if not r.completed:
+                raise SystemError(f"the step to {target:g} deg stopped: {r.error}")
+            m = hd.metrics(r.time, r["rigid_body.yaw"], target / DEG, t_step, r["rigid_body.pos_x"],
+                           r["rigid_body.pos_y"], s.value("rigid_body.pos0_x"), s.value("rigid_body.pos0_y"))
+            runs.append((f"step to {target:+g} deg: settles in {m.settling_time:.2f} s, overshoot "
+                         f"{m.overshoot * DEG:.1f} deg", r, t_step))
+            rows.append({"time_s": t_step, "target_deg": target, **m.row()})
+    print(f"{'from t':>7s} {'target':>7s} {'step':>7s} {'rise':>6s} {'10-90':>6s} {'settle':>7s} {'over':>6s} "
+          f"{'error':>6s} {'excursion':>9s}")
+    print(f"{'(s)':>7s} {'(deg)':>7s} {'(deg)':>7s} {'(s)':>6s} {'(s)':>6s} {'(s)':>7s} {'(deg)':>6s} {'(deg)':>6s} "
+          f"{'(mm)':>9s}")
+    for row in rows:
+        settle = "never" if math.isnan(row["settling_time_s"]) else f"{row['settling_time_s']:.3f}"
+        print(f"{row['time_s']:7.2f} {row['target_deg']:7.1f} {row['step_deg']:7.1f} {row['rise_time_s']:6.3f} "
+              f"{row['rise_10_90_s']:6.3f} {settle:>7s} {row['overshoot_deg']:6.2f} {row['steady_error_deg']:6.2f} "
+              f"{row['position_excursion_mm']:9.2f}")
+    print(f"(rise: from the step to 90 % of it; settle: to within {hd.SETTLE_BAND * DEG:g} deg for good; over: "
+          f"beyond the target; error: mean over the last 0.5 s; excursion: largest horizontal distance from hover)")
+    with ResultFile(out / "heading_summary.csv") as f:
+        w = __import__("csv").DictWriter(f.f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    name = "heading_schedule.png" if args.schedule else "heading_steps.png"
+    hd.plot(runs, out / name, f"Heading regulation by wriggle: the {s.name} system ({args.aero} wings),\n"
+                              f"heading loop from {t_step:g} s, full wriggle "
+                              f"{s.value('controller.heading_rate_max') * DEG:.0f} deg/s", t_on=t_step)
+    print(f"\nwrote {out}/{name}, {out}/heading_summary.csv and the time series")
+    return 0
+
+
 def _cmd_reproduce(args):
     from . import reproduce
 
@@ -697,6 +780,18 @@ def main(argv=None):
     p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE",
                    help="set a parameter of the system, as in wriggle run")
     p.set_defaults(func=_cmd_flight)
+
+    p = sub.add_parser("heading", help="heading regulation by wriggle: step responses or a mission of headings")
+    p.add_argument("--target", type=float, action="append", metavar="DEG",
+                   help="a heading step from hover, in deg (repeat for several; default 90)")
+    p.add_argument("--schedule", metavar="FILE.csv",
+                   help="a mission instead: CSV time,heading_deg (or time,yaw_setpoint in rad), held from each time")
+    p.add_argument("--aero", choices=["stroke-averaged", "quasi-steady"], default="stroke-averaged",
+                   help="wing model: the heading or the heading-quasi-steady system (default %(default)s)")
+    p.add_argument("--stop-time", type=float, help="s (default: 5 for steps, the schedule's last time + 3)")
+    p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help="set a parameter, as in wriggle run")
+    p.add_argument("--out", default="results/heading", help="output folder (default: %(default)s)")
+    p.set_defaults(func=_cmd_heading)
 
     p = sub.add_parser("kinematic", help="kinematic wriggle study (paper Sec. II, Fig. 3)")
     p.add_argument("--out", default="results/kinematic", help="output folder (default: %(default)s)")

@@ -1,0 +1,191 @@
+"""Heading regulation by wriggle (beyond the paper: it shows open-loop turns only). The shipped
+systems ``heading`` (stroke-averaged wings) and ``heading-quasi-steady`` run the controller in
+heading mode: a PI loop from the heading error (yaw_setpoint minus yaw, taken the short way
+round) to a yaw-rate command, which sets the wriggle's direction (pitch leading roll by -90 deg
+turns left, +90 deg right) and its size (both setpoint amplitudes scaled by sqrt(|rate| /
+heading_rate_max), since the mean yaw rate grows as their product); inside heading_band it
+stops, keeping only what cancels a steady yaw torque (the integral). fmus/controller/README.md
+documents the loop and its parameters.
+
+Here: step responses from hover (``step_response``, ``wriggle heading --target DEG``), their
+figures of merit (``metrics``), and missions from a file of headings (``read_schedule``,
+``wriggle heading --schedule FILE``), which the master plays into ``controller.yaw_setpoint``.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+DEG = 180.0 / math.pi
+SETTLE_BAND = 5.0 / DEG   # rad: settled once the heading stays within this of the target
+RECORD = ["rigid_body.yaw", "rigid_body.roll", "rigid_body.pitch", "rigid_body.pos_x", "rigid_body.pos_y",
+          "rigid_body.pos_z", "controller.yaw_setpoint", "controller.heading_error", "controller.yaw_rate_command"]
+SYSTEMS = {"stroke-averaged": "heading", "quasi-steady": "heading-quasi-steady"}
+
+
+@dataclass
+class Metrics:
+    """A heading step's figures of merit (SI units: s, rad, m)."""
+    step: float              # the commanded change, taken the short way (rad)
+    rise_time: float         # s from the step until 90 % of it (10 % to 90 %: also reported)
+    rise_10_90: float        # s from 10 % to 90 % of the step
+    settling_time: float     # s from the step until the heading stays within SETTLE_BAND (nan: never)
+    overshoot: float         # rad beyond the target, in the step's direction (>= 0)
+    steady_error: float      # rad: mean of target - yaw over the last 0.5 s
+    position_excursion: float  # m: largest horizontal distance from the hover point after the step
+
+    def row(self):
+        return {"step_deg": self.step * DEG, "rise_time_s": self.rise_time, "rise_10_90_s": self.rise_10_90,
+                "settling_time_s": self.settling_time, "overshoot_deg": self.overshoot * DEG,
+                "steady_error_deg": self.steady_error * DEG, "position_excursion_mm": self.position_excursion * 1e3}
+
+
+def metrics(t, yaw, target, t_step, pos_x=None, pos_y=None, x0=0.0, y0=0.0, tail=0.5):
+    """Figures of merit of a heading step at t_step to the (absolute) target heading, from the
+    unwrapped yaw: the step is taken the short way, target - yaw(t_step) wrapped to [-pi, pi]."""
+    t, yaw = np.asarray(t), np.asarray(yaw)
+    k0 = int(np.searchsorted(t, t_step - 1e-12))
+    start = yaw[k0]
+    step = math.remainder(target - start, 2 * math.pi)
+    goal = start + step
+    after = slice(k0, None)
+    tt, yy = t[after], yaw[after]
+    sgn = 1.0 if step >= 0 else -1.0
+    progress = (yy - start) * sgn / abs(step) if step != 0 else np.ones_like(yy)
+
+    def first(level):
+        idx = np.nonzero(progress >= level)[0]
+        return tt[idx[0]] if len(idx) else math.nan
+
+    t10, t90 = first(0.1), first(0.9)
+    outside = np.nonzero(np.abs(yy - goal) > SETTLE_BAND)[0]
+    if len(outside) == 0:
+        settling = 0.0
+    elif outside[-1] == len(yy) - 1:
+        settling = math.nan  # still outside at the end
+    else:
+        settling = tt[outside[-1] + 1] - t_step
+    overshoot = max(0.0, float(np.max((yy - goal) * sgn)))
+    last = t >= t[-1] - tail
+    steady = float(np.mean(goal - yaw[last]))
+    excursion = 0.0
+    if pos_x is not None:
+        px, py = np.asarray(pos_x)[after], np.asarray(pos_y)[after]
+        excursion = float(np.max(np.hypot(px - x0, py - y0)))
+    return Metrics(step, t90 - t_step, t90 - t10, settling, overshoot, steady, excursion)
+
+
+def system(aero="stroke-averaged", settings=()):
+    from .orchestrator import shipped
+
+    if aero not in SYSTEMS:
+        raise ValueError(f"unknown aerodynamics {aero!r}; choose {' or '.join(SYSTEMS)}")
+    s = shipped(SYSTEMS[aero])
+    for key, value in settings:
+        s.set(key, value)
+    return s
+
+
+def step_response(target, aero="stroke-averaged", stop_time=None, settings=(), csv_path=None, schedule=None,
+                  progress=False):
+    """One run of the heading system: a step to ``target`` (rad) at the wriggle's start (after
+    the hover), or a ``schedule`` [(t, heading)] played into yaw_setpoint. (RunResult, system)."""
+    from .orchestrator import run
+
+    s = system(aero, settings)
+    inputs = None
+    if schedule is not None:
+        inputs = {"controller.yaw_setpoint": schedule}
+    else:
+        s.set("controller.yaw_setpoint", target)
+    r = run(s, csv=csv_path, variables=RECORD, output_interval=1e-3, progress=progress,
+            stop_time=stop_time, inputs=inputs)
+    return r, s
+
+
+def read_schedule(path):
+    """A mission file: CSV with a header, columns time (s) and the heading, in degrees if the
+    column's name ends in _deg (time,heading_deg) and in radians otherwise (time,yaw_setpoint).
+    Returns [(t, heading in rad)], checked: at least one row, times increasing."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"schedule file not found: {path}")
+    with open(path, newline="") as f:
+        rows = [r for r in csv.reader(f) if r and not r[0].lstrip().startswith("#")]
+    if not rows or len(rows[0]) != 2 or rows[0][0].strip() != "time":
+        raise ValueError(f"{path}: expected a header 'time,heading_deg' (degrees) or 'time,yaw_setpoint' (rad), "
+                         f"got {','.join(rows[0]) if rows else 'nothing'}")
+    scale = 1.0 / DEG if rows[0][1].strip().endswith("_deg") else 1.0
+    out = []
+    for k, r in enumerate(rows[1:], start=2):
+        try:
+            t, v = float(r[0]), float(r[1]) * scale
+        except (ValueError, IndexError):
+            raise ValueError(f"{path}, line {k}: {','.join(r)!r} is not two numbers") from None
+        if not (math.isfinite(t) and math.isfinite(v)):
+            raise ValueError(f"{path}, line {k}: values must be finite")
+        if out and t <= out[-1][0]:
+            raise ValueError(f"{path}, line {k}: times must increase ({t} after {out[-1][0]})")
+        out.append((t, v))
+    if not out:
+        raise ValueError(f"{path}: no rows after the header")
+    return out
+
+
+def schedule_metrics(r, schedule, s):
+    """Per scheduled heading change: its Metrics, from its time to the next change (or the end)."""
+    t = r.time
+    out = []
+    x0, y0 = s.value("rigid_body.pos0_x"), s.value("rigid_body.pos0_y")
+    start = s.value("controller.wriggle_start_time")
+    for k, (tk, target) in enumerate(schedule):
+        t_on = max(tk, start)
+        t_off = schedule[k + 1][0] if k + 1 < len(schedule) else t[-1] + 1.0
+        m = (t >= t_on - 1e-12) & (t < t_off - 1e-12)
+        if m.sum() < 2:
+            continue
+        out.append((tk, target, metrics(t[m], r["rigid_body.yaw"][m], target, t[m][0], r["rigid_body.pos_x"][m],
+                                        r["rigid_body.pos_y"][m], x0, y0)))
+    return out
+
+
+def plot(results, path, title, t_on=0.0):
+    """results: [(label, RunResult, t_step or None)]: yaw and setpoint above, roll and pitch below;
+    t_on: when the heading loop starts (for a schedule)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, len(results), figsize=(max(8.0, 5.2 * len(results) + 1), 6.2), sharex=True, squeeze=False,
+                             constrained_layout=True)
+    for col, (label, r, t_step) in enumerate(results):
+        top, bottom = axes[0, col], axes[1, col]
+        top.plot(r.time, r["rigid_body.yaw"] * DEG, "k", label="yaw")
+        # the setpoint: yaw_setpoint unwrapped in time (each change is taken the short way, as
+        # the loop takes it), shown from the loop's start
+        sp = np.unwrap(r["controller.yaw_setpoint"]) * DEG
+        on = r.time >= (t_on if t_step is None else t_step)
+        sp = np.where(on, sp, np.nan)
+        top.plot(r.time, sp, "--", color="tab:blue", label="setpoint")
+        top.fill_between(r.time, sp - SETTLE_BAND * DEG, sp + SETTLE_BAND * DEG, color="tab:blue", alpha=0.12,
+                         label="+-5 deg")
+        if t_step is not None:
+            top.axvline(t_step, color="0.6", lw=0.8)
+        top.set_ylabel("heading (deg)")
+        top.set_title(label, fontsize=9)
+        top.grid(alpha=0.3)
+        top.legend(fontsize=7, loc="best")
+        bottom.plot(r.time, r["rigid_body.roll"] * DEG, color="tab:red", lw=0.7, label="roll")
+        bottom.plot(r.time, r["rigid_body.pitch"] * DEG, color="tab:green", lw=0.7, label="pitch")
+        bottom.set_ylabel("attitude (deg)")
+        bottom.set_xlabel("time (s)")
+        bottom.grid(alpha=0.3)
+        bottom.legend(fontsize=7, loc="upper right")
+    fig.suptitle(title, fontsize=10)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
