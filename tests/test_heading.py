@@ -147,3 +147,20 @@ def test_schedule_files_are_read_in_degrees_or_radians_and_checked(tmp_path):
         f.write_text(bad)
         with pytest.raises(ValueError, match=msg):
             hd.read_schedule(f)
+
+
+def test_heading_study_holds_where_the_open_loop_turn_scatters(tmp_path):
+    """The study on a small grid (no disturbance and 50 nN m with a 1 s correlation time, three
+    seeds): undisturbed, every run holds and the open-loop turns agree exactly; disturbed, the
+    heading loop's rms error is several times smaller than the open-loop spread of the heading
+    (measured 6.9 against 58 deg with eight seeds)."""
+    from wriggle.orchestrator import studies
+
+    res = studies.heading(tmp_path, seeds=3, stds=[0.0, 5e-8], taus=[1.0], progress=False, workers=2)
+    calm, rough = res["table"]
+    assert calm["runs"] == rough["runs"] == 3
+    assert calm["hold_fraction"] == 1.0 and calm["open_loop_turn_deg_sd"] == 0.0
+    assert calm["open_loop_turn_deg_mean"] > 400  # about 112 deg/s for 4.5 s, left
+    assert rough["open_loop_turn_deg_sd"] > 3 * rough["rms_error_deg_mean"] > 0
+    assert res["largest_rejected"][1.0] == 0.0
+    assert (tmp_path / "heading.png").is_file() and (tmp_path / "heading_table.csv").is_file()

@@ -26,7 +26,11 @@ from .system import SystemError
 DEG = 180.0 / math.pi
 SEED_PARAMETER = "rigid_body.disturbance_seed"
 SUMMARY = ("mean_yaw_rate_deg_s", "yaw_rate_start_deg_s", "yaw_rate_end_deg_s", "roll_amplitude_deg",
-           "pitch_amplitude_deg", "phase_deg", "predicted_yaw_rate_deg_s", "max_position_error_mm")
+           "pitch_amplitude_deg", "phase_deg", "predicted_yaw_rate_deg_s", "max_position_error_mm",
+           "net_yaw_change_deg", "max_heading_error_deg", "rms_heading_error_deg")
+# Heading mode (controller.mode = 4): the heading error is judged from this long after the
+# heading loop starts (controller.wriggle_start_time), once a step has settled.
+HOLD_AFTER = 2.5  # s
 
 
 def parse_grid(text):
@@ -60,6 +64,7 @@ class Sweep:
     stop_time: float = None
     step: float = None
     explicit: list = None                    # points given directly ([{key: value}]), instead of grids
+    hold_after: float = HOLD_AFTER           # heading mode: the error is judged from wriggle start + this
 
     def points(self):
         if self.explicit is not None:
@@ -96,7 +101,7 @@ def _interrupted_row():
     return {"status": "interrupted", "error": "", **{k: math.nan for k in SUMMARY}}
 
 
-def run_point(data, params, fixed, stop_time, step):
+def run_point(data, params, fixed, stop_time, step, hold_after=HOLD_AFTER):
     """One co-simulation; a summary row. Never raises: a failure is a row with its error; a run
     stopped by a signal is a row of status "interrupted", which a sweep does not record. The
     system is extracted into a temporary folder of this run's own, removed when it ends."""
@@ -114,8 +119,13 @@ def run_point(data, params, fixed, stop_time, step):
                 system.set(key, value)
             variables = [v for v in ("rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_x",
                                      "rigid_body.pos_y", "rigid_body.pos_z") if v.partition(".")[0] in system.components]
-            r = run(system, stop_time=stop_time, step=step, variables=variables, output_interval=1e-3, keep=False,
-                    progress=False)
+            heading = "controller" in system.components and "heading_error" in system.components["controller"].variables \
+                and int(system.value("controller.mode")) == 4
+            if heading:
+                variables.append("controller.heading_error")
+            r = run(system, stop_time=stop_time, step=step, variables=variables, output_interval=1e-3,
+                    keep="rigid_body.yaw" in variables, progress=False)
+            start = float(system.value("controller.wriggle_start_time")) if "controller" in system.components else 0.0
         if not r.completed:  # a run that stopped has no summary to report: its numbers would be partial
             if StopRequest.reason:
                 return _interrupted_row()
@@ -129,6 +139,16 @@ def run_point(data, params, fixed, stop_time, step):
                                  ("phase", "phase_deg", DEG), ("predicted_yaw_rate", "predicted_yaw_rate_deg_s", DEG),
                                  ("max_position_error", "max_position_error_mm", 1e3)):
             row[name] = float(s.get(key, math.nan)) * scale
+        if r.data is not None and len(r.time):
+            yaw = r["rigid_body.yaw"]
+            k0 = int(np.searchsorted(r.time, start - 1e-12))
+            row["net_yaw_change_deg"] = float(yaw[-1] - yaw[min(k0, len(yaw) - 1)]) * DEG
+            if heading:
+                held = r.time >= start + hold_after - 1e-12
+                e = r["controller.heading_error"][held]
+                if len(e):
+                    row["max_heading_error_deg"] = float(np.max(np.abs(e))) * DEG
+                    row["rms_heading_error_deg"] = float(np.sqrt(np.mean(e * e))) * DEG
     except Exception as exc:  # recorded, the sweep goes on
         row["status"], row["error"] = "failed", f"{type(exc).__name__}: {exc}".splitlines()[0]
     for k in SUMMARY:
@@ -160,7 +180,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
 
     points = sweep.points()
     todo = [k for k in range(len(points)) if k not in set(skip)]
-    args = (sweep.fixed, sweep.stop_time, sweep.step)
+    args = (sweep.fixed, sweep.stop_time, sweep.step, sweep.hold_after)
     bar = _Bar(len(todo), progress)
     rows = [None] * len(points)
     finished = 0

@@ -408,6 +408,21 @@ def cmd_study(args):
                   f"({rec['yaw_rate_deg_s']:.1f} deg/s, {rec['position_error_mm']:.1f} mm)")
         else:
             print(f"no frequency keeps the position error within {args.max_position_error:g} mm")
+    elif args.name == "heading":
+        res = studies.heading(out, seeds=args.seeds or 8, workers=args.workers, dask=args.dask,
+                              progress=not args.quiet)
+        print(f"{'std':>6s} {'tau':>5s} {'runs':>4s} {'hold':>5s} {'max err':>8s} {'rms err':>13s} "
+              f"{'open-loop turn':>16s}")
+        print(f"{'(nN m)':>6s} {'(s)':>5s} {'':>4s} {'':>5s} {'(deg)':>8s} {'(deg)':>13s} {'(deg, 0.5-5 s)':>16s}")
+        for t in res["table"]:
+            print(f"{t['std_Nm'] * 1e9:6g} {t['tau_s']:5g} {t['runs']:4d} {t['hold_fraction']:5.2f} "
+                  f"{t['max_error_deg_median']:8.2f} {t['rms_error_deg_mean']:6.2f} +- {t['rms_error_deg_sd']:4.2f} "
+                  f"{t['open_loop_turn_deg_mean']:8.1f} +- {t['open_loop_turn_deg_sd']:5.1f}")
+        print(f"(hold: fraction of runs within +-{studies.HOLD_LIMIT:g} deg of the +90 deg step from 3 s; max err: "
+              f"median over seeds of the largest error from 3 s; rms err: mean +- sd over seeds)")
+        for tau, sd in res["largest_rejected"].items():
+            print(f"largest disturbance held by 90 % of runs at tau = {tau:g} s: "
+                  + ("none on this grid" if sd is None else f"{sd * 1e9:g} nN m"))
     elif args.name == "phase":
         res = studies.phase(out, workers=args.workers, progress=not args.quiet)
         print(f"yaw rate = {res['amplitude_deg_s']:.3f} sin(delta) deg/s; largest deviation "
@@ -415,7 +430,11 @@ def cmd_study(args):
     else:
         res = studies.amplitude(out, workers=args.workers, progress=not args.quiet)
         print(f"{res['runs']} runs, {res['failed']} failed")
-    print(f"wrote {out}/{args.name}.csv and {out}/{args.name}.png")
+    if args.name == "heading":
+        print(f"wrote {out}/heading_closed.csv, {out}/heading_open_loop.csv, {out}/heading_table.csv and "
+              f"{out}/heading.png")
+    else:
+        print(f"wrote {out}/{args.name}.csv and {out}/{args.name}.png")
     return 0
 
 
@@ -513,8 +532,11 @@ def add_commands(sub):
     p.add_argument("--quiet", action="store_true")
     p.set_defaults(func=cmd_sweep)
 
-    p = sub.add_parser("study", help="the shipped studies: phase, frequency (with a recommendation), amplitude")
-    p.add_argument("name", choices=["phase", "frequency", "amplitude"])
+    p = sub.add_parser("study", help="the shipped studies: phase, frequency (with a recommendation), amplitude, "
+                                     "heading (regulation against the tether disturbance)")
+    p.add_argument("name", choices=["phase", "frequency", "amplitude", "heading"])
+    p.add_argument("--seeds", type=int, help="heading study: seeds per grid point (default 8)")
+    p.add_argument("--dask", metavar="SCHEDULER", help="heading study: run on a Dask cluster, or 'local'")
     p.add_argument("--amplitude", type=float, default=10.0, help="frequency study: setpoint amplitude in deg")
     p.add_argument("--max-position-error", type=float, default=10.0,
                    help="frequency study: tolerated position error in mm (default %(default)s)")
