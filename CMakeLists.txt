@@ -58,6 +58,7 @@ include(cmake/WriggleFmu.cmake)
 add_subdirectory(fmus/rigid_body)
 add_subdirectory(fmus/wing_aero)
 add_subdirectory(fmus/controller)
+add_subdirectory(fmus/sensors)
 
 if(WRIGGLE_HARNESSES)
   add_executable(sanitize_flight tests/sanitize/flight_main.cpp)

@@ -17,6 +17,9 @@ EXERCISE_INPUTS = {
     "WingAeroQuasiSteady": {"phi_left": 0.1, "theta_left": 0.05, "phi_right": -0.2, "theta_right": 0.1},
     "WingAeroStrokeAveraged": {"Phi": 0.55, "Phi_delta": 0.1, "Phi_m": -0.05},
     # a tilted, drifting, rotating body: every loop of the flight mode acts
+    # noisy, sampled and delayed (EXERCISE_PARAMETERS): the history and the gyro's bias move
+    "Sensors": {"true_roll": 0.1, "true_pitch": -0.05, "true_yaw": 0.3, "true_omega_z": 0.5, "true_pos_x": 0.002,
+                "true_vel_y": 0.01},
     "FlightController": {"roll": 0.05, "pitch": -0.03, "yaw": 0.4, "omega_x": 1.0, "omega_y": -0.5,
                          "omega_z": 0.2, "pos_x": 0.003, "pos_y": -0.002, "pos_z": 0.001, "vel_x": 0.01},
 }
@@ -24,6 +27,8 @@ EXERCISE_INPUTS = {
 # Per FMU: parameters set before initialization by the same tests.
 EXERCISE_PARAMETERS = {
     "WingAeroQuasiSteady": {"psi0_left": 0.6, "psi0_right": -0.4},
+    "Sensors": {"mocap_period": 2e-4, "mocap_latency": 4e-4, "angle_noise": 0.01, "position_noise": 1e-4,
+                "gyro_period": 1e-4, "gyro_noise": 0.01, "gyro_bias_walk": 1e-3},
 }
 
 

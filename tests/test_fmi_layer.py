@@ -53,9 +53,10 @@ def test_model_description_is_the_code_table(fmu_name):
 
 
 def _exercised(open_fmu, name, **kw):
+    """Parameters and inputs set before initialization, as _exercised_model does (a model whose
+    initial state samples its inputs, the Sensors' history, then starts from the same values)."""
     f = open_fmu(name, **kw)
-    f.initialize(**EXERCISE_PARAMETERS.get(name, {}))
-    f.set(**EXERCISE_INPUTS.get(name, {}))
+    f.initialize(**EXERCISE_PARAMETERS.get(name, {}), **EXERCISE_INPUTS.get(name, {}))
     return f
 
 

@@ -156,11 +156,32 @@ def test_heading_study_holds_where_the_open_loop_turn_scatters(tmp_path):
     (measured 6.9 against 58 deg with eight seeds)."""
     from wriggle.orchestrator import studies
 
-    res = studies.heading(tmp_path, seeds=3, stds=[0.0, 5e-8], taus=[1.0], progress=False, workers=2)
+    res = studies.heading(tmp_path, seeds=3, stds=[0.0, 5e-8], taus=[1.0], progress=False, workers=2,
+                          sensing=("ideal",))
     calm, rough = res["table"]
     assert calm["runs"] == rough["runs"] == 3
     assert calm["hold_fraction"] == 1.0 and calm["open_loop_turn_deg_sd"] == 0.0
     assert calm["open_loop_turn_deg_mean"] > 400  # about 112 deg/s for 4.5 s, left
     assert rough["open_loop_turn_deg_sd"] > 3 * rough["rms_error_deg_mean"] > 0
-    assert res["largest_rejected"][1.0] == 0.0
+    assert res["largest_rejected"][("ideal", 1.0)] == 0.0
     assert (tmp_path / "heading.png").is_file() and (tmp_path / "heading_table.csv").is_file()
+
+
+def test_motion_capture_latency_decides_whether_the_heading_holds():
+    """With realistic sensing (motion capture every 2 ms with noise, a noisy drifting gyro) and
+    no disturbance, the +90 deg step holds within 10 deg at 0.5 ms of motion-capture latency;
+    at the 2 ms of REALISTIC_SENSING the flight-test configuration's resonant attitude loop
+    (little phase margin near 10 Hz) loses the wriggle's quadrature and the heading (measured
+    with four noise seeds: held up to 0.5 ms, 1 of 4 at 0.75 ms, none from 1 ms)."""
+    from wriggle.orchestrator.system import REALISTIC_SENSING
+
+    results = {}
+    for latency in (5e-4, 2e-3):
+        s = shipped("heading")
+        for k, v in REALISTIC_SENSING.items():
+            s.set(k, v)
+        s.set("sensors.mocap_latency", latency)
+        r = run(s, stop_time=5.0, variables=VARS, output_interval=1e-3, progress=False)
+        held = r.time >= 3.0
+        results[latency] = np.max(np.abs(r["controller.heading_error"][held]))
+    assert results[5e-4] < 10 * DEG < results[2e-3]

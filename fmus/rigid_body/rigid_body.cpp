@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "integrators.hpp"
+#include "random.hpp"
 
 namespace wriggle {
 
@@ -19,20 +20,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 double wrap_pi(double a) { return std::remainder(a, 2.0 * kPi); }
 
-// splitmix64: a small, fast generator whose whole state is one integer (serializable).
-std::uint64_t next(std::uint64_t& s) {
-  std::uint64_t z = (s += 0x9e3779b97f4a7c15ULL);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
-
-// A standard normal deviate (Box-Muller, one of the pair).
-double normal(std::uint64_t& s) {
-  const double u1 = (static_cast<double>(next(s) >> 11) + 0.5) * 0x1.0p-53;
-  const double u2 = static_cast<double>(next(s) >> 11) * 0x1.0p-53;
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-}
+double normal(std::uint64_t& s) { return standard_normal(s); }  // fmus/common/random.hpp
 
 // Eigen stores quaternions as (x, y, z, w); the state keeps (w, x, y, z) in x[0..3].
 Quaterniond quat_of(const double* s) { return Quaterniond(s[0], s[1], s[2], s[3]); }

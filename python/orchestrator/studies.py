@@ -122,24 +122,40 @@ def amplitude(out_dir, workers=None, progress=True):
 HEADING_STD = [0.0, 5e-9, 1e-8, 2e-8, 3.5e-8, 5e-8]   # N m: the tether torque's standard deviation per axis
 HEADING_TAU = [0.05, 0.2, 1.0]                # s: its correlation time
 HOLD_LIMIT = 10.0                             # deg: "holds the heading" = within this after settling
+LATENCIES = [0.0, 2.5e-4, 5e-4, 7.5e-4, 1e-3, 2e-3, 5e-3]  # s: the motion-capture latencies tried
+LATENCY_SEEDS = 4                             # sensor-noise seeds per latency
 
 
-def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None, taus=None, stop_time=5.0):
+def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None, taus=None, stop_time=5.0,
+            sensing=("ideal", "realistic")):
     """Monte Carlo of heading regulation against the tether disturbance (RigidBody's
     Ornstein-Uhlenbeck torque, standard deviation x correlation time on a grid, ``seeds`` seeds
     each): the shipped ``heading`` system (a +90 deg step at 0.5 s, the error judged from 3 s),
     and beside it the open-loop left turn of the flight-test system under the same
-    disturbances (Fig. 10: wriggling from 0.5 s with no heading loop). Returns the table rows."""
+    disturbances (Fig. 10: wriggling from 0.5 s with no heading loop). ``sensing``: the heading
+    loop with ideal sensing (the controller reads the body's state) and/or with realistic
+    sensing (system.REALISTIC_SENSING: motion capture with latency and noise, a gyro with a
+    drifting bias; the seed axis seeds the sensors' noise too). Returns the table rows."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     stds, taus = stds or HEADING_STD, taus or HEADING_TAU
     grids = [("rigid_body.disturbance_torque_std", list(stds)), ("rigid_body.disturbance_time_constant", list(taus))]
     keys = [k for k, _ in grids] + [sw.SEED_PARAMETER]
     engine = "dask" if dask else "pool"
+    from .system import REALISTIC_SENSING
+
     closed = shipped("heading")
-    rows_c = sw.run_to_csv(sw.Sweep(_bytes(closed), grids=grids, seeds=seeds, stop_time=stop_time),
-                           out_dir / "heading_closed.csv", keys, engine=engine, dask=dask, workers=workers,
-                           progress=progress)
+    rows_c = {}
+    for kind in sensing:
+        s = shipped("heading")
+        if kind == "realistic":
+            for key, value in REALISTIC_SENSING.items():
+                s.set(key, value)
+        elif kind != "ideal":
+            raise ValueError(f"unknown sensing {kind!r}; choose ideal or realistic")
+        rows_c[kind] = sw.run_to_csv(sw.Sweep(_bytes(s), grids=grids, seeds=seeds, stop_time=stop_time),
+                                     out_dir / f"heading_closed_{kind}.csv", keys, engine=engine, dask=dask,
+                                     workers=workers, progress=progress)
     open_loop = shipped("flight-test")
     open_loop.set("controller.wriggle_phase", -math.pi / 2)   # left: the turn the step asks for
     open_loop.set("controller.wriggle_start_time", closed.value("controller.wriggle_start_time"))
@@ -148,70 +164,100 @@ def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None,
                            out_dir / "heading_open_loop.csv", keys, engine=engine, dask=dask, workers=workers,
                            progress=progress)
     table = []
-    for sd in stds:
-        for tau in taus:
-            def pick(rows):
-                return [r for r in rows if r["rigid_body.disturbance_torque_std"] == sd
-                        and r["rigid_body.disturbance_time_constant"] == tau and r["status"] == "ok"]
-            c, o = pick(rows_c), pick(rows_o)
-            err = np.array([r["max_heading_error_deg"] for r in c])
-            rms = np.array([r["rms_heading_error_deg"] for r in c])
-            turn = np.array([r["net_yaw_change_deg"] for r in o])
-            table.append({"std_Nm": sd, "tau_s": tau, "runs": len(c),
-                          "hold_fraction": float(np.mean(err <= HOLD_LIMIT)) if len(c) else math.nan,
-                          "max_error_deg_median": float(np.median(err)) if len(c) else math.nan,
-                          "rms_error_deg_mean": float(np.mean(rms)) if len(c) else math.nan,
-                          "rms_error_deg_sd": float(np.std(rms)) if len(c) else math.nan,
-                          "open_loop_turn_deg_mean": float(np.mean(turn)) if len(o) else math.nan,
-                          "open_loop_turn_deg_sd": float(np.std(turn)) if len(o) else math.nan})
+    for kind in sensing:
+        for sd in stds:
+            for tau in taus:
+                def pick(rows):
+                    return [r for r in rows if r["rigid_body.disturbance_torque_std"] == sd
+                            and r["rigid_body.disturbance_time_constant"] == tau and r["status"] == "ok"]
+                c, o = pick(rows_c[kind]), pick(rows_o)
+                err = np.array([r["max_heading_error_deg"] for r in c])
+                rms = np.array([r["rms_heading_error_deg"] for r in c])
+                turn = np.array([r["net_yaw_change_deg"] for r in o])
+                table.append({"sensing": kind, "std_Nm": sd, "tau_s": tau, "runs": len(c),
+                              "hold_fraction": float(np.mean(err <= HOLD_LIMIT)) if len(c) else math.nan,
+                              "max_error_deg_median": float(np.median(err)) if len(c) else math.nan,
+                              "rms_error_deg_mean": float(np.mean(rms)) if len(c) else math.nan,
+                              "rms_error_deg_sd": float(np.std(rms)) if len(c) else math.nan,
+                              "open_loop_turn_deg_mean": float(np.mean(turn)) if len(o) else math.nan,
+                              "open_loop_turn_deg_sd": float(np.std(turn)) if len(o) else math.nan})
     rejected = {}
-    for tau in taus:
-        ok = [t["std_Nm"] for t in table if t["tau_s"] == tau and t["hold_fraction"] >= 0.9]
-        rejected[tau] = max(ok) if ok else None
+    for kind in sensing:
+        for tau in taus:
+            ok = [t["std_Nm"] for t in table if t["sensing"] == kind and t["tau_s"] == tau and t["hold_fraction"] >= 0.9]
+            rejected[(kind, tau)] = max(ok) if ok else None
+    calm = {kind: next(t for t in table if t["sensing"] == kind and t["std_Nm"] == min(stds)) for kind in sensing}
+    latency = []
+    if "realistic" in sensing:  # how much motion-capture delay the loop tolerates, undisturbed
+        s = shipped("heading")
+        for key, value in REALISTIC_SENSING.items():
+            s.set(key, value)
+        lgrids = [("sensors.mocap_latency", list(LATENCIES)), ("sensors.seed", list(range(1, LATENCY_SEEDS + 1)))]
+        rows_l = sw.run_to_csv(sw.Sweep(_bytes(s), grids=lgrids, stop_time=stop_time), out_dir / "heading_latency.csv",
+                               [k for k, _ in lgrids], engine=engine, dask=dask, workers=workers, progress=progress)
+        for L in LATENCIES:
+            c = [r for r in rows_l if r["sensors.mocap_latency"] == L and r["status"] == "ok"]
+            err = np.array([r["max_heading_error_deg"] for r in c])
+            latency.append({"latency_s": L, "runs": len(c),
+                            "hold_fraction": float(np.mean(err <= HOLD_LIMIT)) if len(c) else math.nan,
+                            "rms_error_deg_mean": float(np.mean([r["rms_heading_error_deg"] for r in c]))
+                            if len(c) else math.nan,
+                            "max_position_error_mm_mean": float(np.mean([r["max_position_error_mm"] for r in c]))
+                            if len(c) else math.nan})
     from .files import ResultFile
 
+    if latency:
+        with ResultFile(out_dir / "heading_latency_table.csv") as f:
+            w = csv.DictWriter(f.f, fieldnames=list(latency[0]))
+            w.writeheader()
+            w.writerows(latency)
     with ResultFile(out_dir / "heading_table.csv") as f:
         w = csv.DictWriter(f.f, fieldnames=list(table[0]))
         w.writeheader()
         w.writerows(table)
-    _heading_plot(table, stds, taus, out_dir / "heading.png", seeds, closed)
-    return {"table": table, "largest_rejected": rejected, "seeds": seeds}
+    _heading_plot(table, stds, taus, out_dir / "heading.png", seeds, list(sensing))
+    return {"table": table, "largest_rejected": rejected, "seeds": seeds, "latency": latency,
+            "calm_rms_error_deg": {k: v["rms_error_deg_mean"] for k, v in calm.items()}}
 
 
-def _heading_plot(table, stds, taus, path, seeds, closed):
+def _heading_plot(table, stds, taus, path, seeds, sensing):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.8), constrained_layout=True)
-    z = np.array([[next(t["hold_fraction"] for t in table if t["std_Nm"] == sd and t["tau_s"] == tau)
-                   for sd in stds] for tau in taus])
-    im = a.imshow(z, origin="lower", aspect="auto", cmap="viridis", vmin=0, vmax=1)
-    a.set_xticks(range(len(stds)), [f"{sd * 1e9:g}" for sd in stds])
-    a.set_yticks(range(len(taus)), [f"{tau:g}" for tau in taus])
-    for j in range(len(taus)):
-        for i in range(len(stds)):
-            a.text(i, j, f"{z[j, i]:.2f}", ha="center", va="center", color="w" if z[j, i] < 0.6 else "k", fontsize=9)
-    a.set_xlabel("disturbance torque standard deviation (nN m)")
-    a.set_ylabel("correlation time (s)")
-    fig.colorbar(im, ax=a, label=f"fraction holding within +-{HOLD_LIMIT:g} deg")
-    a.set_title(f"Heading loop, +90 deg step: fraction holding from 3 s ({seeds} seeds each)", fontsize=10)
+    n = len(sensing)
+    fig, axes = plt.subplots(1, n + 1, figsize=(6 * (n + 1), 4.8), constrained_layout=True, squeeze=False)
+    for a, kind in zip(axes[0, :n], sensing):
+        z = np.array([[next(t["hold_fraction"] for t in table if t["sensing"] == kind and t["std_Nm"] == sd
+                            and t["tau_s"] == tau) for sd in stds] for tau in taus])
+        im = a.imshow(z, origin="lower", aspect="auto", cmap="viridis", vmin=0, vmax=1)
+        a.set_xticks(range(len(stds)), [f"{sd * 1e9:g}" for sd in stds])
+        a.set_yticks(range(len(taus)), [f"{tau:g}" for tau in taus])
+        for j in range(len(taus)):
+            for i in range(len(stds)):
+                a.text(i, j, f"{z[j, i]:.2f}", ha="center", va="center", color="w" if z[j, i] < 0.6 else "k",
+                       fontsize=9)
+        a.set_xlabel("disturbance torque standard deviation (nN m)")
+        a.set_ylabel("correlation time (s)")
+        fig.colorbar(im, ax=a, label=f"fraction holding within +-{HOLD_LIMIT:g} deg")
+        a.set_title(f"Heading loop, {kind} sensing: +90 deg step, fraction holding from 3 s ({seeds} seeds)",
+                    fontsize=9)
+    b = axes[0, n]
     x = np.array(stds) * 1e9
-    for tau, style in zip(taus, ("o-", "s--", "^:")):
-        rows = [t for t in table if t["tau_s"] == tau]
-        b.plot(x, [t["open_loop_turn_deg_sd"] for t in rows], style, color="tab:red",
-               label=f"open-loop left turn (Fig. 10): spread of the heading at 5 s, tau {tau:g} s")
+    tau = taus[-1]
+    rows = [t for t in table if t["tau_s"] == tau and t["sensing"] == sensing[0]]
+    b.plot(x, [t["open_loop_turn_deg_sd"] for t in rows], "o-", color="tab:red",
+           label="open-loop left turn (Fig. 10): spread of the heading at 5 s")
+    for kind, style in zip(sensing, ("s-", "^--")):
+        rows = [t for t in table if t["tau_s"] == tau and t["sensing"] == kind]
         b.plot(x, [t["rms_error_deg_mean"] for t in rows], style, color="k",
-               label=f"heading loop: rms error from 3 s, tau {tau:g} s")
+               label=f"heading loop, {kind} sensing: rms error from 3 s")
     b.axhline(HOLD_LIMIT, color="0.6", lw=0.8)
     b.set_xlabel("disturbance torque standard deviation (nN m)")
     b.set_ylabel("heading deviation caused by the disturbance (deg)")
-    b.set_title("The same disturbances with and without the heading loop", fontsize=10)
+    b.set_title(f"The same disturbances (correlation time {tau:g} s), with and without the loop", fontsize=9)
     b.grid(alpha=0.3)
     b.legend(fontsize=7, loc="upper left")
     fig.savefig(path, dpi=110)
     plt.close(fig)
-
-
-STUDIES = {"phase": phase, "frequency": frequency, "amplitude": amplitude, "heading": heading}

@@ -477,7 +477,28 @@ HEADING_STEP = 90 * DEG      # the shipped heading systems' step: +90 deg ...
 HEADING_START = 0.5          # s: ... after half a second of hover
 
 
+# Realistic sensing for the heading systems' Sensors component (estimates for a motion-capture
+# arena and a MEMS rate gyro, fmus/sensors/README.md); the shipped default is ideal (a pass-through).
+REALISTIC_SENSING = {"sensors.mocap_period": 2e-3, "sensors.mocap_latency": 2e-3, "sensors.angle_noise": 0.5 * DEG,
+                     "sensors.position_noise": 1e-4, "sensors.velocity_noise": 5e-3, "sensors.gyro_period": 1e-3,
+                     "sensors.gyro_noise": 0.01, "sensors.gyro_bias_walk": 1e-3}
+
+
+def with_sensors(s):
+    """Puts a Sensors component (instance ``sensors``, a pass-through until its parameters say
+    otherwise) between rigid_body and controller: rigid_body -> sensors -> controller."""
+    from wriggle import fmu_path
+
+    s.connections = [k for k in s.connections if not (k.src == "rigid_body" and k.dst == "controller")]
+    s.add("sensors", fmu_path("Sensors"))
+    for name in BODY_STATE:
+        s.connect("rigid_body", name, "sensors", f"true_{name}")
+        s.connect("sensors", name, "controller", name)
+    return s
+
+
 def _heading(s, aero):
+    with_sensors(s)
     s.set("controller.mode", 4)
     s.set("controller.yaw_setpoint", HEADING_STEP)
     s.set("controller.heading_rate_max", HEADING_RATE_MAX[aero])
@@ -491,7 +512,8 @@ def heading():
     """Heading regulation: the flight-test configuration (stroke-averaged wings that feel the
     body) with the controller in heading mode: after 0.5 s of hover the heading loop turns the
     robot to yaw_setpoint (+90 deg) by wriggling, and holds it (controller.heading_*; an input,
-    so a master or a script can move it in time)."""
+    so a master or a script can move it in time). The controller reads the body through a
+    Sensors component, ideal by default (REALISTIC_SENSING: motion capture and a gyro)."""
     s = flight_test()
     s.name = "heading"
     s.description = _first_paragraph(heading.__doc__)

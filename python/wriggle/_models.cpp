@@ -5,6 +5,7 @@
 #include "pybind_model.hpp"
 #include "quasi_steady.hpp"
 #include "rigid_body.hpp"
+#include "sensors.hpp"
 #include "stroke_averaged.hpp"
 #include "system_loop.hpp"
 
@@ -72,6 +73,7 @@ PYBIND11_MODULE(_models, m) {
   m.attr("calibration") = cal;
   wriggle::bind_model<wriggle::WingAeroStrokeAveraged>(m);
   wriggle::bind_model<wriggle::FlightController>(m);
+  wriggle::bind_model<wriggle::Sensors>(m);
   m.def(
       "run_three",
       [](const std::string& aero, const py::dict& params, double h, long n, bool coupled) {

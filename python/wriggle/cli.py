@@ -409,20 +409,33 @@ def cmd_study(args):
         else:
             print(f"no frequency keeps the position error within {args.max_position_error:g} mm")
     elif args.name == "heading":
+        sensing = ("ideal", "realistic") if args.sensing == "both" else (args.sensing,)
         res = studies.heading(out, seeds=args.seeds or 8, workers=args.workers, dask=args.dask,
-                              progress=not args.quiet)
-        print(f"{'std':>6s} {'tau':>5s} {'runs':>4s} {'hold':>5s} {'max err':>8s} {'rms err':>13s} "
+                              progress=not args.quiet, sensing=sensing)
+        print(f"{'sensing':>9s} {'std':>6s} {'tau':>5s} {'runs':>4s} {'hold':>5s} {'max err':>8s} {'rms err':>13s} "
               f"{'open-loop turn':>16s}")
-        print(f"{'(nN m)':>6s} {'(s)':>5s} {'':>4s} {'':>5s} {'(deg)':>8s} {'(deg)':>13s} {'(deg, 0.5-5 s)':>16s}")
+        print(f"{'':>9s} {'(nN m)':>6s} {'(s)':>5s} {'':>4s} {'':>5s} {'(deg)':>8s} {'(deg)':>13s} "
+              f"{'(deg, 0.5-5 s)':>16s}")
         for t in res["table"]:
-            print(f"{t['std_Nm'] * 1e9:6g} {t['tau_s']:5g} {t['runs']:4d} {t['hold_fraction']:5.2f} "
+            print(f"{t['sensing']:>9s} {t['std_Nm'] * 1e9:6g} {t['tau_s']:5g} {t['runs']:4d} {t['hold_fraction']:5.2f} "
                   f"{t['max_error_deg_median']:8.2f} {t['rms_error_deg_mean']:6.2f} +- {t['rms_error_deg_sd']:4.2f} "
                   f"{t['open_loop_turn_deg_mean']:8.1f} +- {t['open_loop_turn_deg_sd']:5.1f}")
         print(f"(hold: fraction of runs within +-{studies.HOLD_LIMIT:g} deg of the +90 deg step from 3 s; max err: "
-              f"median over seeds of the largest error from 3 s; rms err: mean +- sd over seeds)")
-        for tau, sd in res["largest_rejected"].items():
-            print(f"largest disturbance held by 90 % of runs at tau = {tau:g} s: "
+              f"median over seeds of the largest error from 3 s; rms err: mean +- sd over seeds; realistic sensing: "
+              f"wriggle.orchestrator.system.REALISTIC_SENSING)")
+        for (kind, tau), sd in res["largest_rejected"].items():
+            print(f"{kind} sensing, tau = {tau:g} s: largest disturbance held by 90 % of runs: "
                   + ("none on this grid" if sd is None else f"{sd * 1e9:g} nN m"))
+        for kind, e in res["calm_rms_error_deg"].items():
+            print(f"{kind} sensing without disturbance: rms heading error {e:.2f} deg after settling")
+        if res["latency"]:
+            print(f"\nrealistic sensing without disturbance, by motion-capture latency ({studies.LATENCY_SEEDS} noise "
+                  f"seeds each):")
+            print(f"{'latency':>8s} {'hold':>5s} {'rms err':>8s} {'position err':>13s}")
+            print(f"{'(ms)':>8s} {'':>5s} {'(deg)':>8s} {'(mm)':>13s}")
+            for t in res["latency"]:
+                print(f"{t['latency_s'] * 1e3:8.2f} {t['hold_fraction']:5.2f} {t['rms_error_deg_mean']:8.2f} "
+                      f"{t['max_position_error_mm_mean']:13.2f}")
     elif args.name == "phase":
         res = studies.phase(out, workers=args.workers, progress=not args.quiet)
         print(f"yaw rate = {res['amplitude_deg_s']:.3f} sin(delta) deg/s; largest deviation "
@@ -431,8 +444,8 @@ def cmd_study(args):
         res = studies.amplitude(out, workers=args.workers, progress=not args.quiet)
         print(f"{res['runs']} runs, {res['failed']} failed")
     if args.name == "heading":
-        print(f"wrote {out}/heading_closed.csv, {out}/heading_open_loop.csv, {out}/heading_table.csv and "
-              f"{out}/heading.png")
+        print(f"wrote {out}/heading_closed_<sensing>.csv, {out}/heading_open_loop.csv, {out}/heading_table.csv "
+              f"and {out}/heading.png")
     else:
         print(f"wrote {out}/{args.name}.csv and {out}/{args.name}.png")
     return 0
@@ -537,6 +550,8 @@ def add_commands(sub):
     p.add_argument("name", choices=["phase", "frequency", "amplitude", "heading"])
     p.add_argument("--seeds", type=int, help="heading study: seeds per grid point (default 8)")
     p.add_argument("--dask", metavar="SCHEDULER", help="heading study: run on a Dask cluster, or 'local'")
+    p.add_argument("--sensing", choices=["ideal", "realistic", "both"], default="both",
+                   help="heading study: the controller's sensing (default %(default)s)")
     p.add_argument("--amplitude", type=float, default=10.0, help="frequency study: setpoint amplitude in deg")
     p.add_argument("--max-position-error", type=float, default=10.0,
                    help="frequency study: tolerated position error in mm (default %(default)s)")
@@ -701,6 +716,10 @@ def _cmd_heading(args):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     settings = parse_settings(args.set)
+    if args.sensing == "realistic":
+        from .orchestrator.system import REALISTIC_SENSING
+
+        settings = list(REALISTIC_SENSING.items()) + settings
     _stop_on_signals()
     s = hd.system(args.aero, settings)
     t_step = s.value("controller.wriggle_start_time")
@@ -810,6 +829,9 @@ def main(argv=None):
                    help="a mission instead: CSV time,heading_deg (or time,yaw_setpoint in rad), held from each time")
     p.add_argument("--aero", choices=["stroke-averaged", "quasi-steady"], default="stroke-averaged",
                    help="wing model: the heading or the heading-quasi-steady system (default %(default)s)")
+    p.add_argument("--sensing", choices=["ideal", "realistic"], default="ideal",
+                   help="the controller reads the body's state (ideal) or motion capture and a gyro with latency, "
+                        "noise and bias drift (realistic: wriggle.orchestrator.system.REALISTIC_SENSING)")
     p.add_argument("--stop-time", type=float, help="s (default: 5 for steps, the schedule's last time + 3)")
     p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help="set a parameter, as in wriggle run")
     p.add_argument("--out", default="results/heading", help="output folder (default: %(default)s)")

@@ -1,0 +1,126 @@
+#include "sensors.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "integrators.hpp"
+#include "random.hpp"
+
+namespace wriggle {
+
+bool Sensors::pass_through() const {
+  return mocap_period == 0.0 && mocap_latency == 0.0 && angle_noise == 0.0 && position_noise == 0.0 &&
+         velocity_noise == 0.0 && gyro_period == 0.0 && gyro_noise == 0.0 && gyro_bias_walk == 0.0 &&
+         gyro_bias0_x == 0.0 && gyro_bias0_y == 0.0 && gyro_bias0_z == 0.0;
+}
+
+double Sensors::max_internal_step() const {
+  // one internal step per sample at most; continuous channels need no limit of their own
+  double h = 1.0;
+  if (mocap_period > 0.0) h = std::min(h, mocap_period);
+  if (gyro_period > 0.0) h = std::min(h, gyro_period);
+  return h;
+}
+
+void Sensors::true_mocap(double* v) const {
+  const double x[kChannels] = {true_roll, true_pitch, true_yaw, true_pos_x, true_pos_y, true_pos_z,
+                               true_vel_x, true_vel_y, true_vel_z};
+  std::copy(x, x + kChannels, v);
+}
+
+void Sensors::take_mocap(double t) {
+  head = (head + 1) % kHistory;
+  true_mocap(history[head]);
+  const double sd[kChannels] = {angle_noise, angle_noise, angle_noise, position_noise, position_noise,
+                                position_noise, velocity_noise, velocity_noise, velocity_noise};
+  for (int c = 0; c < kChannels; ++c)
+    if (sd[c] > 0.0) history[head][c] += sd[c] * standard_normal(rng_mocap);
+  history_time[head] = t;
+}
+
+void Sensors::take_gyro(double dt) {
+  const double w[3] = {true_omega_x, true_omega_y, true_omega_z};
+  for (int k = 0; k < 3; ++k) {
+    if (gyro_bias_walk > 0.0 && dt > 0.0) bias[k] += gyro_bias_walk * std::sqrt(dt) * standard_normal(rng_gyro);
+    gyro_held[k] = w[k] + bias[k] + (gyro_noise > 0.0 ? gyro_noise * standard_normal(rng_gyro) : 0.0);
+  }
+}
+
+std::string Sensors::initialize() {
+  if (mocap_latency > 0.0 && mocap_period > 0.0 && mocap_latency / mocap_period > kHistory - 2)
+    return "mocap_latency / mocap_period = " + std::to_string(mocap_latency / mocap_period) + " samples; at most " +
+           std::to_string(kHistory - 2) + " are kept (raise mocap_period or lower the latency)";
+  if (mocap_latency > 0.0 && mocap_period == 0.0)
+    return "a motion-capture latency needs samples: set mocap_period > 0";
+  rng_mocap = 0x243f6a8885a308d3ULL ^ static_cast<std::uint64_t>(seed);
+  rng_gyro = 0x13198a2e03707344ULL ^ static_cast<std::uint64_t>(seed);
+  bias[0] = gyro_bias0_x; bias[1] = gyro_bias0_y; bias[2] = gyro_bias0_z;
+  // before the start the robot sat still: the whole history is the first sample
+  head = 0;
+  take_mocap(t_start);
+  for (int k = 0; k < kHistory; ++k) {
+    std::copy(history[head], history[head] + kChannels, history[k]);
+    history_time[k] = t_start - static_cast<double>((head - k + kHistory) % kHistory) * mocap_period;
+  }
+  now_ = t_start;
+  take_gyro(0.0);
+  mocap_next = gyro_next = 1;
+  update_outputs();
+  return {};
+}
+
+std::string Sensors::step(double t, double h) {
+  const double t_end = t + h;
+  const double tol = kStepTolerance * std::max(1.0, std::fabs(t_end));
+  if (mocap_period > 0.0) {
+    for (int guard = 0; guard < 4; ++guard) {
+      const double tk = t_start + static_cast<double>(mocap_next) * mocap_period;
+      if (!(tk <= t_end + tol)) break;
+      take_mocap(tk);
+      ++mocap_next;
+    }
+  } else if (!pass_through()) {
+    take_mocap(t_end);  // continuous: a sample at every internal step's end
+  }
+  if (gyro_period > 0.0) {
+    for (int guard = 0; guard < 4; ++guard) {
+      const double tk = t_start + static_cast<double>(gyro_next) * gyro_period;
+      if (!(tk <= t_end + tol)) break;
+      take_gyro(gyro_period);
+      ++gyro_next;
+    }
+  } else if (!pass_through()) {
+    take_gyro(h);
+  }
+  now_ = t_end;
+  update_outputs();
+  return {};
+}
+
+void Sensors::update_outputs() {
+  double* out[kChannels] = {&roll, &pitch, &yaw, &pos_x, &pos_y, &pos_z, &vel_x, &vel_y, &vel_z};
+  gyro_bias_x = bias[0]; gyro_bias_y = bias[1]; gyro_bias_z = bias[2];
+  if (pass_through()) {  // exactly the inputs: a system with this component keeps its results
+    double v[kChannels];
+    true_mocap(v);
+    for (int c = 0; c < kChannels; ++c) *out[c] = v[c];
+    omega_x = true_omega_x; omega_y = true_omega_y; omega_z = true_omega_z;
+    return;
+  }
+  // the newest sample at least mocap_latency old (zero-order hold)
+  const double t_use = now_ - mocap_latency + kStepTolerance * std::max(1.0, std::fabs(now_));
+  int k = head;
+  for (int n = 0; n < kHistory - 1 && history_time[k] > t_use; ++n) k = (k - 1 + kHistory) % kHistory;
+  for (int c = 0; c < kChannels; ++c) *out[c] = history[k][c];
+  omega_x = gyro_held[0]; omega_y = gyro_held[1]; omega_z = gyro_held[2];
+}
+
+std::string Sensors::on_restore() {
+  if (head < 0 || head >= kHistory || mocap_next < 0 || gyro_next < 0) return "the sensors' counters are invalid";
+  if (!all_finite(&history[0][0], kHistory * kChannels) || !all_finite(history_time, kHistory) ||
+      !all_finite(gyro_held, 3) || !all_finite(bias, 3) || !std::isfinite(t_start) || !std::isfinite(now_))
+    return "the sensors' state is not finite";
+  return {};
+}
+
+}  // namespace wriggle

@@ -1,0 +1,125 @@
+"""Sensors FMU: the pass-through is exact, sampling and latency against a reference written
+here, the noises' statistics, the gyro bias's random walk, bad settings, and a system with
+the component inserted that keeps its results bit for bit."""
+import math
+
+import numpy as np
+import pytest
+
+from wriggle._models import Sensors
+
+H = 1e-4
+NAMES = ["roll", "pitch", "yaw", "omega_x", "omega_y", "omega_z", "pos_x", "pos_y", "pos_z", "vel_x", "vel_y", "vel_z"]
+
+
+def model(**params):
+    m = Sensors()
+    for k, v in params.items():
+        m.set(k, v)
+    m.initialize()
+    return m
+
+
+def test_the_default_is_an_exact_pass_through():
+    m = model()
+    rng = np.random.default_rng(3)
+    for i in range(50):
+        x = rng.normal(size=12) * [0.5, 0.5, 10, 5, 5, 5, 0.1, 0.1, 0.1, 1, 1, 1]
+        for n, v in zip(NAMES, x):
+            m.set(f"true_{n}", float(v))
+        # at once (direct feedthrough) and after a step
+        assert [m.get(n) for n in NAMES] == list(x)
+        m.do_step(i * H, H)
+        assert [m.get(n) for n in NAMES] == list(x)
+        assert m.get("gyro_bias_z") == 0.0
+
+
+def test_sampling_and_latency_follow_a_reference():
+    """A ramp true_yaw = 10 t (held over each 0.1 ms step), motion capture every 1 ms with 3 ms
+    latency and no noise: at t the output is the sample of the newest grid time t_k <= t - 3
+    ms, and a sample at t_k holds the input of the step that ends at t_k (set at t_k - h); the
+    reference computes that here, independently."""
+    P, L = 1e-3, 3e-3
+    m = model(mocap_period=P, mocap_latency=L)
+    got, want = [], []
+    for i in range(400):
+        t = i * H
+        m.set("true_yaw", 10.0 * t)
+        m.do_step(t, H)
+        t_end = (i + 1) * H
+        got.append(m.get("yaw"))
+        k = math.floor((t_end - L) / P + 1e-9)  # the newest sample old enough
+        if k < 1:
+            want.append(0.0)  # before the start: the first sample, at rest
+        else:
+            t_k = k * P
+            step = round(t_k / H) - 1  # the step [t_k - h, t_k] saw the input set at its start
+            want.append(10.0 * step * H)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+    assert m.get("omega_z") == 0.0  # the gyro is continuous and noise-free here
+
+
+def test_noise_has_its_standard_deviation_and_no_memory():
+    """5000 motion-capture samples of a still body with 0.01 rad of noise: the sample standard
+    deviation within 3 % (its own sampling error is 1 %), the lag-one autocorrelation within
+    0.05 of 0 (1/sqrt(5000) = 0.014); gyro noise likewise."""
+    m = model(mocap_period=H, angle_noise=0.01, gyro_period=H, gyro_noise=0.02, seed=7)
+    roll, wz = [], []
+    for i in range(5000):
+        m.do_step(i * H, H)
+        roll.append(m.get("roll"))
+        wz.append(m.get("omega_z"))
+    for x, sd in ((np.array(roll), 0.01), (np.array(wz), 0.02)):
+        assert np.std(x) == pytest.approx(sd, rel=0.03)
+        assert abs(np.corrcoef(x[:-1], x[1:])[0, 1]) < 0.05
+    # the same seed gives the same errors; another seed others
+    again = model(mocap_period=H, angle_noise=0.01, gyro_period=H, gyro_noise=0.02, seed=7)
+    other = model(mocap_period=H, angle_noise=0.01, gyro_period=H, gyro_noise=0.02, seed=8)
+    again.do_step(0.0, H)
+    other.do_step(0.0, H)
+    assert again.get("roll") == roll[0] != other.get("roll")
+
+
+def test_the_gyro_bias_walks_as_sqrt_of_time():
+    """Bias random walk 1e-3 rad/s/sqrt(s) sampled at 1 ms: after 1 s each axis's bias has a
+    standard deviation of 1e-3 rad/s. Over 3 axes x 40 seeds (120 walks) the sample standard
+    deviation is within 20 % (its sampling error is about 6.5 %, 3 sigma)."""
+    finals = []
+    for seed in range(40):
+        m = model(gyro_period=1e-3, gyro_bias_walk=1e-3, seed=seed)
+        for i in range(100):
+            m.do_step(i * 1e-2, 1e-2)  # 10 gyro samples per step
+        finals += [m.get("gyro_bias_x"), m.get("gyro_bias_y"), m.get("gyro_bias_z")]
+        assert m.get("omega_x") != 0.0  # the bias shows in the measured rate of a still body
+    assert np.std(finals) == pytest.approx(1e-3, rel=0.2)
+
+
+@pytest.mark.parametrize("params,message", [
+    ({"mocap_latency": 5e-3}, "needs samples"),
+    ({"mocap_period": 1e-5, "mocap_latency": 0.5}, "at most 510"),
+])
+def test_bad_settings_are_refused_at_initialization(params, message):
+    m = Sensors()
+    for k, v in params.items():
+        m.set(k, v)
+    with pytest.raises(Exception, match=message):
+        m.initialize()
+
+
+def test_a_system_with_ideal_sensors_keeps_its_results_bit_for_bit():
+    """The heading system reads the body through Sensors; with its defaults the run equals the
+    same system built without the component, sample for sample."""
+    from wriggle.orchestrator import run, shipped
+    from wriggle.orchestrator import system as S
+
+    plain = S.flight_test()
+    for k, v in {"controller.mode": 4, "controller.yaw_setpoint": S.HEADING_STEP,
+                 "controller.heading_rate_max": S.HEADING_RATE_MAX["stroke-averaged"],
+                 "controller.wriggle_start_time": S.HEADING_START, "controller.wriggle_stop_time": 1e6}.items():
+        plain.set(k, v)
+    sensed = shipped("heading")
+    assert "sensors" in sensed.components and "sensors" not in plain.components
+    variables = ["rigid_body.yaw", "rigid_body.roll", "rigid_body.pos_x", "controller.torque_cmd_y"]
+    a = run(plain, stop_time=2.0, variables=variables, progress=False)
+    b = run(sensed, stop_time=2.0, variables=variables, progress=False)
+    assert np.array_equal(a.data, b.data) and abs(a["rigid_body.yaw"][-1]) > 1.0
