@@ -143,8 +143,9 @@ def test_extraction_is_bounded_in_size_and_members(tmp_path, flight_ssp, monkeyp
     tmp = tmp_path / "tmp"
     tmp.mkdir()
     env = {"TMPDIR": str(tmp)}
-    one_line_error(cli("info", str(bomb), "--max-extract-size", "100MB", env=env), "bomb.ssp", "limit",
-                   "--max-extract-size")
+    # refused on the declared sizes, before a byte is inflated (the message names the total)
+    one_line_error(cli("info", str(bomb), "--max-extract-size", "100MB", env=env), "bomb.ssp", "would inflate to 3",
+                   "MiB", "limit", "--max-extract-size")
     assert list(tmp.iterdir()) == []
     p = cli("info", str(bomb), "--max-extract-size", "1GiB", env=env)
     assert p.returncode == 0, p.stderr

@@ -114,8 +114,8 @@ MUTANTS = [
      "agreement called at any difference", ["tests/test_crosscheck.py", "-k", "sees"]),
     ("cc-refusal", "python/orchestrator/crosscheck.py", "        if self.wriggle is not None:",
      "        if False:", "a window before the wriggle accepted", ["tests/test_crosscheck.py", "-k", "refused"]),
-    ("sweep-order", "python/orchestrator/sweep.py", "rows[futures[f]] = f.result()",
-     "rows[sorted(futures.values())[sum(r is not None for r in rows)]] = f.result()",
+    ("sweep-order", "python/orchestrator/sweep.py", "for f in done:\n                    record(pending.pop(f), f.result())",
+     "for f in done:\n                    record(min([pending.pop(f)] + list(pending.values())), f.result())",
      "pool rows stored in completion order", ["tests/test_sweep.py", "-k", "unequal"]),
     ("derive-sign", "python/orchestrator/system.py", '"rigid_body.omega0_y": -T0 * math.cos(d) / (J2 * w)',
      '"rigid_body.omega0_y": T0 * math.cos(d) / (J2 * w)', "the zero-mean start's pitch rate sign",
@@ -171,11 +171,13 @@ def main(argv=None):
     mutants = [m for m in MUTANTS if not args.only or args.only in m[0]]
     results = []
     t_start = time.perf_counter()
+    for mid, rel, old, *_ in mutants:  # every mutant still matches the code, before any runs
+        count = (ROOT / rel).read_text().count(old)
+        if count != 1:
+            raise SystemExit(f"mutant {mid}: the original text occurs {count} times in {rel}; update the list")
     for mid, rel, old, new, what, tests in mutants:
         path = ROOT / rel
         text = path.read_text()
-        if text.count(old) != 1:
-            raise SystemExit(f"mutant {mid}: the original text occurs {text.count(old)} times in {rel}; update the list")
         compiled = not rel.endswith(".py")
         t0 = time.perf_counter()
         try:
