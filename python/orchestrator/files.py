@@ -12,6 +12,7 @@
 - ``default_name``: a file name from a system's name (which comes from a file, so it must not
   decide where anything is written).
 - ``check_output``: an output path must not be one of the run's inputs.
+- ``read_signal``: a signal in time from a CSV file, for the master's inputs.
 """
 from __future__ import annotations
 
@@ -20,7 +21,6 @@ import re
 import shutil
 import stat
 import tempfile
-import weakref
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
@@ -123,25 +123,17 @@ def extract(zip_path, dest, what=None):
 
 # ---------------------------------------------------------------- temporary folders
 
-class temporary_folder:
-    """A temporary folder (``.path``), removed by ``cleanup()``, by leaving a ``with`` block,
-    when the object is garbage collected, or at interpreter exit, whichever comes first."""
+class temporary_folder(tempfile.TemporaryDirectory):
+    """tempfile.TemporaryDirectory with its folder as a Path (``.path``, and what ``with``
+    gives): removed by ``cleanup()``, by leaving the ``with`` block, when garbage collected, or
+    at interpreter exit, whichever comes first."""
 
     def __init__(self, prefix="wriggle-"):
-        self.path = Path(tempfile.mkdtemp(prefix=prefix))
-        self._finalizer = weakref.finalize(self, shutil.rmtree, str(self.path), True)
-
-    def cleanup(self):
-        self._finalizer()
+        super().__init__(prefix=prefix)
+        self.path = Path(self.name)
 
     def __enter__(self):
         return self.path
-
-    def __exit__(self, *exc):
-        self.cleanup()
-
-    def __fspath__(self):
-        return str(self.path)
 
 
 # ---------------------------------------------------------------- outputs
@@ -206,6 +198,39 @@ def default_name(name, fallback="system"):
     leading dot, at most 80 characters; nothing that could name a folder."""
     stem = _UNSAFE.sub("_", str(name or "")).strip("._-")[:80]
     return stem or fallback
+
+
+def read_signal(path):
+    """A signal in time from a CSV file: a header ``time,<name>``, then rows of time (s) and
+    value, in degrees if the name ends in ``_deg`` (``time,heading_deg``) and in SI units
+    otherwise (``time,yaw_setpoint``). Returns [(t, value in SI)], checked: at least one row,
+    finite values, times increasing. Raises ValueError naming the file and line."""
+    import csv
+    import math
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"signal file not found: {path}")
+    with open(path, newline="") as f:
+        rows = [r for r in csv.reader(f) if r and not r[0].lstrip().startswith("#")]
+    if not rows or len(rows[0]) != 2 or rows[0][0].strip() != "time":
+        raise ValueError(f"{path}: expected a header 'time,<name>' ('time,heading_deg' for degrees, "
+                         f"'time,yaw_setpoint' for rad), got {','.join(rows[0]) if rows else 'nothing'}")
+    scale = math.pi / 180.0 if rows[0][1].strip().endswith("_deg") else 1.0
+    out = []
+    for k, r in enumerate(rows[1:], start=2):
+        try:
+            t, v = float(r[0]), float(r[1]) * scale
+        except (ValueError, IndexError):
+            raise ValueError(f"{path}, line {k}: {','.join(r)!r} is not two numbers") from None
+        if not (math.isfinite(t) and math.isfinite(v)):
+            raise ValueError(f"{path}, line {k}: values must be finite")
+        if out and t <= out[-1][0]:
+            raise ValueError(f"{path}, line {k}: times must increase ({t} after {out[-1][0]})")
+        out.append((t, v))
+    if not out:
+        raise ValueError(f"{path}: no rows after the header")
+    return out
 
 
 def same_file(a, b):

@@ -55,7 +55,7 @@ def load(path, workdir=None):
     else:
         out = Path(workdir)
     try:
-        safe_extract(path, out)
+        extract(path, out)
         ssd = out / "SystemStructure.ssd"
         if not ssd.is_file():
             raise SystemError(f"{path} has no SystemStructure.ssd at its root")
@@ -66,12 +66,6 @@ def load(path, workdir=None):
         raise
     system.workdir = owned  # keeps the extracted FMUs while the System lives
     return system
-
-
-def safe_extract(zip_path, dest):
-    """Extracts a zip, refusing members that would land outside ``dest`` and archives past
-    the size and member limits (files.LIMITS)."""
-    return extract(zip_path, dest)
 
 
 def _inside(folder, ref, what, where, kind):

@@ -95,7 +95,7 @@ def parse_settings(items):
 def parse_inputs(items):
     """--input INSTANCE.VAR=FILE.csv items as {key: [(t, value)]}: a CSV of time and value
     (header time,<name>; a name ending in _deg is in degrees, else SI units)."""
-    from .heading import read_schedule
+    from .orchestrator.files import read_signal
 
     out = {}
     for item in items or []:
@@ -103,7 +103,7 @@ def parse_inputs(items):
         if not sep or "." not in key or not path:
             raise SystemError(f"--input {item!r}: expected <instance>.<input>=<file.csv>")
         try:
-            out[key.strip()] = read_schedule(path)
+            out[key.strip()] = read_signal(path)
         except ValueError as exc:
             raise SystemError(f"--input {key}: {exc}") from None
     return out

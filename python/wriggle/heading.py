@@ -13,10 +13,8 @@ figures of merit (``metrics``), and missions from a file of headings (``read_sch
 """
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -108,32 +106,11 @@ def step_response(target, aero="stroke-averaged", stop_time=None, settings=(), c
 
 
 def read_schedule(path):
-    """A mission file: CSV with a header, columns time (s) and the heading, in degrees if the
-    column's name ends in _deg (time,heading_deg) and in radians otherwise (time,yaw_setpoint).
-    Returns [(t, heading in rad)], checked: at least one row, times increasing."""
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"schedule file not found: {path}")
-    with open(path, newline="") as f:
-        rows = [r for r in csv.reader(f) if r and not r[0].lstrip().startswith("#")]
-    if not rows or len(rows[0]) != 2 or rows[0][0].strip() != "time":
-        raise ValueError(f"{path}: expected a header 'time,heading_deg' (degrees) or 'time,yaw_setpoint' (rad), "
-                         f"got {','.join(rows[0]) if rows else 'nothing'}")
-    scale = 1.0 / DEG if rows[0][1].strip().endswith("_deg") else 1.0
-    out = []
-    for k, r in enumerate(rows[1:], start=2):
-        try:
-            t, v = float(r[0]), float(r[1]) * scale
-        except (ValueError, IndexError):
-            raise ValueError(f"{path}, line {k}: {','.join(r)!r} is not two numbers") from None
-        if not (math.isfinite(t) and math.isfinite(v)):
-            raise ValueError(f"{path}, line {k}: values must be finite")
-        if out and t <= out[-1][0]:
-            raise ValueError(f"{path}, line {k}: times must increase ({t} after {out[-1][0]})")
-        out.append((t, v))
-    if not out:
-        raise ValueError(f"{path}: no rows after the header")
-    return out
+    """A mission file: CSV time,heading_deg (or time,yaw_setpoint in rad), read as any signal
+    the master plays (wriggle.orchestrator.files.read_signal). Returns [(t, heading in rad)]."""
+    from .orchestrator.files import read_signal
+
+    return read_signal(path)
 
 
 def schedule_metrics(r, schedule, s):
