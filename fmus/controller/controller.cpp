@@ -157,9 +157,11 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
   double delta = wriggle_phase + wriggle_phase_offset;
   double scale = 1.0;  // of the wriggle's amplitudes: 1, or the heading loop's
   if (mode == kHeading) {
-    if (on > 0.0 && feedback) heading_loop(h, scale, delta);
-    else if (on > 0.0) scale = 0.0;  // before any measurement: no turn commanded yet
-    delta += wriggle_phase_offset;
+    scale = 0.0;  // before any measurement (or outside the wriggle window): no turn commanded
+    if (on > 0.0 && feedback) {
+      heading_loop(h, scale, delta);  // the loop sets the direction; the offset is the configuration's
+      delta += wriggle_phase_offset;
+    }
   }
   double tx = 0.0, ty = 0.0, thrust = mass * g;
   roll_setpoint = pitch_setpoint = 0.0;

@@ -20,8 +20,6 @@ constexpr double kPi = 3.14159265358979323846;
 
 double wrap_pi(double a) { return std::remainder(a, 2.0 * kPi); }
 
-double normal(std::uint64_t& s) { return standard_normal(s); }  // fmus/common/random.hpp
-
 // Eigen stores quaternions as (x, y, z, w); the state keeps (w, x, y, z) in x[0..3].
 Quaterniond quat_of(const double* s) { return Quaterniond(s[0], s[1], s[2], s[3]); }
 
@@ -41,9 +39,9 @@ std::string RigidBody::initialize() {
   yaw = yaw0;  // seeds the unwrapping: yaw continues from the initial value, whatever its turn
   // the disturbance starts in its stationary distribution
   rng = 0x6a09e667f3bcc909ULL ^ static_cast<std::uint64_t>(disturbance_seed);
-  disturbance_x = disturbance_torque_std * normal(rng);
-  disturbance_y = disturbance_torque_std * normal(rng);
-  disturbance_z = disturbance_torque_std * normal(rng);
+  disturbance_x = disturbance_torque_std * standard_normal(rng);
+  disturbance_y = disturbance_torque_std * standard_normal(rng);
+  disturbance_z = disturbance_torque_std * standard_normal(rng);
   update_outputs();
   return {};
 }
@@ -95,9 +93,9 @@ std::string RigidBody::step(double, double h) {
     // Ornstein-Uhlenbeck torque per axis, exact over the step and held during it:
     // tau <- a tau + std sqrt(1 - a^2) N(0, 1), a = exp(-h / time constant)
     const double a = std::exp(-h / disturbance_time_constant), b = disturbance_torque_std * std::sqrt(1.0 - a * a);
-    disturbance_x = a * disturbance_x + b * normal(rng);
-    disturbance_y = a * disturbance_y + b * normal(rng);
-    disturbance_z = a * disturbance_z + b * normal(rng);
+    disturbance_x = a * disturbance_x + b * standard_normal(rng);
+    disturbance_y = a * disturbance_y + b * standard_normal(rng);
+    disturbance_z = a * disturbance_z + b * standard_normal(rng);
   }
   rk4_step<13>(x.data(), 0.0, h, [this](double, const double* s, double* ds) { derivative(s, ds); });
 

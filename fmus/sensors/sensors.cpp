@@ -72,26 +72,22 @@ std::string Sensors::initialize() {
 std::string Sensors::step(double t, double h) {
   const double t_end = t + h;
   const double tol = kStepTolerance * std::max(1.0, std::fabs(t_end));
-  if (mocap_period > 0.0) {
-    for (int guard = 0; guard < 4; ++guard) {
-      const double tk = t_start + static_cast<double>(mocap_next) * mocap_period;
-      if (!(tk <= t_end + tol)) break;
-      take_mocap(tk);
-      ++mocap_next;
+  // Every sample of the grid t_start + k period that falls in this step, in order; with a
+  // period of 0 (continuous) one at the step's end, unless the whole model is a pass-through.
+  auto sample = [&](double period, long long& next, auto&& take) {
+    if (period > 0.0) {
+      for (int guard = 0; guard < 4; ++guard) {  // the internal step is at most one period
+        const double tk = t_start + static_cast<double>(next) * period;
+        if (!(tk <= t_end + tol)) break;
+        take(tk);
+        ++next;
+      }
+    } else if (!pass_through()) {
+      take(t_end);
     }
-  } else if (!pass_through()) {
-    take_mocap(t_end);  // continuous: a sample at every internal step's end
-  }
-  if (gyro_period > 0.0) {
-    for (int guard = 0; guard < 4; ++guard) {
-      const double tk = t_start + static_cast<double>(gyro_next) * gyro_period;
-      if (!(tk <= t_end + tol)) break;
-      take_gyro(gyro_period);
-      ++gyro_next;
-    }
-  } else if (!pass_through()) {
-    take_gyro(h);
-  }
+  };
+  sample(mocap_period, mocap_next, [&](double tk) { take_mocap(tk); });
+  sample(gyro_period, gyro_next, [&](double) { take_gyro(gyro_period > 0.0 ? gyro_period : h); });
   now_ = t_end;
   update_outputs();
   return {};
