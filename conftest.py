@@ -57,3 +57,14 @@ def open_fmu():
     yield _open
     for f in opened:
         f.close()
+
+
+def exercised(open_fmu, name, steps=0, h=1e-4, **kw):
+    """An initialized FMU with EXERCISE_PARAMETERS and EXERCISE_INPUTS set before initialization
+    (as the Python module's tests set them: a model whose initial state samples its inputs,
+    the Sensors' history, then starts from the same values), stepped ``steps`` times."""
+    f = open_fmu(name, **kw)
+    f.initialize(**EXERCISE_PARAMETERS.get(name, {}), **EXERCISE_INPUTS.get(name, {}))
+    for _ in range(steps):
+        f.step(h)
+    return f

@@ -15,7 +15,7 @@ import wriggle
 from wriggle import _models
 from wriggle.orchestrator.fmu import FmuError
 
-from conftest import EXERCISE_INPUTS, EXERCISE_PARAMETERS
+from conftest import EXERCISE_INPUTS, EXERCISE_PARAMETERS, exercised
 
 H = 1e-4
 
@@ -52,12 +52,7 @@ def test_model_description_is_the_code_table(fmu_name):
     assert md.coSimulation.canHandleVariableCommunicationStepSize
 
 
-def _exercised(open_fmu, name, **kw):
-    """Parameters and inputs set before initialization, as _exercised_model does (a model whose
-    initial state samples its inputs, the Sensors' history, then starts from the same values)."""
-    f = open_fmu(name, **kw)
-    f.initialize(**EXERCISE_PARAMETERS.get(name, {}), **EXERCISE_INPUTS.get(name, {}))
-    return f
+_exercised = exercised  # conftest
 
 
 def _exercised_model(name):

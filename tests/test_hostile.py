@@ -29,7 +29,7 @@ from wriggle.orchestrator import load, shipped, write_ssp
 from wriggle.orchestrator import sweep as sw
 from wriggle.orchestrator.system import SystemError
 
-from conftest import EXERCISE_INPUTS, EXERCISE_PARAMETERS
+from conftest import exercised
 
 
 def cli(*args, cwd=None, env=None, timeout=600):
@@ -409,15 +409,6 @@ def _fnv1a(data):
 HEADER = 32  # magic, format (4 + 4), fingerprint, size, checksum (8 each)
 
 
-def _exercised(open_fmu, name):
-    f = open_fmu(name)
-    f.initialize(**EXERCISE_PARAMETERS.get(name, {}))
-    f.set(**EXERCISE_INPUTS[name])
-    for _ in range(20):
-        f.step(1e-4)
-    return f
-
-
 def _reseal(blob):
     """The blob with its checksum recomputed over the (edited) body."""
     body_end = len(blob) - 4  # the glue's mode word follows the runner's bytes
@@ -426,7 +417,7 @@ def _reseal(blob):
 
 
 def test_a_damaged_state_is_refused_by_its_checksum(fmu_name, open_fmu):
-    f = _exercised(open_fmu, fmu_name)
+    f = exercised(open_fmu, fmu_name, steps=20)
     state = f.slave.getFMUstate()
     blob = bytearray(f.slave.serializeFMUstate(state))
     assert int.from_bytes(blob[24:32], "little") == _fnv1a(bytes(blob[HEADER:-4]))  # the test knows the format
@@ -443,7 +434,7 @@ def test_crafted_states_with_a_valid_checksum_never_yield_non_finite_outputs(fmu
     recomputed: each blob is either refused with a message, or accepted and then every Real
     output is finite and the next step either succeeds with finite outputs or is refused.
     A body entirely of NaN, a bad phase word and a two-bit mode word are refused."""
-    f = _exercised(open_fmu, fmu_name)
+    f = exercised(open_fmu, fmu_name, steps=20)
     state = f.slave.getFMUstate()
     good = bytearray(f.slave.serializeFMUstate(state))
     outs = [v.valueReference for v in f.md.modelVariables if v.causality == "output" and v.type == "Real"]
