@@ -9,7 +9,7 @@ import pytest
 
 from wriggle import heading as hd
 from wriggle.orchestrator import Master, run, shipped
-from wriggle.orchestrator.system import SystemError
+from wriggle.orchestrator.system import WriggleError
 
 DEG = math.pi / 180
 VARS = ["rigid_body.yaw", "controller.heading_error", "controller.yaw_rate_command", "controller.yaw_setpoint",
@@ -130,9 +130,9 @@ def test_the_master_plays_a_mission_into_the_setpoint_input_the_same_way_in_both
     assert len(segments) == 4
     for tk, target, mt in segments:
         assert math.isfinite(mt.settling_time), (tk, mt)
-    with pytest.raises(SystemError, match="connected"):
+    with pytest.raises(WriggleError, match="connected"):
         Master(s, inputs={"controller.yaw": [(0.0, 1.0)]})
-    with pytest.raises(SystemError, match="increasing"):
+    with pytest.raises(WriggleError, match="increasing"):
         Master(s, inputs={"controller.yaw_setpoint": [(1.0, 0.0), (0.5, 1.0)]})
 
 

@@ -27,7 +27,7 @@ import wriggle
 from wriggle.orchestrator import files as wf
 from wriggle.orchestrator import load, shipped, write_ssp
 from wriggle.orchestrator import sweep as sw
-from wriggle.orchestrator.system import SystemError
+from wriggle.orchestrator.system import WriggleError
 
 from conftest import exercised
 
@@ -93,7 +93,7 @@ def test_a_systems_name_does_not_decide_where_results_go(tmp_path, flight_ssp, n
 def test_component_sources_outside_the_archive_are_refused(tmp_path, flight_ssp, ref):
     ssp = rewrite_ssp(flight_ssp, tmp_path / "bad.ssp",
                       lambda t: t.replace('source="resources/RigidBody.fmu"', f'source="{ref}"', 1))
-    with pytest.raises(SystemError, match="component rigid_body: source") as e:
+    with pytest.raises(WriggleError, match="component rigid_body: source") as e:
         load(ssp)
     assert ref in str(e.value) and "bad.ssp" in str(e.value)
     one_line_error(cli("info", str(ssp)), "component rigid_body: source", ref)
@@ -121,7 +121,7 @@ def test_an_unpacked_ssd_may_only_refer_inside_its_folder(tmp_path):
     bad = d / "bad.ssd"
     bad.write_text(ssd.read_text().replace('source="resources/RigidBody.fmu"',
                                            f'source="{wriggle.fmu_path("RigidBody")}"'))
-    with pytest.raises(SystemError, match="outside the folder of the .ssd"):
+    with pytest.raises(WriggleError, match="outside the folder of the .ssd"):
         load(bad)
 
 

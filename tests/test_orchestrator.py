@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import wriggle
-from wriggle.orchestrator import SHIPPED, System, SystemError, load, run, shipped, write_ssd, write_ssp
+from wriggle.orchestrator import SHIPPED, System, WriggleError, load, run, shipped, write_ssd, write_ssp
 from wriggle.orchestrator.master import execution_order
 
 DEG = math.pi / 180
@@ -133,7 +133,7 @@ def test_zip_members_escaping_the_folder_are_refused(tmp_path):
     with zipfile.ZipFile(bad, "w") as z:
         z.writestr("SystemStructure.ssd", "<x/>")
         z.writestr("../../escaped.txt", "no")
-    with pytest.raises(SystemError, match="outside the target folder"):
+    with pytest.raises(WriggleError, match="outside the target folder"):
         load(bad, workdir=tmp_path / "w")
     assert not (tmp_path / "escaped.txt").exists()
 
@@ -150,7 +150,7 @@ def test_swap_quasi_steady_for_stroke_averaged_in_flight():
 
 def test_swap_to_an_fmu_lacking_ports_lists_missing_and_offered():
     s = shipped("flight")
-    with pytest.raises(SystemError) as e:
+    with pytest.raises(WriggleError) as e:
         s.swap("wing_aero", wriggle.fmu_path("RigidBody"))
     msg = str(e.value)
     assert "lacks the connected port(s)" in msg and "Phi_delta" in msg.split("it offers:")[0]
@@ -162,7 +162,7 @@ def test_algebraic_loop_is_reported_by_name():
     s = System("loop").add("a", sa).add("b", sa)
     s.connect("a", "force_z", "b", "Phi")
     s.connect("b", "force_z", "a", "Phi")
-    with pytest.raises(SystemError, match=r"algebraic loop: .*a\.force_z => b.*b\.force_z => a"):
+    with pytest.raises(WriggleError, match=r"algebraic loop: .*a\.force_z => b.*b\.force_z => a"):
         execution_order(s)
 
 
@@ -266,7 +266,7 @@ def test_bad_input_is_one_line_and_non_zero(files, tmp_path, args, fragments):
 
 def test_type_mismatched_connection_is_refused():
     s = shipped("flight")
-    with pytest.raises(SystemError, match="is a output, not an output|type mismatch|not an input"):
+    with pytest.raises(WriggleError, match="is a output, not an output|type mismatch|not an input"):
         s.connect("controller", "saturated", "rigid_body", "force_x")
 
 

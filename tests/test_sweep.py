@@ -34,7 +34,7 @@ def test_grid_points_are_the_cartesian_product(small):
     assert {(p["controller.wriggle_frequency"], p["controller.wriggle_phase"], p[sw.SEED_PARAMETER]) for p in pts} \
         == {(f, d, k) for f in (5.0, 10.0) for d in (1.5708, -1.5708) for k in (1, 2)}
     assert sw.parse_grid("controller.wriggle_phase=0:3.1416:13")[1][12] == pytest.approx(3.1416)
-    with pytest.raises(sw.SystemError, match="start:stop:count"):
+    with pytest.raises(sw.WriggleError, match="start:stop:count"):
         sw.parse_grid("controller.x=1:2")
 
 

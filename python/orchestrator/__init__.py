@@ -16,7 +16,7 @@ summary), ``crosscheck`` (libcosim, Ecos and fmusim against this master), ``swee
 from .master import Master, StopRequest, run
 from .results import RunResult
 from .ssp import load, write_ssd, write_ssp
-from .system import SHIPPED, Component, Connection, System, SystemError, shipped
+from .system import SHIPPED, Component, Connection, System, WriggleError, shipped
 
-__all__ = ["Component", "Connection", "Master", "RunResult", "SHIPPED", "StopRequest", "System", "SystemError", "load", "run",
+__all__ = ["Component", "Connection", "Master", "RunResult", "SHIPPED", "StopRequest", "System", "WriggleError", "load", "run",
            "shipped", "write_ssd", "write_ssp"]

@@ -105,6 +105,7 @@ class Summary:
         self.pos0, self.drift = None, 0.0
 
     def add(self, block):
+        """Takes a block of rows (time, then the recorded columns) into the running sums."""
         t = block[:, 0]
         k = (t >= self.t0 - self.tol) & (t <= self.t1 + self.tol)
         if "rigid_body.yaw" in self.col and k.any():
@@ -139,6 +140,8 @@ class Summary:
             self.drift = max(self.drift, float(np.max(np.linalg.norm(P - self.pos0, axis=1))))
 
     def result(self):
+        """The summary as a dict (SI units): the mean yaw rate over whole wriggle cycles,
+        the roll and pitch amplitudes and phase, the second-order prediction, the position error."""
         out = {"window": (self.t0, self.t1)}
         if self.cycles:  # the cycle means, as points of the fit
             pts = np.array([[a[1] / a[0], a[2] / a[0]] for _, a in sorted(self.cycles.items()) if a[0]])

@@ -25,10 +25,10 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
-from .system import SystemError
+from .system import WriggleError
 
 
-class FileLimitError(SystemError):
+class FileLimitError(WriggleError):
     """A file breaks one of the limits (too large, too many members, a path escaping)."""
 
 
@@ -157,6 +157,7 @@ class ResultFile:
         self.final = None
 
     def commit(self):
+        """The file is complete: renames it into place; returns the final path."""
         if self.final is None:
             self.f.close()
             os.replace(self.tmp, self.path)
@@ -167,6 +168,7 @@ class ResultFile:
         return self.final
 
     def abandon(self):
+        """The run did not complete: keeps the rows as <stem>.partial.csv; returns that path."""
         if self.final is None:
             self.f.close()
             self.final = partial_path(self.path)
@@ -234,6 +236,7 @@ def read_signal(path):
 
 
 def same_file(a, b):
+    """True if the two paths name the same file (or the same path where either does not exist yet)."""
     a, b = Path(a), Path(b)
     try:
         if a.exists() and b.exists():

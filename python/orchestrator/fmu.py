@@ -61,6 +61,7 @@ def make_callbacks(handler):
 
 
 def release(key):
+    """Forgets the log handler registered by make_callbacks(); after the instance is freed."""
     _HANDLERS.pop(key, None)
 
 
@@ -120,12 +121,14 @@ class Fmu:
             print(f"[{entry[0]}] {entry[2]}")
 
     def last_error(self):
+        """The FMU's most recent logged ERROR or FATAL message, or None."""
         for status, _, message in reversed(self.log):
             if status in ("ERROR", "FATAL"):
                 return message
         return None
 
     def _call(self, what, fn, *args):
+        """Calls fn(*args); a failure raises FmuError with the FMU's own message."""
         try:
             return fn(*args)
         except Exception as exc:
@@ -137,6 +140,7 @@ class Fmu:
 
     # ---- variables by name
     def vr(self, name):
+        """The value reference of a variable; KeyError naming the variables there are."""
         try:
             return self.variables[name].valueReference
         except KeyError:
@@ -145,6 +149,7 @@ class Fmu:
             ) from None
 
     def set(self, **values):
+        """Sets variables by name: fmu.set(torque_x=1e-7, mode=1), typed by the model description."""
         for name, value in values.items():
             var = self.variables.get(name)
             if var is None:
@@ -157,12 +162,14 @@ class Fmu:
                 self._call(f"setting {name}", self.slave.setInteger, [var.valueReference], [int(value)])
 
     def get(self, *names):
+        """Real values by name: one value for one name, a list for several."""
         vrs = [self.vr(n) for n in names]
         values = self._call("fmi2GetReal", self.slave.getReal, vrs)
         return values[0] if len(names) == 1 else values
 
     # ---- life cycle
     def initialize(self, start_time=0.0, stop_time=None, **parameters):
+        """fmi2SetupExperiment, the given start values, and initialization mode in and out."""
         self._call("fmi2SetupExperiment", self.slave.setupExperiment, None, start_time, stop_time)
         self.set(**parameters)
         self._call("fmi2EnterInitializationMode", self.slave.enterInitializationMode)
@@ -179,6 +186,7 @@ class Fmu:
         self._time = self._origin + self._n * h
 
     def close(self, terminate=False):
+        """Frees the instance (fmi2Terminate first if terminate) and its extracted files."""
         if self.slave is not None:
             try:
                 if terminate:

@@ -32,7 +32,7 @@ from .files import extract, temporary_folder
 from .fmu import Fmu
 
 from .results import CsvWriter, Progress, RunResult
-from .system import System, SystemError, check_times
+from .system import System, WriggleError, check_times
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 MAX_STEPS = 10**9  # communication steps per run, unless raised: a mistyped stop time fails at once
@@ -106,9 +106,23 @@ class _Instance(Fmu):
         self.close(terminate=True)
 
 
+class _Session:
+    """The state of one run between the Master's calls: where it is, what it has recorded."""
+
+    def __init__(self, master, n, writer, stats, keep, bar, block):
+        self.n, self.writer, self.stats, self.keep, self.bar = n, writer, stats, keep, bar
+        self.i = master.i0                        # the next communication point to process
+        self.buf = np.empty((block, 1 + len(master.columns)))
+        self.nb, self.i_first = 0, master.i0      # rows buffered (python engine), the first's point
+        self.kept, self.rows = [], 0
+        self.completed, self.error = True, None
+        self.wall = _time.perf_counter()
+        self.changes = [c for c in master.inputs if c >= master.i0]  # points where a signal changes
+
+
 def execution_order(system):
     """Components in an order in which every direct-feedthrough dependency within a step
-    comes first; raises SystemError naming an algebraic loop."""
+    comes first; raises WriggleError naming an algebraic loop."""
     names = list(system.components)
     feeds = {}  # dst -> set of src whose outputs reach dst's outputs within the step
     for k in system.connections:
@@ -125,7 +139,7 @@ def execution_order(system):
         if state.get(n) == "active":
             loop = path[path.index(n):] + [n]
             hops = " -> ".join(f"{feeds[b][a].src}.{feeds[b][a].src_var} => {b}" for a, b in zip(loop, loop[1:]))
-            raise SystemError(f"algebraic loop: {hops} (every component on it has direct feedthrough)")
+            raise WriggleError(f"algebraic loop: {hops} (every component on it has direct feedthrough)")
         state[n] = "active"
         for src in feeds.get(n, {}):
             visit(src, path + [n])
@@ -151,13 +165,26 @@ def output_depends_on_inputs(comp, output_name):
 
 
 class Master:
+    """The co-simulation master of a System (see the module's docstring for the loop).
+
+        m = Master(shipped("heading"), stop_time=3.0)
+        m.step_until(1.5)                      # or m.run() for the whole experiment
+        m.set("controller.yaw_setpoint", 1.0)   # an unconnected input or a tunable parameter
+        m.step_until(3.0)
+        r = m.result()                         # RunResult; m.close() frees the FMUs
+
+    algorithm: gauss-seidel or jacobi; step, start_time, stop_time: s (default: the system's);
+    variables: the <instance>.<variable> to record (default: every Real output);
+    output_interval: s between rows (a whole number of steps); engine: kernel (the compiled loop)
+    or python (the reference); max_steps: refuse longer runs; inputs: {key: [(t, value)]} signals
+    played into unconnected Real inputs, held from each time on."""
     def __init__(self, system: System, algorithm="gauss-seidel", step=None, start_time=None, stop_time=None,
                  variables=None, output_interval=None, record="transferred", engine="kernel", max_steps=MAX_STEPS,
                  inputs=None):
         if algorithm not in ALGORITHMS:
-            raise SystemError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
+            raise WriggleError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
         if engine not in ENGINES:
-            raise SystemError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
+            raise WriggleError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
         # "kernel": the step loop in C++ (wriggle.orchestrator._kernel) over the FMUs' function pointers;
         # "python": the same loop in Python, the reference (both give identical results)
         self.engine = engine
@@ -174,23 +201,23 @@ class Master:
         self.origin = system.start_time
         k0 = (self.start_time - self.origin) / self.step
         if abs(k0 - round(k0)) > 1e-6:
-            raise SystemError(f"start time {self.start_time} is not on the step grid from {self.origin}")
+            raise WriggleError(f"start time {self.start_time} is not on the step grid from {self.origin}")
         self.i0 = int(round(k0))
         self.output_interval = self.step if output_interval is None else float(output_interval)
         if not (math.isfinite(self.output_interval) and self.output_interval > 0):
-            raise SystemError(f"output interval must be positive, got {output_interval}")
+            raise WriggleError(f"output interval must be positive, got {output_interval}")
         k = self.output_interval / self.step
         if k < 1 - 1e-9 or abs(k - round(k)) > 1e-9 * k:
             lo, hi = max(1, math.floor(k)), max(1, math.ceil(k))
-            raise SystemError(f"output interval {self.output_interval:g} s is not a whole multiple of the step "
+            raise WriggleError(f"output interval {self.output_interval:g} s is not a whole multiple of the step "
                               f"{self.step:g} s ({k:.6g} steps); use {lo * self.step:g} s or {hi * self.step:g} s")
         self.record_every = max(1, int(round(k)))
         steps = (self.stop_time - self.start_time) / self.step
         if steps > max_steps:
-            raise SystemError(f"t = {self.start_time:g} .. {self.stop_time:g} s at steps of {self.step:g} s is "
+            raise WriggleError(f"t = {self.start_time:g} .. {self.stop_time:g} s at steps of {self.step:g} s is "
                               f"{steps:.3g} steps; the limit is {max_steps:.3g} (max_steps, --max-steps raises it)")
         if record not in ("transferred", "after-exchange"):
-            raise SystemError(f"record must be 'transferred' or 'after-exchange', got {record!r}")
+            raise WriggleError(f"record must be 'transferred' or 'after-exchange', got {record!r}")
         # "transferred": the values moved at t (the default); "after-exchange": outputs read after
         # all inputs at t are set (for Jacobi the feedthrough outputs then already see them)
         self.record_after = record == "after-exchange"
@@ -206,6 +233,8 @@ class Master:
         self.inputs = self._resolve_inputs(inputs or {})
         self.instances = {}
         self._tmp = None
+        self._session, self._finished = None, False
+        self.units = {key: _unit(system, key) for key in self.variables}
 
     def _resolve_inputs(self, inputs):
         """{"<instance>.<input>": [(t, value), ...]}: signals the master plays into unconnected Real
@@ -216,17 +245,17 @@ class Master:
             inst, _, var = key.partition(".")
             v = self.system.component(inst).variable(var, "input")
             if v.causality != "input" or v.type != "Real":
-                raise SystemError(f"--input {key}: a signal can drive a Real input; {key} is a {v.causality} of type "
+                raise WriggleError(f"--input {key}: a signal can drive a Real input; {key} is a {v.causality} of type "
                                   f"{v.type}")
             if any(k.dst == inst and k.dst_var == var for k in self.system.connections):
-                raise SystemError(f"--input {key}: the input is connected; a signal drives only unconnected inputs")
+                raise WriggleError(f"--input {key}: the input is connected; a signal drives only unconnected inputs")
             times = [float(t) for t, _ in table]
             if not table or any(not math.isfinite(t) for t in times) or times != sorted(times):
-                raise SystemError(f"--input {key}: the times must be finite and increasing")
+                raise WriggleError(f"--input {key}: the times must be finite and increasing")
             for t, value in table:
                 value = float(value)
                 if not math.isfinite(value):
-                    raise SystemError(f"--input {key}: value {value} at t = {t} is not finite")
+                    raise WriggleError(f"--input {key}: value {value} at t = {t} is not finite")
                 i = max(self.i0, math.ceil((float(t) - self.origin) / self.step - 1e-9))
                 out.setdefault(i, {})[key] = (inst, v.valueReference, value)  # the latest entry for a point wins
         return {i: list(d.values()) for i, d in sorted(out.items())}
@@ -244,12 +273,15 @@ class Master:
             inst, _, var = key.partition(".")
             v = self.system.component(inst).variable(var)
             if v.type != "Real":
-                raise SystemError(f"{key} is of type {v.type}; only Real variables are recorded")
+                raise WriggleError(f"{key} is of type {v.type}; only Real variables are recorded")
             out.append(key)
         return out
 
     # ---- set-up
     def initialize(self):
+        """Extracts and instantiates the FMUs, sets the system's start values and
+        initializes them in execution order; then one sweep of the connections gives every input its
+        source's initial output. run(), start() and step_until() call it if needed."""
         self._tmp = temporary_folder("wriggle-master-")
         unzipped = {}
         try:
@@ -326,7 +358,7 @@ class Master:
         run() continues from this Master's start time, which must be the saved state's time."""
         missing = set(self.instances) - set(blobs)
         if missing:
-            raise SystemError(f"saved state lacks the component(s) {', '.join(sorted(missing))}")
+            raise WriggleError(f"saved state lacks the component(s) {', '.join(sorted(missing))}")
         for name, inst in self.instances.items():
             state = inst.call("fmi2DeSerializeFMUstate", inst.fmu.deSerializeFMUstate, blobs[name])
             try:
@@ -335,6 +367,14 @@ class Master:
                 inst.fmu.freeFMUstate(state)
 
     def close(self):
+        """Frees the FMUs and the extracted files; a run still open is ended, its rows kept as
+        partial."""
+        if self._session is not None:
+            self._fail("closed before the end of the run")
+            try:
+                self.result()
+            except Exception:  # pragma: no cover - closing is best effort
+                pass
         for inst in self.instances.values():
             inst.free()
         self.instances = {}
@@ -359,87 +399,129 @@ class Master:
             inst.get_real(inst.c, vr, n, buf)
             row[idx] = np.frombuffer(buf, dtype=np.float64, count=n)
 
-    def run(self, csv=None, keep=True, progress=None, block=2048, summary=True):
-        """Runs the system. csv: a path to stream results to; keep: also return them in memory.
-        progress: None (automatic: a bar on stderr when the run takes more than a second),
-        True or False."""
+    # ---- the loop: run() in one call, or start(), step_until(t) ... and result() in a user's loop
+    @property
+    def time(self):
+        """The current communication point (s): where the next step_until() continues from."""
+        s = self._session
+        return self.origin + s.i * self.step if s else self.start_time
+
+    def start(self, csv=None, keep=True, progress=False, block=2048, summary=True):
+        """Opens a run for step_until(): initializes the FMUs if needed. csv: a path to stream
+        the rows to; keep: also keep them in memory for result(); progress: a bar on stderr
+        (None: automatic once a call takes over a second); summary: compute result().summary.
+        step_until() calls this with the defaults if it was not called."""
+        if self._session is not None or self._finished:
+            raise MasterError("this master has already started its run; a Master runs once (restore_state() "
+                              "on a new Master continues a saved state)")
         h, t0 = self.step, self.origin
         n = int(round((self.stop_time - t0) / h))
         if abs(t0 + n * h - self.stop_time) > 1e-9 * max(1.0, abs(self.stop_time)):
-            raise SystemError(f"stop time {self.stop_time} is not a whole number of steps of {h} from {t0}")
+            raise WriggleError(f"stop time {self.stop_time} is not a whole number of steps of {h} from {t0}")
         from .analysis import Summary
 
-        writer = CsvWriter(csv, self.variables) if csv else None
-        stats = Summary(self.system, self.columns, self.stop_time, h) if summary else None
-        buf = np.empty((block, 1 + len(self.columns)))
-        kept, nb = [], 0
-        rows = 0
-        bar = Progress(n - self.i0, progress)
-        wall = _time.perf_counter()
-        error, completed, i, t, i_first = None, True, 0, t0, self.i0
         if not self.instances:
             self.initialize()
-        insts = [self.instances[name] for name in self.order]
-        if self.engine == "kernel":
-            return self._run_kernel(n, buf, writer, stats, kept, keep, bar, wall, insts, csv)
+        self._session = _Session(self, n, CsvWriter(csv, self.variables) if csv else None,
+                                 Summary(self.system, self.columns, self.stop_time, h) if summary else None,
+                                 keep, Progress(n - self.i0, progress), block)
+        return self
+
+    def step_until(self, t):
+        """Advances the co-simulation to the communication point t (on the step grid, at most
+        the stop time): every point from the current time up to t is transferred, recorded and
+        stepped. Between calls, get() reads outputs and set() changes unconnected inputs or
+        tunable parameters; they act from the step at t on. Calls that change nothing give
+        the rows of one run(), bit for bit. Raises MasterError if a component fails (the rows
+        so far stay; result() returns them)."""
+        if self._session is None:
+            self.start()
+        s = self._session
+        k = (float(t) - self.origin) / self.step
+        if not math.isfinite(k) or abs(k - round(k)) > 1e-6:
+            raise WriggleError(f"step_until({t}): not a communication point of the grid "
+                               f"{self.origin:g} + i * {self.step:g} s")
+        k = int(round(k))
+        if k < s.i or k > s.n:
+            raise WriggleError(f"step_until({t}): outside t = {self.time:g} .. {self.stop_time:g} s (the current "
+                               f"time and the stop time)")
+        if not s.completed:
+            raise MasterError(f"the run has stopped: {s.error}")
+        self._advance(k, final=False)
+        if not s.completed:
+            raise MasterError(s.error)
+        return self
+
+    def result(self):
+        """Ends the run begun by start() or step_until(): records the current point (the stop
+        time's, after a whole run), closes the CSV (renamed into place if the run completed)
+        and returns the RunResult. The FMUs stay open until close()."""
+        s = self._session
+        if s is None:
+            raise MasterError("no run to return: call run(), or start() / step_until() first")
+        if s.completed and s.i <= s.n:
+            self._advance(s.i, final=True)
         try:
-            # The recorded values at t are the values transferred at t: read after the sweep in
-            # Gauss-Seidel (each source's inputs are set first), before the exchange in Jacobi.
-            jacobi = self.algorithm == "jacobi" and not self.record_after
-            for i in range(self.i0, n + 1):
-                t = t0 + i * h
-                if self.inputs:
-                    self._play_inputs(i)
-                if not jacobi:
-                    self._transfer()
-                if stats or i % self.record_every == 0:  # without a summary, only the rows written
-                    if nb == 0:
-                        i_first = i
-                    row = buf[nb]
-                    row[0] = t
-                    self._record(row[1:])
-                    nb += 1
-                    if nb == block:
-                        rows += self._flush(buf, nb, i_first, writer, stats, kept, keep)
-                        nb = 0
-                if jacobi:
-                    self._transfer()
-                if i == n:
-                    break
-                if StopRequest.reason:
-                    completed, error = False, f"{StopRequest.reason} at t = {t:.6g} s"
-                    break
-                # every step is [t0 + i h, t0 + i h + h] with the same h: the points are computed
-                # from the integer i, never accumulated, and the FMUs see one step size
-                for inst in insts:
-                    status = inst.do_step(inst.c, t, h, 1)
-                    if status > 1:  # pragma: no cover - fmpy raises first
-                        raise MasterError(f"{inst.name}: fmi2DoStep returned {status}")
-                if bar:
-                    bar.update(i + 1 - self.i0, t0 + (i + 1) * h)
-        except KeyboardInterrupt:
-            completed, error = False, f"interrupted at t = {t:.6g} s"
-        except Exception as exc:
-            culprit = next((x for x in insts if x.last_error()), None)
-            detail = culprit.last_error() if culprit else str(exc)
-            who = culprit.name if culprit else "master"
-            completed, error = False, f"{who} failed at t = {t:.6g} s: {detail}"
-        except BaseException:  # SystemExit and the like: the rows so far stay, as partial
-            completed = False
-            raise
+            if s.nb:
+                s.rows += self._flush(s.buf, s.nb, s.i_first, s.writer, s.stats, s.kept, s.keep)
+                s.nb = 0
         finally:
-            if nb:
-                rows += self._flush(buf, nb, i_first, writer, stats, kept, keep)
-            if writer:
-                writer.close(completed)
-                csv = writer.final
-            if bar:
-                bar.done()
-        return self._result(csv, rows, completed, error, wall, i, kept, keep, stats)
+            csv = None
+            if s.writer:
+                s.writer.close(s.completed)
+                csv = s.writer.final
+            if s.bar:
+                s.bar.done()
+            self._session, self._finished = None, True
+        return self._result(csv, s.rows, s.completed, s.error, s.wall, min(s.i, s.n), s.kept, s.keep, s.stats)
+
+    def get(self, key):
+        """The current value of ``<instance>.<variable>`` (Real, Integer or Boolean)."""
+        inst, var = self._variable(key)
+        v = self.system.components[inst].variable(var)
+        fmu = self.instances[inst]
+        getter = {"Real": fmu.slave.getReal, "Boolean": fmu.slave.getBoolean}.get(v.type, fmu.slave.getInteger)
+        return fmu.call(f"reading {var}", getter, [v.valueReference])[0]
+
+    def set(self, key, value):
+        """Sets an unconnected input or a tunable parameter of a running system; it acts from
+        the next step on. (System.set is for values before the run.)"""
+        inst, var = self._variable(key)
+        v = self.system.components[inst].variable(var)
+        if v.causality == "input":
+            if any(k.dst == inst and k.dst_var == var for k in self.system.connections):
+                raise WriggleError(f"{key} is connected; the master sets it from its source at every step")
+        elif not (v.causality == "parameter" and v.variability == "tunable"):
+            raise WriggleError(f"{key} is a {v.variability} {v.causality}; between steps only unconnected inputs "
+                               f"and tunable parameters can be set")
+        fmu = self.instances[inst]
+        fmu.set_start_values({var: value})
+
+    def _variable(self, key):
+        if not self.instances:
+            raise MasterError(f"{key}: the system is not initialized; call start() or step_until() first")
+        inst, _, var = key.partition(".")
+        self.system.component(inst).variable(var)  # names what exists if it does not
+        return inst, var
+
+    def run(self, csv=None, keep=True, progress=None, block=2048, summary=True):
+        """Runs the system from its start to its stop time. csv: a path to stream results to;
+        keep: also return them in memory. progress: None (automatic: a bar on stderr when the
+        run takes more than a second), True or False."""
+        self.start(csv=csv, keep=keep, progress=progress, block=block, summary=summary)
+        s = self._session
+        try:
+            self._advance(s.n, final=True)
+        except BaseException:
+            s.completed = False
+            self.result()
+            raise
+        return self.result()
 
     def _result(self, csv, rows, completed, error, wall, steps, kept, keep, stats):
         result = RunResult(columns=list(self.variables), csv=Path(csv) if csv is not None else None, rows=rows,
-                           completed=completed, error=error, wall_time=_time.perf_counter() - wall, steps=steps)
+                           completed=completed, error=error, wall_time=_time.perf_counter() - wall, steps=steps,
+                           units=self.units)
         if keep and kept:
             allrows = np.vstack(kept)
             result.time, result.data = allrows[:, 0], allrows[:, 1:]
@@ -447,45 +529,103 @@ class Master:
             result.summary = stats.result()
         return result
 
-    def _run_kernel(self, n, buf, writer, stats, kept, keep, bar, wall, insts, csv):
+    def _advance(self, k, final):
+        """Points from the session's current one up to k: each transferred, recorded and
+        stepped; with ``final``, point k too, transferred and recorded but not stepped (the
+        run's last). Failures and interrupts end the session's run, as its error."""
+        (self._advance_kernel if self.engine == "kernel" else self._advance_python)(k, final)
+
+    def _fail(self, error):
+        s = self._session
+        s.completed, s.error = False, error
+
+    def _advance_python(self, k, final):
+        s = self._session
         h, t0 = self.step, self.origin
-        i, rows, completed, error = self.i0, 0, True, None
+        insts = [self.instances[name] for name in self.order]
+        # The recorded values at t are the values transferred at t: read after the sweep in
+        # Gauss-Seidel (each source's inputs are set first), before the exchange in Jacobi.
+        jacobi = self.algorithm == "jacobi" and not self.record_after
+        i, t = s.i, t0 + s.i * h
         try:
-            changes = [k for k in self.inputs if k >= i]
-            while i <= n:
-                i_first = i
-                every = 1 if stats else self.record_every  # without a summary, only the rows written
+            while i < k or (final and i == k):
+                t = t0 + i * h
                 if self.inputs:
                     self._play_inputs(i)
-                    changes = [k for k in changes if k > i]
-                # the kernel stops before the next point where a signal changes (max_steps)
-                limit = min(2048, changes[0] - i) if changes else 2048
-                i, nb, who, status, t_fail = self.schedule.run(t0, h, i, n, every, buf, limit)
+                if not jacobi:
+                    self._transfer()
+                if s.stats or i % self.record_every == 0:  # without a summary, only the rows written
+                    if s.nb == 0:
+                        s.i_first = i
+                    row = s.buf[s.nb]
+                    row[0] = t
+                    self._record(row[1:])
+                    s.nb += 1
+                    if s.nb == len(s.buf):
+                        s.rows += self._flush(s.buf, s.nb, s.i_first, s.writer, s.stats, s.kept, s.keep)
+                        s.nb = 0
+                if jacobi:
+                    self._transfer()
+                if i == k:  # the final point: recorded, not stepped
+                    i += 1
+                    break
+                if StopRequest.reason:
+                    self._fail(f"{StopRequest.reason} at t = {t:.6g} s")
+                    break
+                # every step is [t0 + i h, t0 + i h + h] with the same h: the points are computed
+                # from the integer i, never accumulated, and the FMUs see one step size
+                for inst in insts:
+                    status = inst.do_step(inst.c, t, h, 1)
+                    if status > 1:  # pragma: no cover - fmpy raises first
+                        raise MasterError(f"{inst.name}: fmi2DoStep returned {status}")
+                i += 1
+                if s.bar:
+                    s.bar.update(i - self.i0, t0 + i * h)
+        except KeyboardInterrupt:
+            self._fail(f"interrupted at t = {t:.6g} s")
+        except Exception as exc:
+            culprit = next((x for x in insts if x.last_error()), None)
+            detail = culprit.last_error() if culprit else str(exc)
+            who = culprit.name if culprit else "master"
+            self._fail(f"{who} failed at t = {t:.6g} s: {detail}")
+        finally:
+            s.i = i
+
+    def _advance_kernel(self, k, final):
+        s = self._session
+        h, t0 = self.step, self.origin
+        insts = [self.instances[name] for name in self.order]
+        i = s.i
+        try:
+            while i < k or (final and i == k):
+                i_first = i
+                every = 1 if s.stats else self.record_every  # without a summary, only the rows written
+                if self.inputs:
+                    self._play_inputs(i)
+                    s.changes = [c for c in s.changes if c > i]
+                # the kernel stops before the next point where a signal changes, and before k
+                # (or after it, when it is the final point: the kernel's n)
+                limit = min(len(s.buf), k - i + (1 if final else 0))
+                if s.changes:
+                    limit = min(limit, s.changes[0] - i)
+                i, nb, who, status, t_fail = self.schedule.run(t0, h, i, k if final else s.n, every, s.buf, limit)
                 if every > 1 and nb:  # the kernel's first row is the first grid-absolute multiple
                     i_first = i_first + (-i_first) % every
-                rows += self._flush(buf, nb, i_first, writer, stats, kept, keep)
+                s.rows += self._flush(s.buf, nb, i_first, s.writer, s.stats, s.kept, s.keep)
                 if who >= 0:
                     inst = insts[who]
-                    completed = False
-                    error = f"{inst.name} failed at t = {t_fail:.6g} s: {inst.last_error() or f'fmi2 status {status}'}"
+                    self._fail(f"{inst.name} failed at t = {t_fail:.6g} s: "
+                               f"{inst.last_error() or f'fmi2 status {status}'}")
                     break
-                if StopRequest.reason and i <= n:
-                    completed, error = False, f"{StopRequest.reason} at t = {t0 + i * h:.6g} s"
+                if StopRequest.reason and (i < k or (final and i == k)):
+                    self._fail(f"{StopRequest.reason} at t = {t0 + i * h:.6g} s")
                     break
-                if bar:
-                    bar.update(i - self.i0, t0 + i * h)
+                if s.bar:
+                    s.bar.update(i - self.i0, t0 + i * h)
         except KeyboardInterrupt:
-            completed, error = False, f"interrupted at t = {t0 + i * h:.6g} s"
-        except BaseException:  # an error of the master itself: the rows so far stay, as partial
-            completed = False
-            raise
+            self._fail(f"interrupted at t = {t0 + i * h:.6g} s")
         finally:
-            if writer:
-                writer.close(completed)
-                csv = writer.final
-            if bar:
-                bar.done()
-        return self._result(csv, rows, completed, error, wall, min(i, n), kept, keep, stats)
+            s.i = i
 
     def _flush(self, buf, nb, i_first, writer, stats, kept, keep):
         """Rows of communication points i_first .. i_first + nb - 1: all to the summary, every
@@ -505,6 +645,14 @@ class Master:
         if keep and len(out):
             kept.append(out.copy())
         return len(out)
+
+
+def _unit(system, key):
+    """The unit of a recorded variable, from its FMU's modelDescription ('' if it has none)."""
+    inst, _, var = key.partition(".")
+    v = system.components[inst].variable(var)
+    unit = getattr(v, "unit", None) or (getattr(v.declaredType, "unit", None) if v.declaredType else None)
+    return unit or ""
 
 
 def run(system, csv=None, keep=True, progress=None, summary=True, **kw):

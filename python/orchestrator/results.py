@@ -16,19 +16,82 @@ from .files import ResultFile
 
 @dataclass
 class RunResult:
-    columns: list
-    time: np.ndarray = None
+    """What a run returns. ``r["rigid_body.yaw"]`` (or ``r["yaw"]`` where one component has a
+    variable of that name) is a column as a numpy array, ``r.time`` the communication points;
+    ``r.to_pandas()`` is a DataFrame of the same. ``summary`` is the turn analysis
+    (wriggle.orchestrator.analysis), ``units`` each column's unit from its FMU's
+    modelDescription; ``completed`` is False if the run stopped early, with ``error`` saying why
+    (the rows up to there are kept, in memory and in ``csv``)."""
+
+    columns: list                # <instance>.<variable>, as recorded
+    time: np.ndarray = None      # s
     data: np.ndarray = None      # rows x columns, when kept in memory
     csv: Path = None
     rows: int = 0
     completed: bool = True
     error: str = None
     summary: dict = field(default_factory=dict)
-    wall_time: float = 0.0
+    wall_time: float = 0.0       # s
     steps: int = 0
+    units: dict = field(default_factory=dict)  # column -> unit ('' where the FMU declares none)
+
+    def column_name(self, name):
+        """The full column name of ``name``: itself, or the one ``<instance>.<name>`` column;
+        KeyError naming the candidates otherwise."""
+        if name in self.columns or name == "time":
+            return name
+        matches = [c for c in self.columns if c.partition(".")[2] == name]
+        if len(matches) == 1:
+            return matches[0]
+        if matches:
+            raise KeyError(f"{name!r} is ambiguous: {', '.join(matches)}")
+        raise KeyError(f"no column {name!r}; the columns are: {', '.join(self.columns)}")
 
     def __getitem__(self, name):
-        return self.data[:, self.columns.index(name)]
+        if self.data is None:
+            raise KeyError(f"{name!r}: the run kept no rows in memory (keep=False); read {self.csv}")
+        name = self.column_name(name)
+        return self.time if name == "time" else self.data[:, self.columns.index(name)]
+
+    def __contains__(self, name):
+        try:
+            self.column_name(name)
+            return True
+        except KeyError:
+            return False
+
+    def to_pandas(self):
+        """A pandas DataFrame indexed by time (s), one column per ``<instance>.<variable>``, SI
+        units as recorded; ``df.attrs["units"]`` maps each column to its unit. pandas is an
+        optional dependency (pip install pandas)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ImportError("RunResult.to_pandas() needs pandas: pip install pandas") from None
+        if self.data is None:
+            raise ValueError(f"the run kept no rows in memory (keep=False); pandas.read_csv({str(self.csv)!r}) "
+                             f"reads its CSV")
+        df = pd.DataFrame(self.data, index=pd.Index(self.time, name="time"), columns=list(self.columns))
+        df.attrs["units"] = {c: self.units.get(c, "") for c in self.columns}
+        df.attrs["completed"] = self.completed
+        return df
+
+    @classmethod
+    def from_csv(cls, path):
+        """A results CSV written by a run (``time`` then ``<instance>.<variable>`` columns) as a
+        RunResult, for analysis and figures; its units are not in the file and stay unknown."""
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"results file not found: {path}")
+        with open(path) as f:
+            header = f.readline().strip().split(",")
+        if not header or header[0] != "time":
+            raise ValueError(f"{path}: the first column must be 'time' (a wriggle results CSV)")
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        if data.shape[0] == 0 or data.shape[1] != len(header):
+            raise ValueError(f"{path}: no rows, or rows of another width than the header's {len(header)} columns")
+        return cls(columns=header[1:], time=data[:, 0], data=data[:, 1:], csv=path, rows=len(data),
+                   completed=".partial" not in path.name)
 
 
 class CsvWriter:
@@ -46,13 +109,16 @@ class CsvWriter:
 
     @property
     def final(self):
+        """Where the rows are once closed: the target, or <stem>.partial.csv."""
         return self.file.final
 
     def write(self, block):
+        """Appends a block of rows (time first) and flushes it."""
         np.savetxt(self.f, block, fmt="%.17g", delimiter=",")
         self.f.flush()
 
     def close(self, completed=True):
+        """Renames the file into place (completed) or keeps it as partial; returns the path."""
         return self.file.commit() if completed else self.file.abandon()
 
 
@@ -69,6 +135,7 @@ class Progress:
         return self.enabled is not False
 
     def update(self, i, t):
+        """Point i of the run at time t (s): redraws the bar, at most four times a second."""
         now = _time.perf_counter()
         if now - self.last < 0.25:
             return
@@ -84,6 +151,7 @@ class Progress:
         sys.stderr.flush()
 
     def done(self):
+        """Ends the bar's line, if it was shown."""
         if self.shown:
             sys.stderr.write("\n")
             sys.stderr.flush()

@@ -12,7 +12,7 @@ import zipfile
 from pathlib import Path, PurePosixPath
 
 from .files import extract, temporary_folder
-from .system import System, SystemError
+from .system import System, WriggleError
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -43,11 +43,11 @@ def load(path, workdir=None):
     that the System owns: it is removed with the System or at exit."""
     path = Path(path)
     if not path.exists():
-        raise SystemError(f"system file not found: {path}")
+        raise WriggleError(f"system file not found: {path}")
     if path.suffix.lower() == ".ssd":
         return read_ssd(path)
     if not zipfile.is_zipfile(path):
-        raise SystemError(f"{path} is neither an .ssd file nor a zip archive (.ssp)")
+        raise WriggleError(f"{path} is neither an .ssd file nor a zip archive (.ssp)")
     owned = None
     if workdir is None:
         owned = temporary_folder("wriggle-ssp-")
@@ -58,7 +58,7 @@ def load(path, workdir=None):
         extract(path, out)
         ssd = out / "SystemStructure.ssd"
         if not ssd.is_file():
-            raise SystemError(f"{path} has no SystemStructure.ssd at its root")
+            raise WriggleError(f"{path} has no SystemStructure.ssd at its root")
         system = read_ssd(ssd, archive=path)
     except BaseException:
         if owned is not None:
@@ -72,12 +72,12 @@ def _inside(folder, ref, what, where, kind):
     """The file an SSP refers to, which must lie inside ``folder`` (the archive's root or the
     .ssd's folder): no absolute paths, URIs or ``..`` that lead out."""
     if not ref or "://" in ref or ref.startswith("file:"):
-        raise SystemError(f"{where}: {what} {ref!r} is not a relative path inside the {kind}")
+        raise WriggleError(f"{where}: {what} {ref!r} is not a relative path inside the {kind}")
     p = PurePosixPath(ref.replace("\\", "/"))
     root = Path(folder).resolve()
     target = (root / Path(*p.parts)).resolve() if p.parts else root
     if p.is_absolute() or (target != root and root not in target.parents):
-        raise SystemError(f"{where}: {what} {ref!r} lies outside the {kind}; a system may only refer to "
+        raise WriggleError(f"{where}: {what} {ref!r} lies outside the {kind}; a system may only refer to "
                           f"files inside it")
     return target
 
@@ -91,12 +91,12 @@ def read_ssd(path, archive=None):
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
-        raise SystemError(f"{path}: not valid XML ({exc})") from None
+        raise WriggleError(f"{path}: not valid XML ({exc})") from None
     if root.tag != _q("ssd", "SystemStructureDescription"):
-        raise SystemError(f"{path}: the root element is {root.tag}, not ssd:SystemStructureDescription")
+        raise WriggleError(f"{path}: the root element is {root.tag}, not ssd:SystemStructureDescription")
     system_el = root.find("ssd:System", NS)
     if system_el is None:
-        raise SystemError(f"{path}: no ssd:System element")
+        raise WriggleError(f"{path}: no ssd:System element")
     s = System(root.get("name") or system_el.get("name") or path.stem)
     de = root.find("ssd:DefaultExperiment", NS)
     if de is not None:
@@ -112,7 +112,7 @@ def read_ssd(path, archive=None):
             continue
         name, source = comp.get("name"), comp.get("source")
         if not name or not source:
-            raise SystemError(f"{path}: a component lacks its name or source")
+            raise WriggleError(f"{path}: a component lacks its name or source")
         fmu = _inside(path.parent, source, f"component {name}: source", where, kind)
         s.add(name, fmu)
         for binding in comp.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
@@ -120,11 +120,11 @@ def read_ssd(path, archive=None):
             if binding.get("source"):
                 ssv = _inside(path.parent, binding.get("source"), f"component {name}: parameter file", where, kind)
                 if not ssv.is_file():
-                    raise SystemError(f"{where}: parameter file {binding.get('source')} of {name} not found")
+                    raise WriggleError(f"{where}: parameter file {binding.get('source')} of {name} not found")
                 try:
                     pset = ET.parse(ssv).getroot()
                 except ET.ParseError as exc:
-                    raise SystemError(f"{where}: parameter file {binding.get('source')}: not valid XML ({exc})") from None
+                    raise WriggleError(f"{where}: parameter file {binding.get('source')}: not valid XML ({exc})") from None
             else:
                 pset = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
             if pset is None:
@@ -132,7 +132,7 @@ def read_ssd(path, archive=None):
             for p in pset.findall("ssv:Parameters/ssv:Parameter", NS):
                 value_el = next(iter(p), None)
                 if value_el is None or value_el.get("value") is None:
-                    raise SystemError(f"{path}: parameter {name}.{p.get('name')} has no value")
+                    raise WriggleError(f"{path}: parameter {name}.{p.get('name')} has no value")
                 s.set(f"{name}.{p.get('name')}", value_el.get("value"))
     for c in system_el.findall("ssd:Connections/ssd:Connection", NS):
         s.connect(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
@@ -220,7 +220,7 @@ def write_ssd(system, path, fmu_dir=None):
         try:
             return target.relative_to(folder).as_posix()
         except ValueError:
-            raise SystemError(f"{path}: fmu_dir {d} is not inside the .ssd's folder {folder}") from None
+            raise WriggleError(f"{path}: fmu_dir {d} is not inside the .ssd's folder {folder}") from None
 
     _ssd_tree(system, source_of).write(path, encoding="UTF-8", xml_declaration=True)
     return path

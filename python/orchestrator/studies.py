@@ -52,6 +52,8 @@ def _plot(path, x, ys, xlabel, labels, title, twin=None):
 
 
 def phase(out_dir, workers=None, progress=True):
+    """The yaw rate against the wriggle phase delta (0 .. 180 deg) in the kinematics system, against
+    the second-order prediction; phase.csv and phase.png in out_dir."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     d = np.linspace(0, math.pi, 13)
@@ -81,6 +83,9 @@ def phase(out_dir, workers=None, progress=True):
 
 
 def frequency(out_dir, amplitude=10 / DEG, max_position_error=10.0, workers=None, progress=True):
+    """The closed-loop yaw rate and the position error against the wriggle frequency at the
+    given setpoint amplitude (rad), and the frequency of the fastest turn whose position error stays within
+    max_position_error (mm); frequency.csv and frequency.png in out_dir."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     s = shipped("flight")
@@ -105,6 +110,8 @@ def frequency(out_dir, amplitude=10 / DEG, max_position_error=10.0, workers=None
 
 
 def amplitude(out_dir, workers=None, progress=True):
+    """The closed-loop yaw rate over a grid of roll and pitch setpoint amplitudes;
+    amplitude.csv and amplitude.png (a heat map) in out_dir."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     amps = [a / DEG for a in (0.0, 5.0, 10.0, 15.0, 20.0)]

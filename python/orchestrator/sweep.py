@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from .files import ResultFile, partial_path, temporary_folder
-from .system import SystemError
+from .system import WriggleError
 
 DEG = 180.0 / math.pi
 SEED_PARAMETER = "rigid_body.disturbance_seed"
@@ -38,7 +38,7 @@ def parse_grid(text):
     key, sep, spec = text.partition("=")
     key = key.strip()
     if not sep or "." not in key or not spec:
-        raise SystemError(f"--grid {text!r}: expected <instance>.<variable>=v1,v2,... or =start:stop:count")
+        raise WriggleError(f"--grid {text!r}: expected <instance>.<variable>=v1,v2,... or =start:stop:count")
     try:
         if ":" in spec:
             a, b, n = spec.split(":")
@@ -49,9 +49,9 @@ def parse_grid(text):
         else:
             values = [float(v) for v in spec.split(",") if v.strip()]
     except ValueError:
-        raise SystemError(f"--grid {text!r}: values must be numbers, or start:stop:count with a whole count") from None
+        raise WriggleError(f"--grid {text!r}: values must be numbers, or start:stop:count with a whole count") from None
     if not values:
-        raise SystemError(f"--grid {text!r}: no values")
+        raise WriggleError(f"--grid {text!r}: no values")
     return key, [float(v) for v in values]
 
 
@@ -67,6 +67,7 @@ class Sweep:
     hold_after: float = HOLD_AFTER           # heading mode: the error is judged from wriggle start + this
 
     def points(self):
+        """The runs' parameter values, [{key: value}], in the order of the rows."""
         if self.explicit is not None:
             return [dict(p) for p in self.explicit]
         axes = [values for _, values in self.grids]
@@ -239,7 +240,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
         try:
             from distributed import Client, LocalCluster
         except ImportError:
-            raise SystemError("the dask engine needs the distributed package: pip install 'dask[distributed]'") from None
+            raise WriggleError("the dask engine needs the distributed package: pip install 'dask[distributed]'") from None
 
         cluster = None
         if dask in (None, "local"):
@@ -250,7 +251,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
             try:
                 client = Client(dask, timeout=DASK_CONNECT_TIMEOUT)
             except (OSError, TimeoutError, ValueError) as exc:
-                raise SystemError(f"--dask {dask}: no Dask scheduler answered within {DASK_CONNECT_TIMEOUT:g} s "
+                raise WriggleError(f"--dask {dask}: no Dask scheduler answered within {DASK_CONNECT_TIMEOUT:g} s "
                                   f"({type(exc).__name__}); is the address right and the scheduler running?") from None
         pending = {}
         try:
@@ -275,7 +276,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
             if cluster is not None:
                 cluster.close()
     else:
-        raise SystemError(f"unknown sweep engine {engine!r}; choose serial, pool or dask")
+        raise WriggleError(f"unknown sweep engine {engine!r}; choose serial, pool or dask")
     bar.done()
     return rows
 
@@ -306,6 +307,7 @@ def _stop_pool(ex, pending, grace=10.0):
 # ---------------------------------------------------------------- the summary CSV
 
 def columns_of(keys):
+    """The summary CSV's columns for these swept keys: run, the keys, the summary, status, error."""
     return ["run"] + list(keys) + list(SUMMARY) + ["status", "error"]
 
 
@@ -354,7 +356,7 @@ class SweepCsv:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             os.close(fd)
-            raise SystemError(f"another sweep is writing {self.out} (its rows go to {self.partial}); wait for it "
+            raise WriggleError(f"another sweep is writing {self.out} (its rows go to {self.partial}); wait for it "
                               f"to finish or choose another --out") from None
         self.f = os.fdopen(fd, "r+", newline="")
         self.done = {}
@@ -379,7 +381,7 @@ class SweepCsv:
             text = text[:text.rfind("\n") + 1]
         lines = list(csv.reader(text.splitlines()))
         if not lines or lines[0] != self.columns:
-            raise SystemError(f"--resume: {source} has the columns {','.join(lines[0]) if lines else '(none)'}; this "
+            raise WriggleError(f"--resume: {source} has the columns {','.join(lines[0]) if lines else '(none)'}; this "
                               f"sweep writes {','.join(self.columns)}: not the same sweep")
         done = {}
         for rec in lines[1:]:
@@ -390,24 +392,27 @@ class SweepCsv:
                 k = int(d["run"])
                 row = _parse_row(d, self.keys)
             except ValueError:
-                raise SystemError(f"--resume: {source}: row {rec[:2]} is not a sweep row") from None
+                raise WriggleError(f"--resume: {source}: row {rec[:2]} is not a sweep row") from None
             if not 0 <= k < len(points) or any(row[key] != float(points[k][key]) for key in self.keys):
-                raise SystemError(f"--resume: {source}: run {k} has other parameter values than this sweep's point "
+                raise WriggleError(f"--resume: {source}: run {k} has other parameter values than this sweep's point "
                                   f"{k}: not the same sweep (the same --grid and --seeds as the first run?)")
             done[k] = {**points[k], **row}
         return done
 
     def write(self, k, row):
+        """Appends run k's row to the partial file and flushes it."""
         self._w.writerow(_line(k, row, self.columns))
         self.f.flush()
 
     def finish(self, rows):
+        """Writes the complete CSV in the points' order and removes the partial file."""
         final = write_csv(rows, self.out, self.keys)
         self.f.close()
         self.partial.unlink(missing_ok=True)
         return final
 
     def close(self):
+        """Closes the partial file (its rows stay)."""
         if not self.f.closed:
             self.f.close()
 

@@ -13,8 +13,9 @@ from fmpy import read_model_description
 DEG = math.pi / 180.0
 
 
-class SystemError(ValueError):
-    """A system, connection, parameter or swap that does not fit the FMUs."""
+class WriggleError(ValueError):
+    """A system, connection, parameter, swap, file or option that does not fit: the message names
+    the thing and what would be right. (Named so as not to shadow Python's builtin SystemError.)"""
 
 
 @dataclass
@@ -28,29 +29,33 @@ class Component:
 
     @property
     def md(self):
+        """The FMU's model description (fmpy), read once."""
         if self._md is None:
             if not self.fmu.is_file():
-                raise SystemError(f"component {self.name}: FMU file not found: {self.fmu}")
+                raise WriggleError(f"component {self.name}: FMU file not found: {self.fmu}")
             try:
                 self._md = read_model_description(str(self.fmu), validate=False)
             except Exception as exc:
-                raise SystemError(f"component {self.name}: {self.fmu} is not a readable FMU ({exc})") from None
+                raise WriggleError(f"component {self.name}: {self.fmu} is not a readable FMU ({exc})") from None
             if self._md.coSimulation is None:
-                raise SystemError(f"component {self.name}: {self.fmu.name} is not a co-simulation FMU")
+                raise WriggleError(f"component {self.name}: {self.fmu.name} is not a co-simulation FMU")
         return self._md
 
     @property
     def variables(self):
+        """{name: fmpy ScalarVariable} of the FMU."""
         return {v.name: v for v in self.md.modelVariables}
 
     def variable(self, name, what="variable"):
+        """The named variable; WriggleError naming the ones there are if it does not exist."""
         v = self.variables.get(name)
         if v is None:
-            raise SystemError(f"{self.name} ({self.fmu.name}) has no {what} {name!r}; it has: "
+            raise WriggleError(f"{self.name} ({self.fmu.name}) has no {what} {name!r}; it has: "
                               + ", ".join(sorted(self.variables)))
         return v
 
     def ports(self, causality):
+        """Names of the variables of a causality (input, output, parameter)."""
         return [v.name for v in self.md.modelVariables if v.causality == causality]
 
 
@@ -81,29 +86,33 @@ class System:
 
     # ---- building
     def add(self, name, fmu):
+        """Adds a component: an instance name and its FMU file."""
         if name in self.components:
-            raise SystemError(f"duplicate instance name {name!r}")
+            raise WriggleError(f"duplicate instance name {name!r}")
         if not name or not name.replace("_", "").isalnum():
-            raise SystemError(f"instance name {name!r} must be a non-empty identifier")
+            raise WriggleError(f"instance name {name!r} must be a non-empty identifier")
         self.components[name] = Component(name, fmu)
         self.parameters.setdefault(name, {})
         return self
 
     def component(self, name):
+        """The named component; WriggleError naming the system's instances otherwise."""
         c = self.components.get(name)
         if c is None:
-            raise SystemError(f"unknown instance {name!r}; the system has: {', '.join(self.components)}")
+            raise WriggleError(f"unknown instance {name!r}; the system has: {', '.join(self.components)}")
         return c
 
     def connect(self, src, src_var, dst, dst_var=None):
+        """Connects src.src_var to dst.dst_var (dst_var defaults to src_var), checked now."""
         c = Connection(src, src_var, dst, dst_var or src_var)
         self.check_connection(c)
         if any(k.dst == c.dst and k.dst_var == c.dst_var for k in self.connections):
-            raise SystemError(f"input {c.dst}.{c.dst_var} is already connected")
+            raise WriggleError(f"input {c.dst}.{c.dst_var} is already connected")
         self.connections.append(c)
         return self
 
     def connect_all(self, src, dst, names):
+        """Connects each of names from src to the same name in dst."""
         for n in names:
             self.connect(src, n, dst, n)
         return self
@@ -114,11 +123,11 @@ class System:
         directly is pinned: the rules leave it as set."""
         inst, _, var = key.partition(".")
         if not var:
-            raise SystemError(f"{key!r}: expected <instance>.<variable>")
+            raise WriggleError(f"{key!r}: expected <instance>.<variable>")
         comp = self.component(inst)
         v = comp.variable(var)
         if v.causality not in ("parameter", "input") or v.variability == "constant":
-            raise SystemError(f"{key}: a {v.causality} cannot be set; settable are parameters and inputs")
+            raise WriggleError(f"{key}: a {v.causality} cannot be set; settable are parameters and inputs")
         self.parameters[inst][var] = coerce(v, value, key)
         if not _derived:
             if any(key in DERIVATIONS[d].targets for d in self.derived):
@@ -135,8 +144,9 @@ class System:
         return float(v.start) if v.type == "Real" else int(float(v.start))
 
     def add_derivation(self, name):
+        """Applies a rule of DERIVATIONS to this system (values it derives from others)."""
         if name not in DERIVATIONS:
-            raise SystemError(f"unknown derivation {name!r}; known: {', '.join(DERIVATIONS)}")
+            raise WriggleError(f"unknown derivation {name!r}; known: {', '.join(DERIVATIONS)}")
         if name not in self.derived:
             self.derived.append(name)
         self.derive()
@@ -166,7 +176,7 @@ class System:
         missing = [p for p in needed if p not in ports]
         if missing:
             offers = ", ".join(sorted(n for n, v in ports.items() if v.causality in ("input", "output")))
-            raise SystemError(f"cannot swap {name} to {new.fmu.name}: it lacks the connected port(s) "
+            raise WriggleError(f"cannot swap {name} to {new.fmu.name}: it lacks the connected port(s) "
                               f"{', '.join(missing)}; it offers: {offers}")
         dropped = [p for p in self.parameters[name] if p not in ports]
         for p in dropped:  # parameters the new model does not have are not carried over
@@ -181,19 +191,21 @@ class System:
 
     # ---- checks
     def check_connection(self, c):
+        """Raises WriggleError if a connection does not join an output to an input of the same type."""
         a, b = self.component(c.src), self.component(c.dst)
         va, vb = a.variable(c.src_var, "output"), b.variable(c.dst_var, "input")
         if va.causality != "output":
-            raise SystemError(f"connection {c}: {c.src}.{c.src_var} is a {va.causality}, not an output")
+            raise WriggleError(f"connection {c}: {c.src}.{c.src_var} is a {va.causality}, not an output")
         if vb.causality != "input":
             what = "an output (output-to-output connection)" if vb.causality == "output" else f"a {vb.causality}"
-            raise SystemError(f"connection {c}: {c.dst}.{c.dst_var} is {what}, not an input")
+            raise WriggleError(f"connection {c}: {c.dst}.{c.dst_var} is {what}, not an input")
         if va.type != vb.type:
-            raise SystemError(f"connection {c}: type mismatch, {va.type} to {vb.type}")
+            raise WriggleError(f"connection {c}: type mismatch, {va.type} to {vb.type}")
 
     def check(self):
+        """Checks every component, connection and parameter against the FMUs; raises WriggleError."""
         if not self.components:
-            raise SystemError(f"system {self.name!r} has no components")
+            raise WriggleError(f"system {self.name!r} has no components")
         for c in self.components.values():
             c.md  # noqa: B018 - reads and checks the FMU
         for k in self.connections:
@@ -206,12 +218,13 @@ class System:
 
 
 def check_times(start, stop, step):
+    """Raises WriggleError unless start < stop and the step is positive and finite."""
     if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
-        raise SystemError(f"step size must be positive and finite, got {step}")
+        raise WriggleError(f"step size must be positive and finite, got {step}")
     if not (math.isfinite(start) and math.isfinite(stop)):
-        raise SystemError(f"start and stop time must be finite, got {start} and {stop}")
+        raise WriggleError(f"start and stop time must be finite, got {start} and {stop}")
     if stop < start:
-        raise SystemError(f"stop time {stop} is before start time {start}")
+        raise WriggleError(f"stop time {stop} is before start time {start}")
 
 
 def coerce(var, value, key):
@@ -246,20 +259,20 @@ def coerce(var, value, key):
             else:
                 n = int(value)
             if not -2 ** 31 <= n < 2 ** 31:  # fmi2Integer is a 32-bit int: a larger one would wrap
-                raise SystemError(f"{key}: {value!r} is outside the 32-bit range of an FMI {var.type} "
+                raise WriggleError(f"{key}: {value!r} is outside the 32-bit range of an FMI {var.type} "
                                   f"({-2 ** 31} .. {2 ** 31 - 1}); the FMU checks its own range on top")
             if var.type == "Enumeration" and var.declaredType is not None:
                 if n not in [int(i.value) for i in var.declaredType.items]:
                     raise ValueError
             return n
     except (TypeError, ValueError, OverflowError) as exc:
-        if isinstance(exc, SystemError):  # this module's SystemError is a ValueError: already worded
+        if isinstance(exc, WriggleError):  # this module's WriggleError is a ValueError: already worded
             raise
         hint = ""
         if var.type == "Enumeration" and var.declaredType is not None:
             hint = " (one of " + ", ".join(f"{i.value}={i.name}" for i in var.declaredType.items) + ")"
-        raise SystemError(f"{key}: {value!r} is not a valid {var.type} value{hint}") from None
-    raise SystemError(f"{key}: variables of type {var.type} are not supported")
+        raise WriggleError(f"{key}: {value!r} is not a valid {var.type} value{hint}") from None
+    raise WriggleError(f"{key}: variables of type {var.type} are not supported")
 
 
 # ---------------------------------------------------------------- the shipped systems
@@ -542,7 +555,8 @@ SHIPPED = {"kinematics": kinematics, "wingbeat": wingbeat, "stroke-frequency": s
 
 
 def shipped(name):
+    """A fresh copy of a shipped system by name (SHIPPED lists them); build_<name> in this module."""
     f = SHIPPED.get(name)
     if f is None:
-        raise SystemError(f"no shipped system {name!r}; shipped: {', '.join(SHIPPED)}")
+        raise WriggleError(f"no shipped system {name!r}; shipped: {', '.join(SHIPPED)}")
     return f()

@@ -38,6 +38,7 @@ GRID_POINTS = 5
 
 
 def weight():
+    """The robot's weight m g (N), from RigidBody's start values."""
     from ._models import RigidBody
 
     start = {v["name"]: v["start"] for v in RigidBody.variables()}
@@ -87,6 +88,7 @@ def hover(k_h, mg=None, **kw):
 
 
 def tune_hinge(target=PSI_PEAK_TARGET, progress=print, parameters=None, bracket=(2e-6, 1.5e-5)):
+    """The hinge stiffness (N m/rad) at which the peak wing pitch is target (rad) at hover."""
     parameters = dict(parameters or {})
 
     def err(log_k):
@@ -171,12 +173,14 @@ def inertia_study(progress=print):
 
 
 def grid_points(Phi0, n=GRID_POINTS):
+    """The (Phi, Phi_delta, Phi_m) grid around the hover amplitude Phi0 for the eq. (6) fit."""
     amp = Phi0 + np.linspace(-PHI_SPAN, PHI_SPAN, n)
     ctl = np.linspace(-CONTROL_SPAN, CONTROL_SPAN, n)
     return [(a, d, m) for a in amp for d in ctl for m in ctl]
 
 
 def cycle_averages(points, k_h, progress=None):
+    """Stroke-averaged lift, roll and pitch torque of the quasi-steady wings at each grid point."""
     rows = []
     for i, (P, d, m) in enumerate(points):
         b = wingbeat.run(P, d, m, parameters={"hinge_stiffness": k_h})
@@ -210,6 +214,7 @@ def fit_eq6(rows, Phi0, mg):
 
 
 def eq6(c, Phi, Phi_delta, Phi_m):
+    """Eq. (6) of the paper with the constants c: (lift, roll torque, pitch torque)."""
     return (c["alpha_l"] * Phi - c["beta_l"],
             (c["alpha_1"] * Phi - c["beta_1"]) * Phi_delta,
             (c["alpha_2"] * Phi - c["beta_2"]) * Phi_m)
@@ -277,6 +282,7 @@ def yaw_damping(Phi0, k_h):
 
 
 def write_header(path, k_h, Phi0, const, command, c_yaw, damping):
+    """Writes fmus/wing_aero/calibration.hpp with the calibrated constants."""
     lines = [
         "// Written by `" + command + "` (python/wriggle/calibrate.py); do not edit by hand.",
         "// The calibration of the wing aerodynamics: report in calibration.md next to this file.",
@@ -304,6 +310,7 @@ def write_header(path, k_h, Phi0, const, command, c_yaw, damping):
 
 def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw, damping=None,
                  inertia=None):
+    """Writes calibration.md: the calibration's numbers, fits and their quality."""
     mg = weight()
     c_ref, C_D_ref = flapping_counter_torque_reference(Phi0)
     out = [
@@ -396,6 +403,7 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
 
 
 def main(argv=None):
+    """wriggle calibrate: hinge stiffness, Phi_0, the eq. (6) fit and yaw damping, written out."""
     import time
 
     ap = argparse.ArgumentParser(prog="wriggle calibrate", description=__doc__.split("\n")[0])

@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 
-from .orchestrator.system import SHIPPED, SystemError, shipped
+from .orchestrator.system import SHIPPED, WriggleError, shipped
 
 DEG = 180 / math.pi
 
@@ -40,6 +40,7 @@ class Parser(argparse.ArgumentParser):
 # crosscheck, sweep, study
 
 def resolve(spec):
+    """A system from a shipped name, an .ssd/.ssp file, or a single .fmu (as a one-component system)."""
     from .orchestrator.ssp import load
 
     if spec in SHIPPED:
@@ -49,7 +50,7 @@ def resolve(spec):
         system = load(p)
         system.source_file = p
         return system
-    raise SystemError(f"{spec!r} is neither a shipped system ({', '.join(SHIPPED)}) nor an .ssd/.ssp file")
+    raise WriggleError(f"{spec!r} is neither a shipped system ({', '.join(SHIPPED)}) nor an .ssd/.ssp file")
 
 
 def inputs_of(system):
@@ -69,9 +70,9 @@ def _apply_options(system, args):
     for item in getattr(args, "swap", None) or []:
         inst, sep, path = item.partition("=")
         if not sep or not inst or not path:
-            raise SystemError(f"--swap {item!r}: expected <instance>=<path to FMU>")
+            raise WriggleError(f"--swap {item!r}: expected <instance>=<path to FMU>")
         if not Path(path).is_file():
-            raise SystemError(f"--swap {item!r}: FMU file not found: {path}")
+            raise WriggleError(f"--swap {item!r}: FMU file not found: {path}")
         dropped = system.swap(inst, path)
         if dropped:
             print(f"note: {inst}: the new FMU lacks the parameters {', '.join(dropped)}; they were dropped",
@@ -87,7 +88,7 @@ def parse_settings(items):
     for item in items or []:
         key, sep, value = item.partition("=")
         if not sep:
-            raise SystemError(f"--set {item!r}: expected <instance>.<variable>=<value>")
+            raise WriggleError(f"--set {item!r}: expected <instance>.<variable>=<value>")
         out.append((key.strip(), value.strip()))
     return out
 
@@ -101,11 +102,11 @@ def parse_inputs(items):
     for item in items or []:
         key, sep, path = item.partition("=")
         if not sep or "." not in key or not path:
-            raise SystemError(f"--input {item!r}: expected <instance>.<input>=<file.csv>")
+            raise WriggleError(f"--input {item!r}: expected <instance>.<input>=<file.csv>")
         try:
             out[key.strip()] = read_signal(path)
         except ValueError as exc:
-            raise SystemError(f"--input {key}: {exc}") from None
+            raise WriggleError(f"--input {key}: {exc}") from None
     return out
 
 
@@ -135,6 +136,7 @@ def _exit_code(reason):
 
 
 def cmd_run(args):
+    """wriggle run: the system through the master, results to CSV, the summary printed."""
     from .orchestrator.files import check_output
     from .orchestrator.master import run
 
@@ -160,6 +162,7 @@ def cmd_run(args):
 
 
 def cmd_info(args):
+    """wriggle info: the components, ports, connections and parameters of a system."""
     from .orchestrator.master import execution_order
 
     system = _apply_options(resolve(args.system), args)
@@ -192,13 +195,14 @@ def cmd_info(args):
 
 
 def cmd_validate(args):
+    """wriggle validate: fmpy's validation of the FMUs of systems, or of FMU files."""
     from fmpy.validation import validate_fmu
 
     paths = []
     for spec in args.target:
         if spec.lower().endswith(".fmu"):
             if not Path(spec).is_file():
-                raise SystemError(f"FMU file not found: {spec}")
+                raise WriggleError(f"FMU file not found: {spec}")
             paths.append(Path(spec))
         else:
             system = resolve(spec)
@@ -219,20 +223,21 @@ def cmd_validate(args):
 
 
 def cmd_plot(args):
+    """wriggle plot: a figure of columns of a results CSV, angles in deg."""
     import numpy as np
 
     csv = Path(args.csv)
     if not csv.is_file():
-        raise SystemError(f"results file not found: {csv}")
+        raise WriggleError(f"results file not found: {csv}")
     with open(csv) as f:
         header = f.readline().strip().split(",")
     if not header or header[0] != "time":
-        raise SystemError(f"{csv}: the first column must be 'time' (a wriggle results CSV)")
+        raise WriggleError(f"{csv}: the first column must be 'time' (a wriggle results CSV)")
     data = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
     names = _variables(args) or [h for h in header[1:] if h.startswith("rigid_body.")][:6] or header[1:7]
     missing = [n for n in names if n not in header]
     if missing:
-        raise SystemError(f"{csv} has no column(s) {', '.join(missing)}; it has: {', '.join(header[1:])}")
+        raise WriggleError(f"{csv} has no column(s) {', '.join(missing)}; it has: {', '.join(header[1:])}")
     import matplotlib
 
     matplotlib.use("Agg")
@@ -255,7 +260,7 @@ def cmd_plot(args):
 
     check_output(out, [csv])
     if out.suffix.lower() not in (".png", ".pdf", ".svg"):
-        raise SystemError(f"--out {out}: a figure file ends in .png, .pdf or .svg")
+        raise WriggleError(f"--out {out}: a figure file ends in .png, .pdf or .svg")
     fig.savefig(out, dpi=110)
     plt.close(fig)
     print(f"wrote {out}")
@@ -280,6 +285,7 @@ def _unit_label(name):
 
 
 def cmd_export(args):
+    """wriggle export: a system as .ssp (FMUs inside) or .ssd."""
     from .orchestrator.ssp import write_ssd, write_ssp
 
     from .orchestrator.files import check_output
@@ -292,12 +298,13 @@ def cmd_export(args):
     elif out.suffix.lower() == ".ssp":
         write_ssp(system, out)
     else:
-        raise SystemError(f"{out}: the output must end in .ssp (zipped, FMUs inside) or .ssd")
+        raise WriggleError(f"{out}: the output must end in .ssp (zipped, FMUs inside) or .ssd")
     print(f"wrote {out}")
     return 0
 
 
 def cmd_crosscheck(args):
+    """wriggle crosscheck: this master against libcosim, Ecos and fmusim replays."""
     from .orchestrator import crosscheck as cc
 
     system = _apply_options(resolve(args.system), args)
@@ -308,12 +315,12 @@ def cmd_crosscheck(args):
     engines = [e.strip() for e in args.engines.split(",") if e.strip()]
     unknown = [e for e in engines if e not in ("libcosim", "ecos", "fmusim")]
     if unknown:
-        raise SystemError(f"--engines: unknown engine(s) {', '.join(unknown)}; choose from libcosim, ecos, fmusim")
+        raise WriggleError(f"--engines: unknown engine(s) {', '.join(unknown)}; choose from libcosim, ecos, fmusim")
     try:
         results = cc.crosscheck(system, stop_time=stop, step=args.step, engines=engines,
                                 progress=lambda msg: print(f"  {msg}", file=sys.stderr, flush=True))
     except cc.CrosscheckError as exc:
-        raise SystemError(str(exc)) from None
+        raise WriggleError(str(exc)) from None
     for c in results:
         print()
         print(c.report(all_rows=args.all))
@@ -333,28 +340,29 @@ MAX_RUNS = 100_000  # runs per sweep unless --max-runs says more
 
 
 def cmd_sweep(args):
+    """wriggle sweep: grids and seeds, one run each, one summary CSV and a figure."""
     from .orchestrator import sweep as sw
     from .orchestrator.files import check_output, temporary_folder
     from .orchestrator.ssp import write_ssp
 
     if args.seeds is not None and args.seeds < 1:
-        raise SystemError(f"--seeds {args.seeds}: give at least 1 seed (leave it out for no seed axis)")
+        raise WriggleError(f"--seeds {args.seeds}: give at least 1 seed (leave it out for no seed axis)")
     system = _apply_options(resolve(args.system), args)
     system.check()
     grids = [sw.parse_grid(g) for g in args.grid or []]
     seen = set()
     for key, values in grids:
         if key in seen:
-            raise SystemError(f"--grid {key} is given twice; give each swept variable once, with all its values")
+            raise WriggleError(f"--grid {key} is given twice; give each swept variable once, with all its values")
         seen.add(key)
         system.set(key, values[0])  # checks the name and the type now, not on the workers
     if args.seeds and "rigid_body" not in system.components:
-        raise SystemError("--seeds needs a rigid_body component (its disturbance_seed)")
+        raise WriggleError("--seeds needs a rigid_body component (its disturbance_seed)")
     if args.seeds and sw.SEED_PARAMETER in seen:
-        raise SystemError(f"--seeds and --grid {sw.SEED_PARAMETER} both set the seed; use one of them")
+        raise WriggleError(f"--seeds and --grid {sw.SEED_PARAMETER} both set the seed; use one of them")
     npoints = math.prod(len(v) for _, v in grids) * (args.seeds or 1)
     if npoints > args.max_runs:
-        raise SystemError(f"the grid has {npoints} runs, more than {args.max_runs}; --max-runs {npoints} "
+        raise WriggleError(f"the grid has {npoints} runs, more than {args.max_runs}; --max-runs {npoints} "
                           f"runs it anyway")
     out = Path(args.out) if args.out else default_out("sweep_{}.csv", system)
     check_output(out, inputs_of(system))
@@ -389,6 +397,7 @@ def cmd_sweep(args):
 
 
 def cmd_study(args):
+    """wriggle study: the shipped studies (phase, frequency, amplitude, heading)."""
     from .orchestrator import studies
 
     out = Path(args.out or f"results/study_{args.name}")
@@ -452,6 +461,7 @@ def cmd_study(args):
 
 
 def extraction_options(p):
+    """Adds --max-extract-size and --max-extract-members to a subcommand."""
     from .orchestrator.files import LIMITS
 
     p.add_argument("--max-extract-size", metavar="SIZE",
@@ -462,20 +472,22 @@ def extraction_options(p):
 
 
 def apply_limits(args):
+    """Applies --max-extract-size and --max-extract-members to files.LIMITS."""
     from .orchestrator.files import LIMITS, parse_size
 
     if getattr(args, "max_extract_size", None):
         try:
             LIMITS.extract_bytes = parse_size(args.max_extract_size)
         except ValueError as exc:
-            raise SystemError(f"--max-extract-size: {exc}") from None
+            raise WriggleError(f"--max-extract-size: {exc}") from None
     if getattr(args, "max_extract_members", None) is not None:
         if args.max_extract_members < 1:
-            raise SystemError(f"--max-extract-members {args.max_extract_members}: must be at least 1")
+            raise WriggleError(f"--max-extract-members {args.max_extract_members}: must be at least 1")
         LIMITS.members = args.max_extract_members
 
 
 def add_commands(sub):
+    """Adds the system subcommands (run, info, validate, plot, export, sweep, study, crosscheck, animate)."""
     def system_options(p, swap=True):
         if swap:
             p.add_argument("--swap", action="append", metavar="INSTANCE=FMU", help="replace a component's FMU")
@@ -732,11 +744,11 @@ def _cmd_heading(args):
         try:
             schedule = hd.read_schedule(args.schedule)
         except ValueError as exc:
-            raise SystemError(f"--schedule: {exc}") from None
+            raise WriggleError(f"--schedule: {exc}") from None
         stop = args.stop_time or max(schedule[-1][0] + 3.0, 4.0)
         r, s = hd.step_response(None, args.aero, stop, settings, out / "heading_schedule.csv", schedule=schedule)
         if not r.completed:
-            raise SystemError(f"the run stopped: {r.error}")
+            raise WriggleError(f"the run stopped: {r.error}")
         runs.append((f"schedule {Path(args.schedule).name}", r, None))
         for tk, target, m in hd.schedule_metrics(r, schedule, s):
             rows.append({"time_s": tk, "target_deg": target * DEG, **m.row()})
@@ -746,7 +758,7 @@ def _cmd_heading(args):
             csv = out / f"heading_{target:+g}deg.csv".replace("+", "p").replace("-", "m")
             r, s = hd.step_response(target / DEG, args.aero, stop, settings, csv)
             if not r.completed:
-                raise SystemError(f"the step to {target:g} deg stopped: {r.error}")
+                raise WriggleError(f"the step to {target:g} deg stopped: {r.error}")
             m = hd.metrics(r.time, r["rigid_body.yaw"], target / DEG, t_step, r["rigid_body.pos_x"],
                            r["rigid_body.pos_y"], s.value("rigid_body.pos0_x"), s.value("rigid_body.pos0_y"))
             runs.append((f"step to {target:+g} deg: settles in {m.settling_time:.2f} s, overshoot "
@@ -799,6 +811,7 @@ def _cmd_fmus(args):
 
 
 def main(argv=None):
+    """The wriggle command: parses argv (default sys.argv[1:]) and returns the exit code."""
     parser = Parser(prog="wriggle", description=__doc__.split("\n")[0])
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)

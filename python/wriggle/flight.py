@@ -89,10 +89,12 @@ def turns(configuration="flight-test", out_dir=None, progress=None, **kw):
 
 
 def lost_control(r):
+    """True if the run stopped or the body left the hover point by more than LOST (m)."""
     return r.summary.get("max_position_error", 0.0) > LOST or not r.completed
 
 
 def plot(res, path, s, title):
+    """Fig. 9 of the paper for the turns in res: attitude, yaw and position against time."""
     import matplotlib
 
     matplotlib.use("Agg")

@@ -37,6 +37,7 @@ class Metrics:
     position_excursion: float  # m: largest horizontal distance from the hover point after the step
 
     def row(self):
+        """The figures of merit as a CSV row, in the units its column names say."""
         return {"step_deg": self.step * DEG, "rise_time_s": self.rise_time, "rise_10_90_s": self.rise_10_90,
                 "settling_time_s": self.settling_time, "overshoot_deg": self.overshoot * DEG,
                 "steady_error_deg": self.steady_error * DEG, "position_excursion_mm": self.position_excursion * 1e3}
@@ -78,6 +79,7 @@ def metrics(t, yaw, target, t_step, pos_x=None, pos_y=None, x0=0.0, y0=0.0, tail
 
 
 def system(aero="stroke-averaged", settings=()):
+    """The heading system (stroke-averaged) or heading-quasi-steady, with settings applied."""
     from .orchestrator import shipped
 
     if aero not in SYSTEMS:

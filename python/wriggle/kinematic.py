@@ -59,10 +59,12 @@ class KinematicRun:
 
     @property
     def A1(self):
+        """Roll amplitude (rad): the body-rate amplitude W1 over 2 pi F."""
         return self.W1 / (2 * math.pi * self.F)
 
     @property
     def A2(self):
+        """Pitch amplitude (rad): W2 over 2 pi F."""
         return self.W2 / (2 * math.pi * self.F)
 
     @property
@@ -72,6 +74,7 @@ class KinematicRun:
 
     @property
     def predicted_yaw_rate(self):
+        """The second-order prediction of eq. (4) for this run (rad/s)."""
         return second_order_yaw_rate(self.A1, self.A2, self.F, self.delta)
 
 
@@ -174,6 +177,7 @@ def study(out_dir, duration=0.5, progress=print):
 
 
 def plot_study(runs, path):
+    """Fig. 3 of the paper: the attitude traces and the yaw rate against the prediction."""
     import matplotlib
 
     matplotlib.use("Agg")

@@ -238,6 +238,8 @@ def fig10(out, events=12):
 # ---------------------------------------------------------------- all of it
 
 def reproduce(out_dir, progress=print):
+    """Every experiment of the paper into out_dir: the figures and report.md with each
+    number beside the paper's and the command that measures it."""
     from . import flight, kinematic, wingbeat
 
     out = Path(out_dir)

@@ -47,12 +47,15 @@ class Wingbeat:
     root_z: float = 7e-3  # m: height of the wing roots above the CM in this run
 
     def mean(self, name):
+        """The mean of a series over the averaging window (whole wingbeats)."""
         return float(np.mean(self.series[name][self.window]))
 
     def peak(self, name):
+        """The largest magnitude of a series over the averaging window."""
         return float(np.max(np.abs(self.series[name][self.window])))
 
     def first_harmonic(self, name):
+        """The complex first harmonic at the flapping frequency of a series."""
         return harmonic(self.time[self.window], self.series[name][self.window], self.f)
 
 

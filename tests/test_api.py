@@ -1,0 +1,171 @@
+"""The Python API as a user's own loop sees it: Master.start / step_until / get / set / result,
+RunResult's short names and pandas frame, and a docstring on every public name."""
+import inspect
+
+import numpy as np
+import pytest
+
+import wriggle
+from wriggle.orchestrator import Master, RunResult, WriggleError, run, shipped
+from wriggle.orchestrator.master import MasterError
+
+STOP = 1.3  # past the wriggle's start at 1 s in the flight system: roll, pitch and yaw all move
+
+
+def _flight():
+    s = shipped("flight")
+    s.stop_time = STOP
+    return s
+
+
+@pytest.fixture(scope="module")
+def whole_run():
+    return run(_flight(), progress=False)
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_step_until_in_pieces_is_one_run_bit_for_bit(whole_run, engine):
+    ref = whole_run if engine == "kernel" else run(_flight(), progress=False, engine="python")
+    m = Master(_flight(), engine=engine)
+    try:
+        # uneven pieces, one of a single step, some not multiples of the kernel's 2048-row blocks
+        for t in (0.0123, 0.0124, 0.5, 1.0, 1.2345, STOP):
+            m.step_until(t)
+            assert m.time == pytest.approx(t, abs=1e-12)
+        r = m.result()
+    finally:
+        m.close()
+    # the comparison must see the wriggle: yaw and roll move in the window compared
+    assert np.ptp(ref["rigid_body.roll"][ref.time > 1.0]) > 1e-3
+    assert np.ptp(ref["rigid_body.yaw"][ref.time > 1.0]) > 1e-5
+    assert r.completed and r.steps == ref.steps == round(STOP / 1e-4)
+    np.testing.assert_array_equal(r.time, ref.time)
+    np.testing.assert_array_equal(r.data, ref.data)
+    assert r.summary == ref.summary
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_set_between_steps_acts_as_a_signal_from_that_point(engine):
+    """m.set(input, v) after step_until(t) is the zero-order-hold signal (t, v) played by the
+    master: both apply from the point t on, before its transfer, so the runs are identical;
+    and the heading actually turns differently from the run without the change."""
+    def system():
+        s = shipped("heading")
+        s.stop_time = 1.6
+        return s
+
+    t_set, target = 1.2, -0.5
+    m = Master(system(), engine=engine)
+    try:
+        m.step_until(t_set)
+        m.set("controller.yaw_setpoint", target)
+        assert m.get("controller.yaw_setpoint") == target
+        m.step_until(1.6)
+        stepped = m.result()
+    finally:
+        m.close()
+    played = run(system(), progress=False, engine=engine,
+                 inputs={"controller.yaw_setpoint": [(0.0, system().value("controller.yaw_setpoint")),
+                                                     (t_set, target)]})
+    unchanged = run(system(), progress=False, engine=engine)
+    np.testing.assert_array_equal(stepped.data, played.data)
+    after = stepped.time > t_set + 0.2
+    assert np.max(np.abs(stepped["rigid_body.yaw"][after] - unchanged["rigid_body.yaw"][after])) > 1e-3
+
+
+def test_the_stepping_api_refuses_what_it_cannot_do():
+    m = Master(_flight(), stop_time=0.01)
+    try:
+        with pytest.raises(MasterError, match="not initialized"):
+            m.get("rigid_body.yaw")
+        m.step_until(0.005)
+        with pytest.raises(WriggleError, match="not a communication point"):
+            m.step_until(0.00555)
+        with pytest.raises(WriggleError, match="outside"):
+            m.step_until(0.001)
+        with pytest.raises(WriggleError, match="outside"):
+            m.step_until(0.02)
+        with pytest.raises(WriggleError, match="is connected"):
+            m.set("rigid_body.torque_x", 0.0)
+        with pytest.raises(WriggleError, match="tunable parameters"):
+            m.set("rigid_body.m", 1.0)
+        with pytest.raises(WriggleError, match="has no variable 'yawn'"):
+            m.get("rigid_body.yawn")
+        r = m.result()  # ends at the current point: 0.005 s
+        assert r.time[-1] == pytest.approx(0.005) and r.completed
+        with pytest.raises(MasterError, match="runs once"):
+            m.step_until(0.01)
+    finally:
+        m.close()
+
+
+def test_a_run_closed_midway_keeps_its_rows_as_partial(tmp_path):
+    m = Master(_flight(), stop_time=0.01)
+    m.start(csv=tmp_path / "r.csv")
+    m.step_until(0.004)
+    m.close()
+    assert not (tmp_path / "r.csv").exists()
+    assert len((tmp_path / "r.partial.csv").read_text().splitlines()) == 1 + 40  # header, t = 0 .. 0.0039
+
+
+def test_short_names_pandas_and_units(whole_run, tmp_path):
+    r = whole_run
+    np.testing.assert_array_equal(r["yaw"], r["rigid_body.yaw"])
+    assert "yaw" in r and "nothing" not in r
+    with pytest.raises(KeyError, match="no column 'yawn'"):
+        r["yawn"]
+    # units from the FMUs' modelDescriptions
+    assert r.units["rigid_body.yaw"] == "rad" and r.units["wing_aero.torque_x"] == "N.m"
+    pd = pytest.importorskip("pandas")
+    df = r.to_pandas()
+    assert isinstance(df, pd.DataFrame) and df.index.name == "time"
+    assert list(df.columns) == r.columns and len(df) == r.rows
+    np.testing.assert_array_equal(df["rigid_body.yaw"].to_numpy(), r["yaw"])
+    assert df.attrs["units"]["rigid_body.omega_z"] == "rad/s"
+    # a CSV read back is the same table
+    s = _flight()
+    s.stop_time = 0.01
+    r2 = run(s, csv=tmp_path / "f.csv", progress=False)
+    back = RunResult.from_csv(tmp_path / "f.csv")
+    assert back.columns == r2.columns
+    np.testing.assert_array_equal(back.data, r2.data)
+
+
+def test_an_ambiguous_short_name_names_the_candidates():
+    r = RunResult(columns=["a.x", "b.x", "b.y"], time=np.zeros(2), data=np.zeros((2, 3)))
+    with pytest.raises(KeyError, match="ambiguous: a.x, b.x"):
+        r["x"]
+    assert r.column_name("y") == "b.y"
+
+
+def _public_names():
+    import wriggle.orchestrator as orch
+    from wriggle.orchestrator import analysis, files, fmu, master, results, ssp, studies, sweep, system
+    from wriggle import cli, flight, heading, kinematic, signals, wingbeat, reproduce, calibrate
+
+    modules = [wriggle, orch, analysis, files, fmu, master, results, ssp, studies, sweep, system, cli, flight,
+               heading, kinematic, signals, wingbeat, reproduce, calibrate]
+    for mod in modules:
+        yield mod.__name__, mod
+        for name, obj in vars(mod).items():
+            if name.startswith("_") or getattr(obj, "__module__", None) != mod.__name__:
+                continue
+            if inspect.isfunction(obj) or inspect.isclass(obj):
+                yield f"{mod.__name__}.{name}", obj
+                if inspect.isclass(obj):
+                    for mname, m in vars(obj).items():
+                        if not mname.startswith("_") and (inspect.isfunction(m) or isinstance(m, property)):
+                            yield f"{mod.__name__}.{name}.{mname}", m
+
+
+def test_every_public_name_has_a_docstring():
+    missing = [name for name, obj in _public_names() if not (inspect.getdoc(obj) or "").strip()]
+    assert not missing, f"public names without a docstring: {', '.join(missing)}"
+
+
+def test_no_public_name_shadows_a_builtin():
+    import builtins
+
+    clashes = [name for name, _ in _public_names() if name.rsplit(".", 1)[-1] in vars(builtins)
+               and name.count(".") <= 2 and not name.startswith("wriggle.cli.main")]
+    assert not clashes, clashes
