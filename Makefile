@@ -25,7 +25,7 @@ $(VENV)/.installed: $(BIN)/python $(SOURCES)
 	touch $@
 
 demo: install
-	$(BIN)/wriggle flight --out $(OUT)/flight
+	$(BIN)/wriggle flight --animate --out $(OUT)/flight
 	$(BIN)/wriggle kinematic --out $(OUT)/kinematic
 	$(BIN)/wriggle wingbeat --out $(OUT)/wingbeat
 

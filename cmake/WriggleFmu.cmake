@@ -1,5 +1,6 @@
 # wriggle_add_fmu(NAME <modelIdentifier> CLASS <C++ class> HEADER <header> README <file>
-#                 SOURCES <model sources...> [INCLUDES <extra include folders...>])
+#                 SOURCES <model sources...> [INCLUDES <extra include folders...>]
+#                 [DOCS <more documentation files the README refers to...>])
 #
 # From one model class and its variable table, builds:
 #   <NAME>_model     static library of the physics (also linked into the Python module)
@@ -11,7 +12,7 @@ get_filename_component(WRIGGLE_COMMON_DIR ${WRIGGLE_COMMON_DIR} ABSOLUTE)
 set(WRIGGLE_FMI2_EXPORTS ${CMAKE_CURRENT_LIST_DIR}/fmi2_exports.map)
 
 function(wriggle_add_fmu)
-  cmake_parse_arguments(FMU "" "NAME;CLASS;HEADER;README" "SOURCES;INCLUDES" ${ARGN})
+  cmake_parse_arguments(FMU "" "NAME;CLASS;HEADER;README" "SOURCES;INCLUDES;DOCS" ${ARGN})
   foreach(arg NAME CLASS HEADER README SOURCES)
     if(NOT FMU_${arg})
       message(FATAL_ERROR "wriggle_add_fmu: ${arg} is required")
@@ -41,11 +42,25 @@ function(wriggle_add_fmu)
   add_executable(${FMU_NAME}_describe ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_describe.cpp)
   target_link_libraries(${FMU_NAME}_describe PRIVATE ${FMU_NAME}_model)
 
+  # documentation/README.md is the README without its source-tree notes (the describe tool
+  # drops what lies between <!-- BEGIN source-tree --> and <!-- END source-tree -->), so that
+  # the FMU's documentation names no file the FMU does not carry; DOCS files go beside it
+  set(doc_outputs)
+  set(doc_copies)
+  foreach(doc ${FMU_DOCS})
+    get_filename_component(doc_abs ${doc} ABSOLUTE)
+    get_filename_component(doc_name ${doc} NAME)
+    list(APPEND doc_outputs ${stage}/documentation/${doc_name})
+    list(APPEND doc_copies COMMAND ${CMAKE_COMMAND} -E copy ${doc_abs} ${stage}/documentation/${doc_name})
+    list(APPEND doc_members documentation/${doc_name})
+    list(APPEND doc_depends ${doc_abs})
+  endforeach()
   add_custom_command(
     OUTPUT ${stage}/modelDescription.xml ${stage}/documentation/index.html ${stage}/documentation/README.md
+           ${doc_outputs}
     COMMAND ${FMU_NAME}_describe ${stage} ${readme}
-    COMMAND ${CMAKE_COMMAND} -E copy ${readme} ${stage}/documentation/README.md
-    DEPENDS ${FMU_NAME}_describe ${readme}
+    ${doc_copies}
+    DEPENDS ${FMU_NAME}_describe ${readme} ${doc_depends}
     COMMENT "Describing ${FMU_NAME} from its variable table")
   add_custom_command(
     OUTPUT ${archive}
@@ -53,9 +68,10 @@ function(wriggle_add_fmu)
     COMMAND ${CMAKE_COMMAND} -E rm -f ${archive}
     COMMAND ${CMAKE_COMMAND} -E tar cf ${archive} --format=zip
             modelDescription.xml binaries/linux64/${FMU_NAME}.so documentation/index.html documentation/README.md
+            ${doc_members}
     WORKING_DIRECTORY ${stage}
     DEPENDS ${FMU_NAME} ${stage}/modelDescription.xml ${stage}/documentation/index.html
-            ${stage}/documentation/README.md
+            ${stage}/documentation/README.md ${doc_outputs}
     COMMENT "Packing ${FMU_NAME}.fmu")
   add_custom_target(${FMU_NAME}_fmu ALL DEPENDS ${archive})
   install(FILES ${archive} DESTINATION wriggle/fmus)

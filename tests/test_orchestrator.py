@@ -188,6 +188,7 @@ def _one_line_error(p, *fragments):
 def files(tmp_path_factory):
     d = tmp_path_factory.mktemp("bad")
     (d / "notzip.ssp").write_text("plain text")
+    (d / "r.csv").write_text("time,rigid_body.yaw,rigid_body.roll,rigid_body.pitch\n0,0,0,0\n0.1,0.1,0,0\n")
     good = write_ssd(shipped("stroke-averaged"), d / "sys" / "good.ssd", fmu_dir=d / "sys" / "resources")
     text = good.read_text()
     variants = {
@@ -241,8 +242,16 @@ def files(tmp_path_factory):
     (["run", "SYS/wrong_guid.ssd"], ["rigid_body: fmi2Instantiate failed", "does not match this binary"]),
     (["run", "flight", "--start-time", "2", "--stop-time", "1"], ["is before start time"]),
     (["run", "flight", "--set", "controller.mode=fast"], ["not a valid Integer value"]),
-    (["run", "flight", "--set", "controller.mode=7"], ["mode = 7 is outside its valid range",
-                                                       "valid values: 1=torque 2=flapping 3=flight"]),
+    (["run", "flight", "--set", "controller.mode=7"], ["controller.mode: '7' is not a valid Integer value",
+                                                       "1=torque, 2=flapping, 3=flight, 4=heading"]),
+    (["run", "flight", "--set", "controller.wriggle_frequency=10deg"], ["is in deg, but controller.wriggle_frequency "
+                                                                        "is in Hz"]),
+    (["run", "flight", "--set", "controller.wriggle_phase=90furlong"], ["unknown unit 'furlong'"]),
+    (["run", "flight", "--swap", "wing_aero=NoSuchModel"], ["FMU file not found: NoSuchModel",
+                                                            "WingAeroQuasiSteady"]),
+    (["run", "NoSuchModel.fmu"], ["FMU file not found: NoSuchModel.fmu"]),
+    (["plot", "CSV", "--variables", "yawn"], ["no column 'yawn'"]),
+    (["animate", "CSV", "--out", "x.avi"], ["an animation is .gif or .mp4"]),
     (["run", "flight", "--set", "controller.mode=4294967298"], ["outside the 32-bit range"]),
     (["run", "flight", "--set", "controller.mode=1e20"], ["not a valid Integer value"]),
     (["run", "flight", "--set", "controller.mode=2.0"], ["not a valid Integer value"]),
@@ -257,7 +266,7 @@ def files(tmp_path_factory):
 def test_bad_input_is_one_line_and_non_zero(files, tmp_path, args, fragments):
     rb = str(wriggle.fmu_path("RigidBody"))
     args = [a.replace("NOTZIP", str(files / "notzip.ssp")).replace("SYS/", str(files / "sys") + "/")
-            .replace("=RB", "=" + rb) for a in args]
+            .replace("=RB", "=" + rb).replace("CSV", str(files / "r.csv")) for a in args]
     p = cli(*args, cwd=tmp_path)
     _one_line_error(p, *fragments)
     # nothing written outside the output path: the working folder holds at most results/

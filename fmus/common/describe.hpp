@@ -123,8 +123,26 @@ void write_model_description(std::ostream& os) {
      << "    <Category name=\"logCalls\" description=\"every FMI function call\"/>\n"
      << "  </LogCategories>\n"
      << "  <DefaultExperiment startTime=\"0\" stopTime=\"" << exact_number(info.default_stop_time)
-     << "\" stepSize=\"" << exact_number(info.default_step) << "\"/>\n"
-     << "  <ModelVariables>\n";
+     << "\" stepSize=\"" << exact_number(info.default_step) << "\"/>\n";
+  // The named values of the Integer "choice" variables (the portable form of an enumeration:
+  // libcosim does not read Enumeration variables), machine-readable for importers that want
+  // the names: wriggle's --set controller.mode=torque reads them here.
+  bool any_choice = false;
+  for (const auto& v : table) any_choice |= v.type == Type::integer && !v.items.empty();
+  if (any_choice) {
+    // (a Tool holds one element of its own: the schema's xs:any, once)
+    os << "  <VendorAnnotations>\n    <Tool name=\"wriggle\">\n      <Choices>\n";
+    for (const auto& v : table) {
+      if (v.type != Type::integer || v.items.empty()) continue;
+      os << "        <Choice variable=\"" << xml_escape(v.name) << "\">\n";
+      for (std::size_t i = 0; i < v.items.size(); ++i)
+        os << "          <Item name=\"" << xml_escape(v.items[i].first) << "\" value=\"" << i + 1
+           << "\" description=\"" << xml_escape(v.items[i].second) << "\"/>\n";
+      os << "        </Choice>\n";
+    }
+    os << "      </Choices>\n    </Tool>\n  </VendorAnnotations>\n";
+  }
+  os << "  <ModelVariables>\n";
   for (std::size_t k = 0; k < table.size(); ++k) {
     const auto& v = table[k];
     os << "    <!-- index " << k + 1 << " -->\n"
@@ -170,6 +188,25 @@ void write_model_description(std::ostream& os) {
     os << "    <Outputs>\n" << outputs.str() << "    </Outputs>\n"
        << "    <InitialUnknowns>\n" << initial.str() << "    </InitialUnknowns>\n";
   os << "  </ModelStructure>\n</fmiModelDescription>\n";
+}
+
+// The README as shipped inside the FMU: without the parts marked as notes on the source tree
+// (<!-- BEGIN source-tree --> ... <!-- END source-tree -->, markers included), which name
+// files that only the repository has. An unterminated region is an error.
+inline std::string without_source_tree_notes(const std::string& text) {
+  static const std::string begin = "<!-- BEGIN source-tree -->", end = "<!-- END source-tree -->";
+  std::string out;
+  std::size_t pos = 0;
+  while (true) {
+    const std::size_t b = text.find(begin, pos);
+    if (b == std::string::npos) break;
+    const std::size_t e = text.find(end, b);
+    if (e == std::string::npos) throw std::runtime_error("README: " + begin + " without " + end);
+    out += text.substr(pos, b - pos);
+    pos = e + end.size();
+    if (pos < text.size() && text[pos] == '\n') ++pos;
+  }
+  return out + text.substr(pos);
 }
 
 // documentation/index.html: the variable table, then the FMU's README as preformatted text.

@@ -3,5 +3,6 @@ wriggle_add_fmu(
   CLASS wriggle::FlightController
   HEADER controller.hpp
   README README.md
+  DOCS ../wing_aero/calibration.md
   SOURCES controller.cpp variables.cpp
   INCLUDES ${CMAKE_SOURCE_DIR}/fmus/wing_aero)

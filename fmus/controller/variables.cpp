@@ -32,15 +32,15 @@ const VariableTable<FlightController>& FlightController::variables() {
                     {{"ideal", "the stroke follows the commanded sinusoid exactly"},
                      {"piezo", "second-order actuator-transmission-wing model from drive voltage to stroke"}})
             .parameter().start(1).describe("actuator: 1 ideal (the stroke is the commanded sinusoid), 2 piezo "
-                                           "(second-order model from drive voltage, PHYSICS.md sec. 7)"),
+                                           "(second-order model from drive voltage; Finio, Perez-Arancibia & Wood 2011)"),
         real("flapping_frequency", &M::flapping_frequency).parameter().start(120.0).range(1.0, 1000.0).unit("Hz")
             .describe("wingbeat frequency f [paper]"),
         real("mass", &M::mass).parameter().start(81e-6).range(1e-9, 10.0).unit("kg")
             .describe("body mass assumed by the controller (weight feed-forward) [paper, Table I]"),
         real("g", &M::g).parameter().start(9.81).range(0.0, 100.0).unit("m/s2")
-            .describe("gravitational acceleration assumed by the controller"),
+            .describe("gravitational acceleration assumed by the controller [standard gravity]"),
         real("alpha_l", &M::alpha_l).parameter().start(kAlphaL).range(-1.0, 1.0).unit("N/rad")
-            .describe("controller's eq. (6) lift slope [fit, fmus/wing_aero/calibration.hpp]"),
+            .describe("controller's eq. (6) lift slope [fit: the wing calibration, calibration.md]"),
         real("beta_l", &M::beta_l).parameter().start(kBetaL).range(-1.0, 1.0).unit("N")
             .describe("controller's eq. (6) lift offset [fit]"),
         real("alpha_1", &M::alpha_1).parameter().start(kAlpha1).range(-1.0, 1.0).unit("N.m/rad2")
@@ -114,7 +114,7 @@ const VariableTable<FlightController>& FlightController::variables() {
             .describe("flapping mode: oval stroke deviation Theta (rad), theta_L = Theta sin(2 pi f t) = -theta_R "
                       "[paper: 0, 7.5, 15 deg]"),
         real("piezo_natural_frequency", &M::piezo_natural_frequency).parameter().start(130.0).range(1.0, 1e4).unit("Hz")
-            .describe("actuator-transmission-wing resonance f_n [est: 120-150 Hz, PHYSICS.md sec. 7]"),
+            .describe("actuator-transmission-wing resonance f_n [est: 120-150 Hz, Finio, Perez-Arancibia & Wood 2011]"),
         real("piezo_damping_ratio", &M::piezo_damping_ratio).parameter().start(0.25).range(0.01, 10.0)
             .describe("actuator-transmission-wing damping ratio zeta [est: 0.2-0.3]"),
         real("drive_bias", &M::drive_bias).parameter().start(300.0).range(0.0, 1e4).unit("V")
@@ -124,7 +124,7 @@ const VariableTable<FlightController>& FlightController::variables() {
         real("drive_max_swing", &M::drive_max_swing).parameter().start(300.0).range(1e-3, 1e4).unit("V")
             .describe("largest |V - drive_bias| (rated field); larger drives are scaled down [est]"),
         real("Phi_nominal", &M::Phi_nominal).parameter().start(kPhi0).range(1e-3, 1.6).unit("rad")
-            .describe("stroke amplitude of the nominal drive: the hover amplitude Phi_0 [calibration.hpp]"),
+            .describe("stroke amplitude of the nominal drive: the hover amplitude Phi_0 [the wing calibration, calibration.md]"),
         real("notch_quality", &M::notch_quality).parameter().start(1.0).range(0.0, 100.0)
             .describe("Q of the digital notch at the flapping frequency on the attitude and rate feedback (flapping "
                       "and flight modes); 0 turns it off [est: the stroke-averaged control law should not chase the "

@@ -35,7 +35,7 @@ const VariableTable<RigidBody>& RigidBody::variables() {
       real("b_w", &M::b_w).parameter().start(2e-4).range(0.0, 1.0).unit("N.s/m")
           .describe("stroke-averaged wing drag constant, eq. (8) [paper, Table I]"),
       real("g", &M::g).parameter().start(9.81).range(0.0, 100.0).unit("m/s2")
-          .describe("gravitational acceleration along world -z [PHYSICS.md sec. 1]"),
+          .describe("gravitational acceleration along world -z [standard gravity]"),
       // ---- initial conditions
       real("roll0", &M::roll0).parameter().start(0.0).range(-pi, pi).unit("rad")
           .describe("initial roll (theta_e1), applied last of Z-Y-X"),
@@ -109,8 +109,8 @@ const VariableTable<RigidBody>& RigidBody::variables() {
       real("disturbance_z", &M::disturbance_z).output().unit("N.m").describe("disturbance torque now, body z"),
       real("yaw_damping", &M::yaw_damping).parameter().start(0.0).range(0.0, 1.0).unit("N.m.s/rad")
           .describe("stroke-averaged yaw damping of the flapping wings (flapping counter-torque), torque -c w_z; "
-                    "0 in the paper's model; the quasi-steady wings' value is in fmus/wing_aero/calibration.md "
-                    "[est: python -m wriggle.calibrate]"),
+                    "0 in the paper's model [est: the quasi-steady wings' counter-torque, measured by the wing "
+                    "calibration (wriggle calibrate): 8.4e-8 N m s/rad; Hedrick, Cheng & Deng 2009]"),
       real("k_d", &M::k_d).parameter().start(0.0).range(0.0, 1.0).unit("N.m.s/rad")
           .describe("the paper's simulation feedback torque tau_c = -k_d w on all three axes, applied to the body "
                     "(\"an additional feedback torque was added to the simulation\", Sec. V-B) [paper: 1.5e-7 in "

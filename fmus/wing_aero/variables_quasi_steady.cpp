@@ -32,7 +32,7 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
             .describe("mass of one wing: wing_spar_fraction of it on the leading-edge spar, the rest "
                       "uniform over the planform; sets the pitch inertia [src/est: 0.5-1.0 mg]"),
         real("rho", &M::rho).parameter().start(1.225).range(0.0, 100.0).unit("kg/m3")
-            .describe("air density [PHYSICS.md sec. 5]"),
+            .describe("air density [sea-level standard atmosphere]"),
         real("CL_max", &M::CL_max).parameter().start(1.8).range(0.0, 10.0)
             .describe("C_L = CL_max sin(2 alpha) [src: Dickinson et al. 1999]"),
         real("CD_0", &M::CD_0).parameter().start(0.4).range(0.0, 10.0)

@@ -18,7 +18,7 @@ const ModelInfo WingAeroStrokeAveraged::info = {
 const VariableTable<WingAeroStrokeAveraged>& WingAeroStrokeAveraged::variables() {
   using M = WingAeroStrokeAveraged;
   static const VariableTable<M> table = [] {
-    const char* fit = " [fit to WingAeroQuasiSteady, calibration.hpp]";
+    const char* fit = " [fit to WingAeroQuasiSteady, calibration.md]";
     VariableTable<M> t = {
         real("alpha_l", &M::alpha_l).parameter().start(kAlphaL).range(-1.0, 1.0).unit("N/rad")
             .describe(std::string("lift slope: f_l = alpha_l Phi - beta_l") + fit),

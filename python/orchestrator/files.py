@@ -160,6 +160,7 @@ class ResultFile:
         """The file is complete: renames it into place; returns the final path."""
         if self.final is None:
             self.f.close()
+            note_replacing(self.path)
             os.replace(self.tmp, self.path)
             stale = partial_path(self.path)
             if stale.exists():  # the rows of an earlier unfinished run, now superseded
@@ -183,6 +184,53 @@ class ResultFile:
             self.commit()
         else:
             self.abandon()
+
+
+# Files this process has written, and the earlier ones it replaced: a later run never replaces
+# an earlier result silently (the command line says which it replaced).
+WRITTEN, REPLACED = set(), []
+
+
+def note_replacing(path):
+    """Call before writing ``path``: remembers it, and that it replaced an earlier file if one
+    was there that this process did not write."""
+    key = os.path.abspath(path)
+    if key not in WRITTEN and os.path.exists(key):
+        REPLACED.append(Path(path))
+    WRITTEN.add(key)
+
+
+def replaced_note(clear=True):
+    """One line naming the earlier files this process replaced ('' if none)."""
+    files = list(dict.fromkeys(REPLACED))
+    if clear:
+        REPLACED.clear()
+        WRITTEN.clear()
+    if not files:
+        return ""
+    if len(files) <= 3:
+        return f"note: replaced the earlier {', '.join(str(f) for f in files)}"
+    folders = sorted({str(f.parent) for f in files})
+    return f"note: replaced {len(files)} earlier files in {', '.join(folders)}"
+
+
+def save_figure(fig, path, dpi=110):
+    """Saves a matplotlib figure atomically (beside it, then renamed), noting a replaced file,
+    and closes it. The format follows the suffix (.png, .pdf, .svg)."""
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    try:
+        fig.savefig(tmp, dpi=dpi)
+        note_replacing(path)
+        os.replace(tmp, path)
+    finally:
+        plt.close(fig)
+        if tmp.exists():
+            tmp.unlink()
+    return path
 
 
 def write_text(path, text):

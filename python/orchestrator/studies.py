@@ -20,6 +20,7 @@ from . import sweep as sw
 from .files import temporary_folder
 from .ssp import write_ssp
 from .system import shipped
+from .files import save_figure
 
 DEG = 180.0 / math.pi
 
@@ -47,8 +48,7 @@ def _plot(path, x, ys, xlabel, labels, title, twin=None):
         ax2.set_ylabel("largest position error (mm)", color="tab:red")
     ax.legend(fontsize=8, loc="best")
     ax.set_title(title, fontsize=10)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)
 
 
 def phase(out_dir, workers=None, progress=True):
@@ -77,8 +77,7 @@ def phase(out_dir, workers=None, progress=True):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title(f"Phase sweep: largest deviation from the sin law {100 * worst:.2f} % of the amplitude", fontsize=10)
-    fig.savefig(out_dir / "phase.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out_dir / "phase.png", dpi=110)
     return {"amplitude_deg_s": C, "worst_relative_deviation": worst}
 
 
@@ -266,5 +265,4 @@ def _heading_plot(table, stds, taus, path, seeds, sensing):
     b.set_title(f"The same disturbances (correlation time {tau:g} s), with and without the loop", fontsize=9)
     b.grid(alpha=0.3)
     b.legend(fontsize=7, loc="upper left")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)

@@ -22,6 +22,7 @@ import numpy as np
 
 from .files import ResultFile, partial_path, temporary_folder
 from .system import WriggleError
+from .files import save_figure
 
 DEG = 180.0 / math.pi
 SEED_PARAMETER = "rigid_body.disturbance_seed"
@@ -33,22 +34,36 @@ SUMMARY = ("mean_yaw_rate_deg_s", "yaw_rate_start_deg_s", "yaw_rate_end_deg_s", 
 HOLD_AFTER = 2.5  # s
 
 
-def parse_grid(text):
-    """'inst.var=1,2,3' or 'inst.var=start:stop:count' (count points, both ends included)."""
+def parse_grid(text, system=None):
+    """'inst.var=1,2,3' or 'inst.var=start:stop:count' (count points, both ends included).
+    Values may carry a unit (``=-90deg,90deg``, ``=0deg:90deg:7``), converted to the variable's
+    SI unit when ``system`` is given (and checked against it)."""
+    from .system import parse_quantity, variable_unit
+
     key, sep, spec = text.partition("=")
     key = key.strip()
     if not sep or "." not in key or not spec:
         raise WriggleError(f"--grid {text!r}: expected <instance>.<variable>=v1,v2,... or =start:stop:count")
+    unit = None
+    if system is not None:
+        inst, _, var = key.partition(".")
+        unit = variable_unit(system.component(inst).variable(var))
+
+    def number(v):
+        return parse_quantity(v, unit, f"--grid {key}")
+
     try:
         if ":" in spec:
             a, b, n = spec.split(":")
             n = int(n)
             if n < 1:
                 raise ValueError
-            values = list(np.linspace(float(a), float(b), n)) if n > 1 else [float(a)]
+            values = list(np.linspace(number(a), number(b), n)) if n > 1 else [number(a)]
         else:
-            values = [float(v) for v in spec.split(",") if v.strip()]
-    except ValueError:
+            values = [number(v) for v in spec.split(",") if v.strip()]
+    except ValueError as exc:
+        if isinstance(exc, WriggleError):
+            raise
         raise WriggleError(f"--grid {text!r}: values must be numbers, or start:stop:count with a whole count") from None
     if not values:
         raise WriggleError(f"--grid {text!r}: no values")
@@ -472,8 +487,7 @@ def plot(rows, keys, path, quantity="mean_yaw_rate_deg_s"):
     else:
         ax.text(0.5, 0.5, f"{len(axes)} swept axes: see the CSV", ha="center")
     ax.set_title(f"{len(rows)} runs, {len(rows) - len(ok)} failed")
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)
 
 
 class _Bar:

@@ -54,6 +54,15 @@ class Component:
                               + ", ".join(sorted(self.variables)))
         return v
 
+    @property
+    def choices(self):
+        """{variable: {name: value}}: the named values of Integer variables, from the FMU's
+        wriggle VendorAnnotations (the portable form of an enumeration); FMI Enumeration
+        variables carry theirs in their declared type instead."""
+        if getattr(self, "_choices", None) is None:
+            self._choices = read_choices(self.fmu)
+        return self._choices
+
     def ports(self, causality):
         """Names of the variables of a causality (input, output, parameter)."""
         return [v.name for v in self.md.modelVariables if v.causality == causality]
@@ -128,7 +137,7 @@ class System:
         v = comp.variable(var)
         if v.causality not in ("parameter", "input") or v.variability == "constant":
             raise WriggleError(f"{key}: a {v.causality} cannot be set; settable are parameters and inputs")
-        self.parameters[inst][var] = coerce(v, value, key)
+        self.parameters[inst][var] = coerce(v, value, key, comp.choices.get(var))
         if not _derived:
             if any(key in DERIVATIONS[d].targets for d in self.derived):
                 self.pinned.add(key)
@@ -227,11 +236,109 @@ def check_times(start, stop, step):
         raise WriggleError(f"stop time {stop} is before start time {start}")
 
 
-def coerce(var, value, key):
-    """A user's value (number or text) as the FMU variable's type."""
+def read_choices(fmu):
+    """The named values of an FMU's Integer variables from its modelDescription's
+    ``<VendorAnnotations><Tool name="wriggle"><Choices><Choice variable=...><Item name= value=/>``;
+    {} for an FMU without them."""
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(fmu) as z:
+            root = ET.fromstring(z.read("modelDescription.xml"))
+    except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError):
+        return {}
+    out = {}
+    for tool in root.iterfind("VendorAnnotations/Tool[@name='wriggle']"):
+        for choice in tool.iterfind("Choices/Choice"):
+            out[choice.get("variable")] = {i.get("name"): int(i.get("value")) for i in choice.iterfind("Item")}
+    return out
+
+
+# SI units of the model descriptions, and the units a user may write after a number instead
+_BASE = {"rad": ("rad", 1.0), "deg": ("rad", math.pi / 180.0), "s": ("s", 1.0), "m": ("m", 1.0), "N": ("N", 1.0),
+         "V": ("V", 1.0), "kg": ("kg", 1.0), "g": ("kg", 1e-3), "Hz": ("Hz", 1.0)}
+_PREFIX = {"k": 1e3, "m": 1e-3, "u": 1e-6, "\u00b5": 1e-6, "n": 1e-9}
+
+
+def _unit_factor(text):
+    """'deg/s' -> (pi/180, 'rad/s'); 'uN.m' -> (1e-6, 'N.m'); 'ms' -> (1e-3, 's'). Products with
+    '.', '*' or a space, one '/', exponents as digits or ^digits. ValueError if unknown."""
+    text = text.strip().replace("^", "").replace("*", ".").replace(" ", ".").replace("\u00b7", ".")
+    num, _, den = text.partition("/")
+    factor, parts = 1.0, []
+    for side, sign in ((num, 1), (den, -1)):
+        if not side and sign == -1:
+            continue
+        for atom in side.split("."):
+            if not atom:
+                raise ValueError(text)
+            base, exp = atom.rstrip("0123456789"), int(atom[len(atom.rstrip("0123456789")):] or 1)
+            if base == "Nm":
+                base = "N.m"
+            if base == "N.m":
+                f, si = 1.0, "N.m"
+            elif base in _BASE:
+                si, f = _BASE[base]
+            elif len(base) > 1 and base[0] in _PREFIX and base[1:] in _BASE:
+                si, f = _BASE[base[1:]][0], _PREFIX[base[0]] * _BASE[base[1:]][1]
+            elif len(base) > 1 and base[0] in _PREFIX and base[1:] == "Nm":
+                si, f = "N.m", _PREFIX[base[0]]
+            else:
+                raise ValueError(atom)
+            factor *= f ** (exp * sign)
+            parts.append((si, exp * sign))
+    def side_text(items):
+        return ".".join(u + (str(abs(e)) if abs(e) != 1 else "") for u, e in items)
+    numer, denom = sorted(p for p in parts if p[1] > 0), sorted(p for p in parts if p[1] < 0)
+    si = side_text(numer) or "1"
+    if denom:
+        si += "/" + side_text(denom)
+    return factor, si
+
+
+def _normal_unit(unit):
+    try:
+        return _unit_factor(unit)[1] if unit else "1"
+    except ValueError:
+        return unit
+
+
+def parse_quantity(text, unit=None, key="value"):
+    """A number with an optional unit, in the SI unit ``unit``: parse_quantity("10deg", "rad")
+    is 0.1745..., "5deg/s" in rad/s, "2ms" in s, "0.5uN.m" in N.m. Without a suffix the number
+    is taken as SI. WriggleError if the suffix is unknown or of another dimension than unit."""
+    import re
+
+    m = re.fullmatch(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan)\s*(.*?)\s*", str(text))
+    if not m:
+        raise WriggleError(f"{key}: {text!r} is not a valid Real value (a number in SI units, or with a unit such "
+                           f"as 10deg or 5deg/s)")
+    x, suffix = float(m.group(1)), m.group(2)
+    if not suffix:
+        return x
+    try:
+        factor, si = _unit_factor(suffix)
+    except ValueError:
+        raise WriggleError(f"{key}: unknown unit {suffix!r} in {text!r}; write SI or e.g. deg, deg/s, ms, mm, uN.m"
+                           ) from None
+    if unit is not None and si != _normal_unit(unit):
+        raise WriggleError(f"{key}: {text!r} is in {suffix}, but {key} is in {unit or 'no unit (a pure number)'}")
+    return x * factor
+
+
+def variable_unit(var):
+    """The unit of an fmpy variable: its own or its declared type's ('' if none)."""
+    return getattr(var, "unit", None) or (getattr(var.declaredType, "unit", None) if var.declaredType else None) or ""
+
+
+def coerce(var, value, key, choices=None):
+    """A user's value (number or text) as the FMU variable's type. Text for a Real may carry a
+    unit (10deg, 5deg/s, 2ms: converted to the variable's SI unit); text for an Integer with
+    named values (``choices``, {name: value}) or an Enumeration may be the name."""
     try:
         if var.type == "Real":
-            x = float(value)
+            x = parse_quantity(value, variable_unit(var), key) if isinstance(value, str) else float(value)
             if not math.isfinite(x):
                 raise ValueError
             return x
@@ -248,6 +355,8 @@ def coerce(var, value, key):
                 names = [item.name for item in var.declaredType.items]
                 if value in names:
                     return int(var.declaredType.items[names.index(value)].value)
+            if isinstance(value, str) and choices and value.strip() in choices:
+                return int(choices[value.strip()])
             if isinstance(value, bool):
                 raise ValueError
             if isinstance(value, str):
@@ -260,10 +369,12 @@ def coerce(var, value, key):
                 n = int(value)
             if not -2 ** 31 <= n < 2 ** 31:  # fmi2Integer is a 32-bit int: a larger one would wrap
                 raise WriggleError(f"{key}: {value!r} is outside the 32-bit range of an FMI {var.type} "
-                                  f"({-2 ** 31} .. {2 ** 31 - 1}); the FMU checks its own range on top")
+                                   f"({-2 ** 31} .. {2 ** 31 - 1}); the FMU checks its own range on top")
             if var.type == "Enumeration" and var.declaredType is not None:
                 if n not in [int(i.value) for i in var.declaredType.items]:
                     raise ValueError
+            if choices and n not in choices.values():
+                raise ValueError
             return n
     except (TypeError, ValueError, OverflowError) as exc:
         if isinstance(exc, WriggleError):  # this module's WriggleError is a ValueError: already worded
@@ -271,6 +382,8 @@ def coerce(var, value, key):
         hint = ""
         if var.type == "Enumeration" and var.declaredType is not None:
             hint = " (one of " + ", ".join(f"{i.value}={i.name}" for i in var.declaredType.items) + ")"
+        elif choices:
+            hint = " (one of " + ", ".join(f"{n}={v}" for v, n in choices.items()) + ")"
         raise WriggleError(f"{key}: {value!r} is not a valid {var.type} value{hint}") from None
     raise WriggleError(f"{key}: variables of type {var.type} are not supported")
 

@@ -317,7 +317,7 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
         "# Wing aerodynamics calibration",
         "",
         f"Written by `{command}` on {datetime.date.today().isoformat()} in {seconds:.0f} s; "
-        "the numbers below are that run's. The constants are the defaults in `calibration.hpp`.",
+        "the numbers below are that run's. The constants are the wing and controller FMUs' default parameter values.",
         "",
         "## Hinge and hover (120 Hz, flat kinematics)",
         "",

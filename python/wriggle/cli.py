@@ -21,8 +21,23 @@ from pathlib import Path
 
 
 from .orchestrator.system import SHIPPED, WriggleError, shipped
+from .orchestrator.files import save_figure
 
 DEG = 180 / math.pi
+
+
+def degrees(text):
+    """An argparse type for angles given at the user's edge in degrees: 10 or 10deg, or in
+    radians with a suffix (0.17rad); returns degrees."""
+    from .orchestrator.system import parse_quantity
+
+    text = text.strip()
+    try:
+        if text and (text[-1].isdigit() or text[-1] == "."):
+            return float(text)
+        return parse_quantity(text, "rad", "angle") * DEG
+    except (ValueError, WriggleError) as exc:
+        raise argparse.ArgumentTypeError(str(exc).replace("angle: ", "")) from None
 
 
 class Terminated(KeyboardInterrupt):
@@ -39,18 +54,66 @@ class Parser(argparse.ArgumentParser):
 # ---------------------------------------------------------------- systems: run, info, validate, plot, export,
 # crosscheck, sweep, study
 
+# the instance name a single FMU runs under: the shipped systems' names for the shipped models
+INSTANCE_OF = {"RigidBody": "rigid_body", "WingAeroQuasiSteady": "wing_aero", "WingAeroStrokeAveraged": "wing_aero",
+               "FlightController": "controller", "Sensors": "sensors"}
+
+
+def fmu_file(spec, what):
+    """An FMU file from a path or from a name that ``wriggle fmus`` lists; WriggleError naming
+    both kinds of choice otherwise."""
+    from . import available_fmus, fmu_path
+
+    if Path(spec).is_file():
+        return Path(spec)
+    name = spec[:-4] if spec.lower().endswith(".fmu") else spec
+    if name in available_fmus() and not Path(spec).parent.name:
+        return fmu_path(name)
+    raise WriggleError(f"{what}: FMU file not found: {spec} (give a path, or one of the shipped FMUs: "
+                       f"{', '.join(available_fmus())})")
+
+
+def single_fmu_system(path):
+    """One FMU as a system of one component, named as in the shipped systems (rigid_body, ...),
+    with the FMU's default experiment; its inputs stay at their start values."""
+    from .orchestrator.system import Component, System
+
+    comp = Component("x", path)
+    md = comp.md
+    model = md.coSimulation.modelIdentifier
+    inst = INSTANCE_OF.get(model) or "".join(ch if ch.isalnum() else "_" for ch in model).lower().strip("_") or "fmu"
+    de = md.defaultExperiment
+    system = System(name=Path(path).stem, description=f"the FMU {Path(path).name} alone, inputs at their start values")
+    system.add(inst, path)
+    if de is not None:
+        start = float(de.startTime) if de.startTime is not None else 0.0
+        system.start_time = start
+        if de.stopTime is not None:
+            system.stop_time = float(de.stopTime)
+        if de.stepSize is not None:
+            system.step = float(de.stepSize)
+    return system
+
+
 def resolve(spec):
-    """A system from a shipped name, an .ssd/.ssp file, or a single .fmu (as a one-component system)."""
+    """A system from a shipped name, an .ssd/.ssp file, or a single FMU (a path or a name from
+    ``wriggle fmus``) as a one-component system."""
+    from . import available_fmus
     from .orchestrator.ssp import load
 
     if spec in SHIPPED:
         return shipped(spec)
     p = Path(spec)
+    if p.suffix.lower() == ".fmu" or (spec in available_fmus() and not p.exists()):
+        system = single_fmu_system(fmu_file(spec, "run"))
+        system.source_file = system.components[next(iter(system.components))].fmu
+        return system
     if p.suffix.lower() in (".ssd", ".ssp") or p.exists():
         system = load(p)
         system.source_file = p
         return system
-    raise WriggleError(f"{spec!r} is neither a shipped system ({', '.join(SHIPPED)}) nor an .ssd/.ssp file")
+    raise WriggleError(f"{spec!r} is neither a shipped system ({', '.join(SHIPPED)}), an .ssd/.ssp file nor an FMU "
+                       f"(a .fmu path or one of: {', '.join(available_fmus())})")
 
 
 def inputs_of(system):
@@ -71,9 +134,7 @@ def _apply_options(system, args):
         inst, sep, path = item.partition("=")
         if not sep or not inst or not path:
             raise WriggleError(f"--swap {item!r}: expected <instance>=<path to FMU>")
-        if not Path(path).is_file():
-            raise WriggleError(f"--swap {item!r}: FMU file not found: {path}")
-        dropped = system.swap(inst, path)
+        dropped = system.swap(inst, fmu_file(path, f"--swap {item}"))
         if dropped:
             print(f"note: {inst}: the new FMU lacks the parameters {', '.join(dropped)}; they were dropped",
                   file=sys.stderr)
@@ -176,6 +237,8 @@ def cmd_info(args):
         ins, outs = c.ports("input"), c.ports("output")
         print(f"  inputs ({len(ins)}): {', '.join(ins)}")
         print(f"  outputs ({len(outs)}): {', '.join(outs)}")
+        for var, named in c.choices.items():
+            print(f"  {var} takes the names: " + ", ".join(f"{n} ({v})" for n, v in named.items()))
         params = system.parameters.get(c.name) or {}
         if params:
             print("  parameters set: " + ", ".join(f"{k}={v!r}" for k, v in params.items()))
@@ -222,66 +285,72 @@ def cmd_validate(args):
     return 1 if bad else 0
 
 
+def _read_results(path):
+    from .orchestrator.results import RunResult
+
+    try:
+        return RunResult.from_csv(path)
+    except (FileNotFoundError, ValueError) as exc:
+        raise WriggleError(str(exc)) from None
+
+
+def _columns(result, args, default):
+    """--variables as full column names (short names resolved), or the default ones present."""
+    names = _variables(args)
+    if not names:
+        names = [c for c in default if c in result.columns] or result.columns[:6]
+    out = []
+    for n in names:
+        try:
+            out.append(result.column_name(n))
+        except KeyError as exc:
+            raise WriggleError(f"{result.csv}: {exc.args[0]}") from None
+    return out
+
+
 def cmd_plot(args):
-    """wriggle plot: a figure of columns of a results CSV, angles in deg."""
-    import numpy as np
-
-    csv = Path(args.csv)
-    if not csv.is_file():
-        raise WriggleError(f"results file not found: {csv}")
-    with open(csv) as f:
-        header = f.readline().strip().split(",")
-    if not header or header[0] != "time":
-        raise WriggleError(f"{csv}: the first column must be 'time' (a wriggle results CSV)")
-    data = np.loadtxt(csv, delimiter=",", skiprows=1, ndmin=2)
-    names = _variables(args) or [h for h in header[1:] if h.startswith("rigid_body.")][:6] or header[1:7]
-    missing = [n for n in names if n not in header]
-    if missing:
-        raise WriggleError(f"{csv} has no column(s) {', '.join(missing)}; it has: {', '.join(header[1:])}")
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(len(names), 1, figsize=(9, 1.9 * len(names) + 0.8), sharex=True, squeeze=False,
-                             constrained_layout=True)
-    for ax, name in zip(axes[:, 0], names):
-        y = data[:, header.index(name)]
-        unit = _unit_label(name)
-        if unit == "deg":
-            y = y * DEG
-        ax.plot(data[:, 0], y)
-        ax.set_ylabel(f"{name}\n({unit})" if unit else name, fontsize=8)
-        ax.grid(alpha=0.3)
-    axes[-1, 0].set_xlabel("time (s)")
-    fig.suptitle(csv.name)
-    out = Path(args.out or csv.with_suffix(".png"))
+    """wriggle plot: a figure of columns of a results CSV, in degrees, deg/s, uN m, mN and mm."""
+    from . import figures
     from .orchestrator.files import check_output
 
+    csv = Path(args.csv)
+    result = _read_results(csv)
+    names = _columns(result, args, figures.DEFAULT_PLOT)
+    out = Path(args.out or csv.with_suffix(".png"))
     check_output(out, [csv])
     if out.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise WriggleError(f"--out {out}: a figure file ends in .png, .pdf or .svg")
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+    figures.plot_columns(result, names, out, args.title or f"{csv.name}: t = {result.time[0]:g} .. "
+                                                         f"{result.time[-1]:g} s, {len(result.time)} rows")
     print(f"wrote {out}")
     return 0
 
 
-def _unit_label(name):
-    var = name.split(".")[-1]
-    if var in ("roll", "pitch", "yaw") or var.startswith(("phi_", "theta_", "psi_", "Phi")):
-        return "deg"
-    if var.startswith(("pos_",)):
-        return "m"
-    if var.startswith(("vel_",)):
-        return "m/s"
-    if var.startswith("omega_"):
-        return "rad/s"
-    if var.startswith("torque"):
-        return "N m"
-    if var.startswith(("force", "lift", "thrust")):
-        return "N"
-    return ""
+def cmd_animate(args):
+    """wriggle animate: the robot turning, beside its attitude and yaw, from a results CSV."""
+    from . import figures
+    from .orchestrator.files import check_output
+
+    csv = Path(args.csv)
+    result = _read_results(csv)
+    out = Path(args.out or csv.with_suffix(".gif"))
+    check_output(out, [csv])
+    if args.start_time is not None or args.stop_time is not None:
+        lo = -math.inf if args.start_time is None else args.start_time
+        hi = math.inf if args.stop_time is None else args.stop_time
+        keep = (result.time >= lo - 1e-12) & (result.time <= hi + 1e-12)
+        if keep.sum() < 2:
+            raise WriggleError(f"--start-time/--stop-time: fewer than two rows of {csv} lie in {lo:g} .. {hi:g} s")
+        result.time, result.data = result.time[keep], result.data[keep]
+    if args.duration <= 0 or args.fps < 1:
+        raise WriggleError("--duration must be positive and --fps at least 1")
+    try:
+        figures.animate(result, out, title=args.title or csv.name, fps=args.fps, duration=args.duration)
+    except ValueError as exc:
+        raise WriggleError(str(exc)) from None
+    print(f"wrote {out} ({out.stat().st_size / 1024:.0f} KiB, {args.duration:g} s at {args.fps} frames/s for "
+          f"t = {result.time[0]:g} .. {result.time[-1]:g} s)")
+    return 0
 
 
 def cmd_export(args):
@@ -336,6 +405,12 @@ def cmd_crosscheck(args):
     return 0 if not refused and not bad else 1
 
 
+SYSTEM_HELP = ("a shipped system (" + ", ".join(SHIPPED) + "), an .ssd/.ssp file, or a single FMU (a .fmu path or a "
+               "name that wriggle fmus lists)")
+STEP_HELP = "communication step in s (default: the system's; 1e-4 in the shipped ones)"
+SET_HELP = ("set a parameter or start value (repeat for several): SI units, or a number with a unit (10deg, 5deg/s, "
+            "2ms, 0.5uN.m), or a named value (controller.mode=torque)")
+
 MAX_RUNS = 100_000  # runs per sweep unless --max-runs says more
 
 
@@ -349,7 +424,7 @@ def cmd_sweep(args):
         raise WriggleError(f"--seeds {args.seeds}: give at least 1 seed (leave it out for no seed axis)")
     system = _apply_options(resolve(args.system), args)
     system.check()
-    grids = [sw.parse_grid(g) for g in args.grid or []]
+    grids = [sw.parse_grid(g, system) for g in args.grid or []]
     seen = set()
     for key, values in grids:
         if key in seen:
@@ -490,19 +565,23 @@ def add_commands(sub):
     """Adds the system subcommands (run, info, validate, plot, export, sweep, study, crosscheck, animate)."""
     def system_options(p, swap=True):
         if swap:
-            p.add_argument("--swap", action="append", metavar="INSTANCE=FMU", help="replace a component's FMU")
-        p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help="set a parameter or start value")
+            p.add_argument("--swap", action="append", metavar="INSTANCE=FMU",
+                           help="replace a component's FMU: a path, or a name that wriggle fmus lists "
+                                "(--swap wing_aero=WingAeroQuasiSteady)")
+        p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help=SET_HELP)
         extraction_options(p)
 
-    p = sub.add_parser("run", help="run a system (shipped name or .ssd/.ssp), results to CSV")
-    p.add_argument("system")
+    p = sub.add_parser("run", help="run a system (shipped name, .ssd/.ssp, or a single FMU), results to CSV")
+    p.add_argument("system", help=SYSTEM_HELP)
     system_options(p)
     p.add_argument("--stop-time", type=float, help="s (default: the system's)")
     p.add_argument("--start-time", type=float, help="s (default: the system's)")
-    p.add_argument("--step", type=float, help="communication step in s (default: the system's, 1e-4)")
+    p.add_argument("--step", type=float, help=STEP_HELP)
     p.add_argument("--output-interval", type=float, help="s between CSV rows (default: every step)")
     p.add_argument("--variables", help="comma-separated <instance>.<variable> to record (default: every output)")
-    p.add_argument("--algorithm", choices=["gauss-seidel", "jacobi"], default="gauss-seidel")
+    p.add_argument("--algorithm", choices=["gauss-seidel", "jacobi"], default="gauss-seidel",
+                   help="gauss-seidel: inputs set in the order of the direct-feedthrough graph (default); jacobi: "
+                        "every output read before any input is set, as libcosim does")
     p.add_argument("--engine", choices=["kernel", "python"], default="kernel",
                    help="kernel: the step loop in C++ over the FMUs' function pointers (default); python: the same "
                         "loop in Python, the reference")
@@ -517,7 +596,7 @@ def add_commands(sub):
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("info", help="components, ports, connections and parameters of a system")
-    p.add_argument("system")
+    p.add_argument("system", help=SYSTEM_HELP)
     system_options(p)
     p.set_defaults(func=cmd_info)
 
@@ -527,25 +606,41 @@ def add_commands(sub):
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("plot", help="PNG of a results CSV")
-    p.add_argument("csv")
-    p.add_argument("--variables", help="comma-separated columns (default: the first rigid_body ones)")
-    p.add_argument("--out", help="PNG path (default: next to the CSV)")
+    p.add_argument("csv", help="a results CSV (time, then <instance>.<variable> columns)")
+    p.add_argument("--variables", help="comma-separated columns, full or short names (yaw for rigid_body.yaw where "
+                                       "unambiguous; default: the body's attitude, yaw rate and position)")
+    p.add_argument("--out", help="figure path, .png, .pdf or .svg (default: next to the CSV, .png)")
+    p.add_argument("--title", help="the figure's title (default: the file, its time span and rows)")
     p.set_defaults(func=cmd_plot)
 
+    p = sub.add_parser("animate", help="an animation of the robot turning, from a results CSV (.gif, or .mp4 "
+                                       "with ffmpeg)")
+    p.add_argument("csv", help="a results CSV with rigid_body.roll, .pitch and .yaw (the quaternion and the "
+                               "controller's Phi, Phi_delta, Phi_m are drawn where present)")
+    p.add_argument("--out", help="the animation, .gif or .mp4 (default: next to the CSV, .gif)")
+    p.add_argument("--start-time", type=float, help="s: the first time shown (default: the file's first)")
+    p.add_argument("--stop-time", type=float, help="s: the last time shown (default: the file's last)")
+    p.add_argument("--duration", type=float, default=8.0,
+                   help="s of animation; the run is slowed or sped up to fit (default: %(default)s)")
+    p.add_argument("--fps", type=int, default=10, help="frames per second (default: %(default)s)")
+    p.add_argument("--title", help="the title (default: the file's name)")
+    p.set_defaults(func=cmd_animate)
+
     p = sub.add_parser("export", help="write a system as .ssp (FMUs inside) or .ssd")
-    p.add_argument("system")
-    p.add_argument("out")
+    p.add_argument("system", help=SYSTEM_HELP)
+    p.add_argument("out", help="the file to write: .ssp (zipped, FMUs inside) or .ssd (FMUs copied to resources/)")
     system_options(p)
     p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("sweep", help="parameter grids x random seeds, each a full run, one summary CSV")
-    p.add_argument("system")
+    p.add_argument("system", help=SYSTEM_HELP)
     system_options(p)
     p.add_argument("--grid", action="append", metavar="INSTANCE.VAR=V1,V2|START:STOP:COUNT",
-                   help="a swept axis (repeat for a Cartesian product)")
+                   help="a swept axis (repeat for a Cartesian product); values may carry a unit: "
+                        "controller.wriggle_phase=-90deg,90deg or =0deg:180deg:7")
     p.add_argument("--seeds", type=int, help="random seeds 1..N of the disturbance torque per point (N >= 1)")
     p.add_argument("--stop-time", type=float, help="s (default: the system's)")
-    p.add_argument("--step", type=float, help="communication step (default: the system's)")
+    p.add_argument("--step", type=float, help=STEP_HELP)
     p.add_argument("--workers", type=int, help="processes (default: all cores; 1: serial)")
     p.add_argument("--dask", metavar="SCHEDULER", help="run on a Dask cluster at SCHEDULER, or 'local' for a LocalCluster")
     p.add_argument("--out", help="summary CSV (default: results/sweep_<system>.csv); rows stream to "
@@ -554,31 +649,36 @@ def add_commands(sub):
                    help="keep the rows already in the partial (or finished) CSV and run only the other points")
     p.add_argument("--max-runs", type=int, default=MAX_RUNS,
                    help="refuse a grid of more runs than this (default %(default)s)")
-    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("study", help="the shipped studies: phase, frequency (with a recommendation), amplitude, "
                                      "heading (regulation against the tether disturbance)")
-    p.add_argument("name", choices=["phase", "frequency", "amplitude", "heading"])
+    p.add_argument("name", choices=["phase", "frequency", "amplitude", "heading"],
+                   help="phase: yaw rate against the wriggle phase (kinematic); frequency: closed-loop yaw rate and "
+                        "position error against F; amplitude: yaw rate over roll x pitch amplitudes; heading: "
+                        "heading regulation against the tether disturbance, ideal and realistic sensing")
     p.add_argument("--seeds", type=int, help="heading study: seeds per grid point (default 8)")
     p.add_argument("--dask", metavar="SCHEDULER", help="heading study: run on a Dask cluster, or 'local'")
     p.add_argument("--sensing", choices=["ideal", "realistic", "both"], default="both",
                    help="heading study: the controller's sensing (default %(default)s)")
-    p.add_argument("--amplitude", type=float, default=10.0, help="frequency study: setpoint amplitude in deg")
+    p.add_argument("--amplitude", type=degrees, default=10.0,
+                   help="frequency study: setpoint amplitude in deg (default: %(default)s)")
     p.add_argument("--max-position-error", type=float, default=10.0,
                    help="frequency study: tolerated position error in mm (default %(default)s)")
-    p.add_argument("--workers", type=int)
+    p.add_argument("--workers", type=int, help="processes (default: all cores; 1: serial)")
     p.add_argument("--out", help="output folder (default: results/study_<name>)")
-    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("crosscheck", help="compare this master with libcosim, Ecos and per-FMU fmusim replays over "
                                           "the whole experiment")
-    p.add_argument("system")
+    p.add_argument("system", help=SYSTEM_HELP)
     system_options(p)
     p.add_argument("--stop-time", type=float, help="s (default: the system's, the whole default experiment)")
-    p.add_argument("--step", type=float, default=None, help="communication step (default: the system's)")
-    p.add_argument("--engines", default="libcosim,ecos,fmusim", help="comma-separated (default: %(default)s)")
+    p.add_argument("--step", type=float, help=STEP_HELP)
+    p.add_argument("--engines", default="libcosim,ecos,fmusim",
+                   help="the other FMI tools to compare with, comma-separated (default: %(default)s)")
     p.add_argument("--all", action="store_true", help="list every signal, not only the farthest")
     p.set_defaults(func=cmd_crosscheck)
 
@@ -589,10 +689,10 @@ def _cmd_kinematic(args):
     from . import kinematic
 
     out = Path(args.out)
-    print(f"Kinematic wriggle study (paper Fig. 3): the kinematics system through the FMI master, {args.duration} s "
+    print(f"Kinematic wriggle study (paper Fig. 3): the kinematics system through the FMI master, {args.stop_time:g} s "
           f"per run, 0.1 ms steps")
     t0 = time.perf_counter()
-    rows = kinematic.study(out, duration=args.duration)
+    rows = kinematic.study(out, duration=args.stop_time)
     print()
     print(f"{'set':17s} {'case':9s} {'F':>5s} {'A_roll':>7s} {'A_pitch':>7s} {'delta':>6s} "
           f"{'yaw rate':>10s} {'2nd order':>10s} {'ratio':>7s}")
@@ -703,11 +803,25 @@ def _cmd_flight(args):
               "(wriggle.orchestrator.system.FLIGHT_TEST_QS_SETTINGS)")
     wrote = []
     window = None
+    animated = None
     for conf in configurations:
         s = flight.system(conf, **kw)
         print(f"\n{s.name}: {s.description}")
         res = flight.turns(conf, out, **kw)
         _flight_table(res)
+        if args.animate and animated is None:
+            from . import figures
+
+            stem = s.name.replace("-", "_")
+            r = res["left turn"]
+            a0, a1 = s.value("controller.wriggle_start_time") - 0.1, min(s.value("controller.wriggle_stop_time"),
+                                                                          s.stop_time)
+            keep = (r.time >= a0) & (r.time <= a1)
+            r.time, r.data = r.time[keep], r.data[keep]
+            animated = figures.animate(r, out / f"turn_{stem}_left.gif",
+                                       title=f"{s.name}: left turn by wriggle, {args.frequency:g} Hz "
+                                             f"(t = {a0:g} .. {a1:g} s, slowed)")
+            wrote.append(animated.name)
         window = next(iter(res.values())).summary.get("window")
         stem = s.name.replace("-", "_")
         wrote += [f"fig9_{stem}.png", f"{stem}_left.csv", f"{stem}_right.csv"]
@@ -716,7 +830,7 @@ def _cmd_flight(args):
               f"yaw grows linearly; phase: pitch leads roll; kinematic: eq. (4) with the achieved roll and pitch "
               f"oscillations prescribed and omega_3 = 0; ratio: yaw rate / kinematic)")
     print("paper, flight tests: +131 deg/s left, -139 deg/s right, with about 20 deg roll and 10 deg pitch")
-    print(f"the same runs: wriggle run flight-test --set controller.wriggle_phase=-1.5708 (left), =1.5708 (right)")
+    print("the same runs: wriggle run flight-test --set controller.wriggle_phase=-90deg (left), =90deg (right)")
     print(f"\nwrote {', '.join(f'{out}/{w}' for w in wrote)} ({time.perf_counter() - t0:.1f} s)")
     return 0
 
@@ -779,6 +893,12 @@ def _cmd_heading(args):
         w = __import__("csv").DictWriter(f.f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
+    if args.animate:
+        from . import figures
+
+        label, r, _ = runs[0]
+        wrote = figures.animate(r, out / "heading.gif", title=f"{s.name}: {label}")
+        print(f"wrote {wrote}")
     name = "heading_schedule.png" if args.schedule else "heading_steps.png"
     hd.plot(runs, out / name, f"Heading regulation by wriggle: the {s.name} system ({args.aero} wings),\n"
                               f"heading loop from {t_step:g} s, full wriggle "
@@ -800,13 +920,20 @@ def _cmd_reproduce(args):
 
 
 def _cmd_fmus(args):
-    from . import available_fmus, fmu_path
+    from fmpy import read_model_description
+
+    from . import FMU_DIR, available_fmus, fmu_path
 
     names = available_fmus()
     if not names:
         raise SystemExit("wriggle: no FMUs are installed; build the package with 'pip install .'")
+    width = max(len(n) for n in names)
+    print(f"{'FMU':{width}s}  {'FMI':3s}  {'instance':10s}  description")
     for name in names:
-        print(f"{name:20s} {fmu_path(name)}")
+        md = read_model_description(str(fmu_path(name)), validate=False)
+        print(f"{name:{width}s}  {md.fmiVersion:3s}  {INSTANCE_OF.get(name, ''):10s}  {md.description}")
+    print(f"(files in {FMU_DIR}; a name here works wherever an FMU is asked for: wriggle run {names[0]}, "
+          f"--swap wing_aero={names[-1]})")
     return 0
 
 
@@ -814,6 +941,10 @@ def main(argv=None):
     """The wriggle command: parses argv (default sys.argv[1:]) and returns the exit code."""
     parser = Parser(prog="wriggle", description=__doc__.split("\n")[0])
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"wriggle {__version__} (FMI 2.0 co-simulation)",
+                        help="print the version and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
 
     p = sub.add_parser("reproduce", help="every experiment of the paper: figures and report.md")
@@ -825,18 +956,19 @@ def main(argv=None):
     p.add_argument("--aero", choices=["stroke-averaged", "quasi-steady"], default="stroke-averaged",
                    help="wing model; quasi-steady also switches the controller to the piezo actuator model")
     p.add_argument("--frequency", type=float, default=10.0, help="wriggle frequency F in Hz (default: %(default)s)")
-    p.add_argument("--amplitude", type=float, default=10.0,
-                   help="roll and pitch setpoint amplitude in deg (default: %(default)s)")
+    p.add_argument("--amplitude", type=degrees, default=10.0,
+                   help="roll and pitch setpoint amplitude in deg, or with a unit (0.2rad) (default: %(default)s)")
     p.add_argument("--configuration", choices=["both", "flight-test", "defaults"], default="both",
                    help="flight-test: the shipped system flight-test (yaw damping and the resonant attitude loop "
                         "standing in for the paper's robot); defaults: the shipped system flight (Fuller 2014 "
                         "gains); default: both")
-    p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE",
-                   help="set a parameter of the system, as in wriggle run")
+    p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help=SET_HELP)
+    p.add_argument("--animate", action="store_true",
+                   help="also write turn_<system>_left.gif: the first configuration's left turn, animated")
     p.set_defaults(func=_cmd_flight)
 
     p = sub.add_parser("heading", help="heading regulation by wriggle: step responses or a mission of headings")
-    p.add_argument("--target", type=float, action="append", metavar="DEG",
+    p.add_argument("--target", type=degrees, action="append", metavar="DEG",
                    help="a heading step from hover, in deg (repeat for several; default 90)")
     p.add_argument("--schedule", metavar="FILE.csv",
                    help="a mission instead: CSV time,heading_deg (or time,yaw_setpoint in rad), held from each time")
@@ -846,13 +978,15 @@ def main(argv=None):
                    help="the controller reads the body's state (ideal) or motion capture and a gyro with latency, "
                         "noise and bias drift (realistic: wriggle.orchestrator.system.REALISTIC_SENSING)")
     p.add_argument("--stop-time", type=float, help="s (default: 5 for steps, the schedule's last time + 3)")
-    p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help="set a parameter, as in wriggle run")
+    p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help=SET_HELP)
     p.add_argument("--out", default="results/heading", help="output folder (default: %(default)s)")
+    p.add_argument("--animate", action="store_true", help="also write heading.gif: the first run, animated")
     p.set_defaults(func=_cmd_heading)
 
     p = sub.add_parser("kinematic", help="kinematic wriggle study (paper Sec. II, Fig. 3)")
     p.add_argument("--out", default="results/kinematic", help="output folder (default: %(default)s)")
-    p.add_argument("--duration", type=float, default=0.5, help="simulated seconds per run (default: %(default)s)")
+    p.add_argument("--stop-time", type=float, default=0.5,
+                   help="s: simulated time per run, whole wriggle cycles (default: %(default)s)")
     p.set_defaults(func=_cmd_kinematic)
 
     p = sub.add_parser("wingbeat", help="one wingbeat of flat and oval kinematics (paper Figs. 5-6)")
@@ -900,6 +1034,11 @@ def main(argv=None):
         print(f"wriggle: error: {exc}".splitlines()[0], file=sys.stderr)
         return 1
     finally:  # main() called from Python (tests, notebooks) leaves the caller's handlers as they were
+        from .orchestrator.files import replaced_note
+
+        note = replaced_note()
+        if note:
+            print(note, file=sys.stderr)
         for sig, handler in saved.items():
             signal.signal(sig, handler)
 

@@ -15,11 +15,15 @@ import math
 from pathlib import Path
 
 import numpy as np
+from .orchestrator.files import save_figure
 
 DEG = 180.0 / math.pi
 RECORD = ["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.omega_z", "rigid_body.pos_x",
           "rigid_body.pos_y", "rigid_body.pos_z", "controller.roll_setpoint", "controller.pitch_setpoint",
-          "controller.torque_cmd_x", "controller.torque_cmd_y", "controller.thrust_cmd"]
+          "controller.torque_cmd_x", "controller.torque_cmd_y", "controller.thrust_cmd",
+          # what wriggle animate draws: the attitude as a quaternion, the wings' stroke parameters
+          "rigid_body.q_w", "rigid_body.q_x", "rigid_body.q_y", "rigid_body.q_z", "controller.Phi",
+          "controller.Phi_delta", "controller.Phi_m"]
 CONFIGURATIONS = {"flight-test": "flight-test", "defaults": "flight"}
 TURNS = (("left turn", -math.pi / 2), ("right turn", math.pi / 2))
 LOST = 0.1  # m from the hover point: the run has lost control
@@ -138,5 +142,4 @@ def plot(res, path, s, title):
         bottom.legend(fontsize=8, loc="best")
         bottom.grid(alpha=0.3)
     fig.suptitle(title)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)

@@ -17,11 +17,14 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from .orchestrator.files import save_figure
 
 DEG = 180.0 / math.pi
 SETTLE_BAND = 5.0 / DEG   # rad: settled once the heading stays within this of the target
 RECORD = ["rigid_body.yaw", "rigid_body.roll", "rigid_body.pitch", "rigid_body.pos_x", "rigid_body.pos_y",
-          "rigid_body.pos_z", "controller.yaw_setpoint", "controller.heading_error", "controller.yaw_rate_command"]
+          "rigid_body.pos_z", "controller.yaw_setpoint", "controller.heading_error", "controller.yaw_rate_command",
+          "rigid_body.q_w", "rigid_body.q_x", "rigid_body.q_y", "rigid_body.q_z", "controller.Phi", "controller.Phi_delta",
+          "controller.Phi_m"]  # the last seven for wriggle animate
 SYSTEMS = {"stroke-averaged": "heading", "quasi-steady": "heading-quasi-steady"}
 
 
@@ -166,5 +169,4 @@ def plot(results, path, title, t_on=0.0):
         bottom.grid(alpha=0.3)
         bottom.legend(fontsize=7, loc="upper right")
     fig.suptitle(title, fontsize=10)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)

@@ -34,6 +34,7 @@ import numpy as np
 from .orchestrator.files import ResultFile
 
 from .signals import whole_cycles
+from .orchestrator.files import save_figure
 
 KINEMATIC_PARAMETERS = {"J1": 1.0, "J2": 1.0, "J3": 1.0, "b_w": 0.0, "g": 0.0}
 RECORDED = ("roll", "pitch", "yaw", "omega_x", "omega_y", "omega_z", "yaw_rate")
@@ -207,8 +208,7 @@ def plot_study(runs, path):
         bottom.legend(fontsize=8, title="mean yaw rate", title_fontsize=8)
         bottom.grid(alpha=0.3)
     fig.suptitle("Kinematic wriggle (J = I, no drag, no gravity) through the RigidBody FMU, 0.1 ms steps")
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
 
     # the phase sweep
     fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
@@ -225,5 +225,4 @@ def plot_study(runs, path):
     ax.set_title("(d) F = 120 Hz, 1000 deg/s on both axes")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.savefig(Path(path).with_name("fig3d_phase.png"), dpi=120)
-    plt.close(fig)
+    save_figure(fig, Path(path).with_name("fig3d_phase.png"), dpi=120)

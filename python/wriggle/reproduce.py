@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from .orchestrator.files import write_text
+from .orchestrator.files import save_figure
 
 DEG = 180.0 / math.pi
 PAPER = {"fig7_yaw_15deg": 2.5, "left": 131.0, "right": -139.0, "roll_amp": 20.0, "pitch_amp": 10.0}
@@ -177,8 +178,7 @@ def _plot_three(path, runs, title):
     for ax in (a, b):
         ax.grid(alpha=0.3)
     fig.suptitle(title)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)
 
 
 # ---------------------------------------------------------------- Fig. 10
@@ -230,8 +230,7 @@ def fig10(out, events=12):
         ax.legend(fontsize=8)
     axes[-1].set_xlabel("time since the wriggle started (s)")
     fig.suptitle("Turns with a stochastic disturbance torque standing in for the tether")
-    fig.savefig(out / "fig10_events.png", dpi=110)
-    plt.close(fig)
+    save_figure(fig, out / "fig10_events.png", dpi=110)
     return summary
 
 

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .signals import harmonic, whole_cycles
+from .orchestrator.files import save_figure
 
 KINEMATIC_INPUTS = [f"{q}_{s}" for s in ("left", "right")
                     for q in ("phi", "dphi", "ddphi", "theta", "dtheta", "ddtheta")]
@@ -174,5 +175,4 @@ def plot_wingbeats(beats, path, title):
         bottom.legend(fontsize=8, loc="upper right")
         bottom.grid(alpha=0.3)
     fig.suptitle(title)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    save_figure(fig, path, dpi=120)
