@@ -12,24 +12,9 @@ from wriggle.cli import _apply_options, main, resolve
 
 
 def _subparsers():
-    import wriggle.cli as cli
+    from wriggle.cli import build_parser
 
-    parser = {}
-
-    class Capture(Exception):
-        pass
-
-    def grab(argv=None):  # build main()'s parser without running a command
-        raise Capture
-
-    real = argparse.ArgumentParser.parse_args
-    try:
-        argparse.ArgumentParser.parse_args = lambda self, *a, **k: (parser.setdefault("p", self), grab())[1]
-        with pytest.raises(Capture):
-            cli.main([])
-    finally:
-        argparse.ArgumentParser.parse_args = real
-    top = parser["p"]
+    top = build_parser()
     sub = next(a for a in top._actions if isinstance(a, argparse._SubParsersAction))
     return top, sub.choices
 

@@ -270,6 +270,15 @@ class Master:
                     if v.causality == "output" and v.type == "Real"]
         out = []
         for key in variables:
+            if "." not in key:  # a short name: the one component whose output it is
+                owners = [c.name for c in self.system.components.values()
+                          if key in c.variables and c.variables[key].causality == "output"]
+                if len(owners) != 1:
+                    raise WriggleError(f"--variables {key}: " + (f"ambiguous, an output of {', '.join(owners)}; write "
+                                                                 f"{owners[0]}.{key} or {owners[1]}.{key}" if owners else
+                                                                 "no component has an output of that name; write "
+                                                                 "<instance>.<variable>"))
+                key = f"{owners[0]}.{key}"
             inst, _, var = key.partition(".")
             v = self.system.component(inst).variable(var)
             if v.type != "Real":

@@ -115,9 +115,12 @@ def amplitude(out_dir, workers=None, progress=True):
     out_dir.mkdir(parents=True, exist_ok=True)
     amps = [a / DEG for a in (0.0, 5.0, 10.0, 15.0, 20.0)]
     keys = ["controller.wriggle_roll_amplitude", "controller.wriggle_pitch_amplitude"]
-    rows = sw.run_to_csv(sw.Sweep(_bytes(shipped("flight")), grids=[(keys[0], amps), (keys[1], amps)]),
+    s = shipped("flight")
+    rows = sw.run_to_csv(sw.Sweep(_bytes(s), grids=[(keys[0], amps), (keys[1], amps)]),
                          out_dir / "amplitude.csv", keys, workers=workers, progress=progress)
-    sw.plot(rows, keys, out_dir / "amplitude.png")
+    sw.plot(rows, keys, out_dir / "amplitude.png", axis=sw.axis_labels(s, keys),
+            title=f"The flight system, wriggle at {s.value('controller.wriggle_frequency'):g} Hz: the mean yaw rate "
+                  f"over the setpoint amplitudes")
     return {"runs": len(rows), "failed": sum(r["status"] != "ok" for r in rows)}
 
 

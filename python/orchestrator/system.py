@@ -327,6 +327,18 @@ def parse_quantity(text, unit=None, key="value"):
     return x * factor
 
 
+# what a reader sees on a figure: SI unit -> (factor, displayed unit); the CSVs stay SI
+DISPLAY_UNITS = {"rad": (180.0 / math.pi, "deg"), "rad/s": (180.0 / math.pi, "deg/s"),
+                 "rad/s2": (180.0 / math.pi, "deg/s\u00b2"), "N.m": (1e6, "\u00b5N m"), "N": (1e3, "mN"),
+                 "m": (1e3, "mm"), "m/s": (1e3, "mm/s"), "m/s2": (1.0, "m/s\u00b2"), "s": (1.0, "s"), "V": (1.0, "V"),
+                 "Hz": (1.0, "Hz")}
+
+
+def display_unit(unit):
+    """(factor, unit shown) for a quantity in the SI unit ``unit``: 'rad' -> (57.29..., 'deg')."""
+    return DISPLAY_UNITS.get(unit, (1.0, unit.replace(".", " ")))
+
+
 def variable_unit(var):
     """The unit of an fmpy variable: its own or its declared type's ('' if none)."""
     return getattr(var, "unit", None) or (getattr(var.declaredType, "unit", None) if var.declaredType else None) or ""

@@ -19,9 +19,7 @@ import sys
 import time
 from pathlib import Path
 
-
 from .orchestrator.system import SHIPPED, WriggleError, shipped
-from .orchestrator.files import save_figure
 
 DEG = 180 / math.pi
 
@@ -460,7 +458,8 @@ def cmd_sweep(args):
               + f"; their rows are in {exc.partial}; the same command with --resume runs the other {left}",
               file=sys.stderr)
         return _exit_code(exc.reason)
-    sw.plot(rows, keys, out.with_suffix(".png"))
+    sw.plot(rows, keys, out.with_suffix(".png"), axis=sw.axis_labels(system, keys),
+            title=f"wriggle sweep of {system.name}" + (f", {args.seeds} seeds per point" if args.seeds else ""))
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{npoints} runs in {time.perf_counter() - t0:.1f} s, {len(failed)} failed -> {out}, {out.with_suffix('.png')}")
     for r in failed[:5]:
@@ -937,8 +936,8 @@ def _cmd_fmus(args):
     return 0
 
 
-def main(argv=None):
-    """The wriggle command: parses argv (default sys.argv[1:]) and returns the exit code."""
+def build_parser():
+    """The argument parser of the wriggle command, every subcommand with its arguments."""
     parser = Parser(prog="wriggle", description=__doc__.split("\n")[0])
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     from . import __version__
@@ -1004,6 +1003,12 @@ def main(argv=None):
 
     add_commands(sub)
 
+    return parser
+
+
+def main(argv=None):
+    """The wriggle command: parses argv (default sys.argv[1:]) and returns the exit code."""
+    parser = build_parser()
     args = parser.parse_args(argv)
     import signal
 

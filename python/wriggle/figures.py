@@ -17,10 +17,7 @@ from .orchestrator.files import save_figure
 
 DEG = 180.0 / math.pi
 
-# SI unit -> (factor to the displayed unit, the displayed unit)
-DISPLAY = {"rad": (DEG, "deg"), "rad/s": (DEG, "deg/s"), "rad/s2": (DEG, "deg/s\u00b2"), "N.m": (1e6, "\u00b5N m"),
-           "N": (1e3, "mN"), "m": (1e3, "mm"), "m/s": (1e3, "mm/s"), "m/s2": (1.0, "m/s\u00b2"), "s": (1.0, "s"),
-           "V": (1.0, "V"), "Hz": (1.0, "Hz")}
+from .orchestrator.system import display_unit  # noqa: E402  (SI unit -> factor, unit shown)
 
 
 @lru_cache(maxsize=None)
@@ -65,7 +62,7 @@ def display(column, units=None):
         return 1.0, column
     if unit == "":
         return 1.0, f"{column} (1)"
-    factor, shown = DISPLAY.get(unit, (1.0, unit.replace(".", " ")))
+    factor, shown = display_unit(unit)
     return factor, f"{column} ({shown})"
 
 
