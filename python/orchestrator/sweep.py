@@ -507,6 +507,12 @@ def plot(rows, keys, path, quantity="mean_yaw_rate_deg_s", axis=None, title=None
         im = ax.pcolormesh(np.array(xs) * fx, np.array(ys) * fy, z, shading="nearest", cmap="RdBu_r",
                            norm=TwoSlopeNorm(vcenter=0.0, vmin=-top, vmax=top))
         fig.colorbar(im, ax=ax, label=QUANTITY_LABELS.get(quantity, quantity) + " (blank: no steady rate)")
+        if len(xs) * len(ys) <= 144:  # small grids: the value in each cell, to read rather than guess
+            for j, y in enumerate(ys):
+                for i, x in enumerate(xs):
+                    if np.isfinite(z[j, i]):
+                        ax.text(x * fx, y * fy, f"{z[j, i]:.3g}", ha="center", va="center", fontsize=7,
+                                color="w" if abs(z[j, i]) > 0.6 * top else "k")
         ax.set_xlabel(xlabel)
         ax.set_ylabel(ylabel)
     else:

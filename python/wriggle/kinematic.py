@@ -177,6 +177,15 @@ def study(out_dir, duration=0.5, progress=print):
     return rows
 
 
+def _pretty(label):
+    """A run's label as a legend says it: F60 -> 60 Hz, roll500 -> 500 deg/s (of roll rate)."""
+    if label.startswith("F") and label[1:].isdigit():
+        return f"{label[1:]} Hz"
+    if label.startswith("roll") and label[4:].isdigit():
+        return f"{label[4:]} deg/s"
+    return label
+
+
 def plot_study(runs, path):
     """Fig. 3 of the paper: the attitude traces and the yaw rate against the prediction."""
     import matplotlib
@@ -194,15 +203,19 @@ def plot_study(runs, path):
         top, bottom = axes[0, col], axes[1, col]
         for label, r in runs[set_name].items():
             k = slice(0, min(len(r.time), 3 * int(round(1 / (r.F * r.step))) + 1))
-            line, = top.plot(r.time[k] * 1e3, r.series["roll"][k] * DEG, label=f"{label} roll")
+            text = _pretty(label)
+            line, = top.plot(r.time[k] * 1e3, r.series["roll"][k] * DEG, label=f"{text}, roll")
             top.plot(r.time[k] * 1e3, r.series["pitch"][k] * DEG, "--", color=line.get_color(),
-                     label=f"{label} pitch")
+                     label=f"{text}, pitch")
             bottom.plot(r.time, r.series["yaw"] * DEG, color=line.get_color(),
-                        label=f"{label}: {r.mean_yaw_rate * DEG:.1f} deg/s")
+                        label=f"{text}: {r.mean_yaw_rate * DEG:.1f} deg/s")
         top.set_title(title, fontsize=10)
         top.set_xlabel("time (ms), first three cycles")
         top.set_ylabel("roll (solid), pitch (dashed) (deg)")
-        top.legend(fontsize=7, ncol=2)
+        lo, hi = top.get_ylim()
+        top.set_ylim(lo, hi + 0.45 * (hi - lo))  # the legend above the traces, not on them
+        top.legend(fontsize=7, ncol=3, loc="upper center")
+        top.grid(alpha=0.3)
         bottom.set_xlabel("time (s)")
         bottom.set_ylabel("yaw (deg)")
         bottom.legend(fontsize=8, title="mean yaw rate", title_fontsize=8)

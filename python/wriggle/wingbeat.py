@@ -141,28 +141,53 @@ def phase_difference_deg(a, b):
     return (d + 180.0) % 360.0 - 180.0
 
 
+def _headroom(ax, fraction):
+    """Raises the top of an axis by ``fraction`` of its span, for a legend above the curves."""
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi + fraction * (hi - lo))
+
+
 def plot_wingbeats(beats, path, title):
-    """Figs. 5-6 style: one wingbeat of kinematics (top) and roll / pitch torques (bottom),
-    with each torque's first harmonic dashed. beats: {label: Wingbeat}."""
+    """Figs. 5-6 style: one wingbeat of kinematics (top), the lift of each wing and of both with
+    its cycle mean against the weight (middle), and the roll / pitch torques (bottom), with each
+    torque's first harmonic dashed. beats: {label: Wingbeat}."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(2, len(beats), figsize=(6.5 * len(beats), 7), sharex=True, squeeze=False,
+    fig, axes = plt.subplots(3, len(beats), figsize=(6.5 * len(beats), 9.5), sharex=True, squeeze=False,
                              constrained_layout=True)
     for col, (label, b) in enumerate(beats.items()):
         per = int(round(1.0 / (b.f * b.step)))
         k = slice(b.window.stop - per, b.window.stop + 1)
         phase = (b.time[k] - b.time[k][0]) * b.f * 360.0
-        top, bottom = axes[0, col], axes[1, col]
+        top, middle, bottom = axes[0, col], axes[1, col], axes[2, col]
         for name, style, text in (("phi_left", "-", "stroke phi"), ("theta_left", "-", "deviation theta"),
                                   ("psi_left", "-", "pitch psi (passive)"), ("theta_right", ":", "theta, right wing")):
             top.plot(phase, b.series[name][k] * DEG, style, label=text)
         top.set_ylabel("left wing angles (deg)")
-        top.set_title(label, fontsize=10)
-        top.legend(fontsize=8, loc="upper right")
+        if len(beats) > 1:  # one beat: the figure's title names it
+            top.set_title(label, fontsize=10)
+        _headroom(top, 0.35)  # the legends sit above the data, never on it
+        top.legend(fontsize=8, loc="upper center", ncol=4)
         top.grid(alpha=0.3)
+        for name, style, text in (("lift_left", "-", "left wing"), ("lift_right", ":", "right wing"),
+                                  ("lift", "-", "both wings")):
+            if name in b.series:
+                middle.plot(phase, b.series[name][k] * 1e3, style, lw=1.6 if name == "lift" else 1.0,
+                            color="k" if name == "lift" else None, label=text)
+        middle.axhline(b.mean("lift") * 1e3, color="k", ls="--", lw=0.8,
+                       label=f"cycle mean {b.mean('lift') * 1e3:.3f} mN")
+        from ._models import RigidBody
+
+        start = {v["name"]: v["start"] for v in RigidBody.variables()}
+        middle.axhline(start["m"] * start["g"] * 1e3, color="tab:orange", lw=0.8,
+                       label=f"weight m g = {start['m'] * start['g'] * 1e3:.3f} mN")
+        middle.set_ylabel("lift, body z (mN)")
+        _headroom(middle, 0.4)
+        middle.legend(fontsize=8, loc="upper center", ncol=3)
+        middle.grid(alpha=0.3)
         for name, color, text in (("torque_x", "tab:red", "roll"), ("torque_y", "tab:green", "pitch")):
             y = b.series[name][k]
             A = b.first_harmonic(name)
@@ -172,7 +197,8 @@ def plot_wingbeats(beats, path, title):
                         label=f"{text} 1st harmonic: {abs(A) * 1e6:.2f} uN m, {math.degrees(np.angle(A)):.0f} deg")
         bottom.set_xlabel("phase of the wingbeat (deg)")
         bottom.set_ylabel("torque about the CM (uN m)")
-        bottom.legend(fontsize=8, loc="upper right")
+        _headroom(bottom, 0.45)
+        bottom.legend(fontsize=8, loc="upper center", ncol=2)
         bottom.grid(alpha=0.3)
     fig.suptitle(title)
     save_figure(fig, path, dpi=120)
