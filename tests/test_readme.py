@@ -106,3 +106,16 @@ def test_every_readme_python_block_runs(tmp_path, monkeypatch, capsys):
     for code in blocks("python"):
         exec(compile(code, str(README), "exec"), {"__name__": "readme"})
     assert Path("results/flight.csv").is_file()
+
+
+def test_every_command_in_the_reproduction_report_parses():
+    """The report names the `wriggle run` that gives each row: each must still be a valid command
+    (its system, --set and --swap resolved), in this vocabulary."""
+    report = (ROOT / "docs" / "reproduce" / "report.md").read_text()
+    cmds = sorted(set(re.findall(r"`(wriggle [^`]+)`", report)))
+    assert len(cmds) >= 10
+    for c in cmds:
+        args = shlex.split(c)[1:]
+        if args[0] in ("reproduce", "calibrate"):
+            continue
+        _parse_and_resolve(args)

@@ -564,7 +564,7 @@ def flight():
     roll and pitch setpoint oscillations at 10 Hz from 1 s to 4 s, pitch leading by 90 deg
     (right turn), stroke-averaged wings that feel the body (their damping of its rates and
     velocity replaces the body's eq. (8) drag, b_w = 0), ideal drive. Quasi-steady wings:
-    --swap wing_aero=WingAeroQuasiSteady.fmu --set controller.actuator=2 (the piezo model)."""
+    --swap wing_aero=WingAeroQuasiSteady --set controller.actuator=piezo."""
     s = _three("flight", "WingAeroStrokeAveraged", _first_paragraph(flight.__doc__), coupled=True)
     s.set("controller.mode", 3)
     s.set("controller.wriggle_start_time", 1.0)

@@ -239,7 +239,16 @@ def cmd_info(args):
             print(f"  {var} takes the names: " + ", ".join(f"{n} ({v})" for n, v in named.items()))
         params = system.parameters.get(c.name) or {}
         if params:
-            print("  parameters set: " + ", ".join(f"{k}={v!r}" for k, v in params.items()))
+            from .orchestrator.system import variable_unit
+
+            def shown(k, v):
+                var = c.variables[k]
+                unit = variable_unit(var) if var.type == "Real" else ""
+                named = {n: name for name, n in c.choices.get(k, {}).items()}
+                return f"{k}={v:g}" + (f" {unit}" if unit else "") + (f" ({named[v]})" if v in named else "") \
+                    if isinstance(v, (int, float)) and not isinstance(v, bool) else f"{k}={v!r}"
+
+            print("  parameters set: " + ", ".join(shown(k, v) for k, v in params.items()))
     print(f"\nconnections ({len(system.connections)}):")
     for k in system.connections:
         print(f"  {k}")

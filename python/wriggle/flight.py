@@ -6,7 +6,7 @@ A turn is one run of such a system with ``controller.wriggle_phase`` = +90 deg (
 -90 deg (left); its summary is the master's (wriggle.orchestrator.analysis): the mean yaw
 rate over the wriggle window when yaw grows linearly (else the spin-up), the achieved roll
 and pitch amplitudes and phase, the kinematic prediction for those, the largest position
-error. ``wriggle run flight-test --set controller.wriggle_phase=-1.5708`` gives the same
+error. ``wriggle run flight-test --set controller.wriggle_phase=-90deg`` gives the same
 numbers as the left turn here.
 """
 from __future__ import annotations

@@ -299,10 +299,19 @@ def reproduce(out_dir, progress=print):
     progress("Fig. 9: closed-loop turns (the shipped defaults, then the flight-test configuration)")
     for conf, name in (("defaults", "flight"), ("flight-test", "flight-test")):
         res = flight.turns(conf, out)
+        if conf == "flight-test":  # the paper's video, as this model flies it
+            from . import figures
+
+            r = res["left turn"]
+            keep = (r.time >= 0.9) & (r.time <= 4.0)
+            r.time, r.data = r.time[keep], r.data[keep]
+            figures.animate(r, out / "turn_flight_test_left.gif",
+                            title="flight-test: a left turn by wriggle, 10 deg setpoints at 10 Hz (t = 0.9 .. 4 s, "
+                                  "slowed)")
         for label, r in res.items():
             s = r.summary
             key = label.split()[0]
-            cmd = f"wriggle run {name} --set controller.wriggle_phase={'-' if key == 'left' else ''}1.5708"
+            cmd = f"wriggle run {name} --set controller.wriggle_phase={'-' if key == 'left' else ''}90deg"
             if "mean_yaw_rate" not in s:
                 row(f"Fig. 9 {label}, {name}: yaw accelerating (no mean rate) from {s['yaw_rate_start'] * DEG:.1f} "
                     f"to {s['yaw_rate_end'] * DEG:.1f} deg/s; the rate at the end", PAPER[key],
@@ -327,8 +336,8 @@ def reproduce(out_dir, progress=print):
     for label, r in flight.turns("defaults", aero="quasi-steady").items():
         s = r.summary
         key = label.split()[0]
-        cmd = (f"wriggle run flight --swap wing_aero=WingAeroQuasiSteady.fmu --set controller.actuator=2 "
-               f"--set controller.wriggle_phase={'-' if key == 'left' else ''}1.5708")
+        cmd = (f"wriggle run flight --swap wing_aero=WingAeroQuasiSteady --set controller.actuator=piezo "
+               f"--set controller.wriggle_phase={'-' if key == 'left' else ''}90deg")
         if "mean_yaw_rate" in s:
             row(f"Fig. 9 {label}, flight with quasi-steady wings that feel the body (no hand-set damping): mean yaw "
                 f"rate vs the kinematic model for its {s['roll_amplitude'] * DEG:.2f} / {s['pitch_amplitude'] * DEG:.2f} "
