@@ -148,13 +148,14 @@ def _public_names():
     for mod in modules:
         yield mod.__name__, mod
         for name, obj in vars(mod).items():
-            if name.startswith("_") or getattr(obj, "__module__", None) != mod.__name__:
+            if name.startswith("_") or "mutmut" in name or getattr(obj, "__module__", None) != mod.__name__:
                 continue
             if inspect.isfunction(obj) or inspect.isclass(obj):
                 yield f"{mod.__name__}.{name}", obj
                 if inspect.isclass(obj):
-                    for mname, m in vars(obj).items():
-                        if not mname.startswith("_") and (inspect.isfunction(m) or isinstance(m, property)):
+                    for mname, m in vars(obj).items():  # (mutmut's trampoline copies are not public names)
+                        if not mname.startswith("_") and "mutmut" not in mname and (
+                                inspect.isfunction(m) or isinstance(m, property)):
                             yield f"{mod.__name__}.{name}.{mname}", m
 
 

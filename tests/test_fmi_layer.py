@@ -283,6 +283,37 @@ def test_errors_are_logged_even_without_debug_logging(fmu_name, open_fmu):
     assert f.log and f.log[-1][0] == "ERROR" and f.log[-1][1] == "logStatusError"
 
 
+def test_logging_on_shows_the_life_cycle_and_off_shows_only_errors(fmu_name, open_fmu):
+    """loggingOn at instantiation (fmpy's debug_logging, fmusim --logging-on) turns on the error,
+    warning and logEvents categories: instantiation, initialization, restore, reset and
+    termination are reported; without it only errors are. logCalls stays off unless named."""
+    quiet = open_fmu(fmu_name, logging_on=False)
+    quiet.initialize()
+    quiet.step(H)
+    assert quiet.log == []
+    loud = open_fmu(fmu_name, logging_on=True)
+    loud.initialize()
+    state = loud.slave.getFMUstate()
+    loud.step(H)
+    loud.slave.setFMUstate(state)
+    loud.slave.freeFMUstate(state)
+    loud.slave.terminate()
+    events = [m for status, cat, m in loud.log if cat == "logEvents"]
+    assert all(status == "OK" for status, cat, _ in loud.log if cat == "logEvents")
+    assert [e.split(":")[0] for e in events] == ["fmi2Instantiate", "fmi2ExitInitializationMode",
+                                                 "fmi2SetFMUstate", "fmi2Terminate"], events
+    assert fmu_name in events[0] and "t = 0" in events[1]
+    assert not any(cat == "logCalls" for _, cat, _ in loud.log)
+    # fmi2SetDebugLogging by category: logEvents off again, logCalls on
+    loud.slave.reset()
+    n = len(loud.log)
+    loud.slave.setDebugLogging(False, ["logEvents"])
+    loud.slave.setDebugLogging(True, ["logCalls"])
+    loud.initialize()
+    assert not any(cat == "logEvents" for _, cat, _ in loud.log[n:])
+    assert any(cat == "logCalls" for _, cat, _ in loud.log[n:])
+
+
 def test_libcosim_loads_and_steps(fmu_name):
     libcosimpy = pytest.importorskip("libcosimpy")
     from libcosimpy.CosimExecution import CosimExecution

@@ -120,6 +120,8 @@ void write_model_description(std::ostream& os) {
   os << "  <LogCategories>\n"
      << "    <Category name=\"logStatusError\" description=\"errors (always reported)\"/>\n"
      << "    <Category name=\"logStatusWarning\" description=\"warnings\"/>\n"
+     << "    <Category name=\"logEvents\" description=\"the life cycle: instantiation, initialization, "
+        "state restores, reset, termination (on with loggingOn)\"/>\n"
      << "    <Category name=\"logCalls\" description=\"every FMI function call\"/>\n"
      << "  </LogCategories>\n"
      << "  <DefaultExperiment startTime=\"0\" stopTime=\"" << exact_number(info.default_stop_time)

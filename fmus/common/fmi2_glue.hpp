@@ -82,7 +82,8 @@ struct Instance {
   std::string name;
   fmi2CallbackFunctions callbacks{};
   bool debug_logging = false;
-  bool log_calls = false;
+  bool log_calls = false;   // category logCalls: every FMI call (verbose; asked for by name)
+  bool log_events = false;  // category logEvents: the life cycle (loggingOn at instantiation turns it on)
   unsigned mode = kInstantiated;
   Runner<M> runner;
   std::vector<std::unique_ptr<SavedState>> states;
@@ -91,6 +92,11 @@ struct Instance {
     if (callbacks.logger)
       callbacks.logger(callbacks.componentEnvironment, name.c_str(), status, category, "%s",
                        message.c_str());
+  }
+
+  // An informational message of the life cycle, when logEvents is on.
+  void event(const std::string& message) const {
+    if (log_events) log(fmi2OK, "logEvents", message);
   }
 
   fmi2Status fail(const char* fn, const std::string& message) {
@@ -197,6 +203,9 @@ fmi2Component instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2S
     inst->name = name;
     inst->callbacks = *functions;
     inst->debug_logging = logging_on != fmi2False;
+    inst->log_events = inst->debug_logging;  // loggingOn: errors, warnings and the life cycle
+    inst->event(std::string("fmi2Instantiate: ") + M::info.identifier + " " + M::info.version + ", GUID " +
+                expected + ", instance '" + inst->name + "'");
     auto& r = registry<M>();
     std::lock_guard<std::mutex> lock(r.mutex);
     r.live.insert(inst.get());
@@ -227,15 +236,16 @@ fmi2Status set_debug_logging(fmi2Component c, fmi2Boolean on, size_t n, const fm
   return guarded<M>(c, "fmi2SetDebugLogging", kAnyMode, [&](Instance<M>& i) {
     if (n > 0 && !cats) return i.fail("fmi2SetDebugLogging", "null category array with nCategories > 0");
     i.debug_logging = on != fmi2False;
-    if (n == 0) { i.log_calls = i.debug_logging; return fmi2OK; }
+    if (n == 0) { i.log_calls = i.log_events = i.debug_logging; return fmi2OK; }  // every category
     fmi2Status st = fmi2OK;
     for (size_t k = 0; k < n; ++k) {
       const std::string cat = cats[k] ? cats[k] : "";
       if (cat == "logCalls") i.log_calls = i.debug_logging;
+      else if (cat == "logEvents") i.log_events = i.debug_logging;
       else if (cat != "logStatusError" && cat != "logStatusWarning") {
         i.log(fmi2Warning, "logStatusWarning",
               "fmi2SetDebugLogging: unknown log category '" + cat +
-                  "' (known: logStatusError, logStatusWarning, logCalls)");
+                  "' (known: logStatusError, logStatusWarning, logEvents, logCalls)");
         st = fmi2Warning;
       }
     }
@@ -267,6 +277,7 @@ fmi2Status exit_initialization(fmi2Component c) {
   return guarded<M>(c, "fmi2ExitInitializationMode", kInitialization, [&](Instance<M>& i) {
     if (auto e = i.runner.initialize(); !e.empty()) return i.fail("fmi2ExitInitializationMode", e);
     i.mode = kStepComplete;
+    i.event("fmi2ExitInitializationMode: initialized at t = " + std::to_string(i.runner.time()) + " s");
     return fmi2OK;
   });
 }
@@ -275,6 +286,7 @@ template <class M>
 fmi2Status terminate(fmi2Component c) {
   return guarded<M>(c, "fmi2Terminate", kStepComplete, [&](Instance<M>& i) {
     i.mode = kTerminated;
+    i.event("fmi2Terminate: terminated at t = " + std::to_string(i.runner.time()) + " s");
     return fmi2OK;
   });
 }
@@ -284,6 +296,7 @@ fmi2Status reset(fmi2Component c) {
   return guarded<M>(c, "fmi2Reset", kAnyMode, [&](Instance<M>& i) {
     i.runner.reset();
     i.mode = kInstantiated;
+    i.event("fmi2Reset: back to the instantiated state, start values restored");
     return fmi2OK;
   });
 }
@@ -426,6 +439,7 @@ fmi2Status set_state(fmi2Component c, fmi2FMUstate state) {
     if (!s) return i.fail("fmi2SetFMUstate", "not a state of this instance (freed, foreign or null)");
     i.runner.restore(s->snapshot);
     i.mode = s->mode;
+    i.event("fmi2SetFMUstate: state of t = " + std::to_string(i.runner.time()) + " s restored");
     return fmi2OK;
   });
 }

@@ -1,0 +1,212 @@
+"""Mutation testing of the orchestrator's Python with mutmut (PyPI): the master, the analysis,
+the sweep and the SSP code (``make mutate`` runs it after the C++ mutants of tools/mutate.py).
+
+    python tools/mutate_python.py [--modules master,analysis,sweep,ssp] [--resume] [--out FILE]
+
+The installed package is what the tests import, so it is staged as mutmut expects a project:
+``build/mutation/src/wriggle`` (the installed package, compiled parts and FMUs included, with
+this tree's Python sources), the tests and conftest.py beside it, and a pyproject.toml with the
+mutmut configuration. mutmut mutates every function of the chosen modules and runs, for each
+mutant, the tests that reach that function (fastest first, stopping at the first failure).
+
+A mutant that survives is either a gap in the tests or equivalent (no test could tell it from
+the original: a change of a default that is always passed, of a tolerance far below the data's
+noise...). Equivalents are argued, one by one, in tools/equivalent_mutants.txt: the mutant's
+name, its change as mutmut shows it, and why. An argument whose change no longer matches the
+code is reported as stale and counts as a survivor. The score is killed / (mutants -
+equivalent); the results file lists every survivor with its change, and every equivalent with
+its argument.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+STAGE = ROOT / "build" / "mutation"
+MODULES = ["master", "analysis", "sweep", "ssp"]
+# the tests that exercise these modules (mutmut runs, per mutant, those of them that reach the
+# mutated function); the slow cross-tool and README tests are left to the full suite
+TESTS = ["tests/test_analysis.py", "tests/test_api.py", "tests/test_orchestrator.py", "tests/test_time_grid.py",
+         "tests/test_sweep.py", "tests/test_cli_surface.py", "tests/test_hostile.py", "tests/test_heading.py"]
+EQUIVALENTS = ROOT / "tools" / "equivalent_mutants.txt"
+STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",
+          24: "timeout", -24: "timeout", 152: "timeout", 255: "timeout", -11: "segfault", -9: "segfault",
+          None: "not checked"}
+
+
+def stage(modules, fresh):
+    """build/mutation as mutmut's project: src/wriggle, tests/, conftest.py, pyproject.toml."""
+    import wriggle
+
+    installed = Path(wriggle.__file__).resolve().parent
+    if fresh and STAGE.exists():
+        shutil.rmtree(STAGE)
+    src = STAGE / "src" / "wriggle"
+    if not src.exists():
+        shutil.copytree(installed, src, ignore=shutil.ignore_patterns("__pycache__"))
+    for f in (ROOT / "python" / "wriggle").glob("*.py"):  # this tree's sources, whatever was installed
+        shutil.copy2(f, src / f.name)
+    for f in (ROOT / "python" / "orchestrator").glob("*.py"):
+        shutil.copy2(f, src / "orchestrator" / f.name)
+    if (STAGE / "tests").exists():
+        shutil.rmtree(STAGE / "tests")
+    shutil.copytree(ROOT / "tests", STAGE / "tests", ignore=shutil.ignore_patterns("__pycache__", "sanitize"))
+    shutil.copy2(ROOT / "conftest.py", STAGE / "conftest.py")
+    only = ", ".join(f'"src/wriggle/orchestrator/{m}.py"' for m in modules)
+    tests = ", ".join(f'"{t}"' for t in TESTS)
+    (STAGE / "pyproject.toml").write_text(
+        "[tool.mutmut]\n"
+        'source_paths = ["src/wriggle"]\n'
+        f"only_mutate = [{only}]\n"
+        f"pytest_add_cli_args_test_selection = [{tests}]\n"
+        'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x"]\n')
+
+
+def mutmut(*args, log=None):
+    cmd = [sys.executable, "-m", "mutmut", *args]
+    if log is None:
+        return subprocess.run(cmd, cwd=STAGE, capture_output=True, text=True)
+    with open(log, "w") as f:
+        return subprocess.run(cmd, cwd=STAGE, stdout=f, stderr=subprocess.STDOUT, text=True)
+
+
+def outcomes(modules):
+    """{mutant name: status} from mutmut's .meta files of the chosen modules."""
+    out = {}
+    for m in modules:
+        meta = STAGE / "mutants" / "src" / "wriggle" / "orchestrator" / f"{m}.py.meta"
+        if not meta.exists():
+            continue
+        data = json.loads(meta.read_text())
+        for name, code in data.get("exit_code_by_key", {}).items():
+            out[name] = STATUS.get(code, "suspicious")
+    return out
+
+
+def change(name):
+    """The mutant's change: the - and + lines of mutmut show."""
+    p = mutmut("show", name)
+    lines = [ln for ln in p.stdout.splitlines() if ln[:1] in "-+" and not ln.startswith(("---", "+++"))]
+    return [re.sub(r"\s+", " ", ln).strip() for ln in lines]
+
+
+def read_equivalents():
+    """{name: (change lines, reason)} from tools/equivalent_mutants.txt."""
+    out = {}
+    if not EQUIVALENTS.exists():
+        return out
+    for block in re.split(r"\n\s*\n", EQUIVALENTS.read_text()):
+        lines = [ln for ln in block.strip().splitlines() if ln.strip() and not ln.startswith("#")]
+        if not lines:
+            continue
+        name = lines[0].strip()
+        diff = [re.sub(r"\s+", " ", ln.strip()).strip() for ln in lines[1:] if ln.strip()[:1] in "-+"]
+        why = " ".join(ln.strip()[4:].strip() for ln in lines[1:] if ln.strip().startswith("why:"))
+        out[name] = (diff, why)
+    return out
+
+
+def module_of(name):
+    return name.split(".")[2] if name.count(".") >= 3 else "?"
+
+
+def report(modules, seconds, path):
+    res = outcomes(modules)
+    eq = read_equivalents()
+    rows, survivors, equivalent, stale = {}, [], [], []
+    for name, status in sorted(res.items()):
+        mod = module_of(name)
+        r = rows.setdefault(mod, {"mutants": 0, "killed": 0, "equivalent": 0, "survived": 0})
+        r["mutants"] += 1
+        if status in ("killed", "timeout", "segfault"):
+            r["killed"] += 1
+            continue
+        diff = change(name)
+        if name in eq:
+            if eq[name][0] == diff:
+                r["equivalent"] += 1
+                equivalent.append((name, diff, eq[name][1]))
+                continue
+            stale.append(name)
+        r["survived"] += 1
+        survivors.append((name, status, diff))
+    total = {k: sum(r[k] for r in rows.values()) for k in ("mutants", "killed", "equivalent", "survived")}
+
+    def score(r):
+        n = r["mutants"] - r["equivalent"]
+        return 100.0 * r["killed"] / n if n else float("nan")
+
+    lines = ["# Mutation testing of the orchestrator's Python (mutmut)", "",
+             f"Written by `python tools/mutate_python.py` (`make mutate`) in {seconds:.0f} s: mutmut "
+             f"{_version()} over `wriggle.orchestrator`'s {', '.join(modules)}, each mutant against the tests "
+             f"that reach its function among {', '.join(t.split('/')[-1] for t in TESTS)}. Score: killed / "
+             "(mutants - equivalent); a mutant no selected test reaches ('no tests') counts as a survivor. "
+             "Equivalents are argued in `tools/equivalent_mutants.txt`.", "",
+             "| module | mutants | killed | equivalent | survived | score |", "|---|---|---|---|---|---|"]
+    for mod, r in sorted(rows.items()):
+        lines.append(f"| {mod} | {r['mutants']} | {r['killed']} | {r['equivalent']} | {r['survived']} | "
+                     f"{score(r):.1f} % |")
+    lines.append(f"| all | {total['mutants']} | {total['killed']} | {total['equivalent']} | {total['survived']} | "
+                 f"{score(total):.1f} % |")
+    if stale:
+        lines += ["", f"Stale arguments (the code changed under them; re-examine): {', '.join(stale)}"]
+    lines += ["", f"## Survivors ({len(survivors)})", ""]
+    for name, status, diff in survivors:
+        lines.append(f"- `{name}` ({status}): " + " / ".join(f"`{d}`" for d in diff))
+    lines += ["", f"## Equivalent ({len(equivalent)})", ""]
+    for name, diff, why in equivalent:
+        lines.append(f"- `{name}`: " + " / ".join(f"`{d}`" for d in diff) + f": {why}")
+    Path(path).write_text("\n".join(lines) + "\n")
+    return total, score(total), survivors
+
+
+def _version():
+    try:
+        from importlib.metadata import version
+
+        return version("mutmut")
+    except Exception:  # pragma: no cover
+        return "?"
+
+
+def main(argv=None):
+    """Stages, runs mutmut, writes the results file; exit 1 below --min-score."""
+    ap = argparse.ArgumentParser(prog="tools/mutate_python.py", description=__doc__.split("\n")[0])
+    ap.add_argument("--modules", default=",".join(MODULES), help="orchestrator modules to mutate (default: %(default)s)")
+    ap.add_argument("--resume", action="store_true", help="keep mutmut's earlier results (it re-tests what changed)")
+    ap.add_argument("--report-only", action="store_true", help="write the results file from the last run")
+    ap.add_argument("--workers", type=int, default=2, help="mutants tested at once (default: %(default)s)")
+    ap.add_argument("--min-score", type=float, default=90.0, help="exit 1 below this score in %% (default: 90)")
+    ap.add_argument("--out", default=str(ROOT / "bench" / "MUTATION_PYTHON.md"), help="results file")
+    args = ap.parse_args(argv)
+    modules = [m.strip() for m in args.modules.split(",") if m.strip()]
+    unknown = [m for m in modules if not (ROOT / "python" / "orchestrator" / f"{m}.py").exists()]
+    if unknown:
+        ap.error(f"no module {', '.join(unknown)} in python/orchestrator")
+    t0 = time.perf_counter()
+    if not args.report_only:
+        stage(modules, fresh=not args.resume)
+        print(f"mutmut over {', '.join(modules)} in {STAGE} (log: {STAGE / 'mutmut.log'}) ...", flush=True)
+        p = mutmut("run", "--max-children", str(args.workers), log=STAGE / "mutmut.log")
+        if p.returncode not in (0, 1):
+            print(f"mutmut failed (exit {p.returncode}); see {STAGE / 'mutmut.log'}", file=sys.stderr)
+            return 2
+    total, score, survivors = report(modules, time.perf_counter() - t0, args.out)
+    print(f"{total['mutants']} mutants: {total['killed']} killed, {total['equivalent']} equivalent, "
+          f"{total['survived']} survived: score {score:.1f} % -> {args.out}")
+    for name, status, diff in survivors[:20]:
+        print(f"  {status}: {name}: {' / '.join(diff)}")
+    if len(survivors) > 20:
+        print(f"  ... and {len(survivors) - 20} more in {args.out}")
+    return 0 if score >= args.min_score else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
