@@ -126,3 +126,87 @@ def test_rows_written_are_the_same_with_and_without_a_summary(engine):
     a = run(s, stop_time=0.3, output_interval=7e-4, progress=False, engine=engine)
     b = run(s, stop_time=0.3, output_interval=7e-4, progress=False, engine=engine, summary=False)
     assert a.rows == b.rows == 429 and np.array_equal(a.time, b.time) and np.array_equal(a.data, b.data)
+
+
+class _Mode(_Stub):
+    """A stub in another mode, with its flapping frequency."""
+
+    def __init__(self, mode, **kw):
+        super().__init__(**kw)
+        self.parameters["controller"].update(mode=mode, flapping_frequency=120.0)
+        self.components["controller"].variables = dict.fromkeys(self.parameters["controller"])
+
+
+@pytest.mark.parametrize("start,stop,F,run_stop,expected", [
+    # settling min(1 s, a quarter of the wriggle), then whole cycles back from the end
+    (1.0, 4.0, 10.0, 4.5, (1.8, 4.0, 10.0)),      # 3 s of wriggle: settle 0.75 s -> 1.75, 22 cycles -> 1.8
+    (1.0, 4.0, 3.0, 4.5, (4.0 - 6 / 3.0, 4.0, 3.0)),  # 2.25 s after settling: 6 whole cycles of 1/3 s
+    (0.5, 1e6, 10.0, 3.0, (1.2, 3.0, 10.0)),      # the run ends first: settle 0.625 s -> 1.125 s, 18 cycles
+    (1.0, 9.0, 10.0, 20.0, (2.0, 9.0, 10.0)),     # 8 s of wriggle: the settling is capped at 1 s
+    (2.0, 4.0, 0.0, 4.5, (2.5, 4.0, 0.0)),        # no frequency: no trimming to cycles
+])
+def test_the_analysis_window(start, stop, F, run_stop, expected):
+    s = _Stub(start=start, stop=stop, F=F)
+    assert analysis.analysis_window(s, run_stop) == pytest.approx(expected, abs=1e-12)
+    assert analysis.wriggle_window(s, run_stop) == (start, min(stop, run_stop))
+
+
+def test_the_window_in_flapping_mode_counts_wingbeats_and_without_a_controller_is_the_run():
+    t0, t1, F = analysis.analysis_window(_Mode(2, start=0.0, stop=0.1), 0.1)
+    assert F == 120.0 and t1 == 0.1
+    assert t0 == pytest.approx(0.1 - 9 / 120.0)  # settle 0.025 s, then the last 9 whole wingbeats
+    assert analysis.analysis_window(_Mode(3, start=0.0, stop=0.1), 0.1)[2] == 10.0
+
+    class Body:
+        components = {"rigid_body": type("C", (), {"variables": {"yaw": None}})()}
+        start_time = 0.25
+
+    assert analysis.analysis_window(Body(), 2.0) == (0.25, 2.0, 0.0)
+    assert analysis.wriggle_window(Body(), 2.0) is None
+    s = _Stub(start=0.0)
+    s.start_time = 0.5  # a wriggle that began before the run: the window starts with the run
+    assert analysis.wriggle_window(s, 3.0) == (0.5, 3.0)
+
+
+def test_summarize_is_the_streaming_summary_of_the_same_arrays():
+    t = np.arange(45001) * 1e-4
+    w = 2 * math.pi * 10
+    series = {"rigid_body.roll": 0.2 * np.sin(w * t), "rigid_body.pitch": 0.1 * np.sin(w * t - 0.5),
+              "rigid_body.yaw": 0.9 * t}
+    stub = _Stub()
+    stub.step = 1e-4
+    r = analysis.summarize(stub, t, series, stop_time=4.5, step=1e-4)
+    assert r["mean_yaw_rate"] == pytest.approx(0.9, rel=1e-9)
+    assert r["phase"] == pytest.approx(-0.5, abs=1e-9) and r["roll_amplitude"] == pytest.approx(0.2, rel=1e-9)
+    assert "max_position_error" not in r  # no position columns given
+    assert analysis.summarize(stub, t[:40001], {k: v[:40001] for k, v in series.items()})["window"] == \
+        pytest.approx((1.75 + 0.05, 4.0))  # no stop time given: the last time, 4 s
+
+
+def test_the_summary_of_a_still_run_and_the_second_order_prediction():
+    t = np.arange(45001) * 1e-4
+    z = np.zeros_like(t)
+    r = _summary(t, z, z, z)
+    assert r["mean_yaw_rate"] == 0.0 and r["roll_amplitude"] == 0.0 and r["phase"] == 0.0
+    assert r["predicted_yaw_rate"] == 0.0
+    # -(1/2) A1 A2 (2 pi F) sin(delta): 20 deg x 10 deg at 10 Hz, pitch leading by 90 deg
+    assert analysis.second_order_yaw_rate(20 * DEG, 10 * DEG, 10.0, math.pi / 2) == pytest.approx(
+        -0.5 * (20 * DEG) * (10 * DEG) * 20 * math.pi, rel=1e-15)
+    assert analysis.kinematic_yaw_rate(0.0, 0.3, 10.0, 1.0) == 0.0
+
+
+def test_describe_prints_each_quantity_in_its_display_unit_with_its_window():
+    s = {"window": (1.8, 4.0), "mean_yaw_rate": math.radians(112.3224), "wriggle_frequency": 10.0,
+         "roll_amplitude": math.radians(19.933), "pitch_amplitude": math.radians(9.897), "phase": math.radians(-90.04),
+         "predicted_yaw_rate": math.radians(112.0), "second_order_yaw_rate": math.radians(108.5),
+         "max_position_error": 3.4951e-3}
+    assert analysis.describe(s) == [
+        "mean yaw rate +112.322 deg/s over t = 1.8 .. 4 s (yaw grows linearly there)",
+        "roll / pitch amplitude at 10 Hz: 19.933 / 9.897 deg, pitch leading roll by -90.0 deg",
+        "kinematic prediction for them: +112.000 deg/s (second order: +108.500)",
+        "largest distance from the start: 3.495 mm (whole run)"]
+    spin = {"window": (1.8, 4.0), "yaw_accelerating": True, "yaw_rate_start": math.radians(-12.34),
+            "yaw_rate_end": math.radians(-56.78)}
+    assert analysis.describe(spin) == [
+        "yaw is accelerating over t = 1.8 .. 4 s, no mean rate: from -12.3 to -56.8 deg/s (spinning up)"]
+    assert analysis.describe({}) == []

@@ -128,6 +128,39 @@ def test_ssp_round_trip_keeps_the_system(tmp_path):
     np.testing.assert_array_equal(a.data, b.data)
 
 
+@pytest.mark.parametrize("name", sorted(SHIPPED))
+def test_written_ssds_are_valid_ssp_and_read_back_whole(name, tmp_path):
+    """Every shipped system as written is valid against the SSP 1.0 schema that fmpy ships
+    (SystemStructureDescription.xsd: element and attribute names, required attributes, the
+    connector kinds and types), and reads back with its name, description, components and
+    their FMUs, connections in order, every parameter value bit for bit, the default
+    experiment, and its derivation rules and pinned values."""
+    from pathlib import Path
+
+    import fmpy
+    from lxml import etree
+
+    s = shipped(name)
+    if "rigid_body" in s.components:
+        s.set("rigid_body.r_w_z", 6.5e-3)  # a derivation source, and a value pinned by --set
+    schema = etree.XMLSchema(etree.parse(str(Path(fmpy.__file__).parent / "ssp" / "schema" /
+                                             "SystemStructureDescription.xsd")))
+    ssd = write_ssd(s, tmp_path / "s.ssd", fmu_dir=tmp_path / "resources")
+    doc = etree.parse(str(ssd))
+    assert schema.validate(doc), [str(e) for e in schema.error_log]
+    root = doc.getroot()
+    assert root.get("version") == "1.0" and root.get("name") == s.name
+    back = load(ssd)
+    assert (back.name, back.description) == (s.name, s.description)
+    assert list(back.components) == list(s.components)
+    assert [c.fmu.name for c in back.components.values()] == [c.fmu.name for c in s.components.values()]
+    assert back.connections == s.connections
+    assert back.parameters == s.parameters
+    assert all(type(back.parameters[i][k]) is type(v) for i, p in s.parameters.items() for k, v in p.items())
+    assert (back.start_time, back.stop_time, back.step) == (s.start_time, s.stop_time, s.step)
+    assert back.derived == s.derived and back.pinned == s.pinned
+
+
 def test_zip_members_escaping_the_folder_are_refused(tmp_path):
     bad = tmp_path / "evil.ssp"
     with zipfile.ZipFile(bad, "w") as z:

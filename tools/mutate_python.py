@@ -36,6 +36,10 @@ MODULES = ["master", "analysis", "sweep", "ssp"]
 TESTS = ["tests/test_analysis.py", "tests/test_api.py", "tests/test_orchestrator.py", "tests/test_time_grid.py",
          "tests/test_sweep.py", "tests/test_cli_surface.py", "tests/test_hostile.py", "tests/test_heading.py"]
 EQUIVALENTS = ROOT / "tools" / "equivalent_mutants.txt"
+# Lines not mutated: the wording of error messages (tests check the names and values a message
+# carries, by fragment, not its prose; mutmut's "XX" + text + "XX" keeps every fragment) and
+# the string-only continuation lines of those messages.
+NOT_MUTATED = [r"raise \w*Error\(", r"^\s*f?\"[^\"]*\"[\s),]*$"]
 STATUS = {1: "killed", 3: "killed", 0: "survived", 5: "no tests", 33: "no tests", 34: "skipped", 36: "timeout",
           24: "timeout", -24: "timeout", 152: "timeout", 255: "timeout", -11: "segfault", -9: "segfault",
           None: "not checked"}
@@ -66,7 +70,8 @@ def stage(modules, fresh):
         'source_paths = ["src/wriggle"]\n'
         f"only_mutate = [{only}]\n"
         f"pytest_add_cli_args_test_selection = [{tests}]\n"
-        'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x"]\n')
+        'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x"]\n'
+        f"do_not_mutate_patterns = {json.dumps(NOT_MUTATED)}\n")
 
 
 def mutmut(*args, log=None):
@@ -148,7 +153,9 @@ def report(modules, seconds, path):
              f"{_version()} over `wriggle.orchestrator`'s {', '.join(modules)}, each mutant against the tests "
              f"that reach its function among {', '.join(t.split('/')[-1] for t in TESTS)}. Score: killed / "
              "(mutants - equivalent); a mutant no selected test reaches ('no tests') counts as a survivor. "
-             "Equivalents are argued in `tools/equivalent_mutants.txt`.", "",
+             "Equivalents are argued in `tools/equivalent_mutants.txt`. Not mutated: the wording of error "
+             "messages (lines matching " + ", ".join(f"`{p}`" for p in NOT_MUTATED) + "); the tests check the names "
+             "and values a message carries, which mutmut's string mutant keeps.", "",
              "| module | mutants | killed | equivalent | survived | score |", "|---|---|---|---|---|---|"]
     for mod, r in sorted(rows.items()):
         lines.append(f"| {mod} | {r['mutants']} | {r['killed']} | {r['equivalent']} | {r['survived']} | "

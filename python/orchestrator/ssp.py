@@ -97,7 +97,7 @@ def read_ssd(path, archive=None):
     system_el = root.find("ssd:System", NS)
     if system_el is None:
         raise WriggleError(f"{path}: no ssd:System element")
-    s = System(root.get("name") or system_el.get("name") or path.stem)
+    s = System(root.get("name") or system_el.get("name") or path.stem, description=system_el.get("description", ""))
     de = root.find("ssd:DefaultExperiment", NS)
     if de is not None:
         s.start_time = float(de.get("startTime", 0.0))

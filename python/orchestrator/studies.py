@@ -118,7 +118,9 @@ def amplitude(out_dir, workers=None, progress=True):
     s = shipped("flight")
     rows = sw.run_to_csv(sw.Sweep(_bytes(s), grids=[(keys[0], amps), (keys[1], amps)]),
                          out_dir / "amplitude.csv", keys, workers=workers, progress=progress)
-    sw.plot(rows, keys, out_dir / "amplitude.png", axis=sw.axis_labels(s, keys),
+    from ..figures import sweep_axes, sweep_figure
+
+    sweep_figure(rows, keys, out_dir / "amplitude.png", axis=sweep_axes(s, keys),
             title=f"The flight system, wriggle at {s.value('controller.wriggle_frequency'):g} Hz: the mean yaw rate "
                   f"over the setpoint amplitudes")
     return {"runs": len(rows), "failed": sum(r["status"] != "ok" for r in rows)}

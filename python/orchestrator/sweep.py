@@ -22,7 +22,6 @@ import numpy as np
 
 from .files import ResultFile, partial_path, temporary_folder
 from .system import WriggleError
-from .files import save_figure
 
 DEG = 180.0 / math.pi
 SEED_PARAMETER = "rigid_body.disturbance_seed"
@@ -451,90 +450,6 @@ def run_to_csv(sweep, out, keys, resume=False, **kw):
         rows[k] = r
     sink.finish(rows)
     return rows
-
-
-QUANTITY_LABELS = {"mean_yaw_rate_deg_s": "mean yaw rate (deg/s)", "max_position_error_mm": "largest position error (mm)"}
-
-
-def plot(rows, keys, path, quantity="mean_yaw_rate_deg_s", axis=None, title=None):
-    """One swept axis: the quantity against it (mean and spread over seeds), with the position
-    error on a second axis; two: a heat map on a diverging colormap centred on zero (signed
-    quantities: blue one way, red the other). ``axis``: {key: (factor, label)} to show a swept
-    value in display units (rad as deg: wriggle.figures.display); ``title`` says what ran."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from matplotlib.colors import TwoSlopeNorm
-
-    axis = axis or {}
-
-    def shown(key):
-        return axis.get(key, (1.0, key))
-
-    axes = [k for k in keys if k != SEED_PARAMETER]
-    ok = [r for r in rows if r["status"] == "ok"]
-    fig, ax = plt.subplots(figsize=(7.5, 4.8), constrained_layout=True)
-    if len(axes) == 1:
-        f, xlabel = shown(axes[0])
-        xs = sorted({r[axes[0]] for r in ok})
-        handles = []
-        for q, style in ((quantity, "o-"), ("max_position_error_mm", "s--")):
-            m = [np.nanmean([r[q] for r in ok if r[axes[0]] == x]) for x in xs]
-            sd = [np.nanstd([r[q] for r in ok if r[axes[0]] == x]) for x in xs]
-            target = ax if q == quantity else ax.twinx()
-            color = "k" if q == quantity else "tab:red"
-            h = target.errorbar(np.array(xs) * f, m, yerr=sd, fmt=style, capsize=3, color=color,
-                                label=QUANTITY_LABELS.get(q, q) + (" (mean +- sd over seeds)" if SEED_PARAMETER in keys
-                                                                   else ""))
-            target.set_ylabel(QUANTITY_LABELS.get(q, q), color=color)
-            handles.append(h)
-        ax.axhline(0.0, color="0.7", lw=0.8)
-        ax.set_xlabel(xlabel)
-        ax.grid(alpha=0.3)
-        ax.legend(handles=handles, fontsize=8, loc="best", framealpha=0.85)
-    elif len(axes) == 2:
-        (fx, xlabel), (fy, ylabel) = shown(axes[0]), shown(axes[1])
-        xs, ys = sorted({r[axes[0]] for r in ok}), sorted({r[axes[1]] for r in ok})
-        z = np.full((len(ys), len(xs)), np.nan)
-        for j, y in enumerate(ys):
-            for i, x in enumerate(xs):
-                v = [r[quantity] for r in ok if r[axes[0]] == x and r[axes[1]] == y]
-                if v and np.isfinite(v).any():
-                    z[j, i] = np.nanmean(v)
-        top = np.nanmax(np.abs(z)) if np.isfinite(z).any() else 1.0
-        top = top if top > 0 else 1.0
-        im = ax.pcolormesh(np.array(xs) * fx, np.array(ys) * fy, z, shading="nearest", cmap="RdBu_r",
-                           norm=TwoSlopeNorm(vcenter=0.0, vmin=-top, vmax=top))
-        fig.colorbar(im, ax=ax, label=QUANTITY_LABELS.get(quantity, quantity) + " (blank: no steady rate)")
-        if len(xs) * len(ys) <= 144:  # small grids: the value in each cell, to read rather than guess
-            for j, y in enumerate(ys):
-                for i, x in enumerate(xs):
-                    if np.isfinite(z[j, i]):
-                        ax.text(x * fx, y * fy, f"{z[j, i]:.3g}", ha="center", va="center", fontsize=7,
-                                color="w" if abs(z[j, i]) > 0.6 * top else "k")
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel(ylabel)
-    else:
-        ax.text(0.5, 0.5, f"{len(axes)} swept axes: see the CSV", ha="center")
-    failed = len(rows) - len(ok)
-    ax.set_title((title + "\n" if title else "") + f"{len(rows)} runs" + (f", {failed} failed" if failed else ""),
-                 fontsize=10)
-    save_figure(fig, path, dpi=110)
-
-
-def axis_labels(system, keys):
-    """{key: (factor, label)} of swept keys in display units, from the system's FMUs' units."""
-    from .system import display_unit, variable_unit
-
-    out = {}
-    for key in keys:
-        if key == SEED_PARAMETER:
-            continue
-        inst, _, var = key.partition(".")
-        factor, shown = display_unit(variable_unit(system.component(inst).variable(var)))
-        out[key] = (factor, f"{key} ({shown})" if shown else key)
-    return out
 
 
 class _Bar:

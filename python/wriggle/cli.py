@@ -467,7 +467,9 @@ def cmd_sweep(args):
               + f"; their rows are in {exc.partial}; the same command with --resume runs the other {left}",
               file=sys.stderr)
         return _exit_code(exc.reason)
-    sw.plot(rows, keys, out.with_suffix(".png"), axis=sw.axis_labels(system, keys),
+    from . import figures
+
+    figures.sweep_figure(rows, keys, out.with_suffix(".png"), axis=figures.sweep_axes(system, keys),
             title=f"wriggle sweep of {system.name}" + (f", {args.seeds} seeds per point" if args.seeds else ""))
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{npoints} runs in {time.perf_counter() - t0:.1f} s, {len(failed)} failed -> {out}, {out.with_suffix('.png')}")
