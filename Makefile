@@ -11,7 +11,7 @@ OUT    ?= results
 BUILD_REQS := scikit-build-core pybind11 cmeel-eigen fmpy cmake ninja
 SOURCES := $(shell find fmus python cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
 
-.PHONY: demo test sanitize install clean mutate
+.PHONY: demo test sanitize install clean mutate mutate-python
 
 install: $(VENV)/.installed
 
@@ -58,10 +58,17 @@ sanitize: install
 	  valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite $$f 300 || exit 1; done
 	valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite build/valgrind/sanitize/sanitize_flight 0.5
 
-# Mutation testing: a curated list of source mutants (tools/mutate.py), each applied alone,
-# rebuilt and run against its tests; the table goes to bench/MUTATION.md (about 20 min).
+# Mutation testing: a curated list of C++ and Python source mutants (tools/mutate.py), each
+# applied alone, rebuilt and run against its tests (bench/MUTATION.md); then mutmut over the
+# orchestrator's master, analysis, sweep and SSP code (tools/mutate_python.py,
+# bench/MUTATION_PYTHON.md). mutmut is a development tool, installed here, not by the package.
 mutate: install
 	$(BIN)/python tools/mutate.py
+	$(MAKE) mutate-python
+
+mutate-python: install
+	$(BIN)/python -m pip install --quiet "mutmut==3.8.1"
+	$(BIN)/python tools/mutate_python.py
 
 clean:
 	rm -rf build $(VENV) $(OUT)

@@ -210,3 +210,28 @@ def test_describe_prints_each_quantity_in_its_display_unit_with_its_window():
     assert analysis.describe(spin) == [
         "yaw is accelerating over t = 1.8 .. 4 s, no mean rate: from -12.3 to -56.8 deg/s (spinning up)"]
     assert analysis.describe({}) == []
+
+
+def test_heading_mode_reports_the_heading_error_not_a_rate_of_turn():
+    """In heading mode yaw follows the setpoint: the summary gives the controller's heading error
+    over the run's last 0.5 s (mean and largest magnitude), and no yaw rate."""
+    t = np.arange(45001) * 1e-4
+    err = np.where(t >= 4.0, -0.02 + 0.01 * np.sin(2 * math.pi * 10 * t), 0.5)  # settled for the tail
+    yaw = 1.5 - err
+    cols = ["rigid_body.yaw", "controller.heading_error"]
+    s = analysis.Summary(_Mode(4), cols, 4.5, 1e-4)
+    block = np.column_stack([t, yaw, err])
+    for k in range(0, len(t), 1013):
+        s.add(block[k:k + 1013])
+    r = s.result()
+    tail = err[t >= 4.0]
+    assert r["heading_error_mean"] == pytest.approx(tail.mean(), rel=1e-12)
+    assert r["heading_error_max"] == pytest.approx(np.abs(tail).max(), rel=1e-12)
+    assert "mean_yaw_rate" not in r and "yaw_accelerating" not in r
+    assert analysis.describe(r)[0] == (f"heading mode: heading error over the last 0.5 s: mean "
+                                       f"{math.degrees(tail.mean()):+.2f} deg, largest "
+                                       f"{math.degrees(np.abs(tail).max()):.2f} deg")
+    # not in heading mode: the same columns give a rate and no heading error
+    s = analysis.Summary(_Mode(3), cols, 4.5, 1e-4)
+    s.add(block)
+    assert "heading_error_mean" not in s.result()

@@ -70,8 +70,13 @@ def stage(modules, fresh):
         'source_paths = ["src/wriggle"]\n'
         f"only_mutate = [{only}]\n"
         f"pytest_add_cli_args_test_selection = [{tests}]\n"
-        'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x"]\n'
-        f"do_not_mutate_patterns = {json.dumps(NOT_MUTATED)}\n")
+        # Dask's cluster does not survive mutmut's fork per mutant; the pool and serial paths are
+        # the same code (serial = pool = Dask is tested by the full suite)
+        'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x", "-k", "not dask"]\n'
+        f"do_not_mutate_patterns = {json.dumps(NOT_MUTATED)}\n"
+        # a mutant that makes the loop hang is a kill by timeout: 3x the tests' own time, not 15x
+        "timeout_multiplier = 3.0\n"
+        "timeout_constant = 5.0\n")
 
 
 def mutmut(*args, log=None):

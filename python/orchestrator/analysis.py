@@ -22,6 +22,10 @@ What is reported (SI units, angles in rad):
   roll = A1 sin(w t), pitch = A2 sin(w t + phase), omega_3 = 0 (``kinematic_yaw_rate``); and
   ``second_order_yaw_rate``, -(1/2) A1 A2 w sin(phase), its small-amplitude limit.
 - ``max_position_error``: the largest distance of the CM from where it started, whole run.
+- In heading mode (``controller.mode`` = 4) the yaw follows ``yaw_setpoint`` instead of
+  turning steadily, so no yaw rate is reported; ``heading_error_mean`` and
+  ``heading_error_max`` (rad) are the mean and the largest magnitude of the controller's
+  ``heading_error`` over the run's last 0.5 s.
 """
 from __future__ import annotations
 
@@ -30,7 +34,9 @@ import math
 import numpy as np
 
 SUMMARY_VARIABLES = ("rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_x",
-                     "rigid_body.pos_y", "rigid_body.pos_z")
+                     "rigid_body.pos_y", "rigid_body.pos_z", "controller.heading_error")
+HEADING_MODE = 4        # controller.mode: the heading loop sets the wriggle (wriggle_frequency, yaw_setpoint)
+HEADING_TAIL = 0.5      # s: the heading error is judged over the run's last this
 LINEARITY = 0.10        # relative change of the yaw rate across the window still called "linear"
 LINEARITY_FLOOR = 1e-3  # rad/s: below this, changes of the rate are noise
 
@@ -103,6 +109,9 @@ class Summary:
         self.H = {"roll": 0j, "pitch": 0j}
         self.nH = 0
         self.pos0, self.drift = None, 0.0
+        self.heading = _parameter(system, "controller.mode") == HEADING_MODE
+        self.tail = stop_time - HEADING_TAIL
+        self.he = [0, 0.0, 0.0]  # heading mode, over the tail: points, sum of the error, largest |error|
 
     def add(self, block):
         """Takes a block of rows (time, then the recorded columns) into the running sums."""
@@ -132,6 +141,10 @@ class Summary:
                     if f"rigid_body.{name}" in self.col:
                         self.H[name] += np.sum(block[kh, self.col[f"rigid_body.{name}"]] * e)
                 self.nH += int(kh.sum())
+        if self.heading and "controller.heading_error" in self.col:
+            e = block[t >= self.tail - self.tol, self.col["controller.heading_error"]]
+            if len(e):
+                self.he = [self.he[0] + len(e), self.he[1] + float(e.sum()), max(self.he[2], float(np.abs(e).max()))]
         pos = [self.col.get(f"rigid_body.pos_{a}") for a in "xyz"]
         if all(pos):
             P = block[:, pos]
@@ -150,6 +163,10 @@ class Summary:
             self.S = np.array([len(tau), tau.sum(), tau2.sum(), (tau2 * tau).sum(), (tau2 * tau2).sum(), y.sum(),
                                (tau * y).sum(), (tau2 * y).sum()])
         n, s1, s2, s3, s4, sy, s1y, s2y = self.S
+        if self.heading:  # the yaw follows the setpoint: a rate of turn would mean nothing
+            n = 0
+            if self.he[0]:
+                out.update(heading_error_mean=self.he[1] / self.he[0], heading_error_max=self.he[2])
         if n >= 3:
             A = np.array([[n, s1, s2], [s1, s2, s3], [s2, s3, s4]])
             b = np.array([sy, s1y, s2y])
@@ -201,6 +218,9 @@ def describe(summary, deg=180.0 / math.pi):
     elif s.get("yaw_accelerating"):
         lines.append(f"yaw is accelerating over t = {t0:g} .. {t1:g} s, no mean rate: from "
                      f"{s['yaw_rate_start'] * deg:+.1f} to {s['yaw_rate_end'] * deg:+.1f} deg/s (spinning up)")
+    if "heading_error_mean" in s:
+        lines.append(f"heading mode: heading error over the last {HEADING_TAIL:g} s: mean "
+                     f"{s['heading_error_mean'] * deg:+.2f} deg, largest {s['heading_error_max'] * deg:.2f} deg")
     if "roll_amplitude" in s:
         lines.append(f"roll / pitch amplitude at {s['wriggle_frequency']:g} Hz: {s['roll_amplitude'] * deg:.3f} / "
                      f"{s['pitch_amplitude'] * deg:.3f} deg, pitch leading roll by {s['phase'] * deg:+.1f} deg")
