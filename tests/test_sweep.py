@@ -51,6 +51,54 @@ def test_serial_pool_and_dask_give_the_same_numbers(small):
     assert serial[0]["mean_yaw_rate_deg_s"] != serial[1]["mean_yaw_rate_deg_s"]
 
 
+def test_a_sweep_row_is_the_runs_own_numbers():
+    """A row of a serial sweep against the same run made directly, its numbers converted here:
+    the summary in deg, deg/s and mm, the net turn from the wriggle's start, status ok and no
+    error; and a heading-mode point's heading error from the recorded heading_error."""
+    from wriggle.orchestrator import run
+
+    s = shipped("stroke-averaged")
+    # no disturbance: a steady turn (the seed is set, and has nothing to disturb)
+    sweep = sw.Sweep(ssp_bytes(s), grids=[("controller.wriggle_frequency", [7.0])], seeds=1, stop_time=3.0)
+    (row,) = sw.execute(sweep, engine="serial", progress=False)
+    s.set("controller.wriggle_frequency", 7.0)
+    s.set(sw.SEED_PARAMETER, 1)
+    r = run(s, stop_time=3.0, progress=False)
+    d = 180 / math.pi
+    assert row["status"] == "ok" and row["error"] == ""
+    sm = r.summary
+    expected = {"mean_yaw_rate_deg_s": sm["mean_yaw_rate"] * d, "roll_amplitude_deg": sm["roll_amplitude"] * d,
+                "pitch_amplitude_deg": sm["pitch_amplitude"] * d, "phase_deg": sm["phase"] * d,
+                "predicted_yaw_rate_deg_s": sm["predicted_yaw_rate"] * d,
+                "max_position_error_mm": sm["max_position_error"] * 1e3}
+    for k, v in expected.items():
+        assert row[k] == pytest.approx(v, rel=1e-12, abs=1e-12), k
+    assert math.isnan(row["yaw_rate_start_deg_s"]) and math.isnan(row["yaw_rate_end_deg_s"])  # a steady turn
+    start = s.value("controller.wriggle_start_time")
+    yaw = r["rigid_body.yaw"]
+    assert row["net_yaw_change_deg"] == pytest.approx((yaw[-1] - yaw[np.searchsorted(r.time, start)]) * d, rel=1e-9)
+    assert abs(row["net_yaw_change_deg"]) > 0.01  # it turned
+
+    h = shipped("heading")
+    hs = sw.Sweep(ssp_bytes(h), grids=[("controller.yaw_setpoint", [0.5])], stop_time=2.0, hold_after=0.5)
+    (hrow,) = sw.execute(hs, engine="serial", progress=False)
+    h.set("controller.yaw_setpoint", 0.5)
+    hr = run(h, stop_time=2.0, progress=False, output_interval=1e-3)
+    e = hr["controller.heading_error"][hr.time >= h.value("controller.wriggle_start_time") + 0.5 - 1e-12]
+    assert hrow["status"] == "ok"
+    assert hrow["max_heading_error_deg"] == pytest.approx(np.max(np.abs(e)) * d, rel=1e-9)
+    assert hrow["rms_heading_error_deg"] == pytest.approx(np.sqrt(np.mean(e * e)) * d, rel=1e-9)
+
+
+def test_serial_and_pool_give_the_same_rows(small):
+    serial = sw.execute(small, engine="serial", progress=False)
+    pool = sw.execute(small, engine="pool", workers=2, progress=False)
+    assert [r["status"] for r in serial] == ["ok"] * 8
+    for a, b in zip(serial, pool):
+        for k in sw.SUMMARY:
+            assert a[k] == b[k] or (math.isnan(a[k]) and math.isnan(b[k])), k
+
+
 def test_phase_sweep_follows_sin_delta():
     """Kinematics system, 1000 deg/s at 120 Hz (1.33 deg attitude amplitude), a grid of the
     phase alone, delta = 0..180 deg: the system derives the zero-mean initial state from the
