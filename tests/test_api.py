@@ -39,6 +39,7 @@ def test_step_until_in_pieces_is_one_run_bit_for_bit(whole_run, engine):
     assert np.ptp(ref["rigid_body.roll"][ref.time > 1.0]) > 1e-3
     assert np.ptp(ref["rigid_body.yaw"][ref.time > 1.0]) > 1e-5
     assert r.completed and r.steps == ref.steps == round(STOP / 1e-4)
+    assert r.rows == ref.rows == len(ref.time) == round(STOP / 1e-4) + 1
     np.testing.assert_array_equal(r.time, ref.time)
     np.testing.assert_array_equal(r.data, ref.data)
     assert r.summary == ref.summary
@@ -71,6 +72,45 @@ def test_set_between_steps_acts_as_a_signal_from_that_point(engine):
     np.testing.assert_array_equal(stepped.data, played.data)
     after = stepped.time > t_set + 0.2
     assert np.max(np.abs(stepped["rigid_body.yaw"][after] - unchanged["rigid_body.yaw"][after])) > 1e-3
+
+
+def test_both_engines_write_the_same_csv_and_stop_where_asked(tmp_path):
+    """The Python loop (the reference) and the compiled one: the same CSV byte for byte over
+    more rows than one block (2048), the same row count; a stop request ends either at the
+    point where it is seen, keeping the rows, and saying why and when."""
+    from wriggle.orchestrator.master import StopRequest
+
+    files = {}
+    for engine in ("kernel", "python"):
+        s = _flight()
+        s.stop_time = 0.3
+        r = run(s, csv=tmp_path / f"{engine}.csv", progress=False, engine=engine)
+        assert r.completed and r.rows == 3001 and r.steps == 3000
+        files[engine] = (tmp_path / f"{engine}.csv").read_bytes()
+    assert files["kernel"] == files["python"] and files["kernel"].count(b"\n") == 3002
+    for engine in ("kernel", "python"):
+        StopRequest.request("stopped by the test")
+        try:
+            r = run(_flight(), csv=tmp_path / f"stop_{engine}.csv", progress=False, engine=engine)
+        finally:
+            StopRequest.clear()
+        # the Python loop looks after recording each point, the compiled one after each block of
+        # 2048 points (before the next one is recorded)
+        t_stop, rows, steps = (0.0, 1, 0) if engine == "python" else (0.2048, 2048, 2048)
+        assert not r.completed and r.error == f"stopped by the test at t = {t_stop:g} s", (engine, r.error)
+        assert r.rows == rows and r.steps == steps and r.csv.name == f"stop_{engine}.partial.csv"
+        assert (tmp_path / f"stop_{engine}.partial.csv").read_text().count("\n") == rows + 1
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_result_midway_ends_at_the_current_point(engine):
+    m = Master(_flight(), stop_time=0.01, engine=engine)
+    try:
+        m.step_until(0.004)
+        r = m.result()
+    finally:
+        m.close()
+    assert r.completed and r.steps == 40 and r.rows == 41 and r.time[-1] == pytest.approx(0.004)
 
 
 def test_the_stepping_api_refuses_what_it_cannot_do():
@@ -141,10 +181,10 @@ def test_an_ambiguous_short_name_names_the_candidates():
 def _public_names():
     import wriggle.orchestrator as orch
     from wriggle.orchestrator import analysis, files, fmu, master, results, ssp, studies, sweep, system
-    from wriggle import cli, flight, heading, kinematic, signals, wingbeat, reproduce, calibrate
+    from wriggle import calibrate, cli, figures, flight, heading, kinematic, reproduce, signals, wingbeat
 
     modules = [wriggle, orch, analysis, files, fmu, master, results, ssp, studies, sweep, system, cli, flight,
-               heading, kinematic, signals, wingbeat, reproduce, calibrate]
+               heading, kinematic, signals, wingbeat, reproduce, calibrate, figures]
     for mod in modules:
         yield mod.__name__, mod
         for name, obj in vars(mod).items():

@@ -95,7 +95,9 @@ def test_failure_mid_run_keeps_the_rows_and_says_where(tmp_path, engine):
     out = tmp_path / "r.csv"
     r = run(s, stop_time=0.5, csv=out, progress=False, engine=engine)
     assert not r.completed
-    assert "failed at t = 0.200" in r.error and "outside its valid range" in r.error
+    # the component that refused is named first: the controller, handed an absurd body rate
+    assert r.error.startswith("controller failed at t = 0.200") and "omega_x" in r.error
+    assert "outside its valid range" in r.error
     assert r.csv == tmp_path / "r.partial.csv" and not out.exists()  # only a complete run writes r.csv
     lines = r.csv.read_text().splitlines()
     assert len(lines) == r.rows + 1 and 2000 <= r.rows < 2010

@@ -116,6 +116,7 @@ class _Session:
         self.nb, self.i_first = 0, master.i0      # rows buffered (python engine), the first's point
         self.kept, self.rows = [], 0
         self.completed, self.error = True, None
+        self.last = None                          # the final point, once recorded (not stepped)
         self.wall = _time.perf_counter()
         self.changes = [c for c in master.inputs if c >= master.i0]  # points where a signal changes
 
@@ -482,7 +483,8 @@ class Master:
             if s.bar:
                 s.bar.done()
             self._session, self._finished = None, True
-        return self._result(csv, s.rows, s.completed, s.error, s.wall, min(s.i, s.n), s.kept, s.keep, s.stats)
+        steps = s.last if s.last is not None else min(s.i, s.n)  # the point reached: steps from the origin
+        return self._result(csv, s.rows, s.completed, s.error, s.wall, steps, s.kept, s.keep, s.stats)
 
     def get(self, key):
         """The current value of ``<instance>.<variable>`` (Real, Integer or Boolean)."""
@@ -576,6 +578,7 @@ class Master:
                 if jacobi:
                     self._transfer()
                 if i == k:  # the final point: recorded, not stepped
+                    s.last = k
                     i += 1
                     break
                 if StopRequest.reason:
@@ -631,6 +634,8 @@ class Master:
                     break
                 if s.bar:
                     s.bar.update(i - self.i0, t0 + i * h)
+            if final and i == k + 1:  # the kernel recorded the final point and did not step past it
+                s.last = k
         except KeyboardInterrupt:
             self._fail(f"interrupted at t = {t0 + i * h:.6g} s")
         finally:
