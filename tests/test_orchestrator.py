@@ -163,6 +163,70 @@ def test_written_ssds_are_valid_ssp_and_read_back_whole(name, tmp_path):
     assert back.derived == s.derived and back.pinned == s.pinned
 
 
+HAND_SSD = """<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:osp="http://opensimulationplatform.com/SSP/OSPAnnotations" version="1.0" NAME_ATTR>
+  <ssd:System name="from-another-tool" DESCRIPTION_ATTR>
+    <ssd:Elements>
+      <ssd:Component name="body" source="SOURCE" type="application/x-fmu-sharedlibrary">
+        <ssd:ParameterBindings><ssd:ParameterBinding source="params/body.ssv"/></ssd:ParameterBindings>
+      </ssd:Component>
+    </ssd:Elements>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0.5" stopTime="0.9">
+    <ssd:Annotations><ssc:Annotation type="com.opensimulationplatform">
+      <osp:Algorithm><osp:FixedStepAlgorithm baseStepSize="0.0002"/></osp:Algorithm>
+    </ssc:Annotation></ssd:Annotations>
+  </ssd:DefaultExperiment>
+</ssd:SystemStructureDescription>
+"""
+HAND_SSV = """<?xml version="1.0" encoding="UTF-8"?>
+<ssv:ParameterSet xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="p">
+  <ssv:Parameters>
+    <ssv:Parameter name="m"><ssv:Real value="9e-05"/></ssv:Parameter>
+    <ssv:Parameter name="disturbance_seed"><ssv:Integer value="7"/></ssv:Parameter>
+  </ssv:Parameters>
+</ssv:ParameterSet>
+"""
+
+
+@pytest.mark.parametrize("source,named", [("resources/RigidBody.fmu", True), ("resources\\RigidBody.fmu", False)])
+def test_an_ssd_written_by_another_tool_reads_as_written(tmp_path, source, named):
+    """An SSD as another tool writes it, not by our writer: the name on the root or only on the
+    System, a Windows-style source path, a parameter file beside it, and a default experiment
+    that does not start at 0 with libcosim's step annotation. Every value arrives."""
+    import shutil
+
+    (tmp_path / "resources").mkdir()
+    shutil.copy(wriggle.fmu_path("RigidBody"), tmp_path / "resources" / "RigidBody.fmu")
+    (tmp_path / "params").mkdir()
+    (tmp_path / "params" / "body.ssv").write_text(HAND_SSV)
+    text = HAND_SSD.replace("SOURCE", source).replace("NAME_ATTR", 'name="hand"' if named else "")
+    text = text.replace("DESCRIPTION_ATTR", 'description="a body alone"' if named else "")
+    (tmp_path / "hand.ssd").write_text(text)
+    s = load(tmp_path / "hand.ssd")
+    assert s.name == ("hand" if named else "from-another-tool")
+    assert s.description == ("a body alone" if named else "")
+    assert (s.start_time, s.stop_time, s.step) == (0.5, 0.9, 2e-4)
+    assert list(s.components) == ["body"] and s.components["body"].fmu == tmp_path / "resources" / "RigidBody.fmu"
+    assert s.parameters["body"] == {"m": 9e-05, "disturbance_seed": 7}
+    assert type(s.parameters["body"]["disturbance_seed"]) is int
+    r = run(s, progress=False)  # its own experiment: 0.5 .. 0.9 s at 0.2 ms
+    assert r.time[0] == 0.5 and r.time[-1] == pytest.approx(0.9) and r.steps == 2000  # 0.4 s of 0.2 ms
+
+
+@pytest.mark.parametrize("bad", ["http://example.org/RigidBody.fmu", "file:///tmp/RigidBody.fmu", "",
+                                 "../RigidBody.fmu", "/abs/RigidBody.fmu"])
+def test_an_ssd_source_outside_its_folder_is_refused(tmp_path, bad):
+    text = HAND_SSD.replace("SOURCE", bad).replace("NAME_ATTR", "").replace("DESCRIPTION_ATTR", "")
+    text = text.replace('<ssd:ParameterBindings><ssd:ParameterBinding source="params/body.ssv"/></ssd:ParameterBindings>',
+                        "")
+    (tmp_path / "bad.ssd").write_text(text)
+    with pytest.raises(WriggleError, match="component body|lacks its name or source"):
+        load(tmp_path / "bad.ssd")
+
+
 def test_zip_members_escaping_the_folder_are_refused(tmp_path):
     bad = tmp_path / "evil.ssp"
     with zipfile.ZipFile(bad, "w") as z:
