@@ -103,6 +103,32 @@ def test_both_engines_write_the_same_csv_and_stop_where_asked(tmp_path):
 
 
 @pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_pieces_at_odd_points_keep_the_decimated_rows_without_a_summary(engine):
+    """Without a summary the compiled loop records only every output_interval; a piece that
+    ends off that grid makes the next call start off it, and the rows must still be the
+    grid-absolute ones of one run."""
+    kw = dict(output_interval=1e-3, engine=engine)
+    ref = Master(_flight(), stop_time=0.3, **kw)
+    try:
+        ref.start(summary=False)
+        whole = ref.step_until(0.3).result()
+    finally:
+        ref.close()
+    m = Master(_flight(), stop_time=0.3, **kw)
+    try:
+        m.start(summary=False)
+        for t in (0.0123, 0.0999, 0.2047, 0.3):
+            m.step_until(t)
+        r = m.result()
+    finally:
+        m.close()
+    assert r.rows == whole.rows == 301
+    np.testing.assert_array_equal(r.time, whole.time)
+    np.testing.assert_array_equal(r.data, whole.data)
+    np.testing.assert_allclose(r.time, np.arange(301) * 1e-3, atol=1e-12)
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
 def test_result_midway_ends_at_the_current_point(engine):
     m = Master(_flight(), stop_time=0.01, engine=engine)
     try:

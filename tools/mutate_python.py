@@ -133,8 +133,11 @@ def report(modules, seconds, path):
     rows, survivors, equivalent, stale = {}, [], [], []
     for name, status in sorted(res.items()):
         mod = module_of(name)
-        r = rows.setdefault(mod, {"mutants": 0, "killed": 0, "equivalent": 0, "survived": 0})
+        r = rows.setdefault(mod, {"mutants": 0, "killed": 0, "equivalent": 0, "survived": 0, "unchecked": 0})
         r["mutants"] += 1
+        if status in ("not checked", "skipped"):  # the run was stopped before it reached them
+            r["unchecked"] += 1
+            continue
         if status in ("killed", "timeout", "segfault"):
             r["killed"] += 1
             continue
@@ -147,10 +150,10 @@ def report(modules, seconds, path):
             stale.append(name)
         r["survived"] += 1
         survivors.append((name, status, diff))
-    total = {k: sum(r[k] for r in rows.values()) for k in ("mutants", "killed", "equivalent", "survived")}
+    total = {k: sum(r[k] for r in rows.values()) for k in ("mutants", "killed", "equivalent", "survived", "unchecked")}
 
-    def score(r):
-        n = r["mutants"] - r["equivalent"]
+    def score(r):  # over the mutants checked
+        n = r["mutants"] - r["unchecked"] - r["equivalent"]
         return 100.0 * r["killed"] / n if n else float("nan")
 
     lines = ["# Mutation testing of the orchestrator's Python (mutmut)", "",
@@ -161,12 +164,13 @@ def report(modules, seconds, path):
              "Equivalents are argued in `tools/equivalent_mutants.txt`. Not mutated: the wording of error "
              "messages (lines matching " + ", ".join(f"`{p}`" for p in NOT_MUTATED) + "); the tests check the names "
              "and values a message carries, which mutmut's string mutant keeps.", "",
-             "| module | mutants | killed | equivalent | survived | score |", "|---|---|---|---|---|---|"]
+             "| module | mutants | not yet checked | killed | equivalent | survived | score of the checked |",
+             "|---|---|---|---|---|---|---|"]
     for mod, r in sorted(rows.items()):
-        lines.append(f"| {mod} | {r['mutants']} | {r['killed']} | {r['equivalent']} | {r['survived']} | "
-                     f"{score(r):.1f} % |")
-    lines.append(f"| all | {total['mutants']} | {total['killed']} | {total['equivalent']} | {total['survived']} | "
-                 f"{score(total):.1f} % |")
+        lines.append(f"| {mod} | {r['mutants']} | {r['unchecked']} | {r['killed']} | {r['equivalent']} | "
+                     f"{r['survived']} | {score(r):.1f} % |")
+    lines.append(f"| all | {total['mutants']} | {total['unchecked']} | {total['killed']} | {total['equivalent']} | "
+                 f"{total['survived']} | {score(total):.1f} % |")
     if stale:
         lines += ["", f"Stale arguments (the code changed under them; re-examine): {', '.join(stale)}"]
     lines += ["", f"## Survivors ({len(survivors)})", ""]
@@ -211,13 +215,14 @@ def main(argv=None):
             print(f"mutmut failed (exit {p.returncode}); see {STAGE / 'mutmut.log'}", file=sys.stderr)
             return 2
     total, score, survivors = report(modules, time.perf_counter() - t0, args.out)
-    print(f"{total['mutants']} mutants: {total['killed']} killed, {total['equivalent']} equivalent, "
-          f"{total['survived']} survived: score {score:.1f} % -> {args.out}")
+    print(f"{total['mutants']} mutants ({total['unchecked']} not yet checked): {total['killed']} killed, "
+          f"{total['equivalent']} equivalent, {total['survived']} survived: score {score:.1f} % of the checked "
+          f"-> {args.out}")
     for name, status, diff in survivors[:20]:
         print(f"  {status}: {name}: {' / '.join(diff)}")
     if len(survivors) > 20:
         print(f"  ... and {len(survivors) - 20} more in {args.out}")
-    return 0 if score >= args.min_score else 1
+    return 0 if score >= args.min_score and not total["unchecked"] else 1
 
 
 if __name__ == "__main__":

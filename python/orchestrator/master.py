@@ -621,8 +621,8 @@ class Master:
                 if s.changes:
                     limit = min(limit, s.changes[0] - i)
                 i, nb, who, status, t_fail = self.schedule.run(t0, h, i, k if final else s.n, every, s.buf, limit)
-                if every > 1 and nb:  # the kernel's first row is the first grid-absolute multiple
-                    i_first = i_first + (-i_first) % every
+                # (every > 1 only without a summary: _flush then writes every row the kernel
+                # recorded, each on the grid-absolute multiples, and needs no i_first)
                 s.rows += self._flush(s.buf, nb, i_first, s.writer, s.stats, s.kept, s.keep)
                 if who >= 0:
                     inst = insts[who]
