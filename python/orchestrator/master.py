@@ -127,7 +127,6 @@ def execution_order(system):
     names = list(system.components)
     feeds = {}  # dst -> set of src whose outputs reach dst's outputs within the step
     for k in system.connections:
-        dst = system.components[k.dst]
         # dst's input is current at t only if its source's output is: when that output depends
         # directly on the source's inputs, the source's inputs must be set first
         if output_depends_on_inputs(system.components[k.src], k.src_var):
