@@ -130,6 +130,12 @@ def module_of(name):
 def report(modules, seconds, path):
     res = outcomes(modules)
     eq = read_equivalents()
+    from concurrent.futures import ThreadPoolExecutor
+
+    open_names = [n for n, st in res.items() if st not in ("killed", "timeout", "segfault", "not checked", "skipped")
+                  and st != "no tests"]
+    with ThreadPoolExecutor(4) as pool:  # mutmut show is a process each
+        diffs = dict(zip(open_names, pool.map(change, open_names)))
     rows, survivors, equivalent, stale = {}, [], [], []
     for name, status in sorted(res.items()):
         mod = module_of(name)
@@ -141,7 +147,7 @@ def report(modules, seconds, path):
         if status in ("killed", "timeout", "segfault"):
             r["killed"] += 1
             continue
-        diff = change(name)
+        diff = diffs.get(name, [])  # a mutant no test reaches: its function is listed, not its diff
         if name in eq:
             if eq[name][0] == diff:
                 r["equivalent"] += 1
@@ -173,8 +179,13 @@ def report(modules, seconds, path):
                  f"{total['survived']} | {score(total):.1f} % |")
     if stale:
         lines += ["", f"Stale arguments (the code changed under them; re-examine): {', '.join(stale)}"]
-    lines += ["", f"## Survivors ({len(survivors)})", ""]
-    for name, status, diff in survivors:
+    untested = sorted({n.rsplit("__mutmut_", 1)[0] for n, st, _ in survivors if st == "no tests"})
+    lines += ["", f"## Functions no selected test reaches ({len(untested)}; their "
+              f"{sum(st == 'no tests' for _, st, _ in survivors)} mutants count as survivors)", ""]
+    lines += [f"- `{n}`" for n in untested]
+    reached = [x for x in survivors if x[1] != "no tests"]
+    lines += ["", f"## Survivors ({len(reached)})", ""]
+    for name, status, diff in reached:
         lines.append(f"- `{name}` ({status}): " + " / ".join(f"`{d}`" for d in diff))
     lines += ["", f"## Equivalent ({len(equivalent)})", ""]
     for name, diff, why in equivalent:
