@@ -22,6 +22,7 @@ import shutil
 import stat
 import tempfile
 import zipfile
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
@@ -214,23 +215,34 @@ def replaced_note(clear=True):
     return f"note: replaced {len(files)} earlier files in {', '.join(folders)}"
 
 
+@contextmanager
+def written_beside(path):
+    """For a writer that takes a file name (matplotlib, Pillow, ffmpeg): yields a file of this
+    process's own beside ``path``; when the block ends without an error it replaces ``path``
+    (noting a replaced file), and the temporary file never outlives the block."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    try:
+        yield tmp
+        note_replacing(path)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
 def save_figure(fig, path, dpi=110):
     """Saves a matplotlib figure atomically (beside it, then renamed), noting a replaced file,
     and closes it. The format follows the suffix (.png, .pdf, .svg)."""
     import matplotlib.pyplot as plt
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
     try:
-        fig.savefig(tmp, dpi=dpi)
-        note_replacing(path)
-        os.replace(tmp, path)
+        with written_beside(path) as tmp:
+            fig.savefig(tmp, dpi=dpi)
     finally:
         plt.close(fig)
-        if tmp.exists():
-            tmp.unlink()
-    return path
+    return Path(path)
 
 
 def write_text(path, text):

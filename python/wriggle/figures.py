@@ -304,24 +304,17 @@ def animate(result, path, title="", fps=10, duration=8.0, dpi=64):
         label.set_text(f"t = {t[k]:.3f} s   yaw {yaw[k]:+.1f} deg")
         return [body_line, nose, shadow, label, *fans, *cursors]
 
-    import os
+    from .orchestrator.files import written_beside
 
-    from .orchestrator.files import note_replacing
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{suffix}")
     try:
-        if suffix == ".gif":
-            _write_gif(fig, draw, len(rows), fps, tmp)
-        else:
-            animation.FuncAnimation(fig, draw, frames=len(rows), blit=False).save(
-                tmp, writer=animation.FFMpegWriter(fps=fps), dpi=dpi)
-        note_replacing(path)
-        os.replace(tmp, path)
+        with written_beside(path) as tmp:
+            if suffix == ".gif":
+                _write_gif(fig, draw, len(rows), fps, tmp)
+            else:
+                animation.FuncAnimation(fig, draw, frames=len(rows), blit=False).save(
+                    tmp, writer=animation.FFMpegWriter(fps=fps), dpi=dpi)
     finally:
         plt.close(fig)
-        if tmp.exists():
-            tmp.unlink()
     return path
 
 
