@@ -34,7 +34,7 @@ import math
 import numpy as np
 
 SUMMARY_VARIABLES = ("rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_x",
-                     "rigid_body.pos_y", "rigid_body.pos_z", "controller.heading_error")
+                     "rigid_body.pos_y", "rigid_body.pos_z")
 HEADING_MODE = 4        # controller.mode: the heading loop sets the wriggle (wriggle_frequency, yaw_setpoint)
 HEADING_TAIL = 0.5      # s: the heading error is judged over the run's last this
 LINEARITY = 0.10        # relative change of the yaw rate across the window still called "linear"
@@ -66,6 +66,17 @@ def _parameter(system, key, default=None):
     if inst not in system.components or var not in system.components[inst].variables:
         return default
     return float(system.value(key))
+
+
+def summary_variables(system):
+    """The columns the summary reads from this system, among those it has: the body's attitude
+    and position, and in heading mode the controller's heading error (recorded every step, so
+    only where it is used)."""
+    keys = list(SUMMARY_VARIABLES)
+    if _parameter(system, "controller.mode") == HEADING_MODE:
+        keys.append("controller.heading_error")
+    return [k for k in keys if k.partition(".")[0] in system.components
+            and k.partition(".")[2] in system.components[k.partition(".")[0]].variables]
 
 
 def wriggle_window(system, stop_time):

@@ -225,11 +225,9 @@ class Master:
         self.variables = self._resolve_variables(variables)
         # recorded at every communication point: the requested variables, then what the
         # summary needs; rows reach the CSV every record_every points, the summary every point
-        from .analysis import SUMMARY_VARIABLES
+        from .analysis import summary_variables
 
-        self.columns = self.variables + [v for v in SUMMARY_VARIABLES if v not in self.variables
-                                         and v.partition(".")[0] in system.components
-                                         and v.partition(".")[2] in system.components[v.partition(".")[0]].variables]
+        self.columns = self.variables + [v for v in summary_variables(system) if v not in self.variables]
         self.inputs = self._resolve_inputs(inputs or {})
         self.instances = {}
         self._tmp = None

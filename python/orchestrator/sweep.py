@@ -120,6 +120,7 @@ def run_point(data, params, fixed, stop_time, step, hold_after=HOLD_AFTER):
     """One co-simulation; a summary row. Never raises: a failure is a row with its error; a run
     stopped by a signal is a row of status "interrupted", which a sweep does not record. The
     system is extracted into a temporary folder of this run's own, removed when it ends."""
+    from .analysis import summary_variables
     from .master import StopRequest, run
     from .ssp import load
 
@@ -132,12 +133,8 @@ def run_point(data, params, fixed, stop_time, step, hold_after=HOLD_AFTER):
             system = load(folder / "system.ssp", workdir=folder / "x")
             for key, value in {**fixed, **params}.items():
                 system.set(key, value)
-            variables = [v for v in ("rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_x",
-                                     "rigid_body.pos_y", "rigid_body.pos_z") if v.partition(".")[0] in system.components]
-            heading = "controller" in system.components and "heading_error" in system.components["controller"].variables \
-                and int(system.value("controller.mode")) == 4
-            if heading:
-                variables.append("controller.heading_error")
+            variables = summary_variables(system)  # the body's attitude and position, the heading error
+            heading = "controller.heading_error" in variables
             r = run(system, stop_time=stop_time, step=step, variables=variables, output_interval=1e-3,
                     keep="rigid_body.yaw" in variables, progress=False)
             start = float(system.value("controller.wriggle_start_time")) if "controller" in system.components else 0.0
