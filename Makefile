@@ -8,7 +8,7 @@ BIN    := $(VENV)/bin
 OUT    ?= results
 
 # Build requirements go into the venv once, so re-installs build incrementally in build/.
-BUILD_REQS := scikit-build-core pybind11 cmeel-eigen fmpy cmake ninja
+BUILD_REQS := scikit-build-core pybind11 cmeel-eigen fmpy cmake ninja ziglang
 SOURCES := $(shell find fmus python cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
 
 .PHONY: demo test sanitize install clean mutate mutate-python

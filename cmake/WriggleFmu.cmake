@@ -4,12 +4,38 @@
 #
 # From one model class and its variable table, builds:
 #   <NAME>_model     static library of the physics (also linked into the Python module)
-#   <NAME>           binaries/linux64/<NAME>.so with the fmi2* entry points (fmus/common)
+#   sources/         the FMU's sources, flat (cmake/stage_sources.py): the model, the glue of
+#                    fmus/common, the FMI headers, Eigen; every shipped binary is built from it
+#   binaries/        with the Zig toolchain of PyPI's ziglang (WRIGGLE_ZIG): linux64/<NAME>.so
+#                    for glibc 2.17 and later, no libstdc++ needed (libc++ linked in), and
+#                    win64/<NAME>.dll; without Zig, linux64 only, by this compiler (not portable)
 #   <NAME>_describe  tool that writes modelDescription.xml and documentation/ from the table
 #   <NAME>.fmu       the zipped FMU in ${CMAKE_BINARY_DIR}/fmus, installed to wriggle/fmus
 set(WRIGGLE_COMMON_DIR ${CMAKE_CURRENT_LIST_DIR}/../fmus/common)
 get_filename_component(WRIGGLE_COMMON_DIR ${WRIGGLE_COMMON_DIR} ABSOLUTE)
 set(WRIGGLE_FMI2_EXPORTS ${CMAKE_CURRENT_LIST_DIR}/fmi2_exports.map)
+set(WRIGGLE_STAGE_SOURCES ${CMAKE_CURRENT_LIST_DIR}/stage_sources.py)
+
+# The Zig toolchain (PyPI's ziglang, a build requirement) cross-compiles the shipped binaries:
+# glibc 2.17 is the manylinux2014 baseline; baseline x86_64 (SSE2) like the host build, no FMA
+# contraction, so every binary steps bit for bit like the Python module (tests/test_portable.py).
+option(WRIGGLE_ZIG "build the FMUs' binaries with the Zig toolchain (portable linux64 and win64)" ON)
+set(WRIGGLE_ZIG_FLAGS -std=c++17 -O3 -DNDEBUG -g0 -s -mcpu=baseline -ffp-contract=off
+    -fvisibility=hidden -fvisibility-inlines-hidden)
+if(WRIGGLE_ZIG AND NOT WRIGGLE_HARNESSES)
+  execute_process(COMMAND ${WRIGGLE_PYTHON} -m ziglang version
+                  OUTPUT_VARIABLE WRIGGLE_ZIG_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
+                  RESULT_VARIABLE _zig_rc ERROR_QUIET)
+  if(NOT _zig_rc EQUAL 0)
+    message(WARNING "ziglang not found in ${WRIGGLE_PYTHON} (pip install ziglang): the FMUs get "
+                    "linux64 binaries of this compiler only, which need this machine's glibc")
+    set(WRIGGLE_ZIG OFF)
+  else()
+    message(STATUS "FMU binaries: Zig ${WRIGGLE_ZIG_VERSION} (linux64 for glibc 2.17, win64)")
+  endif()
+else()
+  set(WRIGGLE_ZIG OFF)
+endif()
 
 function(wriggle_add_fmu)
   cmake_parse_arguments(FMU "" "NAME;CLASS;HEADER;README" "SOURCES;INCLUDES;DOCS" ${ARGN})
@@ -28,15 +54,67 @@ function(wriggle_add_fmu)
   set_property(GLOBAL APPEND PROPERTY WRIGGLE_MODEL_LIBS ${FMU_NAME}_model)
 
   configure_file(${WRIGGLE_COMMON_DIR}/fmi2_entry.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_fmi2.cpp @ONLY)
-  add_library(${FMU_NAME} SHARED ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_fmi2.cpp)
-  target_include_directories(${FMU_NAME} PRIVATE ${WRIGGLE_FMI2_HEADERS})
-  target_link_libraries(${FMU_NAME} PRIVATE ${FMU_NAME}_model)
-  # Self-contained binary: no unresolved symbols, the C++ runtime linked in, and calls
-  # inside the library bound to the library's own definitions.
-  target_link_options(${FMU_NAME} PRIVATE -Wl,--no-undefined -Wl,-Bsymbolic -static-libstdc++ -static-libgcc
-                      -Wl,--version-script=${WRIGGLE_FMI2_EXPORTS})
-  set_property(TARGET ${FMU_NAME} APPEND PROPERTY LINK_DEPENDS ${WRIGGLE_FMI2_EXPORTS})
-  set_target_properties(${FMU_NAME} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${stage}/binaries/linux64)
+
+  # sources/: the sources and what they include, flat
+  set(src_abs)
+  set(src_names)
+  foreach(src ${FMU_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_fmi2.cpp)
+    get_filename_component(abs ${src} ABSOLUTE)
+    get_filename_component(name ${src} NAME)
+    list(APPEND src_abs ${abs})
+    list(APPEND src_names ${name})
+  endforeach()
+  set(include_args -I ${CMAKE_CURRENT_SOURCE_DIR} -I ${WRIGGLE_COMMON_DIR})
+  set(header_globs ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp ${WRIGGLE_COMMON_DIR}/*.hpp)
+  foreach(inc ${FMU_INCLUDES})
+    list(APPEND include_args -I ${inc})
+    list(APPEND header_globs ${inc}/*.hpp)
+  endforeach()
+  file(GLOB headers CONFIGURE_DEPENDS ${header_globs})
+  add_custom_command(
+    OUTPUT ${stage}/sources/README.md
+    COMMAND ${WRIGGLE_PYTHON} ${WRIGGLE_STAGE_SOURCES} --out ${stage}/sources --name ${FMU_NAME}
+            --compiler ${CMAKE_CXX_COMPILER} --eigen ${EIGEN3_INCLUDE_DIR} --fmi ${WRIGGLE_FMI2_HEADERS}
+            ${include_args} ${src_abs}
+    DEPENDS ${src_abs} ${headers} ${WRIGGLE_STAGE_SOURCES}
+    COMMENT "Staging ${FMU_NAME}'s sources")
+  set(staged)
+  foreach(name ${src_names})
+    list(APPEND staged ${stage}/sources/${name})
+  endforeach()
+
+  set(binaries binaries/linux64/${FMU_NAME}.so)
+  if(WRIGGLE_ZIG)
+    add_custom_command(
+      OUTPUT ${stage}/binaries/linux64/${FMU_NAME}.so
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${stage}/binaries/linux64
+      COMMAND ${WRIGGLE_PYTHON} -m ziglang c++ -target x86_64-linux-gnu.2.17 ${WRIGGLE_ZIG_FLAGS} -fPIC -shared
+              -Wl,--no-undefined -Wl,-Bsymbolic -Wl,--version-script=${WRIGGLE_FMI2_EXPORTS}
+              -I ${stage}/sources ${staged} -o ${stage}/binaries/linux64/${FMU_NAME}.so
+      DEPENDS ${stage}/sources/README.md ${WRIGGLE_FMI2_EXPORTS}
+      COMMENT "Compiling ${FMU_NAME} for linux64 (glibc 2.17) with Zig")
+    add_custom_command(
+      OUTPUT ${stage}/binaries/win64/${FMU_NAME}.dll
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${stage}/binaries/win64
+      COMMAND ${WRIGGLE_PYTHON} -m ziglang c++ -target x86_64-windows-gnu ${WRIGGLE_ZIG_FLAGS} -shared
+              -I ${stage}/sources ${staged} -o ${stage}/binaries/win64/${FMU_NAME}.dll
+      COMMAND ${CMAKE_COMMAND} -E rm -f ${stage}/binaries/win64/${FMU_NAME}.lib ${stage}/binaries/win64/${FMU_NAME}.pdb
+      DEPENDS ${stage}/sources/README.md
+      COMMENT "Compiling ${FMU_NAME} for win64 with Zig")
+    list(APPEND binaries binaries/win64/${FMU_NAME}.dll)
+    set(binary_depends ${stage}/binaries/linux64/${FMU_NAME}.so ${stage}/binaries/win64/${FMU_NAME}.dll)
+  else()  # this compiler's, for this machine
+    add_library(${FMU_NAME} SHARED ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_fmi2.cpp)
+    target_include_directories(${FMU_NAME} PRIVATE ${WRIGGLE_FMI2_HEADERS})
+    target_link_libraries(${FMU_NAME} PRIVATE ${FMU_NAME}_model)
+    # Self-contained binary: no unresolved symbols, the C++ runtime linked in, and calls
+    # inside the library bound to the library's own definitions.
+    target_link_options(${FMU_NAME} PRIVATE -Wl,--no-undefined -Wl,-Bsymbolic -static-libstdc++ -static-libgcc
+                        -Wl,--version-script=${WRIGGLE_FMI2_EXPORTS})
+    set_property(TARGET ${FMU_NAME} APPEND PROPERTY LINK_DEPENDS ${WRIGGLE_FMI2_EXPORTS})
+    set_target_properties(${FMU_NAME} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${stage}/binaries/linux64)
+    set(binary_depends ${FMU_NAME})
+  endif()
 
   configure_file(${WRIGGLE_COMMON_DIR}/describe_main.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_describe.cpp @ONLY)
   add_executable(${FMU_NAME}_describe ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_describe.cpp)
@@ -58,7 +136,7 @@ function(wriggle_add_fmu)
   add_custom_command(
     OUTPUT ${stage}/modelDescription.xml ${stage}/documentation/index.html ${stage}/documentation/README.md
            ${doc_outputs}
-    COMMAND ${FMU_NAME}_describe ${stage} ${readme}
+    COMMAND ${FMU_NAME}_describe ${stage} ${readme} ${src_names}
     ${doc_copies}
     DEPENDS ${FMU_NAME}_describe ${readme} ${doc_depends}
     COMMENT "Describing ${FMU_NAME} from its variable table")
@@ -67,10 +145,10 @@ function(wriggle_add_fmu)
     COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/fmus
     COMMAND ${CMAKE_COMMAND} -E rm -f ${archive}
     COMMAND ${CMAKE_COMMAND} -E tar cf ${archive} --format=zip
-            modelDescription.xml binaries/linux64/${FMU_NAME}.so documentation/index.html documentation/README.md
-            ${doc_members}
+            modelDescription.xml ${binaries} documentation/index.html documentation/README.md
+            ${doc_members} sources
     WORKING_DIRECTORY ${stage}
-    DEPENDS ${FMU_NAME} ${stage}/modelDescription.xml ${stage}/documentation/index.html
+    DEPENDS ${binary_depends} ${stage}/sources/README.md ${stage}/modelDescription.xml ${stage}/documentation/index.html
             ${stage}/documentation/README.md ${doc_outputs}
     COMMENT "Packing ${FMU_NAME}.fmu")
   add_custom_target(${FMU_NAME}_fmu ALL DEPENDS ${archive})

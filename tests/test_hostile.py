@@ -139,7 +139,7 @@ def test_extraction_is_bounded_in_size_and_members(tmp_path, flight_ssp, monkeyp
             block = bytes(1 << 20)
             for _ in range(300):
                 f.write(block)
-    assert bomb.stat().st_size < 3_000_000
+    assert bomb.stat().st_size < flight_ssp.stat().st_size + 1_000_000  # the 300 MB deflate to 0.3 MB
     tmp = tmp_path / "tmp"
     tmp.mkdir()
     env = {"TMPDIR": str(tmp)}

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "runner.hpp"
 
@@ -60,8 +61,20 @@ inline const std::map<std::string, BaseUnit>& known_units() {
   return units;
 }
 
+// DefaultExperiment tolerance: what an importer passes to fmi2SetupExperiment by default. The
+// models step with fixed internal steps (fmus/common/runner.hpp), so it changes nothing in
+// them; it is stated because importers and the FMU Compliance Checker expect one.
+constexpr double kDefaultTolerance = 1e-6;
+
+// What the model description says beyond the model class: the files of sources/ (an importer
+// compiles them where no binary fits) and when it was generated (ISO 8601, UTC).
+struct DescribeOptions {
+  std::vector<std::string> source_files;
+  std::string generated;
+};
+
 template <class M>
-void write_model_description(std::ostream& os) {
+void write_model_description(std::ostream& os, const DescribeOptions& opt = {}) {
   const auto& table = M::variables();
   const ModelInfo& info = M::info;
 
@@ -83,14 +96,22 @@ void write_model_description(std::ostream& os) {
   os << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
      << "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"" << info.identifier << "\" guid=\""
      << model_guid<M>() << "\"\n  description=\"" << xml_escape(info.description) << "\"\n"
-     << "  version=\"" << info.version << "\" generationTool=\"wriggle fmus/common\""
-     << " variableNamingConvention=\"flat\">\n"
+     << "  version=\"" << info.version << "\" generationTool=\"wriggle fmus/common\"";
+  if (!opt.generated.empty()) os << " generationDateAndTime=\"" << xml_escape(opt.generated) << "\"";
+  os << " variableNamingConvention=\"flat\">\n"
      << "  <CoSimulation modelIdentifier=\"" << info.identifier << "\""
      << " needsExecutionTool=\"false\" canHandleVariableCommunicationStepSize=\"true\""
      << " canInterpolateInputs=\"false\" maxOutputDerivativeOrder=\"0\" canRunAsynchronuously=\"false\""
      << " canBeInstantiatedOnlyOncePerProcess=\"false\" canNotUseMemoryManagementFunctions=\"true\""
      << " canGetAndSetFMUstate=\"true\" canSerializeFMUstate=\"true\""
-     << " providesDirectionalDerivative=\"false\"/>\n";
+     << " providesDirectionalDerivative=\"false\"";
+  if (opt.source_files.empty()) {
+    os << "/>\n";
+  } else {
+    os << ">\n    <SourceFiles>\n";
+    for (const auto& f : opt.source_files) os << "      <File name=\"" << xml_escape(f) << "\"/>\n";
+    os << "    </SourceFiles>\n  </CoSimulation>\n";
+  }
 
   if (!units.empty()) {
     os << "  <UnitDefinitions>\n";
@@ -125,7 +146,8 @@ void write_model_description(std::ostream& os) {
      << "    <Category name=\"logCalls\" description=\"every FMI function call\"/>\n"
      << "  </LogCategories>\n"
      << "  <DefaultExperiment startTime=\"0\" stopTime=\"" << exact_number(info.default_stop_time)
-     << "\" stepSize=\"" << exact_number(info.default_step) << "\"/>\n";
+     << "\" tolerance=\"" << exact_number(kDefaultTolerance) << "\" stepSize=\""
+     << exact_number(info.default_step) << "\"/>\n";
   // The named values of the Integer "choice" variables (the portable form of an enumeration:
   // libcosim does not read Enumeration variables), machine-readable for importers that want
   // the names: wriggle's --set controller.mode=torque reads them here.

@@ -64,10 +64,16 @@ def _human(n):
 
 # ---------------------------------------------------------------- extraction
 
-def extract(zip_path, dest, what=None):
+# What running an FMU does not need: its sources (to build it elsewhere) and its documentation.
+# Left in the archive: extracting the sources (Eigen's headers among them) took 0.1 s per FMU.
+NOT_FOR_RUNNING = ("sources/", "documentation/")
+
+
+def extract(zip_path, dest, what=None, skip=()):
     """Extracts ``zip_path`` into ``dest`` (created), bounded by LIMITS; raises FileLimitError
     naming the file and the limit (and removes what it had written) when one is exceeded.
-    ``what`` names the archive in messages (default: its path)."""
+    ``what`` names the archive in messages (default: its path). Members under a folder of
+    ``skip`` (e.g. NOT_FOR_RUNNING) are not extracted, but are checked and counted all the same."""
     what = what or str(zip_path)
     dest = Path(dest)
     root = dest.resolve()
@@ -99,6 +105,8 @@ def extract(zip_path, dest, what=None):
         dest.mkdir(parents=True, exist_ok=True)
         try:
             for m, target in targets:
+                if skip and m.filename.replace("\\", "/").startswith(tuple(skip)):
+                    continue
                 if m.is_dir():
                     target.mkdir(parents=True, exist_ok=True)
                     continue

@@ -21,7 +21,7 @@ from fmpy.fmi2 import (
 )
 from fmpy import calloc, free
 
-from .files import extract, temporary_folder
+from .files import NOT_FOR_RUNNING, extract, temporary_folder
 
 _STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
 
@@ -90,7 +90,8 @@ class Fmu:
         self._log_limit = log_limit
         self._echo = echo_log
         self._owned_dir = temporary_folder("wriggle-fmu-") if unzipdir is None else None
-        self._dir = str(extract(self.path, self._owned_dir.path)) if unzipdir is None else str(unzipdir)
+        self._dir = (str(extract(self.path, self._owned_dir.path, skip=NOT_FOR_RUNNING)) if unzipdir is None
+                     else str(unzipdir))
         self._callbacks, self._log_key = make_callbacks(self._on_log)
         self.slave = FMU2Slave(
             guid=self.md.guid,

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .files import extract, temporary_folder
+from .files import NOT_FOR_RUNNING, extract, temporary_folder
 from .fmu import Fmu
 
 from .results import CsvWriter, Progress, RunResult
@@ -297,7 +297,7 @@ class Master:
                 key = str(comp.fmu.resolve())
                 if key not in unzipped:
                     unzipped[key] = str(extract(key, self._tmp.path / f"{len(unzipped)}_{comp.fmu.stem}",
-                                                what=f"{name} ({comp.fmu})"))
+                                                what=f"{name} ({comp.fmu})", skip=NOT_FOR_RUNNING))
                 inst = _Instance(comp, unzipped[key], self.start_time)
                 self.instances[name] = inst
                 inst.set_start_values(self.system.parameters.get(name, {}))
