@@ -236,3 +236,45 @@ def test_no_public_name_shadows_a_builtin():
     clashes = [name for name, _ in _public_names() if name.rsplit(".", 1)[-1] in vars(builtins)
                and name.count(".") <= 2 and not name.startswith("wriggle.cli.main")]
     assert not clashes, clashes
+
+
+def test_a_saved_state_continues_in_a_new_master_bit_for_bit_in_process():
+    """save_state() midway, restore_state() into a new Master that starts there: the
+    uninterrupted run's rows bit for bit (in this process; test_reliability does it across
+    processes). Without the restore the rows differ, and a state lacking a component is
+    refused naming it."""
+    import numpy as np
+
+    from wriggle.orchestrator import Master, WriggleError, shipped
+
+    s = shipped("flight")
+    s.set("controller.wriggle_start_time", 0.02)
+    full = Master(s, stop_time=0.08)
+    full.initialize()
+    ref = full.run(progress=False, summary=False)
+    full.close()
+    first = Master(s, stop_time=0.05)
+    first.initialize()
+    first.run(progress=False, summary=False)
+    blobs = first.save_state()
+    first.close()
+    assert set(blobs) == set(s.components) and all(isinstance(b, bytes) and len(b) > 100 for b in blobs.values())
+    k = 500  # 0.05 s of 0.1 ms steps
+    for engine in ("kernel", "python"):
+        m = Master(s, start_time=0.05, stop_time=0.08, engine=engine)
+        m.initialize()
+        m.restore_state(blobs)
+        r = m.run(progress=False, summary=False)
+        m.close()
+        np.testing.assert_array_equal(r.time, ref.time[k:])
+        assert np.array_equal(r.data, ref.data[k:]), engine
+    fresh = Master(s, start_time=0.05, stop_time=0.08)
+    fresh.initialize()
+    r = fresh.run(progress=False, summary=False)
+    fresh.close()
+    assert not np.array_equal(r.data, ref.data[k:])  # the state is what made them equal
+    m = Master(s, start_time=0.05, stop_time=0.08)
+    m.initialize()
+    with pytest.raises(WriggleError, match="lacks the component.*wing_aero"):
+        m.restore_state({n: b for n, b in blobs.items() if n != "wing_aero"})
+    m.close()

@@ -171,3 +171,145 @@ def test_frequency_study_recommends_a_setting_within_the_tolerance(tmp_path):
     # the paper's trade-off: the lowest frequency swings the body most
     assert res["position_errors_mm"][0] == max(res["position_errors_mm"])
     assert (tmp_path / "frequency.csv").is_file() and (tmp_path / "frequency.png").is_file()
+
+
+# ---------------------------------------------------------------- in-process: the paths pool workers take
+# (mutation testing runs mutants in this process; a pool worker or a CLI subprocess runs the
+# unmutated package, so each path a worker takes is also checked here, in process)
+
+@pytest.fixture
+def tiny():
+    s = shipped("kinematics")
+    s.set("controller.wriggle_start_time", 0.02)
+    return sw.Sweep(ssp_bytes(s), grids=[("controller.wriggle_phase", [0.0, 1.0, 2.0])], stop_time=0.06)
+
+
+def test_a_failing_point_is_a_failed_row_in_process():
+    """run_point itself (what each worker runs): a run that fails mid-run and a point that
+    cannot even be set are rows of status 'failed' with the error's first line and NaN numbers."""
+    s = shipped("kinematics")
+    s.set("controller.wriggle_start_time", 0.05)
+    data = ssp_bytes(s)
+    mid = sw.run_point(data, {"rigid_body.J1": 1e-15}, {}, 0.1, None)
+    assert mid["status"] == "failed" and "failed at t = 0.05" in mid["error"], mid["error"]
+    assert all(math.isnan(mid[k]) for k in sw.SUMMARY)
+    bad = sw.run_point(data, {"rigid_body.no_such": 1.0}, {}, 0.1, None)
+    assert bad["status"] == "failed" and bad["error"].startswith("WriggleError: ") and "no_such" in bad["error"]
+    assert "\n" not in bad["error"] and all(math.isnan(bad[k]) for k in sw.SUMMARY)
+    ok = sw.run_point(data, {"rigid_body.J1": 1.42e-9}, {}, 0.1, None)
+    assert ok["status"] == "ok" and ok["error"] == "" and set(sw.SUMMARY) <= set(ok)
+    assert math.isfinite(ok["roll_amplitude_deg"]) and ok["roll_amplitude_deg"] > 0
+    assert ok["net_yaw_change_deg"] != 0.0
+
+
+def test_a_stop_request_makes_interrupted_rows_and_stops_a_serial_sweep(tiny):
+    from wriggle.orchestrator.master import StopRequest
+
+    StopRequest.request("interrupted by SIGTERM")
+    try:
+        row = sw.run_point(tiny.system_bytes, tiny.points()[0], {}, 0.06, None)
+        assert row["status"] == "interrupted" and row["error"] == ""
+        assert all(math.isnan(row[k]) for k in sw.SUMMARY)
+        with pytest.raises(sw.Interrupted) as exc:
+            sw.execute(tiny, engine="serial", progress=False)
+        assert (exc.value.reason, exc.value.finished, exc.value.total) == ("interrupted by SIGTERM", 0, 3)
+    finally:
+        StopRequest.clear()
+
+
+def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_path, monkeypatch):
+    """Interrupted after its first run, a sweep leaves that row in the partial file; resumed, it
+    runs only the other points and writes the CSV a sweep run in one go writes, byte for byte."""
+    from wriggle.orchestrator.master import StopRequest
+
+    keys = ["controller.wriggle_phase"]
+    whole = tmp_path / "whole.csv"
+    rows = sw.run_to_csv(tiny, whole, keys, engine="serial", progress=False)
+    assert [r["status"] for r in rows] == ["ok"] * 3
+    text = whole.read_text().splitlines()
+    assert text[0].split(",") == sw.columns_of(keys) == ["run", *keys, *sw.SUMMARY, "status", "error"]
+    assert [line.split(",")[:2] for line in text[1:]] == [["0", "0.0"], ["1", "1.0"], ["2", "2.0"]]
+    assert all(line.endswith(",ok,") for line in text[1:])
+    back = sw._parse_row(dict(zip(sw.columns_of(keys), text[2].split(","))), keys)
+    assert math.isfinite(rows[1]["roll_amplitude_deg"]) and rows[1]["roll_amplitude_deg"] > 0
+    assert back["roll_amplitude_deg"] == rows[1]["roll_amplitude_deg"] and back["status"] == "ok"  # repr: exact
+
+    real, calls, stop = sw.run_point, [], [True]
+
+    def first_then_stop(*a):
+        calls.append(a[1]["controller.wriggle_phase"])
+        r = real(*a)
+        if stop[0]:
+            StopRequest.request("interrupted")
+        return r
+
+    out = tmp_path / "deep" / "er" / "sweep.csv"  # folders made
+    monkeypatch.setattr(sw, "run_point", first_then_stop)
+    try:
+        with pytest.raises(sw.Interrupted) as exc:
+            sw.run_to_csv(tiny, out, keys, engine="serial", progress=False)
+    finally:
+        StopRequest.clear()
+        stop[0] = False
+    assert (exc.value.finished, exc.value.total, exc.value.resumed) == (1, 3, 0)
+    partial = exc.value.partial
+    assert partial.read_text().splitlines() == text[:2] and not out.exists()
+    # a second sweep to the same file while the first holds it: refused
+    holder = sw.SweepCsv(out, keys, tiny.points(), resume=True)
+    with pytest.raises(sw.WriggleError, match="another sweep is writing"):
+        sw.SweepCsv(out, keys, tiny.points(), resume=True)
+    holder.close()
+    # a kill mid-line: the cut line is dropped, its point runs again
+    partial.write_text(partial.read_text() + "1,1.0,12.5")
+    calls.clear()
+    again = sw.run_to_csv(tiny, out, keys, resume=True, engine="serial", progress=False)
+    assert calls == [1.0, 2.0]  # only the points not finished
+    assert out.read_text() == whole.read_text() and not partial.exists()
+    assert again[0]["roll_amplitude_deg"] == rows[0]["roll_amplitude_deg"]
+    # resuming from a finished CSV runs nothing; another grid is refused
+    calls.clear()
+    sw.run_to_csv(tiny, out, keys, resume=True, engine="serial", progress=False)
+    assert calls == [] and out.read_text() == whole.read_text()
+    other = sw.Sweep(tiny.system_bytes, grids=[("controller.wriggle_phase", [0.0, 5.0, 2.0])], stop_time=0.06)
+    with pytest.raises(sw.WriggleError, match="run 1 has other parameter values"):
+        sw.run_to_csv(other, out, keys, resume=True, engine="serial", progress=False)
+    with pytest.raises(sw.WriggleError, match="not the same sweep"):
+        sw.run_to_csv(tiny, out, ["controller.wriggle_frequency"], resume=True, engine="serial", progress=False)
+
+
+def test_pool_workers_leave_sigint_to_the_sweep_and_stop_on_sigterm():
+    """_worker_init in this process (then undone): SIGINT ignored, SIGTERM a stop request."""
+    import os
+    import signal
+
+    from wriggle.orchestrator.master import StopRequest
+
+    before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    StopRequest.request("stale")
+    try:
+        sw._worker_init()
+        assert StopRequest.reason is None  # a worker starts with no request
+        assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN
+        os.kill(os.getpid(), signal.SIGTERM)
+        assert StopRequest.reason == "interrupted by SIGTERM"
+    finally:
+        signal.signal(signal.SIGINT, before[0])
+        signal.signal(signal.SIGTERM, before[1])
+        StopRequest.clear()
+
+
+def test_stopping_a_pool_ends_every_worker_and_cancels_the_rest():
+    import time
+    from concurrent.futures import ProcessPoolExecutor
+
+    ex = ProcessPoolExecutor(max_workers=2)
+    busy = [ex.submit(time.sleep, 60) for _ in range(2)]
+    queued = [ex.submit(time.sleep, 60) for _ in range(4)]  # the pool hands one on early: the rest wait
+    while not all(f.running() for f in busy):
+        time.sleep(0.05)
+    procs = list(ex._processes.values())
+    t0 = time.monotonic()
+    sw._stop_pool(ex, {f: k for k, f in enumerate([*busy, *queued])}, grace=5.0)
+    assert time.monotonic() - t0 < 5.0  # SIGTERM ends them: no waiting for the grace
+    assert not any(p.is_alive() for p in procs) and len(procs) == 2
+    assert sum(f.cancelled() for f in queued) >= 2
