@@ -94,9 +94,9 @@ def test_both_engines_write_the_same_csv_and_stop_where_asked(tmp_path):
             r = run(_flight(), csv=tmp_path / f"stop_{engine}.csv", progress=False, engine=engine)
         finally:
             StopRequest.clear()
-        # the Python loop looks after recording each point, the compiled one after each block of
-        # 2048 points (before the next one is recorded)
-        t_stop, rows, steps = (0.0, 1, 0) if engine == "python" else (0.2048, 2048, 2048)
+        # a request made before the run: either loop records the first point and stops there
+        # (the compiled loop looks before each block as well as after it)
+        t_stop, rows, steps = 0.0, 1, 0
         assert not r.completed and r.error == f"stopped by the test at t = {t_stop:g} s", (engine, r.error)
         assert r.rows == rows and r.steps == steps and r.csv.name == f"stop_{engine}.partial.csv"
         assert (tmp_path / f"stop_{engine}.partial.csv").read_text().count("\n") == rows + 1
@@ -278,3 +278,86 @@ def test_a_saved_state_continues_in_a_new_master_bit_for_bit_in_process():
     with pytest.raises(WriggleError, match="lacks the component.*wing_aero"):
         m.restore_state({n: b for n, b in blobs.items() if n != "wing_aero"})
     m.close()
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_the_progress_bar_is_told_each_points_index_and_time(engine, monkeypatch):
+    """The bar gets (points done since the start, t) with t = start + points * h, ending at the
+    stop time, for a run that starts later than t = 0."""
+    from wriggle.orchestrator import results
+
+    calls = []
+    monkeypatch.setattr(results.Progress, "update", lambda self, i, t: calls.append((i, t)))
+    m = Master(shipped("flight"), start_time=0.02, stop_time=0.05, engine=engine)
+    r = m.run(progress=True, summary=False)
+    m.close()
+    assert r.completed and calls
+    assert all(t == pytest.approx(0.02 + i * 1e-4, abs=1e-12) for i, t in calls), calls[:3]
+    assert calls[-1][0] == 300 and calls[-1][1] == pytest.approx(0.05, abs=1e-12)
+    assert [i for i, _ in calls] == sorted({i for i, _ in calls})  # each point once, in order
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_a_stop_request_ends_the_run_at_a_point_with_its_rows(engine):
+    """StopRequest (what the CLI's signal handler sets) between two pieces: the next piece
+    records the point it is at and stops there, saying why and when; the rows so far stay."""
+    from wriggle.orchestrator.master import StopRequest
+
+    m = Master(shipped("flight"), stop_time=0.05, engine=engine)
+    m.start()
+    m.step_until(0.01)
+    StopRequest.request("stopped by the test")
+    try:
+        with pytest.raises(MasterError, match=r"stopped by the test at t = 0\.01 s"):
+            m.step_until(0.03)
+    finally:
+        StopRequest.clear()
+    r = m.result()
+    m.close()
+    assert not r.completed and "stopped by the test at t = 0.01 s" in r.error
+    assert r.time[-1] == pytest.approx(0.01, abs=1e-12) and len(r.time) == 101
+
+
+def test_run_passes_keep_progress_and_summary_on(tmp_path, monkeypatch, capsys):
+    from wriggle.orchestrator import results
+
+    out = tmp_path / "r.csv"
+    r = run(shipped("flight"), stop_time=0.01, csv=out, keep=False, summary=False, progress=False)
+    assert r.data is None and not r.summary and out.read_text().count("\n") == 102  # the header, 101 rows
+    r = run(shipped("flight"), stop_time=0.01, progress=False)
+    assert r.data is not None and r.summary  # the defaults: kept, summarised
+    shown = []
+    monkeypatch.setattr(results.Progress, "update", lambda self, i, t: shown.append(self.enabled))
+    run(shipped("flight"), stop_time=0.01, progress=True)
+    assert shown and all(e is True for e in shown)
+    m = Master(shipped("flight"), stop_time=0.01)
+    assert m.run().summary  # Master.run summarises by default
+    m.close()
+
+
+def test_set_changes_a_tunable_parameter_between_steps_and_get_reads_each_type():
+    """A tunable parameter set midway acts from that step: the run differs from then on and
+    not before. get() reads Real, Integer and Boolean variables with their own getters."""
+    s = shipped("flight")
+    s.set("controller.wriggle_start_time", 0.01)  # the attitude loop has an error to act on
+    a = Master(s, stop_time=0.06)
+    a.start()
+    a.step_until(0.03)
+    a.set("controller.kp_attitude", 3 * a.get("controller.kp_attitude"))
+    a.step_until(0.06)
+    ra = a.result()
+    assert isinstance(a.get("controller.mode"), int) and a.get("controller.mode") == shipped("flight").value(
+        "controller.mode")
+    a.close()
+    b = Master(s, stop_time=0.06)
+    rb = b.run(progress=False)
+    b.close()
+    k = 300
+    assert np.array_equal(ra.data[:k + 1], rb.data[:k + 1]) and not np.array_equal(ra.data[k + 2:], rb.data[k + 2:])
+    with pytest.raises(WriggleError, match="fixed parameter"):
+        m = Master(shipped("flight"), stop_time=0.06)
+        m.start()
+        try:
+            m.set("rigid_body.J1", 1e-9)
+        finally:
+            m.close()

@@ -612,6 +612,12 @@ class Master:
                 if self.inputs:
                     self._play_inputs(i)
                     s.changes = [c for c in s.changes if c > i]
+                if StopRequest.reason:  # asked before this block (between two pieces): as the Python loop
+                    # does, point i is transferred and recorded, not stepped, and the run stops there
+                    _, nb, _, _, _ = self.schedule.run(t0, h, i, i, every, s.buf, 1)
+                    s.rows += self._flush(s.buf, nb, i_first, s.writer, s.stats, s.kept, s.keep)
+                    self._fail(f"{StopRequest.reason} at t = {t0 + i * h:.6g} s")
+                    break
                 # the kernel stops before the next point where a signal changes, and before k
                 # (or after it, when it is the final point: the kernel's n)
                 limit = min(len(s.buf), k - i + (1 if final else 0))
@@ -629,8 +635,9 @@ class Master:
                 if StopRequest.reason and (i < k or (final and i == k)):
                     self._fail(f"{StopRequest.reason} at t = {t0 + i * h:.6g} s")
                     break
-                if s.bar:
-                    s.bar.update(i - self.i0, t0 + i * h)
+                if s.bar:  # the last point processed (after the final point, i is one past it)
+                    j = min(i, k)
+                    s.bar.update(j - self.i0, t0 + j * h)
             if final and i == k + 1:  # the kernel recorded the final point and did not step past it
                 s.last = k
         except KeyboardInterrupt:
