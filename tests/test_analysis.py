@@ -235,3 +235,85 @@ def test_heading_mode_reports_the_heading_error_not_a_rate_of_turn():
     s = analysis.Summary(_Mode(3), cols, 4.5, 1e-4)
     s.add(block)
     assert "heading_error_mean" not in s.result()
+
+
+class _Partial(_Stub):
+    """A system with only some of the controller's parameters (or no controller at all)."""
+
+    def __init__(self, controller=None, start_time=0.0):
+        self.parameters = {"controller": dict(controller)} if controller is not None else {}
+
+        class C:
+            variables = dict.fromkeys(controller or {})
+        self.components = {"controller": C()} if controller is not None else {"rigid_body": C()}
+        self.start_time = start_time
+
+
+def _fed(system, t, yaw, stop, blocks=(1, 700, 2333)):
+    """The summary of yaw (and a still body) fed in uneven blocks, as the master streams them."""
+    s = analysis.Summary(system, ["rigid_body.yaw", "rigid_body.pos_x", "rigid_body.pos_y", "rigid_body.pos_z"],
+                         stop, 1e-3)
+    z = np.zeros_like(t)
+    block = np.column_stack([t, yaw, z, z, z])
+    k = 0
+    for n in [*blocks, len(t)]:
+        s.add(block[k:k + n])
+        k += n
+        if k >= len(t):
+            break
+    return s.result()
+
+
+def test_without_a_wriggle_the_yaw_is_fit_over_the_whole_run_in_any_blocks():
+    """No controller (a body alone): the window is the run and the rate comes from a quadratic
+    fit of every point (the running sums), whatever the blocks: a linear yaw gives its slope,
+    an accelerating one its rates at the window's ends."""
+    t = np.arange(4001) * 1e-3 + 0.5  # 0.5 .. 4.5 s
+    alone = _Partial(None, start_time=0.5)
+    assert analysis.analysis_window(alone, 4.5) == (0.5, 4.5, 0.0)
+    r = _fed(alone, t, 0.2 - 0.7 * t, 4.5)
+    assert r["window"] == (0.5, 4.5) and not r["yaw_accelerating"]
+    assert r["mean_yaw_rate"] == pytest.approx(-0.7, rel=1e-12)
+    assert _fed(alone, t, 0.2 - 0.7 * t, 4.5, blocks=(4001,))["mean_yaw_rate"] == pytest.approx(r["mean_yaw_rate"],
+                                                                                               rel=1e-12)
+    acc = _fed(alone, t, 0.3 * (t - 0.5) ** 2 + 0.1 * t, 4.5)  # the rate goes 0.1 -> 2.5 rad/s
+    assert acc["yaw_accelerating"] and "mean_yaw_rate" not in acc
+    assert acc["yaw_rate_start"] == pytest.approx(0.1, abs=1e-9)
+    assert acc["yaw_rate_end"] == pytest.approx(0.1 + 0.6 * 4.0, rel=1e-9)
+    # a run shorter than three points has no fit
+    assert "mean_yaw_rate" not in _fed(alone, t[:2], t[:2], 0.501, blocks=(2,))
+
+
+def _cycle_fit(t, yaw, t0, t1, F):
+    """Independent reference of the wriggle-mode rate: half-open cycles [t0 + j/F, t0 + (j+1)/F),
+    the point at t1 closing the last one; a quadratic through the cycle means' (t, yaw)."""
+    n = int(round((t1 - t0) * F))
+    k = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
+    j = np.minimum(np.floor((t[k] - t0) * F + 1e-6), n - 1)
+    pts = np.array([[t[k][j == c].mean(), yaw[k][j == c].mean()] for c in range(n)])
+    c2, rate, _ = np.polyfit(pts[:, 0] - 0.5 * (t0 + t1), pts[:, 1], 2)
+    return rate, c2
+
+
+@pytest.mark.parametrize("F", [0.75, 10.0])
+def test_the_wriggle_mode_rate_is_the_fit_of_whole_cycle_means(F):
+    """Against the reference above, with a ripple (cos: largest at the cycles' edges, so a
+    closing point left out or counted twice moves the last cycle's mean) and a slow frequency
+    (0.75 Hz, below 1 Hz) as well as the paper's 10 Hz. No wriggle stop time: the run's end."""
+    stop = 16.0
+    sysm = _Partial({"wriggle_start_time": 1.0, "wriggle_frequency": F, "mode": 3})
+    t0, t1, F_ = analysis.analysis_window(sysm, stop)
+    assert t1 == stop and F_ == F and ((t1 - t0) * F) == pytest.approx(round((t1 - t0) * F))
+    t = np.arange(16001) * 1e-3
+    yaw = -0.4 * t + 0.02 * (t - 8) ** 2 / 64 + 0.05 * np.cos(2 * math.pi * F * (t - t0))
+    r = _fed(sysm, t, yaw, stop)
+    rate, c2 = _cycle_fit(t, yaw, t0, t1, F)
+    assert abs(2 * c2 * (t1 - t0)) < 0.1 * abs(rate)  # linear enough for a mean rate
+    assert r["mean_yaw_rate"] == pytest.approx(rate, rel=1e-9)
+    # the closing point matters here: without it the last cycle's mean moves
+    off = _cycle_fit(t[:-1], yaw[:-1], t0, t1, F)[0]
+    assert abs(off - rate) > 1e-6 * abs(rate)
+    # a controller without a frequency parameter has F = 0: the point fit over the window
+    nof = _Partial({"wriggle_start_time": 1.0, "mode": 3})
+    assert analysis.analysis_window(nof, stop) == (2.0, 16.0, 0.0)  # 1 s of settling, then to the end
+    assert analysis.wriggle_window(nof, stop) == (1.0, 16.0)
