@@ -393,3 +393,78 @@ def test_monolithic_loop_equals_the_fmu_master(name):
     assert abs(out["roll"]) > 1e-3 and abs(out["omega_x"]) > 1e-2  # the body moves
     for v, x in out.items():
         assert r[f"rigid_body.{v}"][-1] == x, v
+
+
+HAND_SSD_2 = """<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+    xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+    xmlns:wr="https://wriggle.example/ssp" version="1.0" name="inline">
+  <ssd:System name="inline">
+    <ssd:Elements>
+      <ssd:SignalDictionaryReference name="not-a-component"/>
+      <ssd:Component name="body" source="resources/RigidBody.fmu">
+        <ssd:ParameterBindings>
+          <ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p">
+            <ssv:Parameters><ssv:Parameter name="m"><ssv:Real value="8e-05"/></ssv:Parameter></ssv:Parameters>
+          </ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding>
+          <ssd:ParameterBinding/>
+        </ssd:ParameterBindings>
+      </ssd:Component>
+      <ssd:Component name="body2" source="resources/RigidBody.fmu"/>
+    </ssd:Elements>
+    <ssd:Annotations>
+      <ssc:Annotation type="org.example.other"><wr:Pinned key="body.J1"/></ssc:Annotation>
+      ANNOTATION
+    </ssd:Annotations>
+  </ssd:System>
+  <ssd:DefaultExperiment stopTime="0.3"/>
+</ssd:SystemStructureDescription>
+"""
+
+
+def test_an_ssd_with_inline_values_and_foreign_elements_reads_as_written(tmp_path):
+    """The other shapes an SSD may take: an element that is not a component (skipped, and the
+    components after it still read), parameter values inline and a binding with none, a
+    default experiment with only a stop time (start 0, our step), a second component, another
+    tool's annotation (ignored) beside ours (its pinned keys read)."""
+    import shutil
+
+    from wriggle.orchestrator.ssp import WRIGGLE_TYPE
+
+    (tmp_path / "resources").mkdir()
+    shutil.copy(wriggle.fmu_path("RigidBody"), tmp_path / "resources" / "RigidBody.fmu")
+    ours = (f'<ssc:Annotation type="{WRIGGLE_TYPE}"><wr:Pinned key="body.m"/><wr:Pinned/>'
+            '<wr:Pinned key="body2.J2"/></ssc:Annotation>')
+    ns = next(v for k, v in __import__("wriggle.orchestrator.ssp", fromlist=["NS"]).NS.items() if k == "wr")
+    (tmp_path / "s.ssd").write_text(HAND_SSD_2.replace("ANNOTATION", ours).replace("https://wriggle.example/ssp", ns))
+    s = load(tmp_path / "s.ssd")
+    assert list(s.components) == ["body", "body2"]
+    assert s.parameters["body"] == {"m": 8e-05} and s.parameters.get("body2", {}) == {}
+    assert (s.start_time, s.stop_time, s.step) == (0.0, 0.3, System("x").step)
+    assert s.pinned == {"body.m", "body2.J2"}
+    # a component without a source, and a parameter without a value, are refused by name
+    (tmp_path / "n.ssd").write_text((tmp_path / "s.ssd").read_text().replace(
+        '<ssd:Component name="body2" source="resources/RigidBody.fmu"/>', '<ssd:Component name="body2"/>'))
+    with pytest.raises(WriggleError, match="lacks its name or source"):
+        load(tmp_path / "n.ssd")
+    (tmp_path / "v.ssd").write_text((tmp_path / "s.ssd").read_text().replace('<ssv:Real value="8e-05"/>', ""))
+    with pytest.raises(WriggleError, match="parameter body.m has no value"):
+        load(tmp_path / "v.ssd")
+    (tmp_path / "w.ssd").write_text((tmp_path / "s.ssd").read_text().replace('<ssv:Real value="8e-05"/>',
+                                                                                '<ssv:Real/>'))
+    with pytest.raises(WriggleError, match="parameter body.m has no value"):
+        load(tmp_path / "w.ssd")
+
+
+def test_write_ssd_makes_its_folders_and_writes_a_declared_utf8_file(tmp_path):
+    s = shipped("flight")
+    s.description = "vol en \u00e9quilibre"  # a non-ASCII character survives
+    out = write_ssd(s, tmp_path / "a" / "b" / "s.ssd", fmu_dir=tmp_path / "a" / "b" / "x" / "y")
+    raw = out.read_bytes()
+    assert raw.startswith(b"<?xml version='1.0' encoding='UTF-8'?>") and "\u00e9".encode() in raw
+    assert (tmp_path / "a" / "b" / "x" / "y" / "RigidBody.fmu").is_file() and load(out).description == s.description
+    with pytest.raises(WriggleError, match="is not inside the .ssd's folder"):
+        write_ssd(s, tmp_path / "e" / "s.ssd", fmu_dir=tmp_path / "elsewhere")
+    out2 = write_ssd(s, tmp_path / "c" / "d" / "s.ssd")
+    assert (tmp_path / "c" / "d" / "resources" / "RigidBody.fmu").is_file() and load(out2).description == s.description
