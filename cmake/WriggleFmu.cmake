@@ -10,10 +10,13 @@
 #                    for glibc 2.17 and later, no libstdc++ needed (libc++ linked in), and
 #                    win64/<NAME>.dll; without Zig, linux64 only, by this compiler (not portable)
 #   <NAME>_describe  tool that writes modelDescription.xml and documentation/ from the table
-#   <NAME>.fmu       the zipped FMU in ${CMAKE_BINARY_DIR}/fmus, installed to wriggle/fmus
+#   <NAME>.fmu       the zipped FMI 2.0 FMU in ${CMAKE_BINARY_DIR}/fmus, installed to wriggle/fmus
+#   fmi3/<NAME>.fmu  the FMI 3.0 FMU of the same model (fmi3_glue.hpp; binaries/x86_64-linux and
+#                    x86_64-windows; sources/buildDescription.xml), installed to wriggle/fmus/fmi3
 set(WRIGGLE_COMMON_DIR ${CMAKE_CURRENT_LIST_DIR}/../fmus/common)
 get_filename_component(WRIGGLE_COMMON_DIR ${WRIGGLE_COMMON_DIR} ABSOLUTE)
 set(WRIGGLE_FMI2_EXPORTS ${CMAKE_CURRENT_LIST_DIR}/fmi2_exports.map)
+set(WRIGGLE_FMI3_EXPORTS ${CMAKE_CURRENT_LIST_DIR}/fmi3_exports.map)
 set(WRIGGLE_STAGE_SOURCES ${CMAKE_CURRENT_LIST_DIR}/stage_sources.py)
 
 # The Zig toolchain (PyPI's ziglang, a build requirement) cross-compiles the shipped binaries:
@@ -37,28 +40,33 @@ else()
   set(WRIGGLE_ZIG OFF)
 endif()
 
-function(wriggle_add_fmu)
-  cmake_parse_arguments(FMU "" "NAME;CLASS;HEADER;README" "SOURCES;INCLUDES;DOCS" ${ARGN})
-  foreach(arg NAME CLASS HEADER README SOURCES)
-    if(NOT FMU_${arg})
-      message(FATAL_ERROR "wriggle_add_fmu: ${arg} is required")
-    endif()
-  endforeach()
-  set(stage ${CMAKE_BINARY_DIR}/fmu_stage/${FMU_NAME})
-  set(archive ${CMAKE_BINARY_DIR}/fmus/${FMU_NAME}.fmu)
-  get_filename_component(readme ${FMU_README} ABSOLUTE)
-
-  add_library(${FMU_NAME}_model STATIC ${FMU_SOURCES})
-  target_include_directories(${FMU_NAME}_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${WRIGGLE_COMMON_DIR} ${FMU_INCLUDES})
-  target_link_libraries(${FMU_NAME}_model PUBLIC Eigen3::Eigen)
-  set_property(GLOBAL APPEND PROPERTY WRIGGLE_MODEL_LIBS ${FMU_NAME}_model)
-
-  configure_file(${WRIGGLE_COMMON_DIR}/fmi2_entry.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_fmi2.cpp @ONLY)
+# One FMI version's FMU of the model (called by wriggle_add_fmu, whose variables it reads):
+# its sources/, binaries, model description, documentation and archive.
+function(_wriggle_fmu_version V)
+  if(V STREQUAL "2")
+    set(stage ${CMAKE_BINARY_DIR}/fmu_stage/${FMU_NAME})
+    set(archive_dir ${CMAKE_BINARY_DIR}/fmus)
+    set(install_dir wriggle/fmus)
+    set(linux linux64)
+    set(windows win64)
+    set(exports ${WRIGGLE_FMI2_EXPORTS})
+    set(lib ${FMU_NAME})
+  else()  # FMI 3: the platform tuples of FMI 3.0 sec. 2.5.1.1
+    set(stage ${CMAKE_BINARY_DIR}/fmu_stage/fmi3/${FMU_NAME})
+    set(archive_dir ${CMAKE_BINARY_DIR}/fmus/fmi3)
+    set(install_dir wriggle/fmus/fmi3)
+    set(linux x86_64-linux)
+    set(windows x86_64-windows)
+    set(exports ${WRIGGLE_FMI3_EXPORTS})
+    set(lib ${FMU_NAME}_fmi3)
+  endif()
+  set(archive ${archive_dir}/${FMU_NAME}.fmu)
+  configure_file(${WRIGGLE_COMMON_DIR}/fmi${V}_entry.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_fmi${V}.cpp @ONLY)
 
   # sources/: the sources and what they include, flat
   set(src_abs)
   set(src_names)
-  foreach(src ${FMU_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_fmi2.cpp)
+  foreach(src ${FMU_SOURCES} ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_fmi${V}.cpp)
     get_filename_component(abs ${src} ABSOLUTE)
     get_filename_component(name ${src} NAME)
     list(APPEND src_abs ${abs})
@@ -74,51 +82,52 @@ function(wriggle_add_fmu)
   add_custom_command(
     OUTPUT ${stage}/sources/README.md
     COMMAND ${WRIGGLE_PYTHON} ${WRIGGLE_STAGE_SOURCES} --out ${stage}/sources --name ${FMU_NAME}
-            --compiler ${CMAKE_CXX_COMPILER} --eigen ${EIGEN3_INCLUDE_DIR} --fmi ${WRIGGLE_FMI2_HEADERS}
+            --compiler ${CMAKE_CXX_COMPILER} --eigen ${EIGEN3_INCLUDE_DIR} --fmi ${WRIGGLE_FMI2_HEADERS} --fmi-version ${V}
             ${include_args} ${src_abs}
     DEPENDS ${src_abs} ${headers} ${WRIGGLE_STAGE_SOURCES}
-    COMMENT "Staging ${FMU_NAME}'s sources")
+    COMMENT "Staging ${FMU_NAME}'s sources (FMI ${V})")
+  if(V STREQUAL "2")
+    set(describe_args ${stage} ${readme} ${src_names})
+  else()  # the sources are listed in sources/buildDescription.xml
+    set(describe_args --fmi3 ${stage} ${readme})
+  endif()
   set(staged)
   foreach(name ${src_names})
     list(APPEND staged ${stage}/sources/${name})
   endforeach()
 
-  set(binaries binaries/linux64/${FMU_NAME}.so)
+  set(binaries binaries/${linux}/${FMU_NAME}.so)
   if(WRIGGLE_ZIG)
     add_custom_command(
-      OUTPUT ${stage}/binaries/linux64/${FMU_NAME}.so
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${stage}/binaries/linux64
+      OUTPUT ${stage}/binaries/${linux}/${FMU_NAME}.so
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${stage}/binaries/${linux}
       COMMAND ${WRIGGLE_PYTHON} -m ziglang c++ -target x86_64-linux-gnu.2.17 ${WRIGGLE_ZIG_FLAGS} -fPIC -shared
-              -Wl,--no-undefined -Wl,-Bsymbolic -Wl,--version-script=${WRIGGLE_FMI2_EXPORTS}
-              -I ${stage}/sources ${staged} -o ${stage}/binaries/linux64/${FMU_NAME}.so
-      DEPENDS ${stage}/sources/README.md ${WRIGGLE_FMI2_EXPORTS}
-      COMMENT "Compiling ${FMU_NAME} for linux64 (glibc 2.17) with Zig")
+              -Wl,--no-undefined -Wl,-Bsymbolic -Wl,--version-script=${exports}
+              -I ${stage}/sources ${staged} -o ${stage}/binaries/${linux}/${FMU_NAME}.so
+      DEPENDS ${stage}/sources/README.md ${exports}
+      COMMENT "Compiling ${FMU_NAME} (FMI ${V}) for ${linux}, glibc 2.17, with Zig")
     add_custom_command(
-      OUTPUT ${stage}/binaries/win64/${FMU_NAME}.dll
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${stage}/binaries/win64
+      OUTPUT ${stage}/binaries/${windows}/${FMU_NAME}.dll
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${stage}/binaries/${windows}
       COMMAND ${WRIGGLE_PYTHON} -m ziglang c++ -target x86_64-windows-gnu ${WRIGGLE_ZIG_FLAGS} -shared
-              -I ${stage}/sources ${staged} -o ${stage}/binaries/win64/${FMU_NAME}.dll
-      COMMAND ${CMAKE_COMMAND} -E rm -f ${stage}/binaries/win64/${FMU_NAME}.lib ${stage}/binaries/win64/${FMU_NAME}.pdb
+              -I ${stage}/sources ${staged} -o ${stage}/binaries/${windows}/${FMU_NAME}.dll
+      COMMAND ${CMAKE_COMMAND} -E rm -f ${stage}/binaries/${windows}/${FMU_NAME}.lib ${stage}/binaries/${windows}/${FMU_NAME}.pdb
       DEPENDS ${stage}/sources/README.md
-      COMMENT "Compiling ${FMU_NAME} for win64 with Zig")
-    list(APPEND binaries binaries/win64/${FMU_NAME}.dll)
-    set(binary_depends ${stage}/binaries/linux64/${FMU_NAME}.so ${stage}/binaries/win64/${FMU_NAME}.dll)
+      COMMENT "Compiling ${FMU_NAME} (FMI ${V}) for ${windows} with Zig")
+    list(APPEND binaries binaries/${windows}/${FMU_NAME}.dll)
+    set(binary_depends ${stage}/binaries/${linux}/${FMU_NAME}.so ${stage}/binaries/${windows}/${FMU_NAME}.dll)
   else()  # this compiler's, for this machine
-    add_library(${FMU_NAME} SHARED ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_fmi2.cpp)
-    target_include_directories(${FMU_NAME} PRIVATE ${WRIGGLE_FMI2_HEADERS})
-    target_link_libraries(${FMU_NAME} PRIVATE ${FMU_NAME}_model)
+    add_library(${lib} SHARED ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_fmi${V}.cpp)
+    target_include_directories(${lib} PRIVATE ${WRIGGLE_FMI2_HEADERS})
+    target_link_libraries(${lib} PRIVATE ${FMU_NAME}_model)
     # Self-contained binary: no unresolved symbols, the C++ runtime linked in, and calls
     # inside the library bound to the library's own definitions.
-    target_link_options(${FMU_NAME} PRIVATE -Wl,--no-undefined -Wl,-Bsymbolic -static-libstdc++ -static-libgcc
-                        -Wl,--version-script=${WRIGGLE_FMI2_EXPORTS})
-    set_property(TARGET ${FMU_NAME} APPEND PROPERTY LINK_DEPENDS ${WRIGGLE_FMI2_EXPORTS})
-    set_target_properties(${FMU_NAME} PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${stage}/binaries/linux64)
-    set(binary_depends ${FMU_NAME})
+    target_link_options(${lib} PRIVATE -Wl,--no-undefined -Wl,-Bsymbolic -static-libstdc++ -static-libgcc
+                        -Wl,--version-script=${exports})
+    set_property(TARGET ${lib} APPEND PROPERTY LINK_DEPENDS ${exports})
+    set_target_properties(${lib} PROPERTIES OUTPUT_NAME ${FMU_NAME} PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${stage}/binaries/${linux})
+    set(binary_depends ${lib})
   endif()
-
-  configure_file(${WRIGGLE_COMMON_DIR}/describe_main.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_describe.cpp @ONLY)
-  add_executable(${FMU_NAME}_describe ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_describe.cpp)
-  target_link_libraries(${FMU_NAME}_describe PRIVATE ${FMU_NAME}_model)
 
   # documentation/README.md is the README without its source-tree notes (the describe tool
   # drops what lies between <!-- BEGIN source-tree --> and <!-- END source-tree -->), so that
@@ -136,13 +145,13 @@ function(wriggle_add_fmu)
   add_custom_command(
     OUTPUT ${stage}/modelDescription.xml ${stage}/documentation/index.html ${stage}/documentation/README.md
            ${doc_outputs}
-    COMMAND ${FMU_NAME}_describe ${stage} ${readme} ${src_names}
+    COMMAND ${FMU_NAME}_describe ${describe_args}
     ${doc_copies}
     DEPENDS ${FMU_NAME}_describe ${readme} ${doc_depends}
-    COMMENT "Describing ${FMU_NAME} from its variable table")
+    COMMENT "Describing ${FMU_NAME} (FMI ${V}) from its variable table")
   add_custom_command(
     OUTPUT ${archive}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/fmus
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${archive_dir}
     COMMAND ${CMAKE_COMMAND} -E rm -f ${archive}
     COMMAND ${CMAKE_COMMAND} -E tar cf ${archive} --format=zip
             modelDescription.xml ${binaries} documentation/index.html documentation/README.md
@@ -150,9 +159,32 @@ function(wriggle_add_fmu)
     WORKING_DIRECTORY ${stage}
     DEPENDS ${binary_depends} ${stage}/sources/README.md ${stage}/modelDescription.xml ${stage}/documentation/index.html
             ${stage}/documentation/README.md ${doc_outputs}
-    COMMENT "Packing ${FMU_NAME}.fmu")
-  add_custom_target(${FMU_NAME}_fmu ALL DEPENDS ${archive})
-  install(FILES ${archive} DESTINATION wriggle/fmus)
+    COMMENT "Packing ${FMU_NAME}.fmu (FMI ${V})")
+  add_custom_target(${FMU_NAME}_fmi${V}_fmu ALL DEPENDS ${archive})
+  install(FILES ${archive} DESTINATION ${install_dir})
+
+endfunction()
+
+function(wriggle_add_fmu)
+  cmake_parse_arguments(FMU "" "NAME;CLASS;HEADER;README" "SOURCES;INCLUDES;DOCS" ${ARGN})
+  foreach(arg NAME CLASS HEADER README SOURCES)
+    if(NOT FMU_${arg})
+      message(FATAL_ERROR "wriggle_add_fmu: ${arg} is required")
+    endif()
+  endforeach()
+  get_filename_component(readme ${FMU_README} ABSOLUTE)
+
+  add_library(${FMU_NAME}_model STATIC ${FMU_SOURCES})
+  target_include_directories(${FMU_NAME}_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${WRIGGLE_COMMON_DIR} ${FMU_INCLUDES})
+  target_link_libraries(${FMU_NAME}_model PUBLIC Eigen3::Eigen)
+  set_property(GLOBAL APPEND PROPERTY WRIGGLE_MODEL_LIBS ${FMU_NAME}_model)
+
+  configure_file(${WRIGGLE_COMMON_DIR}/describe_main.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_describe.cpp @ONLY)
+  add_executable(${FMU_NAME}_describe ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_describe.cpp)
+  target_link_libraries(${FMU_NAME}_describe PRIVATE ${FMU_NAME}_model)
+
+  _wriggle_fmu_version(2)
+  _wriggle_fmu_version(3)
 
   if(WRIGGLE_HARNESSES)  # the FMU's entry points with a deterministic call-sequence fuzzer
     configure_file(${WRIGGLE_COMMON_DIR}/fuzz_main.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${FMU_NAME}.cpp @ONLY)

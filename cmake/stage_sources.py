@@ -22,21 +22,31 @@ import subprocess
 import sys
 from pathlib import Path
 
-FMI2_HEADERS = ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"]
+HEADERS = {"2": ["fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"],
+           "3": ["fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h"]}
+
+BUILD_DESCRIPTION = """<?xml version="1.0" encoding="UTF-8"?>
+<fmiBuildDescription fmiVersion="3.0">
+  <BuildConfiguration modelIdentifier="{name}" description="one shared library from these C++17 sources; sources/ is the include path">
+    <SourceFileSet language="C++17">
+{files}
+    </SourceFileSet>
+  </BuildConfiguration>
+</fmiBuildDescription>
+"""
 
 README = """# Building {name} from these sources
 
 Every file the FMU's binaries are compiled from is here, flat (Eigen {eigen_note} under Eigen/):
-the model, its variable table, the FMI glue of wriggle's fmus/common, the FMI 2.0 headers and
-Eigen's headers. The shipped binaries were compiled from exactly this folder.
+the model, its variable table, the FMI glue of wriggle's fmus/common, the FMI {version} headers
+and Eigen's headers. The shipped binaries were compiled from exactly this folder.
 
 C++17, one shared library from the listed sources, with this folder as the include path:
 
     c++ -std=c++17 -O2 -ffp-contract=off -fPIC -shared -fvisibility=hidden -I. {sources} -o {name}.so
 
 (on Windows, {name}.dll; MSVC: `cl /std:c++17 /O2 /fp:precise /LD /I. {sources}`). The sources
-are also listed in modelDescription.xml (`CoSimulation/SourceFiles`), so fmpy builds them:
-`python -m fmpy compile {name}.fmu`.
+are also listed in {listing}, so fmpy builds them: `python -m fmpy compile {name}.fmu`.
 
 `-ffp-contract=off` (no fused multiply-add) keeps the results bit for bit equal to the shipped
 binaries' on x86_64. Eigen is licensed under the MPL 2.0 (its headers say so); the FMI headers
@@ -64,7 +74,8 @@ def main(argv=None):
     ap.add_argument("--name", required=True, help="the FMU's model identifier")
     ap.add_argument("--compiler", required=True)
     ap.add_argument("--eigen", required=True, type=Path, help="the folder that holds Eigen/")
-    ap.add_argument("--fmi", required=True, type=Path, help="the folder that holds fmi2Functions.h")
+    ap.add_argument("--fmi", required=True, type=Path, help="the folder that holds the FMI headers")
+    ap.add_argument("--fmi-version", choices=sorted(HEADERS), default="2")
     ap.add_argument("-I", dest="includes", action="append", default=[], type=Path)
     ap.add_argument("sources", nargs="+", type=Path)
     args = ap.parse_args(argv)
@@ -72,13 +83,14 @@ def main(argv=None):
     eigen = (args.eigen / "Eigen").resolve()
     if not (eigen / "Core").is_file():
         raise SystemExit(f"stage_sources: no Eigen/Core in {args.eigen}")
-    for h in FMI2_HEADERS:
+    headers = HEADERS[args.fmi_version]
+    for h in headers:
         if not (args.fmi / h).is_file():
             raise SystemExit(f"stage_sources: no {h} in {args.fmi}")
     sources = [s.resolve() for s in args.sources]
     deps = dependencies(args.compiler, [*args.includes, args.eigen, args.fmi], sources)
     ours = {}
-    for f in [*sources, *deps, *[(args.fmi / h).resolve() for h in FMI2_HEADERS]]:
+    for f in [*sources, *deps, *[(args.fmi / h).resolve() for h in headers]]:
         if eigen in f.parents:
             continue
         seen = ours.setdefault(f.name, f)
@@ -92,7 +104,13 @@ def main(argv=None):
         shutil.copyfile(f, args.out / name)
     shutil.copytree(eigen, args.out / "Eigen")
     names = " ".join(s.name for s in sources)
-    (args.out / "README.md").write_text(README.format(name=args.name, sources=names, eigen_note="3's headers, whole,"))
+    listing = ("modelDescription.xml (`CoSimulation/SourceFiles`)" if args.fmi_version == "2"
+               else "buildDescription.xml beside this file")
+    (args.out / "README.md").write_text(README.format(name=args.name, sources=names, eigen_note="3's headers, whole,",
+                                                      version=f"{args.fmi_version}.0", listing=listing))
+    if args.fmi_version == "3":
+        files = "\n".join(f'      <SourceFile name="{s.name}"/>' for s in sources)
+        (args.out / "buildDescription.xml").write_text(BUILD_DESCRIPTION.format(name=args.name, files=files))
     return 0
 
 

@@ -55,14 +55,19 @@ def need_wine():
     return w
 
 
-def extracted(name, tmp):
+def extracted(name, tmp, version=2):
     import zipfile
 
-    d = tmp / name
+    d = tmp / f"{name}-fmi{version}"
     if not d.exists():
-        with zipfile.ZipFile(wriggle.fmu_path(name)) as z:
+        with zipfile.ZipFile(wriggle.fmu_path(name, version)) as z:
             z.extractall(d)
     return d
+
+
+# (FMI version, Linux binary folder, Windows binary folder): FMI 2's platform names, FMI 3's tuples
+LAYOUTS = [(2, "linux64", "win64"), (3, "x86_64-linux", "x86_64-windows")]
+BINARIES = [(v, lin, win, name) for v, lin, win in LAYOUTS for name in wriggle.available_fmus(v)]
 
 
 # ---------------------------------------------------------------- what the binaries need
@@ -90,7 +95,7 @@ def elf_requirements(path):
     return versions, needed, exported
 
 
-def linux_problems(path):
+def linux_problems(path, prefix="fmi2"):
     """What keeps the library from loading on a glibc 2.17 system with no C++ runtime."""
     versions, needed, exported = elf_requirements(path)
     out = []
@@ -101,16 +106,20 @@ def linux_problems(path):
         elif tuple(int(x) for x in number.split(".")[:2]) > MAX_GLIBC:
             out.append(f"needs {v}")
     out += [f"needs {lib}" for lib in sorted({n for n in needed if n.endswith(".so") or ".so." in n} - LINUX_LIBS)]
-    out += [f"exports {s}" for s in sorted(exported) if not s.startswith("fmi2")]
+    out += [f"exports {s}" for s in sorted(exported) if not s.startswith(prefix)]
     return out
 
 
-@pytest.mark.parametrize("name", wriggle.available_fmus())
-def test_linux_binaries_need_at_most_glibc_2_17_and_no_cpp_runtime(name, tmp_path):
-    lib = extracted(name, tmp_path) / "binaries" / "linux64" / f"{name}.so"
-    assert linux_problems(lib) == []
+ENTRY_POINTS = {2: {"fmi2Instantiate", "fmi2DoStep", "fmi2GetFMUstate", "fmi2SerializeFMUstate"},
+                3: {"fmi3InstantiateCoSimulation", "fmi3DoStep", "fmi3GetFMUState", "fmi3SerializeFMUState"}}
+
+
+@pytest.mark.parametrize("version,linux,windows,name", BINARIES)
+def test_linux_binaries_need_at_most_glibc_2_17_and_no_cpp_runtime(version, linux, windows, name, tmp_path):
+    lib = extracted(name, tmp_path, version) / "binaries" / linux / f"{name}.so"
+    assert linux_problems(lib, f"fmi{version}") == []
     _, _, exported = elf_requirements(lib)
-    assert {"fmi2Instantiate", "fmi2DoStep", "fmi2GetFMUstate", "fmi2SerializeFMUstate"} <= exported
+    assert ENTRY_POINTS[version] <= exported
 
 
 def test_the_symbol_check_sees_a_library_built_for_this_machine(tmp_path):
@@ -127,16 +136,16 @@ def test_the_symbol_check_sees_a_library_built_for_this_machine(tmp_path):
     assert "needs libstdc++.so.6" in problems and "exports helper" in problems
 
 
-@pytest.mark.parametrize("name", wriggle.available_fmus())
-def test_windows_binaries_export_fmi2_and_need_only_the_system_runtime(name, tmp_path):
+@pytest.mark.parametrize("version,linux,windows,name", BINARIES)
+def test_windows_binaries_export_fmi_and_need_only_the_system_runtime(version, linux, windows, name, tmp_path):
     import pefile
 
-    dll = extracted(name, tmp_path) / "binaries" / "win64" / f"{name}.dll"
+    dll = extracted(name, tmp_path, version) / "binaries" / windows / f"{name}.dll"
     pe = pefile.PE(str(dll))
     assert pe.FILE_HEADER.Machine == 0x8664  # x86_64
     exported = {e.name.decode() for e in pe.DIRECTORY_ENTRY_EXPORT.symbols if e.name}
-    assert {"fmi2Instantiate", "fmi2DoStep", "fmi2GetFMUstate", "fmi2SerializeFMUstate"} <= exported
-    assert all(s.startswith("fmi2") for s in exported), exported
+    assert ENTRY_POINTS[version] <= exported
+    assert all(s.startswith(f"fmi{version}") for s in exported), exported
     imported = {e.dll.decode().lower() for e in pe.DIRECTORY_ENTRY_IMPORT}
     # KERNEL32 and the Universal C Runtime (part of Windows 10 and later): no MinGW or MSVC runtime
     assert all(d == "kernel32.dll" or d.startswith("api-ms-win-crt-") for d in imported), imported

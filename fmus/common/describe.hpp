@@ -234,15 +234,145 @@ inline std::string without_source_tree_notes(const std::string& text) {
 }
 
 // documentation/index.html: the variable table, then the FMU's README as preformatted text.
+// FMI 3.0 model description of the same table: the FMI 2 value references, `time` (the
+// independent variable FMI 3 requires) after them, Real as Float64, Integer as Int32,
+// Enumeration with its EnumerationType, Boolean; ModelStructure by value reference.
 template <class M>
-void write_documentation(std::ostream& os, const std::string& readme) {
+void write_model_description_fmi3(std::ostream& os, const DescribeOptions& opt = {}) {
+  const auto& table = M::variables();
+  const ModelInfo& info = M::info;
+  std::map<std::string, std::size_t> vr_of;
+  std::set<std::string> units;
+  std::map<std::string, const Variable<M>*> enum_types;
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    const auto& v = table[k];
+    if (!vr_of.emplace(v.name, k).second) throw std::runtime_error("duplicate variable " + v.name);
+    if (v.name == "time") throw std::runtime_error("a variable named time would clash with FMI 3's independent variable");
+    if (!v.unit_name.empty()) {
+      if (!known_units().count(v.unit_name))
+        throw std::runtime_error("variable " + v.name + " has unit '" + v.unit_name + "' that describe.hpp does not define");
+      units.insert(v.unit_name);
+    }
+    if (v.type == Type::enumeration) enum_types.emplace(v.enum_type_name, &v);
+  }
+  units.insert("s");  // time's
+  os << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+     << "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"" << info.identifier << "\" instantiationToken=\""
+     << model_guid<M>() << "\"\n  description=\"" << xml_escape(info.description) << "\"\n"
+     << "  version=\"" << info.version << "\" generationTool=\"wriggle fmus/common\"";
+  if (!opt.generated.empty()) os << " generationDateAndTime=\"" << xml_escape(opt.generated) << "\"";
+  os << " variableNamingConvention=\"flat\">\n"
+     << "  <CoSimulation modelIdentifier=\"" << info.identifier << "\""
+     << " needsExecutionTool=\"false\" canBeInstantiatedOnlyOncePerProcess=\"false\""
+     << " canGetAndSetFMUState=\"true\" canSerializeFMUState=\"true\" providesDirectionalDerivatives=\"false\""
+     << " providesAdjointDerivatives=\"false\" providesPerElementDependencies=\"false\""
+     << " canHandleVariableCommunicationStepSize=\"true\" maxOutputDerivativeOrder=\"0\""
+     << " providesIntermediateUpdate=\"false\" mightReturnEarlyFromDoStep=\"false\""
+     << " canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"false\"/>\n";
+  os << "  <UnitDefinitions>\n";
+  for (const auto& u : units) {
+    const BaseUnit& b = known_units().at(u);
+    os << "    <Unit name=\"" << u << "\"><BaseUnit";
+    if (b.kg) os << " kg=\"" << b.kg << "\"";
+    if (b.m) os << " m=\"" << b.m << "\"";
+    if (b.s) os << " s=\"" << b.s << "\"";
+    if (b.A) os << " A=\"" << b.A << "\"";
+    if (b.rad) os << " rad=\"" << b.rad << "\"";
+    os << "/></Unit>\n";
+  }
+  os << "  </UnitDefinitions>\n";
+  if (!enum_types.empty()) {
+    os << "  <TypeDefinitions>\n";
+    for (const auto& [name, v] : enum_types) {
+      os << "    <EnumerationType name=\"" << xml_escape(name) << "\">\n";
+      for (std::size_t i = 0; i < v->items.size(); ++i)
+        os << "      <Item name=\"" << xml_escape(v->items[i].first) << "\" value=\"" << i + 1
+           << "\" description=\"" << xml_escape(v->items[i].second) << "\"/>\n";
+      os << "    </EnumerationType>\n";
+    }
+    os << "  </TypeDefinitions>\n";
+  }
+  os << "  <LogCategories>\n"
+     << "    <Category name=\"logStatusError\" description=\"errors (always reported)\"/>\n"
+     << "    <Category name=\"logStatusWarning\" description=\"warnings\"/>\n"
+     << "    <Category name=\"logEvents\" description=\"the life cycle: instantiation, initialization, "
+        "state restores, reset, termination (on with loggingOn)\"/>\n"
+     << "    <Category name=\"logCalls\" description=\"every FMI function call\"/>\n"
+     << "  </LogCategories>\n"
+     << "  <DefaultExperiment startTime=\"0\" stopTime=\"" << exact_number(info.default_stop_time)
+     << "\" tolerance=\"" << exact_number(kDefaultTolerance) << "\" stepSize=\""
+     << exact_number(info.default_step) << "\"/>\n";
+  os << "  <ModelVariables>\n"
+     << "    <Float64 name=\"time\" valueReference=\"" << table.size()
+     << "\" causality=\"independent\" variability=\"continuous\" unit=\"s\" description=\"simulation time\"/>\n";
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    const auto& v = table[k];
+    const char* element = v.type == Type::real ? "Float64" : v.type == Type::integer ? "Int32"
+                          : v.type == Type::boolean ? "Boolean" : "Enumeration";
+    os << "    <" << element << " name=\"" << xml_escape(v.name) << "\" valueReference=\"" << k
+       << "\" causality=\"" << to_string(v.causality) << "\" variability=\"" << to_string(v.variability) << "\"";
+    if (!v.description.empty()) os << " description=\"" << xml_escape(v.description) << "\"";
+    if (v.type == Type::enumeration) os << " declaredType=\"" << xml_escape(v.enum_type_name) << "\"";
+    if (v.type == Type::real && !v.unit_name.empty()) os << " unit=\"" << v.unit_name << "\"";
+    if (v.type != Type::boolean) {
+      if (std::isfinite(v.min)) os << " min=\"" << exact_number(v.min) << "\"";
+      if (std::isfinite(v.max)) os << " max=\"" << exact_number(v.max) << "\"";
+    }
+    if (v.has_start()) {
+      os << " start=\"";
+      if (v.type == Type::boolean) os << (v.start_value != 0 ? "true" : "false");
+      else if (v.type == Type::real) os << exact_number(v.start_value);
+      else os << static_cast<long>(v.start_value);
+      os << "\"";
+    }
+    os << "/>\n";
+  }
+  os << "  </ModelVariables>\n  <ModelStructure>\n";
+  std::ostringstream initial;
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    const auto& v = table[k];
+    if (v.causality != Causality::output) continue;
+    std::string deps, kinds;
+    for (const auto& d : v.depends_on) {
+      auto it = vr_of.find(d);
+      if (it == vr_of.end() || table[it->second].causality != Causality::input)
+        throw std::runtime_error("output " + v.name + " depends on '" + d + "', which is not an input");
+      deps += (deps.empty() ? "" : " ") + std::to_string(it->second);
+      kinds += (kinds.empty() ? "" : " ") + std::string("dependent");
+    }
+    os << "    <Output valueReference=\"" << k << "\" dependencies=\"" << deps << "\"";
+    if (!kinds.empty()) os << " dependenciesKind=\"" << kinds << "\"";
+    os << "/>\n";
+    initial << "    <InitialUnknown valueReference=\"" << k << "\"/>\n";
+  }
+  os << initial.str() << "  </ModelStructure>\n";
+  bool any_choice = false;
+  for (const auto& v : table) any_choice |= v.type == Type::integer && !v.items.empty();
+  if (any_choice) {  // as in FMI 2's VendorAnnotations: the named values of the Integer choices
+    os << "  <Annotations>\n    <Annotation type=\"wriggle\">\n      <Choices>\n";
+    for (const auto& v : table) {
+      if (v.type != Type::integer || v.items.empty()) continue;
+      os << "        <Choice variable=\"" << xml_escape(v.name) << "\">\n";
+      for (std::size_t i = 0; i < v.items.size(); ++i)
+        os << "          <Item name=\"" << xml_escape(v.items[i].first) << "\" value=\"" << i + 1
+           << "\" description=\"" << xml_escape(v.items[i].second) << "\"/>\n";
+      os << "        </Choice>\n";
+    }
+    os << "      </Choices>\n    </Annotation>\n  </Annotations>\n";
+  }
+  os << "</fmiModelDescription>\n";
+}
+
+template <class M>
+void write_documentation(std::ostream& os, const std::string& readme, int fmi_version = 2) {
   const ModelInfo& info = M::info;
   os << "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" << info.identifier
      << "</title>\n<style>body{font-family:sans-serif;max-width:70em;margin:2em auto}"
         "table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:2px 6px;font-size:90%}"
         "pre{background:#f6f6f6;padding:1em;white-space:pre-wrap}</style></head><body>\n"
      << "<h1>" << info.identifier << " " << info.version << "</h1>\n<p>" << xml_escape(info.description)
-     << "</p>\n<p>FMI 2.0 co-simulation, GUID <code>" << model_guid<M>() << "</code>.</p>\n"
+     << "</p>\n<p>" << (fmi_version == 3 ? "FMI 3.0 co-simulation, instantiationToken" : "FMI 2.0 co-simulation, GUID")
+     << " <code>" << model_guid<M>() << "</code>.</p>\n"
      << "<h2>Variables</h2>\n<table><tr><th>vr</th><th>name</th><th>causality</th><th>variability</th>"
         "<th>type</th><th>start</th><th>min</th><th>max</th><th>unit</th><th>description</th></tr>\n";
   const auto& table = M::variables();

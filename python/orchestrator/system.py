@@ -238,8 +238,8 @@ def check_times(start, stop, step):
 
 def read_choices(fmu):
     """The named values of an FMU's Integer variables from its modelDescription's
-    ``<VendorAnnotations><Tool name="wriggle"><Choices><Choice variable=...><Item name= value=/>``;
-    {} for an FMU without them."""
+    ``<VendorAnnotations><Tool name="wriggle"><Choices><Choice variable=...><Item name= value=/>``
+    (FMI 2; FMI 3: ``<Annotations><Annotation type="wriggle">``); {} for an FMU without them."""
     import xml.etree.ElementTree as ET
     import zipfile
 
@@ -249,7 +249,8 @@ def read_choices(fmu):
     except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError):
         return {}
     out = {}
-    for tool in root.iterfind("VendorAnnotations/Tool[@name='wriggle']"):
+    tools = [*root.iterfind("VendorAnnotations/Tool[@name='wriggle']"), *root.iterfind("Annotations/Annotation[@type='wriggle']")]
+    for tool in tools:
         for choice in tool.iterfind("Choices/Choice"):
             out[choice.get("variable")] = {i.get("name"): int(i.get("value")) for i in choice.iterfind("Item")}
     return out
