@@ -53,7 +53,7 @@ def test_version(capsys):
     with pytest.raises(SystemExit) as e:
         main(["--version"])
     assert e.value.code == 0
-    assert capsys.readouterr().out.strip() == f"wriggle {wriggle.__version__} (FMI 2.0 co-simulation)"
+    assert capsys.readouterr().out.strip() == f"wriggle {wriggle.__version__} (FMI 2.0 and 3.0 co-simulation)"
 
 
 def _settings(*items):

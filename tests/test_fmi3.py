@@ -287,3 +287,74 @@ def test_an_fmi3_fmu_built_from_its_sources_gives_the_shipped_numbers(tmp_path):
     assert np.ptp(shipped["roll"]) > 0
     for o in outs:
         assert np.array_equal(shipped[o], rebuilt[o]), o
+
+
+# ---------------------------------------------------------------- the orchestrator
+
+@pytest.mark.parametrize("name", ["flight", "heading-quasi-steady"])
+def test_a_system_of_fmi3_fmus_or_of_both_versions_gives_the_fmi2_numbers_bit_for_bit(name):
+    """Every component FMI 3, or only the body (a mixed system), through both step loops: the
+    FMI 2 system's rows bit for bit, over a window where the body turns (asserted)."""
+    from wriggle.orchestrator import run, shipped
+    from wriggle.orchestrator.system import use_fmi_version
+
+    def system(version, only=None):
+        s = shipped(name) if version == 2 else shipped(name, 3) if only is None else use_fmi_version(
+            shipped(name), 3, only)
+        s.set("controller.wriggle_start_time", 0.05)
+        return s
+
+    ref = run(system(2), stop_time=0.3, progress=False)
+    roll, yaw = ref["rigid_body.roll"], ref["rigid_body.yaw"]
+    assert np.ptp(roll) > 1e-3 and np.ptp(yaw) > 1e-5  # the wriggle acts in the compared window
+    for s in (system(3), system(3, ["rigid_body"]), system(3, ["controller", "wing_aero"])):
+        versions = {c.md.fmiVersion for c in s.components.values()}
+        for engine in ("kernel", "python"):
+            r = run(s, stop_time=0.3, progress=False, engine=engine)
+            assert r.completed and r.columns == ref.columns
+            assert np.array_equal(r.data, ref.data), (sorted(versions), engine)
+
+
+def test_fmi3_components_save_restore_set_and_get_through_the_master():
+    from wriggle.orchestrator import Master, shipped
+
+    s = shipped("flight", 3)
+    s.set("controller.wriggle_start_time", 0.01)
+    full = Master(s, stop_time=0.04)
+    ref = full.run(progress=False, summary=False)
+    full.close()
+    a = Master(s, stop_time=0.02)
+    a.run(progress=False, summary=False)
+    blobs = a.save_state()
+    a.close()
+    b = Master(s, start_time=0.02, stop_time=0.04)
+    b.initialize()
+    b.restore_state(blobs)
+    r = b.run(progress=False, summary=False)
+    b.close()
+    assert np.array_equal(r.data, ref.data[200:])
+    m = Master(s, stop_time=0.01)
+    m.start()
+    assert m.get("controller.mode") == s.value("controller.mode") and isinstance(m.get("controller.mode"), int)
+    assert m.get("rigid_body.m") == pytest.approx(s.value("rigid_body.m"))
+    m.set("controller.kp_attitude", 2 * m.get("controller.kp_attitude"))
+    m.close()
+
+
+def test_the_command_line_runs_fmi3_and_names_both_versions(tmp_path):
+    from wriggle.cli import main
+
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    assert main(["run", "flight", "--stop-time", "0.05", "--quiet", "--out", str(a)]) == 0
+    assert main(["run", "flight", "--fmi", "3", "--stop-time", "0.05", "--quiet", "--out", str(b)]) == 0
+    assert a.read_bytes() == b.read_bytes()
+    c = tmp_path / "c.csv"
+    assert main(["run", "flight", "--swap", "rigid_body=fmi3/RigidBody", "--stop-time", "0.05", "--quiet",
+                 "--out", str(c)]) == 0
+    assert c.read_bytes() == a.read_bytes()
+    p = subprocess.run([sys.executable, "-m", "wriggle.cli", "fmus"], capture_output=True, text=True)
+    assert p.returncode == 0 and "fmi3/RigidBody" in p.stdout and " 3.0 " in p.stdout and " 2.0 " in p.stdout
+    p = subprocess.run([sys.executable, "-m", "wriggle.cli", "run", "flight", "--swap", "rigid_body=fmi3/Nope"],
+                       capture_output=True, text=True)
+    assert p.returncode != 0 and "fmi3/Nope" in p.stderr and "fmi3/RigidBody" in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1

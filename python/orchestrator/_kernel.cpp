@@ -1,7 +1,8 @@
 // wriggle.orchestrator._kernel: the master's step loop in C++. Python (fmpy) loads and instantiates
 // the FMUs and plans the schedule (order, value references, links, recording); this kernel
 // runs that schedule for many steps per call through the FMUs' own fmi2DoStep / fmi2GetReal /
-// fmi2SetReal function pointers, so the hot loop pays no Python per call. It makes exactly the
+// fmi2SetReal function pointers (fmi3DoStep / fmi3GetFloat64 / fmi3SetFloat64 for an FMI 3.0
+// component; a system may mix both), so the hot loop pays no Python per call. It makes exactly the
 // calls, in exactly the order, of the Python loop in orchestrator/master.py, so both give
 // identical results (tested bit for bit).
 #include <chrono>
@@ -15,16 +16,36 @@
 #include <vector>
 
 #include "fmi2FunctionTypes.h"
+#include "fmi3FunctionTypes.h"
 
 namespace py = pybind11;
 
 namespace {
 
+// One component, FMI 2.0 or 3.0; its calls return the status as an int (the two versions
+// number OK, Warning, Discard, Error, Fatal alike).
 struct Component {
-  fmi2DoStepTYPE* do_step;
-  fmi2GetRealTYPE* get_real;
-  fmi2SetRealTYPE* set_real;
-  fmi2Component c;
+  int version;
+  fmi2DoStepTYPE* do_step2;
+  fmi2GetRealTYPE* get_real2;
+  fmi2SetRealTYPE* set_real2;
+  fmi3DoStepTYPE* do_step3;
+  fmi3GetFloat64TYPE* get_real3;
+  fmi3SetFloat64TYPE* set_real3;
+  void* c;
+
+  int do_step(double t, double h) const {
+    if (version == 2) return do_step2(c, t, h, fmi2True);
+    fmi3Boolean event = false, terminate = false, early = false;
+    fmi3Float64 last = 0.0;
+    return do_step3(c, t, h, true, &event, &terminate, &early, &last);
+  }
+  int get_real(const unsigned* vr, std::size_t n, double* out) const {
+    return version == 2 ? get_real2(c, vr, n, out) : get_real3(c, vr, n, out, n);
+  }
+  int set_real(const unsigned* vr, std::size_t n, const double* in) const {
+    return version == 2 ? set_real2(c, vr, n, in) : set_real3(c, vr, n, in, n);
+  }
 };
 
 struct Link {
@@ -47,17 +68,25 @@ T* as_ptr(std::uintptr_t address) {
 
 class Schedule {
  public:
-  // components: (fmi2DoStep, fmi2GetReal, fmi2SetReal, fmi2Component) addresses, in step order
+  // components: (DoStep, GetReal / GetFloat64, SetReal / SetFloat64, instance) addresses and the
+  // FMI version (2 or 3), in step order
   // links: (src index, dst index, src value references, dst value references), in sweep order
   // record: (component index, value references, output columns)
-  Schedule(const std::vector<std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t>>& components,
+  Schedule(const std::vector<std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t, int>>& components,
            const std::vector<std::tuple<int, int, std::vector<unsigned>, std::vector<unsigned>>>& links,
            const std::vector<std::tuple<int, std::vector<unsigned>, std::vector<long>>>& record, bool jacobi,
            bool record_before_exchange)
       : jacobi_(jacobi), record_before_(record_before_exchange) {
-    for (const auto& [d, g, s, c] : components)
-      comps_.push_back({as_ptr<fmi2DoStepTYPE>(d), as_ptr<fmi2GetRealTYPE>(g), as_ptr<fmi2SetRealTYPE>(s),
-                        reinterpret_cast<fmi2Component>(c)});
+    for (const auto& [d, g, s, c, version] : components) {
+      if (version != 2 && version != 3) throw py::value_error("FMI version must be 2 or 3");
+      Component k{version, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, reinterpret_cast<void*>(c)};
+      if (version == 2) {
+        k.do_step2 = as_ptr<fmi2DoStepTYPE>(d), k.get_real2 = as_ptr<fmi2GetRealTYPE>(g), k.set_real2 = as_ptr<fmi2SetRealTYPE>(s);
+      } else {
+        k.do_step3 = as_ptr<fmi3DoStepTYPE>(d), k.get_real3 = as_ptr<fmi3GetFloat64TYPE>(g), k.set_real3 = as_ptr<fmi3SetFloat64TYPE>(s);
+      }
+      comps_.push_back(k);
+    }
     for (const auto& [src, dst, a, b] : links) {
       if (a.size() != b.size()) throw py::value_error("link value references differ in length");
       check_index(src);
@@ -110,7 +139,7 @@ class Schedule {
         row[0] = t;
         for (auto& r : records_) {
           const Component& k = comps_[r.comp];
-          status = k.get_real(k.c, r.vr.data(), r.vr.size(), r.buf.data());
+          status = k.get_real(r.vr.data(), r.vr.size(), r.buf.data());
           if (status > fmi2Warning) return {i, rows, r.comp, status, t};
           for (std::size_t j = 0; j < r.vr.size(); ++j) row[r.column[j]] = r.buf[j];
         }
@@ -122,7 +151,7 @@ class Schedule {
       if (i == n) { ++i; break; }
       // the same h every step; the points t0 + i h come from the integer i, never accumulated
       for (std::size_t c = 0; c < comps_.size(); ++c) {
-        status = comps_[c].do_step(comps_[c].c, t, h, fmi2True);
+        status = comps_[c].do_step(t, h);
         if (status > fmi2Warning) return {i, rows, static_cast<int>(c), status, t};
       }
     }
@@ -139,18 +168,18 @@ class Schedule {
       for (auto& L : links_) {
         const Component& a = comps_[L.src];
         const Component& b = comps_[L.dst];
-        if ((status = a.get_real(a.c, L.src_vr.data(), L.src_vr.size(), L.buf.data())) > fmi2Warning) { who = L.src; return false; }
-        if ((status = b.set_real(b.c, L.dst_vr.data(), L.dst_vr.size(), L.buf.data())) > fmi2Warning) { who = L.dst; return false; }
+        if ((status = a.get_real(L.src_vr.data(), L.src_vr.size(), L.buf.data())) > fmi2Warning) { who = L.src; return false; }
+        if ((status = b.set_real(L.dst_vr.data(), L.dst_vr.size(), L.buf.data())) > fmi2Warning) { who = L.dst; return false; }
       }
       return true;
     }
     for (auto& L : links_) {
       const Component& a = comps_[L.src];
-      if ((status = a.get_real(a.c, L.src_vr.data(), L.src_vr.size(), L.buf.data())) > fmi2Warning) { who = L.src; return false; }
+      if ((status = a.get_real(L.src_vr.data(), L.src_vr.size(), L.buf.data())) > fmi2Warning) { who = L.src; return false; }
     }
     for (auto& L : links_) {
       const Component& b = comps_[L.dst];
-      if ((status = b.set_real(b.c, L.dst_vr.data(), L.dst_vr.size(), L.buf.data())) > fmi2Warning) { who = L.dst; return false; }
+      if ((status = b.set_real(L.dst_vr.data(), L.dst_vr.size(), L.buf.data())) > fmi2Warning) { who = L.dst; return false; }
     }
     return true;
   }
@@ -164,9 +193,9 @@ class Schedule {
 }  // namespace
 
 PYBIND11_MODULE(_kernel, m) {
-  m.doc() = "the orchestrator's compiled step loop over FMI 2.0 function pointers";
+  m.doc() = "the orchestrator's compiled step loop over FMI 2.0 and 3.0 function pointers";
   py::class_<Schedule>(m, "Schedule")
-      .def(py::init<const std::vector<std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t>>&,
+      .def(py::init<const std::vector<std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t, int>>&,
                     const std::vector<std::tuple<int, int, std::vector<unsigned>, std::vector<unsigned>>>&,
                     const std::vector<std::tuple<int, std::vector<unsigned>, std::vector<long>>>&, bool, bool>(),
            py::arg("components"), py::arg("links"), py::arg("record"), py::arg("jacobi"),

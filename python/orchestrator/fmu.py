@@ -1,5 +1,10 @@
-"""The one handle on an FMI 2.0 co-simulation FMU instance, on fmpy: the master's components
-and the tests' single FMUs alike.
+"""The one handle on an FMI 2.0 or 3.0 co-simulation FMU instance, on fmpy: the master's
+components and the tests' single FMUs alike.
+
+An FMI 3.0 FMU is driven through _Slave3, which gives fmpy's FMU3Slave the FMI 2 names the
+master calls (setReal: fmi3SetFloat64, fmi2DoStep: fmi3DoStep, ...), and read_md() names its
+variables' types as FMI 2 does (Float64: Real, Int32: Integer), so the rest of the orchestrator
+is the same for both versions; the compiled loop calls the FMI 3 functions themselves.
 
 Variables are addressed by name; the FMU's log messages are kept in ``Fmu.log`` (the last
 ``log_limit``, and can be echoed); every failing FMI call raises ``FmuError`` carrying the
@@ -20,8 +25,87 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 from fmpy import calloc, free
+from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64
 
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
+
+# FMI 3 type names as FMI 2's (the orchestrator's vocabulary; Enumeration is Int64 in FMI 3 calls)
+_FMI2_TYPE = {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean", "Enumeration": "Enumeration"}
+
+
+def fmi_version(md):
+    """2 or 3, from a model description."""
+    return 3 if str(md.fmiVersion).startswith("3") else 2
+
+
+def read_md(path):
+    """The model description of an FMI 2.0 or 3.0 FMU (fmpy), FMI 3's variable types named as
+    FMI 2 names them."""
+    md = read_model_description(str(path), validate=False)
+    if fmi_version(md) == 3:
+        for v in md.modelVariables:
+            v.type = _FMI2_TYPE.get(v.type, v.type)
+    return md
+
+
+class _Slave3(FMU3Slave):
+    """fmpy's FMI 3.0 slave under the FMI 2 names the orchestrator calls: fmi2SetupExperiment's
+    values go to fmi3EnterInitializationMode; Integer is Int32, Enumeration Int64; the raw
+    fmi2DoStep / fmi2GetReal / fmi2SetReal of the Python loop call the FMI 3 functions."""
+
+    def __init__(self, enumerations=(), **kw):
+        super().__init__(**kw)
+        self._enums = set(enumerations)
+        self._experiment = (None, 0.0, None)
+        self._flags = (fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64())
+        self.fmi2DoStep = self._do_step
+        self.fmi2GetReal = lambda c, vr, n, buf: self.fmi3GetFloat64(c, vr, n, buf, n)
+        self.fmi2SetReal = lambda c, vr, n, buf: self.fmi3SetFloat64(c, vr, n, buf, n)
+
+    def _do_step(self, c, t, h, no_set_prior):
+        ev, term, early, last = self._flags
+        return self.fmi3DoStep(c, t, h, fmi3Boolean(bool(no_set_prior)), byref(ev), byref(term), byref(early),
+                               byref(last))
+
+    def setupExperiment(self, tolerance=None, startTime=0.0, stopTime=None):
+        self._experiment = (tolerance, startTime, stopTime)
+
+    def enterInitializationMode(self, *args, **kw):
+        if args or kw:
+            return super().enterInitializationMode(*args, **kw)
+        tol, start, stop = self._experiment
+        return super().enterInitializationMode(tolerance=tol, startTime=start, stopTime=stop)
+
+    def setReal(self, vr, values):
+        return self.setFloat64(vr, values)
+
+    def getReal(self, vr):
+        return self.getFloat64(vr)
+
+    def setInteger(self, vr, values):
+        if any(r in self._enums for r in vr):
+            return self.setInt64(vr, values)
+        return self.setInt32(vr, values)
+
+    def getInteger(self, vr):
+        if any(r in self._enums for r in vr):
+            return self.getInt64(vr)
+        return self.getInt32(vr)
+
+    def getFMUstate(self):
+        return self.getFMUState()
+
+    def setFMUstate(self, state):
+        return self.setFMUState(state)
+
+    def freeFMUstate(self, state):
+        return self.freeFMUState(state)
+
+    def serializeFMUstate(self, state):
+        return self.serializeFMUState(state)
+
+    def deSerializeFMUstate(self, data):
+        return self.deserializeFMUState(data)
 
 _STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
 
@@ -81,7 +165,8 @@ class Fmu:
         self.path = Path(path)
         if not self.path.is_file():
             raise FileNotFoundError(f"FMU not found: {self.path}")
-        self.md = md or read_model_description(str(self.path), validate=False)
+        self.md = md or read_md(self.path)
+        self.version = fmi_version(self.md)
         if self.md.coSimulation is None:
             raise FmuError(f"{self.path.name} is not a co-simulation FMU")
         self.name = instance_name
@@ -93,13 +178,21 @@ class Fmu:
         self._dir = (str(extract(self.path, self._owned_dir.path, skip=NOT_FOR_RUNNING)) if unzipdir is None
                      else str(unzipdir))
         self._callbacks, self._log_key = make_callbacks(self._on_log)
-        self.slave = FMU2Slave(
-            guid=self.md.guid,
-            unzipDirectory=self._dir,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName=instance_name,
-        )
-        self._call("fmi2Instantiate", lambda: self.slave.instantiate(callbacks=self._callbacks, loggingOn=logging_on))
+        kw = dict(guid=self.md.guid, unzipDirectory=self._dir, modelIdentifier=self.md.coSimulation.modelIdentifier,
+                  instanceName=instance_name)
+        if self.version == 3:
+            enums = [v.valueReference for v in self.md.modelVariables if v.type == "Enumeration"]
+            self.slave = _Slave3(enumerations=enums, **kw)
+
+            def log3(env, status, category, message):
+                self._on_log(status, (category or b"").decode(errors="replace"), (message or b"").decode(errors="replace"))
+
+            self._call("fmi3InstantiateCoSimulation", lambda: self.slave.instantiate(loggingOn=logging_on,
+                                                                                     logMessage=log3))
+        else:
+            self.slave = FMU2Slave(**kw)
+            self._call("fmi2Instantiate", lambda: self.slave.instantiate(callbacks=self._callbacks,
+                                                                         loggingOn=logging_on))
         self.time = 0.0
 
     @property

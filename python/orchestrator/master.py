@@ -341,8 +341,8 @@ class Master:
             return ctypes.cast(getattr(inst.fmu.dll, name), ctypes.c_void_p).value
 
         index = {name: k for k, name in enumerate(self.order)}
-        comps = [(address(i, "fmi2DoStep"), address(i, "fmi2GetReal"), address(i, "fmi2SetReal"),
-                  i.c if isinstance(i.c, int) else i.c.value)
+        names = {2: ("fmi2DoStep", "fmi2GetReal", "fmi2SetReal"), 3: ("fmi3DoStep", "fmi3GetFloat64", "fmi3SetFloat64")}
+        comps = [(*(address(i, f) for f in names[i.version]), i.c if isinstance(i.c, int) else i.c.value, i.version)
                  for i in (self.instances[n] for n in self.order)]
         links = [(index[L.src.name], index[L.dst.name], list(L.src_vr), list(L.dst_vr)) for L in self.links]
         rec = [(index[inst.name], list(vr), [int(j) + 1 for j in idx]) for inst, vr, n, buf, idx in self.rec]

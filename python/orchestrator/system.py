@@ -8,7 +8,6 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fmpy import read_model_description
 
 DEG = math.pi / 180.0
 
@@ -34,7 +33,9 @@ class Component:
             if not self.fmu.is_file():
                 raise WriggleError(f"component {self.name}: FMU file not found: {self.fmu}")
             try:
-                self._md = read_model_description(str(self.fmu), validate=False)
+                from .fmu import read_md  # (here: fmu imports files, which imports this module)
+
+                self._md = read_md(self.fmu)
             except Exception as exc:
                 raise WriggleError(f"component {self.name}: {self.fmu} is not a readable FMU ({exc})") from None
             if self._md.coSimulation is None:
@@ -680,9 +681,33 @@ SHIPPED = {"kinematics": kinematics, "wingbeat": wingbeat, "stroke-frequency": s
            "heading-quasi-steady": heading_quasi_steady}
 
 
-def shipped(name):
-    """A fresh copy of a shipped system by name (SHIPPED lists them); build_<name> in this module."""
+def shipped(name, fmi_version=2):
+    """A fresh copy of a shipped system by name (SHIPPED lists them); build_<name> in this module.
+    ``fmi_version=3``: the same system of the FMI 3.0 FMUs (the same models and numbers)."""
     f = SHIPPED.get(name)
     if f is None:
         raise WriggleError(f"no shipped system {name!r}; shipped: {', '.join(SHIPPED)}")
-    return f()
+    s = f()
+    if fmi_version != 2:
+        use_fmi_version(s, fmi_version)
+    return s
+
+
+def use_fmi_version(system, fmi_version, components=None):
+    """Swaps the shipped FMUs of ``components`` (default: all) for their FMI ``fmi_version``
+    versions, keeping connections and parameters; a component of another FMU is refused."""
+    from wriggle import FMI_VERSIONS, fmu_path
+
+    if fmi_version not in FMI_VERSIONS:
+        raise WriggleError(f"FMI version {fmi_version!r}: the shipped FMUs are FMI 2 and FMI 3")
+    for name in components or list(system.components):
+        comp = system.component(name)
+        try:
+            shipped_as = {fmu_path(comp.fmu.stem, v).resolve() for v in FMI_VERSIONS}
+        except FileNotFoundError:
+            shipped_as = set()
+        if comp.fmu.resolve() not in shipped_as:
+            raise WriggleError(f"component {name}: {comp.fmu} is not a shipped FMU, so it has no FMI "
+                               f"{fmi_version} version here")
+        system.swap(name, fmu_path(comp.fmu.stem, fmi_version))
+    return system

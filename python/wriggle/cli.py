@@ -57,18 +57,26 @@ INSTANCE_OF = {"RigidBody": "rigid_body", "WingAeroQuasiSteady": "wing_aero", "W
                "FlightController": "controller", "Sensors": "sensors"}
 
 
+def shipped_fmu_names():
+    """The names ``wriggle fmus`` lists: RigidBody (FMI 2.0), fmi3/RigidBody (its FMI 3.0 version), ..."""
+    from . import available_fmus
+
+    return available_fmus() + [f"fmi3/{n}" for n in available_fmus(3)]
+
+
 def fmu_file(spec, what):
     """An FMU file from a path or from a name that ``wriggle fmus`` lists; WriggleError naming
     both kinds of choice otherwise."""
-    from . import available_fmus, fmu_path
+    from . import fmu_path
 
     if Path(spec).is_file():
         return Path(spec)
     name = spec[:-4] if spec.lower().endswith(".fmu") else spec
-    if name in available_fmus() and not Path(spec).parent.name:
-        return fmu_path(name)
+    if name in shipped_fmu_names():
+        version, _, model = name.rpartition("/")
+        return fmu_path(model, 3 if version == "fmi3" else 2)
     raise WriggleError(f"{what}: FMU file not found: {spec} (give a path, or one of the shipped FMUs: "
-                       f"{', '.join(available_fmus())})")
+                       f"{', '.join(shipped_fmu_names())})")
 
 
 def single_fmu_system(path):
@@ -96,13 +104,12 @@ def single_fmu_system(path):
 def resolve(spec):
     """A system from a shipped name, an .ssd/.ssp file, or a single FMU (a path or a name from
     ``wriggle fmus``) as a one-component system."""
-    from . import available_fmus
     from .orchestrator.ssp import load
 
     if spec in SHIPPED:
         return shipped(spec)
     p = Path(spec)
-    if p.suffix.lower() == ".fmu" or (spec in available_fmus() and not p.exists()):
+    if p.suffix.lower() == ".fmu" or (spec in shipped_fmu_names() and not p.exists()):
         system = single_fmu_system(fmu_file(spec, "run"))
         system.source_file = system.components[next(iter(system.components))].fmu
         return system
@@ -111,7 +118,7 @@ def resolve(spec):
         system.source_file = p
         return system
     raise WriggleError(f"{spec!r} is neither a shipped system ({', '.join(SHIPPED)}), an .ssd/.ssp file nor an FMU "
-                       f"(a .fmu path or one of: {', '.join(available_fmus())})")
+                       f"(a .fmu path or one of: {', '.join(shipped_fmu_names())})")
 
 
 def inputs_of(system):
@@ -128,6 +135,10 @@ def default_out(pattern, system):
 
 
 def _apply_options(system, args):
+    if getattr(args, "fmi", None) == 3:
+        from .orchestrator.system import use_fmi_version
+
+        use_fmi_version(system, 3)
     for item in getattr(args, "swap", None) or []:
         inst, sep, path = item.partition("=")
         if not sep or not inst or not path:
@@ -577,7 +588,10 @@ def add_commands(sub):
         if swap:
             p.add_argument("--swap", action="append", metavar="INSTANCE=FMU",
                            help="replace a component's FMU: a path, or a name that wriggle fmus lists "
-                                "(--swap wing_aero=WingAeroQuasiSteady)")
+                                "(--swap wing_aero=WingAeroQuasiSteady, --swap rigid_body=fmi3/RigidBody)")
+            p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                           help="run the shipped FMUs of the system in this FMI version (default 2; the same "
+                                "models and numbers)")
         p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help=SET_HELP)
         extraction_options(p)
 
@@ -724,8 +738,8 @@ def _cmd_wingbeat(args):
     out.mkdir(parents=True, exist_ok=True)
     deg = math.pi / 180
     beats = {}
-    print(f"Wingbeats at 120 Hz: the wingbeat system (controller in flapping mode at the hover amplitude, "
-          f"WingAeroQuasiSteady) through the FMI master at 0.1 ms")
+    print("Wingbeats at 120 Hz: the wingbeat system (controller in flapping mode at the hover amplitude, "
+          "WingAeroQuasiSteady) through the FMI master at 0.1 ms")
     print(f"{'kinematics':22s} {'lift':>8s} {'peak psi':>9s} {'roll 1st':>9s} {'pitch 1st':>9s} {'roll-pitch':>10s} "
           f"{'of y F_z':>9s} {'at roots':>9s}")
     print(f"{'':22s} {'(mN)':>8s} {'(deg)':>9s} {'(uN m)':>9s} {'(uN m)':>9s} {'(deg)':>10s} {'(deg)':>9s} "
@@ -932,18 +946,19 @@ def _cmd_reproduce(args):
 def _cmd_fmus(args):
     from fmpy import read_model_description
 
-    from . import FMU_DIR, available_fmus, fmu_path
+    from . import FMU_DIR
 
-    names = available_fmus()
+    names = shipped_fmu_names()
     if not names:
         raise SystemExit("wriggle: no FMUs are installed; build the package with 'pip install .'")
     width = max(len(n) for n in names)
     print(f"{'FMU':{width}s}  {'FMI':3s}  {'instance':10s}  description")
     for name in names:
-        md = read_model_description(str(fmu_path(name)), validate=False)
-        print(f"{name:{width}s}  {md.fmiVersion:3s}  {INSTANCE_OF.get(name, ''):10s}  {md.description}")
+        md = read_model_description(str(fmu_file(name, "fmus")), validate=False)
+        model = name.rpartition("/")[2]
+        print(f"{name:{width}s}  {md.fmiVersion:3s}  {INSTANCE_OF.get(model, ''):10s}  {md.description}")
     print(f"(files in {FMU_DIR}; a name here works wherever an FMU is asked for: wriggle run {names[0]}, "
-          f"--swap wing_aero={names[-1]})")
+          f"--swap rigid_body=fmi3/RigidBody; --fmi 3 runs a system on the FMI 3.0 versions)")
     return 0
 
 
@@ -953,7 +968,7 @@ def build_parser():
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     from . import __version__
 
-    parser.add_argument("--version", action="version", version=f"wriggle {__version__} (FMI 2.0 co-simulation)",
+    parser.add_argument("--version", action="version", version=f"wriggle {__version__} (FMI 2.0 and 3.0 co-simulation)",
                         help="print the version and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
 
