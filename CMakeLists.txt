@@ -60,6 +60,35 @@ add_subdirectory(fmus/wing_aero)
 add_subdirectory(fmus/controller)
 add_subdirectory(fmus/sensors)
 
+# The binary of the FMUs `wriggle export` writes (a whole system as one FMU, fmus/system): a
+# master on the FMI 2.0 C API that loads the system's components from the FMU's resources.
+set(_sys_src ${CMAKE_SOURCE_DIR}/fmus/system/system_fmu.cpp)
+set(_sys_out ${CMAKE_BINARY_DIR}/system_fmu/binaries)
+if(WRIGGLE_ZIG)
+  add_custom_command(
+    OUTPUT ${_sys_out}/linux64/WriggleSystem.so ${_sys_out}/win64/WriggleSystem.dll
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${_sys_out}/linux64 ${_sys_out}/win64
+    COMMAND ${WRIGGLE_PYTHON} -m ziglang c++ -target x86_64-linux-gnu.2.17 ${WRIGGLE_ZIG_FLAGS} -fPIC -shared
+            -Wl,--no-undefined -Wl,-Bsymbolic -Wl,--version-script=${WRIGGLE_FMI2_EXPORTS}
+            -I ${WRIGGLE_FMI2_HEADERS} -I ${WRIGGLE_COMMON_DIR} ${_sys_src} -o ${_sys_out}/linux64/WriggleSystem.so
+    COMMAND ${WRIGGLE_PYTHON} -m ziglang c++ -target x86_64-windows-gnu ${WRIGGLE_ZIG_FLAGS} -shared
+            -I ${WRIGGLE_FMI2_HEADERS} -I ${WRIGGLE_COMMON_DIR} ${_sys_src} -o ${_sys_out}/win64/WriggleSystem.dll
+    COMMAND ${CMAKE_COMMAND} -E rm -f ${_sys_out}/win64/WriggleSystem.lib ${_sys_out}/win64/WriggleSystem.pdb
+    DEPENDS ${_sys_src} ${WRIGGLE_COMMON_DIR}/unload.hpp ${WRIGGLE_FMI2_EXPORTS}
+    COMMENT "Compiling the exported-system FMU binary (linux64 for glibc 2.17, win64) with Zig")
+  add_custom_target(wriggle_system_fmu ALL DEPENDS ${_sys_out}/linux64/WriggleSystem.so ${_sys_out}/win64/WriggleSystem.dll)
+  install(FILES ${_sys_out}/linux64/WriggleSystem.so DESTINATION wriggle/system_fmu/binaries/linux64)
+  install(FILES ${_sys_out}/win64/WriggleSystem.dll DESTINATION wriggle/system_fmu/binaries/win64)
+elseif(NOT WRIGGLE_HARNESSES)
+  add_library(WriggleSystem SHARED ${_sys_src})
+  target_include_directories(WriggleSystem PRIVATE ${WRIGGLE_FMI2_HEADERS} ${WRIGGLE_COMMON_DIR})
+  target_link_options(WriggleSystem PRIVATE -Wl,--no-undefined -Wl,-Bsymbolic -static-libstdc++ -static-libgcc
+                      -Wl,--version-script=${WRIGGLE_FMI2_EXPORTS})
+  target_link_libraries(WriggleSystem PRIVATE ${CMAKE_DL_LIBS})
+  set_target_properties(WriggleSystem PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${_sys_out}/linux64)
+  install(TARGETS WriggleSystem LIBRARY DESTINATION wriggle/system_fmu/binaries/linux64)
+endif()
+
 if(WRIGGLE_HARNESSES)
   add_executable(sanitize_flight tests/sanitize/flight_main.cpp)
   target_link_libraries(sanitize_flight PRIVATE FlightController_model WingAeroQuasiSteady_model RigidBody_model)

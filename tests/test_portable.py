@@ -314,3 +314,36 @@ def test_binaries_built_from_sources_give_the_shipped_numbers(name, built_from_s
     sc = script(s, lambda f: built_from_sources[f] / "binaries" / "linux64" / f"{f}.so",
                 lambda f: (built_from_sources[f] / "resources").as_uri(), tmp_path / "s.txt")
     np.testing.assert_array_equal(harness_rows([str(harness_linux), str(sc)]), ref)
+
+
+def test_an_exported_system_steps_under_wine_like_its_ssp_run(harness_windows, wine_env, tmp_path):
+    """wriggle export's FMU (its win64 binary loading the components' win64 DLLs from its
+    resources) as the harness's one component under wine: the SSP run's numbers, to the
+    tolerance of the test above."""
+    import zipfile
+
+    from wriggle.orchestrator import run
+    from wriggle.orchestrator.export import export_fmu
+
+    w, env = wine_env
+    s = system_for("heading")
+    robot = export_fmu(s, tmp_path / "robot.fmu")
+    d = tmp_path / "robot"
+    with zipfile.ZipFile(robot) as z:
+        z.extractall(d)
+    md = __import__("fmpy").read_model_description(str(robot))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    r = run(s, stop_time=STOP, variables=OUTPUTS, output_interval=EVERY * s.step, progress=False)
+    ref = np.column_stack([r.time] + [r[k] for k in OUTPUTS])
+    span = moving(ref)
+    uri = "file:///" + windows_path(d / "resources").replace("\\", "/")
+    lines = [f"fmu robot {windows_path(d / 'binaries' / 'win64' / 'robot.dll')} {md.guid} {uri}"]
+    lines += [f"output robot {vr[k]}" for k in OUTPUTS]
+    lines.append(f"run {s.step!r} {round(STOP / s.step)} {EVERY}")
+    sc = tmp_path / "s.txt"
+    sc.write_text("\n".join(lines) + "\n")
+    rows = harness_rows([w, str(harness_windows), windows_path(sc)], env=env)
+    assert rows.shape == ref.shape
+    err = np.max(np.abs(rows[:, 1:] - ref[:, 1:]), axis=0) / span
+    print(f"exported heading system under wine: largest difference relative to the span {err.max():.3g}")
+    assert err.max() < 1e-11, dict(zip(OUTPUTS, err))

@@ -372,7 +372,7 @@ def cmd_animate(args):
 
 
 def cmd_export(args):
-    """wriggle export: a system as .ssp (FMUs inside) or .ssd."""
+    """wriggle export: a system as .ssp (FMUs inside), .ssd, or one FMU."""
     from .orchestrator.ssp import write_ssd, write_ssp
 
     from .orchestrator.files import check_output
@@ -380,12 +380,19 @@ def cmd_export(args):
     system = _apply_options(resolve(args.system), args)
     out = Path(args.out)
     check_output(out, inputs_of(system), option="the output")
+    if args.omit and out.suffix.lower() != ".fmu":
+        raise WriggleError("--omit: only an exported .fmu leaves components out")
     if out.suffix.lower() == ".ssd":
         write_ssd(system, out, fmu_dir=out.parent / "resources")
     elif out.suffix.lower() == ".ssp":
         write_ssp(system, out)
+    elif out.suffix.lower() == ".fmu":
+        from .orchestrator.export import export_fmu
+
+        export_fmu(system, out, omit=[n.strip() for n in (args.omit or "").split(",") if n.strip()])
     else:
-        raise WriggleError(f"{out}: the output must end in .ssp (zipped, FMUs inside) or .ssd")
+        raise WriggleError(f"{out}: the output must end in .ssp (zipped, FMUs inside), .ssd or .fmu (the whole "
+                           "system as one FMI 2.0 FMU)")
     print(f"wrote {out}")
     return 0
 
@@ -650,10 +657,14 @@ def add_commands(sub):
     p.add_argument("--title", help="the title (default: the file's name)")
     p.set_defaults(func=cmd_animate)
 
-    p = sub.add_parser("export", help="write a system as .ssp (FMUs inside) or .ssd")
+    p = sub.add_parser("export", help="write a system as .ssp (FMUs inside), .ssd, or one FMU (.fmu)")
     p.add_argument("system", help=SYSTEM_HELP)
-    p.add_argument("out", help="the file to write: .ssp (zipped, FMUs inside) or .ssd (FMUs copied to resources/)")
+    p.add_argument("out", help="the file to write: .ssp (zipped, FMUs inside), .ssd (FMUs copied to resources/), or "
+                               ".fmu (the whole system as one FMI 2.0 co-simulation FMU, for tools without SSP)")
     system_options(p)
+    p.add_argument("--omit", metavar="INSTANCE[,INSTANCE]",
+                   help="(.fmu) leave these components out: --omit controller exports the plant, whose inputs "
+                        "the controller fed become the FMU's inputs, for a controller of your own")
     p.set_defaults(func=cmd_export)
 
     p = sub.add_parser("sweep", help="parameter grids x random seeds, each a full run, one summary CSV")
