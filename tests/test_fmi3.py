@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import fmpy
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
@@ -242,8 +243,7 @@ def test_a_serialized_state_continues_bit_for_bit(tmp_path):
 
 # ---------------------------------------------------------------- other importers, other builds
 
-@pytest.mark.parametrize("name", NAMES)
-def test_fmusim_runs_every_fmi3_fmu_with_its_default_experiment(name, tmp_path):
+def _fmusim():
     from wriggle.orchestrator import crosscheck as cc
 
     fmusim = cc.find_fmusim()
@@ -251,15 +251,46 @@ def test_fmusim_runs_every_fmi3_fmu_with_its_default_experiment(name, tmp_path):
         if os.environ.get("WRIGGLE_ALLOW_NO_FMUSIM"):
             pytest.skip("fmusim not built (../shared/tools/fmusim/build.sh)")
         pytest.fail("fmusim not found: make test builds it from ../shared/tools/fmusim")
+    return fmusim
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("with_starts", [False, True], ids=["default", "start-values"])
+def test_fmusim_and_fmpy_agree_on_every_fmu_of_both_versions(name, version, with_starts, tmp_path):
+    """fmusim (the Modelica Association's reference simulator) and fmpy, each with the FMU's
+    default experiment, as it is or with the exercise start values (parameters, and inputs
+    held at a value): every output column agrees to 1e-12 of its range. fmusim writes 17
+    significant digits, so its numbers are the FMU's to the last bit or two; a column that
+    differs means the two importers drove the FMU differently."""
+    fmusim = _fmusim()
+    path = wriggle.fmu_path(name, version)
+    md = read_model_description(str(path))
+    starts = {**EXERCISE_PARAMETERS.get(name, {}), **EXERCISE_INPUTS.get(name, {})} if with_starts else {}
     out = tmp_path / "out.csv"
-    p = subprocess.run([str(fmusim), "--interface-type", "cs", "--output-file", str(out), str(wriggle.fmu_path(name, 3))],
-                       capture_output=True, text=True, timeout=300)
+    cmd = [str(fmusim), "--interface-type", "cs", "--output-file", str(out)]
+    for k, v in starts.items():
+        cmd += ["--start-value", k, repr(float(v))]
+    p = subprocess.run(cmd + [str(path)], capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stdout + p.stderr
-    md = read_model_description(str(wriggle.fmu_path(name, 3)))
-    rows = out.read_text().splitlines()
+    header = out.read_text().splitlines()[0].replace('"', "").split(",")
+    data = np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2)
     de = md.defaultExperiment
     start, stop, step = float(de.startTime), float(de.stopTime), float(de.stepSize)
-    assert len(rows) - 1 == round((stop - start) / step) + 1
+    assert data.shape[0] == round((stop - start) / step) + 1
+    outs = [c for c in header[1:] if c in {v.name for v in md.modelVariables if v.causality == "output"}]
+    assert outs, header
+    ref = fmpy.simulate_fmu(str(path), start_time=start, stop_time=stop, step_size=step, output_interval=step,
+                            start_values=starts, output=outs)
+    assert len(ref) == data.shape[0]
+    for c in outs:
+        a, b = data[:, header.index(c)], ref[c].astype(float)
+        span = max(np.ptp(b), np.max(np.abs(b)), 1e-300)
+        assert np.max(np.abs(a - b)) <= 1e-12 * span, c
+    if with_starts:  # the start values reached the FMU in both importers: the outputs are not the defaults'
+        base = fmpy.simulate_fmu(str(path), start_time=start, stop_time=stop, step_size=step, output_interval=step,
+                                 output=outs)
+        assert any(not np.array_equal(base[c], ref[c]) for c in outs)
 
 
 def test_an_fmi3_fmu_built_from_its_sources_gives_the_shipped_numbers(tmp_path):
