@@ -178,8 +178,9 @@ def system_for(name):
 
 
 def script(system, library, resources, path):
-    """The harness's script of ``system``, from the orchestrator's Master: ``library(fmu_name)``
-    is the binary to load, ``resources(fmu_name)`` its resource URI."""
+    """The harness's script of ``system``, from the orchestrator's Master: ``library(fmu_name,
+    version)`` is the binary to load, ``resources(fmu_name, version)`` its resource URI (FMI 2)
+    or path (FMI 3)."""
     m = Master(system, stop_time=STOP, variables=OUTPUTS)
     m.start()
     try:
@@ -187,10 +188,14 @@ def script(system, library, resources, path):
         for name in m.order:
             comp = system.components[name]
             fmu = comp.fmu.stem
-            lines.append(f"fmu {name} {library(fmu)} {comp.md.guid} {resources(fmu)}")
+            version = 3 if str(comp.md.fmiVersion).startswith("3") else 2
+            word = "fmu" if version == 2 else "fmu3"
+            lines.append(f"{word} {name} {library(fmu, version)} {comp.md.guid} {resources(fmu, version)}")
             for var, value in system.parameters.get(name, {}).items():
                 v = comp.variable(var)
                 kind = {"Real": "real", "Boolean": "boolean"}.get(v.type, "integer")
+                if version == 3 and v.type == "Enumeration":
+                    kind = "int64"
                 lines.append(f"{kind} {name} {v.valueReference} {float(value)!r}")
         for L in m.links:
             for a, b in zip(L.src_vr, L.dst_vr):
@@ -227,15 +232,30 @@ def moving(ref):
     return span
 
 
+@pytest.mark.parametrize("version", [2, 3])
 @pytest.mark.parametrize("name", SYSTEMS)
-def test_the_harness_steps_like_the_master(name, harness_linux, tmp_path):
+def test_the_harness_steps_like_the_master(name, version, harness_linux, tmp_path):
     s = system_for(name)
     ref = reference(s)
     moving(ref)
+    if version == 3:  # the FMI 3 binaries, through the harness's FMI 3 calls: the FMI 2 master's numbers
+        from wriggle.orchestrator.system import use_fmi_version
+
+        use_fmi_version(s, 3)
     d = tmp_path / "fmus"
-    sc = script(s, lambda f: extracted(f, d) / "binaries" / "linux64" / f"{f}.so",
-                lambda f: (extracted(f, d) / "resources").as_uri(), tmp_path / "s.txt")
+    sc = script(s, lambda f, v: extracted(f, d, v) / "binaries" / LINUX[v] / f"{f}.so",
+                lambda f, v: _resources(extracted(f, d, v) / "resources", v), tmp_path / "s.txt")
     np.testing.assert_array_equal(harness_rows([str(harness_linux), str(sc)]), ref)
+
+
+LINUX = {2: "linux64", 3: "x86_64-linux"}
+WINDOWS = {2: "win64", 3: "x86_64-windows"}
+
+
+def _resources(d, version, windows=False):
+    if windows:
+        return "file:///" + windows_path(d).replace("\\", "/") if version == 2 else windows_path(d) + "\\"
+    return d.as_uri() if version == 2 else str(d) + "/"
 
 
 def windows_path(p):
@@ -252,15 +272,20 @@ def wine_env(tmp_path_factory):
     return w, env
 
 
+@pytest.mark.parametrize("version", [2, 3])
 @pytest.mark.parametrize("name", SYSTEMS)
-def test_windows_binaries_step_under_wine_like_linux(name, harness_windows, wine_env, tmp_path):
+def test_windows_binaries_step_under_wine_like_linux(name, version, harness_windows, wine_env, tmp_path):
     w, env = wine_env
     s = system_for(name)
     ref = reference(s)
     span = moving(ref)
+    if version == 3:
+        from wriggle.orchestrator.system import use_fmi_version
+
+        use_fmi_version(s, 3)
     d = tmp_path / "fmus"
-    sc = script(s, lambda f: windows_path(extracted(f, d) / "binaries" / "win64" / f"{f}.dll"),
-                lambda f: "file:///" + windows_path(extracted(f, d) / "resources").replace("\\", "/"), tmp_path / "s.txt")
+    sc = script(s, lambda f, v: windows_path(extracted(f, d, v) / "binaries" / WINDOWS[v] / f"{f}.dll"),
+                lambda f, v: _resources(extracted(f, d, v) / "resources", v, windows=True), tmp_path / "s.txt")
     rows = harness_rows([w, str(harness_windows), windows_path(sc)], env=env)
     assert rows.shape == ref.shape
     np.testing.assert_array_equal(rows[:, 0], ref[:, 0])
@@ -271,7 +296,7 @@ def test_windows_binaries_step_under_wine_like_linux(name, harness_windows, wine
     # another runtime's rounding, and is far below any modelling change (a flipped sign or a
     # dropped term moves these signals by percents).
     err = np.max(np.abs(rows[:, 1:] - ref[:, 1:]), axis=0) / span
-    print(f"{name}: largest difference under wine, relative to the span: {err.max():.3g}")
+    print(f"{name} (FMI {version}): largest difference under wine, relative to the span: {err.max():.3g}")
     assert err.max() < 1e-11, dict(zip(OUTPUTS, err))
 
 
@@ -311,8 +336,8 @@ def test_binaries_built_from_sources_give_the_shipped_numbers(name, built_from_s
     s = system_for(name)
     ref = reference(s)
     moving(ref)
-    sc = script(s, lambda f: built_from_sources[f] / "binaries" / "linux64" / f"{f}.so",
-                lambda f: (built_from_sources[f] / "resources").as_uri(), tmp_path / "s.txt")
+    sc = script(s, lambda f, v: built_from_sources[f] / "binaries" / "linux64" / f"{f}.so",
+                lambda f, v: (built_from_sources[f] / "resources").as_uri(), tmp_path / "s.txt")
     np.testing.assert_array_equal(harness_rows([str(harness_linux), str(sc)]), ref)
 
 

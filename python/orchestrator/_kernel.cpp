@@ -41,10 +41,10 @@ struct Component {
     return do_step3(c, t, h, true, &event, &terminate, &early, &last);
   }
   int get_real(const unsigned* vr, std::size_t n, double* out) const {
-    return version == 2 ? get_real2(c, vr, n, out) : get_real3(c, vr, n, out, n);
+    return version == 2 ? static_cast<int>(get_real2(c, vr, n, out)) : static_cast<int>(get_real3(c, vr, n, out, n));
   }
   int set_real(const unsigned* vr, std::size_t n, const double* in) const {
-    return version == 2 ? set_real2(c, vr, n, in) : set_real3(c, vr, n, in, n);
+    return version == 2 ? static_cast<int>(set_real2(c, vr, n, in)) : static_cast<int>(set_real3(c, vr, n, in, n));
   }
 };
 

@@ -9,8 +9,10 @@
 //   harness SCRIPT     (prints the recorded points, one line each: t and the outputs, %.17g)
 //
 // Script lines (whitespace separated; paths without spaces):
-//   fmu NAME LIBRARY GUID RESOURCE_URI
-//   real|integer|boolean NAME VR VALUE     a start value, set before initialization
+//   fmu NAME LIBRARY GUID RESOURCE_URI         an FMI 2.0 component
+//   fmu3 NAME LIBRARY TOKEN RESOURCE_PATH      an FMI 3.0 component (a path, not a URI, in FMI 3)
+//   real|integer|int64|boolean NAME VR VALUE  a start value, set before initialization (int64:
+//                                          an FMI 3 Enumeration; an FMI 2 one is an integer)
 //   link SRC_NAME SRC_VR DST_NAME DST_VR   one Real link, in the transfer order
 //   output NAME VR                         a recorded Real output
 //   run H N EVERY                          N steps of H s, a row every EVERY points
@@ -20,11 +22,13 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "fmi2Functions.h"
+#include "fmi3FunctionTypes.h"
 
 #ifdef _WIN32
 #include <windows.h>
@@ -59,8 +63,28 @@ void logger(fmi2ComponentEnvironment, fmi2String instance, fmi2Status status, fm
 
 const fmi2CallbackFunctions callbacks = {logger, std::calloc, std::free, nullptr, nullptr};
 
+void logger3(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category, fmi3String message) {
+  std::fprintf(stderr, "[%s] %s (%d): %s\n", static_cast<const char*>(env), category, static_cast<int>(status), message);
+}
+
+struct Fmu3 {
+  fmi3InstantiateCoSimulationTYPE* instantiate = nullptr;
+  fmi3EnterInitializationModeTYPE* enter = nullptr;
+  fmi3ExitInitializationModeTYPE* exit = nullptr;
+  fmi3SetFloat64TYPE* set_real = nullptr;
+  fmi3SetInt32TYPE* set_int32 = nullptr;
+  fmi3SetInt64TYPE* set_int64 = nullptr;
+  fmi3SetBooleanTYPE* set_boolean = nullptr;
+  fmi3GetFloat64TYPE* get_real = nullptr;
+  fmi3DoStepTYPE* do_step = nullptr;
+  fmi3TerminateTYPE* terminate = nullptr;
+  fmi3FreeInstanceTYPE* free_instance = nullptr;
+};
+
 struct Fmu {
   std::string name;
+  int version = 2;
+  Fmu3 v3;
   Library lib = nullptr;
   fmi2Component c = nullptr;
   fmi2InstantiateTYPE* instantiate = nullptr;
@@ -76,20 +100,63 @@ struct Fmu {
   fmi2FreeInstanceTYPE* free_instance = nullptr;
 };
 
+// The calls the loop makes, either version (the statuses are numbered alike).
+int get_real(Fmu& f, const fmi2ValueReference* vr, fmi2Real* v) {
+  return f.version == 2 ? static_cast<int>(f.get_real(f.c, vr, 1, v)) : static_cast<int>(f.v3.get_real(f.c, vr, 1, v, 1));
+}
+int set_real(Fmu& f, const fmi2ValueReference* vr, const fmi2Real* v) {
+  return f.version == 2 ? static_cast<int>(f.set_real(f.c, vr, 1, v)) : static_cast<int>(f.v3.set_real(f.c, vr, 1, v, 1));
+}
+int do_step(Fmu& f, double t, double h) {
+  if (f.version == 2) return f.do_step(f.c, t, h, fmi2True);
+  fmi3Boolean event = false, term = false, early = false;
+  fmi3Float64 last = 0;
+  return f.v3.do_step(f.c, t, h, true, &event, &term, &early, &last);
+}
+
 template <class F>
 void bind(Fmu& f, F*& fn, const char* name) {
   fn = reinterpret_cast<F*>(symbol(f.lib, name));
   if (!fn) fail(f.name + ": no " + name + " in its library");
 }
 
-void check(fmi2Status s, const Fmu& f, const char* what) {
-  if (s > fmi2Warning) fail(f.name + ": " + what + " returned " + std::to_string(static_cast<int>(s)));
+void check(int s, const Fmu& f, const char* what) {
+  if (s > fmi2Warning) fail(f.name + ": " + what + " returned " + std::to_string(s));
 }
 
 struct Link {
   int src, dst;
   fmi2ValueReference src_vr, dst_vr;
 };
+
+template <class FmuOf>
+bool f3_set(const std::string& word, std::istringstream& ls, std::vector<Fmu>& fmus, FmuOf&& fmu_of) {
+  if (word != "real" && word != "integer" && word != "int64" && word != "boolean") return false;
+  const auto pos = ls.tellg();
+  std::string name;
+  ls >> name;
+  Fmu& f = fmus[fmu_of(name)];
+  if (f.version != 3) {  // an FMI 2 component's: the caller reads the line again
+    ls.clear();
+    ls.seekg(pos);
+    return false;
+  }
+  fmi3ValueReference vr;
+  double value;
+  ls >> vr >> value;
+  if (word == "real") check(f.v3.set_real(f.c, &vr, 1, &value, 1), f, "fmi3SetFloat64");
+  else if (word == "integer") {
+    const fmi3Int32 v = static_cast<fmi3Int32>(value);
+    check(f.v3.set_int32(f.c, &vr, 1, &v, 1), f, "fmi3SetInt32");
+  } else if (word == "int64") {
+    const fmi3Int64 v = static_cast<fmi3Int64>(value);
+    check(f.v3.set_int64(f.c, &vr, 1, &v, 1), f, "fmi3SetInt64");
+  } else {
+    const fmi3Boolean v = value != 0;
+    check(f.v3.set_boolean(f.c, &vr, 1, &v, 1), f, "fmi3SetBoolean");
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -98,6 +165,7 @@ int main(int argc, char** argv) {
   std::ifstream in(argv[1]);
   if (!in) fail(std::string("cannot read ") + argv[1]);
   std::vector<Fmu> fmus;
+  std::vector<std::unique_ptr<std::string>> names;  // the FMI 3 instance environments (the names)
   std::map<std::string, int> index;
   std::vector<Link> links;
   std::vector<std::pair<int, fmi2ValueReference>> outputs;
@@ -136,7 +204,33 @@ int main(int argc, char** argv) {
       check(f.setup(f.c, fmi2False, 0.0, 0.0, fmi2False, 0.0), f, "fmi2SetupExperiment");
       index[f.name] = static_cast<int>(fmus.size());
       fmus.push_back(f);
-    } else if (word == "real" || word == "integer" || word == "boolean") {
+    } else if (word == "fmu3") {
+      Fmu f;
+      f.version = 3;
+      std::string lib, token, resources;
+      ls >> f.name >> lib >> token >> resources;
+      f.lib = open_library(lib);
+      if (!f.lib) fail("cannot load " + lib);
+      bind(f, f.v3.instantiate, "fmi3InstantiateCoSimulation");
+      bind(f, f.v3.enter, "fmi3EnterInitializationMode");
+      bind(f, f.v3.exit, "fmi3ExitInitializationMode");
+      bind(f, f.v3.set_real, "fmi3SetFloat64");
+      bind(f, f.v3.set_int32, "fmi3SetInt32");
+      bind(f, f.v3.set_int64, "fmi3SetInt64");
+      bind(f, f.v3.set_boolean, "fmi3SetBoolean");
+      bind(f, f.v3.get_real, "fmi3GetFloat64");
+      bind(f, f.v3.do_step, "fmi3DoStep");
+      bind(f, f.v3.terminate, "fmi3Terminate");
+      bind(f, f.v3.free_instance, "fmi3FreeInstance");
+      names.push_back(std::make_unique<std::string>(f.name));
+      f.c = f.v3.instantiate(f.name.c_str(), token.c_str(), resources.c_str(), false, false, false, false, nullptr, 0,
+                             const_cast<char*>(names.back()->c_str()), logger3, nullptr);
+      if (!f.c) fail(f.name + ": fmi3InstantiateCoSimulation failed");
+      index[f.name] = static_cast<int>(fmus.size());
+      fmus.push_back(f);
+    } else if (f3_set(word, ls, fmus, fmu_of)) {
+      // an FMI 3 component's start value
+    } else if (word == "real" || word == "integer" || word == "int64" || word == "boolean") {
       std::string name;
       fmi2ValueReference vr;
       double value;
@@ -144,7 +238,7 @@ int main(int argc, char** argv) {
       Fmu& f = fmus[fmu_of(name)];
       if (word == "real") {
         check(f.set_real(f.c, &vr, 1, &value), f, "fmi2SetReal");
-      } else if (word == "integer") {
+      } else if (word == "integer" || word == "int64") {
         const fmi2Integer v = static_cast<fmi2Integer>(value);
         check(f.set_integer(f.c, &vr, 1, &v), f, "fmi2SetInteger");
       } else {
@@ -173,31 +267,41 @@ int main(int argc, char** argv) {
   if (h <= 0 || n <= 0 || every <= 0) fail("no run line with H > 0, N > 0, EVERY > 0");
 
   for (auto& f : fmus) {
-    check(f.enter(f.c), f, "fmi2EnterInitializationMode");
-    check(f.exit(f.c), f, "fmi2ExitInitializationMode");
+    if (f.version == 2) {
+      check(f.enter(f.c), f, "fmi2EnterInitializationMode");
+      check(f.exit(f.c), f, "fmi2ExitInitializationMode");
+    } else {
+      check(f.v3.enter(f.c, false, 0.0, 0.0, false, 0.0), f, "fmi3EnterInitializationMode");
+      check(f.v3.exit(f.c), f, "fmi3ExitInitializationMode");
+    }
   }
   for (long i = 0; i <= n; ++i) {
     const double t = i * h;  // from the integer, never accumulated (the master's grid)
     for (const auto& L : links) {
       fmi2Real v;
-      check(fmus[L.src].get_real(fmus[L.src].c, &L.src_vr, 1, &v), fmus[L.src], "fmi2GetReal");
-      check(fmus[L.dst].set_real(fmus[L.dst].c, &L.dst_vr, 1, &v), fmus[L.dst], "fmi2SetReal");
+      check(get_real(fmus[L.src], &L.src_vr, &v), fmus[L.src], "get real");
+      check(set_real(fmus[L.dst], &L.dst_vr, &v), fmus[L.dst], "set real");
     }
     if (i % every == 0) {
       std::printf("%.17g", t);
       for (const auto& [k, vr] : outputs) {
         fmi2Real v;
-        check(fmus[k].get_real(fmus[k].c, &vr, 1, &v), fmus[k], "fmi2GetReal");
+        check(get_real(fmus[k], &vr, &v), fmus[k], "get real");
         std::printf(" %.17g", v);
       }
       std::printf("\n");
     }
     if (i == n) break;
-    for (auto& f : fmus) check(f.do_step(f.c, t, h, fmi2True), f, "fmi2DoStep");
+    for (auto& f : fmus) check(do_step(f, t, h), f, "do step");
   }
   for (auto& f : fmus) {
-    f.terminate(f.c);
-    f.free_instance(f.c);
+    if (f.version == 2) {
+      f.terminate(f.c);
+      f.free_instance(f.c);
+    } else {
+      f.v3.terminate(f.c);
+      f.v3.free_instance(f.c);
+    }
     close_library(f.lib);
   }
   return 0;
