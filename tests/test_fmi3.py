@@ -389,3 +389,74 @@ def test_the_command_line_runs_fmi3_and_names_both_versions(tmp_path):
                        capture_output=True, text=True)
     assert p.returncode != 0 and "fmi3/Nope" in p.stderr and "fmi3/RigidBody" in p.stderr
     assert len(p.stderr.strip().splitlines()) == 1
+
+
+# ---------------------------------------------------------------- hostile calls
+
+def test_bad_values_handles_and_states_are_refused_through_the_logger(tmp_path):
+    """NaN and out-of-range inputs, a wrong nValues, a handle of another instance freed, and a
+    serialized state damaged or of another model: fmi3Error with a message, never a crash."""
+    import ctypes
+
+    made = []
+
+    def start(name):
+        path = wriggle.fmu_path(name, 3)
+        md = read_model_description(str(path))
+        made.append(name)  # an extracted copy each (overwriting a loaded library would break it)
+        d = extract(str(path), unzipdir=str(tmp_path / f"{name}{len(made)}"))
+        log = []
+        s = FMU3Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=name, instanceName=name)
+        s.instantiate(logMessage=lambda env, status, cat, msg: log.append(msg.decode()))
+        s.enterInitializationMode(startTime=0.0)
+        s.exitInitializationMode()
+        return s, {v.name: v.valueReference for v in md.modelVariables}, log
+
+    s, vr, log = start("RigidBody")
+    with pytest.raises(FMICallException):
+        s.setFloat64([vr["torque_x"]], [float("nan")])
+    assert "torque_x" in log[-1] and "nan" in log[-1].lower()
+    s.reset()
+    s.enterInitializationMode(startTime=0.0)
+    with pytest.raises(FMICallException):
+        s.setFloat64([vr["m"]], [-1.0])  # a mass below its minimum
+    assert "m" in log[-1]
+    s.reset()
+    s.enterInitializationMode(startTime=0.0)
+    s.exitInitializationMode()
+    vrs = (ctypes.c_uint32 * 1)(vr["roll"])
+    out = (ctypes.c_double * 2)()
+    with pytest.raises(FMICallException):
+        s.fmi3GetFloat64(s.component, vrs, 1, out, 2)  # two values for one scalar
+    assert "nValues 2" in log[-1]
+    s.reset()
+    s.enterInitializationMode(startTime=0.0)
+    s.exitInitializationMode()
+    blob = bytearray(s.serializeFMUState(s.getFMUState()))
+    blob[len(blob) // 2] ^= 0xFF
+    with pytest.raises(FMICallException):
+        s.deserializeFMUState(bytes(blob))
+    assert "serialized state" in log[-1] or "checksum" in log[-1]
+    s.reset()
+    s.enterInitializationMode(startTime=0.0)
+    s.exitInitializationMode()
+    w, _, wlog = start("WingAeroStrokeAveraged")
+    other = w.serializeFMUState(w.getFMUState())
+    with pytest.raises(FMICallException):
+        s.deserializeFMUState(other)  # another model's state
+    assert log[-1]
+    # a freed instance's handle and a pointer that was never one, used through a live instance's
+    # library, are refused and reported through the live instance's logger
+    t, _, tlog = start("WingAeroStrokeAveraged")
+    dead = w.component
+    w.fmi3FreeInstance(dead)  # freed, its library still loaded
+    w.component = None
+    with pytest.raises(FMICallException):
+        t.fmi3Terminate(dead)
+    assert "is not a live WingAeroStrokeAveraged instance" in tlog[-1]
+    bogus = ctypes.create_string_buffer(256)
+    with pytest.raises(FMICallException):
+        t.fmi3DoStep(ctypes.cast(bogus, ctypes.c_void_p), 0.0, 1e-4, True, None, None, None, None)
+    assert "is not a live WingAeroStrokeAveraged instance" in tlog[-1]
+    t.freeInstance()
+    s.freeInstance()
