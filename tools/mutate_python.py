@@ -55,6 +55,17 @@ def stage(modules, fresh):
     src = STAGE / "src" / "wriggle"
     if not src.exists():
         shutil.copytree(installed, src, ignore=shutil.ignore_patterns("__pycache__"))
+    # the compiled parts and the FMUs as installed now (a kept stage may hold an older build),
+    # in the staged package and in mutmut's copy of it
+    for dest in (src, STAGE / "mutants" / "src" / "wriggle"):
+        if not dest.exists():
+            continue
+        for f in installed.rglob("*"):
+            rel = f.relative_to(installed)
+            if f.is_file() and f.suffix != ".py" and "__pycache__" not in rel.parts and not f.name.endswith(
+                    (".meta", ".spans")):
+                (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(f, dest / rel)
     for f in (ROOT / "python" / "wriggle").glob("*.py"):  # this tree's sources, whatever was installed
         shutil.copy2(f, src / f.name)
     for f in (ROOT / "python" / "orchestrator").glob("*.py"):
@@ -209,6 +220,9 @@ def main(argv=None):
     ap.add_argument("--modules", default=",".join(MODULES), help="orchestrator modules to mutate (default: %(default)s)")
     ap.add_argument("--resume", action="store_true", help="keep mutmut's earlier results (it re-tests what changed)")
     ap.add_argument("--report-only", action="store_true", help="write the results file from the last run")
+    ap.add_argument("--retest-survivors", action="store_true",
+                    help="stage this tree's code and tests over the last run and test again only its survivors "
+                         "(and the mutants no test reached): after tests were added for them")
     ap.add_argument("--workers", type=int, default=2, help="mutants tested at once (default: %(default)s)")
     ap.add_argument("--min-score", type=float, default=90.0, help="exit 1 below this score in %% (default: 90)")
     ap.add_argument("--out", default=str(ROOT / "bench" / "MUTATION_PYTHON.md"), help="results file")
@@ -218,7 +232,16 @@ def main(argv=None):
     if unknown:
         ap.error(f"no module {', '.join(unknown)} in python/orchestrator")
     t0 = time.perf_counter()
-    if not args.report_only:
+    if args.retest_survivors:
+        names = [n for n, st in outcomes(modules).items() if st in ("survived", "no tests", "suspicious")]
+        stage(modules, fresh=False)
+        print(f"mutmut: testing again the {len(names)} survivors of the last run (log: {STAGE / 'mutmut.log'}) ...",
+              flush=True)
+        p = mutmut("run", "--max-children", str(args.workers), *names, log=STAGE / "mutmut.log")
+        if p.returncode not in (0, 1):
+            print(f"mutmut failed (exit {p.returncode}); see {STAGE / 'mutmut.log'}", file=sys.stderr)
+            return 2
+    elif not args.report_only:
         stage(modules, fresh=not args.resume)
         print(f"mutmut over {', '.join(modules)} in {STAGE} (log: {STAGE / 'mutmut.log'}) ...", flush=True)
         p = mutmut("run", "--max-children", str(args.workers), log=STAGE / "mutmut.log")

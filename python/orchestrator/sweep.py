@@ -311,8 +311,8 @@ def _stop_pool(ex, pending, grace=10.0):
     for p in procs:
         p.join(max(0.0, deadline - time.monotonic()))
         if p.is_alive():
-            p.kill()
-            p.join(1.0)
+            p.kill()  # SIGKILL cannot be caught: it ends the process, and join returns once it has
+            p.join()
 
 
 # ---------------------------------------------------------------- the summary CSV
