@@ -141,6 +141,21 @@ MUTANTS = [
      "i = max(self.i0, math.ceil((float(t) - self.origin) / self.step - 1e-9))",
      "i = max(self.i0, math.floor((float(t) - self.origin) / self.step + 1e-9))",
      "a signal applied one point early", ["tests/test_heading.py", "-k", "mission"]),
+    # ---- FMI 3.0, the exported system, the portable binaries
+    ("glue3-dostep-terminated", "fmus/common/fmi3_glue.hpp", 'return guarded<M>(c, "fmi3DoStep", kStep, ',
+     'return guarded<M>(c, "fmi3DoStep", kStep | kTerminated, ', "fmi3DoStep allowed after fmi3Terminate",
+     ["tests/test_fmi3.py", "-k", "every_call"]),
+    ("glue3-nvalues", "fmus/common/fmi3_glue.hpp", "  if (nvalues != nvr) return",
+     "  if (false && nvalues != nvr) return", "an FMI 3 value array of the wrong length accepted",
+     ["tests/test_fmi3.py", "-k", "bad_values"]),
+    ("kernel-fmi3-nvalues", "python/orchestrator/_kernel.cpp", "static_cast<int>(get_real3(c, vr, n, out, n))",
+     "static_cast<int>(get_real3(c, vr, n, out, n + 1))", "the compiled loop's FMI 3 reads with a wrong nValues",
+     ["tests/test_fmi3.py", "-k", "system_of"]),
+    ("system-last-exchange", "fmus/system/system_fmu.cpp", 'return transfer(s, "fmi2DoStep");  // the outputs',
+     'return fmi2OK;  // the outputs', "the exported system's outputs not exchanged after its last step",
+     ["tests/test_export.py", "-k", "bit_for_bit or tenth"]),
+    ("system-inner-time", "fmus/system/system_fmu.cpp", "      ++s.i;\n", "      s.i += 2;\n",
+     "the exported system's time counted twice a step", ["tests/test_export.py", "-k", "wrong_steps or tenth"]),
 ]
 
 

@@ -82,8 +82,10 @@ def stage(modules, fresh):
         f"only_mutate = [{only}]\n"
         f"pytest_add_cli_args_test_selection = [{tests}]\n"
         # Dask's cluster does not survive mutmut's fork per mutant; the pool and serial paths are
-        # the same code (serial = pool = Dask is tested by the full suite)
-        'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x", "-k", "not dask"]\n'
+        # the same code (serial = pool = Dask is tested by the full suite). Stopping a process
+        # pool is not reliable inside mutmut's forked runner (a worker outlived the stop there,
+        # never in the suite), so that test runs in the full suite only.
+        'pytest_add_cli_args = ["-p", "no:cacheprovider", "-q", "-x", "-k", "not dask and not stopping_a_pool"]\n'
         f"do_not_mutate_patterns = {json.dumps(NOT_MUTATED)}\n"
         # a mutant that makes the loop hang is a kill by timeout: 3x the tests' own time, not 15x
         "timeout_multiplier = 3.0\n"
