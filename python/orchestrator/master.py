@@ -612,8 +612,8 @@ class Master:
                 if self.inputs:
                     self._play_inputs(i)
                     s.changes = [c for c in s.changes if c > i]
-                if StopRequest.reason:  # asked before this block (between two pieces): as the Python loop
-                    # does, point i is transferred and recorded, not stepped, and the run stops there
+                if StopRequest.reason:  # (set while the last block ran, or between two pieces) as the Python
+                    # loop does, point i is transferred and recorded, not stepped, and the run stops there
                     _, nb, _, _, _ = self.schedule.run(t0, h, i, i, every, s.buf, 1)
                     s.rows += self._flush(s.buf, nb, i_first, s.writer, s.stats, s.kept, s.keep)
                     self._fail(f"{StopRequest.reason} at t = {t0 + i * h:.6g} s")
@@ -631,9 +631,6 @@ class Master:
                     inst = insts[who]
                     self._fail(f"{inst.name} failed at t = {t_fail:.6g} s: "
                                f"{inst.last_error() or f'fmi2 status {status}'}")
-                    break
-                if StopRequest.reason and (i < k or (final and i == k)):
-                    self._fail(f"{StopRequest.reason} at t = {t0 + i * h:.6g} s")
                     break
                 if s.bar:  # the last point processed (after the final point, i is one past it)
                     j = min(i, k)
