@@ -304,10 +304,22 @@ def test_stopping_a_pool_ends_every_worker_and_cancels_the_rest():
 
     ex = ProcessPoolExecutor(max_workers=2)
     busy = [ex.submit(time.sleep, 60) for _ in range(2)]
-    queued = [ex.submit(time.sleep, 60) for _ in range(4)]  # the pool hands one on early: the rest wait
+    queued = [ex.submit(time.sleep, 60) for _ in range(4)]
     while not all(f.running() for f in busy):
         time.sleep(0.05)
     procs = list(ex._processes.values())
     sw._stop_pool(ex, {f: k for k, f in enumerate([*busy, *queued])}, grace=5.0)
-    assert not any(p.is_alive() for p in procs) and len(procs) == 2  # SIGTERM, or SIGKILL after the grace
-    assert sum(f.cancelled() for f in queued) >= 2
+    # gone or a zombie, by the kernel's account: is_alive() can report a worker that the pool's
+    # own thread has just reaped as alive (both wait on it; the loser sees ECHILD)
+    def dead(pid):
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                return f.read().rsplit(")", 1)[1].split()[0] in ("Z", "X")
+        except FileNotFoundError:
+            return True
+
+    assert len(procs) == 2 and all(dead(p.pid) for p in procs)  # SIGTERM, or SIGKILL after the grace
+    # the pool hands up to max_workers + 1 calls on to its queue before a worker takes them
+    # (concurrent.futures' EXTRA_QUEUED_CALLS), so only the rest can still be cancelled; none ran
+    assert sum(f.cancelled() for f in queued) >= len(queued) - 3
+    assert not any(f.done() and not f.cancelled() and f.exception() is None for f in queued)
