@@ -73,25 +73,110 @@ struct DescribeOptions {
   std::string generated;
 };
 
+// What both model-description writers need from the table: each name's value reference (the
+// 0-based index), the units used and the enumeration types, checked (a duplicate name, a unit
+// describe.hpp does not define, a variable named time: FMI 3's independent variable).
+template <class M>
+struct TableScan {
+  std::map<std::string, std::size_t> vr_of;
+  std::set<std::string> units;
+  std::map<std::string, const Variable<M>*> enum_types;
+
+  TableScan() {
+    const auto& table = M::variables();
+    for (std::size_t k = 0; k < table.size(); ++k) {
+      const auto& v = table[k];
+      if (!vr_of.emplace(v.name, k).second) throw std::runtime_error("duplicate variable " + v.name);
+      if (v.name == "time") throw std::runtime_error("a variable named time would clash with FMI 3's independent variable");
+      if (!v.unit_name.empty()) {
+        if (!known_units().count(v.unit_name))
+          throw std::runtime_error("variable " + v.name + " has unit '" + v.unit_name +
+                                   "' that fmus/common/describe.hpp does not define");
+        units.insert(v.unit_name);
+      }
+      if (v.type == Type::enumeration) enum_types.emplace(v.enum_type_name, &v);
+    }
+  }
+};
+
+inline void write_unit_definitions(std::ostream& os, const std::set<std::string>& units) {
+  if (units.empty()) return;
+  os << "  <UnitDefinitions>\n";
+  for (const auto& u : units) {
+    const BaseUnit& b = known_units().at(u);
+    os << "    <Unit name=\"" << u << "\"><BaseUnit";
+    if (b.kg) os << " kg=\"" << b.kg << "\"";
+    if (b.m) os << " m=\"" << b.m << "\"";
+    if (b.s) os << " s=\"" << b.s << "\"";
+    if (b.A) os << " A=\"" << b.A << "\"";
+    if (b.rad) os << " rad=\"" << b.rad << "\"";
+    os << "/></Unit>\n";
+  }
+  os << "  </UnitDefinitions>\n";
+}
+
+// LogCategories and DefaultExperiment, the same in both versions.
+inline void write_log_categories_and_experiment(std::ostream& os, const ModelInfo& info) {
+  os << "  <LogCategories>\n"
+     << "    <Category name=\"logStatusError\" description=\"errors (always reported)\"/>\n"
+     << "    <Category name=\"logStatusWarning\" description=\"warnings\"/>\n"
+     << "    <Category name=\"logEvents\" description=\"the life cycle: instantiation, initialization, "
+        "state restores, reset, termination (on with loggingOn)\"/>\n"
+     << "    <Category name=\"logCalls\" description=\"every FMI function call\"/>\n"
+     << "  </LogCategories>\n"
+     << "  <DefaultExperiment startTime=\"0\" stopTime=\"" << exact_number(info.default_stop_time)
+     << "\" tolerance=\"" << exact_number(kDefaultTolerance) << "\" stepSize=\""
+     << exact_number(info.default_step) << "\"/>\n";
+}
+
+// A variable's declared type, unit, range and start, as attributes (the same in both versions:
+// on FMI 2's type element, on FMI 3's variable element).
+template <class M>
+void write_value_attributes(std::ostream& os, const Variable<M>& v) {
+  if (v.type == Type::enumeration) os << " declaredType=\"" << xml_escape(v.enum_type_name) << "\"";
+  if (v.type == Type::real && !v.unit_name.empty()) os << " unit=\"" << v.unit_name << "\"";
+  if (v.type != Type::boolean) {
+    if (std::isfinite(v.min)) os << " min=\"" << exact_number(v.min) << "\"";
+    if (std::isfinite(v.max)) os << " max=\"" << exact_number(v.max) << "\"";
+  }
+  if (v.has_start()) {
+    os << " start=\"";
+    if (v.type == Type::boolean) os << (v.start_value != 0 ? "true" : "false");
+    else if (v.type == Type::real) os << exact_number(v.start_value);
+    else os << static_cast<long>(v.start_value);
+    os << "\"";
+  }
+}
+
+// The named values of the Integer "choice" variables (the portable form of an enumeration:
+// libcosim does not read Enumeration variables), machine-readable for importers that want the
+// names (wriggle's --set controller.mode=torque reads them), inside ``open`` ... ``close``: FMI
+// 2's VendorAnnotations/Tool, FMI 3's Annotations/Annotation.
+template <class M>
+void write_choices(std::ostream& os, const char* open, const char* close) {
+  const auto& table = M::variables();
+  bool any_choice = false;
+  for (const auto& v : table) any_choice |= v.type == Type::integer && !v.items.empty();
+  if (!any_choice) return;
+  os << open << "      <Choices>\n";
+  for (const auto& v : table) {
+    if (v.type != Type::integer || v.items.empty()) continue;
+    os << "        <Choice variable=\"" << xml_escape(v.name) << "\">\n";
+    for (std::size_t i = 0; i < v.items.size(); ++i)
+      os << "          <Item name=\"" << xml_escape(v.items[i].first) << "\" value=\"" << i + 1
+         << "\" description=\"" << xml_escape(v.items[i].second) << "\"/>\n";
+    os << "        </Choice>\n";
+  }
+  os << "      </Choices>\n" << close;
+}
+
 template <class M>
 void write_model_description(std::ostream& os, const DescribeOptions& opt = {}) {
   const auto& table = M::variables();
   const ModelInfo& info = M::info;
 
-  std::map<std::string, std::size_t> index;  // name -> 1-based index in ModelVariables
-  std::set<std::string> units;
-  std::map<std::string, const Variable<M>*> enum_types;
-  for (std::size_t k = 0; k < table.size(); ++k) {
-    const auto& v = table[k];
-    if (!index.emplace(v.name, k + 1).second) throw std::runtime_error("duplicate variable " + v.name);
-    if (!v.unit_name.empty()) {
-      if (!known_units().count(v.unit_name))
-        throw std::runtime_error("variable " + v.name + " has unit '" + v.unit_name +
-                                 "' that fmus/common/describe.hpp does not define");
-      units.insert(v.unit_name);
-    }
-    if (v.type == Type::enumeration) enum_types.emplace(v.enum_type_name, &v);
-  }
+  const TableScan<M> scan;
+  const auto& enum_types = scan.enum_types;
 
   os << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
      << "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"" << info.identifier << "\" guid=\""
@@ -113,20 +198,7 @@ void write_model_description(std::ostream& os, const DescribeOptions& opt = {}) 
     os << "    </SourceFiles>\n  </CoSimulation>\n";
   }
 
-  if (!units.empty()) {
-    os << "  <UnitDefinitions>\n";
-    for (const auto& u : units) {
-      const BaseUnit& b = known_units().at(u);
-      os << "    <Unit name=\"" << u << "\"><BaseUnit";
-      if (b.kg) os << " kg=\"" << b.kg << "\"";
-      if (b.m) os << " m=\"" << b.m << "\"";
-      if (b.s) os << " s=\"" << b.s << "\"";
-      if (b.A) os << " A=\"" << b.A << "\"";
-      if (b.rad) os << " rad=\"" << b.rad << "\"";
-      os << "/></Unit>\n";
-    }
-    os << "  </UnitDefinitions>\n";
-  }
+  write_unit_definitions(os, scan.units);
   if (!enum_types.empty()) {
     os << "  <TypeDefinitions>\n";
     for (const auto& [name, v] : enum_types) {
@@ -138,34 +210,9 @@ void write_model_description(std::ostream& os, const DescribeOptions& opt = {}) 
     }
     os << "  </TypeDefinitions>\n";
   }
-  os << "  <LogCategories>\n"
-     << "    <Category name=\"logStatusError\" description=\"errors (always reported)\"/>\n"
-     << "    <Category name=\"logStatusWarning\" description=\"warnings\"/>\n"
-     << "    <Category name=\"logEvents\" description=\"the life cycle: instantiation, initialization, "
-        "state restores, reset, termination (on with loggingOn)\"/>\n"
-     << "    <Category name=\"logCalls\" description=\"every FMI function call\"/>\n"
-     << "  </LogCategories>\n"
-     << "  <DefaultExperiment startTime=\"0\" stopTime=\"" << exact_number(info.default_stop_time)
-     << "\" tolerance=\"" << exact_number(kDefaultTolerance) << "\" stepSize=\""
-     << exact_number(info.default_step) << "\"/>\n";
-  // The named values of the Integer "choice" variables (the portable form of an enumeration:
-  // libcosim does not read Enumeration variables), machine-readable for importers that want
-  // the names: wriggle's --set controller.mode=torque reads them here.
-  bool any_choice = false;
-  for (const auto& v : table) any_choice |= v.type == Type::integer && !v.items.empty();
-  if (any_choice) {
-    // (a Tool holds one element of its own: the schema's xs:any, once)
-    os << "  <VendorAnnotations>\n    <Tool name=\"wriggle\">\n      <Choices>\n";
-    for (const auto& v : table) {
-      if (v.type != Type::integer || v.items.empty()) continue;
-      os << "        <Choice variable=\"" << xml_escape(v.name) << "\">\n";
-      for (std::size_t i = 0; i < v.items.size(); ++i)
-        os << "          <Item name=\"" << xml_escape(v.items[i].first) << "\" value=\"" << i + 1
-           << "\" description=\"" << xml_escape(v.items[i].second) << "\"/>\n";
-      os << "        </Choice>\n";
-    }
-    os << "      </Choices>\n    </Tool>\n  </VendorAnnotations>\n";
-  }
+  write_log_categories_and_experiment(os, info);
+  write_choices<M>(os, "  <VendorAnnotations>\n    <Tool name=\"wriggle\">\n",  // one element of its own: xs:any
+                   "    </Tool>\n  </VendorAnnotations>\n");
   os << "  <ModelVariables>\n";
   for (std::size_t k = 0; k < table.size(); ++k) {
     const auto& v = table[k];
@@ -175,19 +222,7 @@ void write_model_description(std::ostream& os, const DescribeOptions& opt = {}) 
        << "\"";
     if (!v.description.empty()) os << " description=\"" << xml_escape(v.description) << "\"";
     os << ">\n      <" << to_string(v.type);
-    if (v.type == Type::enumeration) os << " declaredType=\"" << xml_escape(v.enum_type_name) << "\"";
-    if (v.type == Type::real && !v.unit_name.empty()) os << " unit=\"" << v.unit_name << "\"";
-    if (v.type != Type::boolean) {
-      if (std::isfinite(v.min)) os << " min=\"" << exact_number(v.min) << "\"";
-      if (std::isfinite(v.max)) os << " max=\"" << exact_number(v.max) << "\"";
-    }
-    if (v.has_start()) {
-      os << " start=\"";
-      if (v.type == Type::boolean) os << (v.start_value != 0 ? "true" : "false");
-      else if (v.type == Type::real) os << exact_number(v.start_value);
-      else os << static_cast<long>(v.start_value);
-      os << "\"";
-    }
+    write_value_attributes(os, v);
     os << "/>\n    </ScalarVariable>\n";
   }
   os << "  </ModelVariables>\n  <ModelStructure>\n";
@@ -197,10 +232,10 @@ void write_model_description(std::ostream& os, const DescribeOptions& opt = {}) 
     if (v.causality != Causality::output) continue;
     std::string deps, kinds;
     for (const auto& d : v.depends_on) {
-      auto it = index.find(d);
-      if (it == index.end() || table[it->second - 1].causality != Causality::input)
+      auto it = scan.vr_of.find(d);
+      if (it == scan.vr_of.end() || table[it->second].causality != Causality::input)
         throw std::runtime_error("output " + v.name + " depends on '" + d + "', which is not an input");
-      deps += (deps.empty() ? "" : " ") + std::to_string(it->second);
+      deps += (deps.empty() ? "" : " ") + std::to_string(it->second + 1);  // an index, 1-based
       kinds += (kinds.empty() ? "" : " ") + std::string("dependent");
     }
     outputs << "      <Unknown index=\"" << k + 1 << "\" dependencies=\"" << deps << "\"";
@@ -241,20 +276,10 @@ template <class M>
 void write_model_description_fmi3(std::ostream& os, const DescribeOptions& opt = {}) {
   const auto& table = M::variables();
   const ModelInfo& info = M::info;
-  std::map<std::string, std::size_t> vr_of;
-  std::set<std::string> units;
-  std::map<std::string, const Variable<M>*> enum_types;
-  for (std::size_t k = 0; k < table.size(); ++k) {
-    const auto& v = table[k];
-    if (!vr_of.emplace(v.name, k).second) throw std::runtime_error("duplicate variable " + v.name);
-    if (v.name == "time") throw std::runtime_error("a variable named time would clash with FMI 3's independent variable");
-    if (!v.unit_name.empty()) {
-      if (!known_units().count(v.unit_name))
-        throw std::runtime_error("variable " + v.name + " has unit '" + v.unit_name + "' that describe.hpp does not define");
-      units.insert(v.unit_name);
-    }
-    if (v.type == Type::enumeration) enum_types.emplace(v.enum_type_name, &v);
-  }
+  const TableScan<M> scan;
+  const auto& vr_of = scan.vr_of;
+  const auto& enum_types = scan.enum_types;
+  std::set<std::string> units = scan.units;
   units.insert("s");  // time's
   os << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
      << "<fmiModelDescription fmiVersion=\"3.0\" modelName=\"" << info.identifier << "\" instantiationToken=\""
@@ -269,18 +294,7 @@ void write_model_description_fmi3(std::ostream& os, const DescribeOptions& opt =
      << " canHandleVariableCommunicationStepSize=\"true\" maxOutputDerivativeOrder=\"0\""
      << " providesIntermediateUpdate=\"false\" mightReturnEarlyFromDoStep=\"false\""
      << " canReturnEarlyAfterIntermediateUpdate=\"false\" hasEventMode=\"false\"/>\n";
-  os << "  <UnitDefinitions>\n";
-  for (const auto& u : units) {
-    const BaseUnit& b = known_units().at(u);
-    os << "    <Unit name=\"" << u << "\"><BaseUnit";
-    if (b.kg) os << " kg=\"" << b.kg << "\"";
-    if (b.m) os << " m=\"" << b.m << "\"";
-    if (b.s) os << " s=\"" << b.s << "\"";
-    if (b.A) os << " A=\"" << b.A << "\"";
-    if (b.rad) os << " rad=\"" << b.rad << "\"";
-    os << "/></Unit>\n";
-  }
-  os << "  </UnitDefinitions>\n";
+  write_unit_definitions(os, units);
   if (!enum_types.empty()) {
     os << "  <TypeDefinitions>\n";
     for (const auto& [name, v] : enum_types) {
@@ -292,16 +306,7 @@ void write_model_description_fmi3(std::ostream& os, const DescribeOptions& opt =
     }
     os << "  </TypeDefinitions>\n";
   }
-  os << "  <LogCategories>\n"
-     << "    <Category name=\"logStatusError\" description=\"errors (always reported)\"/>\n"
-     << "    <Category name=\"logStatusWarning\" description=\"warnings\"/>\n"
-     << "    <Category name=\"logEvents\" description=\"the life cycle: instantiation, initialization, "
-        "state restores, reset, termination (on with loggingOn)\"/>\n"
-     << "    <Category name=\"logCalls\" description=\"every FMI function call\"/>\n"
-     << "  </LogCategories>\n"
-     << "  <DefaultExperiment startTime=\"0\" stopTime=\"" << exact_number(info.default_stop_time)
-     << "\" tolerance=\"" << exact_number(kDefaultTolerance) << "\" stepSize=\""
-     << exact_number(info.default_step) << "\"/>\n";
+  write_log_categories_and_experiment(os, info);
   os << "  <ModelVariables>\n"
      << "    <Float64 name=\"time\" valueReference=\"" << table.size()
      << "\" causality=\"independent\" variability=\"continuous\" unit=\"s\" description=\"simulation time\"/>\n";
@@ -312,19 +317,7 @@ void write_model_description_fmi3(std::ostream& os, const DescribeOptions& opt =
     os << "    <" << element << " name=\"" << xml_escape(v.name) << "\" valueReference=\"" << k
        << "\" causality=\"" << to_string(v.causality) << "\" variability=\"" << to_string(v.variability) << "\"";
     if (!v.description.empty()) os << " description=\"" << xml_escape(v.description) << "\"";
-    if (v.type == Type::enumeration) os << " declaredType=\"" << xml_escape(v.enum_type_name) << "\"";
-    if (v.type == Type::real && !v.unit_name.empty()) os << " unit=\"" << v.unit_name << "\"";
-    if (v.type != Type::boolean) {
-      if (std::isfinite(v.min)) os << " min=\"" << exact_number(v.min) << "\"";
-      if (std::isfinite(v.max)) os << " max=\"" << exact_number(v.max) << "\"";
-    }
-    if (v.has_start()) {
-      os << " start=\"";
-      if (v.type == Type::boolean) os << (v.start_value != 0 ? "true" : "false");
-      else if (v.type == Type::real) os << exact_number(v.start_value);
-      else os << static_cast<long>(v.start_value);
-      os << "\"";
-    }
+    write_value_attributes(os, v);
     os << "/>\n";
   }
   os << "  </ModelVariables>\n  <ModelStructure>\n";
@@ -346,20 +339,8 @@ void write_model_description_fmi3(std::ostream& os, const DescribeOptions& opt =
     initial << "    <InitialUnknown valueReference=\"" << k << "\"/>\n";
   }
   os << initial.str() << "  </ModelStructure>\n";
-  bool any_choice = false;
-  for (const auto& v : table) any_choice |= v.type == Type::integer && !v.items.empty();
-  if (any_choice) {  // as in FMI 2's VendorAnnotations: the named values of the Integer choices
-    os << "  <Annotations>\n    <Annotation type=\"wriggle\">\n      <Choices>\n";
-    for (const auto& v : table) {
-      if (v.type != Type::integer || v.items.empty()) continue;
-      os << "        <Choice variable=\"" << xml_escape(v.name) << "\">\n";
-      for (std::size_t i = 0; i < v.items.size(); ++i)
-        os << "          <Item name=\"" << xml_escape(v.items[i].first) << "\" value=\"" << i + 1
-           << "\" description=\"" << xml_escape(v.items[i].second) << "\"/>\n";
-      os << "        </Choice>\n";
-    }
-    os << "      </Choices>\n    </Annotation>\n  </Annotations>\n";
-  }
+  write_choices<M>(os, "  <Annotations>\n    <Annotation type=\"wriggle\">\n",  // as FMI 2's VendorAnnotations
+                   "    </Annotation>\n  </Annotations>\n");
   os << "</fmiModelDescription>\n";
 }
 
