@@ -266,21 +266,20 @@ std::string load(System& s, const std::string& resources) {
   return {};
 }
 
-fmi2Status set_one(System& s, const Component& c, char type, fmi2ValueReference vr, double value) {
+fmi2Status set_one(const Component& c, char type, fmi2ValueReference vr, double value) {
   if (type == 'r') return c.set_real(c.c, &vr, 1, &value);
   if (type == 'i') {
     const fmi2Integer v = static_cast<fmi2Integer>(value);
     return c.set_integer(c.c, &vr, 1, &v);
   }
   const fmi2Boolean v = value != 0 ? fmi2True : fmi2False;
-  (void)s;
   return c.set_boolean(c.c, &vr, 1, &v);
 }
 
 fmi2Status apply_starts(System& s, const char* fn) {
   for (const auto& st : s.starts) {
     const Component& c = *s.comps[st.comp];
-    if (set_one(s, c, st.type, st.vr, st.value) > fmi2Warning)
+    if (set_one(c, st.type, st.vr, st.value) > fmi2Warning)
       return s.fail(fn, c.name + ": setting a start value (value reference " + std::to_string(st.vr) + ") failed");
   }
   return fmi2OK;

@@ -132,7 +132,7 @@ def model_description(system, identifier, guid, exported):
         if code != "b":
             for bound in ("min", "max"):
                 if getattr(v, bound, None) is not None:
-                    inner += f' {bound}="{_number(float(v.__getattribute__(bound)), code)}"'
+                    inner += f' {bound}="{_number(float(getattr(v, bound)), code)}"'
         if start is not None:
             inner += f' start="{_number(start, code)}"'
         out.append(f"    <ScalarVariable {attrs} description={quoteattr(desc)}><{elem}{inner}/></ScalarVariable>")
