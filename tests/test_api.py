@@ -361,3 +361,191 @@ def test_set_changes_a_tunable_parameter_between_steps_and_get_reads_each_type()
             m.set("rigid_body.J1", 1e-9)
         finally:
             m.close()
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_an_input_an_fmu_refuses_midway_ends_the_run_naming_it(engine):
+    """A played signal whose value the controller refuses (outside its declared range) at
+    t = 5 ms ends the run there on both loops alike, with the rows before it, naming the
+    input, the value and the FMU's reason (the compiled loop used to raise out of run())."""
+    m = Master(shipped("heading"), stop_time=0.01, engine=engine,
+               inputs={"controller.yaw_setpoint": [(0.0, 0.0), (0.005, 1e300)]})
+    r = m.run(progress=False)
+    m.close()
+    assert not r.completed and r.rows == 50 and r.time[-1] == pytest.approx(0.0049, abs=1e-12)
+    assert r.error.startswith("at t = 0.005 s, controller: setting controller.yaw_setpoint = 1e+300 failed: "
+                              "fmi2SetReal: yaw_setpoint"), r.error
+    assert "outside its valid range" in r.error
+
+
+class _Raising:
+    """A progress bar whose n-th update raises exc (what a Ctrl-C or a bug there would do)."""
+
+    def __init__(self, n, exc):
+        self.n, self.exc, self.calls = n, exc, 0
+
+    def __bool__(self):
+        return True
+
+    def update(self, i, t):
+        self.calls += 1
+        if self.calls == self.n:
+            raise self.exc
+
+    def done(self):
+        pass
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_an_interrupt_or_an_error_of_the_master_ends_the_run_at_the_point_reached(engine, tmp_path):
+    """A KeyboardInterrupt inside the loop ends the run as interrupted at the point reached; an
+    exception that no component logged is the master's. Both keep their rows; the CSV stays
+    partial; the point named is the last one recorded plus one step (the one not yet taken)."""
+    for exc, start in [(KeyboardInterrupt(), "interrupted at t = "), (RuntimeError("boom"), "master failed at t = ")]:
+        m = Master(_flight(), stop_time=0.02, engine=engine)
+        m.start(csv=tmp_path / "r.csv", block=16)
+        m._session.bar = _Raising(3, exc)
+        with pytest.raises(MasterError):
+            m.step_until(0.02)
+        r = m.result()
+        m.close()
+        assert not r.completed and r.error.startswith(start), r.error
+        t_stop = float(r.error.split("t = ")[1].split(" s")[0])
+        assert 0 < t_stop < 0.02 and t_stop == pytest.approx(r.time[-1] + 1e-4, abs=1e-12)
+        if isinstance(exc, RuntimeError):
+            assert r.error.endswith(": boom")
+        assert not (tmp_path / "r.csv").exists() and r.csv.name.endswith(".partial.csv")
+
+
+def test_an_exception_out_of_run_leaves_the_run_incomplete_and_its_csv_partial(tmp_path, monkeypatch):
+    """run() re-raises what it cannot handle (SystemExit here), after ending the run as not
+    completed: the CSV is not renamed into place as if the run had finished."""
+    m = Master(_flight(), stop_time=0.02)
+    monkeypatch.setattr(m, "_advance", lambda k, final: (_ for _ in ()).throw(SystemExit(3)))
+    with pytest.raises(SystemExit):
+        m.run(csv=tmp_path / "r.csv", progress=False)
+    m.close()
+    assert not (tmp_path / "r.csv").exists() and list(tmp_path.glob("*.partial.csv"))
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_the_rows_have_the_requested_columns_whatever_the_summary_records(engine, tmp_path):
+    """The summary records more columns than asked for (attitude, position): the rows in memory
+    and in the CSV have exactly time and the requested ones; without keep, nothing is kept;
+    without a CSV, result().csv is None; rows counts what was written."""
+    out = tmp_path / "r.csv"
+    r = run(_flight(), stop_time=0.01, variables=["controller.thrust_cmd"], csv=out, progress=False, engine=engine)
+    assert r.data.shape == (101, 1) and r.columns == ["controller.thrust_cmd"] and r.rows == 101
+    lines = out.read_text().splitlines()
+    assert lines[0] == "time,controller.thrust_cmd" and all(line.count(",") == 1 for line in lines)
+    r = run(_flight(), stop_time=0.01, keep=False, progress=False, engine=engine)
+    assert r.data is None and r.time is None and r.csv is None and r.rows == 101
+    # decimated rows in small blocks, without a summary: blocks that record no row count none
+    m = Master(_flight(), stop_time=0.02, output_interval=1e-3, engine=engine)
+    r = m.run(summary=False, block=4, progress=False)
+    m.close()
+    assert r.rows == len(r.time) == 21
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_run_streams_in_blocks_of_the_size_asked(engine, monkeypatch):
+    sizes = []
+    real = Master._flush
+    monkeypatch.setattr(Master, "_flush", lambda self, buf, nb, *a: (sizes.append(nb), real(self, buf, nb, *a))[1])
+    m = Master(_flight(), stop_time=0.01, engine=engine)
+    m.run(progress=False, block=7)
+    m.close()
+    assert max(sizes) == 7 and sum(sizes) == 101
+
+
+def test_a_stop_time_is_on_the_grid_to_a_billionth_of_itself():
+    """Within 1e-9 x max(1 s, |stop|) of a whole number of steps is on the grid (rounding of
+    a decimal stop time); beyond it is refused."""
+    for stop, ok in [(0.3 + 1.2e-9, False), (3.0 + 2e-9, True), (3.0 + 4e-9, False), (0.5 + 0.9e-9, True),
+                     (0.5 + 1.5e-9, False), (0.30005, False)]:
+        m = Master(_flight(), stop_time=stop)
+        try:
+            if ok:
+                m.start()
+                assert m._session.n == round(stop / 1e-4)
+            else:
+                with pytest.raises(WriggleError, match="not a whole number of steps"):
+                    m.start()
+        finally:
+            m.close()
+
+
+def test_step_until_on_a_grid_that_starts_later_and_at_the_current_point(capsys):
+    """From a start time of 0.5 s the grid is 0.5 + i h: step_until(0.51) is 100 steps; the
+    current point again is allowed (nothing to do); start() shows no bar unless asked."""
+    m = Master(_flight(), start_time=0.5, stop_time=0.52)
+    m.start()
+    m.step_until(0.51)
+    assert m.time == pytest.approx(0.51, abs=1e-12) and m._session.i - m.i0 == 100
+    m.step_until(0.51)
+    assert m._session.i - m.i0 == 100
+    assert m._session.bar.total == 200
+    r = m.result()
+    m.close()
+    assert r.time[-1] == pytest.approx(0.51, abs=1e-12) and capsys.readouterr().err == ""
+
+
+def test_get_reads_a_boolean_as_a_bool_and_the_log_is_bounded():
+    """controller.saturated is a Boolean output: get() returns a bool. Each component keeps its
+    last 20 log messages, so a chatty FMU does not grow the master's memory."""
+    m = Master(_flight(), stop_time=0.01)
+    m.start()
+    try:
+        assert m.get("controller.saturated") is False
+        for _ in range(30):
+            with pytest.raises(MasterError, match=r"controller: setting yaw_setpoint failed: fmi2SetReal"):
+                m.set("controller.yaw_setpoint", 1e300)
+        assert len(m.instances["controller"].log) == 20
+        with pytest.raises(MasterError, match=r"controller: setting saturated failed: fmi2SetBoolean"):
+            m.instances["controller"].set_start_values({"saturated": True})
+        assert m.instances["rigid_body"].md is m.system.components["rigid_body"].md  # read once, by the System
+    finally:
+        m.close()
+
+
+@pytest.mark.parametrize("call,where", [
+    ("getFMUstate", "save"), ("serializeFMUstate", "save"), ("deSerializeFMUstate", "restore"),
+    ("setFMUstate", "restore"), ("setupExperiment", "init"), ("getReal", "get")])
+def test_a_failing_fmi_call_is_named_with_its_component(call, where, monkeypatch):
+    """Whichever FMI call fails, the error names the component and the call (fmi2<Call>), and
+    carries the reason; the calls are the master's state saving and restoring, the set-up and
+    get()."""
+    from fmpy.fmi2 import FMU2Slave
+
+    def fail(self, *a):
+        raise RuntimeError(f"{call} refused")
+
+    if where == "init":
+        monkeypatch.setattr(FMU2Slave, call, fail)
+        with pytest.raises(MasterError, match=rf"^\w+: fmi2SetupExperiment failed: {call} refused$"):
+            Master(_flight(), stop_time=0.01).initialize()
+        return
+    m = Master(_flight(), stop_time=0.01)
+    m.start()
+    try:
+        blobs = m.save_state()
+        monkeypatch.setattr(FMU2Slave, call, fail)
+        name = {"getReal": "reading yaw"}.get(call, "fmi2" + call[0].upper() + call[1:])
+        with pytest.raises(MasterError, match=rf"^\w+: {name} failed: {call} refused$"):
+            {"save": m.save_state, "restore": lambda: m.restore_state(blobs),
+             "get": lambda: m.get("rigid_body.yaw")}[where]()
+    finally:
+        monkeypatch.undo()
+        m.close()
+
+
+def test_a_damaged_saved_state_is_refused_by_the_fmu_naming_the_call():
+    m = Master(_flight(), stop_time=0.01)
+    m.start()
+    try:
+        blobs = m.save_state()
+        blobs["rigid_body"] = blobs["rigid_body"][:-8]
+        with pytest.raises(MasterError, match=r"^rigid_body: fmi2DeSerializeFMUstate failed: "):
+            m.restore_state(blobs)
+    finally:
+        m.close()

@@ -85,9 +85,9 @@ class _Instance(Fmu):
         self.get_real = self.slave.fmi2GetReal
         self.set_real = self.slave.fmi2SetReal
 
-    def call(self, what, fn, *args, **kw):
+    def call(self, what, fn, *args):
         try:
-            return fn(*args, **kw)
+            return fn(*args)
         except Exception as exc:
             raise MasterError(f"{self.name}: {what} failed: {self.last_error() or exc}") from None
 
@@ -118,7 +118,7 @@ class _Session:
         self.completed, self.error = True, None
         self.last = None                          # the final point, once recorded (not stepped)
         self.wall = _time.perf_counter()
-        self.changes = [c for c in master.inputs if c >= master.i0]  # points where a signal changes
+        self.changes = list(master.inputs)  # points where a signal changes (from i0 on, in order)
 
 
 def execution_order(system):
@@ -255,12 +255,12 @@ class Master:
                 if not math.isfinite(value):
                     raise WriggleError(f"--input {key}: value {value} at t = {t} is not finite")
                 i = max(self.i0, math.ceil((float(t) - self.origin) / self.step - 1e-9))
-                out.setdefault(i, {})[key] = (inst, v.valueReference, value)  # the latest entry for a point wins
+                out.setdefault(i, {})[key] = (key, inst, v.valueReference, value)  # the latest entry for a point wins
         return {i: list(d.values()) for i, d in sorted(out.items())}
 
     def _play_inputs(self, i):
-        for inst, vr, value in self.inputs.get(i, ()):
-            self.instances[inst].call(f"setting {inst} input", self.instances[inst].slave.setReal, [vr], [value])
+        for key, inst, vr, value in self.inputs.get(i, ()):
+            self.instances[inst].call(f"setting {key} = {value:g}", self.instances[inst].slave.setReal, [vr], [value])
 
     def _resolve_variables(self, variables):
         if variables is None:  # every Real output of every component
@@ -471,7 +471,6 @@ class Master:
         try:
             if s.nb:
                 s.rows += self._flush(s.buf, s.nb, s.i_first, s.writer, s.stats, s.kept, s.keep)
-                s.nb = 0
         finally:
             csv = None
             if s.writer:
@@ -481,7 +480,7 @@ class Master:
                 s.bar.done()
             self._session, self._finished = None, True
         steps = s.last if s.last is not None else min(s.i, s.n)  # the point reached: steps from the origin
-        return self._result(csv, s.rows, s.completed, s.error, s.wall, steps, s.kept, s.keep, s.stats)
+        return self._result(csv, s.rows, s.completed, s.error, s.wall, steps, s.kept, s.stats)
 
     def get(self, key):
         """The current value of ``<instance>.<variable>`` (Real, Integer or Boolean)."""
@@ -489,7 +488,8 @@ class Master:
         v = self.system.components[inst].variable(var)
         fmu = self.instances[inst]
         getter = {"Real": fmu.slave.getReal, "Boolean": fmu.slave.getBoolean}.get(v.type, fmu.slave.getInteger)
-        return fmu.call(f"reading {var}", getter, [v.valueReference])[0]
+        value = fmu.call(f"reading {var}", getter, [v.valueReference])[0]
+        return bool(value) if v.type == "Boolean" else value  # (fmpy gives an fmi2Boolean as an int)
 
     def set(self, key, value):
         """Sets an unconnected input or a tunable parameter of a running system; it acts from
@@ -526,11 +526,11 @@ class Master:
             raise
         return self.result()
 
-    def _result(self, csv, rows, completed, error, wall, steps, kept, keep, stats):
+    def _result(self, csv, rows, completed, error, wall, steps, kept, stats):
         result = RunResult(columns=list(self.variables), csv=Path(csv) if csv is not None else None, rows=rows,
                            completed=completed, error=error, wall_time=_time.perf_counter() - wall, steps=steps,
                            units=self.units)
-        if keep and kept:
+        if kept:  # (filled only when keep)
             allrows = np.vstack(kept)
             result.time, result.data = allrows[:, 0], allrows[:, 1:]
         if stats:
@@ -554,7 +554,7 @@ class Master:
         # The recorded values at t are the values transferred at t: read after the sweep in
         # Gauss-Seidel (each source's inputs are set first), before the exchange in Jacobi.
         jacobi = self.algorithm == "jacobi" and not self.record_after
-        i, t = s.i, t0 + s.i * h
+        i = s.i
         try:
             while i < k or (final and i == k):
                 t = t0 + i * h
@@ -584,21 +584,28 @@ class Master:
                 # every step is [t0 + i h, t0 + i h + h] with the same h: the points are computed
                 # from the integer i, never accumulated, and the FMUs see one step size
                 for inst in insts:
-                    status = inst.do_step(inst.c, t, h, 1)
-                    if status > 1:  # pragma: no cover - fmpy raises first
-                        raise MasterError(f"{inst.name}: fmi2DoStep returned {status}")
+                    inst.do_step(inst.c, t, h, 1)  # (fmpy raises on a status above fmi2Warning)
                 i += 1
                 if s.bar:
                     s.bar.update(i - self.i0, t0 + i * h)
-        except KeyboardInterrupt:
-            self._fail(f"interrupted at t = {t:.6g} s")
+        except KeyboardInterrupt:  # (t: the point the run reached, as the compiled loop reports it)
+            self._fail(f"interrupted at t = {t0 + i * h:.6g} s")
         except Exception as exc:
-            culprit = next((x for x in insts if x.last_error()), None)
-            detail = culprit.last_error() if culprit else str(exc)
-            who = culprit.name if culprit else "master"
-            self._fail(f"{who} failed at t = {t:.6g} s: {detail}")
+            self._failed(insts, exc, t0 + i * h)
         finally:
             s.i = i
+
+    def _failed(self, insts, exc, t):
+        """Ends the run on an exception raised in the loop (an FMI call fmpy refused, an input
+        an FMU refused, the progress bar...): blamed on the component that logged an error, if
+        any, else on the master. A call the master made between steps names itself."""
+        if isinstance(exc, MasterError):  # "<instance>: <what> failed: <the FMU's message>"
+            self._fail(f"at t = {t:.6g} s, {exc}")
+            return
+        culprit = next((x for x in insts if x.last_error()), None)
+        detail = culprit.last_error() if culprit else str(exc)
+        who = culprit.name if culprit else "master"
+        self._fail(f"{who} failed at t = {t:.6g} s: {detail}")
 
     def _advance_kernel(self, k, final):
         s = self._session
@@ -639,6 +646,8 @@ class Master:
                 s.last = k
         except KeyboardInterrupt:
             self._fail(f"interrupted at t = {t0 + i * h:.6g} s")
+        except Exception as exc:  # as in the Python loop
+            self._failed(insts, exc, t0 + i * h)
         finally:
             s.i = i
 
