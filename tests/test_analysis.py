@@ -317,3 +317,109 @@ def test_the_wriggle_mode_rate_is_the_fit_of_whole_cycle_means(F):
     nof = _Partial({"wriggle_start_time": 1.0, "mode": 3})
     assert analysis.analysis_window(nof, stop) == (2.0, 16.0, 0.0)  # 1 s of settling, then to the end
     assert analysis.wriggle_window(nof, stop) == (1.0, 16.0)
+
+
+def test_window_edges_one_whole_cycle_and_a_flapping_mode_without_its_frequency():
+    """The window's trimming at its edges: exactly one whole cycle after settling is trimmed to
+    it; a flapping-mode controller with no flapping_frequency has F = 0 (no trimming)."""
+    # 0.5 s of wriggle at 3 Hz: settle 0.125 s -> 1.125 s; 0.375 s left = 1.125 cycles -> 1 cycle
+    assert analysis.analysis_window(_Stub(start=1.0, stop=1.5, F=3.0), 2.0) == pytest.approx(
+        (1.5 - 1 / 3.0, 1.5, 3.0), abs=1e-12)
+    # 0.25 s of settling leaves 0.75 s = 0.75 cycles at 1 Hz: less than one, no trimming
+    assert analysis.analysis_window(_Stub(start=1.0, stop=2.0, F=1.0), 2.0) == pytest.approx(
+        (1.25, 2.0, 1.0), abs=1e-12)
+    flap = _Partial({"wriggle_start_time": 1.0, "wriggle_frequency": 10.0, "mode": 2})
+    assert analysis.analysis_window(flap, 5.0) == (2.0, 5.0, 0.0)
+
+
+def test_summarize_ends_the_window_at_the_given_stop_time_not_at_the_last_sample():
+    t = np.arange(45001) * 1e-4
+    stub = _Stub(stop=1e6)
+    stub.step = 1e-4
+    r = analysis.summarize(stub, t, {"rigid_body.yaw": 0.9 * t}, stop_time=3.5)
+    assert r["window"] == pytest.approx((3.5 - 18 / 10.0, 3.5))  # settle 0.625 s, then 18 whole cycles
+    assert analysis.summarize(stub, t, {"rigid_body.yaw": 0.9 * t})["window"][1] == 4.5
+
+
+def test_the_position_error_is_the_distance_from_where_the_body_started():
+    """Not from the origin: a body that starts at (0.1, -0.2, 0.3) m and moves 2 mm along y."""
+    t = np.arange(5001) * 1e-3
+    s = analysis.Summary(_Partial(None), ["rigid_body.pos_x", "rigid_body.pos_y", "rigid_body.pos_z"], 5.0, 1e-3)
+    y = -0.2 + 2e-3 * np.sin(math.pi * t / 10.0) ** 2  # largest at t = 5 s: 2 mm
+    block = np.column_stack([t, np.full_like(t, 0.1), y, np.full_like(t, 0.3)])
+    for k in range(0, len(t), 1999):
+        s.add(block[k:k + 1999])
+    assert s.result()["max_position_error"] == pytest.approx(2e-3, rel=1e-9)
+
+
+def test_the_no_wriggle_fit_is_over_every_point_of_every_block():
+    """A yaw that is not a polynomial (a quadratic fit of a subset would differ): the streamed
+    fit equals numpy's quadratic least squares over all points, whatever the blocks. No
+    wriggle frequency, so no amplitudes are reported."""
+    t = np.arange(4001) * 1e-3 + 0.5
+    yaw = 0.2 - 0.7 * t + 0.01 * np.sin(3.0 * t)
+    alone = _Partial(None, start_time=0.5)
+    c2, rate, _ = np.polyfit(t - 2.5, yaw, 2)
+    for blocks in [(1, 700, 2333), (4001,), (2000, 2001)]:
+        r = _fed(alone, t, yaw, 4.5, blocks=blocks)
+        assert r["mean_yaw_rate"] == pytest.approx(rate, rel=1e-10) and r["yaw_accelerating"] is False
+        assert "roll_amplitude" not in r and "phase" not in r
+    assert abs(rate + 0.7) > 1e-4  # the sine moves the fit: a subset's fit would differ
+    # three points are enough for a fit (two are not: see above); three at one time are singular
+    assert _fed(alone, t[:3], 2.0 * t[:3], 0.502, blocks=(3,))["mean_yaw_rate"] == pytest.approx(2.0, rel=1e-9)
+    same = _fed(alone, np.full(3, 0.5), np.zeros(3), 0.5, blocks=(3,))
+    assert "mean_yaw_rate" not in same and "yaw_accelerating" not in same
+
+
+@pytest.mark.parametrize("rate", [1.0, -2.0])
+def test_linear_or_accelerating_is_decided_at_ten_percent_of_the_rate(rate):
+    """The yaw rate changes across the window by 8 % (linear: a mean rate) or 12 % (spinning up:
+    the rates at the window's ends) of its mean; the 1e-3 rad/s floor is far below both."""
+    t = np.arange(4001) * 1e-3 + 0.5  # window 0.5 .. 4.5 s, T = 4 s, mid 2.5 s
+    alone = _Partial(None, start_time=0.5)
+    for frac, linear in [(0.08, True), (0.12, False)]:
+        c = frac * abs(rate) / (2 * 4.0)  # change = 2 c T
+        r = _fed(alone, t, rate * (t - 2.5) + c * (t - 2.5) ** 2, 4.5)
+        assert r["yaw_accelerating"] is (not linear)
+        if linear:
+            assert r["mean_yaw_rate"] == pytest.approx(rate, rel=1e-9)
+        else:
+            assert "mean_yaw_rate" not in r
+            assert r["yaw_rate_start"] == pytest.approx(rate - c * 4.0, rel=1e-9)
+            assert r["yaw_rate_end"] == pytest.approx(rate + c * 4.0, rel=1e-9)
+
+
+def test_amplitudes_below_one_hertz_and_a_still_roll():
+    """The harmonic sums run for any F > 0 (0.75 Hz here); with roll still and pitch moving the
+    phase is 0 by definition (no reference to lead), not NaN."""
+    t = np.arange(16001) * 1e-3
+    sysm = _Partial({"wriggle_start_time": 1.0, "wriggle_frequency": 0.75, "mode": 3})
+    s = analysis.Summary(sysm, ["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"], 16.0, 1e-3)
+    w = 2 * math.pi * 0.75
+    s.add(np.column_stack([t, 0.2 * np.sin(w * t), 0.1 * np.sin(w * t + 0.4), 0.3 * t]))
+    r = s.result()
+    # 1333.3 samples per cycle: the window's 11 cycles are not a whole number of samples, so the
+    # discrete sums are off by about 1/N of a cycle's worth (measured 2.5e-5 relative)
+    assert r["roll_amplitude"] == pytest.approx(0.2, rel=1e-4) and r["phase"] == pytest.approx(0.4, abs=1e-4)
+    s = analysis.Summary(sysm, ["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"], 16.0, 1e-3)
+    s.add(np.column_stack([t, 0 * t, 0.1 * np.sin(w * t + 0.4), 0.3 * t]))
+    r = s.result()
+    assert r["roll_amplitude"] == 0.0 and r["pitch_amplitude"] == pytest.approx(0.1, rel=1e-4)
+    assert r["phase"] == 0.0 and r["predicted_yaw_rate"] == 0.0
+
+
+def test_the_heading_tail_starts_at_its_first_point_and_a_zero_error_is_reported():
+    """The tail's first point (t = stop - 0.5 s) is in it: an error largest there moves the mean
+    if it were left out. An error of exactly zero is still reported, as zero."""
+    t = np.arange(4501) * 1e-3
+    cols = ["rigid_body.yaw", "controller.heading_error"]
+    err = np.where(t >= 4.0, 0.01 * np.cos(2 * math.pi * 10 * (t - 4.0)), 0.5)
+    s = analysis.Summary(_Mode(4), cols, 4.5, 1e-3)
+    s.add(np.column_stack([t, 1.0 - err, err]))
+    tail = err[4000:]
+    assert len(tail) == 501
+    assert s.result()["heading_error_mean"] == pytest.approx(tail.mean(), rel=1e-9)
+    assert abs(tail.mean() - tail[1:].mean()) > 1e-7  # the first point matters
+    s = analysis.Summary(_Mode(4), cols, 4.5, 1e-3)
+    s.add(np.column_stack([t, 0 * t, 0 * t]))
+    assert s.result()["heading_error_mean"] == 0.0 and s.result()["heading_error_max"] == 0.0

@@ -168,23 +168,22 @@ class Summary:
         the roll and pitch amplitudes and phase, the second-order prediction, the position error."""
         out = {"window": (self.t0, self.t1)}
         if self.cycles:  # the cycle means, as points of the fit
-            pts = np.array([[a[1] / a[0], a[2] / a[0]] for _, a in sorted(self.cycles.items()) if a[0]])
+            pts = np.array([[a[1] / a[0], a[2] / a[0]] for _, a in sorted(self.cycles.items())])  # none empty
             tau, y = pts[:, 0] - self.mid, pts[:, 1]
             tau2 = tau * tau
             self.S = np.array([len(tau), tau.sum(), tau2.sum(), (tau2 * tau).sum(), (tau2 * tau2).sum(), y.sum(),
                                (tau * y).sum(), (tau2 * y).sum()])
         n, s1, s2, s3, s4, sy, s1y, s2y = self.S
-        if self.heading:  # the yaw follows the setpoint: a rate of turn would mean nothing
-            n = 0
-            if self.he[0]:
-                out.update(heading_error_mean=self.he[1] / self.he[0], heading_error_max=self.he[2])
-        if n >= 3:
-            A = np.array([[n, s1, s2], [s1, s2, s3], [s2, s3, s4]])
-            b = np.array([sy, s1y, s2y])
+        if self.heading and self.he[0]:
+            out.update(heading_error_mean=self.he[1] / self.he[0], heading_error_max=self.he[2])
+        fit = None
+        if n >= 3 and not self.heading:  # in heading mode yaw follows the setpoint: no rate of turn
             try:
-                a0, rate, c = np.linalg.solve(A, b)
-            except np.linalg.LinAlgError:
-                a0 = rate = c = math.nan
+                fit = np.linalg.solve(np.array([[n, s1, s2], [s1, s2, s3], [s2, s3, s4]]), np.array([sy, s1y, s2y]))
+            except np.linalg.LinAlgError:  # every point at one time (arrays given to summarize()): no rate
+                pass
+        if fit is not None:
+            _, rate, c = fit
             T = self.t1 - self.t0
             change = abs(2.0 * c * T)  # yaw rate at the window's end minus at its start
             if change <= LINEARITY * abs(rate) + LINEARITY_FLOOR:
@@ -194,7 +193,7 @@ class Summary:
                 out["yaw_accelerating"] = True
                 out["yaw_rate_start"] = float(rate - c * T)
                 out["yaw_rate_end"] = float(rate + c * T)
-        if self.nH and self.F > 0:
+        if self.nH:  # (counted only when F > 0)
             R = 2.0 * self.H["roll"] / self.nH
             P = 2.0 * self.H["pitch"] / self.nH
             A1, A2 = abs(R), abs(P)
