@@ -405,10 +405,10 @@ HAND_SSD_2 = """<?xml version="1.0" encoding="UTF-8"?>
       <ssd:SignalDictionaryReference name="not-a-component"/>
       <ssd:Component name="body" source="resources/RigidBody.fmu">
         <ssd:ParameterBindings>
+          <ssd:ParameterBinding/>
           <ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p">
             <ssv:Parameters><ssv:Parameter name="m"><ssv:Real value="8e-05"/></ssv:Parameter></ssv:Parameters>
           </ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding>
-          <ssd:ParameterBinding/>
         </ssd:ParameterBindings>
       </ssd:Component>
       <ssd:Component name="body2" source="resources/RigidBody.fmu"/>
@@ -426,7 +426,8 @@ HAND_SSD_2 = """<?xml version="1.0" encoding="UTF-8"?>
 def test_an_ssd_with_inline_values_and_foreign_elements_reads_as_written(tmp_path):
     """The other shapes an SSD may take: an element that is not a component (skipped, and the
     components after it still read), parameter values inline and a binding with none, a
-    default experiment with only a stop time (start 0, our step), a second component, another
+    default experiment with only a stop time (the empty binding first: the one after it still
+    counts) (start 0, our step), a second component, another
     tool's annotation (ignored) beside ours (its pinned keys read)."""
     import shutil
 
@@ -468,3 +469,105 @@ def test_write_ssd_makes_its_folders_and_writes_a_declared_utf8_file(tmp_path):
         write_ssd(s, tmp_path / "e" / "s.ssd", fmu_dir=tmp_path / "elsewhere")
     out2 = write_ssd(s, tmp_path / "c" / "d" / "s.ssd")
     assert (tmp_path / "c" / "d" / "resources" / "RigidBody.fmu").is_file() and load(out2).description == s.description
+
+
+def test_an_ssd_without_elements_and_the_refusals_name_the_file_the_part_and_the_place(tmp_path):
+    """No Elements: a system of no components (not a crash). A parameter file outside the
+    .ssd's folder, and a file: URI as a source, are refused naming the .ssd, the component,
+    the reference and where it must lie: the folder of the .ssd, or the archive for a .ssp."""
+    import shutil
+
+    from wriggle.orchestrator.ssp import read_ssd
+
+    text = HAND_SSD_2.replace("ANNOTATION", "")
+    (tmp_path / "e.ssd").write_text(text.replace(text[text.index("<ssd:Elements>"):
+                                                      text.index("</ssd:Elements>") + len("</ssd:Elements>")], ""))
+    assert read_ssd(tmp_path / "e.ssd").components == {}
+    (tmp_path / "resources").mkdir()
+    shutil.copy(wriggle.fmu_path("RigidBody"), tmp_path / "resources" / "RigidBody.fmu")
+    (tmp_path / "p.ssd").write_text(text.replace("<ssd:ParameterBinding/>",
+                                                 '<ssd:ParameterBinding source="../p.ssv"/>'))
+    with pytest.raises(WriggleError) as e:
+        load(tmp_path / "p.ssd")
+    assert str(e.value) == (f"{tmp_path / 'p.ssd'}: component body: parameter file '../p.ssv' lies outside the "
+                            f"folder of the .ssd; a system may only refer to files inside it")
+    (tmp_path / "f.ssd").write_text(text.replace('name="body" source="resources/RigidBody.fmu"',
+                                                 'name="body" source="file:resources/RigidBody.fmu"'))
+    with pytest.raises(WriggleError, match="'file:resources/RigidBody.fmu' is not a relative path inside the "
+                                           "folder of the .ssd"):
+        load(tmp_path / "f.ssd")
+    with zipfile.ZipFile(tmp_path / "f.ssp", "w") as z:
+        z.write(tmp_path / "f.ssd", "SystemStructure.ssd")
+    with pytest.raises(WriggleError, match=r"f\.ssp: component body: source 'file:resources/RigidBody.fmu' is not a "
+                                           r"relative path inside the archive$"):
+        load(tmp_path / "f.ssp")
+
+
+def test_a_loaded_archive_keeps_its_extracted_fmus_while_the_system_lives(tmp_path):
+    import gc
+
+    ssp = write_ssp(shipped("kinematics"), tmp_path / "k.ssp")
+    s = load(ssp)
+    folder = s.components["rigid_body"].fmu.parent
+    gc.collect()
+    assert folder.is_dir() and run(s, stop_time=0.01, progress=False).completed
+    del s
+    gc.collect()
+    assert not folder.exists()  # and removed with it
+
+
+def test_write_ssd_refers_to_fmus_in_its_folder_where_they_are_unless_told_where(tmp_path):
+    import shutil
+
+    s = shipped("kinematics")
+    (tmp_path / "fmus").mkdir()
+    for c in s.components.values():
+        shutil.copy(c.fmu, tmp_path / "fmus" / c.fmu.name)
+        c.fmu = tmp_path / "fmus" / c.fmu.name
+    out = write_ssd(s, tmp_path / "s.ssd")
+    assert 'source="fmus/RigidBody.fmu"' in out.read_text() and not (tmp_path / "resources").exists()
+    out = write_ssd(s, tmp_path / "t.ssd", fmu_dir=tmp_path / "lib")
+    assert 'source="lib/RigidBody.fmu"' in out.read_text() and (tmp_path / "lib" / "RigidBody.fmu").is_file()
+
+
+@pytest.mark.parametrize("fmu", ["FlightController", "WingAeroQuasiSteady", "WingAeroStrokeAveraged", "RigidBody",
+                                 "Sensors"])
+def test_direct_feedthrough_is_read_from_the_model_structure(fmu):
+    """output_depends_on_inputs against the modelDescription read here with ElementTree: an
+    output depends directly on the inputs if its <Unknown> lists an input among its
+    dependencies, or lists no dependencies attribute at all; every FMU has outputs both ways
+    or all one way, and an unknown name has none."""
+    import xml.etree.ElementTree as ET
+
+    from wriggle.orchestrator.master import output_depends_on_inputs
+    from wriggle.orchestrator.system import Component
+
+    path = wriggle.fmu_path(fmu)
+    with zipfile.ZipFile(path) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    svs = root.find("ModelVariables").findall("ScalarVariable")
+    comp = Component("x", path)
+    expected = {}
+    for u in root.find("ModelStructure/Outputs").findall("Unknown"):
+        v = svs[int(u.get("index")) - 1]
+        deps = u.get("dependencies")
+        expected[v.get("name")] = deps is None or any(
+            svs[int(d) - 1].get("causality") == "input" for d in deps.split())
+    assert expected and all(output_depends_on_inputs(comp, n) == e for n, e in expected.items())
+    assert not output_depends_on_inputs(comp, "no_such_output")
+    if fmu in ("WingAeroQuasiSteady", "Sensors"):
+        assert any(expected.values()) and not all(expected.values())  # both kinds are there
+
+
+def test_execution_order_is_the_feedthrough_order_whatever_the_insertion_order():
+    """Components added body, wings, controller: the wings' forces feed through from their
+    kinematic inputs, so the wings must have their inputs set (and be read) before the body
+    takes their forces: the order follows the dependencies, not the file."""
+    src = shipped("flight")
+    s = System("reversed")
+    for name in ("rigid_body", "wing_aero", "controller"):
+        s.add(name, src.components[name].fmu)
+    for k in src.connections:
+        s.connect(k.src, k.src_var, k.dst, k.dst_var)
+    order = execution_order(s)
+    assert order == ["wing_aero", "rigid_body", "controller"], order

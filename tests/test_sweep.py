@@ -230,7 +230,7 @@ def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_pat
     assert text[0].split(",") == sw.columns_of(keys) == ["run", *keys, *sw.SUMMARY, "status", "error"]
     assert [line.split(",")[:2] for line in text[1:]] == [["0", "0.0"], ["1", "1.0"], ["2", "2.0"]]
     assert all(line.endswith(",ok,") for line in text[1:])
-    back = sw._parse_row(dict(zip(sw.columns_of(keys), text[2].split(","))), keys)
+    back = sw._parse_row(dict(zip(sw.columns_of(keys), text[2].split(","))))
     assert math.isfinite(rows[1]["roll_amplitude_deg"]) and rows[1]["roll_amplitude_deg"] > 0
     assert back["roll_amplitude_deg"] == rows[1]["roll_amplitude_deg"] and back["status"] == "ok"  # repr: exact
 
@@ -323,3 +323,151 @@ def test_stopping_a_pool_ends_every_worker_and_cancels_the_rest():
     # (concurrent.futures' EXTRA_QUEUED_CALLS), so only the rest can still be cancelled; none ran
     assert sum(f.cancelled() for f in queued) >= len(queued) - 3
     assert not any(f.done() and not f.cancelled() and f.exception() is None for f in queued)
+
+
+def test_run_point_runs_what_the_sweep_asks_and_reports_an_accelerating_turn(monkeypatch):
+    """run_point hands the master the sweep's step and stop time, records only the summary's
+    columns every 1 ms, without a bar; a run whose yaw spins up has the summary's rates at the
+    window's ends in deg/s, and no mean rate."""
+    from wriggle.orchestrator import master, run
+
+    s = shipped("kinematics")  # in its first 0.3 s of wriggle the body's yaw rate swings
+    s.set("controller.wriggle_start_time", 0.1)
+    data = ssp_bytes(s)
+    seen = []
+    real = master.run
+    monkeypatch.setattr(master, "run", lambda system, **kw: (seen.append(kw), real(system, **kw))[1])
+    row = sw.run_point(data, {}, {}, 0.4, 2e-4)
+    (kw,) = seen
+    assert kw["step"] == 2e-4 and kw["stop_time"] == 0.4 and kw["output_interval"] == 1e-3
+    assert kw["progress"] is False and kw["keep"] is True
+    assert kw["variables"] == ["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_x",
+                               "rigid_body.pos_y", "rigid_body.pos_z"]
+    monkeypatch.undo()
+    r = run(s, stop_time=0.4, step=2e-4, progress=False)
+    sm = r.summary
+    assert sm["yaw_accelerating"] and row["status"] == "ok"
+    d = 180 / math.pi
+    assert row["yaw_rate_start_deg_s"] == pytest.approx(sm["yaw_rate_start"] * d, rel=1e-12)
+    assert row["yaw_rate_end_deg_s"] == pytest.approx(sm["yaw_rate_end"] * d, rel=1e-12)
+    assert row["yaw_rate_start_deg_s"] != row["yaw_rate_end_deg_s"] and math.isnan(row["mean_yaw_rate_deg_s"])
+    # at the default step the numbers differ: the step asked for is the one run
+    assert sw.run_point(data, {}, {}, 0.4, None)["yaw_rate_end_deg_s"] != row["yaw_rate_end_deg_s"]
+
+
+def test_the_net_turn_is_counted_from_the_wriggles_start():
+    """A disturbance turns the body before the wriggle starts: the net yaw change is from the
+    point at the wriggle's start, not from t = 0; a run that ends before the wriggle starts
+    turned by 0 from then."""
+    from wriggle.orchestrator import run
+
+    s = shipped("stroke-averaged")
+    s.set("rigid_body.disturbance_torque_std", 5e-8)
+    s.set("controller.wriggle_start_time", 0.1)
+    data = ssp_bytes(s)
+    row = sw.run_point(data, {}, {}, 0.2, None)
+    r = run(s, stop_time=0.2, progress=False, output_interval=1e-3)
+    yaw = r["rigid_body.yaw"]
+    k = int(np.argmin(abs(r.time - 0.1)))
+    assert r.time[k] == pytest.approx(0.1, abs=1e-12) and abs(yaw[k] - yaw[0]) > 1e-6  # it turned before
+    assert row["net_yaw_change_deg"] == pytest.approx((yaw[-1] - yaw[k]) * 180 / math.pi, rel=1e-9)
+    early = sw.run_point(data, {}, {}, 0.05, None)
+    assert early["status"] == "ok" and early["net_yaw_change_deg"] == 0.0
+
+
+def test_systems_without_a_controller_or_a_body():
+    """A body alone: no wriggle, so the net turn is from t = 0. A wing alone: no yaw, so no turn
+    and no summary numbers, but the run is ok."""
+    import wriggle
+    from wriggle.orchestrator import System, run
+
+    body = System("body", stop_time=0.05)
+    body.add("rigid_body", wriggle.fmu_path("RigidBody"))
+    body.set("rigid_body.disturbance_torque_std", 5e-8)
+    row = sw.run_point(ssp_bytes(body), {}, {}, 0.05, None)
+    r = run(body, stop_time=0.05, progress=False, output_interval=1e-3)
+    yaw = r["rigid_body.yaw"]
+    assert row["status"] == "ok" and yaw[-1] != yaw[0]
+    assert row["net_yaw_change_deg"] == pytest.approx((yaw[-1] - yaw[0]) * 180 / math.pi, rel=1e-9)
+    wing = sw.run_point(ssp_bytes(shipped("wingbeat")), {}, {}, 0.01, None)
+    assert wing["status"] == "ok" and wing["error"] == "" and all(math.isnan(wing[k]) for k in sw.SUMMARY)
+
+
+def test_the_partial_csv_is_read_as_written_and_damage_is_handled(tiny, tmp_path):
+    """_parse_row gives back what _line wrote (exactly, and without the run index); resuming
+    prefers the partial file to an older complete CSV; a line cut inside its error text (all
+    its fields there) is dropped; a short line mid-file is skipped and the rows after it kept;
+    a run index past the sweep's points is refused naming the file; the file is rw-r--r--;
+    a sweep not asked to resume starts over."""
+    import os
+
+    keys = ["controller.wriggle_phase"]
+    cols = sw.columns_of(keys)
+    row = {"controller.wriggle_phase": 1.0, **{k: 0.1 * i for i, k in enumerate(sw.SUMMARY)}, "status": "failed",
+           "error": "ValueError: x"}
+    row["roll_amplitude_deg"] = math.nan
+    line = sw._line(7, row, cols)
+    assert line[0] == 7 and line[-2:] == ["failed", "ValueError: x"] and "nan" in line
+    back = sw._parse_row(dict(zip(cols, [str(x) for x in line])))
+    assert "run" not in back and back.keys() == row.keys() and back["status"] == "failed"
+    assert all(back[k] == row[k] or (math.isnan(back[k]) and math.isnan(row[k])) for k in row)
+
+    out = tmp_path / "s.csv"
+    whole = sw.run_to_csv(tiny, out, keys, engine="serial", progress=False)
+    lines = out.read_text().splitlines()
+    partial = sw.partial_path(out)
+    ran = []
+    real = sw.run_point
+
+    def counting(*a):
+        ran.append(a[1]["controller.wriggle_phase"])
+        return real(*a)
+
+    sw.run_point = counting
+    try:
+        # the partial file's one row wins over the older complete CSV beside it
+        partial.write_text("\r\n".join(lines[:2]) + "\r\n")
+        sw.run_to_csv(tiny, out, keys, resume=True, engine="serial", progress=False)
+        assert ran == [1.0, 2.0]
+        # a failed row cut inside its error: all fields there, but the line has no end
+        failed = lines[2].replace(",ok,", ",failed,RuntimeError: something went wrong")
+        ran.clear()
+        partial.write_text("\r\n".join([lines[0], lines[1], failed[:-5]]))
+        sw.run_to_csv(tiny, out, keys, resume=True, engine="serial", progress=False)
+        assert ran == [1.0, 2.0]
+        # a short line mid-file is skipped; the rows after it count
+        ran.clear()
+        partial.write_text("\r\n".join([lines[0], lines[1], "2,2.0", lines[3]]) + "\r\n")
+        sw.run_to_csv(tiny, out, keys, resume=True, engine="serial", progress=False)
+        assert ran == [1.0] and out.read_text().splitlines() == lines
+        # not resuming: everything runs again, the old rows are dropped
+        ran.clear()
+        partial.write_text("\r\n".join(lines[:2]) + "\r\n")
+        sw.run_to_csv(tiny, out, keys, engine="serial", progress=False)
+        assert ran == [0.0, 1.0, 2.0]
+        ran.clear()
+        sink = sw.SweepCsv(out, keys, tiny.points())
+        assert sink.done == {}
+        sink.close()
+    finally:
+        sw.run_point = real
+    assert [r["status"] for r in whole] == ["ok"] * 3
+    partial.write_text("\r\n".join([lines[0], "3" + lines[1][1:]]) + "\r\n")  # run 3 of 3 points
+    with pytest.raises(sw.WriggleError, match=rf"{partial.name}: run 3 has other parameter values"):
+        sw.SweepCsv(out, keys, tiny.points(), resume=True)
+    partial.write_text("run,x\r\n")
+    with pytest.raises(sw.WriggleError, match=rf"{partial.name} has the columns run,x"):
+        sw.SweepCsv(out, keys, tiny.points(), resume=True)
+    partial.unlink()
+    old = os.umask(0o022)
+    try:
+        sink = sw.SweepCsv(tmp_path / "m.csv", keys, tiny.points())
+        assert os.stat(sink.partial).st_mode & 0o777 == 0o644
+        sink.close()
+    finally:
+        os.umask(old)
+
+
+def test_an_interrupted_sweep_says_why():
+    exc = sw.Interrupted("interrupted by SIGTERM", 2, 5)
+    assert str(exc) == "interrupted by SIGTERM" and (exc.finished, exc.total) == (2, 5)

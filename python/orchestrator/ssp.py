@@ -75,7 +75,7 @@ def _inside(folder, ref, what, where, kind):
         raise WriggleError(f"{where}: {what} {ref!r} is not a relative path inside the {kind}")
     p = PurePosixPath(ref.replace("\\", "/"))
     root = Path(folder).resolve()
-    target = (root / Path(*p.parts)).resolve() if p.parts else root
+    target = (root / Path(*p.parts)).resolve()  # (no parts: the root itself)
     if p.is_absolute() or (target != root and root not in target.parents):
         raise WriggleError(f"{where}: {what} {ref!r} lies outside the {kind}; a system may only refer to "
                           f"files inside it")
@@ -116,7 +116,6 @@ def read_ssd(path, archive=None):
         fmu = _inside(path.parent, source, f"component {name}: source", where, kind)
         s.add(name, fmu)
         for binding in comp.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
-            pset = None
             if binding.get("source"):
                 ssv = _inside(path.parent, binding.get("source"), f"component {name}: parameter file", where, kind)
                 if not ssv.is_file():

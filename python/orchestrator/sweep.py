@@ -151,7 +151,7 @@ def run_point(data, params, fixed, stop_time, step, hold_after=HOLD_AFTER):
                                  ("phase", "phase_deg", DEG), ("predicted_yaw_rate", "predicted_yaw_rate_deg_s", DEG),
                                  ("max_position_error", "max_position_error_mm", 1e3)):
             row[name] = float(s.get(key, math.nan)) * scale
-        if r.data is not None and len(r.time):
+        if "rigid_body.yaw" in variables:  # (kept in memory for this; a completed run has rows)
             yaw = r["rigid_body.yaw"]
             k0 = int(np.searchsorted(r.time, start - 1e-12))
             row["net_yaw_change_deg"] = float(yaw[-1] - yaw[min(k0, len(yaw) - 1)]) * DEG
@@ -317,14 +317,17 @@ def _stop_pool(ex, pending, grace=10.0):
 
 # ---------------------------------------------------------------- the summary CSV
 
+TEXT_COLUMNS = ("status", "error")
+
+
 def columns_of(keys):
     """The summary CSV's columns for these swept keys: run, the keys, the summary, status, error."""
-    return ["run"] + list(keys) + list(SUMMARY) + ["status", "error"]
+    return ["run"] + list(keys) + list(SUMMARY) + list(TEXT_COLUMNS)
 
 
 def _line(k, r, columns):
-    return [k] + [repr(float(r[c])) if isinstance(r.get(c), (float, int, np.floating, np.integer))
-                  and not isinstance(r.get(c), bool) else r.get(c, "") for c in columns[1:]]
+    """Run k's CSV fields: every number as repr(float) (exact when read back), then the texts."""
+    return [k] + [r[c] if c in TEXT_COLUMNS else repr(float(r[c])) for c in columns[1:]]
 
 
 def write_csv(rows, path, keys):
@@ -339,14 +342,9 @@ def write_csv(rows, path, keys):
     return Path(path)
 
 
-def _parse_row(rec, keys):
-    row = {}
-    for c, v in rec.items():
-        if c in ("status", "error"):
-            row[c] = v
-        elif c != "run":
-            row[c] = float(v) if v != "" else math.nan
-    return row
+def _parse_row(rec):
+    """A row as _line wrote it, back: the numbers (every column but run and the texts) exactly."""
+    return {c: v if c in TEXT_COLUMNS else float(v) for c, v in rec.items() if c != "run"}
 
 
 class SweepCsv:
@@ -401,7 +399,7 @@ class SweepCsv:
             d = dict(zip(self.columns, rec))
             try:
                 k = int(d["run"])
-                row = _parse_row(d, self.keys)
+                row = _parse_row(d)
             except ValueError:
                 raise WriggleError(f"--resume: {source}: row {rec[:2]} is not a sweep row") from None
             if not 0 <= k < len(points) or any(row[key] != float(points[k][key]) for key in self.keys):
