@@ -368,3 +368,50 @@ def test_log_messages_reach_the_instance_that_sent_them(fmu_name, open_fmu):
         b.slave.doStep(0.0, H)
     assert not a.log and not c.log
     assert b.log and "not allowed in state Instantiated" in b.last_error()
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.parametrize("t0", [1.5702131859796787e308, 1e300, -1e300])
+def test_outputs_read_in_initialization_mode_are_finite_or_refused(fmu_name, version, t0, tmp_path):
+    """A start time so large that the controller's w t overflows made every kinematic output
+    NaN in Initialization Mode, read with fmi2OK/fmi3OK (found by the FMI 3 call-sequence
+    fuzzer, tests/sanitize). Now each getter there gives a finite value or an error with a
+    message, and so does leaving Initialization Mode; the FMU never hands out a NaN."""
+    from fmpy import extract
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi3 import FMU3Slave
+
+    path = wriggle.fmu_path(fmu_name, version)
+    md = read_model_description(str(path))
+    kw = dict(guid=md.guid, unzipDirectory=extract(str(path), unzipdir=str(tmp_path / "x")),
+              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="init")
+    log = []
+    if version == 2:
+        s = FMU2Slave(**kw)
+        s.instantiate(callbacks=None)
+        s.setupExperiment(startTime=t0)
+        s.enterInitializationMode()
+        get = s.getReal
+    else:
+        s = FMU3Slave(**kw)
+        s.instantiate(logMessage=lambda env, status, cat, msg: log.append(msg))
+        s.enterInitializationMode(startTime=t0)
+        get = s.getFloat64
+    outs = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type in ("Real", "Float64")]
+    refused = 0
+    for vr in outs:
+        try:
+            assert math.isfinite(get([vr])[0]), vr
+        except FMICallException:
+            refused += 1
+            s.reset()
+            s.setupExperiment(startTime=t0) if version == 2 else None
+            s.enterInitializationMode(**({} if version == 2 else {"startTime": t0}))
+    try:
+        s.exitInitializationMode()
+        assert all(math.isfinite(x) for x in get(outs))
+    except FMICallException:
+        refused += 1
+    if version == 3 and refused:
+        assert any("became" in m.decode() and "the state diverged" in m.decode() for m in log if m), log
+    s.freeInstance()

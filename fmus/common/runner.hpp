@@ -200,6 +200,13 @@ class Runner {
     const M saved = s_.model;
     if constexpr (detail::has_set_start_time<M>::value) s_.model.set_start_time(s_.time);
     if (auto e = s_.model.initialize(); !e.empty()) { s_.model = saved; return e; }
+    // the outputs a getter reads in Initialization Mode are checked as a step's are (a start
+    // time so large that w t overflows made them NaN there, read with OK: found by the FMI 3 fuzzer)
+    if (const auto* v = nonfinite_output()) {
+      std::string e = diverged(*v, "on initializing at t = " + detail::format_value(s_.time) + " s");
+      s_.model = saved;
+      return e;
+    }
     s_.dirty = 0;
     return {};
   }
