@@ -1,6 +1,7 @@
 """The Python API as a user's own loop sees it: Master.start / step_until / get / set / result,
 RunResult's short names and pandas frame, and a docstring on every public name."""
 import inspect
+import math
 
 import numpy as np
 import pytest
@@ -549,3 +550,73 @@ def test_a_damaged_saved_state_is_refused_by_the_fmu_naming_the_call():
             m.restore_state(blobs)
     finally:
         m.close()
+
+
+def test_the_masters_settings_are_checked_with_the_rule_and_the_fix_named():
+    """Start on the grid, output interval a positive whole multiple of the step (the nearest
+    ones named), the step count under max_steps, the record option, the engine kept."""
+    s = _flight()
+    with pytest.raises(WriggleError, match="start time 0.00015 is not on the step grid from 0.0"):
+        Master(s, start_time=1.5e-4)
+    assert Master(s, start_time=2e-4 + 1e-13).i0 == 2  # rounding of a decimal start: on the grid
+    for bad in (0.0, -1e-3, math.nan, math.inf):
+        with pytest.raises(WriggleError, match="output interval must be positive"):
+            Master(s, output_interval=bad)
+    with pytest.raises(WriggleError, match=r"not a whole multiple of the step 0.0001 s \(2.5 steps\); use 0.0002 s "
+                                           r"or 0.0003 s"):
+        Master(s, output_interval=2.5e-4)
+    with pytest.raises(WriggleError, match=r"\(0.5 steps\); use 0.0001 s or 0.0001 s"):
+        Master(s, output_interval=0.5e-4)
+    assert Master(s, output_interval=3e-4 * (1 + 5e-10)).record_every == 3  # within 1e-9 of a multiple
+    with pytest.raises(WriggleError, match="not a whole multiple"):
+        Master(s, output_interval=3e-4 * (1 + 5e-9))
+    assert Master(s, output_interval=1e-4).record_every == 1
+    m = Master(s, start_time=0.5, stop_time=0.5 + 1e-4 * 1000, max_steps=1000)  # exactly the limit: allowed
+    assert m.i0 == 5000
+    with pytest.raises(WriggleError, match=r"is 1e\+03 steps; the limit is 999"):
+        Master(s, start_time=0.5, stop_time=0.6, max_steps=999)
+    with pytest.raises(WriggleError, match="record must be 'transferred' or 'after-exchange', got 'x'"):
+        Master(s, record="x")
+    assert Master(s, record="after-exchange").record_after is True and Master(s).record_after is False
+    assert Master(s, engine="python").engine == "python" and Master(s).engine == "kernel"
+
+
+def test_variables_by_short_name_units_and_inputs_are_resolved_or_refused_by_name():
+    m = Master(_flight(), variables=["yaw", "controller.thrust_cmd"])
+    assert m.variables == ["rigid_body.yaw", "controller.thrust_cmd"]
+    assert m.units == {"rigid_body.yaw": "rad", "controller.thrust_cmd": "N"}
+    with pytest.raises(WriggleError, match="--variables nope: no component has an output of that name"):
+        Master(_flight(), variables=["nope"])
+    with pytest.raises(WriggleError, match="--variables mode: no component has an output"):
+        Master(_flight(), variables=["mode"])  # a parameter of that name is not an output
+    h = shipped("heading")  # the body and the sensors both output yaw
+    with pytest.raises(WriggleError, match=r"--variables yaw: ambiguous, an output of rigid_body, sensors; write "
+                                           r"rigid_body.yaw or sensors.yaw"):
+        Master(h, variables=["yaw"])
+    with pytest.raises(WriggleError, match="controller.mode is of type Integer; only Real"):
+        Master(_flight(), variables=["controller.mode"])
+    # played inputs: Real and unconnected, finite increasing times, on the grid from the origin
+    sp = "controller.yaw_setpoint"
+    m = Master(h, start_time=0.5, stop_time=0.6, inputs={sp: [(0.0, 0.1), (0.52, 0.2), (0.55004, 0.3)]})
+    assert sorted(m.inputs) == [5000, 5200, 5501]  # before the start: from the start; up to the next point
+    for bad, why in [({"controller.mode": [(0.0, 1)]}, "a signal can drive a Real input; controller.mode is a "
+                                                       "parameter"),
+                     ({sp: []}, "the times must be finite and increasing"),
+                     ({sp: [(0.2, 0.0), (0.1, 1.0)]}, "the times must be finite and increasing"),
+                     ({sp: [(math.nan, 0.0)]}, "the times must be finite"),
+                     ({"rigid_body.torque_x": [(0.0, 0.0)]}, "the input is connected")]:
+        with pytest.raises(WriggleError, match=why):
+            Master(h, inputs=bad)
+
+
+def test_the_compiled_loop_steps_fmi3_components_as_fmi2_ones():
+    """The kernel's FMI 3 entry points (fmi3DoStep, fmi3GetFloat64, fmi3SetFloat64), mixed with
+    FMI 2 components: the FMI 2 rows bit for bit while the body moves."""
+    from wriggle.orchestrator.system import use_fmi_version
+
+    s = _flight()
+    s.set("controller.wriggle_start_time", 0.01)
+    a = run(s, stop_time=0.03, progress=False)
+    use_fmi_version(s, 3, ["rigid_body", "wing_aero"])
+    b = run(s, stop_time=0.03, progress=False)
+    assert np.array_equal(a.data, b.data) and np.ptp(a["rigid_body.roll"]) > 0
