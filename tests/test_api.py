@@ -597,10 +597,14 @@ def test_variables_by_short_name_units_and_inputs_are_resolved_or_refused_by_nam
         Master(_flight(), variables=["controller.mode"])
     # played inputs: Real and unconnected, finite increasing times, on the grid from the origin
     sp = "controller.yaw_setpoint"
-    m = Master(h, start_time=0.5, stop_time=0.6, inputs={sp: [(0.0, 0.1), (0.52, 0.2), (0.55004, 0.3)]})
-    assert sorted(m.inputs) == [5000, 5200, 5501]  # before the start: from the start; up to the next point
+    h.start_time = 0.5  # the grid's origin
+    m = Master(h, stop_time=0.6, inputs={sp: [(0.0, 0.1), (0.52, 0.2), (0.55004, 0.3)]})
+    assert sorted(m.inputs) == [0, 200, 501]  # before the start: from the start; up to the next point
+    with pytest.raises(WriggleError, match="has no input 'nope'"):
+        Master(h, inputs={"controller.nope": [(0.0, 1.0)]})
     for bad, why in [({"controller.mode": [(0.0, 1)]}, "a signal can drive a Real input; controller.mode is a "
                                                        "parameter"),
+                     ({"controller.kp_attitude": [(0.0, 1.0)]}, "controller.kp_attitude is a parameter of type Real"),
                      ({sp: []}, "the times must be finite and increasing"),
                      ({sp: [(0.2, 0.0), (0.1, 1.0)]}, "the times must be finite and increasing"),
                      ({sp: [(math.nan, 0.0)]}, "the times must be finite"),
@@ -620,3 +624,58 @@ def test_the_compiled_loop_steps_fmi3_components_as_fmi2_ones():
     use_fmi_version(s, 3, ["rigid_body", "wing_aero"])
     b = run(s, stop_time=0.03, progress=False)
     assert np.array_equal(a.data, b.data) and np.ptp(a["rigid_body.roll"]) > 0
+
+
+def test_the_kernel_engine_runs_the_compiled_loop_and_the_run_reports_its_wall_time(monkeypatch):
+    def python_loop(self, k, final):
+        raise AssertionError("the Python loop ran")
+
+    monkeypatch.setattr(Master, "_advance_python", python_loop)
+    t0 = __import__("time").perf_counter()
+    r = run(_flight(), stop_time=0.01, progress=False)
+    elapsed = __import__("time").perf_counter() - t0
+    assert r.completed and 0 < r.wall_time <= elapsed
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_result_midway_leaves_the_fmus_at_the_point_reported(engine):
+    """result() after step_until(0.01) records that point and steps no further: the FMUs'
+    outputs then are those at 0.01 s."""
+    m = Master(_flight(), stop_time=0.05, engine=engine)
+    m.step_until(0.01)
+    before = m.get("rigid_body.pos_z"), m.get("controller.thrust_cmd")
+    r = m.result()
+    assert (m.get("rigid_body.pos_z"), m.get("controller.thrust_cmd")) == before and r.time[-1] == pytest.approx(0.01)
+    m.close()
+
+
+def test_both_loops_stop_alike_on_a_stop_request():
+    """The rows, their count and the summary of a run stopped between pieces: the same from both
+    loops (the point where it stops is recorded and summarised)."""
+    from wriggle.orchestrator.master import StopRequest
+
+    out = {}
+    for engine in ("kernel", "python"):
+        m = Master(_flight(), stop_time=0.05, engine=engine)
+        m.step_until(0.02)
+        StopRequest.request("stop")
+        try:
+            with pytest.raises(MasterError):
+                m.step_until(0.04)
+        finally:
+            StopRequest.clear()
+        out[engine] = m.result()
+        m.close()
+    a, b = out["kernel"], out["python"]
+    assert a.rows == b.rows == len(a.time) == 201 and np.array_equal(a.data, b.data) and a.summary == b.summary
+
+
+def test_a_component_failing_in_the_python_loop_is_named():
+    s = shipped("kinematics")
+    s.set("controller.wriggle_start_time", 0.05)
+    s.set("rigid_body.J1", 1e-15)
+    # the body spins up at once; the controller refuses its rate at the next exchange, 0.0501 s
+    for engine in ("python", "kernel"):
+        r = run(s, stop_time=0.1, progress=False, engine=engine)
+        assert not r.completed and r.rows == 501, engine
+        assert r.error.startswith("controller failed at t = 0.0501 s: fmi2SetReal: omega_x = "), r.error

@@ -261,7 +261,7 @@ def test_algebraic_loop_is_reported_by_name():
     s = System("loop").add("a", sa).add("b", sa)
     s.connect("a", "force_z", "b", "Phi")
     s.connect("b", "force_z", "a", "Phi")
-    with pytest.raises(WriggleError, match=r"algebraic loop: .*a\.force_z => b.*b\.force_z => a"):
+    with pytest.raises(WriggleError, match=r"algebraic loop: (a|b)\.force_z => (b|a) -> (b|a)\.force_z => (a|b) \("):
         execution_order(s)
 
 
