@@ -679,3 +679,32 @@ def test_a_component_failing_in_the_python_loop_is_named():
         r = run(s, stop_time=0.1, progress=False, engine=engine)
         assert not r.completed and r.rows == 501, engine
         assert r.error.startswith("controller failed at t = 0.0501 s: fmi2SetReal: omega_x = "), r.error
+
+
+def test_dotted_variable_names_of_a_wrapped_system_resolve_at_the_first_dot(tmp_path):
+    """An FMU whose variables have dots in their names (Modelica-style; here our exported
+    system FMU, whose variables are <instance>.<variable>): `robot.rigid_body.yaw` is the
+    variable rigid_body.yaw of the instance robot, for recording, units, played inputs, get(),
+    set() and sweep grids; the run gives the unwrapped system's numbers bit for bit."""
+    from wriggle.orchestrator import System
+    from wriggle.orchestrator import sweep as sw
+    from wriggle.orchestrator.export import export_fmu
+
+    plain = shipped("kinematics")
+    plain.set("controller.wriggle_start_time", 0.005)
+    export_fmu(plain, tmp_path / "robot.fmu")
+    wrapped = System("wrapped", stop_time=0.02)
+    wrapped.add("robot", tmp_path / "robot.fmu")
+    sp = [(0.0, 0.0), (0.01, 0.3)]
+    m = Master(wrapped, variables=["robot.rigid_body.yaw", "robot.controller.thrust_cmd"],
+               inputs={"robot.controller.yaw_setpoint": sp})
+    assert m.units == {"robot.rigid_body.yaw": "rad", "robot.controller.thrust_cmd": "N"}
+    m.step_until(0.01)
+    assert m.get("robot.rigid_body.yaw") != 0.0
+    m.set("robot.controller.yaw_setpoint", 0.3)
+    r = m.result()
+    m.close()
+    ref = run(plain, stop_time=0.01, progress=False, variables=["rigid_body.yaw", "controller.thrust_cmd"])
+    assert np.array_equal(r.data, ref.data) and np.ptp(r.data[:, 0]) > 0
+    assert sw.parse_grid("robot.controller.wriggle_phase=0:90deg:3", wrapped) == (
+        "robot.controller.wriggle_phase", [0.0, math.pi / 4, math.pi / 2])
