@@ -107,7 +107,12 @@ def outcomes(modules):
         meta = STAGE / "mutants" / "src" / "wriggle" / "orchestrator" / f"{m}.py.meta"
         if not meta.exists():
             continue
-        data = json.loads(meta.read_text())
+        try:
+            data = json.loads(meta.read_text())
+        except ValueError:  # cut by a kill while mutmut wrote it: that module's results are lost
+            print(f"warning: {meta} is not readable JSON (cut while written?); its mutants count as not "
+                  f"checked", file=sys.stderr)
+            continue
         for name, code in data.get("exit_code_by_key", {}).items():
             out[name] = STATUS.get(code, "suspicious")
     return out
