@@ -229,8 +229,7 @@ class Runner {
   // Leave configuration: the parameters are checked and the state set from them.
   std::string initialize() {
     s_.dirty = 1;
-    if (auto e = refresh(); !e.empty()) return e;
-    if (const auto* v = nonfinite_output()) return diverged(*v, "after initialization");
+    if (auto e = refresh(); !e.empty()) return e;  // refresh() refuses non-finite outputs
     s_.phase = Phase::running;
     return {};
   }
