@@ -509,6 +509,20 @@ def test_get_reads_a_boolean_as_a_bool_and_the_log_is_bounded():
         m.close()
 
 
+def test_get_reads_a_true_boolean_as_true():
+    """With thrust clipped to half the weight, the controller's thrust limit clips from the first
+    step on, and controller.saturated reads as True (not 1)."""
+    s = _flight()
+    s.set("controller.thrust_limit", 0.5)
+    m = Master(s, stop_time=0.01)
+    try:
+        m.step_until(0.001)
+        assert m.get("controller.saturated") is True
+        assert m.get("controller.thrust_cmd") == pytest.approx(0.5 * m.get("controller.mass") * m.get("controller.g"), rel=0.01)
+    finally:
+        m.close()
+
+
 @pytest.mark.parametrize("call,where", [
     ("getFMUstate", "save"), ("serializeFMUstate", "save"), ("deSerializeFMUstate", "restore"),
     ("setFMUstate", "restore"), ("setupExperiment", "init"), ("getReal", "get")])

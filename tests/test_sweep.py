@@ -325,6 +325,69 @@ def test_stopping_a_pool_ends_every_worker_and_cancels_the_rest():
     assert not any(f.done() and not f.cancelled() and f.exception() is None for f in queued)
 
 
+def test_pool_stop_cancels_signals_waits_out_the_grace_then_kills(monkeypatch):
+    """_stop_pool's contract on stand-ins for the pool, its futures and its processes (the real
+    pool's test above is left out of mutation runs): every pending run is cancelled, every worker
+    is sent SIGTERM (one already gone is skipped), the pool is shut down without waiting and with
+    its queue cancelled, each worker is given what is left of one shared grace, and one still
+    alive after it is killed and then reaped."""
+    import signal
+
+    now = [100.0]
+    monkeypatch.setattr(sw.time, "monotonic", lambda: now[0])
+    calls = []
+
+    class Proc:
+        def __init__(self, pid, stubborn, takes):
+            self.pid, self.stubborn, self.takes, self.alive = pid, stubborn, takes, True
+
+        def join(self, timeout=None):
+            calls.append(("join", self.pid, timeout))
+            now[0] += self.takes if timeout is not None else 0.0
+            if timeout is None or not self.stubborn:
+                self.alive = False
+
+        def is_alive(self):
+            return self.alive
+
+        def kill(self):
+            calls.append(("kill", self.pid))
+
+    class Future:
+        def __init__(self):
+            self.cancelled = 0
+
+        def cancel(self):
+            self.cancelled += 1
+
+    procs = {1: Proc(11, False, 3.0), 2: Proc(12, True, 7.0), 3: Proc(13, False, 0.0)}
+
+    class Pool:
+        _processes = procs
+
+        def shutdown(self, wait=True, cancel_futures=False):
+            calls.append(("shutdown", wait, cancel_futures))
+
+    def kill(pid, sig):
+        calls.append(("signal", pid, sig))
+        if pid == 13:
+            raise ProcessLookupError(pid)
+
+    monkeypatch.setattr(sw.os, "kill", kill)
+    futures = [Future() for _ in range(3)]
+    sw._stop_pool(Pool(), {f: k for k, f in enumerate(futures)}, grace=8.0)
+    assert [f.cancelled for f in futures] == [1, 1, 1]
+    assert calls == [("signal", 11, signal.SIGTERM), ("signal", 12, signal.SIGTERM), ("signal", 13, signal.SIGTERM),
+                     ("shutdown", False, True),
+                     ("join", 11, 8.0),  # the whole grace for the first
+                     ("join", 12, 5.0),  # what the first left of it
+                     ("kill", 12), ("join", 12, None),  # stubborn: killed, then reaped
+                     ("join", 13, 0.0)]  # the grace is spent: no wait, never negative
+    calls.clear()
+    sw._stop_pool(type("NoProcesses", (), {"_processes": None, "shutdown": Pool.shutdown})(), {})
+    assert calls == [("shutdown", False, True)]  # a pool that never started a worker
+
+
 def test_run_point_runs_what_the_sweep_asks_and_reports_an_accelerating_turn(monkeypatch):
     """run_point hands the master the sweep's step and stop time, records only the summary's
     columns every 1 ms, without a bar; a run whose yaw spins up has the summary's rates at the

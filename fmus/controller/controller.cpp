@@ -164,6 +164,7 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
     }
   }
   double tx = 0.0, ty = 0.0, thrust = mass * g;
+  bool thrust_sat = false;
   roll_setpoint = pitch_setpoint = 0.0;
   if (mode == kTorque) {
     tx = on * wriggle_roll_torque_scale * wriggle_torque_amplitude * std::sin(w_f * tw) - k_d * wx;
@@ -172,6 +173,8 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
     tx = -k_d * wx;
     ty = -k_d * wy;
   } else if (!feedback) {  // the first command, before any measurement: setpoints, hover thrust
+    thrust = std::min(thrust, thrust_limit * mass * g);  // within the limit like every later one
+    thrust_sat = thrust != mass * g;
     roll_setpoint = on * scale * wriggle_roll_amplitude * std::sin(w_f * tw);
     pitch_setpoint = on * scale * wriggle_pitch_amplitude * std::sin(w_f * tw + delta);
   } else {
@@ -202,6 +205,7 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
     if (std::fabs(tx) < torque_limit) int_roll += er * h;
     if (std::fabs(ty) < torque_limit) int_pitch += ep * h;
     if (thrust == thrust_clipped) int_z += ez * h;
+    thrust_sat = thrust != thrust_clipped;
     thrust = thrust_clipped;
   }
   torque_cmd_x = clip(tx, -torque_limit, torque_limit);
@@ -209,7 +213,7 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
   torque_cmd_z = 0.0;  // no yaw actuation
   thrust_cmd = thrust;
   const bool torque_sat = torque_cmd_x != tx || torque_cmd_y != ty;
-  saturated = (map_to_kinematics(thrust_cmd, torque_cmd_x, torque_cmd_y) || torque_sat) ? 1 : 0;
+  saturated = (map_to_kinematics(thrust_cmd, torque_cmd_x, torque_cmd_y) || torque_sat || thrust_sat) ? 1 : 0;
 }
 
 void FlightController::design_notch(double h) {

@@ -126,6 +126,18 @@ def test_torque_map_saturates_and_says_so():
     assert abs(m.get("voltage_left") - m.get("drive_bias")) <= 50.0 + 1e-9
 
 
+def test_thrust_limit_clips_every_flight_command_and_says_so():
+    """Flight mode at rest at its setpoint: the hover thrust m g is within the default limit
+    (1.5 m g) and nothing saturates; with the limit at half the weight the thrust is m g / 2 from
+    the first command (before any measurement) on, and saturated is set."""
+    for limit, thrust, sat in [(1.5, MG, 0), (0.5, 0.5 * MG, 1)]:
+        m = controller(mode=3, thrust_limit=limit)
+        for k in range(3):
+            m.do_step(k * 1e-4, 1e-4)
+            assert m.get("thrust_cmd") == pytest.approx(thrust, rel=1e-9), (limit, k)
+            assert m.get("saturated") == sat, (limit, k)
+
+
 # ---------------------------------------------------------------- wriggle generator
 
 @pytest.mark.parametrize("delta", [90 * DEG, -90 * DEG, 45 * DEG])
