@@ -595,6 +595,27 @@ def test_the_masters_settings_are_checked_with_the_rule_and_the_fix_named():
     assert Master(s, engine="python").engine == "python" and Master(s).engine == "kernel"
 
 
+def test_a_unit_given_by_the_declared_type_is_the_variables_unit():
+    """FMI lets a Real take its unit from its declaredType (a SimpleType), as other tools'
+    FMUs often do; ours write it on the variable. Both are read, the variable's own first; a
+    variable with neither has ''."""
+    from fmpy.model_description import SimpleType
+
+    from wriggle.orchestrator.master import _unit
+
+    s = _flight()
+    md = s.components["rigid_body"].md
+    yaw = next(v for v in md.modelVariables if v.name == "yaw")
+    yaw.unit, yaw.declaredType = None, SimpleType(name="Angle", type="Real", unit="rad")
+    thrust = next(v for v in s.components["controller"].md.modelVariables if v.name == "thrust_cmd")
+    thrust.declaredType = SimpleType(name="Force", type="Real", unit="kN")
+    phase = next(v for v in s.components["controller"].md.modelVariables if v.name == "wriggle_phase")
+    phase.unit = None  # a Real with neither
+    assert Master(s, variables=["rigid_body.yaw", "controller.thrust_cmd"]).units == {
+        "rigid_body.yaw": "rad", "controller.thrust_cmd": "N"}
+    assert _unit(s, "controller.wriggle_phase") == ""
+
+
 def test_variables_by_short_name_units_and_inputs_are_resolved_or_refused_by_name():
     m = Master(_flight(), variables=["yaw", "controller.thrust_cmd"])
     assert m.variables == ["rigid_body.yaw", "controller.thrust_cmd"]

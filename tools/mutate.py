@@ -52,6 +52,11 @@ MUTANTS = [
     ("glue-deserialize-checksum", "fmus/common/runner.hpp",
      "if (h.checksum != checksum(data + sizeof h, sizeof(Snapshot)))", "if (false)",
      "a damaged state accepted", ["tests/test_hostile.py", "-k", "damaged"]),
+    ("runner-init-nonfinite", "fmus/common/runner.hpp",
+     "if (const auto* v = nonfinite_output()) {\n      std::string e = diverged(*v, \"on initializing",
+     "if (const auto* v = false ? nonfinite_output() : nullptr) {\n      std::string e = diverged(*v, \"on initializing",
+     "outputs read in Initialization Mode not checked for finiteness",
+     ["tests/test_fmi_layer.py", "-k", "initialization_mode_are_finite"]),
     ("glue-registry", "fmus/common/fmi2_glue.hpp", "    if (!r.live.count(c)) {", "    if (false) {",
      "a handle that is not a live instance used", ["tests/test_hostile.py", "-k", "handles"]),
     ("glue-mode-word", "fmus/common/fmi2_glue.hpp", "if (!(mode & kSaveModes) || (mode & (mode - 1)) != 0)",
@@ -73,6 +78,19 @@ MUTANTS = [
     ("ctl-heading-integral", "fmus/controller/controller.cpp",
      "int_heading = clip(int_heading + heading_integral_gain * e * h, -heading_rate_max, heading_rate_max);",
      "int_heading = 0.0;", "the heading loop without its integral", ["tests/test_heading.py", "-k", "steady_yaw_torque"]),
+    ("ctl-thrust-saturated", "fmus/controller/controller.cpp", "|| torque_sat || thrust_sat) ? 1 : 0;",
+     "|| torque_sat) ? 1 : 0;", "a clipped thrust not reported as saturated",
+     ["fmus/controller/tests", "-k", "thrust_limit"]),
+    ("ctl-first-thrust-limit", "fmus/controller/controller.cpp",
+     "thrust = std::min(thrust, thrust_limit * mass * g);", "", "the first flight command past the thrust limit",
+     ["fmus/controller/tests", "-k", "thrust_limit"]),
+    ("ctl-wings-swapped", "fmus/controller/controller.cpp", "amp[0] = P + 0.5 * Pd;\n  amp[1] = P - 0.5 * Pd;",
+     "amp[0] = P - 0.5 * Pd;\n  amp[1] = P + 0.5 * Pd;", "the roll command's amplitudes given to the wrong wings",
+     ["fmus/controller/tests"]),
+    ("ctl-windup", "fmus/controller/controller.cpp", "if (std::fabs(tx) < torque_limit) int_roll += er * h;",
+     "int_roll += er * h;", "the roll integrator winding up while the torque is clipped", ["fmus/controller/tests"]),
+    ("ctl-notch-b1", "fmus/controller/controller.cpp", "notch.b1 = 2.0 * (c - a) / d;", "notch.b1 = 2.0 * (a - c) / d;",
+     "the notch's zeros off its frequency", ["fmus/controller/tests"]),
     # ---- wings
     ("qs-right-mirror-fx", "fmus/wing_aero/quasi_steady.cpp", "force_x = L.force.x() + R.force.x();",
      "force_x = L.force.x() - R.force.x();", "the right wing's fore-aft force mirrored wrongly",
@@ -180,10 +198,11 @@ def run_tests(args):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--only", help="run the mutants whose id contains this")
+    ap.add_argument("--only", help="run the mutants whose id contains this (or any of these, comma-separated)")
     ap.add_argument("--out", default=str(ROOT / "bench" / "MUTATION.md"))
     args = ap.parse_args(argv)
-    mutants = [m for m in MUTANTS if not args.only or args.only in m[0]]
+    only = [o for o in (args.only or "").split(",") if o]
+    mutants = [m for m in MUTANTS if not only or any(o in m[0] for o in only)]
     results = []
     t_start = time.perf_counter()
     for mid, rel, old, *_ in mutants:  # every mutant still matches the code, before any runs

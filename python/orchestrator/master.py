@@ -32,7 +32,7 @@ from .files import NOT_FOR_RUNNING, extract, temporary_folder
 from .fmu import Fmu
 
 from .results import CsvWriter, Progress, RunResult
-from .system import System, WriggleError, check_times
+from .system import System, WriggleError, check_times, variable_unit
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 MAX_STEPS = 10**9  # communication steps per run, unless raised: a mistyped stop time fails at once
@@ -674,9 +674,7 @@ class Master:
 def _unit(system, key):
     """The unit of a recorded variable, from its FMU's modelDescription ('' if it has none)."""
     inst, _, var = key.partition(".")
-    v = system.components[inst].variable(var)
-    unit = getattr(v, "unit", None) or (getattr(v.declaredType, "unit", None) if v.declaredType else None)
-    return unit or ""
+    return variable_unit(system.components[inst].variable(var))
 
 
 def run(system, csv=None, keep=True, progress=None, summary=True, **kw):
