@@ -38,6 +38,20 @@ def test_grid_points_are_the_cartesian_product(small):
         sw.parse_grid("controller.x=1:2")
 
 
+def test_a_grid_is_refused_unless_it_is_one_dotted_key_one_equals_and_numbers():
+    """The key is everything before the first '=', and needs an instance and a variable; a
+    value with a unit and no system to check it against is converted to SI by the unit alone;
+    a bad value is named with its --grid key."""
+    for text in ["wriggle_phase=1,2", "controller.wriggle_phase", "controller.wriggle_phase=",
+                 "controller.wriggle_phase=1=2"]:
+        with pytest.raises(sw.WriggleError, match=r"^--grid "):
+            sw.parse_grid(text)
+    assert sw.parse_grid("controller.wriggle_phase=90deg,-45deg") == (
+        "controller.wriggle_phase", [pytest.approx(math.pi / 2, rel=1e-15), pytest.approx(-math.pi / 4, rel=1e-15)])
+    with pytest.raises(sw.WriggleError, match=r"^--grid controller.wriggle_phase: 'x1' is not a valid Real"):
+        sw.parse_grid("controller.wriggle_phase=0,x1")
+
+
 def test_serial_pool_and_dask_give_the_same_numbers(small):
     pytest.importorskip("distributed")
     serial = sw.execute(small, engine="serial", progress=False)
