@@ -743,3 +743,49 @@ def test_dotted_variable_names_of_a_wrapped_system_resolve_at_the_first_dot(tmp_
     assert np.array_equal(r.data, ref.data) and np.ptp(r.data[:, 0]) > 0
     assert sw.parse_grid("robot.controller.wriggle_phase=0:90deg:3", wrapped) == (
         "robot.controller.wriggle_phase", [0.0, math.pi / 4, math.pi / 2])
+
+
+def test_an_ssp_written_anywhere_is_a_standard_archive(tmp_path):
+    """write_ssp makes the folders it needs; the archive has SystemStructure.ssd at its root
+    (the name SSP 1.0 requires, case included), an XML declaration of its UTF-8 encoding, the
+    FMUs under resources/, every member deflated, and it loads back to the same system."""
+    import zipfile
+
+    from wriggle.orchestrator import load, write_ssp
+
+    s = shipped("flight")
+    path = write_ssp(s, tmp_path / "a" / "b" / "flight.ssp")
+    assert path == tmp_path / "a" / "b" / "flight.ssp" and path.is_file()
+    with zipfile.ZipFile(path) as z:
+        names = z.namelist()
+        assert names[0] == "SystemStructure.ssd"
+        assert sorted(names[1:]) == sorted(f"resources/{c.fmu.name}" for c in s.components.values())
+        assert all(i.compress_type == zipfile.ZIP_DEFLATED for i in z.infolist())
+        assert z.read("SystemStructure.ssd").startswith(b"<?xml version='1.0' encoding='UTF-8'?>\n<ssd:SystemStructure")
+    back = load(path)
+    assert sorted(back.components) == sorted(s.components) and back.connections == s.connections
+
+
+def test_the_temporary_folders_are_named_for_what_made_them_and_removed(tmp_path, monkeypatch):
+    """A loaded .ssp is extracted into wriggle-ssp-*, a running master's FMUs into
+    wriggle-master-* (names that tell a user whose folder it is), and both are gone once the
+    master is closed and the System released."""
+    import gc
+    import tempfile
+
+    from wriggle.orchestrator import load, write_ssp
+
+    ssp = write_ssp(shipped("flight"), tmp_path / "flight.ssp")
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
+    s = load(ssp)
+    assert [p.name[:12] for p in scratch.iterdir()] == ["wriggle-ssp-"]
+    m = Master(s, stop_time=0.001)
+    m.initialize()
+    assert sorted(p.name.rsplit("-", 1)[0] for p in scratch.iterdir()) == ["wriggle-master", "wriggle-ssp"]
+    m.close()
+    assert [p.name[:12] for p in scratch.iterdir()] == ["wriggle-ssp-"]
+    del s, m
+    gc.collect()
+    assert list(scratch.iterdir()) == []

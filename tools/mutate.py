@@ -88,7 +88,11 @@ MUTANTS = [
      "amp[0] = P - 0.5 * Pd;\n  amp[1] = P + 0.5 * Pd;", "the roll command's amplitudes given to the wrong wings",
      ["fmus/controller/tests"]),
     ("ctl-windup", "fmus/controller/controller.cpp", "if (std::fabs(tx) < torque_limit) int_roll += er * h;",
-     "int_roll += er * h;", "the roll integrator winding up while the torque is clipped", ["fmus/controller/tests"]),
+     "int_roll += er * h;", "the roll integrator winding up while the torque is clipped",
+     ["fmus/controller/tests", "-k", "clipped"]),
+    ("ctl-windup-altitude", "fmus/controller/controller.cpp", "if (thrust == thrust_clipped) int_z += ez * h;",
+     "int_z += ez * h;", "the altitude integrator winding up while the thrust is clipped",
+     ["fmus/controller/tests", "-k", "clipped"]),
     ("ctl-notch-b1", "fmus/controller/controller.cpp", "notch.b1 = 2.0 * (c - a) / d;", "notch.b1 = 2.0 * (a - c) / d;",
      "the notch's zeros off its frequency", ["fmus/controller/tests"]),
     # ---- wings

@@ -5,8 +5,8 @@ enumeration parameters are written as ssv:Integer), parameter values inline in
 ssd:ParameterBindings, and the step size as libcosim's osp:FixedStepAlgorithm annotation."""
 from __future__ import annotations
 
+import io
 import shutil
-import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path, PurePosixPath
@@ -230,12 +230,10 @@ def write_ssp(system, path):
     system.check()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tree = _ssd_tree(system, lambda comp: f"resources/{comp.fmu.name}")
-    with tempfile.TemporaryDirectory() as tmp:
-        ssd = Path(tmp) / "SystemStructure.ssd"
-        tree.write(ssd, encoding="UTF-8", xml_declaration=True)
-        with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
-            z.write(ssd, "SystemStructure.ssd")
-            for fmu in sorted({c.fmu.resolve() for c in system.components.values()}):
-                z.write(fmu, f"resources/{fmu.name}")
+    ssd = io.BytesIO()
+    _ssd_tree(system, lambda comp: f"resources/{comp.fmu.name}").write(ssd, encoding="UTF-8", xml_declaration=True)
+    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("SystemStructure.ssd", ssd.getvalue())
+        for fmu in sorted({c.fmu.resolve() for c in system.components.values()}):
+            z.write(fmu, f"resources/{fmu.name}")
     return path

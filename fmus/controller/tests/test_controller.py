@@ -132,10 +132,36 @@ def test_thrust_limit_clips_every_flight_command_and_says_so():
     the first command (before any measurement) on, and saturated is set."""
     for limit, thrust, sat in [(1.5, MG, 0), (0.5, 0.5 * MG, 1)]:
         m = controller(mode=3, thrust_limit=limit)
-        for k in range(3):
-            m.do_step(k * 1e-4, 1e-4)
+        for k in range(4):
+            if k:  # k = 0: the first command, given at initialization
+                m.do_step((k - 1) * 1e-4, 1e-4)
             assert m.get("thrust_cmd") == pytest.approx(thrust, rel=1e-9), (limit, k)
             assert m.get("saturated") == sat, (limit, k)
+
+
+def test_integrators_hold_while_their_command_is_clipped():
+    """Anti-windup: 0.1 s with roll and pitch 1 rad off (kp 4e-6 N m/rad against the 2e-6 N m
+    limit) and 1 m below the altitude setpoint (thrust at its limit): the torques and thrust sit
+    at their limits and no integrator gains anything, so when the body is back at its setpoint
+    the commands are the hover's again (to rounding). Integrating through the clip would leave
+    ki 0.1 rad s = 4e-7 N m of torque and ki_altitude 0.1 m s = 1.3 mN of thrust behind."""
+    m = controller(mode=3, notch_quality=0.0, wriggle_roll_amplitude=0.0, wriggle_pitch_amplitude=0.0)
+    h = 1e-4
+    m.do_step(0.0, h)
+    hover = m.get("thrust_cmd")
+    for name, value in (("roll", 1.0), ("pitch", 1.0), ("pos_z", -1.0)):
+        m.set(name, value)
+    for k in range(1, 1001):
+        m.do_step(k * h, h)
+    assert m.get("torque_cmd_x") == pytest.approx(-2e-6, rel=1e-12)
+    assert m.get("torque_cmd_y") == pytest.approx(-2e-6, rel=1e-12)
+    assert m.get("thrust_cmd") == pytest.approx(1.5 * MG, rel=1e-12) and m.get("saturated") == 1
+    for name in ("roll", "pitch", "pos_z"):
+        m.set(name, 0.0)
+    for k in range(1001, 1004):
+        m.do_step(k * h, h)
+    assert abs(m.get("torque_cmd_x")) < 1e-15 and abs(m.get("torque_cmd_y")) < 1e-15
+    assert m.get("thrust_cmd") == pytest.approx(hover, rel=1e-12) and m.get("saturated") == 0
 
 
 # ---------------------------------------------------------------- wriggle generator
