@@ -235,6 +235,12 @@ def test_heading_mode_reports_the_heading_error_not_a_rate_of_turn():
     s = analysis.Summary(_Mode(3), cols, 4.5, 1e-4)
     s.add(block)
     assert "heading_error_mean" not in s.result()
+    # heading mode, but a controller without a heading_error output (another one swapped in):
+    # neither a heading error nor a rate, and no failure
+    s = analysis.Summary(_Mode(4), cols[:1], 4.5, 1e-4)
+    s.add(block[:, :2])
+    r = s.result()
+    assert "heading_error_mean" not in r and "mean_yaw_rate" not in r and "yaw_accelerating" not in r
 
 
 class _Partial(_Stub):

@@ -60,12 +60,15 @@ def kinematic_yaw_rate(A1, A2, F, phase, samples=4096):
     return float(np.mean(np.tan(roll) * dpitch / np.cos(pitch)))
 
 
+def _has(system, key):
+    """Whether the system has the variable <instance>.<variable>."""
+    inst, _, var = key.partition(".")
+    return inst in system.components and var in system.components[inst].variables
+
+
 def _parameter(system, key, default=None):
     """System.value as a float, or default where the system has no such variable."""
-    inst, _, var = key.partition(".")
-    if inst not in system.components or var not in system.components[inst].variables:
-        return default
-    return float(system.value(key))
+    return float(system.value(key)) if _has(system, key) else default
 
 
 def summary_variables(system):
@@ -75,8 +78,7 @@ def summary_variables(system):
     keys = list(SUMMARY_VARIABLES)
     if _parameter(system, "controller.mode") == HEADING_MODE:
         keys.append("controller.heading_error")
-    return [k for k in keys if k.partition(".")[0] in system.components
-            and k.partition(".")[2] in system.components[k.partition(".")[0]].variables]
+    return [k for k in keys if _has(system, k)]
 
 
 def wriggle_window(system, stop_time):
