@@ -429,3 +429,22 @@ def test_the_heading_tail_starts_at_its_first_point_and_a_zero_error_is_reported
     s = analysis.Summary(_Mode(4), cols, 4.5, 1e-3)
     s.add(np.column_stack([t, 0 * t, 0 * t]))
     assert s.result()["heading_error_mean"] == 0.0 and s.result()["heading_error_max"] == 0.0
+
+
+def test_a_change_of_rate_exactly_at_the_linearity_band_is_still_linear():
+    """The yaw is called turning at a mean rate while its rate changes across the window by at
+    most LINEARITY |rate| + LINEARITY_FLOOR, the edge included. Three points a quarter-window
+    apart (tau = -0.5, 0, 0.5 s, T = 1 s), yaw = rate tau + c tau^2 with 2 c T exactly at the
+    edge: the fit returns them exactly (binary fractions), so the edge is met to the bit; a hair
+    more curvature is accelerating."""
+    t = np.array([0.0, 0.5, 1.0])
+    tau = t - 0.5
+    for rate in (0.0, 1.0, -4.0):
+        edge = analysis.LINEARITY * abs(rate) + analysis.LINEARITY_FLOOR
+        for c, linear in ((edge / 2, True), (edge / 2 * (1 + 1e-9), False)):
+            s = analysis.Summary(_Partial(None), ["rigid_body.yaw"], 1.0, 0.5)
+            s.add(np.column_stack([t, rate * tau + c * tau * tau]))
+            r = s.result()
+            assert r["yaw_accelerating"] is (not linear), (rate, c)
+            if linear:
+                assert r["mean_yaw_rate"] == rate

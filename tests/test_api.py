@@ -595,6 +595,35 @@ def test_the_masters_settings_are_checked_with_the_rule_and_the_fix_named():
     assert Master(s, engine="python").engine == "python" and Master(s).engine == "kernel"
 
 
+def test_the_grid_tolerances_include_their_edges():
+    """A time within the tolerance of a grid point is on it, the edge included: 1e-6 steps for
+    a start time and for step_until, 1e-9 of the stop time (at least 1 s) for the stop time.
+    With 1 s steps, 1e-6 s and 1e-9 s are exactly those edges in floating point, and a hair
+    beyond them is refused."""
+    s = _flight()
+    assert Master(s, step=1.0, start_time=1e-6, stop_time=3.0).i0 == 0
+    with pytest.raises(WriggleError, match="not on the step grid"):
+        Master(s, step=1.0, start_time=1.0000001e-6, stop_time=3.0)
+    m = Master(s, step=1.0, stop_time=3.0)
+    try:
+        m.step_until(1e-6)
+        assert m.time == 0.0
+        with pytest.raises(WriggleError, match="not a communication point"):
+            m.step_until(1.0000001e-6)
+    finally:
+        m.close()
+    for stop, ok in ((1e-9, True), (1.0000001e-9, False)):
+        m = Master(s, step=1.0, stop_time=stop)
+        try:
+            if ok:
+                assert m.start()._session.n == 0
+            else:
+                with pytest.raises(WriggleError, match="not a whole number of steps"):
+                    m.start()
+        finally:
+            m.close()
+
+
 def test_a_unit_given_by_the_declared_type_is_the_variables_unit():
     """FMI lets a Real take its unit from its declaredType (a SimpleType), as other tools'
     FMUs often do; ours write it on the variable. Both are read, the variable's own first; a

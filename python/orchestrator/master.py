@@ -207,11 +207,11 @@ class Master:
         if not (math.isfinite(self.output_interval) and self.output_interval > 0):
             raise WriggleError(f"output interval must be positive, got {output_interval}")
         k = self.output_interval / self.step
-        if k < 1 - 1e-9 or abs(k - round(k)) > 1e-9 * k:
-            lo, hi = max(1, math.floor(k)), max(1, math.ceil(k))
+        if abs(k - round(k)) > 1e-9 * k:  # (so k < 1 is refused unless within 1e-9 k of 1: never 0 steps)
+            lo, hi = max(1, math.floor(k)), math.ceil(k)
             raise WriggleError(f"output interval {self.output_interval:g} s is not a whole multiple of the step "
                               f"{self.step:g} s ({k:.6g} steps); use {lo * self.step:g} s or {hi * self.step:g} s")
-        self.record_every = max(1, int(round(k)))
+        self.record_every = int(round(k))
         steps = (self.stop_time - self.start_time) / self.step
         if steps > max_steps:
             raise WriggleError(f"t = {self.start_time:g} .. {self.stop_time:g} s at steps of {self.step:g} s is "
