@@ -2,6 +2,7 @@
 RunResult's short names and pandas frame, and a docstring on every public name."""
 import inspect
 import math
+import re
 
 import numpy as np
 import pytest
@@ -525,7 +526,8 @@ def test_get_reads_a_true_boolean_as_true():
 
 @pytest.mark.parametrize("call,where", [
     ("getFMUstate", "save"), ("serializeFMUstate", "save"), ("deSerializeFMUstate", "restore"),
-    ("setFMUstate", "restore"), ("setupExperiment", "init"), ("getReal", "get")])
+    ("setFMUstate", "restore"), ("setupExperiment", "init"), ("enterInitializationMode", "init"),
+    ("exitInitializationMode", "init"), ("getReal", "get")])
 def test_a_failing_fmi_call_is_named_with_its_component(call, where, monkeypatch):
     """Whichever FMI call fails, the error names the component and the call (fmi2<Call>), and
     carries the reason; the calls are the master's state saving and restoring, the set-up and
@@ -537,7 +539,8 @@ def test_a_failing_fmi_call_is_named_with_its_component(call, where, monkeypatch
 
     if where == "init":
         monkeypatch.setattr(FMU2Slave, call, fail)
-        with pytest.raises(MasterError, match=rf"^\w+: fmi2SetupExperiment failed: {call} refused$"):
+        name = "fmi2" + call[0].upper() + call[1:]
+        with pytest.raises(MasterError, match=rf"^\w+: {name} failed: {call} refused$"):
             Master(_flight(), stop_time=0.01).initialize()
         return
     m = Master(_flight(), stop_time=0.01)
@@ -813,8 +816,36 @@ def test_the_temporary_folders_are_named_for_what_made_them_and_removed(tmp_path
     m = Master(s, stop_time=0.001)
     m.initialize()
     assert sorted(p.name.rsplit("-", 1)[0] for p in scratch.iterdir()) == ["wriggle-master", "wriggle-ssp"]
+    # one copy of each FMU for all its instances, without what running does not need (the
+    # FMUs carry 400 files of sources/ and documentation/)
+    (copy,) = scratch.glob("wriggle-master-*")
+    fmus = sorted(copy.iterdir())
+    assert sorted(p.name.split("_", 1)[1] for p in fmus) == sorted(c.fmu.stem for c in s.components.values())
+    assert all(sorted(q.name for q in p.iterdir()) == ["binaries", "modelDescription.xml"] for p in fmus)
     m.close()
     assert [p.name[:12] for p in scratch.iterdir()] == ["wriggle-ssp-"]
     del s, m
     gc.collect()
     assert list(scratch.iterdir()) == []
+
+
+def test_an_fmu_that_cannot_be_extracted_is_named_with_its_component(tmp_path):
+    """A damaged binary inside an FMU (its modelDescription still reads) fails the master's
+    extraction with the component's name and the file's path in the message."""
+    import zipfile
+
+    s = _flight()
+    comp = s.components["rigid_body"]
+    bad = tmp_path / "RigidBody.fmu"
+    with zipfile.ZipFile(comp.fmu) as src, zipfile.ZipFile(bad, "w", zipfile.ZIP_STORED) as dst:
+        for info in src.infolist():
+            dst.writestr(info.filename, src.read(info))
+    with zipfile.ZipFile(bad) as z:
+        lib = next(i for i in z.infolist() if i.filename.startswith("binaries/") and i.file_size > 1000)
+        offset = lib.header_offset + 30 + len(lib.filename.encode()) + len(lib.extra) + 500
+    data = bytearray(bad.read_bytes())
+    data[offset] ^= 0xFF
+    bad.write_bytes(bytes(data))
+    comp.fmu, comp._md = bad, None
+    with pytest.raises(WriggleError, match=rf"^rigid_body \({re.escape(str(bad))}\): cannot be extracted"):
+        Master(s, stop_time=0.01).initialize()
