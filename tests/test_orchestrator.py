@@ -571,3 +571,32 @@ def test_execution_order_is_the_feedthrough_order_whatever_the_insertion_order()
         s.connect(k.src, k.src_var, k.dst, k.dst_var)
     order = execution_order(s)
     assert order == ["wing_aero", "rigid_body", "controller"], order
+
+
+def test_the_compiled_loop_refuses_a_schedule_that_would_write_outside_its_rows():
+    """The kernel writes each recorded value into its row by column index: a column that is
+    the time's (0) or below is refused when the schedule is made, one past the row's end when
+    it runs, as is a recording interval below 1 (a modulo by zero), instead of writing outside
+    the array or crashing."""
+    from wriggle.orchestrator.master import Master
+
+    m = Master(shipped("flight"), stop_time=0.01)
+    m.initialize()
+    try:
+        good = m.rec
+        inst, vr, n, buf, idx = good[0]
+        m.rec = [(inst, vr, n, buf, idx - idx - 1)]  # every column 0
+        with pytest.raises(ValueError, match="record column 0 out of range"):
+            m._make_schedule()
+        m.rec = good
+        sched = m._make_schedule()
+        width = 1 + len(m.columns)
+        with pytest.raises(ValueError, match=f"out has {width - 1} columns; a record writes column {width - 1}"):
+            sched.run(0.0, m.step, 0, 0, 1, np.empty((4, width - 1)), 1)
+        with pytest.raises(ValueError, match="every must be at least 1, got 0"):
+            sched.run(0.0, m.step, 0, 0, 0, np.empty((4, width)), 1)
+        out = np.full((4, width), np.nan)
+        assert sched.run(0.0, m.step, 0, 0, 1, out, 1) == (1, 1, -1, 0, 0.0)  # point 0 recorded, no step
+        assert out[0, 0] == 0.0 and np.isfinite(out[0]).all() and np.isnan(out[1:]).all()
+    finally:
+        m.close()

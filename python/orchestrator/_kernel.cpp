@@ -96,6 +96,8 @@ class Schedule {
     for (const auto& [comp, vr, col] : record) {
       if (vr.size() != col.size()) throw py::value_error("record value references and columns differ in length");
       check_index(comp);
+      for (long j : col)
+        if (j < 1) throw py::value_error("record column " + std::to_string(j) + " out of range (column 0 is the time)");
       records_.push_back({comp, {vr.begin(), vr.end()}, col, std::vector<fmi2Real>(vr.size())});
     }
   }
@@ -108,6 +110,12 @@ class Schedule {
   std::tuple<long, long, int, int, double> run(double t0, double h, long i_begin, long n, long every,
                                                py::array_t<double, py::array::c_style> out, long max_steps) {
     auto o = out.mutable_unchecked<2>();
+    if (every < 1) throw py::value_error("every must be at least 1, got " + std::to_string(every));
+    for (const auto& r : records_)  // (a row is written by index: a column past its end would write outside `out`)
+      for (long j : r.column)
+        if (j >= o.shape(1))
+          throw py::value_error("out has " + std::to_string(o.shape(1)) + " columns; a record writes column " +
+                                std::to_string(j));
     const long rows_cap = o.shape(0);
     long rows = 0;
     long i = i_begin;
