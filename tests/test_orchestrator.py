@@ -152,6 +152,23 @@ def test_written_ssds_are_valid_ssp_and_read_back_whole(name, tmp_path):
     assert schema.validate(doc), [str(e) for e in schema.error_log]
     root = doc.getroot()
     assert root.get("version") == "1.0" and root.get("name") == s.name
+    # what the schema leaves open: each component an FMU, with every input and output (and
+    # nothing else) as a connector of its kind and type; the inline parameter sets valid
+    # against their own schema, SystemStructureParameterValues.xsd
+    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+          "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+    for el in root.iterfind(".//ssd:Component", ns):
+        comp = s.components[el.get("name")]
+        assert el.get("type") == "application/x-fmu-sharedlibrary"
+        got = [(k.get("name"), k.get("kind"), etree.QName(k[0]).localname) for k in el.iterfind(".//ssd:Connector", ns)]
+        assert got == [(v.name, v.causality, v.type) for v in comp.md.modelVariables
+                       if v.causality in ("input", "output")], el.get("name")
+    ssv_schema = etree.XMLSchema(etree.parse(str(Path(fmpy.__file__).parent / "ssp" / "schema" /
+                                                 "SystemStructureParameterValues.xsd")))
+    sets = list(root.iterfind(".//ssv:ParameterSet", ns))
+    assert len(sets) == sum(1 for p in s.parameters.values() if p)
+    for pset in sets:
+        assert ssv_schema.validate(etree.ElementTree(pset)), [str(e) for e in ssv_schema.error_log]
     back = load(ssd)
     assert (back.name, back.description) == (s.name, s.description)
     assert list(back.components) == list(s.components)
