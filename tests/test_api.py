@@ -849,3 +849,31 @@ def test_an_fmu_that_cannot_be_extracted_is_named_with_its_component(tmp_path):
     comp.fmu, comp._md = bad, None
     with pytest.raises(WriggleError, match=rf"^rigid_body \({re.escape(str(bad))}\): cannot be extracted"):
         Master(s, stop_time=0.01).initialize()
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_an_exit_raised_mid_run_leaves_a_partial_csv_not_a_complete_one(engine, tmp_path, monkeypatch):
+    """A BaseException that neither loop handles (SystemExit from a signal handler, say) goes
+    on up through run(), but the run is ended as not completed first: its rows so far stay in
+    the .partial.csv and nothing appears under the name of a complete result."""
+    from wriggle.orchestrator import results
+
+    real, calls = results.CsvWriter.write, []
+
+    def write(self, block):
+        calls.append(len(block))
+        if len(calls) == 3:
+            raise SystemExit("stop")
+        real(self, block)
+
+    monkeypatch.setattr(results.CsvWriter, "write", write)
+    m = Master(_flight(), stop_time=0.02, engine=engine)
+    m.initialize()
+    try:
+        with pytest.raises(SystemExit):
+            m.run(csv=tmp_path / "r.csv", block=16, progress=False)
+    finally:
+        m.close()
+    assert not (tmp_path / "r.csv").exists()
+    rows = (tmp_path / "r.partial.csv").read_text().splitlines()
+    assert len(rows) == 1 + sum(calls[:2]) + sum(calls[3:]) and calls[0] > 0
