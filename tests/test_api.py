@@ -722,8 +722,10 @@ def test_both_loops_stop_alike_on_a_stop_request():
     from wriggle.orchestrator.master import StopRequest
 
     out = {}
+    s = _flight()
+    s.set("controller.wriggle_start_time", 0.005)  # the summary's window holds every point from then on
     for engine in ("kernel", "python"):
-        m = Master(_flight(), stop_time=0.05, engine=engine)
+        m = Master(s, stop_time=0.05, engine=engine)
         m.step_until(0.02)
         StopRequest.request("stop")
         try:
@@ -735,6 +737,11 @@ def test_both_loops_stop_alike_on_a_stop_request():
         m.close()
     a, b = out["kernel"], out["python"]
     assert a.rows == b.rows == len(a.time) == 201 and np.array_equal(a.data, b.data) and a.summary == b.summary
+    # and the summary is of all 201 points, the stop's included (the drift is the largest distance
+    # from the first point, and the body is sinking: the last point decides it)
+    p = np.column_stack([a.data[:, a.columns.index(f"rigid_body.pos_{x}")] for x in "xyz"])
+    assert a.summary["max_position_error"] == np.max(np.linalg.norm(p - p[0], axis=1)) > np.max(
+        np.linalg.norm(p[:-1] - p[0], axis=1))
 
 
 def test_a_component_failing_in_the_python_loop_is_named():
@@ -877,3 +884,46 @@ def test_an_exit_raised_mid_run_leaves_a_partial_csv_not_a_complete_one(engine, 
     assert not (tmp_path / "r.csv").exists()
     rows = (tmp_path / "r.partial.csv").read_text().splitlines()
     assert len(rows) == 1 + sum(calls[:2]) + sum(calls[3:]) and calls[0] > 0
+
+
+def test_start_values_reach_the_fmu_through_the_setter_of_their_type():
+    """Each start value goes to the setter of its variable's type, as that type (fmpy passes
+    them to C as they are), and a failing call names the variable; on stand-ins for the FMU,
+    since no shipped FMU has a Boolean one can set."""
+    from types import SimpleNamespace
+
+    from wriggle.orchestrator.master import _Instance
+
+    variables = {"x": ("Real", 3), "on": ("Boolean", 5), "off": ("Boolean", 6), "mode": ("Integer", 7),
+                 "kind": ("Enumeration", 8)}
+    calls = []
+
+    def setter(name):
+        def f(vr, values):
+            calls.append((name, vr, values, [type(v) for v in values]))
+        f.__name__ = name
+        return f
+
+    stub = SimpleNamespace(
+        comp=SimpleNamespace(variable=lambda n: SimpleNamespace(type=variables[n][0], valueReference=variables[n][1])),
+        slave=SimpleNamespace(**{n: setter(n) for n in ("setReal", "setBoolean", "setInteger")}),
+        call=lambda what, fn, *args: (calls.append(what), fn(*args)))
+    _Instance.set_start_values(stub, {"x": 2, "on": 1, "off": 0, "mode": 3.0, "kind": 2})
+    assert calls == ["setting x", ("setReal", [3], [2.0], [float]),
+                     "setting on", ("setBoolean", [5], [True], [bool]),
+                     "setting off", ("setBoolean", [6], [False], [bool]),
+                     "setting mode", ("setInteger", [7], [3], [int]),
+                     "setting kind", ("setInteger", [8], [2], [int])]
+
+
+def test_a_component_without_parameters_starts_from_its_fmus_values():
+    """The flight system sets the body's b_w to 0 (the wings' drag is the aero FMU's); a system
+    that sets nothing on the body runs it with the FMU's own start values (b_w 2e-4)."""
+    s = _flight()
+    assert s.parameters.pop("rigid_body") == {"b_w": 0.0, "yaw_damping": 0.0}
+    m = Master(s, stop_time=0.01)
+    try:
+        m.step_until(0.005)
+        assert m.get("rigid_body.b_w") == 2e-4 and m.get("rigid_body.yaw_damping") == 0.0
+    finally:
+        m.close()

@@ -617,3 +617,27 @@ def test_the_compiled_loop_refuses_a_schedule_that_would_write_outside_its_rows(
         assert out[0, 0] == 0.0 and np.isfinite(out[0]).all() and np.isnan(out[1:]).all()
     finally:
         m.close()
+
+
+@pytest.mark.parametrize("engine", ["kernel", "python"])
+def test_instance_names_do_not_change_the_results(engine):
+    """The same system with its instances renamed so that their names sort against the
+    execution order (aero, body, ctl): the master orders the exchange by the execution order,
+    never by name, so every recorded column is the same bit for bit. (Ordered by name, the
+    body would take the wings' forces before the wings had the new kinematics.)"""
+    from wriggle.orchestrator import System
+    from wriggle.orchestrator.system import Component, Connection
+
+    s = shipped("flight")
+    s.set("controller.wriggle_start_time", 0.0)  # so that the body rolls and pitches at once
+    new = {"controller": "ctl", "wing_aero": "aero", "rigid_body": "body"}
+    r = System(s.name, {new[n]: Component(new[n], c.fmu) for n, c in s.components.items()},
+               [Connection(new[k.src], k.src_var, new[k.dst], k.dst_var) for k in s.connections],
+               {new[n]: dict(p) for n, p in s.parameters.items()}, s.start_time, s.stop_time, s.step)
+    variables = ["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_z", "wing_aero.force_z",
+                 "controller.thrust_cmd"]
+    a = run(s, stop_time=0.05, progress=False, variables=variables, engine=engine)
+    b = run(r, stop_time=0.05, progress=False, engine=engine,
+            variables=[new[v.split(".")[0]] + "." + v.split(".")[1] for v in variables])
+    assert np.array_equal(a.time, b.time) and np.array_equal(a.data, b.data)
+    assert np.ptp(a.data[:, 0]) > 0 and np.ptp(a.data[:, 4]) > 0  # the body rolls, the wings' lift swings
