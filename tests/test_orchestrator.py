@@ -641,3 +641,33 @@ def test_instance_names_do_not_change_the_results(engine):
             variables=[new[v.split(".")[0]] + "." + v.split(".")[1] for v in variables])
     assert np.array_equal(a.time, b.time) and np.array_equal(a.data, b.data)
     assert np.ptp(a.data[:, 0]) > 0 and np.ptp(a.data[:, 4]) > 0  # the body rolls, the wings' lift swings
+
+
+def test_the_ssd_writes_each_parameter_type_as_the_ssp_standard_spells_it():
+    """Real values as repr (exact when read back), Integer (and Enumeration) as whole numbers,
+    Boolean as true/false: shown on a component whose FMU declares one of each (no shipped FMU
+    has a Boolean parameter), and valid against SystemStructureParameterValues.xsd."""
+    import xml.etree.ElementTree as ET
+    from pathlib import Path
+    from types import SimpleNamespace
+
+    import fmpy
+    from lxml import etree
+
+    from wriggle.orchestrator.ssp import _ssd_tree
+
+    types = {"gain": "Real", "count": "Integer", "choice": "Enumeration", "on": "Boolean", "off": "Boolean"}
+    md = SimpleNamespace(modelVariables=[SimpleNamespace(name=n, type=t, causality="parameter") for n, t in types.items()])
+    comp = SimpleNamespace(name="c", md=md, variable=lambda n: next(v for v in md.modelVariables if v.name == n))
+    system = SimpleNamespace(name="s", description="", components={"c": comp}, connections=[], derived=[], pinned=set(),
+                             parameters={"c": {"gain": 0.1, "count": 3, "choice": 2, "on": True, "off": False}},
+                             start_time=0.0, stop_time=1.0, step=1e-4)
+    root = etree.fromstring(ET.tostring(_ssd_tree(system, lambda c: "c.fmu").getroot()))
+    ns = {"ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
+    got = {p.get("name"): (etree.QName(p[0]).localname, p[0].get("value")) for p in root.iterfind(".//ssv:Parameter", ns)}
+    assert got == {"gain": ("Real", "0.1"), "count": ("Integer", "3"), "choice": ("Integer", "2"),
+                   "on": ("Boolean", "true"), "off": ("Boolean", "false")}
+    schema = etree.XMLSchema(etree.parse(str(Path(fmpy.__file__).parent / "ssp" / "schema" /
+                                             "SystemStructureParameterValues.xsd")))
+    (pset,) = root.iterfind(".//ssv:ParameterSet", ns)
+    assert schema.validate(etree.ElementTree(pset)), [str(e) for e in schema.error_log]
