@@ -229,7 +229,7 @@ def main(argv=None):
     ap.add_argument("--report-only", action="store_true", help="write the results file from the last run")
     ap.add_argument("--retest-survivors", action="store_true",
                     help="stage this tree's code and tests over the last run and test again only its survivors "
-                         "(and the mutants no test reached): after tests were added for them")
+                         "(and the mutants no test reached, or not yet checked): after tests were added for them")
     ap.add_argument("--workers", type=int, default=2, help="mutants tested at once (default: %(default)s)")
     ap.add_argument("--min-score", type=float, default=90.0, help="exit 1 below this score in %% (default: 90)")
     ap.add_argument("--out", default=str(ROOT / "bench" / "MUTATION_PYTHON.md"), help="results file")
@@ -240,9 +240,9 @@ def main(argv=None):
         ap.error(f"no module {', '.join(unknown)} in python/orchestrator")
     t0 = time.perf_counter()
     if args.retest_survivors:
-        names = [n for n, st in outcomes(modules).items() if st in ("survived", "no tests", "suspicious")]
+        names = [n for n, st in outcomes(modules).items() if st in ("survived", "no tests", "suspicious", "not checked")]
         stage(modules, fresh=False)
-        print(f"mutmut: testing again the {len(names)} survivors of the last run (log: {STAGE / 'mutmut.log'}) ...",
+        print(f"mutmut: testing the {len(names)} survivors and unchecked mutants of the last run (log: {STAGE / 'mutmut.log'}) ...",
               flush=True)
         p = mutmut("run", "--max-children", str(args.workers), *names, log=STAGE / "mutmut.log")
         if p.returncode not in (0, 1):
