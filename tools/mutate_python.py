@@ -242,8 +242,8 @@ def main(argv=None):
     if args.retest_survivors:
         names = [n for n, st in outcomes(modules).items() if st in ("survived", "no tests", "suspicious", "not checked")]
         stage(modules, fresh=False)
-        print(f"mutmut: testing the {len(names)} survivors and unchecked mutants of the last run (log: {STAGE / 'mutmut.log'}) ...",
-              flush=True)
+        print(f"mutmut: testing the {len(names)} survivors and unchecked mutants of the last run "
+              f"(log: {STAGE / 'mutmut.log'}) ...", flush=True)
         p = mutmut("run", "--max-children", str(args.workers), *names, log=STAGE / "mutmut.log")
         if p.returncode not in (0, 1):
             print(f"mutmut failed (exit {p.returncode}); see {STAGE / 'mutmut.log'}", file=sys.stderr)
