@@ -399,7 +399,14 @@ def test_pool_stop_cancels_signals_waits_out_the_grace_then_kills(monkeypatch):
                      ("join", 13, 0.0)]  # the grace is spent: no wait, never negative
     calls.clear()
     sw._stop_pool(type("NoProcesses", (), {"_processes": None, "shutdown": Pool.shutdown})(), {})
-    assert calls == [("shutdown", False, True)]  # a pool that never started a worker
+    sw._stop_pool(type("NoAttribute", (), {"shutdown": Pool.shutdown})(), {})
+    assert calls == [("shutdown", False, True)] * 2  # a pool that never started a worker, or has no such attribute
+    calls.clear()
+    procs.clear()
+    procs[1] = Proc(21, True, 0.0)
+    sw._stop_pool(Pool(), {})
+    assert calls == [("signal", 21, signal.SIGTERM), ("shutdown", False, True), ("join", 21, 10.0), ("kill", 21),
+                     ("join", 21, None)]  # the default grace: 10 s
 
 
 def test_run_point_runs_what_the_sweep_asks_and_reports_an_accelerating_turn(monkeypatch):
