@@ -124,7 +124,7 @@ def test_pieces_at_odd_points_keep_the_decimated_rows_without_a_summary(engine):
         r = m.result()
     finally:
         m.close()
-    assert r.rows == whole.rows == 301
+    assert r.rows == whole.rows == 301 and r.data.shape == (301, len(r.columns))  # the requested columns only
     np.testing.assert_array_equal(r.time, whole.time)
     np.testing.assert_array_equal(r.data, whole.data)
     np.testing.assert_allclose(r.time, np.arange(301) * 1e-3, atol=1e-12)
@@ -136,6 +136,9 @@ def test_result_midway_ends_at_the_current_point(engine):
     try:
         m.step_until(0.004)
         r = m.result()
+        # the FMUs stay at the point recorded last: the drive voltage (a 120 Hz sine) is its row's
+        v = r.data[:, r.columns.index("controller.voltage_left")]
+        assert m.get("controller.voltage_left") == v[-1] != v[-2]
     finally:
         m.close()
     assert r.completed and r.steps == 40 and r.rows == 41 and r.time[-1] == pytest.approx(0.004)
@@ -590,6 +593,9 @@ def test_the_masters_settings_are_checked_with_the_rule_and_the_fix_named():
     assert Master(s, output_interval=1e-4).record_every == 1
     m = Master(s, start_time=0.5, stop_time=0.5 + 1e-4 * 1000, max_steps=1000)  # exactly the limit: allowed
     assert m.i0 == 5000
+    assert Master(s, step=2.0**-13, stop_time=1000 * 2.0**-13, max_steps=1000).step == 2.0**-13  # exactly, in binary
+    with pytest.raises(WriggleError, match="the limit is 999"):
+        Master(s, step=2.0**-13, stop_time=1000 * 2.0**-13, max_steps=999)
     with pytest.raises(WriggleError, match=r"is 1e\+03 steps; the limit is 999"):
         Master(s, start_time=0.5, stop_time=0.6, max_steps=999)
     with pytest.raises(WriggleError, match="record must be 'transferred' or 'after-exchange', got 'x'"):
@@ -927,3 +933,30 @@ def test_a_component_without_parameters_starts_from_its_fmus_values():
         assert m.get("rigid_body.b_w") == 2e-4 and m.get("rigid_body.yaw_damping") == 0.0
     finally:
         m.close()
+
+
+def test_step_until_counts_points_from_the_systems_start():
+    """On a system that starts at 0.5 s the grid is 0.5 + i h: step_until(0.52) is 200 steps on."""
+    s = _flight()
+    s.start_time = 0.5
+    m = Master(s, stop_time=0.6)
+    try:
+        m.step_until(0.52)
+        assert m.time == pytest.approx(0.52, abs=1e-12)
+        r = m.result()
+        assert r.steps == 200 and r.rows == 201 and r.time[0] == 0.5
+    finally:
+        m.close()
+
+
+def test_the_compiled_loop_names_a_component_that_fails_without_logging(monkeypatch):
+    """Another tool's FMU may return fmi2Error and log nothing: the compiled loop knows which
+    call failed and names the component with the status."""
+    from wriggle.orchestrator.master import _Instance
+
+    s = shipped("kinematics")
+    s.set("controller.wriggle_start_time", 0.05)
+    s.set("rigid_body.J1", 1e-15)  # the body spins up at once; the controller refuses its rate at 0.0501 s
+    monkeypatch.setattr(_Instance, "last_error", lambda self: "")
+    r = run(s, stop_time=0.1, progress=False, engine="kernel")
+    assert not r.completed and r.error == "controller failed at t = 0.0501 s: fmi2 status 3"

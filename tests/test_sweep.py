@@ -50,6 +50,12 @@ def test_a_grid_is_refused_unless_it_is_one_dotted_key_one_equals_and_numbers():
         "controller.wriggle_phase", [pytest.approx(math.pi / 2, rel=1e-15), pytest.approx(-math.pi / 4, rel=1e-15)])
     with pytest.raises(sw.WriggleError, match=r"^--grid controller.wriggle_phase: 'x1' is not a valid Real"):
         sw.parse_grid("controller.wriggle_phase=0,x1")
+    # start:stop:count, both ends included; one point is the start; the end is checked even then
+    assert sw.parse_grid("controller.wriggle_phase=5:9:2")[1] == [5.0, 9.0]
+    assert sw.parse_grid("controller.wriggle_phase=5:9:1")[1] == [5.0]
+    for bad in ("5:9:0", "5:x:1", "5:9:1.5"):
+        with pytest.raises(sw.WriggleError, match=r"^--grid "):
+            sw.parse_grid(f"controller.wriggle_phase={bad}")
 
 
 def test_serial_pool_and_dask_give_the_same_numbers(small):

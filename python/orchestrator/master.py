@@ -342,7 +342,7 @@ class Master:
 
         index = {name: k for k, name in enumerate(self.order)}
         names = {2: ("fmi2DoStep", "fmi2GetReal", "fmi2SetReal"), 3: ("fmi3DoStep", "fmi3GetFloat64", "fmi3SetFloat64")}
-        comps = [(*(address(i, f) for f in names[i.version]), i.c if isinstance(i.c, int) else i.c.value, i.version)
+        comps = [(*(address(i, f) for f in names[i.version]), i.c, i.version)  # (fmpy's handles are ints)
                  for i in (self.instances[n] for n in self.order)]
         links = [(index[L.src.name], index[L.dst.name], list(L.src_vr), list(L.dst_vr)) for L in self.links]
         rec = [(index[inst.name], list(vr), [int(j) + 1 for j in idx]) for inst, vr, n, buf, idx in self.rec]

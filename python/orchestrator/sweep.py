@@ -57,7 +57,7 @@ def parse_grid(text, system=None):
             n = int(n)
             if n < 1:
                 raise ValueError
-            values = list(np.linspace(number(a), number(b), n)) if n > 1 else [number(a)]
+            values = list(np.linspace(number(a), number(b), n))  # (one point: start)
         else:
             values = [number(v) for v in spec.split(",") if v.strip()]
     except ValueError as exc:
