@@ -671,3 +671,24 @@ def test_the_ssd_writes_each_parameter_type_as_the_ssp_standard_spells_it():
                                              "SystemStructureParameterValues.xsd")))
     (pset,) = root.iterfind(".//ssv:ParameterSet", ns)
     assert schema.validate(etree.ElementTree(pset)), [str(e) for e in schema.error_log]
+
+
+def test_feedthrough_follows_the_declared_dependencies():
+    """An output depends on the inputs when its ModelStructure entry lists one; an entry without
+    a dependencies attribute means every variable (FMI 2.0.4, 2.2.8), so an input too; an empty
+    list or states only mean none; an output not listed has none declared."""
+    from types import SimpleNamespace as NS
+
+    from wriggle.orchestrator.master import output_depends_on_inputs
+
+    u, x = NS(name="u", causality="input"), NS(name="x", causality="local")
+
+    def comp(deps):
+        return NS(md=NS(outputs=[NS(variable=NS(name="other"), dependencies=[u]), NS(variable=NS(name="y"),
+                                                                                    dependencies=deps)]))
+
+    assert output_depends_on_inputs(comp(None), "y") is True
+    assert output_depends_on_inputs(comp([x, u]), "y") is True
+    assert output_depends_on_inputs(comp([x]), "y") is False
+    assert output_depends_on_inputs(comp([]), "y") is False
+    assert output_depends_on_inputs(comp(None), "z") is False
