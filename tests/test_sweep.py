@@ -561,3 +561,22 @@ def test_the_partial_csv_is_read_as_written_and_damage_is_handled(tiny, tmp_path
 def test_an_interrupted_sweep_says_why():
     exc = sw.Interrupted("interrupted by SIGTERM", 2, 5)
     assert str(exc) == "interrupted by SIGTERM" and (exc.finished, exc.total) == (2, 5)
+
+
+def test_the_sweep_bar_shows_runs_done_time_and_what_is_left(monkeypatch, capsys):
+    """The bar counts the finished runs against the total, fills 30 columns in proportion, and
+    estimates the time left from the mean time per run so far; disabled, it writes nothing."""
+    clock = [100.0]
+    monkeypatch.setattr(sw.time, "perf_counter", lambda: clock[0])
+    bar = sw._Bar(4, True)
+    for dt in (3.0, 1.0):
+        clock[0] += dt
+        bar.tick()
+    bar.done()
+    out = capsys.readouterr().err
+    assert out == ("\r  [#######                       ] 1/4 runs,    3.0 s, about    9.0 s left "
+                   "\r  [###############               ] 2/4 runs,    4.0 s, about    4.0 s left \n")
+    quiet = sw._Bar(4, False)
+    quiet.tick()
+    quiet.done()
+    assert quiet.done_n == 1 and capsys.readouterr().err == ""
