@@ -124,7 +124,15 @@ def test_pieces_at_odd_points_keep_the_decimated_rows_without_a_summary(engine):
         r = m.result()
     finally:
         m.close()
-    assert r.rows == whole.rows == 301 and r.data.shape == (301, len(r.columns))  # the requested columns only
+    assert r.rows == whole.rows == 301 and r.data.shape == (301, len(r.columns))
+    # with some variables asked for, the summary's columns are recorded too, but not returned
+    m = Master(_flight(), stop_time=0.01, variables=["controller.thrust_cmd"], **kw)
+    try:
+        m.start(summary=False)
+        few = m.step_until(0.01).result()
+    finally:
+        m.close()
+    assert few.columns == ["controller.thrust_cmd"] and few.data.shape == (11, 1)
     np.testing.assert_array_equal(r.time, whole.time)
     np.testing.assert_array_equal(r.data, whole.data)
     np.testing.assert_allclose(r.time, np.arange(301) * 1e-3, atol=1e-12)

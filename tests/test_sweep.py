@@ -569,13 +569,15 @@ def test_the_sweep_bar_shows_runs_done_time_and_what_is_left(monkeypatch, capsys
     clock = [100.0]
     monkeypatch.setattr(sw.time, "perf_counter", lambda: clock[0])
     bar = sw._Bar(4, True)
-    for dt in (3.0, 1.0):
+    for dt in (3.0, 1.0, 2.0, 2.0):
         clock[0] += dt
         bar.tick()
     bar.done()
     out = capsys.readouterr().err
     assert out == ("\r  [#######                       ] 1/4 runs,    3.0 s, about    9.0 s left "
-                   "\r  [###############               ] 2/4 runs,    4.0 s, about    4.0 s left \n")
+                   "\r  [###############               ] 2/4 runs,    4.0 s, about    4.0 s left "
+                   "\r  [######################        ] 3/4 runs,    6.0 s, about    2.0 s left "
+                   "\r  [##############################] 4/4 runs,    8.0 s, about    0.0 s left \n")
     quiet = sw._Bar(4, False)
     quiet.tick()
     quiet.done()
