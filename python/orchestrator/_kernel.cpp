@@ -10,6 +10,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <tuple>
@@ -96,8 +97,10 @@ class Schedule {
     for (const auto& [comp, vr, col] : record) {
       if (vr.size() != col.size()) throw py::value_error("record value references and columns differ in length");
       check_index(comp);
-      for (long j : col)
+      for (long j : col) {
         if (j < 1) throw py::value_error("record column " + std::to_string(j) + " out of range (column 0 is the time)");
+        last_column_ = std::max(last_column_, j);
+      }
       records_.push_back({comp, {vr.begin(), vr.end()}, col, std::vector<fmi2Real>(vr.size())});
     }
   }
@@ -111,11 +114,9 @@ class Schedule {
                                                py::array_t<double, py::array::c_style> out, long max_steps) {
     auto o = out.mutable_unchecked<2>();
     if (every < 1) throw py::value_error("every must be at least 1, got " + std::to_string(every));
-    for (const auto& r : records_)  // (a row is written by index: a column past its end would write outside `out`)
-      for (long j : r.column)
-        if (j >= o.shape(1))
-          throw py::value_error("out has " + std::to_string(o.shape(1)) + " columns; a record writes column " +
-                                std::to_string(j));
+    if (last_column_ >= o.shape(1))  // (a row is written by index: a column past its end would write outside `out`)
+      throw py::value_error("out has " + std::to_string(o.shape(1)) + " columns; a record writes column " +
+                            std::to_string(last_column_));
     const long rows_cap = o.shape(0);
     long rows = 0;
     long i = i_begin;
@@ -195,6 +196,7 @@ class Schedule {
   std::vector<Component> comps_;
   std::vector<Link> links_;
   std::vector<Record> records_;
+  long last_column_ = 0;  // the largest column a record writes (checked against each run's row width)
   bool jacobi_, record_before_;
 };
 
