@@ -1,0 +1,77 @@
+"""Records the headline runs' results to tests/data/baseline.json, which
+tests/test_baseline.py compares every later build with, bit for bit.
+
+    .venv/bin/python tools/record_baseline.py
+
+Each run is a shipped system over its default experiment (and the paper's left turn and the
+quasi-steady flights), every Real output recorded every 1 ms; the file keeps, per column, a
+SHA-256 of its float64 values and its last value, and the run's summary. Re-record only when a
+change of the results is intended, and say why in the commit.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent
+OUT = ROOT / "tests" / "data" / "baseline.json"
+
+
+def runs():
+    """{label: a function that gives the run's RunResult (with its summary)}."""
+    from wriggle import flight
+    from wriggle.orchestrator import run, shipped
+
+    def system(name, **settings):
+        def make():
+            s = shipped(name)
+            for key, value in settings.items():
+                s.set(key, value)
+            return run(s, output_interval=1e-3, progress=False)
+        return make
+
+    def turn(configuration, phase):
+        def make():
+            s = flight.system(configuration, aero="quasi-steady")
+            s.set("controller.wriggle_phase", phase)
+            return run(s, output_interval=1e-3, progress=False)
+        return make
+
+    out = {name: system(name) for name in ("kinematics", "wingbeat", "stroke-frequency", "stroke-averaged", "flight",
+                                           "flight-test", "heading", "heading-quasi-steady")}
+    out["flight-test left turn"] = system("flight-test", **{"controller.wriggle_phase": "-90deg"})
+    out["flight quasi-steady right turn"] = turn("defaults", "90deg")
+    out["flight-test quasi-steady left turn"] = turn("flight-test", "-90deg")
+    return out
+
+
+def digest(values):
+    return hashlib.sha256(np.ascontiguousarray(values, dtype="<f8").tobytes()).hexdigest()[:24]
+
+
+def record(result):
+    """The stored form of one RunResult."""
+    return {"rows": int(result.rows), "steps": int(result.steps), "completed": bool(result.completed),
+            "time": digest(result.time),
+            "columns": {c: {"sha256": digest(result.data[:, j]), "last": repr(float(result.data[-1, j]))}
+                        for j, c in enumerate(result.columns)},
+            "summary": {k: (repr(float(v)) if isinstance(v, float) else v) for k, v in result.summary.items()
+                        if not isinstance(v, tuple)}}
+
+
+def main():
+    out = {}
+    for label, make in runs().items():
+        print(f"  {label}", file=sys.stderr, flush=True)
+        out[label] = record(make())
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    OUT.write_text(json.dumps(out, indent=1, sort_keys=True) + "\n")
+    print(f"wrote {OUT}")
+
+
+if __name__ == "__main__":
+    main()
