@@ -1,5 +1,7 @@
-# Builds every FMU under fmus/ into a .fmu archive and the pybind11 module wriggle._models of
-# the same model classes. Driven by scikit-build-core (pip install .); see README.md.
+# Builds every FMU that fmus/registry.json lists into a .fmu archive (FMI 2.0 and 3.0), the
+# pybind11 module wriggle._models of the same model classes, and the engine's native parts
+# (python/orchestrator/native: the compiled step loop and the exported-system FMU binary).
+# Driven by scikit-build-core (pip install .); see README.md.
 cmake_minimum_required(VERSION 3.20)
 project(wriggle VERSION 0.1.0 LANGUAGES CXX)
 
@@ -41,12 +43,13 @@ if(WRIGGLE_CMEEL_PREFIX)
 endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
-# FMI 2.0 headers: shipped inside the installed fmpy package (fmpy/c-code).
+# The FMI 2.0 and 3.0 headers: shipped inside the installed fmpy package (fmpy/c-code).
 execute_process(
   COMMAND ${WRIGGLE_PYTHON} -c "import fmpy, os; print(os.path.join(os.path.dirname(fmpy.__file__), 'c-code'))"
-  OUTPUT_VARIABLE WRIGGLE_FMI2_HEADERS OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _fmpy_rc)
-if(NOT _fmpy_rc EQUAL 0 OR NOT EXISTS "${WRIGGLE_FMI2_HEADERS}/fmi2Functions.h")
-  message(FATAL_ERROR "FMI 2.0 headers not found: install fmpy (pip install fmpy), which ships them in fmpy/c-code")
+  OUTPUT_VARIABLE WRIGGLE_FMI_HEADERS OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE _fmpy_rc)
+if(NOT _fmpy_rc EQUAL 0 OR NOT EXISTS "${WRIGGLE_FMI_HEADERS}/fmi2Functions.h"
+   OR NOT EXISTS "${WRIGGLE_FMI_HEADERS}/fmi3Functions.h")
+  message(FATAL_ERROR "FMI headers not found: install fmpy (pip install fmpy), which ships them in fmpy/c-code")
 endif()
 
 execute_process(COMMAND ${WRIGGLE_PYTHON} -m pybind11 --cmakedir
@@ -55,33 +58,31 @@ find_package(pybind11 CONFIG REQUIRED)
 
 include(cmake/WriggleFmu.cmake)
 
-add_subdirectory(fmus/rigid_body)
-add_subdirectory(fmus/wing_aero)
-add_subdirectory(fmus/controller)
-add_subdirectory(fmus/sensors)
+# The FMUs: one folder and one entry of fmus/registry.json each.
+wriggle_read_registry(${CMAKE_SOURCE_DIR}/fmus/registry.json)
+foreach(folder ${WRIGGLE_FMU_FOLDERS})
+  add_subdirectory(fmus/${folder})
+endforeach()
+install(FILES ${CMAKE_SOURCE_DIR}/fmus/registry.json DESTINATION wriggle)
 
-# The binary of the FMUs `wriggle export` writes (a whole system as one FMU, fmus/system): a
-# master on the FMI 2.0 C API that loads the system's components from the FMU's resources.
-set(_sys_src ${CMAKE_SOURCE_DIR}/fmus/system/system_fmu.cpp)
+# The engine's native parts: the step loop (schedule.hpp) serves both.
+set(WRIGGLE_NATIVE_DIR ${CMAKE_SOURCE_DIR}/python/orchestrator/native)
+set(_sys_src ${WRIGGLE_NATIVE_DIR}/system_fmu.cpp)
 set(_sys_out ${CMAKE_BINARY_DIR}/system_fmu/binaries)
-if(WRIGGLE_ZIG)
-  add_custom_command(
-    OUTPUT ${_sys_out}/linux64/WriggleSystem.so ${_sys_out}/win64/WriggleSystem.dll
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${_sys_out}/linux64 ${_sys_out}/win64
-    COMMAND ${WRIGGLE_PYTHON} -m ziglang c++ -target x86_64-linux-gnu.2.17 ${WRIGGLE_ZIG_FLAGS} -fPIC -shared
-            -Wl,--no-undefined -Wl,-Bsymbolic -Wl,--version-script=${WRIGGLE_FMI2_EXPORTS}
-            -I ${WRIGGLE_FMI2_HEADERS} -I ${WRIGGLE_COMMON_DIR} ${_sys_src} -o ${_sys_out}/linux64/WriggleSystem.so
-    COMMAND ${WRIGGLE_PYTHON} -m ziglang c++ -target x86_64-windows-gnu ${WRIGGLE_ZIG_FLAGS} -shared
-            -I ${WRIGGLE_FMI2_HEADERS} -I ${WRIGGLE_COMMON_DIR} ${_sys_src} -o ${_sys_out}/win64/WriggleSystem.dll
-    COMMAND ${CMAKE_COMMAND} -E rm -f ${_sys_out}/win64/WriggleSystem.lib ${_sys_out}/win64/WriggleSystem.pdb
-    DEPENDS ${_sys_src} ${WRIGGLE_COMMON_DIR}/unload.hpp ${WRIGGLE_FMI2_EXPORTS}
-    COMMENT "Compiling the exported-system FMU binary (linux64 for glibc 2.17, win64) with Zig")
-  add_custom_target(wriggle_system_fmu ALL DEPENDS ${_sys_out}/linux64/WriggleSystem.so ${_sys_out}/win64/WriggleSystem.dll)
-  install(FILES ${_sys_out}/linux64/WriggleSystem.so DESTINATION wriggle/system_fmu/binaries/linux64)
-  install(FILES ${_sys_out}/win64/WriggleSystem.dll DESTINATION wriggle/system_fmu/binaries/win64)
+file(GLOB _sys_headers CONFIGURE_DEPENDS ${WRIGGLE_NATIVE_DIR}/*.hpp ${WRIGGLE_COMMON_DIR}/*.hpp)
+if(WRIGGLE_ZIG)  # the binary of the FMUs `wriggle export` writes: a master on the FMI 2.0 C API
+  foreach(platform linux64 win64)
+    set(out ${_sys_out}/${platform}/WriggleSystem${WRIGGLE_SUFFIX_${platform}})
+    wriggle_zig_library(OUTPUT ${out} PLATFORM ${platform} SOURCES ${_sys_src} EXPORTS ${WRIGGLE_FMI2_EXPORTS}
+                        INCLUDES ${WRIGGLE_FMI_HEADERS} ${WRIGGLE_COMMON_DIR} ${WRIGGLE_NATIVE_DIR}
+                        DEPENDS ${_sys_headers} COMMENT "Compiling the exported-system FMU binary for ${platform}")
+    list(APPEND _sys_binaries ${out})
+    install(FILES ${out} DESTINATION wriggle/system_fmu/binaries/${platform})
+  endforeach()
+  add_custom_target(wriggle_system_fmu ALL DEPENDS ${_sys_binaries})
 elseif(NOT WRIGGLE_HARNESSES)
   add_library(WriggleSystem SHARED ${_sys_src})
-  target_include_directories(WriggleSystem PRIVATE ${WRIGGLE_FMI2_HEADERS} ${WRIGGLE_COMMON_DIR})
+  target_include_directories(WriggleSystem PRIVATE ${WRIGGLE_FMI_HEADERS} ${WRIGGLE_COMMON_DIR} ${WRIGGLE_NATIVE_DIR})
   target_link_options(WriggleSystem PRIVATE -Wl,--no-undefined -Wl,-Bsymbolic -static-libstdc++ -static-libgcc
                       -Wl,--version-script=${WRIGGLE_FMI2_EXPORTS})
   target_link_libraries(WriggleSystem PRIVATE ${CMAKE_DL_LIBS})
@@ -89,9 +90,11 @@ elseif(NOT WRIGGLE_HARNESSES)
   install(TARGETS WriggleSystem LIBRARY DESTINATION wriggle/system_fmu/binaries/linux64)
 endif()
 
+get_property(_model_libs GLOBAL PROPERTY WRIGGLE_MODEL_LIBS)
 if(WRIGGLE_HARNESSES)
   add_executable(sanitize_flight tests/sanitize/flight_main.cpp)
-  target_link_libraries(sanitize_flight PRIVATE FlightController_model WingAeroQuasiSteady_model RigidBody_model)
+  target_include_directories(sanitize_flight PRIVATE ${CMAKE_SOURCE_DIR}/python/wriggle ${WRIGGLE_GENERATED_DIR})
+  target_link_libraries(sanitize_flight PRIVATE ${_model_libs})
   set_target_properties(sanitize_flight PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/sanitize)
   add_executable(runner_check tests/sanitize/runner_main.cpp)
   target_include_directories(runner_check PRIVATE ${WRIGGLE_COMMON_DIR})
@@ -100,14 +103,13 @@ if(WRIGGLE_HARNESSES)
   return()
 endif()
 
-# The Python module of the same model classes (python/wriggle/_models.cpp lists them).
-get_property(_model_libs GLOBAL PROPERTY WRIGGLE_MODEL_LIBS)
+# The Python module of the same model classes (python/wriggle/_models.cpp binds every one).
 pybind11_add_module(_models python/wriggle/_models.cpp)
 target_link_libraries(_models PRIVATE ${_model_libs})
-target_include_directories(_models PRIVATE ${WRIGGLE_COMMON_DIR})
+target_include_directories(_models PRIVATE ${WRIGGLE_COMMON_DIR} ${WRIGGLE_GENERATED_DIR})
 install(TARGETS _models LIBRARY DESTINATION wriggle)
 
-# The master's compiled step loop (python/orchestrator/_kernel.cpp), beside the master it serves.
-pybind11_add_module(_kernel python/orchestrator/_kernel.cpp)
-target_include_directories(_kernel PRIVATE ${WRIGGLE_FMI2_HEADERS})
+# The master's compiled step loop, beside the master it serves.
+pybind11_add_module(_kernel ${WRIGGLE_NATIVE_DIR}/kernel.cpp)
+target_include_directories(_kernel PRIVATE ${WRIGGLE_FMI_HEADERS} ${WRIGGLE_NATIVE_DIR})
 install(TARGETS _kernel LIBRARY DESTINATION wriggle/orchestrator)

@@ -7,11 +7,11 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 OUT    ?= results
 
-# Build requirements go into the venv once, so re-installs build incrementally in build/.
-BUILD_REQS := scikit-build-core pybind11 cmeel-eigen fmpy cmake ninja ziglang
+# Build requirements (pyproject.toml's [build-system], the one list) go into the venv once, so
+# re-installs build incrementally in build/.
 SOURCES := $(shell find fmus python cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
 
-.PHONY: demo test sanitize install clean mutate mutate-python
+.PHONY: demo test sanitize install clean mutate mutate-python docs
 
 install: $(VENV)/.installed
 
@@ -20,7 +20,7 @@ $(BIN)/python:
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
 $(VENV)/.installed: $(BIN)/python $(SOURCES)
-	$(BIN)/python -m pip install --quiet $(BUILD_REQS)
+	$(BIN)/python -m pip install --quiet $$($(BIN)/python cmake/build_requirements.py)
 	$(BIN)/python -m pip install --quiet --no-build-isolation ".[test]"
 	touch $@
 
@@ -59,9 +59,9 @@ sanitize: install
 	valgrind -q --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite build/valgrind/sanitize/sanitize_flight 0.5
 
 # Mutation testing: a curated list of C++ and Python source mutants (tools/mutate.py), each
-# applied alone, rebuilt and run against its tests (bench/MUTATION.md); then mutmut over the
+# applied alone, rebuilt and run against its tests (docs/generated/mutation/MUTATION.md); then mutmut over the
 # orchestrator's master, analysis, sweep and SSP code (tools/mutate_python.py,
-# bench/MUTATION_PYTHON.md). mutmut is a development tool, installed here, not by the package.
+# docs/generated/mutation/MUTATION_PYTHON.md). mutmut is a development tool, installed here, not by the package.
 mutate: install
 	$(BIN)/python tools/mutate.py
 	$(MAKE) mutate-python
@@ -69,6 +69,11 @@ mutate: install
 mutate-python: install
 	$(BIN)/python -m pip install --quiet "mutmut==3.8.1"
 	$(BIN)/python tools/mutate_python.py
+
+# The FMU READMEs' variable tables, from the installed FMUs (docs/generated/README.md lists the
+# other generated files and their commands).
+docs: install
+	$(BIN)/python tools/fmu_docs.py
 
 clean:
 	rm -rf build $(VENV) $(OUT)

@@ -1,30 +1,45 @@
-# wriggle_add_fmu(NAME <modelIdentifier> CLASS <C++ class> HEADER <header> README <file>
-#                 SOURCES <model sources...> [INCLUDES <extra include folders...>]
-#                 [DOCS <more documentation files the README refers to...>])
+# The build of the FMUs, from fmus/registry.json and each FMU folder's CMakeLists.txt:
 #
-# From one model class and its variable table, builds:
+# wriggle_read_registry(<registry.json>)
+#   reads the registry: WRIGGLE_FMU_FOLDERS (the folders to add), each model's class and header,
+#   and writes ${WRIGGLE_GENERATED_DIR}/wriggle_models.hpp (every model's header, the X-macro
+#   WRIGGLE_MODELS(X) over their classes, the port groups), which the Python binding and the
+#   sanitizer's flight include.
+#
+# wriggle_add_fmu(NAME <modelIdentifier> README <file> SOURCES <model sources...>
+#                 [INCLUDES <extra include folders...>] [DOCS <files the README refers to...>])
+#   from one model class and its variable table (its registry entry names the class and header):
 #   <NAME>_model     static library of the physics (also linked into the Python module)
-#   sources/         the FMU's sources, flat (cmake/stage_sources.py): the model, the glue of
+#   sources/         the FMU's sources, flat (cmake/stage_sources.py): the model, the FMI layer of
 #                    fmus/common, the FMI headers, Eigen; every shipped binary is built from it
 #   binaries/        with the Zig toolchain of PyPI's ziglang (WRIGGLE_ZIG): linux64/<NAME>.so
 #                    for glibc 2.17 and later, no libstdc++ needed (libc++ linked in), and
 #                    win64/<NAME>.dll; without Zig, linux64 only, by this compiler (not portable)
 #   <NAME>_describe  tool that writes modelDescription.xml and documentation/ from the table
 #   <NAME>.fmu       the zipped FMI 2.0 FMU in ${CMAKE_BINARY_DIR}/fmus, installed to wriggle/fmus
-#   fmi3/<NAME>.fmu  the FMI 3.0 FMU of the same model (fmi3_glue.hpp; binaries/x86_64-linux and
-#                    x86_64-windows; sources/buildDescription.xml), installed to wriggle/fmus/fmi3
+#   fmi3/<NAME>.fmu  the FMI 3.0 FMU of the same model (binaries/x86_64-linux and x86_64-windows;
+#                    sources/buildDescription.xml), installed to wriggle/fmus/fmi3
+#
+# wriggle_zig_library(OUTPUT <file> PLATFORM linux64|win64 SOURCES ... INCLUDES ...
+#                     [EXPORTS <version script>] [DEPENDS ...] COMMENT <text>)
+#   one portable shared library cross-compiled by Zig: every binary this project ships.
 set(WRIGGLE_COMMON_DIR ${CMAKE_CURRENT_LIST_DIR}/../fmus/common)
 get_filename_component(WRIGGLE_COMMON_DIR ${WRIGGLE_COMMON_DIR} ABSOLUTE)
 set(WRIGGLE_FMI2_EXPORTS ${CMAKE_CURRENT_LIST_DIR}/fmi2_exports.map)
 set(WRIGGLE_FMI3_EXPORTS ${CMAKE_CURRENT_LIST_DIR}/fmi3_exports.map)
 set(WRIGGLE_STAGE_SOURCES ${CMAKE_CURRENT_LIST_DIR}/stage_sources.py)
+set(WRIGGLE_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 
 # The Zig toolchain (PyPI's ziglang, a build requirement) cross-compiles the shipped binaries:
 # glibc 2.17 is the manylinux2014 baseline; baseline x86_64 (SSE2) like the host build, no FMA
-# contraction, so every binary steps bit for bit like the Python module (tests/test_portable.py).
+# contraction, so every binary steps bit for bit like the Python module (tests/fmi/test_portable.py).
 option(WRIGGLE_ZIG "build the FMUs' binaries with the Zig toolchain (portable linux64 and win64)" ON)
 set(WRIGGLE_ZIG_FLAGS -std=c++17 -O3 -DNDEBUG -g0 -s -mcpu=baseline -ffp-contract=off
     -fvisibility=hidden -fvisibility-inlines-hidden)
+set(WRIGGLE_ZIG_TARGET_linux64 x86_64-linux-gnu.2.17)
+set(WRIGGLE_ZIG_TARGET_win64 x86_64-windows-gnu)
+set(WRIGGLE_SUFFIX_linux64 .so)
+set(WRIGGLE_SUFFIX_win64 .dll)
 if(WRIGGLE_ZIG AND NOT WRIGGLE_HARNESSES)
   execute_process(COMMAND ${WRIGGLE_PYTHON} -m ziglang version
                   OUTPUT_VARIABLE WRIGGLE_ZIG_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
@@ -40,6 +55,93 @@ else()
   set(WRIGGLE_ZIG OFF)
 endif()
 
+function(wriggle_zig_library)
+  cmake_parse_arguments(Z "" "OUTPUT;PLATFORM;EXPORTS;COMMENT" "SOURCES;INCLUDES;DEPENDS" ${ARGN})
+  get_filename_component(dir ${Z_OUTPUT} DIRECTORY)
+  set(flags ${WRIGGLE_ZIG_FLAGS} -shared)
+  set(after)
+  if(Z_PLATFORM STREQUAL "linux64")
+    list(APPEND flags -fPIC -Wl,--no-undefined -Wl,-Bsymbolic)
+    if(Z_EXPORTS)
+      list(APPEND flags -Wl,--version-script=${Z_EXPORTS})
+    endif()
+  else()  # no import library or debug database beside the DLL
+    get_filename_component(stem ${Z_OUTPUT} NAME_WE)
+    set(after COMMAND ${CMAKE_COMMAND} -E rm -f ${dir}/${stem}.lib ${dir}/${stem}.pdb)
+  endif()
+  set(includes)
+  foreach(inc ${Z_INCLUDES})
+    list(APPEND includes -I ${inc})
+  endforeach()
+  add_custom_command(
+    OUTPUT ${Z_OUTPUT}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${dir}
+    COMMAND ${WRIGGLE_PYTHON} -m ziglang c++ -target ${WRIGGLE_ZIG_TARGET_${Z_PLATFORM}} ${flags} ${includes}
+            ${Z_SOURCES} -o ${Z_OUTPUT}
+    ${after}
+    DEPENDS ${Z_SOURCES} ${Z_DEPENDS} ${Z_EXPORTS}
+    COMMENT "${Z_COMMENT}")
+endfunction()
+
+function(wriggle_read_registry path)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${path})
+  file(READ ${path} json)
+  string(JSON n LENGTH "${json}" fmus)
+  math(EXPR last "${n} - 1")
+  set(folders)
+  set(includes "")
+  set(classes "")
+  foreach(i RANGE ${last})
+    string(JSON model GET "${json}" fmus ${i} model)
+    string(JSON folder GET "${json}" fmus ${i} folder)
+    string(JSON class GET "${json}" fmus ${i} class)
+    string(JSON header GET "${json}" fmus ${i} header)
+    set_property(GLOBAL PROPERTY WRIGGLE_CLASS_${model} ${class})
+    set_property(GLOBAL PROPERTY WRIGGLE_HEADER_${model} ${header})
+    list(APPEND folders ${folder})
+    string(APPEND includes "#include \"${header}\"\n")
+    string(APPEND classes " X(${class})")
+  endforeach()
+  list(REMOVE_DUPLICATES folders)
+  set(WRIGGLE_FMU_FOLDERS ${folders} PARENT_SCOPE)
+  string(JSON ngroups LENGTH "${json}" ports)
+  math(EXPR glast "${ngroups} - 1")
+  set(groups "")
+  foreach(g RANGE ${glast})
+    string(JSON group MEMBER "${json}" ports ${g})
+    string(JSON nports LENGTH "${json}" ports ${group})
+    math(EXPR plast "${nports} - 1")
+    set(names "")
+    foreach(p RANGE ${plast})
+      string(JSON port GET "${json}" ports ${group} ${p})
+      string(APPEND names "\"${port}\", ")
+    endforeach()
+    string(APPEND groups "    {\"${group}\", {${names}}},\n")
+  endforeach()
+  file(CONFIGURE OUTPUT ${WRIGGLE_GENERATED_DIR}/wriggle_models.hpp @ONLY CONTENT
+"// Written by the build (cmake/WriggleFmu.cmake) from fmus/registry.json: every model's header,
+// WRIGGLE_MODELS(X) over their classes, and the registry's port groups. Do not edit.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+${includes}
+#define WRIGGLE_MODELS(X)${classes}
+
+namespace wriggle {
+namespace registry {
+inline const std::vector<std::string>& ports(const std::string& group) {
+  static const std::map<std::string, std::vector<std::string>> groups = {
+${groups}  };
+  return groups.at(group);
+}
+}  // namespace registry
+}  // namespace wriggle
+")
+endfunction()
+
 # One FMI version's FMU of the model (called by wriggle_add_fmu, whose variables it reads):
 # its sources/, binaries, model description, documentation and archive.
 function(_wriggle_fmu_version V)
@@ -47,16 +149,16 @@ function(_wriggle_fmu_version V)
     set(stage ${CMAKE_BINARY_DIR}/fmu_stage/${FMU_NAME})
     set(archive_dir ${CMAKE_BINARY_DIR}/fmus)
     set(install_dir wriggle/fmus)
-    set(linux linux64)
-    set(windows win64)
+    set(dir_linux64 linux64)
+    set(dir_win64 win64)
     set(exports ${WRIGGLE_FMI2_EXPORTS})
     set(lib ${FMU_NAME})
   else()  # FMI 3: the platform tuples of FMI 3.0 sec. 2.5.1.1
     set(stage ${CMAKE_BINARY_DIR}/fmu_stage/fmi3/${FMU_NAME})
     set(archive_dir ${CMAKE_BINARY_DIR}/fmus/fmi3)
     set(install_dir wriggle/fmus/fmi3)
-    set(linux x86_64-linux)
-    set(windows x86_64-windows)
+    set(dir_linux64 x86_64-linux)
+    set(dir_win64 x86_64-windows)
     set(exports ${WRIGGLE_FMI3_EXPORTS})
     set(lib ${FMU_NAME}_fmi3)
   endif()
@@ -82,7 +184,7 @@ function(_wriggle_fmu_version V)
   add_custom_command(
     OUTPUT ${stage}/sources/README.md
     COMMAND ${WRIGGLE_PYTHON} ${WRIGGLE_STAGE_SOURCES} --out ${stage}/sources --name ${FMU_NAME}
-            --compiler ${CMAKE_CXX_COMPILER} --eigen ${EIGEN3_INCLUDE_DIR} --fmi ${WRIGGLE_FMI2_HEADERS} --fmi-version ${V}
+            --compiler ${CMAKE_CXX_COMPILER} --eigen ${EIGEN3_INCLUDE_DIR} --fmi ${WRIGGLE_FMI_HEADERS} --fmi-version ${V}
             ${include_args} ${src_abs}
     DEPENDS ${src_abs} ${headers} ${WRIGGLE_STAGE_SOURCES}
     COMMENT "Staging ${FMU_NAME}'s sources (FMI ${V})")
@@ -96,36 +198,29 @@ function(_wriggle_fmu_version V)
     list(APPEND staged ${stage}/sources/${name})
   endforeach()
 
-  set(binaries binaries/${linux}/${FMU_NAME}.so)
+  set(binaries)
+  set(binary_depends)
   if(WRIGGLE_ZIG)
-    add_custom_command(
-      OUTPUT ${stage}/binaries/${linux}/${FMU_NAME}.so
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${stage}/binaries/${linux}
-      COMMAND ${WRIGGLE_PYTHON} -m ziglang c++ -target x86_64-linux-gnu.2.17 ${WRIGGLE_ZIG_FLAGS} -fPIC -shared
-              -Wl,--no-undefined -Wl,-Bsymbolic -Wl,--version-script=${exports}
-              -I ${stage}/sources ${staged} -o ${stage}/binaries/${linux}/${FMU_NAME}.so
-      DEPENDS ${stage}/sources/README.md ${exports}
-      COMMENT "Compiling ${FMU_NAME} (FMI ${V}) for ${linux}, glibc 2.17, with Zig")
-    add_custom_command(
-      OUTPUT ${stage}/binaries/${windows}/${FMU_NAME}.dll
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${stage}/binaries/${windows}
-      COMMAND ${WRIGGLE_PYTHON} -m ziglang c++ -target x86_64-windows-gnu ${WRIGGLE_ZIG_FLAGS} -shared
-              -I ${stage}/sources ${staged} -o ${stage}/binaries/${windows}/${FMU_NAME}.dll
-      COMMAND ${CMAKE_COMMAND} -E rm -f ${stage}/binaries/${windows}/${FMU_NAME}.lib ${stage}/binaries/${windows}/${FMU_NAME}.pdb
-      DEPENDS ${stage}/sources/README.md
-      COMMENT "Compiling ${FMU_NAME} (FMI ${V}) for ${windows} with Zig")
-    list(APPEND binaries binaries/${windows}/${FMU_NAME}.dll)
-    set(binary_depends ${stage}/binaries/${linux}/${FMU_NAME}.so ${stage}/binaries/${windows}/${FMU_NAME}.dll)
+    foreach(platform linux64 win64)
+      set(rel binaries/${dir_${platform}}/${FMU_NAME}${WRIGGLE_SUFFIX_${platform}})
+      wriggle_zig_library(OUTPUT ${stage}/${rel} PLATFORM ${platform} SOURCES ${staged} EXPORTS ${exports}
+                          INCLUDES ${stage}/sources DEPENDS ${stage}/sources/README.md
+                          COMMENT "Compiling ${FMU_NAME} (FMI ${V}) for ${dir_${platform}} with Zig")
+      list(APPEND binaries ${rel})
+      list(APPEND binary_depends ${stage}/${rel})
+    endforeach()
   else()  # this compiler's, for this machine
+    list(APPEND binaries binaries/${dir_linux64}/${FMU_NAME}.so)
     add_library(${lib} SHARED ${CMAKE_CURRENT_BINARY_DIR}/${FMU_NAME}_fmi${V}.cpp)
-    target_include_directories(${lib} PRIVATE ${WRIGGLE_FMI2_HEADERS})
+    target_include_directories(${lib} PRIVATE ${WRIGGLE_FMI_HEADERS})
     target_link_libraries(${lib} PRIVATE ${FMU_NAME}_model)
     # Self-contained binary: no unresolved symbols, the C++ runtime linked in, and calls
     # inside the library bound to the library's own definitions.
     target_link_options(${lib} PRIVATE -Wl,--no-undefined -Wl,-Bsymbolic -static-libstdc++ -static-libgcc
                         -Wl,--version-script=${exports})
     set_property(TARGET ${lib} APPEND PROPERTY LINK_DEPENDS ${exports})
-    set_target_properties(${lib} PROPERTIES OUTPUT_NAME ${FMU_NAME} PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${stage}/binaries/${linux})
+    set_target_properties(${lib} PROPERTIES OUTPUT_NAME ${FMU_NAME} PREFIX ""
+                          LIBRARY_OUTPUT_DIRECTORY ${stage}/binaries/${dir_linux64})
     set(binary_depends ${lib})
   endif()
 
@@ -134,6 +229,8 @@ function(_wriggle_fmu_version V)
   # the FMU's documentation names no file the FMU does not carry; DOCS files go beside it
   set(doc_outputs)
   set(doc_copies)
+  set(doc_members)
+  set(doc_depends)
   foreach(doc ${FMU_DOCS})
     get_filename_component(doc_abs ${doc} ABSOLUTE)
     get_filename_component(doc_name ${doc} NAME)
@@ -162,16 +259,20 @@ function(_wriggle_fmu_version V)
     COMMENT "Packing ${FMU_NAME}.fmu (FMI ${V})")
   add_custom_target(${FMU_NAME}_fmi${V}_fmu ALL DEPENDS ${archive})
   install(FILES ${archive} DESTINATION ${install_dir})
-
 endfunction()
 
 function(wriggle_add_fmu)
-  cmake_parse_arguments(FMU "" "NAME;CLASS;HEADER;README" "SOURCES;INCLUDES;DOCS" ${ARGN})
-  foreach(arg NAME CLASS HEADER README SOURCES)
+  cmake_parse_arguments(FMU "" "NAME;README" "SOURCES;INCLUDES;DOCS" ${ARGN})
+  foreach(arg NAME README SOURCES)
     if(NOT FMU_${arg})
       message(FATAL_ERROR "wriggle_add_fmu: ${arg} is required")
     endif()
   endforeach()
+  get_property(FMU_CLASS GLOBAL PROPERTY WRIGGLE_CLASS_${FMU_NAME})
+  get_property(FMU_HEADER GLOBAL PROPERTY WRIGGLE_HEADER_${FMU_NAME})
+  if(NOT FMU_CLASS)
+    message(FATAL_ERROR "wriggle_add_fmu: ${FMU_NAME} has no entry in fmus/registry.json (docs/adding-an-fmu.md)")
+  endif()
   get_filename_component(readme ${FMU_README} ABSOLUTE)
 
   add_library(${FMU_NAME}_model STATIC ${FMU_SOURCES})
@@ -186,17 +287,13 @@ function(wriggle_add_fmu)
   _wriggle_fmu_version(2)
   _wriggle_fmu_version(3)
 
-  if(WRIGGLE_HARNESSES)  # the FMU's entry points with a deterministic call-sequence fuzzer
-    configure_file(${WRIGGLE_COMMON_DIR}/fuzz_main.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${FMU_NAME}.cpp @ONLY)
-    add_executable(fuzz_${FMU_NAME} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_${FMU_NAME}.cpp)
-    target_include_directories(fuzz_${FMU_NAME} PRIVATE ${WRIGGLE_FMI2_HEADERS})
-    target_link_libraries(fuzz_${FMU_NAME} PRIVATE ${FMU_NAME}_model)
-    set_target_properties(fuzz_${FMU_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/sanitize)
-    # the same for the FMI 3 entry points (fmi3_exports.hpp, as the FMI 3 binary has them)
-    configure_file(${WRIGGLE_COMMON_DIR}/fuzz_fmi3_main.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/fuzz_fmi3_${FMU_NAME}.cpp @ONLY)
-    add_executable(fuzz_fmi3_${FMU_NAME} ${CMAKE_CURRENT_BINARY_DIR}/fuzz_fmi3_${FMU_NAME}.cpp)
-    target_include_directories(fuzz_fmi3_${FMU_NAME} PRIVATE ${WRIGGLE_FMI2_HEADERS})
-    target_link_libraries(fuzz_fmi3_${FMU_NAME} PRIVATE ${FMU_NAME}_model)
-    set_target_properties(fuzz_fmi3_${FMU_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/sanitize)
+  if(WRIGGLE_HARNESSES)  # the FMU's entry points with a deterministic call-sequence fuzzer, per version
+    foreach(fuzz fuzz fuzz_fmi3)
+      configure_file(${WRIGGLE_COMMON_DIR}/${fuzz}_main.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/${fuzz}_${FMU_NAME}.cpp @ONLY)
+      add_executable(${fuzz}_${FMU_NAME} ${CMAKE_CURRENT_BINARY_DIR}/${fuzz}_${FMU_NAME}.cpp)
+      target_include_directories(${fuzz}_${FMU_NAME} PRIVATE ${WRIGGLE_FMI_HEADERS})
+      target_link_libraries(${fuzz}_${FMU_NAME} PRIVATE ${FMU_NAME}_model)
+      set_target_properties(${fuzz}_${FMU_NAME} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/sanitize)
+    endforeach()
   endif()
 endfunction()

@@ -1,0 +1,134 @@
+// wriggle.orchestrator._kernel: the step loop (schedule.hpp) for the Python master. Python
+// (fmpy) loads and instantiates the FMUs and makes the plan; a Schedule runs it for many
+// points per call through the FMUs' own FMI functions, with the GIL released, and returns to
+// Python at least every kReturnAfter of wall time, so that a signal handler (the master's
+// stop request) runs within it whatever the steps cost.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <tuple>
+#include <vector>
+
+#include "schedule.hpp"
+
+namespace py = pybind11;
+using wriggle::cosim::Call;
+using wriggle::cosim::Failure;
+
+namespace {
+
+constexpr std::chrono::milliseconds kReturnAfter{100};
+
+template <class T>
+T* as_ptr(std::uintptr_t address) {
+  return reinterpret_cast<T*>(address);
+}
+
+using Failed = std::optional<std::tuple<int, int, int, double, int>>;  // (component, call, status, t, signal)
+
+Failed failed(const Failure& f) {
+  if (f.component < 0) return std::nullopt;
+  return std::make_tuple(f.component, static_cast<int>(f.call), f.status, f.time, f.signal);
+}
+
+class Kernel {
+ public:
+  // components: (DoStep, GetReal / GetFloat64, SetReal / SetFloat64, instance) addresses and the
+  //   FMI version (2 or 3), in execution order
+  // links: (src index, dst index, src value references, dst value references), in transfer order
+  // records: (component index, value references, row columns)
+  // inputs: (point, component index, value reference, value), by point
+  Kernel(const std::vector<std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t, int>>& components,
+         const std::vector<std::tuple<int, int, std::vector<std::uint32_t>, std::vector<std::uint32_t>>>& links,
+         const std::vector<std::tuple<int, std::vector<std::uint32_t>, std::vector<long>>>& records,
+         const std::vector<std::tuple<long, int, std::uint32_t, double>>& inputs, bool jacobi,
+         bool record_before_exchange)
+      : schedule_(make_components(components), make_links(links), make_records(records), make_inputs(inputs), jacobi,
+                  record_before_exchange) {}
+
+  // Points i_begin .. at most n (n: the run's last, not stepped), every `every`-th recorded into
+  // `out` from row 0; at most max_steps points when positive. Returns (next point, rows written,
+  // the failure or None).
+  std::tuple<long, long, Failed> run(double t0, double h, long i_begin, long n, long every,
+                                     py::array_t<double, py::array::c_style> out, long max_steps) {
+    if (every < 1) throw py::value_error("every must be at least 1, got " + std::to_string(every));
+    auto o = out.mutable_unchecked<2>();
+    wriggle::cosim::Rows rows{o.mutable_data(0, 0), static_cast<long>(o.shape(0)), static_cast<long>(o.shape(1))};
+    if (schedule_.last_column() >= rows.width)
+      throw py::value_error("out has " + std::to_string(rows.width) + " columns; a record writes column " +
+                            std::to_string(schedule_.last_column()));
+    wriggle::cosim::Outcome r;
+    {
+      py::gil_scoped_release release;
+      const auto deadline = std::chrono::steady_clock::now() + kReturnAfter;
+      r = schedule_.run(t0, h, i_begin, n, every, rows, max_steps, &deadline);
+    }
+    return {r.next, r.rows, failed(r.failure)};
+  }
+
+  // One Gauss-Seidel sweep of the links: (-1, 0), or the component and call that failed.
+  std::tuple<int, int> sweep() {
+    const Failure f = schedule_.sweep();
+    return {f.component, static_cast<int>(f.call)};
+  }
+
+ private:
+  static std::vector<wriggle::cosim::Component> make_components(
+      const std::vector<std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t, int>>& in) {
+    std::vector<wriggle::cosim::Component> out;
+    for (const auto& [d, g, s, c, version] : in) {
+      if (version != 2 && version != 3) throw py::value_error("FMI version must be 2 or 3");
+      wriggle::cosim::Component k;
+      k.version = version;
+      k.instance = reinterpret_cast<void*>(c);
+      if (version == 2) {
+        k.do_step2 = as_ptr<fmi2DoStepTYPE>(d), k.get_real2 = as_ptr<fmi2GetRealTYPE>(g), k.set_real2 = as_ptr<fmi2SetRealTYPE>(s);
+      } else {
+        k.do_step3 = as_ptr<fmi3DoStepTYPE>(d), k.get_real3 = as_ptr<fmi3GetFloat64TYPE>(g),
+        k.set_real3 = as_ptr<fmi3SetFloat64TYPE>(s);
+      }
+      out.push_back(k);
+    }
+    return out;
+  }
+  static std::vector<wriggle::cosim::Link> make_links(
+      const std::vector<std::tuple<int, int, std::vector<std::uint32_t>, std::vector<std::uint32_t>>>& in) {
+    std::vector<wriggle::cosim::Link> out;
+    for (const auto& [src, dst, a, b] : in) out.push_back({src, dst, a, b, {}});
+    return out;
+  }
+  static std::vector<wriggle::cosim::Record> make_records(
+      const std::vector<std::tuple<int, std::vector<std::uint32_t>, std::vector<long>>>& in) {
+    std::vector<wriggle::cosim::Record> out;
+    for (const auto& [comp, vr, col] : in) out.push_back({comp, vr, col, {}});
+    return out;
+  }
+  static std::vector<wriggle::cosim::Input> make_inputs(const std::vector<std::tuple<long, int, std::uint32_t, double>>& in) {
+    std::vector<wriggle::cosim::Input> out;
+    int k = 0;
+    for (const auto& [point, comp, vr, value] : in) out.push_back({point, comp, vr, value, k++});
+    return out;
+  }
+
+  wriggle::cosim::Schedule schedule_;
+};
+
+}  // namespace
+
+PYBIND11_MODULE(_kernel, m) {
+  m.doc() = "the master's compiled step loop (schedule.hpp) over FMI 2.0 and 3.0 function pointers";
+  py::class_<Kernel>(m, "Schedule")
+      .def(py::init<const std::vector<std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t, int>>&,
+                    const std::vector<std::tuple<int, int, std::vector<std::uint32_t>, std::vector<std::uint32_t>>>&,
+                    const std::vector<std::tuple<int, std::vector<std::uint32_t>, std::vector<long>>>&,
+                    const std::vector<std::tuple<long, int, std::uint32_t, double>>&, bool, bool>(),
+           py::arg("components"), py::arg("links"), py::arg("records"), py::arg("inputs"), py::arg("jacobi"),
+           py::arg("record_before_exchange"))
+      .def("run", &Kernel::run, py::arg("t0"), py::arg("h"), py::arg("i_begin"), py::arg("n"), py::arg("every"),
+           py::arg("out"), py::arg("max_steps") = 0)
+      .def("sweep", &Kernel::sweep);
+}

@@ -1,0 +1,85 @@
+"""The ``wriggle`` command line.
+
+    wriggle flight [--out DIR]      the headline: left and right wriggle turns in closed-loop flight (Fig. 9)
+    wriggle kinematic [--out DIR]   the kinematic wriggle study of the paper's Fig. 3
+    wriggle wingbeat [--out DIR]    one wingbeat, flat and oval, through the wing models (Figs. 5-6)
+    wriggle heading                 heading regulation by wriggle: steps or a mission
+    wriggle reproduce               every experiment of the paper, figures and report.md
+    wriggle calibrate               hinge stiffness, Phi_0 and the eq. (6) fit (to results/calibration)
+    wriggle fmus                    the FMUs this installation ships, with their paths
+    wriggle run SYSTEM [options]    run a system (kinematics, wingbeat, stroke-frequency, stroke-averaged,
+                                    flight, flight-test, heading, or an .ssd/.ssp, or one FMU) through the master
+    wriggle info|validate|export|crosscheck SYSTEM, wriggle sweep|study, wriggle plot|animate CSV
+                                    (see wriggle CMD --help)
+
+Errors are one line on stderr and a non-zero exit; ``--debug`` shows the traceback. The
+commands live by family: systems.py (run, info, validate, export, crosscheck, fmus),
+results.py (plot, animate), sweeps.py (sweep, study), paper.py (the paper's experiments);
+common.py holds what they share.
+"""
+from __future__ import annotations
+
+import sys
+
+from . import paper, results, sweeps, systems
+from .common import Parser, Terminated, apply_limits, exit_code
+
+
+def build_parser():
+    """The argument parser of the wriggle command, every subcommand with its arguments."""
+    from .. import __version__
+
+    parser = Parser(prog="wriggle", description=__doc__.split("\n")[0])
+    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    parser.add_argument("--version", action="version", version=f"wriggle {__version__} (FMI 2.0 and 3.0 co-simulation)",
+                        help="print the version and exit")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+    for family in (paper, systems, results, sweeps):
+        family.add(sub)
+    return parser
+
+
+def main(argv=None):
+    """The wriggle command: parses argv (default sys.argv[1:]) and returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    import signal
+
+    def terminated(signum, frame):  # a normal exit, so that temporary folders are removed
+        raise Terminated("interrupted by SIGTERM")
+
+    saved = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    signal.signal(signal.SIGTERM, terminated)
+    try:
+        apply_limits(args)
+        return args.func(args)
+    except KeyboardInterrupt as exc:
+        reason = getattr(exc, "reason", None) or (str(exc) if isinstance(exc, Terminated) else "interrupted")
+        partial = getattr(exc, "partial", None)
+        print(f"wriggle: {reason}" + (f"; the finished runs' rows are in {partial}" if partial else ""),
+              file=sys.stderr)
+        return exit_code(reason)
+    except BrokenPipeError:  # wriggle ... | head: the reader has gone; nothing to say
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
+    except SystemExit:
+        raise
+    except Exception as exc:  # one line for the user, the traceback only with --debug
+        if args.debug:
+            raise
+        print(f"wriggle: error: {exc}".splitlines()[0], file=sys.stderr)
+        return 1
+    finally:  # main() called from Python (tests, notebooks) leaves the caller's handlers as they were
+        from ..orchestrator.files import replaced_note
+
+        note = replaced_note()
+        if note:
+            print(note, file=sys.stderr)
+        for sig, handler in saved.items():
+            signal.signal(sig, handler)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
