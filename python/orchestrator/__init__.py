@@ -1,22 +1,25 @@
-"""wriggle.orchestrator: the co-simulation master over SSP systems, on fmpy. Every experiment
-of the project runs through it.
+"""wriggle.orchestrator: a co-simulation engine for FMI 2.0 and 3.0 co-simulation FMUs over SSP
+systems, on fmpy. It knows FMI, SSP and time, and nothing of what the FMUs model.
 
-    from wriggle.orchestrator import shipped, run
-    system = shipped("flight")                   # or load("my.ssp"), or build a System in code
-    system.swap("wing_aero", "path/to/Other.fmu")
-    system.set("controller.wriggle_frequency", 10.0)
-    result = run(system, csv="flight.csv")       # result.summary, result["rigid_body.yaw"]
+    from wriggle.orchestrator import load, run
+    system = load("my.ssp")                       # or build a System in code
+    system.set("controller.gain", 2.0)            # a parameter, in SI units or with a unit
+    result = run(system, csv="out.csv")           # result["controller.u"], result.time
 
-Modules: ``system`` (the data model, derived values and the shipped systems), ``ssp`` (SSP/SSD
-read and write), ``fmu`` (the one FMU handle), ``master`` (the fixed-step loop; ``_kernel`` is
-its compiled form), ``results`` (RunResult, the CSV stream, progress), ``analysis`` (the one
-summary), ``crosscheck`` (libcosim, Ecos and fmusim against this master), ``sweep`` and
-``studies`` (many runs on a process pool or Dask). The command line is wriggle.cli.
+Modules: ``system`` (the data model and derived values), ``ssp`` (SSP/SSD read and write),
+``fmu`` (the one FMU handle), ``plan`` (execution order, links, recording, input signals),
+``master`` (the run: set-up, the session, results; native/schedule.hpp is its step loop),
+``observers`` (what watches a run), ``results`` (RunResult, the CSV stream, progress),
+``sweep`` (many runs on a process pool or Dask), ``export`` (a system as one FMU),
+``crosscheck`` (libcosim, Ecos and fmusim against this master), ``files`` (extraction limits,
+temporary folders, results written atomically), ``units``, ``errors``.
 """
+from .errors import MasterError, WriggleError
 from .master import Master, StopRequest, run
+from .observers import Observer
 from .results import RunResult
 from .ssp import load, write_ssd, write_ssp
-from .system import SHIPPED, Component, Connection, System, WriggleError, shipped
+from .system import Component, Connection, Derivation, System, register_derivation
 
-__all__ = ["Component", "Connection", "Master", "RunResult", "SHIPPED", "StopRequest", "System", "WriggleError", "load", "run",
-           "shipped", "write_ssd", "write_ssp"]
+__all__ = ["Component", "Connection", "Derivation", "Master", "MasterError", "Observer", "RunResult", "StopRequest",
+           "System", "WriggleError", "load", "register_derivation", "run", "write_ssd", "write_ssp"]

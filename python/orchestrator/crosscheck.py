@@ -12,13 +12,15 @@
 Agreement means every compared signal within ``RTOL`` = 1e-9 of its range over the window.
 Why 1e-9: the engines run the same binaries on the same time grid; what may differ is how
 each computes t and h (integer nanoseconds in libcosim, t0 + k h in fmusim, accumulated in
-Ecos), which the FMUs absorb to within ~1e-16 relative per step (tests/test_time_grid.py).
+Ecos), which the FMUs absorb to within ~1e-16 relative per step (tests/fmi/test_time_grid.py).
 Over 1e4-1e5 steps of a stable run that stays below 1e-12; any modelling or coupling
 difference (a one-step delay of a 10 Hz signal is 6e-3 of its range) is far above 1e-9.
 
-A comparison is evidence only if it looks where the effect is: the window must reach past
-the wriggle's start, and the compared signals must vary in it. ``Comparison.refusal`` says
-why a window cannot support a claim of agreement; such a comparison never "agrees".
+A comparison is evidence only if it looks where the effect is: the compared signals must vary
+in the window, and where the caller names the effect under test (``Effect``: when it happens
+and which signals show it), the window must reach it and those signals must move during it.
+``Comparison.refusal`` says why a window cannot support a claim of agreement; such a
+comparison never "agrees".
 
 A replayed component that is unstable on its own (the rigid body hovers only under the
 controller's feedback) amplifies differences of one ulp exponentially; the report gives the
@@ -35,7 +37,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis import wriggle_window
 from .master import run
 from .ssp import write_ssp
 
@@ -57,6 +58,16 @@ def connected_outputs(system):
     return out
 
 
+@dataclass(frozen=True)
+class Effect:
+    """What a comparison must see to be evidence: the effect ``name`` happens over
+    ``start`` .. ``stop`` (s) and shows in the signals whose variable names are ``signals``."""
+    name: str
+    start: float
+    stop: float
+    signals: tuple = ()
+
+
 @dataclass
 class Comparison:
     """One engine's run against this master's, signal by signal."""
@@ -67,7 +78,7 @@ class Comparison:
     ours: np.ndarray = field(default=None, repr=False)
     theirs: np.ndarray = field(default=None, repr=False)
     refusal: str = None
-    wriggle: tuple = None
+    effect: Effect = None
 
     def __post_init__(self):
         d = np.abs(self.ours - self.theirs)
@@ -86,16 +97,15 @@ class Comparison:
         varying = self.span > 0
         if not varying.any():
             return "every compared signal is constant over the window"
-        if self.wriggle is not None:
-            w0, w1 = self.wriggle
-            if self.window[1] <= w0:
-                return (f"the window {self.window[0]:g} .. {self.window[1]:g} s ends before the wriggle starts at "
-                        f"{w0:g} s")
-            k = (self.time >= w0) & (self.time <= w1)
-            moving = [c for j, c in enumerate(self.columns)
-                      if c.split(".")[-1] in ("roll", "pitch", "yaw") and k.any() and np.ptp(self.theirs[k, j]) > 0]
-            if any(c.split(".")[-1] in ("roll", "pitch", "yaw") for c in self.columns) and not moving:
-                return "the body's roll, pitch and yaw are constant during the wriggle"
+        e = self.effect
+        if e is not None:
+            if self.window[1] <= e.start:
+                return (f"the window {self.window[0]:g} .. {self.window[1]:g} s ends before {e.name} starts at "
+                        f"{e.start:g} s")
+            k = (self.time >= e.start) & (self.time <= e.stop)
+            shown = [j for j, c in enumerate(self.columns) if c.split(".")[-1] in e.signals]
+            if shown and not any(k.any() and np.ptp(self.theirs[k, j]) > 0 for j in shown):
+                return f"{', '.join(e.signals)} are constant during {e.name}"
         return None
 
     @property
@@ -144,7 +154,7 @@ class Comparison:
 
 def _ours(system, stop_time, step, variables, record="transferred"):
     res = run(system, stop_time=stop_time, step=step, algorithm="jacobi", variables=variables, progress=False,
-              summary=False, record=record)
+              record=record)
     if not res.completed:
         raise CrosscheckError(f"this master's run failed: {res.error}")
     return res
@@ -181,14 +191,14 @@ def run_libcosim(system, stop_time, step, variables):
         return out
 
 
-def against_libcosim(system, stop_time=None, step=None):
+def against_libcosim(system, stop_time=None, step=None, effect=None):
     step = step or system.step
     stop_time = system.stop_time if stop_time is None else stop_time
     cols = connected_outputs(system)
     ours = _ours(system, stop_time, step, cols)
     theirs = run_libcosim(system, stop_time, step, cols)
     return Comparison("libcosim on the exported SSP (this master: Jacobi)", (system.start_time, stop_time),
-                      ours.time[1:], cols, ours.data[1:], theirs, wriggle=wriggle_window(system, stop_time))
+                      ours.time[1:], cols, ours.data[1:], theirs, effect=effect)
 
 
 def run_ecos(system, stop_time, step, variables):
@@ -211,14 +221,14 @@ def run_ecos(system, stop_time, step, variables):
         return out
 
 
-def against_ecos(system, stop_time=None, step=None):
+def against_ecos(system, stop_time=None, step=None, effect=None):
     step = step or system.step
     stop_time = system.stop_time if stop_time is None else stop_time
     cols = connected_outputs(system)
     ours = _ours(system, stop_time, step, cols, record="after-exchange")
     return Comparison("Ecos on the exported SSP (this master: Jacobi, read after the exchange)",
                       (system.start_time, stop_time), ours.time[1:], cols, ours.data[1:],
-                      run_ecos(system, stop_time, step, cols), wriggle=wriggle_window(system, stop_time))
+                      run_ecos(system, stop_time, step, cols), effect=effect)
 
 
 def ecos_available():
@@ -293,7 +303,7 @@ def _fmusim_chunk(fmusim, comp, tmp, tag, t_a, n, step, inputs, values, start_va
     return rows, header
 
 
-def replay_fmusim(system, stop_time=None, step=None, fmusim=None, chunk=CHUNK):
+def replay_fmusim(system, stop_time=None, step=None, fmusim=None, chunk=CHUNK, effect=None):
     """Each component alone under fmusim with the inputs recorded in this master's Jacobi
     run; one Comparison per component (its Real outputs)."""
     fmusim = fmusim or find_fmusim()
@@ -330,26 +340,26 @@ def replay_fmusim(system, stop_time=None, step=None, fmusim=None, chunk=CHUNK):
             mine = np.column_stack([res[c] for c in cols])
             them = np.column_stack([theirs[:, header.index(o)] for o in outs])
             out.append(Comparison(f"{comp.name} alone under fmusim, inputs as recorded",
-                                  (system.start_time, stop_time), res.time, cols, mine, them,
-                                  wriggle=wriggle_window(system, stop_time)))
+                                  (system.start_time, stop_time), res.time, cols, mine, them, effect=effect))
     return out
 
 
-def crosscheck(system, stop_time=None, step=None, engines=("libcosim", "ecos", "fmusim"), progress=None):
-    """Every available engine against this master; a list of Comparisons. Ecos is skipped
-    (with a note through progress) where ecospy does not load."""
+def crosscheck(system, stop_time=None, step=None, engines=("libcosim", "ecos", "fmusim"), progress=None, effect=None):
+    """Every available engine against this master; a list of Comparisons, each refused as
+    evidence unless it sees ``effect`` (an Effect, or None). Ecos is skipped (with a note
+    through progress) where ecospy does not load."""
     out = []
     say = progress or (lambda msg: None)
     if "libcosim" in engines:
         say("libcosim ...")
-        out.append(against_libcosim(system, stop_time, step))
+        out.append(against_libcosim(system, stop_time, step, effect))
     if "ecos" in engines:
         if ecos_available():
             say("Ecos ...")
-            out.append(against_ecos(system, stop_time, step))
+            out.append(against_ecos(system, stop_time, step, effect))
         else:
             say("Ecos: not available (pip install ecospy; it needs Debian's libtbb12)")
     if "fmusim" in engines:
         say("fmusim, component by component ...")
-        out += replay_fmusim(system, stop_time, step)
+        out += replay_fmusim(system, stop_time, step, effect=effect)
     return out

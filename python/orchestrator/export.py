@@ -1,12 +1,12 @@
 """A whole system as one FMI 2.0 co-simulation FMU (``wriggle export SYSTEM robot.fmu``), for
 tools without SSP support: the robot, or the plant without its controller, as one block.
 
-The FMU's binary (fmus/system/system_fmu.cpp, linux64 and win64) is a master on the FMI C API
-with this orchestrator's semantics: the execution order, the links in the master's transfer
-order and the start values are taken from a Master of the same system and written to
+The FMU's binary (native/system_fmu.cpp, linux64 and win64) runs the master's own step loop
+(native/schedule.hpp) on the FMI C API: the execution order, the links in the master's
+transfer order and the start values are the system's Plan (plan.py), written to
 resources/system.txt; the components travel in resources/components/<instance>/. One
 fmi2DoStep of H = n h (h: the system's step) runs n of the master's steps, so the FMU stepped
-at h gives the SSP run's rows bit for bit (tests/test_export.py).
+at h gives the SSP run's rows bit for bit.
 
 Its variables: every unconnected input of every component (inputs), every output (outputs)
 and every parameter (parameters, with the system's values as start values), named
@@ -21,8 +21,8 @@ import zipfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
+from .errors import WriggleError
 from .files import extract, temporary_folder, written_beside
-from .system import WriggleError
 
 TYPE_CODE = {"Real": "r", "Integer": "i", "Enumeration": "i", "Boolean": "b"}
 PLATFORMS = {"linux64": ".so", "win64": ".dll"}
@@ -49,9 +49,12 @@ def _number(value, kind):
 
 
 def plan(system):
-    """(script lines, exported variables): the system.txt directives from a Master of the
-    system (its order and links), and [(vr, name, kind, instance, variable, type, start, var)]."""
+    """(script lines, exported variables): the system.txt directives from the system's Plan (its
+    order and links), and [(vr, name, kind, instance, variable, type, start, var)]. The system
+    is initialized once first, so that one that cannot start is refused here, not in the
+    importer."""
     from .master import Master
+    from .plan import plan as make_plan
 
     system.check()
     for name, comp in system.components.items():
@@ -59,12 +62,13 @@ def plan(system):
             raise WriggleError(f"component {name}: {comp.fmu.name} is an FMI {comp.md.fmiVersion} FMU; an exported "
                                "system is built of FMI 2.0 components (the shipped FMUs: --fmi 2)")
     m = Master(system, stop_time=system.start_time + system.step)
-    m.initialize()
     try:
-        order = list(m.order)
-        links = [(L.src.name, a, L.dst.name, b) for L in m.links for a, b in zip(L.src_vr, L.dst_vr)]
+        m.initialize()
     finally:
         m.close()
+    p = make_plan(system)
+    order = list(p.order)
+    links = [(L.src, a, L.dst, b) for L in p.links for a, b in zip(L.src_vr, L.dst_vr)]
     lines = [f"step {system.step!r}"]
     for name in order:
         comp = system.components[name]
@@ -85,8 +89,8 @@ def plan(system):
                     continue
                 start = system.value(f"{name}.{v.name}") if kind != "output" else None
                 exported.append((len(exported), f"{name}.{v.name}", kind, name, v.name, TYPE_CODE[v.type], start, v))
-    lines += [f"var {vr} {kind} {inst} {v.valueReference} {code}"
-              for vr, _, kind, inst, _, code, _, v in exported]
+    lines += [f"var {vr} {kind} {inst} {v.valueReference} {code} {name}"
+              for vr, name, kind, inst, _, code, _, v in exported]
     return lines, exported
 
 

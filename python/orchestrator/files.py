@@ -26,7 +26,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
-from .system import WriggleError
+from .errors import WriggleError
 
 
 class FileLimitError(WriggleError):
@@ -284,8 +284,8 @@ def read_signal(path):
     with open(path, newline="") as f:
         rows = [r for r in csv.reader(f) if r and not r[0].lstrip().startswith("#")]
     if not rows or len(rows[0]) != 2 or rows[0][0].strip() != "time":
-        raise ValueError(f"{path}: expected a header 'time,<name>' ('time,heading_deg' for degrees, "
-                         f"'time,yaw_setpoint' for rad), got {','.join(rows[0]) if rows else 'nothing'}")
+        raise ValueError(f"{path}: expected a header 'time,<name>' (a name ending in _deg for degrees, any other "
+                         f"for SI units), got {','.join(rows[0]) if rows else 'nothing'}")
     scale = math.pi / 180.0 if rows[0][1].strip().endswith("_deg") else 1.0
     out = []
     for k, r in enumerate(rows[1:], start=2):

@@ -1,7 +1,7 @@
 """Results of a run: what run() returns (RunResult), the CSV stream it writes (CsvWriter:
 ``time`` then ``<instance>.<variable>`` columns, SI units, %.17g so every double round-trips,
 flushed block by block so that a failure or an interrupt keeps every row so far), and the
-progress bar of long runs. The summary is wriggle.orchestrator.analysis."""
+progress bar of long runs. What observers find (a summary, say) they add to the RunResult."""
 from __future__ import annotations
 
 import sys
@@ -18,8 +18,8 @@ from .files import ResultFile
 class RunResult:
     """What a run returns. ``r["rigid_body.yaw"]`` (or ``r["yaw"]`` where one component has a
     variable of that name) is a column as a numpy array, ``r.time`` the communication points;
-    ``r.to_pandas()`` is a DataFrame of the same. ``summary`` is the turn analysis
-    (wriggle.orchestrator.analysis), ``units`` each column's unit from its FMU's
+    ``r.to_pandas()`` is a DataFrame of the same. ``summary`` is what the run's observers
+    summarised (empty without one), ``units`` each column's unit from its FMU's
     modelDescription; ``completed`` is False if the run stopped early, with ``error`` saying why
     (the rows up to there are kept, in memory and in ``csv``)."""
 

@@ -11,8 +11,9 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path, PurePosixPath
 
+from .errors import WriggleError
 from .files import extract, temporary_folder
-from .system import System, WriggleError
+from .system import DERIVATIONS, System
 
 NS = {
     "ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
@@ -140,6 +141,10 @@ def read_ssd(path, archive=None):
             continue
         s.pinned = {p.get("key") for p in ann.findall("wr:Pinned", NS) if p.get("key")}
         for d in ann.findall("wr:Derivation", NS):
+            if d.get("name") not in DERIVATIONS:
+                home = d.get("module") or "the package that wrote the file"
+                raise WriggleError(f"{where}: the system derives values by the rule {d.get('name')!r}, which is not "
+                                   f"known in this process; it is defined in {home}: import that first")
             s.add_derivation(d.get("name"))
     return s
 
@@ -185,7 +190,7 @@ def _ssd_tree(system, source_of):
         ann = ET.SubElement(ET.SubElement(sys_el, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
                             {"type": WRIGGLE_TYPE})
         for name in system.derived:
-            ET.SubElement(ann, _q("wr", "Derivation"), {"name": name})
+            ET.SubElement(ann, _q("wr", "Derivation"), {"name": name, "module": DERIVATIONS[name].compute.__module__})
         for key in sorted(system.pinned):
             ET.SubElement(ann, _q("wr", "Pinned"), {"key": key})
     de = ET.SubElement(root, _q("ssd", "DefaultExperiment"),

@@ -1,5 +1,8 @@
 """Parameter sweeps and Monte Carlo: the Cartesian product of parameter grids (and random
-seeds), each point a full co-simulation through the master, summarised per run into one CSV.
+seeds), each point a full co-simulation through the master, one row of numbers per run in one
+CSV. What a run reports is the caller's: a ``task``, a picklable callable
+``task(system, stop_time, step) -> {column: number}`` with its ``columns``, which raises
+RunFailed for a run that did not complete.
 
 Engines: ``serial``; ``pool`` (default), a local process pool over all cores; ``dask``, a Dask
 distributed cluster (``dask="tcp://host:8786"``, or ``dask="local"`` for a LocalCluster). The
@@ -20,24 +23,19 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import WriggleError
 from .files import ResultFile, partial_path, temporary_folder
-from .system import WriggleError
 
-DEG = 180.0 / math.pi
-SEED_PARAMETER = "rigid_body.disturbance_seed"
-SUMMARY = ("mean_yaw_rate_deg_s", "yaw_rate_start_deg_s", "yaw_rate_end_deg_s", "roll_amplitude_deg",
-           "pitch_amplitude_deg", "phase_deg", "predicted_yaw_rate_deg_s", "max_position_error_mm",
-           "net_yaw_change_deg", "max_heading_error_deg", "rms_heading_error_deg")
-# Heading mode (controller.mode = 4): the heading error is judged from this long after the
-# heading loop starts (controller.wriggle_start_time), once a step has settled.
-HOLD_AFTER = 2.5  # s
+
+class RunFailed(RuntimeError):
+    """A task's run did not complete; the message says why (the master's error)."""
 
 
 def parse_grid(text, system=None):
     """'inst.var=1,2,3' or 'inst.var=start:stop:count' (count points, both ends included).
     Values may carry a unit (``=-90deg,90deg``, ``=0deg:90deg:7``), converted to the variable's
     SI unit when ``system`` is given (and checked against it)."""
-    from .system import parse_quantity, variable_unit
+    from .units import parse_quantity, variable_unit
 
     key, sep, spec = text.partition("=")
     key = key.strip()
@@ -72,13 +70,23 @@ def parse_grid(text, system=None):
 @dataclass
 class Sweep:
     system_bytes: bytes                      # the system as a zipped SSP with its FMUs
+    task: object                             # task(system, stop_time, step) -> {column: number}; .columns
     grids: list = field(default_factory=list)  # [(key, [values])]
-    seeds: int = 0                           # 0: no seed axis; N: seeds 1..N
+    seeds: int = 0                           # 0: no seed axis; N: seeds 1..N of seed_key
+    seed_key: str = None                     # the <instance>.<variable> that seeds a run's randomness
     fixed: dict = field(default_factory=dict)  # {key: value} applied to every run
     stop_time: float = None
     step: float = None
     explicit: list = None                    # points given directly ([{key: value}]), instead of grids
-    hold_after: float = HOLD_AFTER           # heading mode: the error is judged from wriggle start + this
+
+    def __post_init__(self):
+        if self.seeds and not self.seed_key:
+            raise WriggleError("a sweep with seeds needs the seed_key they set")
+
+    @property
+    def columns(self):
+        """The task's columns: the numbers each run reports."""
+        return tuple(self.task.columns)
 
     def points(self):
         """The runs' parameter values, [{key: value}], in the order of the rows."""
@@ -92,7 +100,7 @@ class Sweep:
             for seed in seeds:
                 p = dict(zip(keys, combo))
                 if seed is not None:
-                    p[SEED_PARAMETER] = seed
+                    p[self.seed_key] = seed
                 out.append(p)
         return out
 
@@ -112,20 +120,19 @@ def _worker_init():
     signal.signal(signal.SIGTERM, lambda signum, frame: StopRequest.request("interrupted by SIGTERM"))
 
 
-def _interrupted_row():
-    return {"status": "interrupted", "error": "", **{k: math.nan for k in SUMMARY}}
+def _empty(columns):
+    return {k: math.nan for k in columns}
 
 
-def run_point(data, params, fixed, stop_time, step, hold_after=HOLD_AFTER):
-    """One co-simulation; a summary row. Never raises: a failure is a row with its error; a run
+def run_point(data, params, fixed, stop_time, step, task):
+    """One co-simulation; a row. Never raises: a failure is a row with its error; a run
     stopped by a signal is a row of status "interrupted", which a sweep does not record. The
     system is extracted into a temporary folder of this run's own, removed when it ends."""
-    from .analysis import summary_variables
-    from .master import StopRequest, run
+    from .master import StopRequest
     from .ssp import load
 
     if StopRequest.reason:
-        return _interrupted_row()
+        return {"status": "interrupted", "error": "", **_empty(task.columns)}
     row = {"status": "ok", "error": ""}
     try:
         with temporary_folder("wriggle-sweep-") as folder:
@@ -133,37 +140,14 @@ def run_point(data, params, fixed, stop_time, step, hold_after=HOLD_AFTER):
             system = load(folder / "system.ssp", workdir=folder / "x")
             for key, value in {**fixed, **params}.items():
                 system.set(key, value)
-            variables = summary_variables(system)  # the body's attitude and position, the heading error
-            heading = "controller.heading_error" in variables
-            r = run(system, stop_time=stop_time, step=step, variables=variables, output_interval=1e-3,
-                    keep="rigid_body.yaw" in variables, progress=False)
-            start = float(system.value("controller.wriggle_start_time")) if "controller" in system.components else 0.0
-        if not r.completed:  # a run that stopped has no summary to report: its numbers would be partial
-            if StopRequest.reason:
-                return _interrupted_row()
-            row["status"], row["error"] = "failed", r.error
-            return {**row, **{k: math.nan for k in SUMMARY}}
-        s = r.summary  # the master's (wriggle.orchestrator.analysis): the same numbers as wriggle run
-        for key, name, scale in (("mean_yaw_rate", "mean_yaw_rate_deg_s", DEG),
-                                 ("yaw_rate_start", "yaw_rate_start_deg_s", DEG),
-                                 ("yaw_rate_end", "yaw_rate_end_deg_s", DEG),
-                                 ("roll_amplitude", "roll_amplitude_deg", DEG), ("pitch_amplitude", "pitch_amplitude_deg", DEG),
-                                 ("phase", "phase_deg", DEG), ("predicted_yaw_rate", "predicted_yaw_rate_deg_s", DEG),
-                                 ("max_position_error", "max_position_error_mm", 1e3)):
-            row[name] = float(s.get(key, math.nan)) * scale
-        if "rigid_body.yaw" in variables:  # (kept in memory for this; a completed run has rows)
-            yaw = r["rigid_body.yaw"]
-            k0 = int(np.searchsorted(r.time, start - 1e-12))
-            row["net_yaw_change_deg"] = float(yaw[-1] - yaw[min(k0, len(yaw) - 1)]) * DEG
-            if heading:
-                held = r.time >= start + hold_after - 1e-12
-                e = r["controller.heading_error"][held]
-                if len(e):
-                    row["max_heading_error_deg"] = float(np.max(np.abs(e))) * DEG
-                    row["rms_heading_error_deg"] = float(np.sqrt(np.mean(e * e))) * DEG
+            row.update(task(system, stop_time, step))
+    except RunFailed as exc:  # a run that stopped has no numbers to report: they would be partial
+        if StopRequest.reason:
+            return {"status": "interrupted", "error": "", **_empty(task.columns)}
+        return {"status": "failed", "error": str(exc), **_empty(task.columns)}
     except Exception as exc:  # recorded, the sweep goes on
         row["status"], row["error"] = "failed", f"{type(exc).__name__}: {exc}".splitlines()[0]
-    for k in SUMMARY:
+    for k in task.columns:
         row.setdefault(k, math.nan)
     return row
 
@@ -192,7 +176,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
 
     points = sweep.points()
     todo = [k for k in range(len(points)) if k not in set(skip)]
-    args = (sweep.fixed, sweep.stop_time, sweep.step, sweep.hold_after)
+    args = (sweep.fixed, sweep.stop_time, sweep.step, sweep.task)
     bar = _Bar(len(todo), progress)
     rows = [None] * len(points)
     finished = 0
@@ -320,9 +304,10 @@ def _stop_pool(ex, pending, grace=10.0):
 TEXT_COLUMNS = ("status", "error")
 
 
-def columns_of(keys):
-    """The summary CSV's columns for these swept keys: run, the keys, the summary, status, error."""
-    return ["run"] + list(keys) + list(SUMMARY) + list(TEXT_COLUMNS)
+def columns_of(keys, numbers):
+    """The summary CSV's columns for these swept keys and a task's numbers: run, the keys, the
+    numbers, status, error."""
+    return ["run"] + list(keys) + list(numbers) + list(TEXT_COLUMNS)
 
 
 def _line(k, r, columns):
@@ -330,9 +315,9 @@ def _line(k, r, columns):
     return [k] + [r[c] if c in TEXT_COLUMNS else repr(float(r[c])) for c in columns[1:]]
 
 
-def write_csv(rows, path, keys):
+def write_csv(rows, path, keys, numbers):
     """The summary CSV of finished rows (in the points' order), written atomically."""
-    columns = columns_of(keys)
+    columns = columns_of(keys, numbers)
     with ResultFile(path) as out:
         w = csv.writer(out.f)
         w.writerow(columns)
@@ -354,11 +339,12 @@ class SweepCsv:
     partial file; after an interrupt the partial file stays. ``resume``: the rows already in
     the partial file (or in ``out``) are kept and their points are not run again."""
 
-    def __init__(self, out, keys, points, resume=False):
+    def __init__(self, out, keys, numbers, points, resume=False):
         import fcntl
 
         self.out, self.partial = Path(out), partial_path(out)
-        self.keys, self.columns = list(keys), columns_of(keys)
+        self.keys, self.numbers = list(keys), list(numbers)
+        self.columns = columns_of(keys, numbers)
         self.out.parent.mkdir(parents=True, exist_ok=True)
         fd = os.open(self.partial, os.O_RDWR | os.O_CREAT, 0o644)
         try:
@@ -415,7 +401,7 @@ class SweepCsv:
 
     def finish(self, rows):
         """Writes the complete CSV in the points' order and removes the partial file."""
-        final = write_csv(rows, self.out, self.keys)
+        final = write_csv(rows, self.out, self.keys, self.numbers)
         self.f.close()
         self.partial.unlink(missing_ok=True)
         return final
@@ -431,7 +417,7 @@ def run_to_csv(sweep, out, keys, resume=False, **kw):
     point (the resumed ones included); on Interrupted the finished rows are in the partial
     file, whose path the exception carries as ``.partial``."""
     points = sweep.points()
-    sink = SweepCsv(out, keys, points, resume=resume)
+    sink = SweepCsv(out, keys, sweep.columns, points, resume=resume)
     try:
         rows = execute(sweep, on_row=sink.write, skip=set(sink.done), **kw)
     except Interrupted as exc:

@@ -201,7 +201,7 @@ class SystemSlave {
     // points i .. i + n: each exchanged and stepped, the last (t + H) exchanged only
     const auto out = schedule_->run(t0_, h_, i_, i_ + n, 0, {}, 0);
     if (out.failure.component >= 0) {
-      i_ = out.failure.call == wriggle::cosim::Call::do_step ? out.next : out.next;
+      i_ = out.next;
       return failure(out.failure);
     }
     i_ += n;
