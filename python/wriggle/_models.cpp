@@ -1,94 +1,32 @@
-// wriggle._models: the FMUs' model classes for Python, stepped by the same Runner as the FMUs.
-// A new FMU adds its header and one bind_model line here.
+// wriggle._models: the FMUs' model classes for Python, stepped by the same Runner as the FMUs:
+// every model of fmus/registry.json (wriggle_models.hpp, written by the build from it), the
+// wing calibration's constants, the blade-element core of the quasi-steady wing for its tests,
+// and the benchmark's monolithic loop (monolithic_loop.hpp).
+#include <array>
+#include <memory>
+#include <tuple>
+#include <vector>
+
 #include "calibration.hpp"
-#include "controller.hpp"
+#include "monolithic_loop.hpp"
 #include "pybind_model.hpp"
-#include "quasi_steady.hpp"
-#include "rigid_body.hpp"
-#include "sensors.hpp"
-#include "stroke_averaged.hpp"
-#include "system_loop.hpp"
+#include "wriggle_models.hpp"
 
 namespace py = pybind11;
 using wriggle::PyModel;
 
 namespace {
 
-// Parameters from a Python dict {name: value} into a runner.
+// What a model's Python class has beyond bind_model's: nothing, but for the quasi-steady wing.
 template <class M>
-void set_parameters(wriggle::Runner<M>& r, const py::dict& params) {
-  for (auto item : params) {
-    const auto name = item.first.cast<std::string>();
-    const auto vr = wriggle::vr_of<M>(name);
-    if (vr == static_cast<std::uint32_t>(-1)) throw py::key_error(std::string(M::info.identifier) + " has no variable " + name);
-    const auto& var = wriggle::Runner<M>::table()[vr];
-    const std::string e = var.type == wriggle::Type::real ? r.set_real(vr, item.second.cast<double>())
-                                                          : r.set_int(vr, item.second.cast<int>());
-    if (!e.empty()) throw py::value_error(e);
-  }
-}
+void extend(py::class_<PyModel<M>>) {}
 
-template <class Aero>
-py::dict run_three(const py::dict& params, double h, long n, bool coupled) {
-  using wriggle::FlightController;
-  using wriggle::RigidBody;
-  wriggle::SystemLoop<FlightController, Aero, RigidBody> loop;
-  auto get = [&](const char* k) { return params.contains(k) ? py::dict(params[k]) : py::dict(); };
-  set_parameters(loop.ctl, get("controller"));
-  set_parameters(loop.aero, get("wing_aero"));
-  set_parameters(loop.body, get("rigid_body"));
-  std::string err = loop.initialize(coupled);
-  if (err.empty()) {
-    py::gil_scoped_release release;
-    err = loop.run(h, n);
-  }
-  if (!err.empty()) throw py::value_error(err);
-  py::dict out;
-  for (const char* x : {"roll", "pitch", "yaw", "omega_x", "omega_y", "omega_z", "pos_x", "pos_y", "pos_z",
-                        "vel_x", "vel_y", "vel_z"}) {
-    double v = 0.0;
-    loop.body.get_real(wriggle::vr_of<RigidBody>(x), v);
-    out[x] = v;
-  }
-  return out;
-}
-
-}  // namespace
-
-PYBIND11_MODULE(_models, m) {
-  m.doc() = "wriggle model classes (the C++ physics inside the FMUs)";
-  wriggle::bind_model<wriggle::RigidBody>(m);
-
-  // fmus/wing_aero/calibration.hpp: the calibrated defaults (python -m wriggle.calibrate)
-  py::dict cal;
-  cal["Phi0"] = wriggle::kPhi0;
-  cal["hinge_stiffness"] = wriggle::kHingeStiffnessDefault;
-  cal["alpha_l"] = wriggle::kAlphaL;
-  cal["beta_l"] = wriggle::kBetaL;
-  cal["alpha_1"] = wriggle::kAlpha1;
-  cal["beta_1"] = wriggle::kBeta1;
-  cal["alpha_2"] = wriggle::kAlpha2;
-  cal["beta_2"] = wriggle::kBeta2;
-  cal["yaw_damping"] = wriggle::kYawDampingFlapping;
-  m.attr("calibration") = cal;
-  wriggle::bind_model<wriggle::WingAeroStrokeAveraged>(m);
-  wriggle::bind_model<wriggle::FlightController>(m);
-  wriggle::bind_model<wriggle::Sensors>(m);
-  m.def(
-      "run_three",
-      [](const std::string& aero, const py::dict& params, double h, long n, bool coupled) {
-        if (aero == "WingAeroQuasiSteady") return run_three<wriggle::WingAeroQuasiSteady>(params, h, n, coupled);
-        if (aero == "WingAeroStrokeAveraged") return run_three<wriggle::WingAeroStrokeAveraged>(params, h, n, coupled);
-        throw py::value_error("aero must be WingAeroQuasiSteady or WingAeroStrokeAveraged, got " + aero);
-      },
-      py::arg("aero"), py::arg("parameters"), py::arg("h"), py::arg("n"), py::arg("coupled") = false,
-      "The controller / wing_aero / rigid_body system in one C++ loop, no FMI (the benchmark's floor); "
-      "returns the final body state.");
-
-  // The blade-element core of one (canonical, left) wing, for tests and studies: loads for
-  // prescribed kinematics and pitch state, and the pitch acceleration of the hinge equation.
+// The blade-element core of one (canonical, left) wing, for tests and studies: loads for
+// prescribed kinematics and pitch state, and the pitch acceleration of the hinge equation.
+template <>
+void extend<wriggle::WingAeroQuasiSteady>(py::class_<PyModel<wriggle::WingAeroQuasiSteady>> cls) {
   using QS = wriggle::WingAeroQuasiSteady;
-  wriggle::bind_model<QS>(m)
+  cls
       .def(
           "wing_loads",
           [](const PyModel<QS>& p, std::array<double, 6> k, double psi, double dpsi, double ddpsi,
@@ -134,4 +72,80 @@ PYBIND11_MODULE(_models, m) {
         d["I_am"] = w.I_am;
         return d;
       });
+}
+
+// A model's Runner for the monolithic loop, by model identifier.
+std::unique_ptr<wriggle::Part> part(const std::string& model) {
+#define WRIGGLE_PART(CLASS) \
+  if (model == CLASS::info.identifier) return std::make_unique<wriggle::PartOf<CLASS>>();
+  WRIGGLE_MODELS(WRIGGLE_PART)
+#undef WRIGGLE_PART
+  throw py::value_error("no model " + model + " in this build");
+}
+
+// components: (model identifier, {parameter: value}) in execution order; links: (source index,
+// source value reference, destination index, destination value reference) in transfer order;
+// outputs: (component index, value reference) read at the end.
+std::vector<double> run_monolithic(const std::vector<std::tuple<std::string, py::dict>>& components,
+                                   const std::vector<std::tuple<int, std::uint32_t, int, std::uint32_t>>& links,
+                                   double h, long n, const std::vector<std::tuple<int, std::uint32_t>>& outputs) {
+  wriggle::MonolithicLoop loop;
+  for (const auto& [model, params] : components) {
+    auto p = part(model);
+    for (auto item : params) {
+      const auto name = item.first.cast<std::string>();
+      const auto vr = p->vr(name);
+      if (vr == static_cast<std::uint32_t>(-1)) throw py::key_error(model + " has no variable " + name);
+      const std::string e = p->is_real(vr) ? p->set_real(vr, item.second.cast<double>())
+                                           : p->set_int(vr, item.second.cast<int>());
+      if (!e.empty()) throw py::value_error(e);
+    }
+    loop.parts.push_back(std::move(p));
+  }
+  const int count = static_cast<int>(loop.parts.size());
+  for (const auto& [src, a, dst, b] : links) {
+    if (src < 0 || src >= count || dst < 0 || dst >= count) throw py::value_error("link component out of range");
+    loop.links.push_back({src, dst, a, b});
+  }
+  std::string err = loop.initialize();
+  if (err.empty()) {
+    py::gil_scoped_release release;
+    err = loop.run(h, n);
+  }
+  if (!err.empty()) throw py::value_error(err);
+  std::vector<double> out;
+  for (const auto& [k, vr] : outputs) {
+    double v = 0.0;
+    if (k < 0 || k >= count) throw py::value_error("output component out of range");
+    if (auto e = loop.parts[k]->get_real(vr, v); !e.empty()) throw py::value_error(e);
+    out.push_back(v);
+  }
+  return out;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_models, m) {
+  m.doc() = "wriggle model classes (the C++ physics inside the FMUs)";
+#define WRIGGLE_BIND(CLASS) extend<CLASS>(wriggle::bind_model<CLASS>(m));
+  WRIGGLE_MODELS(WRIGGLE_BIND)
+#undef WRIGGLE_BIND
+
+  // fmus/wing_aero/calibration.hpp: the calibrated defaults (wriggle calibrate)
+  py::dict cal;
+  cal["Phi0"] = wriggle::kPhi0;
+  cal["hinge_stiffness"] = wriggle::kHingeStiffnessDefault;
+  cal["alpha_l"] = wriggle::kAlphaL;
+  cal["beta_l"] = wriggle::kBetaL;
+  cal["alpha_1"] = wriggle::kAlpha1;
+  cal["beta_1"] = wriggle::kBeta1;
+  cal["alpha_2"] = wriggle::kAlpha2;
+  cal["beta_2"] = wriggle::kBeta2;
+  cal["yaw_damping"] = wriggle::kYawDampingFlapping;
+  m.attr("calibration") = cal;
+  m.def("run_monolithic", &run_monolithic, py::arg("components"), py::arg("links"), py::arg("h"), py::arg("n"),
+        py::arg("outputs"),
+        "A system's models in one C++ loop, no FMI (the benchmark's floor): components (model, parameters) in "
+        "execution order, links (src, src vr, dst, dst vr) in transfer order; n steps of h; the outputs' final "
+        "values.");
 }

@@ -34,9 +34,9 @@ import math
 
 import numpy as np
 
-from .orchestrator import master as _master
-from .orchestrator.observers import Observer
-from .orchestrator.units import DEG_PER_RAD
+from wriggle.orchestrator import master as _master
+from wriggle.orchestrator.observers import Observer
+from wriggle.orchestrator.units import DEG_PER_RAD
 
 SUMMARY_VARIABLES = ("rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_x",
                      "rigid_body.pos_y", "rigid_body.pos_z")
@@ -100,7 +100,7 @@ def wriggle_effect(system, stop_time):
     """What a cross-check must see of this system (crosscheck.Effect): the wriggle, from its
     start to its end within the run, moving the body's roll, pitch and yaw; None without a
     wriggle generator."""
-    from .orchestrator.crosscheck import Effect
+    from wriggle.orchestrator.crosscheck import Effect
 
     window = wriggle_window(system, stop_time)
     return None if window is None else Effect("the wriggle", window[0], window[1], ("roll", "pitch", "yaw"))

@@ -1,7 +1,8 @@
-"""Calibration of the wing aerodynamics (issue 3): hinge stiffness, hover amplitude Phi_0,
-and the eq. (6) constants of the stroke-averaged model, all from WingAeroQuasiSteady.
+"""Calibration of the wing aerodynamics: hinge stiffness, hover amplitude Phi_0, and the
+eq. (6) constants and body-motion derivatives of the stroke-averaged model, all from
+WingAeroQuasiSteady.
 
-    python -m wriggle.calibrate [--source fmus/wing_aero]      (also: wriggle calibrate)
+    wriggle calibrate [--out results/calibration] [--write-source fmus/wing_aero]
 
 1. Hinge: the flexure stiffness k_h is tuned so that the peak passive pitch at hover is
    52.5 deg, the middle of the 45-60 deg that PHYSICS.md section 5 asks for.
@@ -13,8 +14,9 @@ and the eq. (6) constants of the stroke-averaged model, all from WingAeroQuasiSt
    the lift line constrained through the hover point (f_l(Phi_0) = m g).
 4. Convergence of the quasi-steady model in strip count and internal step at Phi_0.
 
-It writes calibration.hpp (the C++ defaults of both FMUs and of Phi_0; rebuild to take
-effect) and calibration.md (the report) into --source. Takes about a minute.
+It writes calibration.hpp (the C++ defaults of both FMUs and of Phi_0) and calibration.md (the
+report) into --out; with --write-source, also into the wing_aero source folder, where the
+build compiles the header (rebuild to take effect). Takes about a minute.
 """
 from __future__ import annotations
 
@@ -27,13 +29,13 @@ from pathlib import Path
 import numpy as np
 
 from . import wingbeat
-from .orchestrator.files import write_text
+from wriggle.orchestrator.files import write_text
+from wriggle.orchestrator.units import RAD_PER_DEG
 from .signals import harmonic
 
-DEG = math.pi / 180.0
-PSI_PEAK_TARGET = 52.5 * DEG
-PHI_SPAN = 7.5 * DEG     # Phi = Phi_0 +- 7.5 deg: lift from about 0.55 to 1.5 m g
-CONTROL_SPAN = 10.0 * DEG  # Phi_delta, Phi_m in +- 10 deg: torques up to about 2 uN m
+PSI_PEAK_TARGET = 52.5 * RAD_PER_DEG
+PHI_SPAN = 7.5 * RAD_PER_DEG     # Phi = Phi_0 +- 7.5 deg: lift from about 0.55 to 1.5 m g
+CONTROL_SPAN = 10.0 * RAD_PER_DEG  # Phi_delta, Phi_m in +- 10 deg: torques up to about 2 uN m
 GRID_POINTS = 5
 
 
@@ -75,8 +77,8 @@ def hover(k_h, mg=None, **kw):
     params = dict(kw.pop("parameters", {}), hinge_stiffness=k_h)
     lift = lambda Phi: wingbeat.run(Phi, parameters=params, **kw).mean("force_z") - mg  # noqa: E731
     # the lowest amplitude that carries the weight: scan up in 5 deg steps, then refine
-    lo, f_lo = 10 * DEG, lift(10 * DEG)
-    for hi in np.arange(15, 91, 5) * DEG:
+    lo, f_lo = 10 * RAD_PER_DEG, lift(10 * RAD_PER_DEG)
+    for hi in np.arange(15, 91, 5) * RAD_PER_DEG:
         f_hi = lift(hi)
         if f_lo < 0 <= f_hi:
             break
@@ -100,8 +102,8 @@ def tune_hinge(target=PSI_PEAK_TARGET, progress=print, parameters=None, bracket=
             return math.pi
         psi = max(b.peak("psi_left"), b.peak("psi_right"))
         if progress:
-            progress(f"  k_h = {math.exp(log_k):.4e} N m/rad: Phi_0 = {Phi0 / DEG:.3f} deg, "
-                     f"peak pitch {psi / DEG:.3f} deg")
+            progress(f"  k_h = {math.exp(log_k):.4e} N m/rad: Phi_0 = {Phi0 / RAD_PER_DEG:.3f} deg, "
+                     f"peak pitch {psi / RAD_PER_DEG:.3f} deg")
         return psi - target
 
     # the default bracket is the hinge's estimated range (the parameter's documentation)
@@ -167,7 +169,7 @@ def inertia_study(progress=print):
         if progress:
             r = rows[-1]
             progress(f"   {ADDED_MASS_FORMS[form]:11s} spar {spar:.1f}: k_h {k_h:.3e} N m/rad, Phi_0 "
-                     f"{Phi0 / DEG:.2f} deg, pitch lead {r['lead']:.1f} deg, normal-only mean added-mass lift "
+                     f"{Phi0 / RAD_PER_DEG:.2f} deg, pitch lead {r['lead']:.1f} deg, normal-only mean added-mass lift "
                      f"{share * 1e3:.3f} mN")
     return rows
 
@@ -325,9 +327,9 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
         "|---|---|",
         f"| weight m g (RigidBody defaults) | {mg * 1e3:.4f} mN |",
         f"| hinge stiffness k_h (peak pitch 52.5 deg) | {k_h:.4e} N m/rad |",
-        f"| hover stroke amplitude Phi_0 | {Phi0 / DEG:.3f} deg ({Phi0:.5f} rad) |",
+        f"| hover stroke amplitude Phi_0 | {Phi0 / RAD_PER_DEG:.3f} deg ({Phi0:.5f} rad) |",
         f"| cycle-averaged lift at Phi_0 | {beat.mean('force_z') * 1e3:.4f} mN |",
-        f"| peak passive pitch at Phi_0 | {max(beat.peak('psi_left'), beat.peak('psi_right')) / DEG:.2f} deg |",
+        f"| peak passive pitch at Phi_0 | {max(beat.peak('psi_left'), beat.peak('psi_right')) / RAD_PER_DEG:.2f} deg |",
         f"| peak instantaneous lift at Phi_0 | {np.max(beat.series['force_z'][beat.window]) * 1e3:.3f} mN |",
         f"| flapping counter-torque (yaw damping) at Phi_0 | {c_yaw:.4e} N m s/rad (time constant J3 / c = "
         f"{0.45e-9 / c_yaw * 1e3:.1f} ms) |",
@@ -355,8 +357,8 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
         unit = "mN" if name == "lift" else "uN m"
         scale = 1e3 if name == "lift" else 1e6
         out.append(f"| {name} | {q['r2']:.5f} | {q['max_abs'] * scale:.4f} {unit} | {q['max_rel_to_range'] * 100:.2f} % |")
-    droll = (const["alpha_1"] * Phi0 - const["beta_1"]) * 10 * DEG
-    dpitch = (const["alpha_2"] * Phi0 - const["beta_2"]) * 10 * DEG
+    droll = (const["alpha_1"] * Phi0 - const["beta_1"]) * 10 * RAD_PER_DEG
+    dpitch = (const["alpha_2"] * Phi0 - const["beta_2"]) * 10 * RAD_PER_DEG
     out += [
         "",
         f"At Phi_0, Phi_delta = 10 deg gives a roll torque of {droll * 1e6:.3f} uN m and Phi_m = 10 deg a pitch "
@@ -368,7 +370,7 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
         "|---|---|---|---|---|",
     ]
     for n, h, lift, rel, psi in conv:
-        out.append(f"| {n} | {h:g} | {lift * 1e3:.5f} | {rel * 100:+.3f} % | {psi / DEG:.3f} |")
+        out.append(f"| {n} | {h:g} | {lift * 1e3:.5f} | {rel * 100:+.3f} % | {psi / RAD_PER_DEG:.3f} |")
     out += ["", "Defaults: 20 strips, 0.1 ms internal step (doubling the strips or halving the step changes "
             "the mean lift by the amounts above)."]
     if damping:
@@ -396,7 +398,7 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
                 "| added mass | spar | k_h (N m/rad) | Phi_0 (deg) | pitch lead (deg) | peak lift (mN) | "
                 "normal-only mean added-mass lift (mN, share of m g) |", "|---|---|---|---|---|---|---|"]
         for r in inertia:
-            out.append(f"| {ADDED_MASS_FORMS[r['form']]} | {r['spar']:.1f} | {r['k_h']:.3e} | {r['Phi0'] / DEG:.2f} "
+            out.append(f"| {ADDED_MASS_FORMS[r['form']]} | {r['spar']:.1f} | {r['k_h']:.3e} | {r['Phi0'] / RAD_PER_DEG:.2f} "
                        f"| {r['lead']:.1f} | {r['peak_lift'] * 1e3:.3f} | {r['normal_mean'] * 1e3:.3f} "
                        f"({r['normal_mean'] / mg * 100:.0f} %) |")
     write_text(path, "\n".join(out) + "\n")
@@ -407,17 +409,21 @@ def main(argv=None):
     import time
 
     ap = argparse.ArgumentParser(prog="wriggle calibrate", description=__doc__.split("\n")[0])
-    ap.add_argument("--source", default="fmus/wing_aero", help="folder to write calibration.hpp/.md into")
+    ap.add_argument("--out", default="results/calibration", help="folder to write calibration.hpp/.md into")
+    ap.add_argument("--write-source", metavar="FOLDER", help="also write them into the wing_aero source folder")
     args = ap.parse_args(argv)
-    src = Path(args.source)
-    if not (src / "quasi_steady.hpp").is_file():
-        raise SystemExit(f"wriggle calibrate: {src} is not the wing_aero source folder (run from the repository root "
-                         "or pass --source)")
-    command = "python -m wriggle.calibrate"
+    targets = [Path(args.out)]
+    if args.write_source:
+        src = Path(args.write_source)
+        if not (src / "quasi_steady.hpp").is_file():
+            raise SystemExit(f"wriggle calibrate: --write-source {src} is not the wing_aero source folder "
+                             "(fmus/wing_aero of a checkout)")
+        targets.append(src)
+    command = "wriggle calibrate --write-source fmus/wing_aero"
     t0 = time.perf_counter()
     print("1. hinge stiffness for a peak passive pitch of 52.5 deg at hover")
     k_h, Phi0, beat = tune_hinge()
-    print(f"   k_h = {k_h:.5e} N m/rad, Phi_0 = {Phi0 / DEG:.4f} deg")
+    print(f"   k_h = {k_h:.5e} N m/rad, Phi_0 = {Phi0 / RAD_PER_DEG:.4f} deg")
     print("2. eq. (6) over the grid")
     rows = cycle_averages(grid_points(Phi0), k_h, progress=print)
     const, quality = fit_eq6(rows, Phi0, weight())
@@ -438,10 +444,13 @@ def main(argv=None):
     print("4. wing inertia and added-mass form (each re-tuned)")
     inertia = inertia_study()
     seconds = time.perf_counter() - t0
-    write_header(src / "calibration.hpp", k_h, Phi0, const, command, c_yaw, coef)
-    write_report(src / "calibration.md", k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw,
-                 (coef, lin, neglected), inertia)
-    print(f"wrote {src / 'calibration.hpp'} and {src / 'calibration.md'} ({seconds:.0f} s); rebuild to use them")
+    for folder in targets:
+        write_header(folder / "calibration.hpp", k_h, Phi0, const, command, c_yaw, coef)
+        write_report(folder / "calibration.md", k_h, Phi0, beat, const, quality, rows, conv, command, seconds, c_yaw,
+                     (coef, lin, neglected), inertia)
+    print(f"wrote {', '.join(f'{f}/calibration.hpp and .md' for f in targets)} ({seconds:.0f} s)"
+          + ("; rebuild to use them" if args.write_source else "; --write-source fmus/wing_aero puts them in the "
+             "source tree"))
     return 0
 
 

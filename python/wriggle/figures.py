@@ -13,11 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .orchestrator.files import save_figure
-
-DEG = 180.0 / math.pi
-
-from .orchestrator.system import display_unit  # noqa: E402  (SI unit -> factor, unit shown)
+from wriggle.orchestrator.files import save_figure
+from wriggle.orchestrator.units import DEG_PER_RAD, display_unit, variable_unit
+from .registry import INSTANCE_OF
+from .sweeps import SEED_PARAMETER as _SEED  # the seed axis of a sweep
 
 
 @lru_cache(maxsize=None)
@@ -25,9 +24,7 @@ def _shipped_units():
     """{variable name: {model identifier: unit}} of every shipped FMU."""
     from fmpy import read_model_description
 
-    from . import available_fmus, fmu_path
-    from .orchestrator.system import variable_unit
-
+    from .registry import available_fmus, fmu_path
     out = {}
     for name in available_fmus():
         md = read_model_description(str(fmu_path(name)), validate=False)
@@ -43,8 +40,6 @@ def unit_of(column, units=None):
     any shipped FMU with a variable of that name; None if unknown."""
     if units and column in units:
         return units[column]
-    from .cli import INSTANCE_OF
-
     inst, _, var = column.partition(".")
     candidates = _shipped_units().get(var, {})
     for model, unit in candidates.items():
@@ -93,7 +88,6 @@ def plot_columns(result, names, path, title):
 
 # ---------------------------------------------------------------- sweeps
 
-from .orchestrator.sweep import SEED_PARAMETER as _SEED  # noqa: E402  (the seed axis of a sweep)
 
 QUANTITY_LABELS = {"mean_yaw_rate_deg_s": "mean yaw rate (deg/s)", "max_position_error_mm": "largest position error (mm)"}
 
@@ -167,7 +161,6 @@ def sweep_figure(rows, keys, path, quantity="mean_yaw_rate_deg_s", axis=None, ti
 
 def sweep_axes(system, keys):
     """{key: (factor, label)} of swept keys in display units, from the system's FMUs' units."""
-    from .orchestrator.system import display_unit, variable_unit
 
     out = {}
     for key in keys:
@@ -184,7 +177,7 @@ def sweep_axes(system, keys):
 
 # a schematic RoboBee (m, body frame: x forward, y left, z up; wing roots above the CM)
 BODY_BOTTOM, ROOT_HEIGHT, WING_LENGTH, ROOT_HALF_SPAN = -9e-3, 7e-3, 15e-3, 1.5e-3
-HOVER_STROKE = 55 / DEG   # rad: the stroke amplitude drawn where the file has no controller.Phi
+HOVER_STROKE = 55 / DEG_PER_RAD   # rad: the stroke amplitude drawn where the file has no controller.Phi
 
 
 def rotation(result, k):
@@ -252,7 +245,7 @@ def animate(result, path, title="", fps=10, duration=8.0, dpi=64):
     ax3 = fig.add_axes([0.0, 0.02, 0.42, 0.86], projection="3d")
     axa = fig.add_axes([0.52, 0.56, 0.45, 0.34])
     axy = fig.add_axes([0.52, 0.12, 0.45, 0.34], sharex=axa)
-    roll, pitch, yaw = (result[f"rigid_body.{n}"] * DEG for n in ("roll", "pitch", "yaw"))
+    roll, pitch, yaw = (result[f"rigid_body.{n}"] * DEG_PER_RAD for n in ("roll", "pitch", "yaw"))
     axa.plot(t, roll, color="tab:red", lw=1, label="roll")
     axa.plot(t, pitch, color="tab:green", lw=1, label="pitch")
     axa.set_ylabel("attitude (deg)", fontsize=8)
@@ -304,7 +297,7 @@ def animate(result, path, title="", fps=10, duration=8.0, dpi=64):
         label.set_text(f"t = {t[k]:.3f} s   yaw {yaw[k]:+.1f} deg")
         return [body_line, nose, shadow, label, *fans, *cursors]
 
-    from .orchestrator.files import written_beside
+    from wriggle.orchestrator.files import written_beside
 
     try:
         with written_beside(path) as tmp:

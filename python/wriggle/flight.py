@@ -3,7 +3,7 @@ as the shipped systems ``flight-test`` (the configuration standing in for the pa
 tests) and ``flight`` (the shipped defaults), run by the FMI master (wriggle.orchestrator).
 
 A turn is one run of such a system with ``controller.wriggle_phase`` = +90 deg (right) or
--90 deg (left); its summary is the master's (wriggle.orchestrator.analysis): the mean yaw
+-90 deg (left); its summary is wriggle.analysis's: the mean yaw
 rate over the wriggle window when yaw grows linearly (else the spin-up), the achieved roll
 and pitch amplitudes and phase, the kinematic prediction for those, the largest position
 error. ``wriggle run flight-test --set controller.wriggle_phase=-90deg`` gives the same
@@ -15,9 +15,9 @@ import math
 from pathlib import Path
 
 import numpy as np
-from .orchestrator.files import save_figure
 
-DEG = 180.0 / math.pi
+from wriggle.orchestrator.files import save_figure
+from wriggle.orchestrator.units import DEG_PER_RAD
 RECORD = ["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.omega_z", "rigid_body.pos_x",
           "rigid_body.pos_y", "rigid_body.pos_z", "controller.roll_setpoint", "controller.pitch_setpoint",
           "controller.torque_cmd_x", "controller.torque_cmd_y", "controller.thrust_cmd",
@@ -29,14 +29,13 @@ TURNS = (("left turn", -math.pi / 2), ("right turn", math.pi / 2))
 LOST = 0.1  # m from the hover point: the run has lost control
 
 
-def system(configuration="flight-test", aero="stroke-averaged", F=None, amplitude=None, settings=()):
+def system(configuration="flight-test", aero="stroke-averaged", F=None, amplitude=None, settings=(), stop_time=None):
     """The shipped system of a configuration, with the quasi-steady wings and the piezo drive
     swapped in if asked (the flight-test configuration then with its quasi-steady gains,
-    wriggle.orchestrator.system.FLIGHT_TEST_QS_SETTINGS), and the user's settings
-    (``[(key, value)]``) applied last."""
-    from . import fmu_path
-    from .orchestrator import shipped
-    from .orchestrator.system import FLIGHT_TEST_QS_SETTINGS
+    wriggle.systems.FLIGHT_TEST_QS_SETTINGS), the user's settings (``[(key, value)]``) applied
+    last, and its stop time, if given."""
+    from .registry import fmu_path
+    from .systems import FLIGHT_TEST_QS_SETTINGS, shipped
 
     s = shipped(CONFIGURATIONS[configuration])
     if aero == "quasi-steady":
@@ -54,13 +53,15 @@ def system(configuration="flight-test", aero="stroke-averaged", F=None, amplitud
         s.set("controller.wriggle_pitch_amplitude", amplitude)
     for key, value in settings:
         s.set(key, value)
+    if stop_time is not None:
+        s.stop_time = float(stop_time)
     return s
 
 
 def turn(s, phase, csv=None, progress=False):
     """One turn of system s at the commanded phase (rad): the master's RunResult (rows every
     1 ms; the summary is computed from every 0.1 ms step)."""
-    from .orchestrator import run
+    from .analysis import run
 
     s.set("controller.wriggle_phase", phase)
     return run(s, csv=csv, variables=RECORD, output_interval=1e-3, progress=progress)
@@ -75,7 +76,7 @@ def turns(configuration="flight-test", out_dir=None, progress=None, **kw):
         s = system(configuration, **kw)
         name = s.name
         if progress:
-            progress(f"  {s.name}, {label}: wriggle_phase {phase * DEG:+.0f} deg, {s.stop_time:g} s at "
+            progress(f"  {s.name}, {label}: wriggle_phase {phase * DEG_PER_RAD:+.0f} deg, {s.stop_time:g} s at "
                      f"{s.step * 1e3:g} ms")
         csv = None
         if out_dir is not None:
@@ -87,9 +88,37 @@ def turns(configuration="flight-test", out_dir=None, progress=None, **kw):
         plot(res, Path(out_dir) / f"fig9_{name.replace('-', '_')}.png", s,
              f"{'Flight-test configuration' if configuration == 'flight-test' else 'Shipped defaults'} "
              f"({kw.get('aero', 'stroke-averaged')} wings): setpoints "
-             f"{s.value('controller.wriggle_roll_amplitude') * DEG:g} deg at "
+             f"{s.value('controller.wriggle_roll_amplitude') * DEG_PER_RAD:g} deg at "
              f"{s.value('controller.wriggle_frequency'):g} Hz")
     return res
+
+
+def experiment(out_dir, configurations=("flight-test", "defaults"), animate=False, progress=None, **kw):
+    """The headline: left and right turns of each configuration (``turns``), their CSVs and
+    Fig. 9 in out_dir; with ``animate``, the first configuration's left turn from just before
+    the wriggle to its end as turn_<system>_left.gif. Returns ([(system, {label: RunResult})],
+    the names of the files written)."""
+    from . import figures
+
+    out = Path(out_dir)
+    done, wrote = [], []
+    for conf in configurations:
+        s = system(conf, **kw)
+        res = turns(conf, out, progress=progress, **kw)
+        stem = s.name.replace("-", "_")
+        if animate and not done:
+            r = res["left turn"]
+            a0 = s.value("controller.wriggle_start_time") - 0.1
+            a1 = min(s.value("controller.wriggle_stop_time"), s.stop_time)
+            keep = (r.time >= a0) & (r.time <= a1)
+            r.time, r.data = r.time[keep], r.data[keep]
+            gif = figures.animate(r, out / f"turn_{stem}_left.gif",
+                                  title=f"{s.name}: left turn by wriggle, {s.value('controller.wriggle_frequency'):g} "
+                                        f"Hz (t = {a0:g} .. {a1:g} s, slowed)")
+            wrote.append(gif.name)
+        wrote += [f"fig9_{stem}.png", f"{stem}_left.csv", f"{stem}_right.csv"]
+        done.append((s, res))
+    return done, wrote
 
 
 def lost_control(r):
@@ -111,21 +140,21 @@ def plot(res, path, s, title):
     for col, (label, r) in enumerate(res.items()):
         sm = r.summary
         top, bottom = axes[0, col], axes[1, col]
-        top.plot(r.time, r["rigid_body.roll"] * DEG, color="tab:red", label="roll theta_e1")
-        top.plot(r.time, r["rigid_body.pitch"] * DEG, color="tab:green", label="pitch theta_e2")
+        top.plot(r.time, r["rigid_body.roll"] * DEG_PER_RAD, color="tab:red", label="roll theta_e1")
+        top.plot(r.time, r["rigid_body.pitch"] * DEG_PER_RAD, color="tab:green", label="pitch theta_e2")
         top.axvspan(start, stop, color="0.9", zorder=0)
         top.set_ylabel("attitude (deg)")
         if "roll_amplitude" in sm:
-            top.set_title(f"{label}: roll {sm['roll_amplitude'] * DEG:.1f} deg, pitch {sm['pitch_amplitude'] * DEG:.1f} "
-                          f"deg, pitch leading by {sm['phase'] * DEG:+.0f} deg", fontsize=10)
+            top.set_title(f"{label}: roll {sm['roll_amplitude'] * DEG_PER_RAD:.1f} deg, pitch {sm['pitch_amplitude'] * DEG_PER_RAD:.1f} "
+                          f"deg, pitch leading by {sm['phase'] * DEG_PER_RAD:+.0f} deg", fontsize=10)
         top.legend(fontsize=8, loc="upper left")
         top.grid(alpha=0.3)
-        yaw = r["rigid_body.yaw"] * DEG
+        yaw = r["rigid_body.yaw"] * DEG_PER_RAD
         if "mean_yaw_rate" in sm:
-            text = f"yaw theta_e3: {sm['mean_yaw_rate'] * DEG:+.1f} deg/s"
+            text = f"yaw theta_e3: {sm['mean_yaw_rate'] * DEG_PER_RAD:+.1f} deg/s"
         elif sm.get("yaw_accelerating"):
-            text = (f"yaw theta_e3: spinning up, {sm['yaw_rate_start'] * DEG:+.1f} to "
-                    f"{sm['yaw_rate_end'] * DEG:+.1f} deg/s")
+            text = (f"yaw theta_e3: spinning up, {sm['yaw_rate_start'] * DEG_PER_RAD:+.1f} to "
+                    f"{sm['yaw_rate_end'] * DEG_PER_RAD:+.1f} deg/s")
         else:
             text = "yaw theta_e3"
         bottom.plot(r.time, yaw, "k", label=text)
@@ -133,8 +162,8 @@ def plot(res, path, s, title):
             k0 = int(np.argmin(np.abs(r.time - start)))
             tt = np.linspace(start, stop, 50)
             pred = sm["predicted_yaw_rate"]
-            bottom.plot(tt, yaw[k0] + pred * DEG * (tt - start), "--", color="tab:blue",
-                        label=f"kinematic model for these amplitudes: {pred * DEG:+.1f} deg/s")
+            bottom.plot(tt, yaw[k0] + pred * DEG_PER_RAD * (tt - start), "--", color="tab:blue",
+                        label=f"kinematic model for these amplitudes: {pred * DEG_PER_RAD:+.1f} deg/s")
         w0, w1 = sm.get("window", (start, stop))
         bottom.axvspan(w0, w1, color="0.85", zorder=0, label="summary window")
         bottom.set_xlabel("time (s)")

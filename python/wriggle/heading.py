@@ -15,12 +15,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
-from .orchestrator.files import save_figure
 
-DEG = 180.0 / math.pi
-SETTLE_BAND = 5.0 / DEG   # rad: settled once the heading stays within this of the target
+from wriggle.orchestrator.errors import WriggleError
+from wriggle.orchestrator.files import ResultFile, save_figure
+from wriggle.orchestrator.units import DEG_PER_RAD
+
+SETTLE_BAND = 5.0 / DEG_PER_RAD   # rad: settled once the heading stays within this of the target
 RECORD = ["rigid_body.yaw", "rigid_body.roll", "rigid_body.pitch", "rigid_body.pos_x", "rigid_body.pos_y",
           "rigid_body.pos_z", "controller.yaw_setpoint", "controller.heading_error", "controller.yaw_rate_command",
           "rigid_body.q_w", "rigid_body.q_x", "rigid_body.q_y", "rigid_body.q_z", "controller.Phi", "controller.Phi_delta",
@@ -41,9 +44,9 @@ class Metrics:
 
     def row(self):
         """The figures of merit as a CSV row, in the units its column names say."""
-        return {"step_deg": self.step * DEG, "rise_time_s": self.rise_time, "rise_10_90_s": self.rise_10_90,
-                "settling_time_s": self.settling_time, "overshoot_deg": self.overshoot * DEG,
-                "steady_error_deg": self.steady_error * DEG, "position_excursion_mm": self.position_excursion * 1e3}
+        return {"step_deg": self.step * DEG_PER_RAD, "rise_time_s": self.rise_time, "rise_10_90_s": self.rise_10_90,
+                "settling_time_s": self.settling_time, "overshoot_deg": self.overshoot * DEG_PER_RAD,
+                "steady_error_deg": self.steady_error * DEG_PER_RAD, "position_excursion_mm": self.position_excursion * 1e3}
 
 
 def metrics(t, yaw, target, t_step, pos_x=None, pos_y=None, x0=0.0, y0=0.0, tail=0.5):
@@ -83,7 +86,7 @@ def metrics(t, yaw, target, t_step, pos_x=None, pos_y=None, x0=0.0, y0=0.0, tail
 
 def system(aero="stroke-averaged", settings=()):
     """The heading system (stroke-averaged) or heading-quasi-steady, with settings applied."""
-    from .orchestrator import shipped
+    from .systems import shipped
 
     if aero not in SYSTEMS:
         raise ValueError(f"unknown aerodynamics {aero!r}; choose {' or '.join(SYSTEMS)}")
@@ -97,7 +100,7 @@ def step_response(target, aero="stroke-averaged", stop_time=None, settings=(), c
                   progress=False):
     """One run of the heading system: a step to ``target`` (rad) at the wriggle's start (after
     the hover), or a ``schedule`` [(t, heading)] played into yaw_setpoint. (RunResult, system)."""
-    from .orchestrator import run
+    from .analysis import run
 
     s = system(aero, settings)
     inputs = None
@@ -113,7 +116,7 @@ def step_response(target, aero="stroke-averaged", stop_time=None, settings=(), c
 def read_schedule(path):
     """A mission file: CSV time,heading_deg (or time,yaw_setpoint in rad), read as any signal
     the master plays (wriggle.orchestrator.files.read_signal). Returns [(t, heading in rad)]."""
-    from .orchestrator.files import read_signal
+    from wriggle.orchestrator.files import read_signal
 
     return read_signal(path)
 
@@ -135,6 +138,61 @@ def schedule_metrics(r, schedule, s):
     return out
 
 
+def experiment(out_dir, targets=(90.0,), schedule=None, aero="stroke-averaged", settings=(), stop_time=None,
+               animate=False):
+    """``wriggle heading``: step responses from hover to each of ``targets`` (deg), or the mission
+    in the file ``schedule``; their time series, heading_summary.csv (the figures of merit, one
+    row per step or scheduled change), the figure, and with ``animate`` the first run as
+    heading.gif, all in out_dir. Returns (system, [(label, RunResult, t_step)], rows, files)."""
+    import csv
+
+    from . import figures
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    s = system(aero, settings)
+    t_step = s.value("controller.wriggle_start_time")
+    runs, rows = [], []
+    if schedule:
+        try:
+            mission = read_schedule(schedule)
+        except ValueError as exc:
+            raise WriggleError(f"--schedule: {exc}") from None
+        stop = stop_time or max(mission[-1][0] + 3.0, 4.0)
+        r, s = step_response(None, aero, stop, settings, out / "heading_schedule.csv", schedule=mission)
+        if not r.completed:
+            raise WriggleError(f"the run stopped: {r.error}")
+        runs.append((f"schedule {Path(schedule).name}", r, None))
+        for tk, target, m in schedule_metrics(r, mission, s):
+            rows.append({"time_s": tk, "target_deg": target * DEG_PER_RAD, **m.row()})
+    else:
+        for target in targets:
+            stop = stop_time or 5.0
+            path = out / f"heading_{target:+g}deg.csv".replace("+", "p").replace("-", "m")
+            r, s = step_response(target / DEG_PER_RAD, aero, stop, settings, path)
+            if not r.completed:
+                raise WriggleError(f"the step to {target:g} deg stopped: {r.error}")
+            m = metrics(r.time, r["rigid_body.yaw"], target / DEG_PER_RAD, t_step, r["rigid_body.pos_x"],
+                        r["rigid_body.pos_y"], s.value("rigid_body.pos0_x"), s.value("rigid_body.pos0_y"))
+            runs.append((f"step to {target:+g} deg: settles in {m.settling_time:.2f} s, overshoot "
+                         f"{m.overshoot * DEG_PER_RAD:.1f} deg", r, t_step))
+            rows.append({"time_s": t_step, "target_deg": target, **m.row()})
+    with ResultFile(out / "heading_summary.csv") as f:
+        w = csv.DictWriter(f.f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    wrote = []
+    if animate:
+        label, r, _ = runs[0]
+        wrote.append(figures.animate(r, out / "heading.gif", title=f"{s.name}: {label}"))
+    name = "heading_schedule.png" if schedule else "heading_steps.png"
+    plot(runs, out / name, f"Heading regulation by wriggle: the {s.name} system ({aero} wings),\n"
+                           f"heading loop from {t_step:g} s, full wriggle "
+                           f"{s.value('controller.heading_rate_max') * DEG_PER_RAD:.0f} deg/s", t_on=t_step)
+    wrote += [out / name, out / "heading_summary.csv"]
+    return s, runs, rows, wrote
+
+
 def plot(results, path, title, t_on=0.0):
     """results: [(label, RunResult, t_step or None)]: yaw and setpoint above, roll and pitch below;
     t_on: when the heading loop starts (for a schedule)."""
@@ -147,14 +205,14 @@ def plot(results, path, title, t_on=0.0):
                              constrained_layout=True)
     for col, (label, r, t_step) in enumerate(results):
         top, bottom = axes[0, col], axes[1, col]
-        top.plot(r.time, r["rigid_body.yaw"] * DEG, "k", label="yaw")
+        top.plot(r.time, r["rigid_body.yaw"] * DEG_PER_RAD, "k", label="yaw")
         # the setpoint: yaw_setpoint unwrapped in time (each change is taken the short way, as
         # the loop takes it), shown from the loop's start
-        sp = np.unwrap(r["controller.yaw_setpoint"]) * DEG
+        sp = np.unwrap(r["controller.yaw_setpoint"]) * DEG_PER_RAD
         on = r.time >= (t_on if t_step is None else t_step)
         sp = np.where(on, sp, np.nan)
         top.plot(r.time, sp, "--", color="tab:blue", label="setpoint")
-        top.fill_between(r.time, sp - SETTLE_BAND * DEG, sp + SETTLE_BAND * DEG, color="tab:blue", alpha=0.12,
+        top.fill_between(r.time, sp - SETTLE_BAND * DEG_PER_RAD, sp + SETTLE_BAND * DEG_PER_RAD, color="tab:blue", alpha=0.12,
                          label="+-5 deg")
         if t_step is not None:
             top.axvline(t_step, color="0.6", lw=0.8)
@@ -162,8 +220,8 @@ def plot(results, path, title, t_on=0.0):
         top.set_title(label, fontsize=9)
         top.grid(alpha=0.3)
         top.legend(fontsize=7, loc="best")
-        bottom.plot(r.time, r["rigid_body.roll"] * DEG, color="tab:red", lw=0.7, label="roll")
-        bottom.plot(r.time, r["rigid_body.pitch"] * DEG, color="tab:green", lw=0.7, label="pitch")
+        bottom.plot(r.time, r["rigid_body.roll"] * DEG_PER_RAD, color="tab:red", lw=0.7, label="roll")
+        bottom.plot(r.time, r["rigid_body.pitch"] * DEG_PER_RAD, color="tab:green", lw=0.7, label="pitch")
         bottom.set_ylabel("attitude (deg)")
         bottom.set_xlabel("time (s)")
         bottom.grid(alpha=0.3)

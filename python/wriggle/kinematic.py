@@ -31,14 +31,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .orchestrator.files import ResultFile
-
+from wriggle.orchestrator.files import ResultFile, save_figure
+from wriggle.orchestrator.units import DEG_PER_RAD
 from .signals import whole_cycles
-from .orchestrator.files import save_figure
 
 KINEMATIC_PARAMETERS = {"J1": 1.0, "J2": 1.0, "J3": 1.0, "b_w": 0.0, "g": 0.0}
 RECORDED = ("roll", "pitch", "yaw", "omega_x", "omega_y", "omega_z", "yaw_rate")
-DEG = 180.0 / math.pi
 
 
 def second_order_yaw_rate(A1, A2, F, delta):
@@ -83,7 +81,7 @@ def system(F, W1, W2=None, delta=math.pi / 2, duration=0.5):
     """The shipped ``kinematics`` system set for frequency F (Hz), body-rate amplitudes W1
     (roll), W2 (pitch) in rad/s and phase delta (rad), over whole cycles of ``duration``; its
     zero-mean initial state follows (a derivation of the system)."""
-    from .orchestrator import shipped
+    from .systems import shipped
 
     if F <= 0 or duration <= 0:
         raise ValueError("F and duration must be positive")
@@ -105,7 +103,7 @@ def system(F, W1, W2=None, delta=math.pi / 2, duration=0.5):
 def run(F, W1, W2=None, delta=math.pi / 2, duration=0.5):
     """Kinematic wriggle through the master on the ``kinematics`` system; the body's outputs at
     every step and the master's summary."""
-    from .orchestrator import run as master_run
+    from .analysis import run as master_run
 
     s, W2, cycles = system(F, W1, W2, delta, duration)
     r = master_run(s, variables=[f"rigid_body.{n}" for n in RECORDED], progress=False)
@@ -138,13 +136,13 @@ def study(out_dir, duration=0.5, progress=print):
     fig3_kinematics.png into out_dir; returns the summary rows."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    W = 1000.0 / DEG  # 1000 deg/s
+    W = 1000.0 / DEG_PER_RAD  # 1000 deg/s
     A = 0.05          # rad, set (a)
     sets = {
         "a_fixed_attitude": {f"F{F}": dict(F=F, W1=A * 2 * math.pi * F) for F in (60, 120, 240)},
         "b_fixed_rate": {f"F{F}": dict(F=F, W1=W) for F in (60, 120, 240)},
-        "c_roll_amplitude": {f"roll{int(r)}": dict(F=120, W1=r / DEG, W2=W) for r in (1000, 500, 0)},
-        "d_phase": {f"delta{d}": dict(F=120, W1=W, delta=d / DEG) for d in range(0, 181, 15)},
+        "c_roll_amplitude": {f"roll{int(r)}": dict(F=120, W1=r / DEG_PER_RAD, W2=W) for r in (1000, 500, 0)},
+        "d_phase": {f"delta{d}": dict(F=120, W1=W, delta=d / DEG_PER_RAD) for d in range(0, 181, 15)},
     }
     rows, runs = [], {}
     total = sum(len(s) for s in sets.values())
@@ -158,15 +156,15 @@ def study(out_dir, duration=0.5, progress=print):
             pred = r.predicted_yaw_rate
             rows.append({
                 "set": set_name, "case": label, "F_Hz": r.F,
-                "W_roll_deg_s": r.W1 * DEG, "W_pitch_deg_s": r.W2 * DEG, "delta_deg": r.delta * DEG,
-                "A_roll_deg": r.A1 * DEG, "A_pitch_deg": r.A2 * DEG,
-                "mean_yaw_rate_deg_s": r.mean_yaw_rate * DEG,
-                "second_order_deg_s": pred * DEG,
+                "W_roll_deg_s": r.W1 * DEG_PER_RAD, "W_pitch_deg_s": r.W2 * DEG_PER_RAD, "delta_deg": r.delta * DEG_PER_RAD,
+                "A_roll_deg": r.A1 * DEG_PER_RAD, "A_pitch_deg": r.A2 * DEG_PER_RAD,
+                "mean_yaw_rate_deg_s": r.mean_yaw_rate * DEG_PER_RAD,
+                "second_order_deg_s": pred * DEG_PER_RAD,
                 "ratio": (r.mean_yaw_rate / pred) if abs(pred) > 1e-12 else float("nan"),
             })
             if progress:
                 progress(f"  [{done:2d}/{total}] {set_name:17s} {label:9s} "
-                         f"mean yaw rate {r.mean_yaw_rate * DEG:9.3f} deg/s")
+                         f"mean yaw rate {r.mean_yaw_rate * DEG_PER_RAD:9.3f} deg/s")
         if set_name != "d_phase":
             write_csv(out_dir / f"{set_name}.csv", runs[set_name])
     with ResultFile(out_dir / "summary.csv") as out:
@@ -204,11 +202,11 @@ def plot_study(runs, path):
         for label, r in runs[set_name].items():
             k = slice(0, min(len(r.time), 3 * int(round(1 / (r.F * r.step))) + 1))
             text = _pretty(label)
-            line, = top.plot(r.time[k] * 1e3, r.series["roll"][k] * DEG, label=f"{text}, roll")
-            top.plot(r.time[k] * 1e3, r.series["pitch"][k] * DEG, "--", color=line.get_color(),
+            line, = top.plot(r.time[k] * 1e3, r.series["roll"][k] * DEG_PER_RAD, label=f"{text}, roll")
+            top.plot(r.time[k] * 1e3, r.series["pitch"][k] * DEG_PER_RAD, "--", color=line.get_color(),
                      label=f"{text}, pitch")
-            bottom.plot(r.time, r.series["yaw"] * DEG, color=line.get_color(),
-                        label=f"{text}: {r.mean_yaw_rate * DEG:.1f} deg/s")
+            bottom.plot(r.time, r.series["yaw"] * DEG_PER_RAD, color=line.get_color(),
+                        label=f"{text}: {r.mean_yaw_rate * DEG_PER_RAD:.1f} deg/s")
         top.set_title(title, fontsize=10)
         top.set_xlabel("time (ms), first three cycles")
         top.set_ylabel("roll (solid), pitch (dashed) (deg)")
@@ -230,9 +228,9 @@ def plot_study(runs, path):
     sim = np.array([r.mean_yaw_rate for r in d.values()])
     fine = np.linspace(0, math.pi, 181)
     r0 = next(iter(d.values()))
-    ax.plot(fine * DEG, [second_order_yaw_rate(r0.A1, r0.A2, r0.F, x) * DEG for x in fine],
+    ax.plot(fine * DEG_PER_RAD, [second_order_yaw_rate(r0.A1, r0.A2, r0.F, x) * DEG_PER_RAD for x in fine],
             label="second order: -(1/2) A1 A2 2piF sin(delta)")
-    ax.plot(deltas * DEG, sim * DEG, "o", label="RigidBody FMU")
+    ax.plot(deltas * DEG_PER_RAD, sim * DEG_PER_RAD, "o", label="RigidBody FMU")
     ax.set_xlabel("phase delta (deg)")
     ax.set_ylabel("mean yaw rate (deg/s)")
     ax.set_title("(d) F = 120 Hz, 1000 deg/s on both axes")

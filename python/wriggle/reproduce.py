@@ -17,7 +17,7 @@ and the command that produced it. Figures:
   disturbance torque standing in for the tether (TETHER).
 
 Every experiment is a shipped system run by the FMI master, summarised by
-wriggle.orchestrator.analysis; each report row names the command that gives its number.
+wriggle.analysis; each report row names the command that gives its number.
 """
 from __future__ import annotations
 
@@ -27,10 +27,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .orchestrator.files import write_text
-from .orchestrator.files import save_figure
-
-DEG = 180.0 / math.pi
+from wriggle.orchestrator.files import save_figure, write_text
+from wriggle.orchestrator.units import DEG_PER_RAD
 PAPER = {"fig7_yaw_15deg": 2.5, "left": 131.0, "right": -139.0, "roll_amp": 20.0, "pitch_amp": 10.0}
 
 
@@ -48,14 +46,15 @@ def fig7(out, duration=None, paper_method=True):
     `stroke-frequency` system (the paper's method: the body driven by the wings' roll and pitch
     torques, yaw damped; see its description). Without paper_method, a variant with every wing
     torque connected and no yaw damping (what issue 13's body-aware wings address)."""
-    from .orchestrator import run, shipped
+    from .analysis import run
+    from .systems import shipped
 
     res = {}
     for th in (0.0, 7.5, 15.0):
         s = shipped("stroke-frequency")
-        s.set("controller.deviation_amplitude", th / DEG)
+        s.set("controller.deviation_amplitude", th / DEG_PER_RAD)
         if paper_method == "coupled":  # every torque, the wings feeling the body: their own damping
-            from .orchestrator.system import BODY_MOTION
+            from .systems import BODY_MOTION
 
             s.connect("wing_aero", "torque_z", "rigid_body", "torque_z")
             s.connect_all("rigid_body", "wing_aero", BODY_MOTION)
@@ -132,7 +131,8 @@ def fig8(out, reference=True):
     """The shipped `stroke-averaged` system (eq. (1) torques through eq. (6), tau_c = -k_d w on
     all three axes of the body) at F = 5, 10, 20 Hz; the yaw rate is the master's summary, and
     an independent numpy integration under the same wing loads is fitted over the same window."""
-    from .orchestrator import run, shipped
+    from .analysis import run
+    from .systems import shipped
 
     res = {}
     for F in (5.0, 10.0, 20.0):
@@ -144,7 +144,7 @@ def fig8(out, reference=True):
         entry = {"result": r, "summary": sm, "yaw_rate": _rate(sm), "roll_amp": sm["roll_amplitude"],
                  "pitch_amp": sm["pitch_amplitude"], "linear": "mean_yaw_rate" in sm}
         if reference:  # the same torques: those the wings applied in the co-simulation
-            from .orchestrator.analysis import summarize
+            from .analysis import summarize
 
             yaw = numpy_replay(r.time, np.column_stack([r[q] for q in loads]))
             ref = summarize(s, r.time, {"rigid_body.yaw": yaw, "rigid_body.roll": r["rigid_body.roll"],
@@ -166,9 +166,9 @@ def _plot_three(path, runs, title):
     fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.2), constrained_layout=True)
     for label, r in runs.items():
         k = r.time <= 0.25
-        line, = a.plot(r.time[k], r["rigid_body.roll"][k] * DEG, label=f"{label} roll")
-        a.plot(r.time[k], r["rigid_body.pitch"][k] * DEG, "--", color=line.get_color(), label=f"{label} pitch")
-        b.plot(r.time, r["rigid_body.yaw"] * DEG, color=line.get_color(), label=label)
+        line, = a.plot(r.time[k], r["rigid_body.roll"][k] * DEG_PER_RAD, label=f"{label} roll")
+        a.plot(r.time[k], r["rigid_body.pitch"][k] * DEG_PER_RAD, "--", color=line.get_color(), label=f"{label} pitch")
+        b.plot(r.time, r["rigid_body.yaw"] * DEG_PER_RAD, color=line.get_color(), label=label)
     a.set_xlabel("time (s)")
     a.set_ylabel("roll (solid), pitch (dashed) (deg)")
     a.legend(fontsize=7)
@@ -193,7 +193,7 @@ def fig10(out, events=12):
     from . import flight
 
     undisturbed = flight.turn(flight.system("flight-test"), math.pi / 2)
-    prediction = abs(undisturbed.summary["predicted_yaw_rate"]) * DEG  # the paper's dashed line
+    prediction = abs(undisturbed.summary["predicted_yaw_rate"]) * DEG_PER_RAD  # the paper's dashed line
     s0 = flight.system("flight-test")
     start, stop = s0.value("controller.wriggle_start_time"), s0.value("controller.wriggle_stop_time")
     curves = {}
@@ -203,8 +203,8 @@ def fig10(out, events=12):
             s = flight.system("flight-test", settings=list(TETHER.items()) + [("rigid_body.disturbance_seed", seed)])
             r = flight.turn(s, phase)
             k = (r.time >= start) & (r.time <= stop)
-            rows.append((r.time[k] - start, (r["rigid_body.yaw"][k] - r["rigid_body.yaw"][k][0]) * DEG,
-                         _rate(r.summary) * DEG))
+            rows.append((r.time[k] - start, (r["rigid_body.yaw"][k] - r["rigid_body.yaw"][k][0]) * DEG_PER_RAD,
+                         _rate(r.summary) * DEG_PER_RAD))
         curves[label] = rows
     import matplotlib
 
@@ -259,7 +259,7 @@ def reproduce(out_dir, progress=print):
                 r["second_order_deg_s"], r["mean_yaw_rate_deg_s"], "wriggle kinematic", "deg/s")
     progress("Figs. 5-6: one wingbeat")
     for th, name in ((0.0, "fig6_flat"), (7.5, "fig5_oval_7.5deg"), (15.0, "fig5_oval_15deg")):
-        b = wingbeat.through_master(th / DEG)
+        b = wingbeat.through_master(th / DEG_PER_RAD)
         wingbeat.plot_wingbeats({f"deviation {th:g} deg": b}, out / f"{name}.png", f"One wingbeat at Phi_0, {th:g} deg")
         if th:
             d = wingbeat.phase_difference_deg(b.first_harmonic("torque_x"), b.first_harmonic("torque_y"))
@@ -279,23 +279,23 @@ def reproduce(out_dir, progress=print):
             note = "" if v["completed"] else ", run failed"
             if v["completed"] and v["accelerating"]:
                 sm = v["summary"]
-                note = (f", yaw accelerating from {sm['yaw_rate_start'] * DEG:.2f} to {sm['yaw_rate_end'] * DEG:.2f}"
+                note = (f", yaw accelerating from {sm['yaw_rate_start'] * DEG_PER_RAD:.2f} to {sm['yaw_rate_end'] * DEG_PER_RAD:.2f}"
                         f" deg/s over t = {sm['window'][0]:g} .. {sm['window'][1]:g} s: the rate at the end")
-            cmd = (f"wriggle run stroke-frequency --set controller.deviation_amplitude={th / DEG:.6g}"
+            cmd = (f"wriggle run stroke-frequency --set controller.deviation_amplitude={th / DEG_PER_RAD:.6g}"
                    if method is True else "wriggle reproduce")
             row(f"Fig. 7 yaw rate, deviation {th:g} deg ({how}){note}",
-                PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG, cmd, "deg/s")
+                PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG_PER_RAD, cmd, "deg/s")
             row(f"Fig. 7 body-axis yaw rate omega_z (window mean), deviation {th:g} deg ({how})",
-                PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["body_yaw_rate"] * DEG, cmd, "deg/s")
+                PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["body_yaw_rate"] * DEG_PER_RAD, cmd, "deg/s")
             if method is True:
                 row(f"Fig. 7 pitch / roll oscillation at 120 Hz, deviation {th:g} deg (paper: 1-2 deg)", "-",
-                    v["pitch_amp"] * DEG, cmd, f"deg (roll {v['roll_amp'] * DEG:.2f} deg)")
+                    v["pitch_amp"] * DEG_PER_RAD, cmd, f"deg (roll {v['roll_amp'] * DEG_PER_RAD:.2f} deg)")
     progress("Fig. 8: stroke-averaged torques")
     f8 = fig8(out)
     for F, v in f8.items():
         row(f"Fig. 8 mean yaw rate at {F:g} Hz (vs independent numpy integration under the same wing loads; "
-            f"yaw differs by at most {v['numpy_max_yaw_difference']:.1e} rad)", v["numpy_yaw_rate"] * DEG,
-            v["yaw_rate"] * DEG, f"wriggle run stroke-averaged --set controller.wriggle_frequency={F:g}", "deg/s")
+            f"yaw differs by at most {v['numpy_max_yaw_difference']:.1e} rad)", v["numpy_yaw_rate"] * DEG_PER_RAD,
+            v["yaw_rate"] * DEG_PER_RAD, f"wriggle run stroke-averaged --set controller.wriggle_frequency={F:g}", "deg/s")
     progress("Fig. 9: closed-loop turns (the shipped defaults, then the flight-test configuration)")
     for conf, name in (("defaults", "flight"), ("flight-test", "flight-test")):
         res = flight.turns(conf, out)
@@ -313,16 +313,16 @@ def reproduce(out_dir, progress=print):
             key = label.split()[0]
             cmd = f"wriggle run {name} --set controller.wriggle_phase={'-' if key == 'left' else ''}90deg"
             if "mean_yaw_rate" not in s:
-                row(f"Fig. 9 {label}, {name}: yaw accelerating (no mean rate) from {s['yaw_rate_start'] * DEG:.1f} "
-                    f"to {s['yaw_rate_end'] * DEG:.1f} deg/s; the rate at the end", PAPER[key],
-                    s["yaw_rate_end"] * DEG, cmd, "deg/s")
+                row(f"Fig. 9 {label}, {name}: yaw accelerating (no mean rate) from {s['yaw_rate_start'] * DEG_PER_RAD:.1f} "
+                    f"to {s['yaw_rate_end'] * DEG_PER_RAD:.1f} deg/s; the rate at the end", PAPER[key],
+                    s["yaw_rate_end"] * DEG_PER_RAD, cmd, "deg/s")
             else:
-                row(f"Fig. 9 {label}, {name}: mean yaw rate", PAPER[key], s["mean_yaw_rate"] * DEG, cmd, "deg/s")
-            row(f"Fig. 9 {label}, {name}: roll amplitude", PAPER["roll_amp"], s["roll_amplitude"] * DEG, cmd, "deg")
-            row(f"Fig. 9 {label}, {name}: pitch amplitude", PAPER["pitch_amp"], s["pitch_amplitude"] * DEG, cmd, "deg")
+                row(f"Fig. 9 {label}, {name}: mean yaw rate", PAPER[key], s["mean_yaw_rate"] * DEG_PER_RAD, cmd, "deg/s")
+            row(f"Fig. 9 {label}, {name}: roll amplitude", PAPER["roll_amp"], s["roll_amplitude"] * DEG_PER_RAD, cmd, "deg")
+            row(f"Fig. 9 {label}, {name}: pitch amplitude", PAPER["pitch_amp"], s["pitch_amplitude"] * DEG_PER_RAD, cmd, "deg")
             if "mean_yaw_rate" in s:
                 row(f"Fig. 9 {label}, {name}: simulated vs the kinematic model for the achieved amplitudes "
-                    f"(phase {s['phase'] * DEG:+.1f} deg)", s["predicted_yaw_rate"] * DEG, s["mean_yaw_rate"] * DEG,
+                    f"(phase {s['phase'] * DEG_PER_RAD:+.1f} deg)", s["predicted_yaw_rate"] * DEG_PER_RAD, s["mean_yaw_rate"] * DEG_PER_RAD,
                     cmd, "deg/s")
     progress("Wings that feel the body: their damping, and the closed loop with quasi-steady wings")
     from . import _models
@@ -340,19 +340,19 @@ def reproduce(out_dir, progress=print):
                f"--set controller.wriggle_phase={'-' if key == 'left' else ''}90deg")
         if "mean_yaw_rate" in s:
             row(f"Fig. 9 {label}, flight with quasi-steady wings that feel the body (no hand-set damping): mean yaw "
-                f"rate vs the kinematic model for its {s['roll_amplitude'] * DEG:.2f} / {s['pitch_amplitude'] * DEG:.2f} "
-                f"deg", s["predicted_yaw_rate"] * DEG, s["mean_yaw_rate"] * DEG, cmd, "deg/s")
+                f"rate vs the kinematic model for its {s['roll_amplitude'] * DEG_PER_RAD:.2f} / {s['pitch_amplitude'] * DEG_PER_RAD:.2f} "
+                f"deg", s["predicted_yaw_rate"] * DEG_PER_RAD, s["mean_yaw_rate"] * DEG_PER_RAD, cmd, "deg/s")
         else:
             row(f"Fig. 9 {label}, flight with quasi-steady wings: yaw accelerating from "
-                f"{s['yaw_rate_start'] * DEG:.1f} to {s['yaw_rate_end'] * DEG:.1f} deg/s", PAPER[key],
-                s["yaw_rate_end"] * DEG, cmd, "deg/s")
+                f"{s['yaw_rate_start'] * DEG_PER_RAD:.1f} to {s['yaw_rate_end'] * DEG_PER_RAD:.1f} deg/s", PAPER[key],
+                s["yaw_rate_end"] * DEG_PER_RAD, cmd, "deg/s")
     progress("Fig. 10: 12 left and 12 right turns with the disturbance torque (flight-test configuration)")
     f10 = fig10(out)
     for label, s in f10.items():
         row(f"Fig. 10 mean of 12 {label} turns (spread {s['std']:.1f} deg/s)", PAPER[label], s["mean"],
             "wriggle reproduce", "deg/s")
     oval = f7_all.get("coupled", {}).get(15.0, {})
-    oval_rate = ((abs(oval["yaw_rate"]) * DEG, bool(oval.get("accelerating"))) if oval.get("completed") else None)
+    oval_rate = ((abs(oval["yaw_rate"]) * DEG_PER_RAD, bool(oval.get("accelerating"))) if oval.get("completed") else None)
     write_report(out / "report.md", rows, time.perf_counter() - t0, oval_rate=oval_rate)
     return rows
 
@@ -373,7 +373,7 @@ def write_report(path, rows, seconds, oval_rate=None):
 
     oval = (f"{oval_rate[0]:.0f} deg/s" + (" (accelerating)" if oval_rate[1] else "")) if oval_rate else "n/a"
     lines += ["", "Known gaps and findings (see the FMU READMEs and the issue notes): the hover amplitude is "
-              f"{_models.calibration['Phi0'] * DEG:.1f} deg (the robot's is larger: this quasi-steady model is "
+              f"{_models.calibration['Phi0'] * DEG_PER_RAD:.1f} deg (the robot's is larger: this quasi-steady model is "
               "stronger); the oval roll torque is nearly in phase with the pitch torque about the CM, not in "
               "quadrature (the Fig. 5 rows; fmus/wing_aero/README.md explains it), so less of it turns the body in "
               "Fig. 7; without attitude control the Fig. 7 body's attitude wanders and its Euler yaw rate "

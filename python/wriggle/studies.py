@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from . import sweeps
-from .orchestrator import sweep as sw
-from .orchestrator.files import ResultFile, save_figure
-from .orchestrator.units import DEG_PER_RAD
+from wriggle.orchestrator import sweep as sw
+from wriggle.orchestrator.files import ResultFile, save_figure
+from wriggle.orchestrator.units import DEG_PER_RAD
 from .systems import REALISTIC_SENSING, shipped
 
 

@@ -14,17 +14,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
+from wriggle.orchestrator.files import ResultFile, save_figure
+from wriggle.orchestrator.units import DEG_PER_RAD, RAD_PER_DEG
+from .registry import PORTS
 from .signals import harmonic, whole_cycles
-from .orchestrator.files import save_figure
 
-KINEMATIC_INPUTS = [f"{q}_{s}" for s in ("left", "right")
-                    for q in ("phi", "dphi", "ddphi", "theta", "dtheta", "ddtheta")]
-LOADS = ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")
+KINEMATIC_INPUTS = list(PORTS["kinematics"][:12])  # each wing's stroke and deviation angles and their derivatives
+LOADS = PORTS["loads"]
+BODY_MOTION = PORTS["body_motion"]
 FLAPPING_FREQUENCY = 120.0  # Hz [paper]
-DEG = 180.0 / math.pi
 
 
 def wing_kinematics(t, f, Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0):
@@ -58,9 +60,6 @@ class Wingbeat:
     def first_harmonic(self, name):
         """The complex first harmonic at the flapping frequency of a series."""
         return harmonic(self.time[self.window], self.series[name][self.window], self.f)
-
-
-BODY_MOTION = ("omega_x", "omega_y", "omega_z", "vel_x", "vel_y", "vel_z")
 
 
 def run(Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, f=FLAPPING_FREQUENCY, settle=9, average=3, step=1e-4,
@@ -103,19 +102,26 @@ def run(Phi, Phi_delta=0.0, Phi_m=0.0, Theta=0.0, f=FLAPPING_FREQUENCY, settle=9
     return Wingbeat(f, step, t, {k: out[:, j] for j, k in enumerate(names)}, slice(nset, n), root_z)
 
 
-def through_master(Theta=0.0, settle=9, average=3, settings=()):
+def through_master(Theta=0.0, settle=9, average=3, settings=(), stop_time=None):
     """One wingbeat experiment as the shipped ``wingbeat`` system (the controller's flapping
     mode at the hover amplitude driving WingAeroQuasiSteady) run by the FMI master; the
     deviation Theta (rad) as controller.deviation_amplitude. Outputs at every step; the
-    averaging window is the last ``average`` cycles after ``settle``."""
-    from .orchestrator import run, shipped
+    averaging window is the last ``average`` cycles after ``settle`` (``stop_time``, s: the
+    wingbeats that fit in it settle, less the ``average`` ones)."""
+    from .analysis import run
+    from .systems import shipped
 
     s = shipped("wingbeat")
     s.set("controller.deviation_amplitude", Theta)
     for key, value in settings:
         s.set(key, value)
     f = float(s.value("controller.flapping_frequency"))
-    _, nset = whole_cycles(f, settle / f, s.step)
+    if stop_time is not None:
+        settle = math.floor(float(stop_time) * f + 1e-9) - average
+        if settle < 0:
+            raise ValueError(f"a stop time of {stop_time:g} s holds fewer than the {average} wingbeats averaged at "
+                             f"{f:g} Hz")
+    _, nset = whole_cycles(f, settle / f, s.step) if settle > 0 else (0, 0)
     _, nwin = whole_cycles(f, average / f, s.step)
     n = nset + nwin
     s.stop_time = n * s.step
@@ -139,6 +145,41 @@ def phase_difference_deg(a, b):
     """Phase of harmonic a minus that of b, in (-180, 180] deg."""
     d = math.degrees(np.angle(a) - np.angle(b))
     return (d + 180.0) % 360.0 - 180.0
+
+
+def study(out_dir, deviations=(0.0, 7.5, 15.0), stop_time=None):
+    """``wriggle wingbeat``: one wingbeat experiment per deviation amplitude (deg) through the
+    master; per run its mean lift, peak passive pitch, the first harmonics of the roll and
+    pitch torques and their phase differences, in wingbeat_summary.csv; Fig. 5 (oval) and
+    Fig. 6 (flat) in out_dir. Returns the rows ({name: SI value}, the phases in deg)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    beats, rows = {}, []
+    for Th in deviations:
+        label = "flat" if Th == 0 else f"oval, deviation {Th:g} deg"
+        b = through_master(Th * RAD_PER_DEG, stop_time=stop_time)
+        beats[label] = b
+        r, p, rl = (b.first_harmonic(n) for n in ("torque_x", "torque_y", "torque_x_lift"))
+        ra = roll_about_roots(b)
+        rows.append({"label": label, "deviation_deg": Th, "mean_lift_N": b.mean("lift"),
+                     "peak_psi_rad": b.peak("psi_left"), "roll_first_harmonic_Nm": abs(r),
+                     "pitch_first_harmonic_Nm": abs(p),
+                     "roll_minus_pitch_phase_deg": phase_difference_deg(r, p) if abs(r) > 1e-12 else math.nan,
+                     "roll_of_vertical_forces_minus_pitch_phase_deg":
+                         phase_difference_deg(rl, p) if abs(rl) > 1e-12 else math.nan,
+                     "roll_about_roots_minus_pitch_phase_deg":
+                         phase_difference_deg(ra, p) if abs(ra) > 1e-12 else math.nan,
+                     "Phi0_rad": float(b.series["Phi"][-1])})
+    columns = [k for k in rows[0] if k not in ("label", "Phi0_rad")]
+    with ResultFile(out / "wingbeat_summary.csv") as summary:
+        summary.f.write(",".join(columns) + "\n")
+        for row in rows:
+            summary.f.write(",".join(repr(float(row[k])) for k in columns) + "\n")
+    for row, (label, b) in zip(rows, beats.items()):
+        name = "fig6_flat" if label == "flat" else f"fig5_oval_{label.split()[-2]}deg"
+        plot_wingbeats({label: b}, out / f"{name}.png",
+                       f"One wingbeat at Phi_0 = {row['Phi0_rad'] * DEG_PER_RAD:.1f} deg, 120 Hz: {label}")
+    return rows
 
 
 def _headroom(ax, fraction):
@@ -165,7 +206,7 @@ def plot_wingbeats(beats, path, title):
         top, middle, bottom = axes[0, col], axes[1, col], axes[2, col]
         for name, style, text in (("phi_left", "-", "stroke phi"), ("theta_left", "-", "deviation theta"),
                                   ("psi_left", "-", "pitch psi (passive)"), ("theta_right", ":", "theta, right wing")):
-            top.plot(phase, b.series[name][k] * DEG, style, label=text)
+            top.plot(phase, b.series[name][k] * DEG_PER_RAD, style, label=text)
         top.set_ylabel("left wing angles (deg)")
         if len(beats) > 1:  # one beat: the figure's title names it
             top.set_title(label, fontsize=10)

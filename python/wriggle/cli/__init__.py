@@ -72,7 +72,7 @@ def main(argv=None):
         print(f"wriggle: error: {exc}".splitlines()[0], file=sys.stderr)
         return 1
     finally:  # main() called from Python (tests, notebooks) leaves the caller's handlers as they were
-        from ..orchestrator.files import replaced_note
+        from wriggle.orchestrator.files import replaced_note
 
         note = replaced_note()
         if note:

@@ -1,0 +1,239 @@
+"""What every command of the command line shares: the argument vocabulary (--set, --swap,
+--fmi, --stop-time, --step, --out and the extraction limits), how a system is named on the
+command line (a shipped name, an .ssd/.ssp file, or one FMU), signals, and exit codes."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from wriggle.orchestrator.errors import WriggleError
+from wriggle.orchestrator.units import DEG_PER_RAD, parse_quantity
+from ..registry import INSTANCE_OF
+from ..systems import SHIPPED, shipped
+
+SYSTEM_HELP = ("a shipped system (" + ", ".join(SHIPPED) + "), an .ssd/.ssp file, or a single FMU (a .fmu path or a "
+               "name that wriggle fmus lists)")
+STEP_HELP = "communication step in s (default: the system's; 1e-4 in the shipped ones)"
+SET_HELP = ("set a parameter or start value (repeat for several): SI units, or a number with a unit (10deg, 5deg/s, "
+            "2ms, 0.5uN.m), or a named value (controller.mode=torque)")
+STOP_HELP = "s (default: the system's)"
+
+
+def degrees(text):
+    """An argparse type for angles given at the user's edge in degrees: 10 or 10deg, or in
+    radians with a suffix (0.17rad); returns degrees."""
+    text = text.strip()
+    try:
+        if text and (text[-1].isdigit() or text[-1] == "."):
+            return float(text)
+        return parse_quantity(text, "rad", "angle") * DEG_PER_RAD
+    except (ValueError, WriggleError) as exc:
+        raise argparse.ArgumentTypeError(str(exc).replace("angle: ", "")) from None
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, outside the commands that turn it into a stop request."""
+
+
+class Parser(argparse.ArgumentParser):
+    """Argument errors as one line, naming the command and where its help is."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+# ---------------------------------------------------------------- systems and FMUs by name
+
+def shipped_fmu_names():
+    """The names ``wriggle fmus`` lists: RigidBody (FMI 2.0), fmi3/RigidBody (its FMI 3.0 version), ..."""
+    from ..registry import available_fmus
+
+    return available_fmus() + [f"fmi3/{n}" for n in available_fmus(3)]
+
+
+def fmu_file(spec, what):
+    """An FMU file from a path or from a name that ``wriggle fmus`` lists; WriggleError naming
+    both kinds of choice otherwise."""
+    from ..registry import fmu_path
+
+    if Path(spec).is_file():
+        return Path(spec)
+    name = spec[:-4] if spec.lower().endswith(".fmu") else spec
+    if name in shipped_fmu_names():
+        version, _, model = name.rpartition("/")
+        return fmu_path(model, 3 if version == "fmi3" else 2)
+    raise WriggleError(f"{what}: FMU file not found: {spec} (give a path, or one of the shipped FMUs: "
+                       f"{', '.join(shipped_fmu_names())})")
+
+
+def single_fmu_system(path):
+    """One FMU as a system of one component, named as in the shipped systems (rigid_body, ...),
+    with the FMU's default experiment; its inputs stay at their start values."""
+    from wriggle.orchestrator.system import Component, System
+
+    comp = Component("x", path)
+    md = comp.md
+    model = md.coSimulation.modelIdentifier
+    inst = INSTANCE_OF.get(model) or "".join(ch if ch.isalnum() else "_" for ch in model).lower().strip("_") or "fmu"
+    de = md.defaultExperiment
+    system = System(name=Path(path).stem, description=f"the FMU {Path(path).name} alone, inputs at their start values")
+    system.add(inst, path)
+    if de is not None:
+        start = float(de.startTime) if de.startTime is not None else 0.0
+        system.start_time = start
+        if de.stopTime is not None:
+            system.stop_time = float(de.stopTime)
+        if de.stepSize is not None:
+            system.step = float(de.stepSize)
+    return system
+
+
+def resolve(spec):
+    """A system from a shipped name, an .ssd/.ssp file, or a single FMU (a path or a name from
+    ``wriggle fmus``) as a one-component system."""
+    from wriggle.orchestrator.ssp import load
+
+    if spec in SHIPPED:
+        return shipped(spec)
+    p = Path(spec)
+    if p.suffix.lower() == ".fmu" or (spec in shipped_fmu_names() and not p.exists()):
+        system = single_fmu_system(fmu_file(spec, "run"))
+        system.source_file = system.components[next(iter(system.components))].fmu
+        return system
+    if p.suffix.lower() in (".ssd", ".ssp") or p.exists():
+        system = load(p)
+        system.source_file = p
+        return system
+    raise WriggleError(f"{spec!r} is neither a shipped system ({', '.join(SHIPPED)}), an .ssd/.ssp file nor an FMU "
+                       f"(a .fmu path or one of: {', '.join(shipped_fmu_names())})")
+
+
+def inputs_of(system):
+    """The files a command reads for this system: its .ssd/.ssp and its FMUs."""
+    return [getattr(system, "source_file", None)] + [c.fmu for c in system.components.values()]
+
+
+def default_out(pattern, system):
+    """A default output path from the system's name, sanitized: a name inside a file never
+    decides where anything is written (results/<name>.csv at most)."""
+    from wriggle.orchestrator.files import default_name
+
+    return Path("results") / pattern.format(default_name(system.name))
+
+
+def apply_options(system, args):
+    """--fmi, --swap and --set of a command, applied to the system in that order."""
+    if getattr(args, "fmi", None) == 3:
+        from ..systems import use_fmi_version
+
+        use_fmi_version(system, 3)
+    for item in getattr(args, "swap", None) or []:
+        inst, sep, path = item.partition("=")
+        if not sep or not inst or not path:
+            raise WriggleError(f"--swap {item!r}: expected <instance>=<path to FMU>")
+        dropped = system.swap(inst, fmu_file(path, f"--swap {item}"))
+        if dropped:
+            print(f"note: {inst}: the new FMU lacks the parameters {', '.join(dropped)}; they were dropped",
+                  file=sys.stderr)
+    for key, value in parse_settings(getattr(args, "set", None)):
+        system.set(key, value)
+    return system
+
+
+def parse_settings(items):
+    """--set items as [(key, value text)]."""
+    out = []
+    for item in items or []:
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise WriggleError(f"--set {item!r}: expected <instance>.<variable>=<value>")
+        out.append((key.strip(), value.strip()))
+    return out
+
+
+def parse_inputs(items):
+    """--input INSTANCE.VAR=FILE.csv items as {key: [(t, value)]}: a CSV of time and value
+    (header time,<name>; a name ending in _deg is in degrees, else SI units)."""
+    from wriggle.orchestrator.files import read_signal
+
+    out = {}
+    for item in items or []:
+        key, sep, path = item.partition("=")
+        if not sep or "." not in key or not path:
+            raise WriggleError(f"--input {item!r}: expected <instance>.<input>=<file.csv>")
+        try:
+            out[key.strip()] = read_signal(path)
+        except ValueError as exc:
+            raise WriggleError(f"--input {key}: {exc}") from None
+    return out
+
+
+def variables_of(args):
+    """--variables as a list of names, or None."""
+    if not getattr(args, "variables", None):
+        return None
+    return [v.strip() for v in args.variables.split(",") if v.strip()]
+
+
+# ---------------------------------------------------------------- signals and exit codes
+
+def stop_on_signals():
+    """SIGINT and SIGTERM become a stop request that the master (and a sweep) honours at its
+    next block of steps: the rows so far are kept and the exit code says which signal."""
+    import signal
+
+    from wriggle.orchestrator.master import StopRequest
+
+    def stop(signum, frame):
+        StopRequest.request(f"interrupted by {signal.Signals(signum).name}")
+
+    StopRequest.clear()
+    signal.signal(signal.SIGINT, stop)
+    signal.signal(signal.SIGTERM, stop)
+
+
+def exit_code(reason):
+    """130 for an interrupt (SIGINT), 143 for SIGTERM."""
+    return 143 if "SIGTERM" in (reason or "") else 130
+
+
+# ---------------------------------------------------------------- shared options
+
+def system_options(p, swap=True):
+    """--swap and --fmi (unless swap is False), --set and the extraction limits."""
+    if swap:
+        p.add_argument("--swap", action="append", metavar="INSTANCE=FMU",
+                       help="replace a component's FMU: a path, or a name that wriggle fmus lists "
+                            "(--swap wing_aero=WingAeroQuasiSteady, --swap rigid_body=fmi3/RigidBody)")
+        p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
+                       help="run the shipped FMUs of the system in this FMI version (default 2; the same "
+                            "models and numbers)")
+    p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help=SET_HELP)
+    extraction_options(p)
+
+
+def extraction_options(p):
+    """Adds --max-extract-size and --max-extract-members to a subcommand."""
+    from wriggle.orchestrator.files import LIMITS
+
+    p.add_argument("--max-extract-size", metavar="SIZE",
+                   help=f"largest uncompressed size of an .ssp or .fmu to extract, in bytes or with a unit "
+                        f"(500MB, 4GiB; default {LIMITS.extract_bytes >> 30} GiB)")
+    p.add_argument("--max-extract-members", type=int, metavar="N",
+                   help=f"most members of an .ssp or .fmu to extract (default {LIMITS.members})")
+
+
+def apply_limits(args):
+    """Applies --max-extract-size and --max-extract-members to files.LIMITS."""
+    from wriggle.orchestrator.files import LIMITS, parse_size
+
+    if getattr(args, "max_extract_size", None):
+        try:
+            LIMITS.extract_bytes = parse_size(args.max_extract_size)
+        except ValueError as exc:
+            raise WriggleError(f"--max-extract-size: {exc}") from None
+    if getattr(args, "max_extract_members", None) is not None:
+        if args.max_extract_members < 1:
+            raise WriggleError(f"--max-extract-members {args.max_extract_members}: must be at least 1")
+        LIMITS.members = args.max_extract_members

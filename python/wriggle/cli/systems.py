@@ -1,0 +1,243 @@
+"""Commands on systems: ``run``, ``info``, ``validate``, ``export``, ``crosscheck`` and ``fmus``."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from wriggle.orchestrator.errors import WriggleError
+from .common import (STEP_HELP, STOP_HELP, SYSTEM_HELP, apply_options, default_out, exit_code, extraction_options,
+                     fmu_file, inputs_of, parse_inputs, resolve, shipped_fmu_names, stop_on_signals, system_options,
+                     variables_of)
+
+
+def cmd_run(args):
+    """wriggle run: the system through the master, results to CSV, the summary printed."""
+    from ..analysis import describe, run
+    from wriggle.orchestrator.files import check_output
+
+    stop_on_signals()
+    system = apply_options(resolve(args.system), args)
+    out = Path(args.out) if args.out else default_out("{}.csv", system)
+    check_output(out, inputs_of(system))
+    kw = dict(step=args.step, stop_time=args.stop_time, start_time=args.start_time, output_interval=args.output_interval,
+              variables=variables_of(args), algorithm=args.algorithm, max_steps=args.max_steps,
+              inputs=parse_inputs(args.input))
+    res = run(system, csv=out, keep=False, progress=None if not args.quiet else False, **kw)
+    print(f"{system.name}: {res.steps} steps of {args.step or system.step:g} s in {res.wall_time:.2f} s, "
+          f"{res.rows} rows -> {res.csv}")
+    for line in describe(res.summary):
+        print(f"  {line}")
+    if not res.completed:
+        print(f"wriggle: error: run stopped: {res.error}; the {res.rows} rows up to there are in {res.csv}",
+              file=sys.stderr)
+        return exit_code(res.error) if res.error.startswith("interrupted") else 1
+    return 0
+
+
+def cmd_info(args):
+    """wriggle info: the components, ports, connections and parameters of a system."""
+    from wriggle.orchestrator.plan import execution_order
+    from wriggle.orchestrator.system import DERIVATIONS
+    from wriggle.orchestrator.units import variable_unit
+
+    system = apply_options(resolve(args.system), args)
+    system.check()
+    print(f"system {system.name}: {system.description}")
+    print(f"  default experiment: {system.start_time:g} .. {system.stop_time:g} s, step {system.step:g} s")
+    print(f"  step order (direct feedthrough first): {' -> '.join(execution_order(system))}")
+    for c in system.components.values():
+        md = c.md
+        print(f"\ncomponent {c.name}: {c.fmu.name} ({md.modelName} {md.version or ''}, GUID {md.guid})")
+        ins, outs = c.ports("input"), c.ports("output")
+        print(f"  inputs ({len(ins)}): {', '.join(ins)}")
+        print(f"  outputs ({len(outs)}): {', '.join(outs)}")
+        for var, named in c.choices.items():
+            print(f"  {var} takes the names: " + ", ".join(f"{n} ({v})" for n, v in named.items()))
+        params = system.parameters.get(c.name) or {}
+        if params:
+            def shown(k, v):
+                var = c.variables[k]
+                unit = variable_unit(var) if var.type == "Real" else ""
+                named = {n: name for name, n in c.choices.get(k, {}).items()}
+                return f"{k}={v:g}" + (f" {unit}" if unit else "") + (f" ({named[v]})" if v in named else "") \
+                    if isinstance(v, (int, float)) and not isinstance(v, bool) else f"{k}={v!r}"
+
+            print("  parameters set: " + ", ".join(shown(k, v) for k, v in params.items()))
+    print(f"\nconnections ({len(system.connections)}):")
+    for k in system.connections:
+        print(f"  {k}")
+    if system.derived:
+        print("\nderived values (recomputed when a source is set; a target set by --set is pinned):")
+        for name in system.derived:
+            d = DERIVATIONS[name]
+            print(f"  {name}: {', '.join(d.targets)} from {', '.join(d.sources)}")
+        if system.pinned:
+            print(f"  pinned: {', '.join(sorted(system.pinned))}")
+    return 0
+
+
+def cmd_validate(args):
+    """wriggle validate: fmpy's validation of the FMUs of systems, or of FMU files."""
+    from fmpy.validation import validate_fmu
+
+    paths = []
+    for spec in args.target:
+        if spec.lower().endswith(".fmu"):
+            if not Path(spec).is_file():
+                raise WriggleError(f"FMU file not found: {spec}")
+            paths.append(Path(spec))
+        else:
+            system = resolve(spec)
+            system.check()
+            paths += [c.fmu for c in system.components.values()]
+    if not args.target:
+        from ..registry import available_fmus, fmu_path
+
+        paths = [fmu_path(n) for n in available_fmus()]
+    bad = 0
+    for p in dict.fromkeys(paths):
+        problems = validate_fmu(str(p))
+        print(f"{p.name}: {'no problems' if not problems else f'{len(problems)} problem(s)'}")
+        for prob in problems:
+            print(f"  {prob}")
+        bad += bool(problems)
+    return 1 if bad else 0
+
+
+def cmd_export(args):
+    """wriggle export: a system as .ssp (FMUs inside), .ssd, or one FMU."""
+    from wriggle.orchestrator.files import check_output
+    from wriggle.orchestrator.ssp import write_ssd, write_ssp
+
+    system = apply_options(resolve(args.system), args)
+    out = Path(args.out)
+    check_output(out, inputs_of(system), option="the output")
+    if args.omit and out.suffix.lower() != ".fmu":
+        raise WriggleError("--omit: only an exported .fmu leaves components out")
+    if out.suffix.lower() == ".ssd":
+        write_ssd(system, out, fmu_dir=out.parent / "resources")
+    elif out.suffix.lower() == ".ssp":
+        write_ssp(system, out)
+    elif out.suffix.lower() == ".fmu":
+        from wriggle.orchestrator.export import export_fmu
+
+        export_fmu(system, out, omit=[n.strip() for n in (args.omit or "").split(",") if n.strip()])
+    else:
+        raise WriggleError(f"{out}: the output must end in .ssp (zipped, FMUs inside), .ssd or .fmu (the whole "
+                           "system as one FMI 2.0 FMU)")
+    print(f"wrote {out}")
+    return 0
+
+
+def cmd_crosscheck(args):
+    """wriggle crosscheck: this master against libcosim, Ecos and fmusim replays."""
+    from ..analysis import wriggle_effect
+    from wriggle.orchestrator import crosscheck as cc
+
+    system = apply_options(resolve(args.system), args)
+    system.check()
+    stop = system.stop_time if args.stop_time is None else args.stop_time
+    print(f"crosscheck of {system.name} over t = {system.start_time:g} .. {stop:g} s, step {args.step or system.step:g} s"
+          + ("" if args.stop_time is not None else " (its default experiment)"))
+    engines = [e.strip() for e in args.engines.split(",") if e.strip()]
+    unknown = [e for e in engines if e not in ("libcosim", "ecos", "fmusim")]
+    if unknown:
+        raise WriggleError(f"--engines: unknown engine(s) {', '.join(unknown)}; choose from libcosim, ecos, fmusim")
+    try:
+        results = cc.crosscheck(system, stop_time=stop, step=args.step, engines=engines,
+                                progress=lambda msg: print(f"  {msg}", file=sys.stderr, flush=True),
+                                effect=wriggle_effect(system, stop))
+    except cc.CrosscheckError as exc:
+        raise WriggleError(str(exc)) from None
+    for c in results:
+        print()
+        print(c.report(all_rows=args.all))
+    refused = [c for c in results if c.refusal]
+    bad = [c for c in results if not c.refusal and not c.agrees]
+    print()
+    if refused:
+        print(f"agreement: NOT SHOWN ({len(refused)} comparison(s) cannot support it: {refused[0].refusal})")
+    elif bad:
+        print(f"agreement: NO ({', '.join(c.engine for c in bad)})")
+    else:
+        print(f"agreement: yes, {len(results)} comparisons, every signal within {cc.RTOL:g} of its range")
+    return 0 if not refused and not bad else 1
+
+
+def cmd_fmus(args):
+    """wriggle fmus: the FMUs this installation ships, with the instance names the systems give them."""
+    from fmpy import read_model_description
+
+    from ..registry import FMU_DIR
+    from ..registry import INSTANCE_OF
+
+    names = shipped_fmu_names()
+    if not names:
+        raise SystemExit("wriggle: no FMUs are installed; build the package with 'pip install .'")
+    width = max(len(n) for n in names)
+    print(f"{'FMU':{width}s}  {'FMI':3s}  {'instance':10s}  description")
+    for name in names:
+        md = read_model_description(str(fmu_file(name, "fmus")), validate=False)
+        model = name.rpartition("/")[2]
+        print(f"{name:{width}s}  {md.fmiVersion:3s}  {INSTANCE_OF.get(model, ''):10s}  {md.description}")
+    print(f"(files in {FMU_DIR}; a name here works wherever an FMU is asked for: wriggle run {names[0]}, "
+          f"--swap rigid_body=fmi3/RigidBody; --fmi 3 runs a system on the FMI 3.0 versions)")
+    return 0
+
+
+def add(sub):
+    """The commands on systems, on the subparsers ``sub``."""
+    p = sub.add_parser("run", help="run a system (shipped name, .ssd/.ssp, or a single FMU), results to CSV")
+    p.add_argument("system", help=SYSTEM_HELP)
+    system_options(p)
+    p.add_argument("--stop-time", type=float, help=STOP_HELP)
+    p.add_argument("--start-time", type=float, help="s (default: the system's)")
+    p.add_argument("--step", type=float, help=STEP_HELP)
+    p.add_argument("--output-interval", type=float, help="s between CSV rows (default: every step)")
+    p.add_argument("--variables", help="comma-separated <instance>.<variable> to record (default: every output)")
+    p.add_argument("--algorithm", choices=["gauss-seidel", "jacobi"], default="gauss-seidel",
+                   help="gauss-seidel: inputs set in the order of the direct-feedthrough graph (default); jacobi: "
+                        "every output read before any input is set, as libcosim does")
+    p.add_argument("--input", action="append", metavar="INSTANCE.VAR=FILE.csv",
+                   help="play a signal into an unconnected Real input: a CSV with the header time,<name> (SI units; "
+                        "a name ending in _deg is in degrees), held from each time on")
+    p.add_argument("--max-steps", type=float, default=1e9,
+                   help="refuse a run of more communication steps than this (default %(default)g)")
+    p.add_argument("--out", help="results CSV (default: results/<system>.csv, from the system's name made safe; "
+                                 "written beside it and renamed when complete, <stem>.partial.csv if the run stops)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("info", help="components, ports, connections and parameters of a system")
+    p.add_argument("system", help=SYSTEM_HELP)
+    system_options(p)
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser("validate", help="fmpy validation of every FMU of a system (or of FMU files)")
+    p.add_argument("target", nargs="*", help="systems or .fmu files (default: every shipped FMU)")
+    extraction_options(p)
+    p.set_defaults(func=cmd_validate)
+
+    p = sub.add_parser("export", help="write a system as .ssp (FMUs inside), .ssd, or one FMU (.fmu)")
+    p.add_argument("system", help=SYSTEM_HELP)
+    p.add_argument("out", help="the file to write: .ssp (zipped, FMUs inside), .ssd (FMUs copied to resources/), or "
+                               ".fmu (the whole system as one FMI 2.0 co-simulation FMU, for tools without SSP)")
+    system_options(p)
+    p.add_argument("--omit", metavar="INSTANCE[,INSTANCE]",
+                   help="(.fmu) leave these components out: --omit controller exports the plant, whose inputs "
+                        "the controller fed become the FMU's inputs, for a controller of your own")
+    p.set_defaults(func=cmd_export)
+
+    p = sub.add_parser("crosscheck", help="compare this master with libcosim, Ecos and per-FMU fmusim replays over "
+                                          "the whole experiment")
+    p.add_argument("system", help=SYSTEM_HELP)
+    system_options(p)
+    p.add_argument("--stop-time", type=float, help="s (default: the system's, the whole default experiment)")
+    p.add_argument("--step", type=float, help=STEP_HELP)
+    p.add_argument("--engines", default="libcosim,ecos,fmusim",
+                   help="the other FMI tools to compare with, comma-separated (default: %(default)s)")
+    p.add_argument("--all", action="store_true", help="list every signal, not only the farthest")
+    p.set_defaults(func=cmd_crosscheck)
+
+    p = sub.add_parser("fmus", help="list the FMUs this installation ships")
+    p.set_defaults(func=cmd_fmus)

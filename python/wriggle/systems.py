@@ -1,0 +1,265 @@
+"""The shipped systems: the paper's experiments as co-simulation systems of this project's
+FMUs, their tuned settings (each with its source) and the rules that derive parameters from
+others. ``shipped(name)`` gives a fresh copy of one (``SHIPPED`` lists them); every command and
+study starts from these.
+
+The closed-loop systems wire ``controller -> wing_aero -> rigid_body -> controller`` (the port
+groups of fmus/registry.json); the heading systems put ``sensors`` between the body and the
+controller."""
+from __future__ import annotations
+
+import math
+
+from .derivations import WING_ROOT_AT_BODY, ZERO_MEAN_WRIGGLE_START
+from wriggle.orchestrator.errors import WriggleError
+from wriggle.orchestrator.system import System
+from wriggle.orchestrator.units import RAD_PER_DEG
+from .registry import FMI_VERSIONS, PORTS, fmu_path
+
+BODY_STATE = PORTS["body_state"]    # the body's attitude, rates, position and velocity (to the controller)
+KINEMATICS = PORTS["kinematics"]    # the wing kinematics (controller to wings)
+LOADS = PORTS["loads"]              # the wings' forces and torques on the body
+BODY_MOTION = PORTS["body_motion"]  # the body's rates and velocity that the wings feel
+
+
+def _first_paragraph(doc):
+    return " ".join(doc.split("\n\n")[0].split())
+
+
+
+
+
+def _three(name, aero, description, coupled=False):
+    """controller -> wing_aero -> rigid_body -> controller. coupled: the wings also feel the
+    body's motion (rigid_body's rates and velocity to wing_aero), and since they then supply the
+    damping, the body's own stand-ins for it are zero (RigidBody.b_w, eq. (8)'s drag, and
+    yaw_damping): nothing is counted twice."""
+    s = System(name, description=description)
+    s.add("controller", fmu_path("FlightController"))
+    s.add("wing_aero", fmu_path(aero))
+    s.add("rigid_body", fmu_path("RigidBody"))
+    s.connect_all("controller", "wing_aero", KINEMATICS)
+    s.connect_all("wing_aero", "rigid_body", LOADS)
+    s.connect_all("rigid_body", "controller", BODY_STATE)
+    if coupled:
+        s.connect_all("rigid_body", "wing_aero", BODY_MOTION)
+        s.set("rigid_body.b_w", 0.0)
+        s.set("rigid_body.yaw_damping", 0.0)
+    s.add_derivation(WING_ROOT_AT_BODY)
+    return s
+
+
+def kinematics():
+    """Sec. II, Fig. 3: the kinematic model (isotropic inertia, no drag, no gravity) driven by the
+    torque of eq. (1) from the controller's torque mode, 1000 deg/s at F = 120 Hz, delta = 90 deg,
+    0.5 s (60 cycles).
+
+    Any isotropic J = j I makes w x (J w) vanish, so it is the paper's J = I model with the torque
+    scaled by j; j = J1 of Table I keeps the torques physical. The body starts on the zero-mean
+    solution (derived: rigid_body.omega0_x, omega0_y and pitch0 follow wriggle_frequency,
+    wriggle_phase, wriggle_torque_amplitude and wriggle_roll_torque_scale)."""
+    F, W, delta, j = 120.0, 1000 * RAD_PER_DEG, 90 * RAD_PER_DEG, 1.42e-9
+    s = System("kinematics", description=_first_paragraph(kinematics.__doc__), stop_time=0.5)
+    s.add("controller", fmu_path("FlightController"))
+    s.add("rigid_body", fmu_path("RigidBody"))
+    s.connect("controller", "torque_cmd_x", "rigid_body", "torque_x")
+    s.connect("controller", "torque_cmd_y", "rigid_body", "torque_y")
+    s.connect_all("rigid_body", "controller", BODY_STATE)
+    for k, v in dict(mode=1, k_d=0.0, torque_limit=1e-3, wriggle_frequency=F, wriggle_phase=delta,
+                     wriggle_torque_amplitude=j * W * 2 * math.pi * F).items():
+        s.set(f"controller.{k}", v)
+    for k, v in dict(J1=j, J2=j, J3=j, b_w=0.0, g=0.0).items():
+        s.set(f"rigid_body.{k}", v)
+    s.add_derivation(ZERO_MEAN_WRIGGLE_START)
+    return s
+
+
+def wingbeat():
+    """Sec. III, Figs. 5-6: the quasi-steady wings alone under the controller's flapping mode at
+    the hover amplitude (eq. (6) inverted for the weight), flat stroke; 12 wingbeats at 120 Hz
+    from rest (the passive pitch settles in about 9). Oval strokes: --set
+    controller.deviation_amplitude=<rad>."""
+    s = System("wingbeat", description=_first_paragraph(wingbeat.__doc__), stop_time=0.1)
+    s.add("controller", fmu_path("FlightController"))
+    s.add("wing_aero", fmu_path("WingAeroQuasiSteady"))
+    s.connect_all("controller", "wing_aero", KINEMATICS)
+    s.set("controller.mode", 2)
+    return s
+
+
+def stroke_frequency():
+    """Sec. IV-A, Fig. 7: wriggling at the flapping frequency, oval deviation 15 deg, quasi-steady
+    wings, damping -k_d w through the kinematics, 3 s. As in the paper, the body is driven by the
+    wings' roll and pitch torques (the torques its Fig. 5 plots): the wings' yaw torque is not
+    connected, and yaw is damped by the wings' flapping counter-torque (rigid_body.yaw_damping,
+    the estimate of fmus/wing_aero/calibration.md; the paper's body has none and this model's
+    oval stroke adds a mean yaw torque of its own, which would otherwise run away)."""
+    from ._models import calibration
+
+    s = _three("stroke-frequency", "WingAeroQuasiSteady", _first_paragraph(stroke_frequency.__doc__))
+    s.connections = [k for k in s.connections if not (k.src == "wing_aero" and k.src_var == "torque_z")]
+    s.set("controller.mode", 2)
+    s.set("controller.deviation_amplitude", 15 * RAD_PER_DEG)
+    s.set("rigid_body.yaw_damping", calibration["yaw_damping"])
+    s.stop_time = 3.0
+    return s
+
+
+def stroke_averaged():
+    """Sec. IV-B, Fig. 8: stroke-averaged torques of eq. (1), T0 = 0.5 uN m at F = 10 Hz, through
+    eq. (6), and the paper's simulation feedback torque tau_c = -k_d w, k_d = 1.5e-7 N m s/rad,
+    on all three axes of the body (rigid_body.k_d; the controller adds none), 3 s."""
+    s = _three("stroke-averaged", "WingAeroStrokeAveraged", _first_paragraph(stroke_averaged.__doc__))
+    s.set("controller.mode", 1)
+    s.set("controller.k_d", 0.0)
+    s.set("controller.wriggle_frequency", 10.0)
+    s.set("controller.wriggle_torque_amplitude", 0.5e-6)
+    s.set("rigid_body.k_d", 1.5e-7)
+    s.stop_time = 3.0
+    return s
+
+
+def flight():
+    """Sec. V, Fig. 9 with the shipped defaults: closed-loop flight (Fuller 2014 gains), 10 deg
+    roll and pitch setpoint oscillations at 10 Hz from 1 s to 4 s, pitch leading by 90 deg
+    (right turn), stroke-averaged wings that feel the body (their damping of its rates and
+    velocity replaces the body's eq. (8) drag, b_w = 0), ideal drive. Quasi-steady wings:
+    --swap wing_aero=WingAeroQuasiSteady --set controller.actuator=piezo."""
+    s = _three("flight", "WingAeroStrokeAveraged", _first_paragraph(flight.__doc__), coupled=True)
+    s.set("controller.mode", 3)
+    s.set("controller.wriggle_start_time", 1.0)
+    s.set("controller.wriggle_stop_time", 4.0)
+    s.stop_time = 4.5
+    return s
+
+
+# The flight-test configuration's estimates (documented in flight_test()'s docstring).
+FLIGHT_TEST_KD_ATTITUDE = 6.4e-8     # N m s/rad
+FLIGHT_TEST_ROLL_RATE_SCALE = 0.15   # the wings' own roll damping adds to it
+# Measured: the phase the two attitude loops add between the setpoints and the achieved
+# angles at 10 Hz in this configuration, undone (`wriggle flight` prints the achieved phase;
+# tests/robot/test_reproduce.py checks that the turns stay within 2 deg of +-90).
+FLIGHT_TEST_PHASE_OFFSET_RAD = -38.77 * RAD_PER_DEG
+# The same configuration with the quasi-steady wings and the piezo drive (wriggle.flight.system
+# with aero="quasi-steady"): the roll rate loop needs its full gain there (x 0.15 drifts 0.8 m
+# from hover: the drive's second-order lag with the blade-element wings leaves the lowered roll
+# loop unstable), and its loops add another phase at 10 Hz; measured the same way.
+FLIGHT_TEST_QS_SETTINGS = {"controller.kd_attitude": 5.5e-8, "controller.roll_rate_gain_scale": 1.0,
+                           "controller.wriggle_phase_offset": 5.3 * RAD_PER_DEG}
+
+
+def flight_test():
+    """Sec. V, Figs. 9-10, the configuration standing in for the paper's flight tests: the flight
+    system (stroke-averaged wings that feel the body, so the wings' flapping counter-torque
+    damps yaw and nothing is hand-set) with attitude rate gains lowered so that the loop has
+    the robot's resonance near 10 Hz, roll more than pitch (kd_attitude 6.4e-8 N m s/rad,
+    roll_rate_gain_scale 0.15; estimates): 10 deg setpoints give about 20 deg of roll and 10
+    of pitch. controller.wriggle_phase_offset compensates the phase the two loops add at 10 Hz
+    (-38.77 deg, measured), so that wriggle_phase = +90 deg (right turn, the default) or -90 deg
+    (left) is achieved."""
+    s = flight()
+    s.name = "flight-test"
+    s.description = _first_paragraph(flight_test.__doc__)
+    s.set("controller.kd_attitude", FLIGHT_TEST_KD_ATTITUDE)
+    s.set("controller.roll_rate_gain_scale", FLIGHT_TEST_ROLL_RATE_SCALE)
+    s.set("controller.wriggle_phase_offset", FLIGHT_TEST_PHASE_OFFSET_RAD)
+    return s
+
+
+# The mean yaw rates of the full wriggle (10 deg setpoints at 10 Hz) in the flight-test
+# configuration, the heading loop's rate limit and its map from rate to wriggle amplitude.
+# Measured, the mean of |left| and |right|: `wriggle flight --configuration flight-test` (stroke-
+# averaged wings: +112.3 / -112.3 deg/s) and the same with `--aero quasi-steady` (+85.6 / -85.8).
+HEADING_RATE_MAX = {"stroke-averaged": 112.3 * RAD_PER_DEG, "quasi-steady": 85.7 * RAD_PER_DEG}
+HEADING_STEP = 90 * RAD_PER_DEG      # the shipped heading systems' step: +90 deg ...
+HEADING_START = 0.5          # s: ... after half a second of hover
+
+
+# Realistic sensing for the heading systems' Sensors component (estimates for a motion-capture
+# arena and a MEMS rate gyro, fmus/sensors/README.md); the shipped default is ideal (a pass-through).
+REALISTIC_SENSING = {"sensors.mocap_period": 2e-3, "sensors.mocap_latency": 2e-3, "sensors.angle_noise": 0.5 * RAD_PER_DEG,
+                     "sensors.position_noise": 1e-4, "sensors.velocity_noise": 5e-3, "sensors.gyro_period": 1e-3,
+                     "sensors.gyro_noise": 0.01, "sensors.gyro_bias_walk": 1e-3}
+
+
+def with_sensors(s):
+    """Puts a Sensors component (instance ``sensors``, a pass-through until its parameters say
+    otherwise) between rigid_body and controller: rigid_body -> sensors -> controller."""
+    s.connections = [k for k in s.connections if not (k.src == "rigid_body" and k.dst == "controller")]
+    s.add("sensors", fmu_path("Sensors"))
+    for name in BODY_STATE:
+        s.connect("rigid_body", name, "sensors", f"true_{name}")
+        s.connect("sensors", name, "controller", name)
+    return s
+
+
+def _heading(s, aero):
+    with_sensors(s)
+    s.set("controller.mode", 4)
+    s.set("controller.yaw_setpoint", HEADING_STEP)
+    s.set("controller.heading_rate_max", HEADING_RATE_MAX[aero])
+    s.set("controller.wriggle_start_time", HEADING_START)
+    s.set("controller.wriggle_stop_time", 1e6)
+    s.stop_time = 4.0
+    return s
+
+
+def heading():
+    """Heading regulation: the flight-test configuration (stroke-averaged wings that feel the
+    body) with the controller in heading mode: after 0.5 s of hover the heading loop turns the
+    robot to yaw_setpoint (+90 deg) by wriggling, and holds it (controller.heading_*; an input,
+    so a master or a script can move it in time). The controller reads the body through a
+    Sensors component, ideal by default (REALISTIC_SENSING: motion capture and a gyro)."""
+    s = flight_test()
+    s.name = "heading"
+    s.description = _first_paragraph(heading.__doc__)
+    return _heading(s, "stroke-averaged")
+
+
+def heading_quasi_steady():
+    """Heading regulation with the quasi-steady wings and the piezo drive: the heading system with
+    wing_aero = WingAeroQuasiSteady, controller.actuator = piezo and the flight-test gains of the
+    quasi-steady wings (FLIGHT_TEST_QS_SETTINGS)."""
+    s = flight_test()
+    s.name = "heading-quasi-steady"
+    s.description = _first_paragraph(heading_quasi_steady.__doc__)
+    s.swap("wing_aero", fmu_path("WingAeroQuasiSteady"))
+    s.set("controller.actuator", 2)
+    for key, value in FLIGHT_TEST_QS_SETTINGS.items():
+        s.set(key, value)
+    return _heading(s, "quasi-steady")
+
+
+SHIPPED = {"kinematics": kinematics, "wingbeat": wingbeat, "stroke-frequency": stroke_frequency,
+           "stroke-averaged": stroke_averaged, "flight": flight, "flight-test": flight_test, "heading": heading,
+           "heading-quasi-steady": heading_quasi_steady}
+
+
+def shipped(name, fmi_version=2):
+    """A fresh copy of a shipped system by name (SHIPPED lists them); build_<name> in this module.
+    ``fmi_version=3``: the same system of the FMI 3.0 FMUs (the same models and numbers)."""
+    f = SHIPPED.get(name)
+    if f is None:
+        raise WriggleError(f"no shipped system {name!r}; shipped: {', '.join(SHIPPED)}")
+    s = f()
+    if fmi_version != 2:
+        use_fmi_version(s, fmi_version)
+    return s
+
+
+def use_fmi_version(system, fmi_version, components=None):
+    """Swaps the shipped FMUs of ``components`` (default: all) for their FMI ``fmi_version``
+    versions, keeping connections and parameters; a component of another FMU is refused."""
+    if fmi_version not in FMI_VERSIONS:
+        raise WriggleError(f"FMI version {fmi_version!r}: the shipped FMUs are FMI 2 and FMI 3")
+    for name in components or list(system.components):
+        comp = system.component(name)
+        try:
+            shipped_as = {fmu_path(comp.fmu.stem, v).resolve() for v in FMI_VERSIONS}
+        except FileNotFoundError:
+            shipped_as = set()
+        if comp.fmu.resolve() not in shipped_as:
+            raise WriggleError(f"component {name}: {comp.fmu} is not a shipped FMU, so it has no FMI "
+                               f"{fmi_version} version here")
+        system.swap(name, fmu_path(comp.fmu.stem, fmi_version))
+    return system
