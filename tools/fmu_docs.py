@@ -6,7 +6,7 @@ built modelDescription.xml, which the build writes from them), so that they cann
 
 A block sits between ``<!-- BEGIN variables <Model> ... -->`` and ``<!-- END variables <Model> -->``
 and is replaced whole. Run it after ``make install`` when a variable table changes; the test
-tests/test_fmu_docs.py fails until then.
+tests/fmi/test_fmu_docs.py fails until then.
 """
 from __future__ import annotations
 
@@ -17,8 +17,6 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-READMES = {"rigid_body": ["RigidBody"], "controller": ["FlightController"], "sensors": ["Sensors"],
-           "wing_aero": ["WingAeroQuasiSteady", "WingAeroStrokeAveraged"]}
 UNIT_TEXT = {"N.m": "N m", "kg.m2": "kg m^2", "m/s2": "m/s^2", "rad/s2": "rad/s^2", "N.m.s/rad": "N m s/rad",
              "N.s/m": "N s/m", "N.m/rad": "N m/rad", "N.m/rad2": "N m/rad^2", "1/s2": "1/s^2", "kg/m3": "kg/m^3"}
 
@@ -39,7 +37,8 @@ def block(model):
     from fmpy import read_model_description
 
     import wriggle
-    from wriggle.orchestrator.system import read_choices, variable_unit
+    from wriggle.orchestrator.system import read_choices
+    from wriggle.orchestrator.units import variable_unit
 
     path = wriggle.fmu_path(model)
     md = read_model_description(str(path), validate=False)
@@ -117,8 +116,13 @@ def main(argv=None):
     ap = argparse.ArgumentParser(prog="tools/fmu_docs.py", description=__doc__.split("\n")[0])
     ap.add_argument("--check", action="store_true", help="report out-of-date READMEs instead of writing them")
     args = ap.parse_args(argv)
+    from wriggle.registry import ENTRIES
+
+    readmes = {}  # folder -> its models, from fmus/registry.json
+    for e in ENTRIES:
+        readmes.setdefault(e.folder, []).append(e.model)
     stale = []
-    for folder, models in READMES.items():
+    for folder, models in readmes.items():
         path = ROOT / "fmus" / folder / "README.md"
         text = path.read_text()
         new = text

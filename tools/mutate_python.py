@@ -1,7 +1,8 @@
-"""Mutation testing of the orchestrator's Python with mutmut (PyPI): the master, the analysis,
-the sweep and the SSP code (``make mutate`` runs it after the C++ mutants of tools/mutate.py).
+"""Mutation testing of the Python with mutmut (PyPI): the engine's master, plan, observers,
+sweep and SSP code and the robot's analysis (``make mutate`` runs it after the C++ mutants of
+tools/mutate.py).
 
-    python tools/mutate_python.py [--modules master,analysis,sweep,ssp] [--resume] [--out FILE]
+    python tools/mutate_python.py [--modules orchestrator.master,analysis,...] [--resume] [--out FILE]
 
 The installed package is what the tests import, so it is staged as mutmut expects a project:
 ``build/mutation/src/wriggle`` (the installed package, compiled parts and FMUs included, with
@@ -30,11 +31,24 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 STAGE = ROOT / "build" / "mutation"
-MODULES = ["master", "analysis", "sweep", "ssp"]
+# modules of the installed package wriggle: "orchestrator.x" is python/orchestrator/x.py, "x" python/wriggle/x.py
+MODULES = ["orchestrator.master", "orchestrator.plan", "orchestrator.observers", "orchestrator.sweep",
+           "orchestrator.ssp", "analysis"]
 # the tests that exercise these modules (mutmut runs, per mutant, those of them that reach the
 # mutated function); the slow cross-tool and README tests are left to the full suite
-TESTS = ["tests/test_analysis.py", "tests/test_api.py", "tests/test_orchestrator.py", "tests/test_time_grid.py",
-         "tests/test_sweep.py", "tests/test_cli_surface.py", "tests/test_hostile.py", "tests/test_heading.py"]
+TESTS = ["tests/robot/test_analysis.py", "tests/engine", "tests/fmi/test_time_grid.py", "tests/robot/test_sweep_rows.py",
+         "tests/cli/test_cli_surface.py", "tests/hostile", "tests/robot/test_heading.py"]
+
+
+def source(module):
+    """The tree's file of a module name of MODULES."""
+    head, _, name = module.rpartition(".")
+    return ROOT / "python" / (head or "wriggle") / f"{name}.py"
+
+
+def staged(module):
+    """The module's path in the staged package (src/wriggle/...)."""
+    return "src/wriggle/" + module.replace(".", "/") + ".py"
 EQUIVALENTS = ROOT / "tools" / "equivalent_mutants.txt"
 # Lines not mutated: the wording of error messages (tests check the names and values a message
 # carries, by fragment, not its prose; mutmut's "XX" + text + "XX" keeps every fragment) and
@@ -66,15 +80,16 @@ def stage(modules, fresh):
                     (".meta", ".spans")):
                 (dest / rel).parent.mkdir(parents=True, exist_ok=True)
                 shutil.copy2(f, dest / rel)
-    for f in (ROOT / "python" / "wriggle").glob("*.py"):  # this tree's sources, whatever was installed
-        shutil.copy2(f, src / f.name)
+    for f in (ROOT / "python" / "wriggle").rglob("*.py"):  # this tree's sources, whatever was installed
+        (src / f.relative_to(ROOT / "python" / "wriggle")).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(f, src / f.relative_to(ROOT / "python" / "wriggle"))
     for f in (ROOT / "python" / "orchestrator").glob("*.py"):
         shutil.copy2(f, src / "orchestrator" / f.name)
     if (STAGE / "tests").exists():
         shutil.rmtree(STAGE / "tests")
     shutil.copytree(ROOT / "tests", STAGE / "tests", ignore=shutil.ignore_patterns("__pycache__", "sanitize"))
     shutil.copy2(ROOT / "conftest.py", STAGE / "conftest.py")
-    only = ", ".join(f'"src/wriggle/orchestrator/{m}.py"' for m in modules)
+    only = ", ".join(f'"{staged(m)}"' for m in modules)
     tests = ", ".join(f'"{t}"' for t in TESTS)
     (STAGE / "pyproject.toml").write_text(
         "[tool.mutmut]\n"
@@ -104,7 +119,7 @@ def outcomes(modules):
     """{mutant name: status} from mutmut's .meta files of the chosen modules."""
     out = {}
     for m in modules:
-        meta = STAGE / "mutants" / "src" / "wriggle" / "orchestrator" / f"{m}.py.meta"
+        meta = STAGE / "mutants" / (staged(m) + ".meta")
         if not meta.exists():
             continue
         try:
@@ -180,9 +195,9 @@ def report(modules, seconds, path):
         n = r["mutants"] - r["unchecked"] - r["equivalent"]
         return 100.0 * r["killed"] / n if n else float("nan")
 
-    lines = ["# Mutation testing of the orchestrator's Python (mutmut)", "",
+    lines = ["# Mutation testing of the Python (mutmut)", "",
              f"Written by `python tools/mutate_python.py` (`make mutate`) in {seconds:.0f} s: mutmut "
-             f"{_version()} over `wriggle.orchestrator`'s {', '.join(modules)}, each mutant against the tests "
+             f"{_version()} over `wriggle`'s {', '.join(modules)}, each mutant against the tests "
              f"that reach its function among {', '.join(t.split('/')[-1] for t in TESTS)}. Score: killed / "
              "(mutants - equivalent); a mutant no selected test reaches ('no tests') counts as a survivor. "
              "Equivalents are argued in `tools/equivalent_mutants.txt`. Not mutated: the wording of error "
@@ -224,7 +239,7 @@ def _version():
 def main(argv=None):
     """Stages, runs mutmut, writes the results file; exit 1 below --min-score."""
     ap = argparse.ArgumentParser(prog="tools/mutate_python.py", description=__doc__.split("\n")[0])
-    ap.add_argument("--modules", default=",".join(MODULES), help="orchestrator modules to mutate (default: %(default)s)")
+    ap.add_argument("--modules", default=",".join(MODULES), help="modules to mutate (default: %(default)s)")
     ap.add_argument("--resume", action="store_true", help="keep mutmut's earlier results (it re-tests what changed)")
     ap.add_argument("--report-only", action="store_true", help="write the results file from the last run")
     ap.add_argument("--retest-survivors", action="store_true",
@@ -232,12 +247,12 @@ def main(argv=None):
                          "(and the mutants no test reached, or not yet checked): after tests were added for them")
     ap.add_argument("--workers", type=int, default=2, help="mutants tested at once (default: %(default)s)")
     ap.add_argument("--min-score", type=float, default=90.0, help="exit 1 below this score in %% (default: 90)")
-    ap.add_argument("--out", default=str(ROOT / "bench" / "MUTATION_PYTHON.md"), help="results file")
+    ap.add_argument("--out", default=str(ROOT / "docs" / "generated" / "mutation" / "MUTATION_PYTHON.md"), help="results file")
     args = ap.parse_args(argv)
     modules = [m.strip() for m in args.modules.split(",") if m.strip()]
-    unknown = [m for m in modules if not (ROOT / "python" / "orchestrator" / f"{m}.py").exists()]
+    unknown = [m for m in modules if not source(m).exists()]
     if unknown:
-        ap.error(f"no module {', '.join(unknown)} in python/orchestrator")
+        ap.error(f"no module {', '.join(unknown)} (orchestrator.x: python/orchestrator/x.py; x: python/wriggle/x.py)")
     t0 = time.perf_counter()
     if args.retest_survivors:
         names = [n for n, st in outcomes(modules).items() if st in ("survived", "no tests", "suspicious", "not checked")]

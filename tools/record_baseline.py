@@ -1,5 +1,5 @@
 """Records the headline runs' results to tests/data/baseline.json, which
-tests/test_baseline.py compares every later build with, bit for bit.
+tests/robot/test_baseline.py compares every later build with, bit for bit.
 
     .venv/bin/python tools/record_baseline.py
 
@@ -24,7 +24,8 @@ OUT = ROOT / "tests" / "data" / "baseline.json"
 def runs():
     """{label: a function that gives the run's RunResult (with its summary)}."""
     from wriggle import flight
-    from wriggle.orchestrator import run, shipped
+    from wriggle.analysis import run
+    from wriggle.systems import shipped
 
     def system(name, **settings):
         def make():

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 README = ROOT / "README.md"
 
 
@@ -70,12 +70,13 @@ def test_the_readme_has_the_commands_users_copy():
 
 
 def _parse_and_resolve(args):
-    from wriggle.cli import _apply_options, build_parser, resolve
+    from wriggle.cli import build_parser
+    from wriggle.cli.common import apply_options, resolve
     from wriggle.orchestrator.sweep import parse_grid
 
     ns = build_parser().parse_args(args)
     if getattr(ns, "system", None):
-        system = _apply_options(resolve(ns.system), ns)
+        system = apply_options(resolve(ns.system), ns)
         for g in getattr(ns, "grid", None) or []:
             key, values = parse_grid(g, system)
             system.set(key, values[0])
@@ -111,7 +112,7 @@ def test_every_readme_python_block_runs(tmp_path, monkeypatch, capsys):
 def test_every_command_in_the_reproduction_report_parses():
     """The report names the `wriggle run` that gives each row: each must still be a valid command
     (its system, --set and --swap resolved), in this vocabulary."""
-    report = (ROOT / "docs" / "reproduce" / "report.md").read_text()
+    report = (ROOT / "docs" / "generated" / "reproduce" / "report.md").read_text()
     cmds = sorted(set(re.findall(r"`(wriggle [^`]+)`", report)))
     assert len(cmds) >= 10
     for c in cmds:

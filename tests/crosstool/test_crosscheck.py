@@ -12,9 +12,9 @@ import os
 import numpy as np
 import pytest
 
-from wriggle.systems import SHIPPED, shipped
+from wriggle.analysis import run, wriggle_effect
 from wriggle.orchestrator import crosscheck as cc
-from wriggle.analysis import run
+from wriggle.systems import SHIPPED, shipped
 
 from helpers import cli
 
@@ -40,7 +40,7 @@ def _system(name):
 def test_every_engine_agrees_over_the_whole_default_experiment(name):
     need_fmusim()
     s = _system(name)
-    results = cc.crosscheck(s)
+    results = cc.crosscheck(s, effect=wriggle_effect(s, s.stop_time))
     engines = {c.engine.split()[0] for c in results}
     assert "libcosim" in engines
     assert {c.engine.split()[0] for c in results} >= set(s.components)  # one fmusim replay each
@@ -63,13 +63,25 @@ def short_flight():
 
 
 def test_a_window_before_the_wriggle_is_refused(short_flight):
-    """The old default: 0.5 s of flight, before the wriggle starts at 1 s. Roll and yaw are
-    exactly zero there; whatever two engines do, that window cannot show agreement."""
+    """0.5 s of flight, before the wriggle starts at 1 s. Roll and yaw are exactly zero there;
+    whatever two engines do, that window cannot show agreement."""
     s, r = short_flight
-    c = cc.Comparison("self", (0.0, 0.5), r.time, r.columns, r.data, r.data.copy(),
-                      wriggle=cc.wriggle_window(s, 0.5))
+    c = cc.Comparison("self", (0.0, 0.5), r.time, r.columns, r.data, r.data.copy(), effect=wriggle_effect(s, 0.5))
     assert c.refusal and "before the wriggle starts" in c.refusal
     assert not c.agrees
+
+
+def test_signals_still_during_the_effect_are_refused():
+    """A window that reaches the effect but whose signals of it do not move there: refused,
+    naming them, even where other signals move (and the same signals moving are accepted)."""
+    t = np.linspace(0, 1, 101)
+    still = np.column_stack([np.zeros_like(t), np.sin(t)])  # a.roll is 0, a.u moves
+    effect = cc.Effect("the wriggle", 0.5, 1.0, ("roll", "pitch", "yaw"))
+    c = cc.Comparison("self", (0.0, 1.0), t, ["a.roll", "a.u"], still, still.copy(), effect=effect)
+    assert c.refusal == "roll, pitch, yaw are constant during the wriggle" and not c.agrees
+    moving = np.column_stack([np.where(t > 0.6, t, 0.0), np.sin(t)])
+    c = cc.Comparison("self", (0.0, 1.0), t, ["a.roll", "a.u"], moving, moving.copy(), effect=effect)
+    assert c.refusal is None and c.agrees
 
 
 def test_constant_signals_are_refused():
@@ -87,7 +99,7 @@ def test_the_comparison_sees_a_one_step_coupling_difference(short_flight, monkey
     orig = cc._ours
     monkeypatch.setattr(cc, "_ours", lambda system, stop, step, variables, record="transferred":
                         run(system, stop_time=stop, step=step, variables=variables, progress=False, summary=False))
-    c = cc.against_libcosim(s)
+    c = cc.against_libcosim(s, effect=wriggle_effect(s, s.stop_time))
     assert c.refusal is None
     assert not c.agrees and c.worst > 1e-6
     monkeypatch.setattr(cc, "_ours", orig)

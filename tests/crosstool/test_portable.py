@@ -23,7 +23,7 @@ from wriggle.orchestrator import Master
 from wriggle.systems import shipped
 
 HERE = Path(__file__).parent
-HARNESS = HERE / "portable" / "harness.cpp"
+HARNESS = HERE / "harness.cpp"
 FMI_HEADERS = Path(__import__("fmpy").__file__).parent / "c-code"
 # the systems that hold every shipped FMU between them (heading: the stroke-averaged wings and
 # the sensors; heading-quasi-steady: the blade-element wings)

@@ -10,7 +10,7 @@ import pytest
 
 import wriggle
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _tool():
@@ -34,7 +34,12 @@ def test_every_variable_of_every_fmu_is_in_its_readme():
     from fmpy import read_model_description
 
     tool = _tool()
-    for folder, models in tool.READMES.items():
+    from wriggle.registry import ENTRIES
+
+    readmes = {}
+    for e in ENTRIES:
+        readmes.setdefault(e.folder, []).append(e.model)
+    for folder, models in readmes.items():
         text = (ROOT / "fmus" / folder / "README.md").read_text()
         for model in models:
             md = read_model_description(str(wriggle.fmu_path(model)), validate=False)

@@ -6,6 +6,7 @@ import signal
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 import time
 
 import numpy as np
@@ -121,10 +122,11 @@ def test_state_serialized_in_one_process_continues_in_another(name, tmp_path, op
 RESUME = textwrap.dedent("""
     import pickle, sys
     import numpy as np
-    from wriggle.orchestrator import Master
+    sys.path.insert(0, sys.argv[4])
+    from oracles import master
     from wriggle.systems import shipped
     t_k, engine = float(sys.argv[1]), sys.argv[2]
-    m = master(engine, shipped("flight"), start_time=t_k, stop_time=0.6, summary=True)
+    m = master(engine, shipped("flight"), start_time=t_k, stop_time=0.6)
     m.initialize()
     m.restore_state(pickle.load(open(sys.argv[3], "rb")))
     r = m.run(progress=False)
@@ -156,7 +158,8 @@ def test_flight_saved_at_a_random_point_continues_in_another_process(seed, tmp_p
     blob.write_bytes(pickle.dumps(first.save_state()))
     first.close()
     engine = rng.choice(["kernel", "python"])
-    child = subprocess.run([sys.executable, "-c", RESUME, repr(t_k), engine, str(blob)], capture_output=True,
+    tests = str(Path(__file__).resolve().parents[1])  # (oracles.py)
+    child = subprocess.run([sys.executable, "-c", RESUME, repr(t_k), engine, str(blob), tests], capture_output=True,
                            timeout=300)
     assert child.returncode == 0, child.stderr.decode()
     import io

@@ -200,7 +200,8 @@ def test_torque_mode_follows_eq1():
 def _flight(settings, aero=None, stop_time=1.0, variables=("rigid_body.yaw",)):
     """The shipped flight system through the master, with settings applied."""
     from wriggle import fmu_path
-    from wriggle.orchestrator import run, shipped
+    from wriggle.analysis import run
+    from wriggle.systems import shipped
 
     s = shipped("flight")
     if aero:

@@ -130,7 +130,7 @@ def test_kinematic_wriggle_matches_second_order_formula(F, A):
 
 
 def test_kinematic_wriggle_vanishes_at_zero_and_180_degrees():
-    W = 1000 / kinematic.DEG
+    W = 1000 / kinematic.DEG_PER_RAD
     at90 = kinematic.run(120.0, W, delta=math.pi / 2).mean_yaw_rate
     for delta in (0.0, math.pi):
         r = kinematic.run(120.0, W, delta=delta)

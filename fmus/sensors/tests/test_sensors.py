@@ -109,8 +109,9 @@ def test_bad_settings_are_refused_at_initialization(params, message):
 def test_a_system_with_ideal_sensors_keeps_its_results_bit_for_bit():
     """The heading system reads the body through Sensors; with its defaults the run equals the
     same system built without the component, sample for sample."""
-    from wriggle.orchestrator import run, shipped
-    from wriggle.orchestrator import system as S
+    from wriggle.analysis import run
+    from wriggle.systems import shipped
+    from wriggle import systems as S
 
     plain = S.flight_test()
     for k, v in {"controller.mode": 4, "controller.yaw_setpoint": S.HEADING_STEP,

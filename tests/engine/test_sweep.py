@@ -1,6 +1,6 @@
-"""Sweeps: the Cartesian product of grids and seeds, the same per-run numbers from the serial
-loop, the process pool and a Dask LocalCluster, the sin(delta) law of the phase sweep, and a
-failing run that is reported without stopping the sweep."""
+"""Sweeps: the Cartesian product of grids and seeds, the same rows serial, on a pool and on
+Dask, a failing run reported without stopping the sweep, the streaming CSV and its resume,
+and stopping a pool."""
 import math
 import subprocess
 import sys
@@ -10,20 +10,18 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wriggle.orchestrator import shipped, write_ssp
+from wriggle.orchestrator import write_ssp
+from wriggle.systems import shipped
+from wriggle import sweeps
 from wriggle.orchestrator import sweep as sw
-
-
-def ssp_bytes(system):
-    with tempfile.TemporaryDirectory() as tmp:
-        return write_ssp(system, Path(tmp) / "s.ssp").read_bytes()
+from helpers import ssp_bytes
 
 
 @pytest.fixture(scope="module")
 def small():
     s = shipped("stroke-averaged")
     s.set("rigid_body.disturbance_torque_std", 5e-8)
-    return sw.Sweep(ssp_bytes(s), grids=[("controller.wriggle_frequency", [5.0, 10.0]),
+    return sweeps.sweep(s, grids=[("controller.wriggle_frequency", [5.0, 10.0]),
                                          ("controller.wriggle_phase", [1.5708, -1.5708])],
                     seeds=2, stop_time=0.2)
 
@@ -31,7 +29,7 @@ def small():
 def test_grid_points_are_the_cartesian_product(small):
     pts = small.points()
     assert len(pts) == 8
-    assert {(p["controller.wriggle_frequency"], p["controller.wriggle_phase"], p[sw.SEED_PARAMETER]) for p in pts} \
+    assert {(p["controller.wriggle_frequency"], p["controller.wriggle_phase"], p[sweeps.SEED_PARAMETER]) for p in pts} \
         == {(f, d, k) for f in (5.0, 10.0) for d in (1.5708, -1.5708) for k in (1, 2)}
     assert sw.parse_grid("controller.wriggle_phase=0:3.1416:13")[1][12] == pytest.approx(3.1416)
     with pytest.raises(sw.WriggleError, match="start:stop:count"):
@@ -65,49 +63,10 @@ def test_serial_pool_and_dask_give_the_same_numbers(small):
     dask = sw.execute(small, engine="dask", dask="local", workers=2, progress=False)
     assert all(r["status"] == "ok" for r in serial)
     for a, b, c in zip(serial, pool, dask):
-        for k in sw.SUMMARY:
+        for k in sweeps.SUMMARY:
             assert a[k] == b[k] == c[k] or all(math.isnan(x[k]) for x in (a, b, c)), k
     # the seeds matter: the disturbance differs between seeds
     assert serial[0]["mean_yaw_rate_deg_s"] != serial[1]["mean_yaw_rate_deg_s"]
-
-
-def test_a_sweep_row_is_the_runs_own_numbers():
-    """A row of a serial sweep against the same run made directly, its numbers converted here:
-    the summary in deg, deg/s and mm, the net turn from the wriggle's start, status ok and no
-    error; and a heading-mode point's heading error from the recorded heading_error."""
-    from wriggle.orchestrator import run
-
-    s = shipped("stroke-averaged")
-    # no disturbance: a steady turn (the seed is set, and has nothing to disturb)
-    sweep = sw.Sweep(ssp_bytes(s), grids=[("controller.wriggle_frequency", [7.0])], seeds=1, stop_time=3.0)
-    (row,) = sw.execute(sweep, engine="serial", progress=False)
-    s.set("controller.wriggle_frequency", 7.0)
-    s.set(sw.SEED_PARAMETER, 1)
-    r = run(s, stop_time=3.0, progress=False)
-    d = 180 / math.pi
-    assert row["status"] == "ok" and row["error"] == ""
-    sm = r.summary
-    expected = {"mean_yaw_rate_deg_s": sm["mean_yaw_rate"] * d, "roll_amplitude_deg": sm["roll_amplitude"] * d,
-                "pitch_amplitude_deg": sm["pitch_amplitude"] * d, "phase_deg": sm["phase"] * d,
-                "predicted_yaw_rate_deg_s": sm["predicted_yaw_rate"] * d,
-                "max_position_error_mm": sm["max_position_error"] * 1e3}
-    for k, v in expected.items():
-        assert row[k] == pytest.approx(v, rel=1e-12, abs=1e-12), k
-    assert math.isnan(row["yaw_rate_start_deg_s"]) and math.isnan(row["yaw_rate_end_deg_s"])  # a steady turn
-    start = s.value("controller.wriggle_start_time")
-    yaw = r["rigid_body.yaw"]
-    assert row["net_yaw_change_deg"] == pytest.approx((yaw[-1] - yaw[np.searchsorted(r.time, start)]) * d, rel=1e-9)
-    assert abs(row["net_yaw_change_deg"]) > 0.01  # it turned
-
-    h = shipped("heading")
-    hs = sw.Sweep(ssp_bytes(h), grids=[("controller.yaw_setpoint", [0.5])], stop_time=2.0, hold_after=0.5)
-    (hrow,) = sw.execute(hs, engine="serial", progress=False)
-    h.set("controller.yaw_setpoint", 0.5)
-    hr = run(h, stop_time=2.0, progress=False, output_interval=1e-3)
-    e = hr["controller.heading_error"][hr.time >= h.value("controller.wriggle_start_time") + 0.5 - 1e-12]
-    assert hrow["status"] == "ok"
-    assert hrow["max_heading_error_deg"] == pytest.approx(np.max(np.abs(e)) * d, rel=1e-9)
-    assert hrow["rms_heading_error_deg"] == pytest.approx(np.sqrt(np.mean(e * e)) * d, rel=1e-9)
 
 
 def test_serial_and_pool_give_the_same_rows(small):
@@ -115,25 +74,8 @@ def test_serial_and_pool_give_the_same_rows(small):
     pool = sw.execute(small, engine="pool", workers=2, progress=False)
     assert [r["status"] for r in serial] == ["ok"] * 8
     for a, b in zip(serial, pool):
-        for k in sw.SUMMARY:
+        for k in sweeps.SUMMARY:
             assert a[k] == b[k] or (math.isnan(a[k]) and math.isnan(b[k])), k
-
-
-def test_phase_sweep_follows_sin_delta():
-    """Kinematics system, 1000 deg/s at 120 Hz (1.33 deg attitude amplitude), a grid of the
-    phase alone, delta = 0..180 deg: the system derives the zero-mean initial state from the
-    phase on every worker, so the mean yaw rate is C sin(delta) within 0.1 % of C (measured
-    0.06 %; before the derivation a phase sweep drifted 65 deg in roll and gave -721 deg/s at
-    30 deg), and C within 1 % of the second-order -(1/2) A^2 (2 pi F)."""
-    d = np.linspace(0, math.pi, 7)
-    rows = sw.execute(sw.Sweep(ssp_bytes(shipped("kinematics")), grids=[("controller.wriggle_phase", list(d))]),
-                      engine="pool", progress=False)
-    y = np.array([r["mean_yaw_rate_deg_s"] for r in rows])
-    C = np.sum(y * np.sin(d)) / np.sum(np.sin(d) ** 2)
-    assert np.max(np.abs(y - C * np.sin(d))) < 0.001 * abs(C)
-    W, F = 1000 * math.pi / 180, 120.0
-    A = W / (2 * math.pi * F)
-    assert C == pytest.approx(-0.5 * A * A * 2 * math.pi * F * 180 / math.pi, rel=0.01)
 
 
 def test_a_failing_run_is_reported_and_the_sweep_goes_on():
@@ -142,11 +84,11 @@ def test_a_failing_run_is_reported_and_the_sweep_goes_on():
     its error and no numbers; the points on either side still run and have their numbers."""
     s = shipped("kinematics")
     s.set("controller.wriggle_start_time", 0.05)
-    rows = sw.execute(sw.Sweep(ssp_bytes(s), grids=[("rigid_body.J1", [1.42e-9, 1e-15, 1.42e-9])], stop_time=0.1),
+    rows = sw.execute(sweeps.sweep(s, grids=[("rigid_body.J1", [1.42e-9, 1e-15, 1.42e-9])], stop_time=0.1),
                       engine="pool", progress=False)
     assert [r["status"] for r in rows] == ["ok", "failed", "ok"]
     assert "failed at t = 0.05" in rows[1]["error"], rows[1]["error"]  # mid-run, not at initialization
-    assert all(math.isnan(rows[1][k]) for k in sw.SUMMARY)
+    assert all(math.isnan(rows[1][k]) for k in sweeps.SUMMARY)
     for r in (rows[0], rows[2]):
         assert math.isfinite(r["roll_amplitude_deg"]) and r["roll_amplitude_deg"] > 0
 
@@ -158,50 +100,22 @@ def test_pool_rows_are_in_submission_order_when_runs_take_unequal_times():
     stored in completion order would not match."""
     s = shipped("stroke-averaged")
     grid = [("controller.wriggle_frequency", [5.0, 10.0, 20.0]), ("rigid_body.max_step", [2e-6, 1e-4])]
-    sweep = sw.Sweep(ssp_bytes(s), grids=grid, stop_time=0.3)
+    sweep = sweeps.sweep(s, grids=grid, stop_time=0.3)
     serial = sw.execute(sweep, engine="serial", progress=False)
     pool = sw.execute(sweep, engine="pool", workers=2, progress=False)
     assert len({round(r["roll_amplitude_deg"], 9) for r in serial}) == 3
     for a, b in zip(serial, pool):
         assert a["controller.wriggle_frequency"] == b["controller.wriggle_frequency"]
         assert a["rigid_body.max_step"] == b["rigid_body.max_step"]
-        for k in sw.SUMMARY:
+        for k in sweeps.SUMMARY:
             assert a[k] == b[k] or (math.isnan(a[k]) and math.isnan(b[k])), k
 
-
-def test_sweep_command_writes_csv_and_plot(tmp_path):
-    out = tmp_path / "s.csv"
-    p = subprocess.run([sys.executable, "-m", "wriggle.cli", "sweep", "stroke-averaged", "--grid",
-                        "controller.wriggle_frequency=5,10,20", "--stop-time", "0.2", "--out", str(out), "--quiet"],
-                       capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stderr
-    lines = out.read_text().splitlines()
-    assert lines[0].startswith("run,controller.wriggle_frequency,mean_yaw_rate_deg_s")
-    assert len(lines) == 4 and out.with_suffix(".png").is_file()
-
-
-def test_frequency_study_recommends_a_setting_within_the_tolerance(tmp_path):
-    from wriggle.orchestrator import studies
-
-    res = studies.frequency(tmp_path, max_position_error=5.0, progress=False)
-    rec = res["recommended"]
-    assert rec is not None and rec["position_error_mm"] <= 5.0
-    allowed = [abs(y) for y, e in zip(res["yaw_rates_deg_s"], res["position_errors_mm"]) if e <= 5.0]
-    assert rec["yaw_rate_deg_s"] == max(allowed)
-    # the paper's trade-off: the lowest frequency swings the body most
-    assert res["position_errors_mm"][0] == max(res["position_errors_mm"])
-    assert (tmp_path / "frequency.csv").is_file() and (tmp_path / "frequency.png").is_file()
-
-
-# ---------------------------------------------------------------- in-process: the paths pool workers take
-# (mutation testing runs mutants in this process; a pool worker or a CLI subprocess runs the
-# unmutated package, so each path a worker takes is also checked here, in process)
 
 @pytest.fixture
 def tiny():
     s = shipped("kinematics")
     s.set("controller.wriggle_start_time", 0.02)
-    return sw.Sweep(ssp_bytes(s), grids=[("controller.wriggle_phase", [0.0, 1.0, 2.0])], stop_time=0.06)
+    return sweeps.sweep(s, grids=[("controller.wriggle_phase", [0.0, 1.0, 2.0])], stop_time=0.06)
 
 
 def test_a_failing_point_is_a_failed_row_in_process():
@@ -210,14 +124,14 @@ def test_a_failing_point_is_a_failed_row_in_process():
     s = shipped("kinematics")
     s.set("controller.wriggle_start_time", 0.05)
     data = ssp_bytes(s)
-    mid = sw.run_point(data, {"rigid_body.J1": 1e-15}, {}, 0.1, None)
+    mid = sw.run_point(data, {"rigid_body.J1": 1e-15}, {}, 0.1, None, sweeps.SummaryRow())
     assert mid["status"] == "failed" and "failed at t = 0.05" in mid["error"], mid["error"]
-    assert all(math.isnan(mid[k]) for k in sw.SUMMARY)
-    bad = sw.run_point(data, {"rigid_body.no_such": 1.0}, {}, 0.1, None)
+    assert all(math.isnan(mid[k]) for k in sweeps.SUMMARY)
+    bad = sw.run_point(data, {"rigid_body.no_such": 1.0}, {}, 0.1, None, sweeps.SummaryRow())
     assert bad["status"] == "failed" and bad["error"].startswith("WriggleError: ") and "no_such" in bad["error"]
-    assert "\n" not in bad["error"] and all(math.isnan(bad[k]) for k in sw.SUMMARY)
-    ok = sw.run_point(data, {"rigid_body.J1": 1.42e-9}, {}, 0.1, None)
-    assert ok["status"] == "ok" and ok["error"] == "" and set(sw.SUMMARY) <= set(ok)
+    assert "\n" not in bad["error"] and all(math.isnan(bad[k]) for k in sweeps.SUMMARY)
+    ok = sw.run_point(data, {"rigid_body.J1": 1.42e-9}, {}, 0.1, None, sweeps.SummaryRow())
+    assert ok["status"] == "ok" and ok["error"] == "" and set(sweeps.SUMMARY) <= set(ok)
     assert math.isfinite(ok["roll_amplitude_deg"]) and ok["roll_amplitude_deg"] > 0
     assert ok["net_yaw_change_deg"] != 0.0
 
@@ -227,9 +141,9 @@ def test_a_stop_request_makes_interrupted_rows_and_stops_a_serial_sweep(tiny):
 
     StopRequest.request("interrupted by SIGTERM")
     try:
-        row = sw.run_point(tiny.system_bytes, tiny.points()[0], {}, 0.06, None)
+        row = sw.run_point(tiny.system_bytes, tiny.points()[0], {}, 0.06, None, sweeps.SummaryRow())
         assert row["status"] == "interrupted" and row["error"] == ""
-        assert all(math.isnan(row[k]) for k in sw.SUMMARY)
+        assert all(math.isnan(row[k]) for k in sweeps.SUMMARY)
         with pytest.raises(sw.Interrupted) as exc:
             sw.execute(tiny, engine="serial", progress=False)
         assert (exc.value.reason, exc.value.finished, exc.value.total) == ("interrupted by SIGTERM", 0, 3)
@@ -247,10 +161,10 @@ def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_pat
     rows = sw.run_to_csv(tiny, whole, keys, engine="serial", progress=False)
     assert [r["status"] for r in rows] == ["ok"] * 3
     text = whole.read_text().splitlines()
-    assert text[0].split(",") == sw.columns_of(keys) == ["run", *keys, *sw.SUMMARY, "status", "error"]
+    assert text[0].split(",") == sw.columns_of(keys, sweeps.SUMMARY) == ["run", *keys, *sweeps.SUMMARY, "status", "error"]
     assert [line.split(",")[:2] for line in text[1:]] == [["0", "0.0"], ["1", "1.0"], ["2", "2.0"]]
     assert all(line.endswith(",ok,") for line in text[1:])
-    back = sw._parse_row(dict(zip(sw.columns_of(keys), text[2].split(","))))
+    back = sw._parse_row(dict(zip(sw.columns_of(keys, sweeps.SUMMARY), text[2].split(","))))
     assert math.isfinite(rows[1]["roll_amplitude_deg"]) and rows[1]["roll_amplitude_deg"] > 0
     assert back["roll_amplitude_deg"] == rows[1]["roll_amplitude_deg"] and back["status"] == "ok"  # repr: exact
 
@@ -275,9 +189,9 @@ def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_pat
     partial = exc.value.partial
     assert partial.read_text().splitlines() == text[:2] and not out.exists()
     # a second sweep to the same file while the first holds it: refused
-    holder = sw.SweepCsv(out, keys, tiny.points(), resume=True)
+    holder = sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True)
     with pytest.raises(sw.WriggleError, match="another sweep is writing"):
-        sw.SweepCsv(out, keys, tiny.points(), resume=True)
+        sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True)
     holder.close()
     # a kill mid-line: the cut line is dropped, its point runs again
     partial.write_text(partial.read_text() + "1,1.0,12.5")
@@ -290,7 +204,7 @@ def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_pat
     calls.clear()
     sw.run_to_csv(tiny, out, keys, resume=True, engine="serial", progress=False)
     assert calls == [] and out.read_text() == whole.read_text()
-    other = sw.Sweep(tiny.system_bytes, grids=[("controller.wriggle_phase", [0.0, 5.0, 2.0])], stop_time=0.06)
+    other = sw.Sweep(tiny.system_bytes, sweeps.SummaryRow(), grids=[("controller.wriggle_phase", [0.0, 5.0, 2.0])], stop_time=0.06)
     with pytest.raises(sw.WriggleError, match="run 1 has other parameter values"):
         sw.run_to_csv(other, out, keys, resume=True, engine="serial", progress=False)
     with pytest.raises(sw.WriggleError, match="not the same sweep"):
@@ -415,74 +329,6 @@ def test_pool_stop_cancels_signals_waits_out_the_grace_then_kills(monkeypatch):
                      ("join", 21, None)]  # the default grace: 10 s
 
 
-def test_run_point_runs_what_the_sweep_asks_and_reports_an_accelerating_turn(monkeypatch):
-    """run_point hands the master the sweep's step and stop time, records only the summary's
-    columns every 1 ms, without a bar; a run whose yaw spins up has the summary's rates at the
-    window's ends in deg/s, and no mean rate."""
-    from wriggle.orchestrator import master, run
-
-    s = shipped("kinematics")  # in its first 0.3 s of wriggle the body's yaw rate swings
-    s.set("controller.wriggle_start_time", 0.1)
-    data = ssp_bytes(s)
-    seen = []
-    real = master.run
-    monkeypatch.setattr(master, "run", lambda system, **kw: (seen.append(kw), real(system, **kw))[1])
-    row = sw.run_point(data, {}, {}, 0.4, 2e-4)
-    (kw,) = seen
-    assert kw["step"] == 2e-4 and kw["stop_time"] == 0.4 and kw["output_interval"] == 1e-3
-    assert kw["progress"] is False and kw["keep"] is True
-    assert kw["variables"] == ["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_x",
-                               "rigid_body.pos_y", "rigid_body.pos_z"]
-    monkeypatch.undo()
-    r = run(s, stop_time=0.4, step=2e-4, progress=False)
-    sm = r.summary
-    assert sm["yaw_accelerating"] and row["status"] == "ok"
-    d = 180 / math.pi
-    assert row["yaw_rate_start_deg_s"] == pytest.approx(sm["yaw_rate_start"] * d, rel=1e-12)
-    assert row["yaw_rate_end_deg_s"] == pytest.approx(sm["yaw_rate_end"] * d, rel=1e-12)
-    assert row["yaw_rate_start_deg_s"] != row["yaw_rate_end_deg_s"] and math.isnan(row["mean_yaw_rate_deg_s"])
-    # at the default step the numbers differ: the step asked for is the one run
-    assert sw.run_point(data, {}, {}, 0.4, None)["yaw_rate_end_deg_s"] != row["yaw_rate_end_deg_s"]
-
-
-def test_the_net_turn_is_counted_from_the_wriggles_start():
-    """A disturbance turns the body before the wriggle starts: the net yaw change is from the
-    point at the wriggle's start, not from t = 0; a run that ends before the wriggle starts
-    turned by 0 from then."""
-    from wriggle.orchestrator import run
-
-    s = shipped("stroke-averaged")
-    s.set("rigid_body.disturbance_torque_std", 5e-8)
-    s.set("controller.wriggle_start_time", 0.1)
-    data = ssp_bytes(s)
-    row = sw.run_point(data, {}, {}, 0.2, None)
-    r = run(s, stop_time=0.2, progress=False, output_interval=1e-3)
-    yaw = r["rigid_body.yaw"]
-    k = int(np.argmin(abs(r.time - 0.1)))
-    assert r.time[k] == pytest.approx(0.1, abs=1e-12) and abs(yaw[k] - yaw[0]) > 1e-6  # it turned before
-    assert row["net_yaw_change_deg"] == pytest.approx((yaw[-1] - yaw[k]) * 180 / math.pi, rel=1e-9)
-    early = sw.run_point(data, {}, {}, 0.05, None)
-    assert early["status"] == "ok" and early["net_yaw_change_deg"] == 0.0
-
-
-def test_systems_without_a_controller_or_a_body():
-    """A body alone: no wriggle, so the net turn is from t = 0. A wing alone: no yaw, so no turn
-    and no summary numbers, but the run is ok."""
-    import wriggle
-    from wriggle.orchestrator import System, run
-
-    body = System("body", stop_time=0.05)
-    body.add("rigid_body", wriggle.fmu_path("RigidBody"))
-    body.set("rigid_body.disturbance_torque_std", 5e-8)
-    row = sw.run_point(ssp_bytes(body), {}, {}, 0.05, None)
-    r = run(body, stop_time=0.05, progress=False, output_interval=1e-3)
-    yaw = r["rigid_body.yaw"]
-    assert row["status"] == "ok" and yaw[-1] != yaw[0]
-    assert row["net_yaw_change_deg"] == pytest.approx((yaw[-1] - yaw[0]) * 180 / math.pi, rel=1e-9)
-    wing = sw.run_point(ssp_bytes(shipped("wingbeat")), {}, {}, 0.01, None)
-    assert wing["status"] == "ok" and wing["error"] == "" and all(math.isnan(wing[k]) for k in sw.SUMMARY)
-
-
 def test_the_partial_csv_is_read_as_written_and_damage_is_handled(tiny, tmp_path):
     """_parse_row gives back what _line wrote (exactly, and without the run index); resuming
     prefers the partial file to an older complete CSV; a line cut inside its error text (all
@@ -492,8 +338,8 @@ def test_the_partial_csv_is_read_as_written_and_damage_is_handled(tiny, tmp_path
     import os
 
     keys = ["controller.wriggle_phase"]
-    cols = sw.columns_of(keys)
-    row = {"controller.wriggle_phase": 1.0, **{k: 0.1 * i for i, k in enumerate(sw.SUMMARY)}, "status": "failed",
+    cols = sw.columns_of(keys, sweeps.SUMMARY)
+    row = {"controller.wriggle_phase": 1.0, **{k: 0.1 * i for i, k in enumerate(sweeps.SUMMARY)}, "status": "failed",
            "error": "ValueError: x"}
     row["roll_amplitude_deg"] = math.nan
     line = sw._line(7, row, cols)
@@ -536,7 +382,7 @@ def test_the_partial_csv_is_read_as_written_and_damage_is_handled(tiny, tmp_path
         sw.run_to_csv(tiny, out, keys, engine="serial", progress=False)
         assert ran == [0.0, 1.0, 2.0]
         ran.clear()
-        sink = sw.SweepCsv(out, keys, tiny.points())
+        sink = sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points())
         assert sink.done == {}
         sink.close()
     finally:
@@ -544,14 +390,14 @@ def test_the_partial_csv_is_read_as_written_and_damage_is_handled(tiny, tmp_path
     assert [r["status"] for r in whole] == ["ok"] * 3
     partial.write_text("\r\n".join([lines[0], "3" + lines[1][1:]]) + "\r\n")  # run 3 of 3 points
     with pytest.raises(sw.WriggleError, match=rf"{partial.name}: run 3 has other parameter values"):
-        sw.SweepCsv(out, keys, tiny.points(), resume=True)
+        sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True)
     partial.write_text("run,x\r\n")
     with pytest.raises(sw.WriggleError, match=rf"{partial.name} has the columns run,x"):
-        sw.SweepCsv(out, keys, tiny.points(), resume=True)
+        sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True)
     partial.unlink()
     old = os.umask(0o022)
     try:
-        sink = sw.SweepCsv(tmp_path / "m.csv", keys, tiny.points())
+        sink = sw.SweepCsv(tmp_path / "m.csv", keys, sweeps.SUMMARY, tiny.points())
         assert os.stat(sink.partial).st_mode & 0o777 == 0o644
         sink.close()
     finally:
@@ -582,3 +428,4 @@ def test_the_sweep_bar_shows_runs_done_time_and_what_is_left(monkeypatch, capsys
     quiet.tick()
     quiet.done()
     assert quiet.done_n == 1 and capsys.readouterr().err == ""
+

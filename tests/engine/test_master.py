@@ -1,5 +1,5 @@
-"""The Python API as a user's own loop sees it: Master.start / step_until / get / set / result,
-RunResult's short names and pandas frame, and a docstring on every public name."""
+"""The master as a user's own loop sees it: Master.start / step_until / get / set / result,
+saved states, RunResult's short names and pandas frame, and a docstring on every public name."""
 import inspect
 import math
 import re
@@ -8,8 +8,11 @@ import numpy as np
 import pytest
 
 import wriggle
-from wriggle.orchestrator import Master, RunResult, WriggleError, run, shipped
+from wriggle.orchestrator import Master, RunResult, WriggleError
+from oracles import master, run
+from wriggle.systems import shipped
 from wriggle.orchestrator.master import MasterError
+
 
 STOP = 1.3  # past the wriggle's start at 1 s in the flight system: roll, pitch and yaw all move
 
@@ -28,7 +31,7 @@ def whole_run():
 @pytest.mark.parametrize("engine", ["kernel", "python"])
 def test_step_until_in_pieces_is_one_run_bit_for_bit(whole_run, engine):
     ref = whole_run if engine == "kernel" else run(_flight(), progress=False, engine="python")
-    m = Master(_flight(), engine=engine)
+    m = master(engine, _flight(), summary=True)
     try:
         # uneven pieces, one of a single step, some not multiples of the kernel's 2048-row blocks
         for t in (0.0123, 0.0124, 0.5, 1.0, 1.2345, STOP):
@@ -58,7 +61,7 @@ def test_set_between_steps_acts_as_a_signal_from_that_point(engine):
         return s
 
     t_set, target = 1.2, -0.5
-    m = Master(system(), engine=engine)
+    m = master(engine, system(), summary=True)
     try:
         m.step_until(t_set)
         m.set("controller.yaw_setpoint", target)
@@ -109,16 +112,16 @@ def test_pieces_at_odd_points_keep_the_decimated_rows_without_a_summary(engine):
     """Without a summary the compiled loop records only every output_interval; a piece that
     ends off that grid makes the next call start off it, and the rows must still be the
     grid-absolute ones of one run."""
-    kw = dict(output_interval=1e-3, engine=engine)
-    ref = Master(_flight(), stop_time=0.3, **kw)
+    kw = dict(output_interval=1e-3)
+    ref = master(engine, _flight(), stop_time=0.3, **kw)
     try:
-        ref.start(summary=False)
+        ref.start()
         whole = ref.step_until(0.3).result()
     finally:
         ref.close()
-    m = Master(_flight(), stop_time=0.3, **kw)
+    m = master(engine, _flight(), stop_time=0.3, **kw)
     try:
-        m.start(summary=False)
+        m.start()
         for t in (0.0123, 0.0999, 0.2047, 0.3):
             m.step_until(t)
         r = m.result()
@@ -126,9 +129,9 @@ def test_pieces_at_odd_points_keep_the_decimated_rows_without_a_summary(engine):
         m.close()
     assert r.rows == whole.rows == 301 and r.data.shape == (301, len(r.columns))
     # with some variables asked for, the summary's columns are recorded too, but not returned
-    m = Master(_flight(), stop_time=0.01, variables=["controller.thrust_cmd"], **kw)
+    m = master(engine, _flight(), stop_time=0.01, variables=["controller.thrust_cmd"], **kw)
     try:
-        m.start(summary=False)
+        m.start()
         few = m.step_until(0.01).result()
     finally:
         m.close()
@@ -140,7 +143,7 @@ def test_pieces_at_odd_points_keep_the_decimated_rows_without_a_summary(engine):
 
 @pytest.mark.parametrize("engine", ["kernel", "python"])
 def test_result_midway_ends_at_the_current_point(engine):
-    m = Master(_flight(), stop_time=0.01, engine=engine)
+    m = master(engine, _flight(), stop_time=0.01, summary=True)
     try:
         m.step_until(0.004)
         r = m.result()
@@ -219,7 +222,8 @@ def test_an_ambiguous_short_name_names_the_candidates():
 
 def _public_names():
     import wriggle.orchestrator as orch
-    from wriggle.orchestrator import analysis, files, fmu, master, results, ssp, studies, sweep, system
+    from wriggle.orchestrator import files, fmu, master, results, ssp, sweep, system
+    from wriggle import analysis, studies
     from wriggle import calibrate, cli, figures, flight, heading, kinematic, reproduce, signals, wingbeat
 
     modules = [wriggle, orch, analysis, files, fmu, master, results, ssp, studies, sweep, system, cli, flight,
@@ -253,37 +257,38 @@ def test_no_public_name_shadows_a_builtin():
 
 def test_a_saved_state_continues_in_a_new_master_bit_for_bit_in_process():
     """save_state() midway, restore_state() into a new Master that starts there: the
-    uninterrupted run's rows bit for bit (in this process; test_reliability does it across
+    uninterrupted run's rows bit for bit (in this process; tests/hostile/test_signals_and_processes.py does it across
     processes). Without the restore the rows differ, and a state lacking a component is
     refused naming it."""
     import numpy as np
 
-    from wriggle.orchestrator import Master, WriggleError, shipped
+    from wriggle.orchestrator import Master, WriggleError
+    from wriggle.systems import shipped
 
     s = shipped("flight")
     s.set("controller.wriggle_start_time", 0.02)
     full = Master(s, stop_time=0.08)
     full.initialize()
-    ref = full.run(progress=False, summary=False)
+    ref = full.run(progress=False)
     full.close()
     first = Master(s, stop_time=0.05)
     first.initialize()
-    first.run(progress=False, summary=False)
+    first.run(progress=False)
     blobs = first.save_state()
     first.close()
     assert set(blobs) == set(s.components) and all(isinstance(b, bytes) and len(b) > 100 for b in blobs.values())
     k = 500  # 0.05 s of 0.1 ms steps
     for engine in ("kernel", "python"):
-        m = Master(s, start_time=0.05, stop_time=0.08, engine=engine)
+        m = master(engine, s, start_time=0.05, stop_time=0.08, summary=True)
         m.initialize()
         m.restore_state(blobs)
-        r = m.run(progress=False, summary=False)
+        r = m.run(progress=False)
         m.close()
         np.testing.assert_array_equal(r.time, ref.time[k:])
         assert np.array_equal(r.data, ref.data[k:]), engine
     fresh = Master(s, start_time=0.05, stop_time=0.08)
     fresh.initialize()
-    r = fresh.run(progress=False, summary=False)
+    r = fresh.run(progress=False)
     fresh.close()
     assert not np.array_equal(r.data, ref.data[k:])  # the state is what made them equal
     m = Master(s, start_time=0.05, stop_time=0.08)
@@ -301,8 +306,8 @@ def test_the_progress_bar_is_told_each_points_index_and_time(engine, monkeypatch
 
     calls = []
     monkeypatch.setattr(results.Progress, "update", lambda self, i, t: calls.append((i, t)))
-    m = Master(shipped("flight"), start_time=0.02, stop_time=0.05, engine=engine)
-    r = m.run(progress=True, summary=False)
+    m = master(engine, shipped("flight"), start_time=0.02, stop_time=0.05, summary=True)
+    r = m.run(progress=True)
     m.close()
     assert r.completed and calls
     assert all(t == pytest.approx(0.02 + i * 1e-4, abs=1e-12) for i, t in calls), calls[:3]
@@ -310,41 +315,25 @@ def test_the_progress_bar_is_told_each_points_index_and_time(engine, monkeypatch
     assert [i for i, _ in calls] == sorted({i for i, _ in calls})  # each point once, in order
 
 
-@pytest.mark.parametrize("engine", ["kernel", "python"])
-def test_a_stop_request_ends_the_run_at_a_point_with_its_rows(engine):
-    """StopRequest (what the CLI's signal handler sets) between two pieces: the next piece
-    records the point it is at and stops there, saying why and when; the rows so far stay."""
-    from wriggle.orchestrator.master import StopRequest
-
-    m = Master(shipped("flight"), stop_time=0.05, engine=engine)
-    m.start()
-    m.step_until(0.01)
-    StopRequest.request("stopped by the test")
-    try:
-        with pytest.raises(MasterError, match=r"stopped by the test at t = 0\.01 s"):
-            m.step_until(0.03)
-    finally:
-        StopRequest.clear()
-    r = m.result()
-    m.close()
-    assert not r.completed and "stopped by the test at t = 0.01 s" in r.error
-    assert r.time[-1] == pytest.approx(0.01, abs=1e-12) and len(r.time) == 101
-
-
 def test_run_passes_keep_progress_and_summary_on(tmp_path, monkeypatch, capsys):
+    """The engine's run() and wriggle.analysis.run() pass keep, csv and progress to the master;
+    the latter adds the wriggle summary unless told not to; a Master summarises nothing itself."""
+    from wriggle.analysis import run as summarised
     from wriggle.orchestrator import results
+    from wriggle.orchestrator import run as engine_run
 
     out = tmp_path / "r.csv"
-    r = run(shipped("flight"), stop_time=0.01, csv=out, keep=False, summary=False, progress=False)
+    r = summarised(shipped("flight"), stop_time=0.01, csv=out, keep=False, summary=False, progress=False)
     assert r.data is None and not r.summary and out.read_text().count("\n") == 102  # the header, 101 rows
-    r = run(shipped("flight"), stop_time=0.01, progress=False)
+    r = summarised(shipped("flight"), stop_time=0.01, progress=False)
     assert r.data is not None and r.summary  # the defaults: kept, summarised
+    assert not engine_run(shipped("flight"), stop_time=0.01, progress=False).summary
     shown = []
     monkeypatch.setattr(results.Progress, "update", lambda self, i, t: shown.append(self.enabled))
-    run(shipped("flight"), stop_time=0.01, progress=True)
+    summarised(shipped("flight"), stop_time=0.01, progress=True)
     assert shown and all(e is True for e in shown)
     m = Master(shipped("flight"), stop_time=0.01)
-    assert m.run().summary  # Master.run summarises by default
+    assert not m.run().summary  # a Master has no observer unless given one
     m.close()
 
 
@@ -374,101 +363,6 @@ def test_set_changes_a_tunable_parameter_between_steps_and_get_reads_each_type()
             m.set("rigid_body.J1", 1e-9)
         finally:
             m.close()
-
-
-@pytest.mark.parametrize("engine", ["kernel", "python"])
-def test_an_input_an_fmu_refuses_midway_ends_the_run_naming_it(engine):
-    """A played signal whose value the controller refuses (outside its declared range) at
-    t = 5 ms ends the run there on both loops alike, with the rows before it, naming the
-    input, the value and the FMU's reason (the compiled loop used to raise out of run())."""
-    m = Master(shipped("heading"), stop_time=0.01, engine=engine,
-               inputs={"controller.yaw_setpoint": [(0.0, 0.0), (0.005, 1e300)]})
-    r = m.run(progress=False)
-    m.close()
-    assert not r.completed and r.rows == 50 and r.time[-1] == pytest.approx(0.0049, abs=1e-12)
-    assert r.error.startswith("at t = 0.005 s, controller: setting controller.yaw_setpoint = 1e+300 failed: "
-                              "fmi2SetReal: yaw_setpoint"), r.error
-    assert "outside its valid range" in r.error
-
-
-class _Raising:
-    """A progress bar whose n-th update raises exc (what a Ctrl-C or a bug there would do)."""
-
-    def __init__(self, n, exc):
-        self.n, self.exc, self.calls = n, exc, 0
-
-    def __bool__(self):
-        return True
-
-    def update(self, i, t):
-        self.calls += 1
-        if self.calls == self.n:
-            raise self.exc
-
-    def done(self):
-        pass
-
-
-@pytest.mark.parametrize("engine", ["kernel", "python"])
-def test_an_interrupt_or_an_error_of_the_master_ends_the_run_at_the_point_reached(engine, tmp_path):
-    """A KeyboardInterrupt inside the loop ends the run as interrupted at the point reached; an
-    exception that no component logged is the master's. Both keep their rows; the CSV stays
-    partial; the point named is the last one recorded plus one step (the one not yet taken)."""
-    for exc, start in [(KeyboardInterrupt(), "interrupted at t = "), (RuntimeError("boom"), "master failed at t = ")]:
-        m = Master(_flight(), stop_time=0.02, engine=engine)
-        m.start(csv=tmp_path / "r.csv", block=16)
-        m._session.bar = _Raising(3, exc)
-        with pytest.raises(MasterError):
-            m.step_until(0.02)
-        r = m.result()
-        m.close()
-        assert not r.completed and r.error.startswith(start), r.error
-        t_stop = float(r.error.split("t = ")[1].split(" s")[0])
-        assert 0 < t_stop < 0.02 and t_stop == pytest.approx(r.time[-1] + 1e-4, abs=1e-12)
-        if isinstance(exc, RuntimeError):
-            assert r.error.endswith(": boom")
-        assert not (tmp_path / "r.csv").exists() and r.csv.name.endswith(".partial.csv")
-
-
-def test_an_exception_out_of_run_leaves_the_run_incomplete_and_its_csv_partial(tmp_path, monkeypatch):
-    """run() re-raises what it cannot handle (SystemExit here), after ending the run as not
-    completed: the CSV is not renamed into place as if the run had finished."""
-    m = Master(_flight(), stop_time=0.02)
-    monkeypatch.setattr(m, "_advance", lambda k, final: (_ for _ in ()).throw(SystemExit(3)))
-    with pytest.raises(SystemExit):
-        m.run(csv=tmp_path / "r.csv", progress=False)
-    m.close()
-    assert not (tmp_path / "r.csv").exists() and list(tmp_path.glob("*.partial.csv"))
-
-
-@pytest.mark.parametrize("engine", ["kernel", "python"])
-def test_the_rows_have_the_requested_columns_whatever_the_summary_records(engine, tmp_path):
-    """The summary records more columns than asked for (attitude, position): the rows in memory
-    and in the CSV have exactly time and the requested ones; without keep, nothing is kept;
-    without a CSV, result().csv is None; rows counts what was written."""
-    out = tmp_path / "r.csv"
-    r = run(_flight(), stop_time=0.01, variables=["controller.thrust_cmd"], csv=out, progress=False, engine=engine)
-    assert r.data.shape == (101, 1) and r.columns == ["controller.thrust_cmd"] and r.rows == 101
-    lines = out.read_text().splitlines()
-    assert lines[0] == "time,controller.thrust_cmd" and all(line.count(",") == 1 for line in lines)
-    r = run(_flight(), stop_time=0.01, keep=False, progress=False, engine=engine)
-    assert r.data is None and r.time is None and r.csv is None and r.rows == 101
-    # decimated rows in small blocks, without a summary: blocks that record no row count none
-    m = Master(_flight(), stop_time=0.02, output_interval=1e-3, engine=engine)
-    r = m.run(summary=False, block=4, progress=False)
-    m.close()
-    assert r.rows == len(r.time) == 21
-
-
-@pytest.mark.parametrize("engine", ["kernel", "python"])
-def test_run_streams_in_blocks_of_the_size_asked(engine, monkeypatch):
-    sizes = []
-    real = Master._flush
-    monkeypatch.setattr(Master, "_flush", lambda self, buf, nb, *a: (sizes.append(nb), real(self, buf, nb, *a))[1])
-    m = Master(_flight(), stop_time=0.01, engine=engine)
-    m.run(progress=False, block=7)
-    m.close()
-    assert max(sizes) == 7 and sum(sizes) == 101
 
 
 def test_a_stop_time_is_on_the_grid_to_a_billionth_of_itself():
@@ -535,83 +429,6 @@ def test_get_reads_a_true_boolean_as_true():
         m.close()
 
 
-@pytest.mark.parametrize("call,where", [
-    ("getFMUstate", "save"), ("serializeFMUstate", "save"), ("deSerializeFMUstate", "restore"),
-    ("setFMUstate", "restore"), ("setupExperiment", "init"), ("enterInitializationMode", "init"),
-    ("exitInitializationMode", "init"), ("getReal", "get")])
-def test_a_failing_fmi_call_is_named_with_its_component(call, where, monkeypatch):
-    """Whichever FMI call fails, the error names the component and the call (fmi2<Call>), and
-    carries the reason; the calls are the master's state saving and restoring, the set-up and
-    get()."""
-    from fmpy.fmi2 import FMU2Slave
-
-    def fail(self, *a):
-        raise RuntimeError(f"{call} refused")
-
-    if where == "init":
-        monkeypatch.setattr(FMU2Slave, call, fail)
-        name = "fmi2" + call[0].upper() + call[1:]
-        with pytest.raises(MasterError, match=rf"^\w+: {name} failed: {call} refused$"):
-            Master(_flight(), stop_time=0.01).initialize()
-        return
-    m = Master(_flight(), stop_time=0.01)
-    m.start()
-    try:
-        blobs = m.save_state()
-        monkeypatch.setattr(FMU2Slave, call, fail)
-        name = {"getReal": "reading yaw"}.get(call, "fmi2" + call[0].upper() + call[1:])
-        with pytest.raises(MasterError, match=rf"^\w+: {name} failed: {call} refused$"):
-            {"save": m.save_state, "restore": lambda: m.restore_state(blobs),
-             "get": lambda: m.get("rigid_body.yaw")}[where]()
-    finally:
-        monkeypatch.undo()
-        m.close()
-
-
-def test_a_damaged_saved_state_is_refused_by_the_fmu_naming_the_call():
-    m = Master(_flight(), stop_time=0.01)
-    m.start()
-    try:
-        blobs = m.save_state()
-        blobs["rigid_body"] = blobs["rigid_body"][:-8]
-        with pytest.raises(MasterError, match=r"^rigid_body: fmi2DeSerializeFMUstate failed: "):
-            m.restore_state(blobs)
-    finally:
-        m.close()
-
-
-def test_the_masters_settings_are_checked_with_the_rule_and_the_fix_named():
-    """Start on the grid, output interval a positive whole multiple of the step (the nearest
-    ones named), the step count under max_steps, the record option, the engine kept."""
-    s = _flight()
-    with pytest.raises(WriggleError, match="start time 0.00015 is not on the step grid from 0.0"):
-        Master(s, start_time=1.5e-4)
-    assert Master(s, start_time=2e-4 + 1e-13).i0 == 2  # rounding of a decimal start: on the grid
-    for bad in (0.0, -1e-3, math.nan, math.inf):
-        with pytest.raises(WriggleError, match="output interval must be positive"):
-            Master(s, output_interval=bad)
-    with pytest.raises(WriggleError, match=r"not a whole multiple of the step 0.0001 s \(2.5 steps\); use 0.0002 s "
-                                           r"or 0.0003 s"):
-        Master(s, output_interval=2.5e-4)
-    with pytest.raises(WriggleError, match=r"\(0.5 steps\); use 0.0001 s or 0.0001 s"):
-        Master(s, output_interval=0.5e-4)
-    assert Master(s, output_interval=3e-4 * (1 + 5e-10)).record_every == 3  # within 1e-9 of a multiple
-    with pytest.raises(WriggleError, match="not a whole multiple"):
-        Master(s, output_interval=3e-4 * (1 + 5e-9))
-    assert Master(s, output_interval=1e-4).record_every == 1
-    m = Master(s, start_time=0.5, stop_time=0.5 + 1e-4 * 1000, max_steps=1000)  # exactly the limit: allowed
-    assert m.i0 == 5000
-    assert Master(s, step=2.0**-13, stop_time=1000 * 2.0**-13, max_steps=1000).step == 2.0**-13  # exactly, in binary
-    with pytest.raises(WriggleError, match="the limit is 999"):
-        Master(s, step=2.0**-13, stop_time=1000 * 2.0**-13, max_steps=999)
-    with pytest.raises(WriggleError, match=r"is 1e\+03 steps; the limit is 999"):
-        Master(s, start_time=0.5, stop_time=0.6, max_steps=999)
-    with pytest.raises(WriggleError, match="record must be 'transferred' or 'after-exchange', got 'x'"):
-        Master(s, record="x")
-    assert Master(s, record="after-exchange").record_after is True and Master(s).record_after is False
-    assert Master(s, engine="python").engine == "python" and Master(s).engine == "kernel"
-
-
 def test_the_grid_tolerances_include_their_edges():
     """A time within the tolerance of a grid point is on it, the edge included: 1e-6 steps for
     a start time and for step_until, 1e-9 of the stop time (at least 1 s) for the stop time.
@@ -647,7 +464,7 @@ def test_a_unit_given_by_the_declared_type_is_the_variables_unit():
     variable with neither has ''."""
     from fmpy.model_description import SimpleType
 
-    from wriggle.orchestrator.master import _unit
+    from wriggle.orchestrator.units import variable_unit
 
     s = _flight()
     md = s.components["rigid_body"].md
@@ -659,7 +476,7 @@ def test_a_unit_given_by_the_declared_type_is_the_variables_unit():
     phase.unit = None  # a Real with neither
     assert Master(s, variables=["rigid_body.yaw", "controller.thrust_cmd"]).units == {
         "rigid_body.yaw": "rad", "controller.thrust_cmd": "N"}
-    assert _unit(s, "controller.wriggle_phase") == ""
+    assert variable_unit(phase) == ""
 
 
 def test_variables_by_short_name_units_and_inputs_are_resolved_or_refused_by_name():
@@ -697,7 +514,7 @@ def test_variables_by_short_name_units_and_inputs_are_resolved_or_refused_by_nam
 def test_the_compiled_loop_steps_fmi3_components_as_fmi2_ones():
     """The kernel's FMI 3 entry points (fmi3DoStep, fmi3GetFloat64, fmi3SetFloat64), mixed with
     FMI 2 components: the FMI 2 rows bit for bit while the body moves."""
-    from wriggle.orchestrator.system import use_fmi_version
+    from wriggle.systems import use_fmi_version
 
     s = _flight()
     s.set("controller.wriggle_start_time", 0.01)
@@ -707,66 +524,16 @@ def test_the_compiled_loop_steps_fmi3_components_as_fmi2_ones():
     assert np.array_equal(a.data, b.data) and np.ptp(a["rigid_body.roll"]) > 0
 
 
-def test_the_kernel_engine_runs_the_compiled_loop_and_the_run_reports_its_wall_time(monkeypatch):
-    def python_loop(self, k, final):
-        raise AssertionError("the Python loop ran")
-
-    monkeypatch.setattr(Master, "_advance_python", python_loop)
-    t0 = __import__("time").perf_counter()
-    r = run(_flight(), stop_time=0.01, progress=False)
-    elapsed = __import__("time").perf_counter() - t0
-    assert r.completed and 0 < r.wall_time <= elapsed
-
-
 @pytest.mark.parametrize("engine", ["kernel", "python"])
 def test_result_midway_leaves_the_fmus_at_the_point_reported(engine):
     """result() after step_until(0.01) records that point and steps no further: the FMUs'
     outputs then are those at 0.01 s."""
-    m = Master(_flight(), stop_time=0.05, engine=engine)
+    m = master(engine, _flight(), stop_time=0.05, summary=True)
     m.step_until(0.01)
     before = m.get("rigid_body.pos_z"), m.get("controller.thrust_cmd")
     r = m.result()
     assert (m.get("rigid_body.pos_z"), m.get("controller.thrust_cmd")) == before and r.time[-1] == pytest.approx(0.01)
     m.close()
-
-
-def test_both_loops_stop_alike_on_a_stop_request():
-    """The rows, their count and the summary of a run stopped between pieces: the same from both
-    loops (the point where it stops is recorded and summarised)."""
-    from wriggle.orchestrator.master import StopRequest
-
-    out = {}
-    s = _flight()
-    s.set("controller.wriggle_start_time", 0.005)  # the summary's window holds every point from then on
-    for engine in ("kernel", "python"):
-        m = Master(s, stop_time=0.05, engine=engine)
-        m.step_until(0.02)
-        StopRequest.request("stop")
-        try:
-            with pytest.raises(MasterError):
-                m.step_until(0.04)
-        finally:
-            StopRequest.clear()
-        out[engine] = m.result()
-        m.close()
-    a, b = out["kernel"], out["python"]
-    assert a.rows == b.rows == len(a.time) == 201 and np.array_equal(a.data, b.data) and a.summary == b.summary
-    # and the summary is of all 201 points, the stop's included (the drift is the largest distance
-    # from the first point, and the body is sinking: the last point decides it)
-    p = np.column_stack([a.data[:, a.columns.index(f"rigid_body.pos_{x}")] for x in "xyz"])
-    assert a.summary["max_position_error"] == np.max(np.linalg.norm(p - p[0], axis=1)) > np.max(
-        np.linalg.norm(p[:-1] - p[0], axis=1))
-
-
-def test_a_component_failing_in_the_python_loop_is_named():
-    s = shipped("kinematics")
-    s.set("controller.wriggle_start_time", 0.05)
-    s.set("rigid_body.J1", 1e-15)
-    # the body spins up at once; the controller refuses its rate at the next exchange, 0.0501 s
-    for engine in ("python", "kernel"):
-        r = run(s, stop_time=0.1, progress=False, engine=engine)
-        assert not r.completed and r.rows == 501, engine
-        assert r.error.startswith("controller failed at t = 0.0501 s: fmi2SetReal: omega_x = "), r.error
 
 
 def test_dotted_variable_names_of_a_wrapped_system_resolve_at_the_first_dot(tmp_path):
@@ -817,87 +584,6 @@ def test_an_ssp_written_anywhere_is_a_standard_archive(tmp_path):
         assert z.read("SystemStructure.ssd").startswith(b"<?xml version='1.0' encoding='UTF-8'?>\n<ssd:SystemStructure")
     back = load(path)
     assert sorted(back.components) == sorted(s.components) and back.connections == s.connections
-
-
-def test_the_temporary_folders_are_named_for_what_made_them_and_removed(tmp_path, monkeypatch):
-    """A loaded .ssp is extracted into wriggle-ssp-*, a running master's FMUs into
-    wriggle-master-* (names that tell a user whose folder it is), and both are gone once the
-    master is closed and the System released."""
-    import gc
-    import tempfile
-
-    from wriggle.orchestrator import load, write_ssp
-
-    ssp = write_ssp(shipped("flight"), tmp_path / "flight.ssp")
-    scratch = tmp_path / "tmp"
-    scratch.mkdir()
-    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
-    s = load(ssp)
-    assert [p.name[:12] for p in scratch.iterdir()] == ["wriggle-ssp-"]
-    m = Master(s, stop_time=0.001)
-    m.initialize()
-    assert sorted(p.name.rsplit("-", 1)[0] for p in scratch.iterdir()) == ["wriggle-master", "wriggle-ssp"]
-    # one copy of each FMU for all its instances, without what running does not need (the
-    # FMUs carry 400 files of sources/ and documentation/)
-    (copy,) = scratch.glob("wriggle-master-*")
-    fmus = sorted(copy.iterdir())
-    assert sorted(p.name.split("_", 1)[1] for p in fmus) == sorted(c.fmu.stem for c in s.components.values())
-    assert all(sorted(q.name for q in p.iterdir()) == ["binaries", "modelDescription.xml"] for p in fmus)
-    m.close()
-    assert [p.name[:12] for p in scratch.iterdir()] == ["wriggle-ssp-"]
-    del s, m
-    gc.collect()
-    assert list(scratch.iterdir()) == []
-
-
-def test_an_fmu_that_cannot_be_extracted_is_named_with_its_component(tmp_path):
-    """A damaged binary inside an FMU (its modelDescription still reads) fails the master's
-    extraction with the component's name and the file's path in the message."""
-    import zipfile
-
-    s = _flight()
-    comp = s.components["rigid_body"]
-    bad = tmp_path / "RigidBody.fmu"
-    with zipfile.ZipFile(comp.fmu) as src, zipfile.ZipFile(bad, "w", zipfile.ZIP_STORED) as dst:
-        for info in src.infolist():
-            dst.writestr(info.filename, src.read(info))
-    with zipfile.ZipFile(bad) as z:
-        lib = next(i for i in z.infolist() if i.filename.startswith("binaries/") and i.file_size > 1000)
-        offset = lib.header_offset + 30 + len(lib.filename.encode()) + len(lib.extra) + 500
-    data = bytearray(bad.read_bytes())
-    data[offset] ^= 0xFF
-    bad.write_bytes(bytes(data))
-    comp.fmu, comp._md = bad, None
-    with pytest.raises(WriggleError, match=rf"^rigid_body \({re.escape(str(bad))}\): cannot be extracted"):
-        Master(s, stop_time=0.01).initialize()
-
-
-@pytest.mark.parametrize("engine", ["kernel", "python"])
-def test_an_exit_raised_mid_run_leaves_a_partial_csv_not_a_complete_one(engine, tmp_path, monkeypatch):
-    """A BaseException that neither loop handles (SystemExit from a signal handler, say) goes
-    on up through run(), but the run is ended as not completed first: its rows so far stay in
-    the .partial.csv and nothing appears under the name of a complete result."""
-    from wriggle.orchestrator import results
-
-    real, calls = results.CsvWriter.write, []
-
-    def write(self, block):
-        calls.append(len(block))
-        if len(calls) == 3:
-            raise SystemExit("stop")
-        real(self, block)
-
-    monkeypatch.setattr(results.CsvWriter, "write", write)
-    m = Master(_flight(), stop_time=0.02, engine=engine)
-    m.initialize()
-    try:
-        with pytest.raises(SystemExit):
-            m.run(csv=tmp_path / "r.csv", block=16, progress=False)
-    finally:
-        m.close()
-    assert not (tmp_path / "r.csv").exists()
-    rows = (tmp_path / "r.partial.csv").read_text().splitlines()
-    assert len(rows) == 1 + sum(calls[:2]) + sum(calls[3:]) and calls[0] > 0
 
 
 def test_start_values_reach_the_fmu_through_the_setter_of_their_type():
@@ -956,15 +642,3 @@ def test_step_until_counts_points_from_the_systems_start():
     finally:
         m.close()
 
-
-def test_the_compiled_loop_names_a_component_that_fails_without_logging(monkeypatch):
-    """Another tool's FMU may return fmi2Error and log nothing: the compiled loop knows which
-    call failed and names the component with the status."""
-    from wriggle.orchestrator.master import _Instance
-
-    s = shipped("kinematics")
-    s.set("controller.wriggle_start_time", 0.05)
-    s.set("rigid_body.J1", 1e-15)  # the body spins up at once; the controller refuses its rate at 0.0501 s
-    monkeypatch.setattr(_Instance, "last_error", lambda self: "")
-    r = run(s, stop_time=0.1, progress=False, engine="kernel")
-    assert not r.completed and r.error == "controller failed at t = 0.0501 s: fmi2 status 3"

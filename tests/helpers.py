@@ -1,0 +1,33 @@
+"""What many tests share: the command line in a subprocess, its one-line errors, a system as the
+bytes of an SSP. (The FMU fixtures are the root conftest.py's; the loop oracles are oracles.py.)"""
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+
+def cli(*args, cwd=None, env=None, timeout=600):
+    """``wriggle ARGS`` in a subprocess (python -m wriggle.cli): the CompletedProcess, text."""
+    return subprocess.run([sys.executable, "-m", "wriggle.cli", *args], capture_output=True, text=True, cwd=cwd,
+                          env={**os.environ, **(env or {})}, timeout=timeout)
+
+
+def one_line_error(p, *fragments, start=None):
+    """Asserts that the command failed with one line on stderr, '...: error: ...' (no
+    traceback; beginning with ``start`` if given), holding every fragment; returns the line."""
+    assert p.returncode != 0, p.stdout
+    err = p.stderr.strip().splitlines()
+    assert len(err) == 1 and "error:" in err[0] and "Traceback" not in p.stderr, p.stderr
+    assert start is None or err[0].startswith(start), err[0]
+    for f in fragments:
+        assert f in err[0], err[0]
+    return err[0]
+
+
+def ssp_bytes(system):
+    """The system as a zipped SSP with its FMUs, as a sweep ships it."""
+    from wriggle.orchestrator import write_ssp
+
+    with tempfile.TemporaryDirectory() as tmp:
+        return write_ssp(system, Path(tmp) / "s.ssp").read_bytes()
