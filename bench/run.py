@@ -1,17 +1,18 @@
 """Benchmark: the shipped systems on every engine, same SSP, same step, same simulated time.
 
-    .venv/bin/python bench/run.py [--seconds 1.0] [--repeats 3] [--out bench/RESULTS.md]
+    .venv/bin/python bench/run.py [--seconds 1.0] [--repeats 3] [--out docs/generated/bench/RESULTS.md]
 
 Engines (each run in its own process, so that peak memory is its own):
-  wriggle-kernel   this project's master, compiled step loop (the default engine)
-  wriggle-python   this project's master, Python step loop (the reference)
+  wriggle-kernel   this project's master and its one step loop (native/schedule.hpp)
+  wriggle-python   the same master stepped by the tests' Python loop (tests/oracles.py)
   fmpy-ssp         fmpy's own SSP runner (fmpy.ssp.simulation.simulate_ssp) on the exported SSP, the
                    system's parameters passed as its parameter set; its time includes loading the
                    FMUs, which its API does not separate
   fmpy-loop        the plain fmpy loop of fmpy's documentation: getReal/setReal/doStep per call
   libcosim         libcosimpy on the exported SSP (fixed-step Jacobi)
   ecos             ecospy on the exported SSP, where it loads
-  monolithic       the same C++ model classes in one C++ loop, no FMI (the floor)
+  monolithic       the same C++ model classes in one C++ loop, no FMI, wired by the master's plan
+                   (tests/oracles.py: the floor)
 
 Prints a table and writes it to --out with the machine and versions. Wall time excludes
 process start-up and FMU loading: it is the time of the step loop (median of the repeats).
@@ -31,6 +32,9 @@ import tempfile
 import time
 from pathlib import Path
 
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))  # the oracles: the Python loop, the monolithic loop
+
 # flight-quasi-steady: the shipped flight system with the blade-element wings and the piezo drive
 # swapped in (the heaviest configuration: 20 strips summed one by one since the wings feel the
 # body, passive hinge, actuator ODE); flight-quasi-steady-still-air: the same with the wings
@@ -40,7 +44,7 @@ SYSTEMS = ("kinematics", "stroke-averaged", "flight", "flight-quasi-steady", "fl
 
 def build(name):
     from wriggle import fmu_path
-    from wriggle.orchestrator import shipped
+    from wriggle.systems import shipped
 
     if name.startswith("flight-quasi-steady"):
         s = shipped("flight")
@@ -60,13 +64,12 @@ def one(engine, system_name, seconds):
     s = build(system_name)
     n = int(round(seconds / STEP))
     if engine in ("wriggle-kernel", "wriggle-python"):
-        from wriggle.orchestrator import Master
+        from oracles import master
 
-        m = Master(s, stop_time=seconds, variables=["rigid_body.yaw"], output_interval=1e-3,
-                   engine=engine.split("-")[1])
+        m = master(engine.split("-")[1], s, stop_time=seconds, variables=["rigid_body.yaw"], output_interval=1e-3)
         m.initialize()
         t = time.perf_counter()
-        r = m.run(keep=False, progress=False, summary=False)
+        r = m.run(keep=False, progress=False)
         wall = time.perf_counter() - t
         m.close()
         assert r.completed, r.error
@@ -123,14 +126,10 @@ def one(engine, system_name, seconds):
                 sim.step(n)
                 wall = time.perf_counter() - t
     elif engine == "monolithic":
-        from wriggle import _models
+        from oracles import run_monolithic
 
-        if "wing_aero" not in s.components:
-            return {"wall": None, "steps": n, "note": "not a controller/wing_aero/rigid_body system"}
-        aero = s.components["wing_aero"].md.coSimulation.modelIdentifier
-        coupled = any(k.src == "rigid_body" and k.dst == "wing_aero" for k in s.connections)
         t = time.perf_counter()
-        _models.run_three(aero, s.parameters, STEP, n, coupled)
+        run_monolithic(s, seconds, ["rigid_body.yaw"])
         wall = time.perf_counter() - t
     else:
         raise ValueError(engine)
@@ -143,7 +142,7 @@ def fmpy_loop(s, n):
     from fmpy import extract
     from fmpy.fmi2 import FMU2Slave
 
-    from wriggle.orchestrator.master import execution_order
+    from wriggle.orchestrator.plan import execution_order
 
     order = execution_order(s)
     fmus, dirs = {}, []
@@ -224,7 +223,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seconds", type=float, default=1.0, help="simulated seconds per run (default 1.0)")
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--out", default=str(Path(__file__).with_name("RESULTS.md")))
+    ap.add_argument("--out", default=str(ROOT / "docs" / "generated" / "bench" / "RESULTS.md"))
     ap.add_argument("--engines", default=",".join(ENGINES))
     ap.add_argument("--child", nargs=3, metavar=("ENGINE", "SYSTEM", "SECONDS"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)

@@ -1,5 +1,5 @@
 """Sweep scaling: the same sweep on 1 and 2 worker processes (and on a Dask LocalCluster with
-2 workers), same runs, same numbers; writes bench/SWEEP.md.
+2 workers), same runs, same numbers; writes docs/generated/bench/SWEEP.md.
 
     .venv/bin/python bench/sweep.py [--runs 8] [--seconds 3.0]
 """
@@ -7,21 +7,21 @@ import argparse
 import os
 import platform
 import sys
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-from wriggle.orchestrator import shipped, write_ssp
+from wriggle import sweeps
 from wriggle.orchestrator import sweep as sw
+from wriggle.systems import shipped
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--runs", type=int, default=8)
     ap.add_argument("--seconds", type=float, default=3.0)
-    ap.add_argument("--out", default=str(Path(__file__).with_name("SWEEP.md")))
+    ap.add_argument("--out", default=str(Path(__file__).resolve().parent.parent / "docs" / "generated" / "bench" / "SWEEP.md"))
     args = ap.parse_args(argv)
     from wriggle import fmu_path
 
@@ -30,10 +30,8 @@ def main(argv=None):
     s.set("controller.actuator", 2)
     s.set("rigid_body.disturbance_torque_std", 5e-8)
     s.set("controller.wriggle_start_time", 0.25 * args.seconds)
-    with tempfile.TemporaryDirectory() as tmp:
-        data = write_ssp(s, Path(tmp) / "s.ssp").read_bytes()
-    sweep = sw.Sweep(data, grids=[("controller.wriggle_phase", list(np.linspace(-1.57, 1.57, args.runs)))],
-                     stop_time=args.seconds)
+    sweep = sweeps.sweep(s, grids=[("controller.wriggle_phase", list(np.linspace(-1.57, 1.57, args.runs)))],
+                         stop_time=args.seconds)
     times, results = {}, {}
     for label, kw in (("pool, 1 worker", dict(engine="pool", workers=1)),
                       ("pool, 2 workers", dict(engine="pool", workers=2)),
