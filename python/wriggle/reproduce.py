@@ -45,7 +45,7 @@ def fig7(out, duration=None, paper_method=True):
     """Wriggling at the flapping frequency, oval deviation 0, 7.5, 15 deg: the shipped
     `stroke-frequency` system (the paper's method: the body driven by the wings' roll and pitch
     torques, yaw damped; see its description). Without paper_method, a variant with every wing
-    torque connected and no yaw damping (what issue 13's body-aware wings address)."""
+    torque connected and no yaw damping (still-air wings: nothing damps the body's yaw)."""
     from .analysis import run
     from .systems import shipped
 

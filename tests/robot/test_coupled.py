@@ -1,4 +1,4 @@
-"""Wings that feel the body (issue 13): in the coupled flight systems the damping of the
+"""Wings that feel the body: in the coupled flight systems the damping of the
 body's motion comes out of the wing models, nothing is counted twice, and the closed loop with
 quasi-steady wings turns steadily with no hand-set damping."""
 import math
@@ -31,7 +31,7 @@ def test_the_paper_faithful_systems_keep_still_air_wings_and_eq8_drag(name):
 def test_quasi_steady_flight_turns_steadily_with_no_hand_set_damping():
     """The shipped defaults with the blade-element wings and the piezo drive: yaw grows
     linearly over the wriggle window (a mean rate exists) in the commanded direction, and the
-    same system with still-air wings spins up (hundreds of deg/s, the reason for issue 13).
+    same system with still-air wings spins up (hundreds of deg/s: nothing damps its yaw).
     Measured: -4.40 deg/s coupled, 0.87 of the kinematic prediction for its amplitudes (the
     wriggle's own stroke modulation makes a yaw torque against the turn, which the wings'
     damping turns into a steady opposing rate)."""
