@@ -1,4 +1,4 @@
-// Written by `python -m wriggle.calibrate` (python/wriggle/calibrate.py); do not edit by hand.
+// Written by `wriggle calibrate --write-source fmus/wing_aero` (python/wriggle/calibrate.py); do not edit by hand.
 // The calibration of the wing aerodynamics: report in calibration.md next to this file.
 #pragma once
 namespace wriggle {
