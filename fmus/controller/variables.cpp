@@ -25,13 +25,13 @@ const VariableTable<FlightController>& FlightController::variables() {
                      {"flapping", "hover flapping, optional oval deviation, damping through the kinematics (Sec. IV-A, Fig. 7)"},
                      {"flight", "closed-loop attitude, position and altitude control, wriggling setpoints (Sec. V, Figs. 9-10)"},
                      {"heading", "flight, with the wriggle sized and directed by a heading loop on yaw_setpoint"}})
-            .parameter().start(3).describe("experiment: 1 torque (eq. 1 + damping, Fig. 8), 2 flapping (Fig. 7), "
+            .parameter().start(M::kFlight).describe("experiment: 1 torque (eq. 1 + damping, Fig. 8), 2 flapping (Fig. 7), "
                                            "3 flight (closed loop, Figs. 9-10), 4 heading (flight with a heading "
                                            "loop: turn to yaw_setpoint and hold it)"),
         choice("actuator", &M::actuator,
                     {{"ideal", "the stroke follows the commanded sinusoid exactly"},
                      {"piezo", "second-order actuator-transmission-wing model from drive voltage to stroke"}})
-            .parameter().start(1).describe("actuator: 1 ideal (the stroke is the commanded sinusoid), 2 piezo "
+            .parameter().start(M::kIdeal).describe("actuator: 1 ideal (the stroke is the commanded sinusoid), 2 piezo "
                                            "(second-order model from drive voltage; Finio, Perez-Arancibia & Wood 2011)"),
         real("flapping_frequency", &M::flapping_frequency).parameter().start(120.0).range(1.0, 1000.0).unit("Hz")
             .describe("wingbeat frequency f [paper]"),

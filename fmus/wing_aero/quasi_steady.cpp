@@ -16,7 +16,7 @@ std::string WingAeroQuasiSteady::derive_wing() {
   wing.root_z = root_z;
   wing.mass = wing_mass;
   wing.spar_fraction = wing_spar_fraction;
-  wing.full_added_mass = added_mass_form == 1;
+  wing.full_added_mass = added_mass_form == kImpulse;
   wing.rho = rho;
   wing.CL_max = CL_max;
   wing.CD_0 = CD_0;

@@ -23,7 +23,8 @@ struct WingAeroQuasiSteady {
   double max_step;              // internal step limit, s
   int n_strips;
   double wing_spar_fraction;    // fraction of wing_mass on the leading-edge spar (pitch axis)
-  int added_mass_form;          // 1 potential-flow impulse -d(m_a W n)/dt, 2 normal-only
+  enum AddedMassForm { kImpulse = 1, kNormalOnly = 2 };  // the values of added_mass_form
+  int added_mass_form;          // kImpulse: potential-flow impulse -d(m_a W n)/dt; kNormalOnly
 
   // ---- inputs (shared interface with WingAeroStrokeAveraged)
   double phi_left, dphi_left, ddphi_left, theta_left, dtheta_left, ddtheta_left;

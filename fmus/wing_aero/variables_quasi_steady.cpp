@@ -96,7 +96,7 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
     t.push_back(choice("added_mass_form", &M::added_mass_form,
                        {{"impulse", "potential-flow impulse: force -d(m_a W n)/dt, zero cycle mean"},
                         {"normal", "normal-only: -m_a (dW/dt) n (Sane & Dickinson 2002 style)"}})
-                    .parameter().start(1)
+                    .parameter().start(M::kImpulse)
                     .describe("added-mass force: 1 impulse, -d(m_a W n)/dt (potential flow; averages to zero "
                               "over a cycle), 2 normal-only, -m_a dW/dt n [README: Added mass]"));
     return t;

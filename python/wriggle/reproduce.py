@@ -63,8 +63,7 @@ def fig7(out, duration=None, paper_method=True):
         elif not paper_method:
             s.connect("wing_aero", "torque_z", "rigid_body", "torque_z")
             s.set("rigid_body.yaw_damping", 0.0)
-        if duration is not None:
-            s.stop_time = duration
+        _shorten(s, duration)
         r = run(s, progress=False, variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw",
                                               "rigid_body.omega_x", "rigid_body.omega_y", "rigid_body.omega_z"])
         sm = r.summary
@@ -127,7 +126,7 @@ def numpy_replay(time, loads, h=1e-4, p=None):
     return yaw
 
 
-def fig8(out, reference=True):
+def fig8(out, reference=True, stop_time=None):
     """The shipped `stroke-averaged` system (eq. (1) torques through eq. (6), tau_c = -k_d w on
     all three axes of the body) at F = 5, 10, 20 Hz; the yaw rate is the master's summary, and
     an independent numpy integration under the same wing loads is fitted over the same window."""
@@ -138,6 +137,7 @@ def fig8(out, reference=True):
     for F in (5.0, 10.0, 20.0):
         s = shipped("stroke-averaged")
         s.set("controller.wriggle_frequency", F)
+        _shorten(s, stop_time)
         loads = [f"wing_aero.{q}" for q in ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")]
         r = run(s, progress=False, variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"] + loads)
         sm = r.summary
@@ -183,24 +183,27 @@ def _plot_three(path, runs, title):
 
 # ---------------------------------------------------------------- Fig. 10
 
+MIN_STOP_TIME = 2.0  # s: the flight wriggle starts at 1 s and its summary window a quarter of it later
 TETHER = {"rigid_body.disturbance_torque_std": 1e-7, "rigid_body.disturbance_time_constant": 0.1}
 
 
-def fig10(out, events=12):
+def fig10(out, events=12, stop_time=None):
     """12 left and 12 right turns of the shipped `flight-test` system with the stochastic
     disturbance torque standing in for the tether (TETHER: 0.1 uN m per axis, 0.1 s correlation
     time [est]; seeds 1..events). Returns {label: {mean, std, rates}} of the yaw rates (deg/s)."""
     from . import flight
 
-    undisturbed = flight.turn(flight.system("flight-test"), math.pi / 2)
+    undisturbed = flight.turn(_shorten(flight.system("flight-test"), stop_time), math.pi / 2)
     prediction = abs(undisturbed.summary["predicted_yaw_rate"]) * DEG_PER_RAD  # the paper's dashed line
-    s0 = flight.system("flight-test")
-    start, stop = s0.value("controller.wriggle_start_time"), s0.value("controller.wriggle_stop_time")
+    s0 = _shorten(flight.system("flight-test"), stop_time)
+    start = s0.value("controller.wriggle_start_time")
+    stop = min(s0.value("controller.wriggle_stop_time"), s0.stop_time)
     curves = {}
     for label, phase in (("left", -math.pi / 2), ("right", math.pi / 2)):
         rows = []
         for seed in range(1, events + 1):
             s = flight.system("flight-test", settings=list(TETHER.items()) + [("rigid_body.disturbance_seed", seed)])
+            _shorten(s, stop_time)
             r = flight.turn(s, phase)
             k = (r.time >= start) & (r.time <= stop)
             rows.append((r.time[k] - start, (r["rigid_body.yaw"][k] - r["rigid_body.yaw"][k][0]) * DEG_PER_RAD,
@@ -236,10 +239,34 @@ def fig10(out, events=12):
 
 # ---------------------------------------------------------------- all of it
 
-def reproduce(out_dir, progress=print):
+def _shorten(s, stop_time):
+    """s, ending at stop_time (s) if that is earlier than its own stop time."""
+    if stop_time is not None and stop_time < s.stop_time:
+        s.stop_time = float(stop_time)
+    return s
+
+
+def _cap(default, stop_time):
+    return default if stop_time is None else min(default, stop_time)
+
+
+def check_stop_time(stop_time):
+    """Refuses a stop time that leaves the flight experiments no summary window."""
+    if stop_time is not None and not stop_time >= MIN_STOP_TIME:
+        raise ValueError(f"a stop time of {stop_time:g} s leaves the flight experiments no summary window (their "
+                         f"wriggle starts at 1 s, the window 0.75 s later): give at least {MIN_STOP_TIME:g} s")
+
+
+def reproduce(out_dir, progress=print, stop_time=None):
     """Every experiment of the paper into out_dir: the figures and report.md with each
-    number beside the paper's and the command that measures it."""
+    number beside the paper's and the command that measures it. ``stop_time`` (s) ends every
+    experiment by then at the latest: a quick look, which the report says it is; the flight
+    experiments wriggle from 1 s, so it is at least MIN_STOP_TIME."""
     from . import flight, kinematic, wingbeat
+    from .systems import shipped
+
+    check_stop_time(stop_time)
+    flight_stop = None if stop_time is None else _cap(shipped("flight").stop_time, stop_time)
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -252,7 +279,7 @@ def reproduce(out_dir, progress=print):
         rows.append((quantity, paper, model, ratio, command, unit))
 
     progress("Fig. 3: kinematic model")
-    k = kinematic.study(out, progress=None)
+    k = kinematic.study(out, progress=None)  # 0.5 s and one wingbeat's 0.1 s: below any MIN_STOP_TIME
     for r in k:
         if r["set"] == "b_fixed_rate":
             row(f"Fig. 3b yaw rate at {r['F_Hz']:g} Hz, 1000 deg/s (vs second-order formula)",
@@ -270,8 +297,9 @@ def reproduce(out_dir, progress=print):
                 "wriggle wingbeat", "deg")
     progress("Fig. 7: wriggling at the flapping frequency")
     f7_all = {}
-    for method, f7 in ((True, fig7(out)), (False, fig7(out, duration=2.0, paper_method=False)),
-                       ("coupled", fig7(out, paper_method="coupled"))):
+    for method, f7 in ((True, fig7(out, duration=stop_time)),
+                       (False, fig7(out, duration=_cap(2.0, stop_time), paper_method=False)),
+                       ("coupled", fig7(out, duration=stop_time, paper_method="coupled"))):
         f7_all[method] = f7
         how = {True: "roll and pitch torques, yaw damped", False: "every torque, no yaw damping",
                "coupled": "every torque, wings that feel the body"}[method]
@@ -291,14 +319,14 @@ def reproduce(out_dir, progress=print):
                 row(f"Fig. 7 pitch / roll oscillation at 120 Hz, deviation {th:g} deg (paper: 1-2 deg)", "-",
                     v["pitch_amp"] * DEG_PER_RAD, cmd, f"deg (roll {v['roll_amp'] * DEG_PER_RAD:.2f} deg)")
     progress("Fig. 8: stroke-averaged torques")
-    f8 = fig8(out)
+    f8 = fig8(out, stop_time=stop_time)
     for F, v in f8.items():
         row(f"Fig. 8 mean yaw rate at {F:g} Hz (vs independent numpy integration under the same wing loads; "
             f"yaw differs by at most {v['numpy_max_yaw_difference']:.1e} rad)", v["numpy_yaw_rate"] * DEG_PER_RAD,
             v["yaw_rate"] * DEG_PER_RAD, f"wriggle run stroke-averaged --set controller.wriggle_frequency={F:g}", "deg/s")
     progress("Fig. 9: closed-loop turns (the shipped defaults, then the flight-test configuration)")
     for conf, name in (("defaults", "flight"), ("flight-test", "flight-test")):
-        res = flight.turns(conf, out)
+        res = flight.turns(conf, out, stop_time=flight_stop)
         if conf == "flight-test":  # the paper's video, as this model flies it
             from . import figures
 
@@ -333,7 +361,7 @@ def reproduce(out_dir, progress=print):
         ref = -2e-4 if name in ("dfx_dvx", "dfy_dvy", "dfz_dvz") else "-"  # the paper's b_w, the body's drag
         row(f"wings' damping d {load} / d {motion} at hover (reference: -b_w of the paper's eq. (8) where it "
             f"has one)", ref, coef[name], "wriggle calibrate", unit)
-    for label, r in flight.turns("defaults", aero="quasi-steady").items():
+    for label, r in flight.turns("defaults", aero="quasi-steady", stop_time=flight_stop).items():
         s = r.summary
         key = label.split()[0]
         cmd = (f"wriggle run flight --swap wing_aero=WingAeroQuasiSteady --set controller.actuator=piezo "
@@ -347,22 +375,28 @@ def reproduce(out_dir, progress=print):
                 f"{s['yaw_rate_start'] * DEG_PER_RAD:.1f} to {s['yaw_rate_end'] * DEG_PER_RAD:.1f} deg/s", PAPER[key],
                 s["yaw_rate_end"] * DEG_PER_RAD, cmd, "deg/s")
     progress("Fig. 10: 12 left and 12 right turns with the disturbance torque (flight-test configuration)")
-    f10 = fig10(out)
+    f10 = fig10(out, stop_time=stop_time)
     for label, s in f10.items():
         row(f"Fig. 10 mean of 12 {label} turns (spread {s['std']:.1f} deg/s)", PAPER[label], s["mean"],
             "wriggle reproduce", "deg/s")
     oval = f7_all.get("coupled", {}).get(15.0, {})
     oval_rate = ((abs(oval["yaw_rate"]) * DEG_PER_RAD, bool(oval.get("accelerating"))) if oval.get("completed") else None)
-    write_report(out / "report.md", rows, time.perf_counter() - t0, oval_rate=oval_rate)
+    write_report(out / "report.md", rows, time.perf_counter() - t0, oval_rate=oval_rate, stop_time=stop_time)
     return rows
 
 
-def write_report(path, rows, seconds, oval_rate=None):
+def write_report(path, rows, seconds, oval_rate=None, stop_time=None):
     """report.md from the rows; oval_rate: (|yaw rate| deg/s, accelerating) of the 15 deg oval
-    with every torque and wings that feel the body, for the findings paragraph."""
+    with every torque and wings that feel the body, for the findings paragraph; stop_time: the
+    cap every experiment ran under, if any."""
+    command = "wriggle reproduce" + ("" if stop_time is None else f" --stop-time {stop_time:g}")
+    shortened = ([] if stop_time is None else
+                 [f"**Shortened: every experiment ended by {stop_time:g} s** (`--stop-time`), so its windows are "
+                  "shorter than the paper's and the numbers are a quick look, not the reproduction.", ""])
     lines = ["# Reproduction of Fuller, Whitney & Wood (2015)", "",
-             f"Written by `wriggle reproduce` in {seconds:.0f} s; every number below is from that run (0.1 ms steps). "
+             f"Written by `{command}` in {seconds:.0f} s; every number below is from that run (0.1 ms steps). "
              "'ratio' is this model over the paper's value (or over the reference named in the row).", "",
+             *shortened,
              "| quantity | paper / reference | this model | ratio | command |", "|---|---|---|---|---|"]
     for q, paper, model, ratio, cmd, unit in rows:
         pv = f"{paper:.3g} {unit}" if isinstance(paper, (int, float)) else str(paper)

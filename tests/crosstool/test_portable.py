@@ -3,7 +3,7 @@ binaries stepped under wine, and the binaries an importer builds from the FMUs' 
 
 Every comparison runs a shipped system with the wriggle started early (at 0.05 s), so that
 roll, pitch, yaw and the wing forces move in the compared window (asserted), through
-tests/portable/harness.cpp: a master on the FMI 2.0 C API alone, scripted from the
+tests/crosstool/harness.cpp: a master on the FMI 2.0 C API alone, scripted from the
 orchestrator's own Master (its execution order, its links in transfer order, its start
 values). The harness is first held to the orchestrator: with the shipped linux64 binaries it
 gives the master's numbers bit for bit, so a difference elsewhere is the binaries', not the

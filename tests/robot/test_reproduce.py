@@ -168,3 +168,17 @@ def test_flight_command_prints_both_configurations_and_writes_their_files(tmp_pa
     s = shipped("flight-test")
     s.set("controller.wriggle_phase", -math.pi / 2)
     assert round(run(s, progress=False, keep=False).summary["mean_yaw_rate"] * DEG, 2) == rates["left"]
+
+
+def test_a_shortened_reproduction_says_so_and_a_too_short_one_is_refused(tmp_path):
+    from helpers import cli, one_line_error
+
+    rows = [("q", 1.0, 2.0, 2.0, "wriggle run x", "deg")]
+    reproduce.write_report(tmp_path / "full.md", rows, 1.0)
+    reproduce.write_report(tmp_path / "short.md", rows, 1.0, stop_time=2.5)
+    full, short = (tmp_path / "full.md").read_text(), (tmp_path / "short.md").read_text()
+    assert "Shortened" not in full and "`wriggle reproduce`" in full
+    assert "**Shortened: every experiment ended by 2.5 s**" in short and "`wriggle reproduce --stop-time 2.5`" in short
+    p = cli("reproduce", "--stop-time", "1.5", "--out", str(tmp_path / "r"))
+    one_line_error(p, "at least 2 s", start="wriggle: error: a stop time of 1.5 s")
+    assert "Reproducing" not in p.stdout and not (tmp_path / "r").exists()

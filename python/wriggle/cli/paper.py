@@ -162,10 +162,11 @@ def cmd_reproduce(args):
     """wriggle reproduce: every experiment of the paper, its figures and report.md."""
     from .. import reproduce
 
+    reproduce.check_stop_time(args.stop_time)
     out = Path(args.out)
     t0 = time.perf_counter()
     print(f"Reproducing the paper's experiments -> {out}")
-    reproduce.reproduce(out, progress=lambda m: print(f"  {m}", flush=True))
+    reproduce.reproduce(out, progress=lambda m: print(f"  {m}", flush=True), stop_time=args.stop_time)
     print(f"\n{(out / 'report.md').read_text()}")
     print(f"wrote {out}/report.md and the figures ({time.perf_counter() - t0:.0f} s)")
     return 0
@@ -175,6 +176,9 @@ def add(sub):
     """The paper's experiments, on the subparsers ``sub``."""
     p = sub.add_parser("reproduce", help="every experiment of the paper: figures and report.md")
     p.add_argument("--out", default="results/reproduce", help="output folder (default: %(default)s)")
+    p.add_argument("--stop-time", type=float, default=None,
+                   help="end every experiment by this time in s at the latest (at least 2): a quick look, which "
+                        "the report says it is (default: each experiment's own)")
     p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser("flight", help="left and right wriggle turns in closed-loop flight (paper Sec. V, Fig. 9)")
