@@ -1,17 +1,11 @@
 """A corpus of bad command lines and bad files: each gives a one-line error and a non-zero exit."""
-import math
-import subprocess
-import sys
 import zipfile
 
-import numpy as np
 import pytest
 
 import wriggle
-from wriggle.orchestrator import System, WriggleError, load, write_ssd, write_ssp
-from wriggle.systems import SHIPPED, shipped
-from wriggle.analysis import run
-from wriggle.orchestrator.plan import execution_order
+from wriggle.orchestrator import write_ssd
+from wriggle.systems import shipped
 from helpers import cli, one_line_error
 
 

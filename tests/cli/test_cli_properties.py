@@ -115,6 +115,7 @@ def snapshot(folder):
     return {str(p.relative_to(folder)): p.stat().st_mtime_ns for p in Path(folder).rglob("*") if p.is_file()}
 
 
+@pytest.mark.slow
 @settings(max_examples=120, deadline=None, derandomize=True, suppress_health_check=list(HealthCheck))
 @given(args=argv())
 def test_every_command_line_ends_in_success_or_one_line(workspace, args):

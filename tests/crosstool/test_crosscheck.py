@@ -18,6 +18,8 @@ from wriggle.systems import SHIPPED, shipped
 
 from helpers import cli
 
+pytestmark = pytest.mark.slow  # whole experiments on four engines
+
 HAVE_FMUSIM = cc.find_fmusim() is not None
 
 

@@ -22,6 +22,8 @@ import wriggle
 from wriggle.orchestrator import Master
 from wriggle.systems import shipped
 
+pytestmark = pytest.mark.slow  # wine, and binaries rebuilt from sources
+
 HERE = Path(__file__).parent
 HARNESS = HERE / "harness.cpp"
 FMI_HEADERS = Path(__import__("fmpy").__file__).parent / "c-code"
@@ -182,8 +184,7 @@ def script(system, library, resources, path):
     """The harness's script of ``system``, from the orchestrator's Master: ``library(fmu_name,
     version)`` is the binary to load, ``resources(fmu_name, version)`` its resource URI (FMI 2)
     or path (FMI 3)."""
-    m = Master(system, stop_time=STOP, variables=OUTPUTS)
-    m.start()
+    m = Master(system, stop_time=STOP, variables=OUTPUTS)  # its plan: order and links, no FMU loaded
     try:
         lines = []
         for name in m.order:
@@ -198,9 +199,9 @@ def script(system, library, resources, path):
                 if version == 3 and v.type == "Enumeration":
                     kind = "int64"
                 lines.append(f"{kind} {name} {v.valueReference} {float(value)!r}")
-        for L in m.links:
+        for L in m.plan.links:
             for a, b in zip(L.src_vr, L.dst_vr):
-                lines.append(f"link {L.src.name} {a} {L.dst.name} {b}")
+                lines.append(f"link {L.src} {a} {L.dst} {b}")
         for key in OUTPUTS:
             inst, _, var = key.partition(".")
             lines.append(f"output {inst} {system.components[inst].variable(var).valueReference}")

@@ -1,19 +1,13 @@
 """The one step loop against its oracles (tests/oracles.py): the Python loop bit for bit in
 both algorithms, the monolithic C++ loop, instance names that change nothing, a failure
 mid-run, and a schedule that would write outside its rows."""
-import math
-import subprocess
-import sys
-import zipfile
 
 import numpy as np
 import pytest
 
-import wriggle
-from wriggle.orchestrator import System, WriggleError, load, write_ssd, write_ssp
-from wriggle.systems import SHIPPED, shipped
+from wriggle.orchestrator import System
+from wriggle.systems import shipped
 from oracles import run
-from wriggle.orchestrator.plan import execution_order
 from helpers import cli, one_line_error
 
 
@@ -112,7 +106,6 @@ def test_instance_names_do_not_change_the_results(engine):
     execution order (aero, body, ctl): the master orders the exchange by the execution order,
     never by name, so every recorded column is the same bit for bit. (Ordered by name, the
     body would take the wings' forces before the wings had the new kinematics.)"""
-    from wriggle.orchestrator import System
     from wriggle.orchestrator.system import Component, Connection
 
     s = shipped("flight")

@@ -2,7 +2,6 @@
 saved states, RunResult's short names and pandas frame, and a docstring on every public name."""
 import inspect
 import math
-import re
 
 import numpy as np
 import pytest

@@ -1,14 +1,12 @@
 """A run that cannot go on: stop requests, interrupts, failing FMI calls, refused inputs and
 settings. Each ends the run where it happened, keeps the rows and names the cause."""
-import inspect
 import math
 import re
 
 import numpy as np
 import pytest
 
-import wriggle
-from wriggle.orchestrator import Master, RunResult, WriggleError
+from wriggle.orchestrator import Master, WriggleError
 from oracles import master, run
 from wriggle.systems import shipped
 from wriggle.orchestrator.master import MasterError

@@ -1,16 +1,12 @@
 """The plan of a run: swaps keep the wiring, the execution order follows the declared
 feedthrough, an algebraic loop is named."""
-import math
-import subprocess
-import sys
 import zipfile
 
-import numpy as np
 import pytest
 
 import wriggle
-from wriggle.orchestrator import System, WriggleError, load, write_ssd, write_ssp
-from wriggle.systems import SHIPPED, shipped
+from wriggle.orchestrator import System, WriggleError
+from wriggle.systems import shipped
 from wriggle.analysis import run
 from wriggle.orchestrator.plan import execution_order
 

@@ -1,8 +1,6 @@
 """SSP read and write: round trips, the standard's schemas, SSDs written by other tools, and
 files that refer outside themselves."""
 import math
-import subprocess
-import sys
 import zipfile
 
 import numpy as np
@@ -12,8 +10,6 @@ import wriggle
 from wriggle.orchestrator import System, WriggleError, load, write_ssd, write_ssp
 from wriggle.systems import SHIPPED, shipped
 from wriggle.analysis import run
-from wriggle.orchestrator.plan import execution_order
-from helpers import one_line_error
 
 
 DEG = math.pi / 180

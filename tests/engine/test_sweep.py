@@ -2,15 +2,9 @@
 Dask, a failing run reported without stopping the sweep, the streaming CSV and its resume,
 and stopping a pool."""
 import math
-import subprocess
-import sys
-import tempfile
-from pathlib import Path
 
-import numpy as np
 import pytest
 
-from wriggle.orchestrator import write_ssp
 from wriggle.systems import shipped
 from wriggle import sweeps
 from wriggle.orchestrator import sweep as sw
@@ -56,6 +50,7 @@ def test_a_grid_is_refused_unless_it_is_one_dotted_key_one_equals_and_numbers():
             sw.parse_grid(f"controller.wriggle_phase={bad}")
 
 
+@pytest.mark.slow
 def test_serial_pool_and_dask_give_the_same_numbers(small):
     pytest.importorskip("distributed")
     serial = sw.execute(small, engine="serial", progress=False)
@@ -69,6 +64,7 @@ def test_serial_pool_and_dask_give_the_same_numbers(small):
     assert serial[0]["mean_yaw_rate_deg_s"] != serial[1]["mean_yaw_rate_deg_s"]
 
 
+@pytest.mark.slow
 def test_serial_and_pool_give_the_same_rows(small):
     serial = sw.execute(small, engine="serial", progress=False)
     pool = sw.execute(small, engine="pool", workers=2, progress=False)
@@ -93,6 +89,7 @@ def test_a_failing_run_is_reported_and_the_sweep_goes_on():
         assert math.isfinite(r["roll_amplitude_deg"]) and r["roll_amplitude_deg"] > 0
 
 
+@pytest.mark.slow
 def test_pool_rows_are_in_submission_order_when_runs_take_unequal_times():
     """Points whose runs take very different times (internal steps of 2 us against 0.1 ms, 50x
     the work) finish out of order on the pool; each row must still be its own point's, as the

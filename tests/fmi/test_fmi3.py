@@ -293,6 +293,7 @@ def test_fmusim_and_fmpy_agree_on_every_fmu_of_both_versions(name, version, with
         assert any(not np.array_equal(base[c], ref[c]) for c in outs)
 
 
+@pytest.mark.slow
 def test_an_fmi3_fmu_built_from_its_sources_gives_the_shipped_numbers(tmp_path):
     """fmpy's build_platform_binary reads sources/buildDescription.xml (C++17, its SourceFiles)
     and compiles with CMake and this machine's compiler; the binaries removed first."""
@@ -326,7 +327,7 @@ def test_an_fmi3_fmu_built_from_its_sources_gives_the_shipped_numbers(tmp_path):
 def test_a_system_of_fmi3_fmus_or_of_both_versions_gives_the_fmi2_numbers_bit_for_bit(name):
     """Every component FMI 3, or only the body (a mixed system), through both step loops: the
     FMI 2 system's rows bit for bit, over a window where the body turns (asserted)."""
-    from oracles import master, run
+    from oracles import run
     from wriggle.systems import shipped
     from wriggle.systems import use_fmi_version
 

@@ -315,7 +315,7 @@ def test_logging_on_shows_the_life_cycle_and_off_shows_only_errors(fmu_name, ope
 
 
 def test_libcosim_loads_and_steps(fmu_name):
-    libcosimpy = pytest.importorskip("libcosimpy")
+    pytest.importorskip("libcosimpy")
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimSlave import CosimLocalSlave
 

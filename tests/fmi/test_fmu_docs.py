@@ -33,7 +33,7 @@ def test_the_readmes_variable_lists_are_the_variable_tables(capsys):
 def test_every_variable_of_every_fmu_is_in_its_readme():
     from fmpy import read_model_description
 
-    tool = _tool()
+    _tool()
     from wriggle.registry import ENTRIES
 
     readmes = {}

@@ -29,6 +29,8 @@ from wriggle.orchestrator.fmu import make_callbacks, release
 
 from conftest import shipped_fmus
 
+pytestmark = pytest.mark.slow  # thousands of call sequences per FMU
+
 SEQUENCES = 2000
 
 NASTY = [math.nan, math.inf, -math.inf, 5e-324, -5e-324, 1e-310, 1e300, -1e300, 0.0, -0.0, 1e-4, -1e-4, 1.0]

@@ -1,7 +1,5 @@
 """Files decide nothing outside themselves: system names, paths in archives, extraction limits,
 temporary folders, outputs that would overwrite an input or mix two runs."""
-import ctypes
-import math
 import os
 import re
 import signal
@@ -11,17 +9,14 @@ import time
 import zipfile
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 import wriggle
 from wriggle.orchestrator import files as wf
 from wriggle.orchestrator import load, write_ssp
 from wriggle.systems import shipped
-from wriggle.orchestrator import sweep as sw
 from wriggle.orchestrator.system import WriggleError
 
-from conftest import exercised
 from helpers import cli, one_line_error
 
 
@@ -102,6 +97,7 @@ def test_an_unpacked_ssd_may_only_refer_inside_its_folder(tmp_path):
         load(bad)
 
 
+@pytest.mark.slow
 def test_extraction_is_bounded_in_size_and_members(tmp_path, flight_ssp, monkeypatch):
     """A 300 MB member of zeros deflates to 0.3 MB: with a 100 MB limit the archive is refused
     before anything is inflated (the declared sizes), and --max-extract-size raises the

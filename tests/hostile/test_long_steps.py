@@ -1,26 +1,12 @@
 """Communication steps too long to take, and SIGINT within a long one."""
-import ctypes
-import math
-import os
-import re
 import signal
 import subprocess
 import sys
 import time
-import zipfile
-from pathlib import Path
 
-import numpy as np
 import pytest
 
-import wriggle
-from wriggle.orchestrator import files as wf
-from wriggle.orchestrator import load, write_ssp
-from wriggle.systems import shipped
-from wriggle.orchestrator import sweep as sw
-from wriggle.orchestrator.system import WriggleError
 
-from conftest import exercised
 
 
 def test_a_communication_step_of_too_many_internal_steps_is_refused(open_fmu):

@@ -11,9 +11,7 @@ import time
 
 import numpy as np
 import pytest
-from oracles import master
 
-import wriggle
 
 from conftest import EXERCISE_INPUTS, EXERCISE_PARAMETERS, shipped_fmus
 

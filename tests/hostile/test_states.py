@@ -2,24 +2,10 @@
 or a non-finite output."""
 import ctypes
 import math
-import os
-import re
-import signal
-import subprocess
-import sys
-import time
-import zipfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-import wriggle
-from wriggle.orchestrator import files as wf
-from wriggle.orchestrator import load, write_ssp
-from wriggle.systems import shipped
-from wriggle.orchestrator import sweep as sw
-from wriggle.orchestrator.system import WriggleError
 
 from conftest import exercised
 
@@ -54,6 +40,7 @@ def test_a_damaged_state_is_refused_by_its_checksum(fmu_name, open_fmu):
     f.slave.freeFMUstate(state)
 
 
+@pytest.mark.slow
 def test_crafted_states_with_a_valid_checksum_never_yield_non_finite_outputs(fmu_name, open_fmu):
     """Every 8-byte slot of the body overwritten with NaN, one at a time, the checksum
     recomputed: each blob is either refused with a message, or accepted and then every Real

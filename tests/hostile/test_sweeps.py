@@ -1,28 +1,23 @@
 """Sweeps interrupted, resumed, doubled up on one file, or given arguments that cannot be meant."""
-import ctypes
-import math
 import os
 import re
 import signal
 import subprocess
 import sys
 import time
-import zipfile
 from pathlib import Path
 
-import numpy as np
 import pytest
 
-import wriggle
 from wriggle.orchestrator import files as wf
-from wriggle.orchestrator import load, write_ssp
+from wriggle.orchestrator import write_ssp
 from wriggle.systems import shipped
 from wriggle import sweeps
 from wriggle.orchestrator import sweep as sw
-from wriggle.orchestrator.system import WriggleError
 
-from conftest import exercised
 from helpers import cli, one_line_error
+
+pytestmark = pytest.mark.slow  # process pools, signals to them, resumed sweeps
 
 
 def _group_alive(pgid):

@@ -13,14 +13,14 @@ from oracles import master, run
 from wriggle.systems import shipped
 from wriggle.orchestrator.system import WriggleError
 
-DEG = math.pi / 180
+from wriggle.orchestrator.units import RAD_PER_DEG
 VARS = ["rigid_body.yaw", "controller.heading_error", "controller.yaw_rate_command", "controller.yaw_setpoint",
         "rigid_body.pos_x", "rigid_body.pos_y"]
 
 
 def heading_run(target_deg, stop=4.0, name="heading", **settings):
     s = shipped(name)
-    s.set("controller.yaw_setpoint", target_deg * DEG)
+    s.set("controller.yaw_setpoint", target_deg * RAD_PER_DEG)
     for k, v in settings.items():
         s.set(k.replace("__", "."), v)
     return run(s, stop_time=stop, variables=VARS, output_interval=1e-3, progress=False), s
@@ -30,7 +30,7 @@ def test_metrics_of_a_first_order_response_are_its_closed_form_numbers():
     """yaw = A (1 - exp(-(t - t0)/tau)) from t0: 90 % at tau ln 10, 10 % to 90 % in tau ln 9,
     within 5 deg of A for good from tau ln(A / 5 deg), no overshoot, no steady error after 20
     tau. The grid is 0.1 ms, so the times agree to a step."""
-    tau, A, t0 = 0.2, 90 * DEG, 0.5
+    tau, A, t0 = 0.2, 90 * RAD_PER_DEG, 0.5
     t = np.arange(0, 5.0 + 1e-9, 1e-4)
     yaw = np.where(t < t0, 0.0, A * (1 - np.exp(-(t - t0) / tau)))
     m = hd.metrics(t, yaw, A, t0, pos_x=0.001 * np.sin(t), pos_y=0 * t)
@@ -44,7 +44,7 @@ def test_metrics_of_a_first_order_response_are_its_closed_form_numbers():
     m2 = hd.metrics(t, yaw * 1.1, A, t0)
     assert m2.overshoot == pytest.approx(0.1 * A, rel=1e-3) and math.isnan(m2.settling_time)
     # the step is taken the short way: 350 deg from 0 is a step of -10 deg
-    assert hd.metrics(t, -yaw / 9, 350 * DEG, t0).step == pytest.approx(-10 * DEG)
+    assert hd.metrics(t, -yaw / 9, 350 * RAD_PER_DEG, t0).step == pytest.approx(-10 * RAD_PER_DEG)
 
 
 @pytest.mark.parametrize("target", [90.0, -30.0])
@@ -52,10 +52,10 @@ def test_heading_steps_settle_inside_the_band_in_both_directions(target):
     """Steps from hover at 0.5 s settle within 5 deg and stay there, turning the right way; the
     loop uses the wriggle, not a yaw torque (the controller commands none)."""
     r, s = heading_run(target)
-    m = hd.metrics(r.time, r["rigid_body.yaw"], target * DEG, 0.5, r["rigid_body.pos_x"], r["rigid_body.pos_y"])
+    m = hd.metrics(r.time, r["rigid_body.yaw"], target * RAD_PER_DEG, 0.5, r["rigid_body.pos_x"], r["rigid_body.pos_y"])
     assert math.isfinite(m.settling_time) and m.settling_time < 2.5, m
-    assert abs(m.steady_error) < 2.5 * DEG  # the hold band is 2 deg (measured 1.2 and 1.6 deg)
-    assert m.overshoot < 5 * DEG and m.position_excursion < 0.01
+    assert abs(m.steady_error) < 2.5 * RAD_PER_DEG  # the hold band is 2 deg (measured 1.2 and 1.6 deg)
+    assert m.overshoot < 5 * RAD_PER_DEG and m.position_excursion < 0.01
     assert np.sign(r["rigid_body.yaw"][2000]) == np.sign(target)  # already turning, the right way, at 2 s
     before = r.time < 0.5
     assert np.all(r["rigid_body.yaw"][before] == 0.0)  # nothing turns before the loop starts
@@ -68,27 +68,27 @@ def test_a_steady_yaw_torque_is_rejected_by_the_integral():
     bias = {"rigid_body__disturbance_bias_z": 3e-8}
     r, _ = heading_run(0.0, stop=5.0, **bias)
     tail = r.time >= 3.0
-    assert np.max(np.abs(r["rigid_body.yaw"][tail])) < 3 * DEG
+    assert np.max(np.abs(r["rigid_body.yaw"][tail])) < 3 * RAD_PER_DEG
     # the wriggle is running to cancel it: the command is the drift rate, the other way
-    assert np.mean(r["controller.yaw_rate_command"][tail]) < -10 * DEG
+    assert np.mean(r["controller.yaw_rate_command"][tail]) < -10 * RAD_PER_DEG
     p_only, _ = heading_run(0.0, stop=5.0, controller__heading_integral_gain=0.0, **bias)
-    assert np.mean(np.abs(p_only["rigid_body.yaw"][tail])) > 5 * DEG
+    assert np.mean(np.abs(p_only["rigid_body.yaw"][tail])) > 5 * RAD_PER_DEG
     # and open loop (no heading loop: the flight-test system hovering) it just drifts
     s = shipped("flight-test")
     s.set("controller.wriggle_start_time", 10.0)
     s.set("controller.wriggle_stop_time", 10.0)
     s.set("rigid_body.disturbance_bias_z", 3e-8)
     drift = run(s, stop_time=2.0, variables=["rigid_body.yaw"], progress=False)
-    assert drift["rigid_body.yaw"][-1] > 20 * DEG
+    assert drift["rigid_body.yaw"][-1] > 20 * RAD_PER_DEG
 
 
 def test_a_setpoint_a_whole_turn_away_is_reached_the_short_way():
     """yaw is unwrapped (RigidBody counts turns) and the error wrapped to [-pi, pi]: a setpoint
     of yaw + 2 pi asks for no turn, one of 2 pi + 30 deg for +30 deg, not +390."""
     r, _ = heading_run(360.0, stop=2.0)
-    assert np.max(np.abs(r["rigid_body.yaw"])) < 1 * DEG and np.all(r["controller.yaw_rate_command"] == 0.0)
+    assert np.max(np.abs(r["rigid_body.yaw"])) < 1 * RAD_PER_DEG and np.all(r["controller.yaw_rate_command"] == 0.0)
     r, _ = heading_run(390.0, stop=3.5)
-    assert abs(r["rigid_body.yaw"][-1] - 30 * DEG) < 5 * DEG
+    assert abs(r["rigid_body.yaw"][-1] - 30 * RAD_PER_DEG) < 5 * RAD_PER_DEG
 
 
 @pytest.mark.parametrize("key,value,message", [
@@ -111,12 +111,13 @@ def test_bad_heading_settings_are_refused_with_a_message(key, value, message):
         assert run(s, stop_time=0.01, progress=False).completed
 
 
+@pytest.mark.slow
 def test_the_master_plays_a_mission_into_the_setpoint_input_the_same_way_in_both_engines():
     """A schedule of four headings, held from each time on: the recorded yaw_setpoint changes
     exactly at the first communication point at or after each time (2.50005 s falls between
     points: it applies from 2.5001 s), the kernel and the Python loop give identical results,
     and every heading is reached within 5 deg before the next."""
-    mission = [(0.0, 90 * DEG), (2.50005, -30 * DEG), (4.5, 180 * DEG), (7.0, 0.0)]
+    mission = [(0.0, 90 * RAD_PER_DEG), (2.50005, -30 * RAD_PER_DEG), (4.5, 180 * RAD_PER_DEG), (7.0, 0.0)]
     s = shipped("heading")
     out = {}
     for engine in ("kernel", "python"):
@@ -127,7 +128,7 @@ def test_the_master_plays_a_mission_into_the_setpoint_input_the_same_way_in_both
     a, b = out["kernel"], out["python"]
     assert np.array_equal(a.data, b.data)
     sp, t = a["controller.yaw_setpoint"], a.time
-    assert sp[np.searchsorted(t, 2.5)] == 90 * DEG and sp[np.searchsorted(t, 2.5001)] == -30 * DEG
+    assert sp[np.searchsorted(t, 2.5)] == 90 * RAD_PER_DEG and sp[np.searchsorted(t, 2.5001)] == -30 * RAD_PER_DEG
     segments = hd.schedule_metrics(a, mission, s)
     assert len(segments) == 4
     for tk, target, mt in segments:
@@ -141,7 +142,7 @@ def test_the_master_plays_a_mission_into_the_setpoint_input_the_same_way_in_both
 def test_schedule_files_are_read_in_degrees_or_radians_and_checked(tmp_path):
     f = tmp_path / "m.csv"
     f.write_text("time,heading_deg\n0,90\n2,-30\n")
-    assert hd.read_schedule(f) == [(0.0, 90 * DEG), (2.0, -30 * DEG)]
+    assert hd.read_schedule(f) == [(0.0, 90 * RAD_PER_DEG), (2.0, -30 * RAD_PER_DEG)]
     f.write_text("time,yaw_setpoint\n0,1.5\n")
     assert hd.read_schedule(f) == [(0.0, 1.5)]
     for bad, msg in (("heading\n0\n", "header"), ("time,heading_deg\n1,2\n0,3\n", "increase"),
@@ -151,6 +152,7 @@ def test_schedule_files_are_read_in_degrees_or_radians_and_checked(tmp_path):
             hd.read_schedule(f)
 
 
+@pytest.mark.slow
 def test_heading_study_holds_where_the_open_loop_turn_scatters(tmp_path):
     """The study on a small grid (no disturbance and 50 nN m with a 1 s correlation time, three
     seeds): undisturbed, every run holds and the open-loop turns agree exactly; disturbed, the
@@ -186,4 +188,4 @@ def test_motion_capture_latency_decides_whether_the_heading_holds():
         r = run(s, stop_time=5.0, variables=VARS, output_interval=1e-3, progress=False)
         held = r.time >= 3.0
         results[latency] = np.max(np.abs(r["controller.heading_error"][held]))
-    assert results[5e-4] < 10 * DEG < results[2e-3]
+    assert results[5e-4] < 10 * RAD_PER_DEG < results[2e-3]

@@ -43,6 +43,8 @@ def test_fig8_agrees_with_an_independent_numpy_integration_under_the_same_torque
 
 from wriggle import flight  # noqa: E402
 
+pytestmark = pytest.mark.slow  # the paper's experiments, whole
+
 
 @pytest.fixture(scope="module")
 def flight_test():

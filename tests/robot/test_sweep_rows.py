@@ -3,13 +3,10 @@ heading error; the phase sweep's sin law and the frequency study."""
 import math
 import subprocess
 import sys
-import tempfile
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from wriggle.orchestrator import write_ssp
 from wriggle.systems import shipped
 from helpers import ssp_bytes
 from wriggle import sweeps

@@ -1,18 +1,13 @@
 """The shipped systems run from Python and from the command line with the documented columns;
 their CSVs read in fmpy; the kinematics system turns at the kinematic rate."""
 import math
-import subprocess
-import sys
-import zipfile
 
 import numpy as np
 import pytest
 
-import wriggle
-from wriggle.orchestrator import System, WriggleError, load, write_ssd, write_ssp
 from wriggle.systems import SHIPPED, shipped
 from wriggle.analysis import run
-from wriggle.orchestrator.plan import execution_order
+from wriggle.orchestrator.units import RAD_PER_DEG
 from helpers import cli
 
 
@@ -53,7 +48,7 @@ def test_kinematics_system_turns_at_the_kinematic_rate():
     """Through controller (torque mode) and RigidBody at 0.1 ms: within 0.5 % of the
     second-order rate -(1/2) A^2 (2 pi F) for 1000 deg/s at 120 Hz (1.33 deg amplitude)."""
     r = run(shipped("kinematics"), progress=False)
-    W, F = 1000 * DEG, 120.0
+    W, F = 1000 * RAD_PER_DEG, 120.0
     A = W / (2 * math.pi * F)
     assert r.summary["mean_yaw_rate"] == pytest.approx(-0.5 * A * A * 2 * math.pi * F, rel=0.005)
 

@@ -6,7 +6,6 @@ import math
 import numpy as np
 import pytest
 
-import wriggle
 from wriggle import _models, calibrate, wingbeat
 from wriggle.orchestrator.fmu import FmuError
 
@@ -193,7 +192,7 @@ def numpy_wing_loads(p, kin, psi, dpsi, ddpsi):
         y_cp = d_cp if vc <= 0 else c - d_cp
         w_s = Om @ s
         q = -0.5 * rho * p["C_rd"] * w_s * abs(w_s)
-        F_rd, M_rd = q * c ** 3 / 3 * dr, q * c ** 4 / 4 * dr
+        F_rd, _M_rd = q * c ** 3 / 3 * dr, q * c ** 4 / 4 * dr
         # added mass: normal velocity W of the mid-chord material point, differentiated; the
         # impulse form adds -m_a W dn/dt (the impulse m_a W n turning with the wing) and the
         # couple's -I_a w_s ds/dt
