@@ -186,8 +186,12 @@ function(_wriggle_fmu_version V)
     list(APPEND header_globs ${inc}/*.hpp)
   endforeach()
   file(GLOB headers CONFIGURE_DEPENDS ${header_globs})
+  set(staged)
+  foreach(name ${src_names})
+    list(APPEND staged ${stage}/sources/${name})
+  endforeach()
   add_custom_command(
-    OUTPUT ${stage}/sources/README.md
+    OUTPUT ${stage}/sources/README.md ${staged}
     COMMAND ${WRIGGLE_PYTHON} ${WRIGGLE_STAGE_SOURCES} --out ${stage}/sources --name ${FMU_NAME}
             --compiler ${CMAKE_CXX_COMPILER} --eigen ${EIGEN3_INCLUDE_DIR} --fmi ${WRIGGLE_FMI_HEADERS} --fmi-version ${V}
             ${include_args} ${src_abs}
@@ -198,11 +202,6 @@ function(_wriggle_fmu_version V)
   else()  # the sources are listed in sources/buildDescription.xml
     set(describe_args --fmi3 ${stage} ${readme})
   endif()
-  set(staged)
-  foreach(name ${src_names})
-    list(APPEND staged ${stage}/sources/${name})
-  endforeach()
-
   set(binaries)
   set(binary_depends)
   if(WRIGGLE_ZIG)
