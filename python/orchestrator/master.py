@@ -328,7 +328,11 @@ class Master:
         if s is None:
             raise MasterError("no run to return: call run(), or start() / step_until() first")
         if s.completed and s.i <= s.n:
-            self._advance(s.i, final=True)
+            k = s.i
+            self._advance(k, final=True)
+            if s.completed and k < s.n:  # a run ended before its stop time is not complete
+                self._fail(f"ended by result() at t = {self.origin + k * self.step:.6g} s, before the stop time "
+                           f"{self.stop_time:.6g} s")
         try:
             if s.feed:
                 s.feed.flush()
@@ -343,7 +347,8 @@ class Master:
         steps = s.last if s.last is not None else min(s.i, s.n)  # the point reached: steps from the origin
         result = RunResult(columns=list(self.variables), csv=Path(csv) if csv is not None else None,
                            rows=s.recorder.rows, completed=s.completed, error=s.error,
-                           wall_time=_time.perf_counter() - s.wall, steps=steps, units=self.units)
+                           wall_time=_time.perf_counter() - s.wall, steps=steps, units=self.units,
+                           stop_time=self.stop_time, end_time=self.origin + steps * self.step)
         result.time, result.data = s.recorder.arrays()
         for obs, _ in self.observers:
             obs.finish(result)

@@ -20,8 +20,10 @@ class RunResult:
     variable of that name) is a column as a numpy array, ``r.time`` the communication points;
     ``r.to_pandas()`` is a DataFrame of the same. ``summary`` is what the run's observers
     summarised (empty without one), ``units`` each column's unit from its FMU's
-    modelDescription; ``completed`` is False if the run stopped early, with ``error`` saying why
-    (the rows up to there are kept, in memory and in ``csv``)."""
+    modelDescription. A result says what it covers: ``end_time`` is the last communication point
+    recorded and ``stop_time`` the one the experiment asked for; ``completed`` is True only for a
+    run that reached its stop time without a failure, else ``error`` says why it ended where it
+    did (the rows up to there are kept, in memory and in ``csv``, as <stem>.partial.csv)."""
 
     columns: list                # <instance>.<variable>, as recorded
     time: np.ndarray = None      # s
@@ -34,6 +36,8 @@ class RunResult:
     wall_time: float = 0.0       # s
     steps: int = 0
     units: dict = field(default_factory=dict)  # column -> unit ('' where the FMU declares none)
+    stop_time: float = None      # s, the experiment's
+    end_time: float = None       # s, the last point recorded
 
     def column_name(self, name):
         """The full column name of ``name``: itself, or the one ``<instance>.<name>`` column;

@@ -23,6 +23,11 @@ What is reported (SI units, angles in rad):
   roll = A1 sin(w t), pitch = A2 sin(w t + phase), omega_3 = 0 (``kinematic_yaw_rate``); and
   ``second_order_yaw_rate``, -(1/2) A1 A2 w sin(phase), its small-amplitude limit.
 - ``max_position_error``: the largest distance of the CM from where it started, whole run.
+
+A summary is only of what the run covered: a run that ended before its stop time (a failure,
+an interrupt, ``result()`` called early) has no window statistics; its summary holds
+``incomplete`` (why) and ``covered`` (the first and last times seen), and the largest distance
+from the start over that span where every position was finite.
 - In heading mode (``controller.mode`` = 4) the yaw follows ``yaw_setpoint`` instead of
   turning steadily, so no yaw rate is reported; ``heading_error_mean`` and
   ``heading_error_max`` (rad) are the mean and the largest magnitude of the controller's
@@ -137,6 +142,7 @@ class Summary:
         self.H = {"roll": 0j, "pitch": 0j}
         self.nH = 0
         self.pos0, self.drift = None, 0.0
+        self.covered = None  # (first, last) time seen
         self.heading = _parameter(system, "controller.mode") == HEADING_MODE
         self.tail = stop_time - HEADING_TAIL
         self.he = [0, 0.0, 0.0]  # heading mode, over the tail: points, sum of the error, largest |error|
@@ -144,6 +150,8 @@ class Summary:
     def add(self, block):
         """Takes a block of rows (time, then the recorded columns) into the running sums."""
         t = block[:, 0]
+        if len(t):
+            self.covered = (self.covered[0] if self.covered else float(t[0]), float(t[-1]))
         k = (t >= self.t0 - self.tol) & (t <= self.t1 + self.tol)
         if "rigid_body.yaw" in self.col and k.any():
             y = block[k, self.col["rigid_body.yaw"]]
@@ -180,10 +188,17 @@ class Summary:
                 self.pos0 = P[0].copy()
             self.drift = max(self.drift, float(np.max(np.linalg.norm(P - self.pos0, axis=1))))
 
-    def result(self):
+    def result(self, incomplete=None):
         """The summary as a dict (SI units): the mean yaw rate over whole wriggle cycles,
-        the roll and pitch amplitudes and phase, the second-order prediction, the position error."""
+        the roll and pitch amplitudes and phase, the second-order prediction, the position error.
+        ``incomplete``: why the run ended before its stop time, if it did; then only what the
+        run covered is reported (see the module's docstring)."""
         out = {"window": (self.t0, self.t1)}
+        if incomplete is not None:
+            out.update(incomplete=incomplete, covered=self.covered)
+            if self.pos0 is not None and math.isfinite(self.drift):
+                out["max_position_error"] = self.drift
+            return out
         if self.cycles:  # the cycle means, as points of the fit
             pts = np.array([[a[1] / a[0], a[2] / a[0]] for _, a in sorted(self.cycles.items())])  # none empty
             tau, y = pts[:, 0] - self.mid, pts[:, 1]
@@ -239,6 +254,13 @@ def describe(summary, deg=DEG_PER_RAD):
     s = summary
     lines = []
     t0, t1 = s.get("window", (math.nan, math.nan))
+    if "incomplete" in s:
+        a, b = s["covered"] or (math.nan, math.nan)
+        lines.append(f"no summary of t = {t0:g} .. {t1:g} s: the run {s['incomplete']}")
+        if "max_position_error" in s:
+            lines.append(f"largest distance from the start: {s['max_position_error'] * 1e3:.3f} mm "
+                         f"(over t = {a:g} .. {b:g} s, what the run covered)")
+        return lines
     if "mean_yaw_rate" in s:
         lines.append(f"mean yaw rate {s['mean_yaw_rate'] * deg:+.3f} deg/s over t = {t0:g} .. {t1:g} s "
                      f"(yaw grows linearly there)")
@@ -275,7 +297,7 @@ class WriggleSummary(Observer):
         self.stats.add(np.column_stack([time, values]))
 
     def finish(self, result):
-        result.summary = self.stats.result()
+        result.summary = self.stats.result(None if result.completed else f"ended early: {result.error}")
 
 
 def run(system, csv=None, keep=True, progress=None, summary=True, observers=(), **kw):

@@ -151,7 +151,9 @@ def test_result_midway_ends_at_the_current_point(engine):
         assert m.get("controller.voltage_left") == v[-1] != v[-2]
     finally:
         m.close()
-    assert r.completed and r.steps == 40 and r.rows == 41 and r.time[-1] == pytest.approx(0.004)
+    # ... and the result says it ends there, before the stop time
+    assert not r.completed and r.steps == 40 and r.rows == 41 and r.time[-1] == pytest.approx(0.004)
+    assert r.end_time == pytest.approx(0.004) and "before the stop time 0.01 s" in r.error
 
 
 def test_the_stepping_api_refuses_what_it_cannot_do():
@@ -172,8 +174,8 @@ def test_the_stepping_api_refuses_what_it_cannot_do():
             m.set("rigid_body.m", 1.0)
         with pytest.raises(WriggleError, match="has no variable 'yawn'"):
             m.get("rigid_body.yawn")
-        r = m.result()  # ends at the current point: 0.005 s
-        assert r.time[-1] == pytest.approx(0.005) and r.completed
+        r = m.result()  # ends at the current point, 0.005 s, before the stop time: not complete
+        assert r.time[-1] == pytest.approx(0.005) and not r.completed
         with pytest.raises(MasterError, match="runs once"):
             m.step_until(0.01)
     finally:

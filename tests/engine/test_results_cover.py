@@ -1,0 +1,81 @@
+"""A result says what it covers: a run ended before its stop time is not complete, whichever
+way it ended, its CSV stays partial, and its summary describes no window it did not reach."""
+import math
+
+import numpy as np
+import pytest
+
+from oracles import ENGINES, master
+from wriggle.analysis import describe
+from wriggle.systems import shipped
+
+STOP = 1.3  # s: the flight's wriggle window ends at the stop time
+
+
+def _flight():
+    s = shipped("flight")
+    s.stop_time = STOP
+    return s
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_a_run_ended_by_result_before_its_stop_time_is_incomplete(engine, tmp_path):
+    m = master(engine, _flight(), summary=True)
+    m.start(csv=tmp_path / "flight.csv")
+    m.step_until(0.6)
+    r = m.result()
+    m.close()
+    assert not r.completed
+    assert r.error == "ended by result() at t = 0.6 s, before the stop time 1.3 s"
+    assert r.end_time == pytest.approx(0.6, abs=1e-12) and r.stop_time == STOP
+    assert r.time[-1] == pytest.approx(0.6, abs=1e-12)
+    assert r.csv.name == "flight.partial.csv" and not (tmp_path / "flight.csv").exists()
+    s = r.summary
+    assert "incomplete" in s and s["covered"] == (0.0, pytest.approx(0.6, abs=1e-12))
+    assert not {"mean_yaw_rate", "yaw_accelerating", "roll_amplitude", "phase"} & set(s)
+    lines = describe(s)
+    assert lines[0].startswith("no summary of t = ") and "ended early: ended by result() at t = 0.6 s" in lines[0]
+    assert not any("yaw rate" in line for line in lines)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_the_same_run_taken_to_its_stop_time_is_complete_and_summarised(engine, tmp_path):
+    m = master(engine, _flight(), summary=True)
+    m.start(csv=tmp_path / "flight.csv")
+    m.step_until(0.6)
+    m.step_until(STOP)
+    r = m.result()
+    m.close()
+    assert r.completed and r.error is None
+    assert r.end_time == pytest.approx(STOP, abs=1e-12)
+    assert r.csv.name == "flight.csv"
+    assert "incomplete" not in r.summary and r.summary["roll_amplitude"] > 0
+
+
+def test_a_run_that_fails_midway_reports_no_rate_over_the_window_it_missed():
+    """The heading system's setpoint refused at 0.2 s: the summary covers 0 .. 0.1999 s and
+    says so; no mean yaw rate, heading error or amplitude over a window the run never reached."""
+    s = shipped("heading")
+    s.stop_time = 1.0
+    m = master("kernel", s, summary=True, inputs={"controller.yaw_setpoint": [(0.0, 0.0), (0.2, 1e300)]})
+    r = m.run(progress=False)
+    m.close()
+    assert not r.completed
+    sm = r.summary
+    assert sm["incomplete"].startswith("ended early: at t = 0.2 s, controller: setting")
+    assert sm["covered"][1] == pytest.approx(0.1999, abs=1e-12)
+    assert not {"mean_yaw_rate", "heading_error_mean", "roll_amplitude"} & set(sm)
+    assert math.isfinite(sm["max_position_error"])
+    text = "\n".join(describe(sm))
+    assert "over t = 0 .. 0.1999 s, what the run covered" in text and "inf" not in text
+
+
+def test_a_distance_that_is_not_finite_is_not_reported():
+    from wriggle.analysis import Summary
+
+    s = _flight()
+    cols = ["rigid_body.pos_x", "rigid_body.pos_y", "rigid_body.pos_z"]
+    stats = Summary(s, cols, STOP, s.step)
+    stats.add(np.array([[0.0, 0.0, 0.0, 0.0], [1e-4, np.inf, 0.0, 0.0]]))
+    out = stats.result("ended early: a test")
+    assert "max_position_error" not in out and out["covered"] == (0.0, 1e-4)
