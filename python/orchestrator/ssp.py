@@ -13,6 +13,7 @@ from pathlib import Path, PurePosixPath
 
 from .errors import WriggleError
 from .files import extract, temporary_folder
+from .ssp_units import check_connection, convert_parameter, ssp_units
 from .system import DERIVATIONS, System
 
 NS = {
@@ -107,10 +108,21 @@ def read_ssd(path, archive=None):
         fixed = de.find(".//osp:FixedStepAlgorithm", NS)
         if fixed is not None and fixed.get("baseStepSize"):
             s.step = float(fixed.get("baseStepSize"))
+    units = ssp_units(root, NS)
     elements = system_el.find("ssd:Elements", NS)
+    connector_units = {}  # (component, connector) -> the unit its ssd:Connector declares
     for comp in (elements if elements is not None else []):
         if comp.tag != _q("ssd", "Component"):
-            continue
+            kind_name = comp.tag.rpartition("}")[2]
+            raise WriggleError(f"{where}: {kind_name} {comp.get('name')!r}: this engine runs flat systems of FMU "
+                               f"components only (no nested systems or signal dictionaries)")
+        if comp.get("type", "application/x-fmu-sharedlibrary") != "application/x-fmu-sharedlibrary":
+            raise WriggleError(f"{where}: component {comp.get('name')!r} is of type {comp.get('type')!r}; this engine "
+                               f"runs FMUs (application/x-fmu-sharedlibrary)")
+        for k in comp.findall("ssd:Connectors/ssd:Connector", NS):
+            typ = next(iter(k), None)
+            if typ is not None and typ.get("unit"):
+                connector_units[(comp.get("name"), k.get("name"))] = typ.get("unit")
         name, source = comp.get("name"), comp.get("source")
         if not name or not source:
             raise WriggleError(f"{path}: a component lacks its name or source")
@@ -127,15 +139,27 @@ def read_ssd(path, archive=None):
                     raise WriggleError(f"{where}: parameter file {binding.get('source')}: not valid XML ({exc})") from None
             else:
                 pset = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
+            if binding.find("ssd:ParameterMapping", NS) is not None:
+                raise WriggleError(f"{where}: component {name}: an ssd:ParameterMapping, which this engine does not "
+                                   f"apply; name the FMU's parameters in the parameter set")
             if pset is None:
                 continue
+            pset_units = {**units, **ssp_units(pset, NS)}
             for p in pset.findall("ssv:Parameters/ssv:Parameter", NS):
                 value_el = next(iter(p), None)
                 if value_el is None or value_el.get("value") is None:
                     raise WriggleError(f"{path}: parameter {name}.{p.get('name')} has no value")
-                s.set(f"{name}.{p.get('name')}", value_el.get("value"))
+                value = value_el.get("value")
+                if value_el.get("unit"):
+                    s.component(name).variable(p.get("name"))  # (names what exists if it does not)
+                    value = convert_parameter(value, value_el.get("unit"), pset_units, s.component(name),
+                                              p.get("name"), where)
+                s.set(f"{name}.{p.get('name')}", value)
     for c in system_el.findall("ssd:Connections/ssd:Connection", NS):
-        s.connect(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
+        a, av, b, bv = c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector")
+        s.connect(a, av, b, bv)
+        check_connection(c, NS, [(s.component(a), av, connector_units.get((a, av))),
+                                 (s.component(b), bv, connector_units.get((b, bv)))], units, where)
     for ann in system_el.findall("ssd:Annotations/ssc:Annotation", NS):
         if ann.get("type") != WRIGGLE_TYPE:
             continue
@@ -212,12 +236,13 @@ def write_ssd(system, path, fmu_dir=None):
     path.parent.mkdir(parents=True, exist_ok=True)
     folder = path.parent.resolve()
     d = Path(fmu_dir) if fmu_dir is not None else path.parent / "resources"
+    names = _file_names(system)
 
     def source_of(comp):
         target = comp.fmu.resolve()
         if fmu_dir is not None or folder not in target.parents:
             d.mkdir(parents=True, exist_ok=True)
-            copy = d / comp.fmu.name
+            copy = d / names[target]
             if copy.resolve() != target:
                 shutil.copyfile(comp.fmu, copy)
             target = copy.resolve()
@@ -230,15 +255,34 @@ def write_ssd(system, path, fmu_dir=None):
     return path
 
 
+def _file_names(system):
+    """{resolved FMU path: file name} for the FMUs of a system: each its own name, except where
+    two different files share one; those are told apart by their contents' hash
+    (<stem>-<sha256 prefix>.fmu), so that no FMU stands in for another."""
+    import hashlib
+
+    paths = sorted({c.fmu.resolve() for c in system.components.values()})
+    names = {}
+    for p in paths:
+        same = [q for q in paths if q.name == p.name]
+        if len(same) == 1 or len({hashlib.sha256(q.read_bytes()).hexdigest() for q in same}) == 1:
+            names[p] = p.name
+        else:
+            names[p] = f"{p.stem}-{hashlib.sha256(p.read_bytes()).hexdigest()[:12]}{p.suffix}"
+    return names
+
+
 def write_ssp(system, path):
     """A zipped .ssp: SystemStructure.ssd at the root, the FMUs under resources/."""
     system.check()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    names = _file_names(system)
     ssd = io.BytesIO()
-    _ssd_tree(system, lambda comp: f"resources/{comp.fmu.name}").write(ssd, encoding="UTF-8", xml_declaration=True)
+    _ssd_tree(system, lambda comp: f"resources/{names[comp.fmu.resolve()]}").write(ssd, encoding="UTF-8",
+                                                                                   xml_declaration=True)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
         z.writestr("SystemStructure.ssd", ssd.getvalue())
-        for fmu in sorted({c.fmu.resolve() for c in system.components.values()}):
-            z.write(fmu, f"resources/{fmu.name}")
+        for fmu, name in sorted(set(names.items())):
+            z.write(fmu, f"resources/{name}")
     return path

@@ -167,7 +167,6 @@ HAND_SSD_2 = """<?xml version="1.0" encoding="UTF-8"?>
     xmlns:wr="https://wriggle.example/ssp" version="1.0" name="inline">
   <ssd:System name="inline">
     <ssd:Elements>
-      <ssd:SignalDictionaryReference name="not-a-component"/>
       <ssd:Component name="body" source="resources/RigidBody.fmu">
         <ssd:ParameterBindings>
           <ssd:ParameterBinding/>
@@ -189,8 +188,7 @@ HAND_SSD_2 = """<?xml version="1.0" encoding="UTF-8"?>
 
 
 def test_an_ssd_with_inline_values_and_foreign_elements_reads_as_written(tmp_path):
-    """The other shapes an SSD may take: an element that is not a component (skipped, and the
-    components after it still read), parameter values inline and a binding with none, a
+    """The other shapes an SSD may take: parameter values inline and a binding with none, a
     default experiment with only a stop time (the empty binding first: the one after it still
     counts) (start 0, our step), a second component, another
     tool's annotation (ignored) beside ours (its pinned keys read)."""
