@@ -4,6 +4,8 @@ flushed block by block so that a failure or an interrupt keeps every row so far)
 progress bar of long runs. What observers find (a summary, say) they add to the RunResult."""
 from __future__ import annotations
 
+import csv
+import io
 import sys
 import time as _time
 from dataclasses import dataclass, field
@@ -87,8 +89,8 @@ class RunResult:
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"results file not found: {path}")
-        with open(path) as f:
-            header = f.readline().strip().split(",")
+        with open(path, newline="") as f:
+            header = next(csv.reader([f.readline()]), [])
         if not header or header[0] != "time":
             raise ValueError(f"{path}: the first column must be 'time' (a wriggle results CSV)")
         data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
@@ -96,6 +98,14 @@ class RunResult:
             raise ValueError(f"{path}: no rows, or rows of another width than the header's {len(header)} columns")
         return cls(columns=header[1:], time=data[:, 0], data=data[:, 1:], csv=path, rows=len(data),
                    completed=".partial" not in path.name)
+
+
+def csv_line(fields):
+    """One CSV line (RFC 4180): a field with a comma, a quote or a line break is quoted, so that
+    FMI names such as ``roll[1,2]`` keep their column."""
+    out = io.StringIO()
+    csv.writer(out, lineterminator="\n").writerow(fields)
+    return out.getvalue()
 
 
 class CsvWriter:
@@ -108,7 +118,7 @@ class CsvWriter:
         self.path = Path(path)
         self.file = ResultFile(self.path)
         self.f = self.file.f
-        self.f.write(",".join(["time"] + list(columns)) + "\n")
+        self.f.write(csv_line(["time"] + list(columns)))
         self.f.flush()
 
     @property

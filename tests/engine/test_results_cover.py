@@ -79,3 +79,18 @@ def test_a_distance_that_is_not_finite_is_not_reported():
     stats.add(np.array([[0.0, 0.0, 0.0, 0.0], [1e-4, np.inf, 0.0, 0.0]]))
     out = stats.result("ended early: a test")
     assert "max_position_error" not in out and out["covered"] == (0.0, 1e-4)
+
+
+def test_a_csv_header_keeps_fmi_names_with_commas_and_quotes_in_their_columns(tmp_path):
+    import csv
+
+    from wriggle.orchestrator.results import CsvWriter, RunResult
+
+    names = ["a.roll[1,2]", 'b.say "hi"', "c.plain"]
+    w = CsvWriter(tmp_path / "r.csv", names)
+    w.write(np.array([[0.0, 1.0, 2.0, 3.0], [1e-4, 4.0, 5.0, 6.0]]))
+    path = w.close()
+    with open(path, newline="") as f:
+        assert next(csv.reader(f)) == ["time"] + names
+    r = RunResult.from_csv(path)
+    assert r.columns == names and r["a.roll[1,2]"].tolist() == [1.0, 4.0]
