@@ -94,3 +94,14 @@ def test_a_csv_header_keeps_fmi_names_with_commas_and_quotes_in_their_columns(tm
         assert next(csv.reader(f)) == ["time"] + names
     r = RunResult.from_csv(path)
     assert r.columns == names and r["a.roll[1,2]"].tolist() == [1.0, 4.0]
+
+
+def test_a_crosscheck_that_compared_nothing_does_not_claim_agreement(monkeypatch, capsys):
+    from wriggle.cli import main
+    from wriggle.orchestrator import crosscheck as cc
+
+    monkeypatch.setattr(cc, "ecos_available", lambda: False)
+    assert main(["crosscheck", "kinematics", "--engines", "ecos", "--stop-time", "0.01"]) == 1
+    out = capsys.readouterr().out
+    assert "agreement: NOT SHOWN (nothing was compared: none of ecos could run here)" in out
+    assert "agreement: yes" not in out

@@ -141,6 +141,8 @@ def cmd_crosscheck(args):
           + ("" if args.stop_time is not None else " (its default experiment)"))
     engines = [e.strip() for e in args.engines.split(",") if e.strip()]
     unknown = [e for e in engines if e not in ("libcosim", "ecos", "fmusim")]
+    if not engines:
+        raise WriggleError("--engines: no engine named; choose from libcosim, ecos, fmusim")
     if unknown:
         raise WriggleError(f"--engines: unknown engine(s) {', '.join(unknown)}; choose from libcosim, ecos, fmusim")
     try:
@@ -155,6 +157,9 @@ def cmd_crosscheck(args):
     refused = [c for c in results if c.refusal]
     bad = [c for c in results if not c.refusal and not c.agrees]
     print()
+    if not results:
+        print(f"agreement: NOT SHOWN (nothing was compared: none of {', '.join(engines)} could run here)")
+        return 1
     if refused:
         print(f"agreement: NOT SHOWN ({len(refused)} comparison(s) cannot support it: {refused[0].refusal})")
     elif bad:
