@@ -108,7 +108,7 @@ def _units(system):
 def model_description(system, identifier, guid, exported):
     units = _units(system)
     used = sorted({getattr(v, "unit", None) for *_, v in exported if getattr(v, "unit", None)})
-    desc = system.description or f"the {system.name} system"
+    desc = system.describe()
     out = ['<?xml version="1.0" encoding="UTF-8"?>',
            f'<fmiModelDescription fmiVersion="2.0" modelName={quoteattr(identifier)} guid="{guid}"',
            f'  description={quoteattr("A whole co-simulation system as one FMU (wriggle export): " + desc)}',
@@ -192,7 +192,7 @@ def export_fmu(system, out, omit=()):
     digest = hashlib.sha256((identifier + script).encode()).hexdigest()
     guid = "{%s-%s-%s-%s-%s}" % (digest[:8], digest[8:12], digest[12:16], digest[16:20], digest[20:32])
     md = model_description(system, identifier, guid, exported)
-    readme = (f"# {identifier}\n\nThe system `{system.name}` ({system.description or 'no description'}) as one FMI 2.0 "
+    readme = (f"# {identifier}\n\nThe system `{system.name}` ({system.describe()}) as one FMI 2.0 "
               f"co-simulation FMU, written by `wriggle export`. It steps its {len(system.components)} components "
               f"({', '.join(f'{n}: {c.fmu.name}' for n, c in system.components.items())}) with the wriggle master's "
               f"semantics at {system.step:g} s; a communication step must be a whole number of these.\n\n"

@@ -170,6 +170,7 @@ def read_ssd(path, archive=None):
                 raise WriggleError(f"{where}: the system derives values by the rule {d.get('name')!r}, which is not "
                                    f"known in this process; it is defined in {home}: import that first")
             s.add_derivation(d.get("name"))
+    s.mark_described()
     return s
 
 
@@ -178,8 +179,8 @@ def read_ssd(path, archive=None):
 def _ssd_tree(system, source_of):
     root = ET.Element(_q("ssd", "SystemStructureDescription"), {"name": system.name, "version": "1.0"})
     sys_el = ET.SubElement(root, _q("ssd", "System"), {"name": system.name})
-    if system.description:
-        sys_el.set("description", system.description)
+    if system.description or system.changes():
+        sys_el.set("description", system.describe())
     elements = ET.SubElement(sys_el, _q("ssd", "Elements"))
     for comp in system.components.values():
         c = ET.SubElement(elements, _q("ssd", "Component"),

@@ -89,6 +89,51 @@ class System:
     derived: list = field(default_factory=list)       # names of the DERIVATIONS that apply to this system
     pinned: set = field(default_factory=set)          # derived targets the user set explicitly
     workdir: object = field(default=None, repr=False, compare=False)  # a loaded .ssp's extracted files
+    described: tuple = field(default=None, repr=False, compare=False)  # the system its description is of
+
+    # ---- what it is
+    def mark_described(self):
+        """The description describes the system as it is now; describe() names what changes
+        after (a swapped FMU, a setting, a connection), so that what is printed is what runs."""
+        self.described = self._shape()
+
+    def _shape(self):
+        return ({n: c.md.modelName for n, c in self.components.items()},
+                {n: dict(p) for n, p in self.parameters.items()}, list(self.connections))
+
+    def changes(self):
+        """What differs from the system the description was written of ([] if nothing, or if
+        no description was marked): 'wing_aero is WingAeroQuasiSteady (was ...)', 'key = value'."""
+        if self.described is None:
+            return []
+        models, params, conns = self.described
+        out = []
+        for n, c in self.components.items():
+            if models.get(n) != c.md.modelName:
+                out.append(f"{n} is {c.md.modelName}" + (f" (was {models[n]})" if n in models else " (added)"))
+        out += [f"{n} removed" for n in models if n not in self.components]
+        for n, p in self.parameters.items():
+            for var, value in p.items():
+                if params.get(n, {}).get(var, object()) != value:
+                    out.append(f"{n}.{var} = {self._shown(n, var, value)}")
+        added = [str(k) for k in self.connections if k not in conns]
+        removed = [str(k) for k in conns if k not in self.connections]
+        out += [f"connected {k}" for k in added] + [f"disconnected {k}" for k in removed]
+        return out
+
+    def _shown(self, inst, var, value):
+        names = {v: k for k, v in (self.components[inst].choices.get(var) or {}).items()}
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return str(value)
+        if isinstance(value, int) and value in names:
+            return f"{names[value]} ({value})"
+        return f"{value:g}"
+
+    def describe(self):
+        """The description, followed by what has changed since it was written."""
+        text = self.description or f"the system {self.name}"
+        changed = self.changes()
+        return text if not changed else f"{text} Changed from that: {'; '.join(changed)}."
 
     # ---- building
     def add(self, name, fmu):

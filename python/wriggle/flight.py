@@ -63,8 +63,17 @@ def turn(s, phase, csv=None, progress=False):
     1 ms; the summary is computed from every 0.1 ms step)."""
     from .analysis import run
 
+    params = s.parameters["controller"]
+    before = params.get("wriggle_phase")
     s.set("controller.wriggle_phase", phase)
-    return run(s, csv=csv, variables=RECORD, output_interval=1e-3, progress=progress)
+    try:
+        return run(s, csv=csv, variables=RECORD, output_interval=1e-3, progress=progress)
+    finally:  # the system stays as described: each turn sets its own phase
+        if before is None:
+            del params["wriggle_phase"]
+            s.derive(changed="controller.wriggle_phase")
+        else:
+            s.set("controller.wriggle_phase", before)
 
 
 def turns(configuration="flight-test", out_dir=None, progress=None, **kw):

@@ -244,6 +244,7 @@ def shipped(name, fmi_version=2):
     s = f()
     if fmi_version != 2:
         use_fmi_version(s, fmi_version)
+    s.mark_described()
     return s
 
 

@@ -105,3 +105,34 @@ def test_a_crosscheck_that_compared_nothing_does_not_claim_agreement(monkeypatch
     out = capsys.readouterr().out
     assert "agreement: NOT SHOWN (nothing was compared: none of ecos could run here)" in out
     assert "agreement: yes" not in out
+
+
+def test_what_is_printed_of_a_system_describes_what_runs():
+    """The flight system with the quasi-steady wings and the piezo drive swapped in: its
+    description still speaks of stroke-averaged wings and an ideal drive, so describe() names
+    every change from it; an unchanged system is its description alone, and turning a system
+    leaves it as it was."""
+    from wriggle.flight import system, turn
+    from wriggle.systems import shipped
+
+    plain = shipped("flight")
+    assert plain.describe() == plain.description and plain.changes() == []
+    s = system("defaults", "quasi-steady", stop_time=0.01)
+    text = s.describe()
+    assert text.startswith(plain.description)
+    assert "wing_aero is WingAeroQuasiSteady (was WingAeroStrokeAveraged)" in text
+    assert "controller.actuator = piezo (2)" in text
+    before = dict(s.parameters["controller"])
+    turn(s, -math.pi / 2)
+    assert s.parameters["controller"] == before
+
+
+def test_a_changed_system_written_as_ssp_carries_its_changes_in_its_description(tmp_path):
+    from wriggle.orchestrator import load, write_ssd
+    from wriggle.systems import shipped
+
+    s = shipped("flight")
+    s.set("controller.wriggle_frequency", 12.5)
+    back = load(write_ssd(s, tmp_path / "f.ssd"))
+    assert back.description.endswith("Changed from that: controller.wriggle_frequency = 12.5.")
+    assert back.describe() == back.description

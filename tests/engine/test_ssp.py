@@ -74,7 +74,7 @@ def test_written_ssds_are_valid_ssp_and_read_back_whole(name, tmp_path):
     for pset in sets:
         assert ssv_schema.validate(etree.ElementTree(pset)), [str(e) for e in ssv_schema.error_log]
     back = load(ssd)
-    assert (back.name, back.description) == (s.name, s.description)
+    assert (back.name, back.description) == (s.name, s.describe())
     assert list(back.components) == list(s.components)
     assert [c.fmu.name for c in back.components.values()] == [c.fmu.name for c in s.components.values()]
     assert back.connections == s.connections
@@ -311,7 +311,7 @@ def test_the_ssd_writes_each_parameter_type_as_the_ssp_standard_spells_it():
     comp = SimpleNamespace(name="c", md=md, variable=lambda n: next(v for v in md.modelVariables if v.name == n))
     system = SimpleNamespace(name="s", description="", components={"c": comp}, connections=[], derived=[], pinned=set(),
                              parameters={"c": {"gain": 0.1, "count": 3, "choice": 2, "on": True, "off": False}},
-                             start_time=0.0, stop_time=1.0, step=1e-4)
+                             start_time=0.0, stop_time=1.0, step=1e-4, changes=lambda: [])
     root = etree.fromstring(ET.tostring(_ssd_tree(system, lambda c: "c.fmu").getroot()))
     ns = {"ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
     got = {p.get("name"): (etree.QName(p[0]).localname, p[0].get("value")) for p in root.iterfind(".//ssv:Parameter", ns)}

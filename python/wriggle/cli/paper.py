@@ -110,7 +110,7 @@ def cmd_flight(args):
               "(wriggle.systems.FLIGHT_TEST_QS_SETTINGS)")
     done, wrote = flight.experiment(out, configurations, animate=args.animate, **kw)
     for s, res in done:
-        print(f"\n{s.name}: {s.description}")
+        print(f"\n{s.name}: {s.describe()}")
         flight_table(res)
     window = next(iter(done[-1][1].values())).summary.get("window")
     if window:

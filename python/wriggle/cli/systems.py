@@ -42,7 +42,7 @@ def cmd_info(args):
 
     system = apply_options(resolve(args.system), args)
     system.check()
-    print(f"system {system.name}: {system.description}")
+    print(f"system {system.name}: {system.describe()}")
     print(f"  default experiment: {system.start_time:g} .. {system.stop_time:g} s, step {system.step:g} s")
     print(f"  step order (direct feedthrough first): {' -> '.join(execution_order(system))}")
     for c in system.components.values():
