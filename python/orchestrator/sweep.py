@@ -83,6 +83,34 @@ class Sweep:
         if self.seeds and not self.seed_key:
             raise WriggleError("a sweep with seeds needs the seed_key they set")
 
+    def identity(self):
+        """The experiment's identity, 16 hex digits: a hash of the system's SSD and the contents
+        of its FMUs (so every parameter, connection and FMU version), the task and its settings,
+        the settings of every run, the stop time, the step, the points and this package's
+        version. Two sweeps of one identity give the same rows."""
+        import hashlib
+        import io
+        import json
+        import zipfile
+        from importlib.metadata import PackageNotFoundError, version
+
+        h = hashlib.sha256()
+        with zipfile.ZipFile(io.BytesIO(self.system_bytes)) as z:
+            for name in sorted(z.namelist()):
+                h.update(name.encode() + b"\0" + hashlib.sha256(z.read(name)).digest())
+        try:
+            package = version("wriggle")
+        except PackageNotFoundError:  # pragma: no cover - run from a source tree
+            package = "unknown"
+        task = self.task
+        spec = {"task": f"{type(task).__module__}.{type(task).__qualname__}",
+                "task settings": sorted((k, repr(v)) for k, v in getattr(task, "__dict__", {}).items()),
+                "columns": list(self.columns), "fixed": sorted((k, repr(v)) for k, v in self.fixed.items()),
+                "stop time": repr(self.stop_time), "step": repr(self.step),
+                "points": [sorted((k, repr(v)) for k, v in p.items()) for p in self.points()], "version": package}
+        h.update(json.dumps(spec).encode())
+        return h.hexdigest()[:16]
+
     @property
     def columns(self):
         """The task's columns: the numbers each run reports."""
@@ -302,20 +330,22 @@ def _stop_pool(ex, pending, grace=10.0):
 # ---------------------------------------------------------------- the summary CSV
 
 TEXT_COLUMNS = ("status", "error")
+EXPERIMENT = "experiment"  # the last column: Sweep.identity() of the experiment that made the row
 
 
 def columns_of(keys, numbers):
     """The summary CSV's columns for these swept keys and a task's numbers: run, the keys, the
-    numbers, status, error."""
-    return ["run"] + list(keys) + list(numbers) + list(TEXT_COLUMNS)
+    numbers, status, error, experiment."""
+    return ["run"] + list(keys) + list(numbers) + list(TEXT_COLUMNS) + [EXPERIMENT]
 
 
-def _line(k, r, columns):
-    """Run k's CSV fields: every number as repr(float) (exact when read back), then the texts."""
-    return [k] + [r[c] if c in TEXT_COLUMNS else repr(float(r[c])) for c in columns[1:]]
+def _line(k, r, columns, identity):
+    """Run k's CSV fields: every number as repr(float) (exact when read back), then the texts
+    and the experiment's identity."""
+    return [k] + [r[c] if c in TEXT_COLUMNS else repr(float(r[c])) for c in columns[1:-1]] + [identity]
 
 
-def write_csv(rows, path, keys, numbers):
+def write_csv(rows, path, keys, numbers, identity=""):
     """The summary CSV of finished rows (in the points' order), written atomically."""
     columns = columns_of(keys, numbers)
     with ResultFile(path) as out:
@@ -323,13 +353,13 @@ def write_csv(rows, path, keys, numbers):
         w.writerow(columns)
         for k, r in enumerate(rows):
             if r is not None:
-                w.writerow(_line(k, r, columns))
+                w.writerow(_line(k, r, columns, identity))
     return Path(path)
 
 
 def _parse_row(rec):
     """A row as _line wrote it, back: the numbers (every column but run and the texts) exactly."""
-    return {c: v if c in TEXT_COLUMNS else float(v) for c, v in rec.items() if c != "run"}
+    return {c: v if c in TEXT_COLUMNS else float(v) for c, v in rec.items() if c not in ("run", EXPERIMENT)}
 
 
 class SweepCsv:
@@ -337,15 +367,18 @@ class SweepCsv:
     <stem>.partial.csv beside ``out`` (locked, so a second sweep to the same file is refused
     while this one runs); ``finish()`` writes ``out`` in the points' order and removes the
     partial file; after an interrupt the partial file stays. ``resume``: the rows already in
-    the partial file (or in ``out``) are kept and their points are not run again."""
+    the partial file (or in ``out``) are kept and their points are not run again, if they are
+    of the same experiment (``identity``, Sweep.identity()); rows of another are refused."""
 
-    def __init__(self, out, keys, numbers, points, resume=False):
+    def __init__(self, out, keys, numbers, points, resume=False, identity=""):
         import fcntl
 
+        self.identity = identity
         self.out, self.partial = Path(out), partial_path(out)
         self.keys, self.numbers = list(keys), list(numbers)
         self.columns = columns_of(keys, numbers)
         self.out.parent.mkdir(parents=True, exist_ok=True)
+        existed = self.partial.exists()
         fd = os.open(self.partial, os.O_RDWR | os.O_CREAT, 0o644)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -356,13 +389,19 @@ class SweepCsv:
         self.f = os.fdopen(fd, "r+", newline="")
         self.done = {}
         if resume:
-            self.done = self._read(points)
+            try:
+                self.done = self._read(points)
+            except BaseException:  # refused: the files stay as they were, no partial file is left
+                self.f.close()
+                if not existed:
+                    self.partial.unlink(missing_ok=True)
+                raise
         self.f.seek(0)
         self.f.truncate()
         self._w = csv.writer(self.f)
         self._w.writerow(self.columns)
         for k in sorted(self.done):
-            self._w.writerow(_line(k, self.done[k], self.columns))
+            self._w.writerow(_line(k, self.done[k], self.columns, self.identity))
         self.f.flush()
 
     def _read(self, points):
@@ -391,17 +430,22 @@ class SweepCsv:
             if not 0 <= k < len(points) or any(row[key] != float(points[k][key]) for key in self.keys):
                 raise WriggleError(f"--resume: {source}: run {k} has other parameter values than this sweep's point "
                                   f"{k}: not the same sweep (the same --grid and --seeds as the first run?)")
-            done[k] = {**points[k], **row}
-        return done
+            done[k] = ({**points[k], **row}, d[EXPERIMENT])
+        other = next((e for _, e in done.values() if e != self.identity), None)
+        if other is not None:
+            raise WriggleError(f"--resume: {source} holds rows of another experiment (identity {other}, this sweep's "
+                              f"is {self.identity}): another system, --set, --stop-time, --step or FMU version; run "
+                              f"it without --resume, or give another --out")
+        return {k: row for k, (row, _) in done.items()}
 
     def write(self, k, row):
         """Appends run k's row to the partial file and flushes it."""
-        self._w.writerow(_line(k, row, self.columns))
+        self._w.writerow(_line(k, row, self.columns, self.identity))
         self.f.flush()
 
     def finish(self, rows):
         """Writes the complete CSV in the points' order and removes the partial file."""
-        final = write_csv(rows, self.out, self.keys, self.numbers)
+        final = write_csv(rows, self.out, self.keys, self.numbers, self.identity)
         self.f.close()
         self.partial.unlink(missing_ok=True)
         return final
@@ -417,7 +461,7 @@ def run_to_csv(sweep, out, keys, resume=False, **kw):
     point (the resumed ones included); on Interrupted the finished rows are in the partial
     file, whose path the exception carries as ``.partial``."""
     points = sweep.points()
-    sink = SweepCsv(out, keys, sweep.columns, points, resume=resume)
+    sink = SweepCsv(out, keys, sweep.columns, points, resume=resume, identity=sweep.identity())
     try:
         rows = execute(sweep, on_row=sink.write, skip=set(sink.done), **kw)
     except Interrupted as exc:

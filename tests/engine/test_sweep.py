@@ -158,9 +158,10 @@ def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_pat
     rows = sw.run_to_csv(tiny, whole, keys, engine="serial", progress=False)
     assert [r["status"] for r in rows] == ["ok"] * 3
     text = whole.read_text().splitlines()
-    assert text[0].split(",") == sw.columns_of(keys, sweeps.SUMMARY) == ["run", *keys, *sweeps.SUMMARY, "status", "error"]
+    assert text[0].split(",") == sw.columns_of(keys, sweeps.SUMMARY) == ["run", *keys, *sweeps.SUMMARY, "status", "error",
+                                                                             "experiment"]
     assert [line.split(",")[:2] for line in text[1:]] == [["0", "0.0"], ["1", "1.0"], ["2", "2.0"]]
-    assert all(line.endswith(",ok,") for line in text[1:])
+    assert all(line.endswith(f",ok,,{tiny.identity()}") for line in text[1:])
     back = sw._parse_row(dict(zip(sw.columns_of(keys, sweeps.SUMMARY), text[2].split(","))))
     assert math.isfinite(rows[1]["roll_amplitude_deg"]) and rows[1]["roll_amplitude_deg"] > 0
     assert back["roll_amplitude_deg"] == rows[1]["roll_amplitude_deg"] and back["status"] == "ok"  # repr: exact
@@ -186,9 +187,9 @@ def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_pat
     partial = exc.value.partial
     assert partial.read_text().splitlines() == text[:2] and not out.exists()
     # a second sweep to the same file while the first holds it: refused
-    holder = sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True)
+    holder = sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True, identity=tiny.identity())
     with pytest.raises(sw.WriggleError, match="another sweep is writing"):
-        sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True)
+        sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True, identity=tiny.identity())
     holder.close()
     # a kill mid-line: the cut line is dropped, its point runs again
     partial.write_text(partial.read_text() + "1,1.0,12.5")
@@ -339,8 +340,8 @@ def test_the_partial_csv_is_read_as_written_and_damage_is_handled(tiny, tmp_path
     row = {"controller.wriggle_phase": 1.0, **{k: 0.1 * i for i, k in enumerate(sweeps.SUMMARY)}, "status": "failed",
            "error": "ValueError: x"}
     row["roll_amplitude_deg"] = math.nan
-    line = sw._line(7, row, cols)
-    assert line[0] == 7 and line[-2:] == ["failed", "ValueError: x"] and "nan" in line
+    line = sw._line(7, row, cols, "0123456789abcdef")
+    assert line[0] == 7 and line[-3:] == ["failed", "ValueError: x", "0123456789abcdef"] and "nan" in line
     back = sw._parse_row(dict(zip(cols, [str(x) for x in line])))
     assert "run" not in back and back.keys() == row.keys() and back["status"] == "failed"
     assert all(back[k] == row[k] or (math.isnan(back[k]) and math.isnan(row[k])) for k in row)
@@ -426,3 +427,46 @@ def test_the_sweep_bar_shows_runs_done_time_and_what_is_left(monkeypatch, capsys
     quiet.done()
     assert quiet.done_n == 1 and capsys.readouterr().err == ""
 
+
+
+def _tiny(setting=None, stop_time=0.06, name="kinematics"):
+    s = shipped(name)
+    s.set("controller.wriggle_start_time", 0.02)
+    if setting:
+        s.set(*setting)
+    return sweeps.sweep(s, grids=[("controller.wriggle_phase", [0.0, 1.0, 2.0])], stop_time=stop_time)
+
+
+def test_a_sweeps_identity_is_its_whole_experiment_and_the_same_for_the_same_one():
+    """The same sweep built twice has one identity (so that a resume can match it); a setting
+    of the system, the stop time, the step, the task's settings, another FMU or another system
+    each give another."""
+    base = _tiny().identity()
+    assert _tiny().identity() == base and len(base) == 16
+    others = [_tiny(("controller.wriggle_frequency", 12.0)).identity(), _tiny(stop_time=0.07).identity(),
+              sweeps.sweep(shipped("kinematics"), grids=[("controller.wriggle_phase", [0.0, 1.0, 2.0])],
+                           stop_time=0.06).identity()]
+    t = _tiny()
+    t.step = 2e-4
+    others.append(t.identity())
+    t = _tiny()
+    t.task = sweeps.SummaryRow(hold_after=1.0)
+    others.append(t.identity())
+    t = _tiny()
+    t.fixed = {"controller.wriggle_frequency": 12.0}
+    others.append(t.identity())
+    assert len({base, *others}) == len(others) + 1
+
+
+@pytest.mark.parametrize("change", ["setting", "stop time"])
+def test_resume_refuses_rows_of_another_experiment_on_the_same_grid(tmp_path, change):
+    """Rows of the same grid made with another --set or --stop-time: the points match, the
+    experiment does not; resuming on them is refused and nothing is run or kept."""
+    out = tmp_path / "s.csv"
+    sw.run_to_csv(_tiny(), out, ["controller.wriggle_phase"], engine="serial", progress=False)
+    before = out.read_text()
+    other = _tiny(("controller.wriggle_frequency", 12.0)) if change == "setting" else _tiny(stop_time=0.07)
+    with pytest.raises(sw.WriggleError, match="holds rows of another experiment") as e:
+        sw.run_to_csv(other, out, ["controller.wriggle_phase"], resume=True, engine="serial", progress=False)
+    assert "\n" not in str(e.value)
+    assert out.read_text() == before and not sw.partial_path(out).exists()
