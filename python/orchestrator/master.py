@@ -33,7 +33,7 @@ from .fmu import Fmu
 from .observers import Feed, Recorder
 from .plan import execution_order, plan, resolve_variables
 from .results import CsvWriter, Progress, RunResult
-from .system import System, check_times
+from .system import System, check_times, coerce
 from .units import variable_unit
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
@@ -374,7 +374,8 @@ class Master:
         elif not (v.causality == "parameter" and v.variability == "tunable"):
             raise WriggleError(f"{key} is a {v.variability} {v.causality}; between steps only unconnected inputs "
                                f"and tunable parameters can be set")
-        self.instances[inst].set_start_values({var: value})
+        comp = self.system.components[inst]
+        self.instances[inst].set_start_values({var: coerce(v, value, key, comp.choices.get(var))})
 
     def _variable(self, key):
         if not self.instances:

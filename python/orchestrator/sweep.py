@@ -31,10 +31,11 @@ class RunFailed(RuntimeError):
     """A task's run did not complete; the message says why (the master's error)."""
 
 
-def parse_grid(text, system=None):
+def parse_grid(text, system=None, max_values=None):
     """'inst.var=1,2,3' or 'inst.var=start:stop:count' (count points, both ends included).
     Values may carry a unit (``=-90deg,90deg``, ``=0deg:90deg:7``), converted to the variable's
-    SI unit when ``system`` is given (and checked against it)."""
+    SI unit when ``system`` is given (and checked against it). Every value must be finite; a
+    count above ``max_values`` is refused before any value is made."""
     from .units import parse_quantity, variable_unit
 
     key, sep, spec = text.partition("=")
@@ -55,7 +56,13 @@ def parse_grid(text, system=None):
             n = int(n)
             if n < 1:
                 raise ValueError
-            values = list(np.linspace(number(a), number(b), n))  # (one point: start)
+            if max_values is not None and n > max_values:
+                raise WriggleError(f"--grid {key}: {n} values, more than the {max_values} runs a sweep may have "
+                                   f"(--max-runs)")
+            ends = (number(a), number(b))
+            if not all(math.isfinite(x) for x in ends):
+                raise WriggleError(f"--grid {key}: the range {a}:{b} must have finite ends")
+            values = list(np.linspace(*ends, n))  # (one point: start)
         else:
             values = [number(v) for v in spec.split(",") if v.strip()]
     except ValueError as exc:
@@ -64,6 +71,9 @@ def parse_grid(text, system=None):
         raise WriggleError(f"--grid {text!r}: values must be numbers, or start:stop:count with a whole count") from None
     if not values:
         raise WriggleError(f"--grid {text!r}: no values")
+    bad = [v for v in values if not math.isfinite(v)]
+    if bad:
+        raise WriggleError(f"--grid {key}: the value {bad[0]:g} is not a finite number")
     return key, [float(v) for v in values]
 
 
@@ -202,8 +212,11 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
     KeyboardInterrupt stops the workers and raises Interrupted; no worker is left running."""
     from .master import StopRequest
 
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise WriggleError(f"--workers {workers}: give a whole number of processes, at least 1")
     points = sweep.points()
     todo = [k for k in range(len(points)) if k not in set(skip)]
+    processes = max(1, min(workers or os.cpu_count() or 1, len(todo)))  # never more than there are runs
     args = (sweep.fixed, sweep.stop_time, sweep.step, sweep.task)
     bar = _Bar(len(todo), progress)
     rows = [None] * len(points)
@@ -240,8 +253,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
     elif engine == "pool":
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-        n = workers or os.cpu_count() or 1
-        ex = ProcessPoolExecutor(max_workers=n, initializer=_worker_init)
+        ex = ProcessPoolExecutor(max_workers=processes, initializer=_worker_init)
         pending = {}
         try:
             pending = {ex.submit(run_point, sweep.system_bytes, points[k], *args): k for k in todo}
@@ -267,7 +279,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
 
         cluster = None
         if dask in (None, "local"):
-            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+            cluster = LocalCluster(n_workers=processes, threads_per_worker=1,
                                    processes=True, dashboard_address=None)
             client = Client(cluster)
         else:

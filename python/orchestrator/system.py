@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import WriggleError
-from .units import parse_quantity, variable_unit
+from .units import RAD_PER_DEG, parse_quantity, variable_unit
 
 
 @dataclass
@@ -299,6 +299,31 @@ def read_choices(fmu):
     return out
 
 
+def declared_range(var):
+    """(min, max) of a variable as its modelDescription declares them (or its declared type),
+    -inf / inf where it declares none."""
+    def bound(name, default):
+        x = getattr(var, name, None)
+        if x is None and var.declaredType is not None:
+            x = getattr(var.declaredType, name, None)
+        return float(x) if x is not None else default
+    return bound("min", -math.inf), bound("max", math.inf)
+
+
+def check_range(var, x, key):
+    """x if it lies in the variable's declared range; else a one-line WriggleError giving the
+    range (and, for an angle in rad, whether the number would fit as degrees)."""
+    lo, hi = declared_range(var)
+    if lo <= x <= hi:
+        return x
+    unit = variable_unit(var)
+    shown = f" {unit}" if unit else ""
+    hint = ""
+    if unit.startswith("rad") and lo <= x * RAD_PER_DEG <= hi:
+        hint = f"; {x:g} looks like degrees: write {x:g}deg"
+    raise WriggleError(f"{key} = {x:g}{shown} is outside its range [{lo:g}, {hi:g}]{shown}{hint}")
+
+
 def coerce(var, value, key, choices=None):
     """A user's value (number or text) as the FMU variable's type. Text for a Real may carry a
     unit (10deg, 5deg/s, 2ms: converted to the variable's SI unit); text for an Integer with
@@ -308,7 +333,7 @@ def coerce(var, value, key, choices=None):
             x = parse_quantity(value, variable_unit(var), key) if isinstance(value, str) else float(value)
             if not math.isfinite(x):
                 raise ValueError
-            return x
+            return check_range(var, x, key)
         if var.type == "Boolean":
             if isinstance(value, str):
                 if value.lower() in ("true", "1"):
@@ -342,7 +367,7 @@ def coerce(var, value, key, choices=None):
                     raise ValueError
             if choices and n not in choices.values():
                 raise ValueError
-            return n
+            return int(check_range(var, n, key))
     except (TypeError, ValueError, OverflowError) as exc:
         if isinstance(exc, WriggleError):  # this module's WriggleError is a ValueError: already worded
             raise

@@ -643,3 +643,25 @@ def test_step_until_counts_points_from_the_systems_start():
     finally:
         m.close()
 
+
+
+def test_master_set_checks_a_value_as_the_system_does():
+    """Between steps, a value outside the declared range, or a string with a unit of another
+    quantity, is refused in one line before it reaches the FMU (the run goes on); a value with
+    a unit is converted; the run continues and completes."""
+    m = Master(_flight(), stop_time=0.002)
+    try:
+        m.step_until(0.001)
+        with pytest.raises(WriggleError, match=r"controller.wriggle_phase = 90 rad is outside its range .*"
+                                               r"looks like degrees: write 90deg"):
+            m.set("controller.wriggle_phase", 90)
+        with pytest.raises(WriggleError, match=r"'5mm' is in mm, but controller.wriggle_phase is in rad"):
+            m.set("controller.wriggle_phase", "5mm")
+        with pytest.raises(WriggleError, match="is not a valid Real value"):
+            m.set("controller.wriggle_phase", "fast")
+        m.set("controller.wriggle_phase", "-90deg")
+        assert m.get("controller.wriggle_phase") == pytest.approx(-math.pi / 2, rel=1e-15)
+        m.step_until(0.002)
+        assert m.result().completed
+    finally:
+        m.close()

@@ -3,6 +3,7 @@ Dask, a failing run reported without stopping the sweep, the streaming CSV and i
 and stopping a pool."""
 import math
 
+import numpy as np
 import pytest
 
 from wriggle.systems import shipped
@@ -470,3 +471,38 @@ def test_resume_refuses_rows_of_another_experiment_on_the_same_grid(tmp_path, ch
         sw.run_to_csv(other, out, ["controller.wriggle_phase"], resume=True, engine="serial", progress=False)
     assert "\n" not in str(e.value)
     assert out.read_text() == before and not sw.partial_path(out).exists()
+
+
+def test_a_grid_is_counted_before_its_values_are_made_and_every_value_must_be_finite(monkeypatch):
+    calls = []
+    real = np.linspace
+    monkeypatch.setattr(np, "linspace", lambda *a, **k: calls.append(a) or real(*a, **k))
+    with pytest.raises(sw.WriggleError, match=r"--grid a.b: 20000000 values, more than the 100 runs"):
+        sw.parse_grid("a.b=0:1:20000000", max_values=100)
+    assert calls == []
+    for text, message in [("a.b=1,nan,2", "the value nan is not a finite number"),
+                          ("a.b=1,2,inf", "the value inf is not a finite number"),
+                          ("a.b=0:inf:3", "must have finite ends")]:
+        with pytest.raises(sw.WriggleError, match=message):
+            sw.parse_grid(text)
+
+
+@pytest.mark.parametrize("workers", [0, -3, 2.5, True])
+def test_workers_must_be_a_whole_positive_number(tiny, workers):
+    with pytest.raises(sw.WriggleError, match=rf"--workers {workers}: give a whole number of processes, at least 1"):
+        sw.execute(tiny, engine="pool", workers=workers, progress=False)
+
+
+def test_a_pool_never_starts_more_processes_than_there_are_runs(tiny, monkeypatch):
+    import concurrent.futures as cf
+
+    seen = []
+    real = cf.ProcessPoolExecutor
+
+    class Counting(real):
+        def __init__(self, max_workers=None, **kw):
+            seen.append(max_workers)
+            super().__init__(max_workers=max_workers, **kw)
+    monkeypatch.setattr(cf, "ProcessPoolExecutor", Counting)
+    rows = sw.execute(tiny, engine="pool", workers=60, progress=False, skip={0})
+    assert seen == [2] and [r is None for r in rows] == [True, False, False]

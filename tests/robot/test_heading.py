@@ -91,15 +91,21 @@ def test_a_setpoint_a_whole_turn_away_is_reached_the_short_way():
     assert abs(r["rigid_body.yaw"][-1] - 30 * RAD_PER_DEG) < 5 * RAD_PER_DEG
 
 
+def test_a_setting_outside_its_declared_range_is_refused_when_set():
+    from wriggle.orchestrator import WriggleError
+
+    with pytest.raises(WriggleError, match=r"controller.heading_band = -0.1 rad is outside its range \[0, "):
+        shipped("heading").set("controller.heading_band", -0.1)
+
+
 @pytest.mark.parametrize("key,value,message", [
-    ("controller.heading_band", -0.1, "outside its valid range"),
     ("controller.heading_rate_max", 0.0, "heading_rate_max > 0"),
     ("controller.heading_gain", 0.0, "heading_gain > 0"),
     ("controller.wriggle_pitch_amplitude", 0.0, "wriggle_roll_amplitude and wriggle_pitch_amplitude > 0"),
 ])
 def test_bad_heading_settings_are_refused_with_a_message(key, value, message):
-    """A negative band by the variable table's range, zero limits and gains by the heading
-    mode's checks at initialization: the run does not start, and the message says why."""
+    """Zero limits and gains by the heading mode's checks at initialization: the run does not
+    start, and the message says why."""
     from wriggle.orchestrator.master import MasterError
 
     s = shipped("heading")
@@ -107,8 +113,7 @@ def test_bad_heading_settings_are_refused_with_a_message(key, value, message):
     with pytest.raises(MasterError, match=message):
         run(s, stop_time=0.01, progress=False)
     s.set("controller.mode", 3)  # the same values are harmless outside the heading mode
-    if "band" not in key:
-        assert run(s, stop_time=0.01, progress=False).completed
+    assert run(s, stop_time=0.01, progress=False).completed
 
 
 @pytest.mark.slow

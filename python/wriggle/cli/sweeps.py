@@ -25,7 +25,9 @@ def cmd_sweep(args):
         raise WriggleError(f"--seeds {args.seeds}: give at least 1 seed (leave it out for no seed axis)")
     system = apply_options(resolve(args.system), args)
     system.check()
-    grids = [sw.parse_grid(g, system) for g in args.grid or []]
+    if args.workers is not None and args.workers < 1:
+        raise WriggleError(f"--workers {args.workers}: give a whole number of processes, at least 1")
+    grids = [sw.parse_grid(g, system, max_values=args.max_runs) for g in args.grid or []]
     seen = set()
     for key, values in grids:
         if key in seen:
