@@ -20,7 +20,7 @@
 //   std::string get_real(vr, double&), set_real(vr, double), get_int(vr, int&), set_int(vr, int)
 //   static constexpr bool kCanSaveState; struct Snapshot; and, if it can:
 //     Snapshot snapshot() const; void restore(const Snapshot&); static std::size_t serialized_size();
-//     static void serialize(const Snapshot&, unsigned char*);
+//     static void serialize(const Snapshot&, unsigned char*); static bool initialized(const Snapshot&);
 //     static std::string deserialize(const unsigned char*, std::size_t, Snapshot&);
 // Every error is returned as text, never thrown; the layer turns it into an error status with
 // the message logged through the importer's callback.
@@ -414,10 +414,17 @@ int free_state(Instance<S>& i, const char* fn, void** state) {
   return kStatusOK;
 }
 
-// A serialized state: the slave's serialization, then the instance's state word.
+// A serialized state: the slave's serialization, then the instance's state word, then a
+// checksum (FNV-1a, 64 bit) over both, so that an edited word is told like damaged contents.
 template <class S>
 constexpr std::size_t serialized_size() {
-  return S::serialized_size() + sizeof(std::uint32_t);
+  return S::serialized_size() + sizeof(std::uint32_t) + sizeof(std::uint64_t);
+}
+
+inline std::uint64_t state_checksum(const unsigned char* bytes, std::size_t n) {
+  std::uint64_t h = 14695981039346656037ULL;
+  for (std::size_t k = 0; k < n; ++k) { h ^= bytes[k]; h *= 1099511628211ULL; }
+  return h;
 }
 
 template <class S>
@@ -438,6 +445,9 @@ int serialize_state(Instance<S>& i, const char* fn, const void* state, unsigned 
   S::serialize(s->snapshot, bytes);
   const std::uint32_t word = s->state;
   std::memcpy(bytes + S::serialized_size(), &word, sizeof word);
+  const std::size_t covered = S::serialized_size() + sizeof word;
+  const std::uint64_t check = state_checksum(bytes, covered);
+  std::memcpy(bytes + covered, &check, sizeof check);
   return kStatusOK;
 }
 
@@ -451,8 +461,18 @@ int deserialize_state(Instance<S>& i, const char* fn, const unsigned char* bytes
   if (auto e = S::deserialize(bytes, S::serialized_size(), saved->snapshot); !e.empty()) return i.fail(fn, e);
   std::uint32_t word = 0;
   std::memcpy(&word, bytes + S::serialized_size(), sizeof word);
+  const std::size_t covered = S::serialized_size() + sizeof word;
+  std::uint64_t check = 0;
+  std::memcpy(&check, bytes + covered, sizeof check);
+  if (check != state_checksum(bytes, covered))
+    return i.fail(fn, "serialized state is damaged: the checksum over its contents and mode word does not match");
   if (!(word & kSaveStates) || (word & (word - 1)) != 0)
     return i.fail(fn, "serialized state has an invalid mode word " + std::to_string(word));
+  // the mode must be the model's phase: stepping and terminated states are of an initialized model
+  const bool stepping = (word & (kStep | kTerminated)) != 0;
+  if (stepping != S::initialized(saved->snapshot))
+    return i.fail(fn, std::string("serialized state's mode word (") + (stepping ? "stepping" : "not initialized") +
+                          ") contradicts its model, which is " + (stepping ? "not initialized" : "initialized"));
   saved->state = word;
   if (*state) {
     auto* existing = i.find_state(*state);

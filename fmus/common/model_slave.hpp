@@ -72,6 +72,7 @@ struct ModelSlave {
   static std::string deserialize(const unsigned char* data, std::size_t n, Snapshot& out) {
     return Runner<M>::deserialize(data, n, out);
   }
+  static bool initialized(const Snapshot& s) { return s.phase == Phase::running; }
 };
 
 }  // namespace wriggle

@@ -18,12 +18,16 @@ def _fnv1a(data):
 
 
 HEADER = 32  # magic, format (4 + 4), fingerprint, size, checksum (8 each)
+TAIL = 12    # after the runner's bytes, the FMI layer's mode word (4) and its checksum over all before (8)
+MODES = {"instantiated": 1, "initialization": 2, "step": 4, "terminated": 8}
 
 
 def _reseal(blob):
-    """The blob with its checksum recomputed over the (edited) body."""
-    body_end = len(blob) - 4  # the glue's mode word follows the runner's bytes
+    """The blob with both checksums recomputed: the runner's over its (edited) body, the FMI
+    layer's over everything before it."""
+    body_end = len(blob) - TAIL
     blob[24:32] = _fnv1a(bytes(blob[HEADER:body_end])).to_bytes(8, "little")
+    blob[-8:] = _fnv1a(bytes(blob[:-8])).to_bytes(8, "little")
     return bytes(blob)
 
 
@@ -31,7 +35,8 @@ def test_a_damaged_state_is_refused_by_its_checksum(fmu_name, open_fmu):
     f = exercised(open_fmu, fmu_name, steps=20)
     state = f.slave.getFMUstate()
     blob = bytearray(f.slave.serializeFMUstate(state))
-    assert int.from_bytes(blob[24:32], "little") == _fnv1a(bytes(blob[HEADER:-4]))  # the test knows the format
+    assert int.from_bytes(blob[24:32], "little") == _fnv1a(bytes(blob[HEADER:-TAIL]))  # the test knows the format
+    assert int.from_bytes(blob[-8:], "little") == _fnv1a(bytes(blob[:-8]))
     blob[HEADER + 40] ^= 0x10
     with pytest.raises(Exception):
         f.slave.deSerializeFMUstate(bytes(blob))
@@ -52,7 +57,7 @@ def test_crafted_states_with_a_valid_checksum_never_yield_non_finite_outputs(fmu
     outs = [v.valueReference for v in f.md.modelVariables if v.causality == "output" and v.type == "Real"]
     nan = np.float64("nan").tobytes()
     refused = accepted = 0
-    for off in range(HEADER, len(good) - 4 - 7, 8):
+    for off in range(HEADER, len(good) - TAIL - 7, 8):
         blob = bytearray(good)
         blob[off:off + 8] = nan
         try:
@@ -75,17 +80,55 @@ def test_crafted_states_with_a_valid_checksum_never_yield_non_finite_outputs(fmu
     assert refused > 0  # every model has checked slots
     if fmu_name == "WingAeroQuasiSteady":  # its geometry is derived again on restore, NaN or not
         assert accepted >= 2 * 400
-    for blob in (bytearray(good[:HEADER]) + bytearray(nan * ((len(good) - HEADER - 4) // 8)) + good[-4:],):
+    for blob in (bytearray(good[:HEADER]) + bytearray(nan * ((len(good) - HEADER - TAIL) // 8)) + good[-TAIL:],):
         with pytest.raises(Exception):
             f.slave.deSerializeFMUstate(_reseal(blob))
         assert "refused" in f.last_error()
         f.slave.setFMUstate(state)
     blob = bytearray(good)
-    blob[-4:] = (0b0110).to_bytes(4, "little")  # two modes at once
+    blob[-TAIL:-8] = (0b0110).to_bytes(4, "little")  # two modes at once
     with pytest.raises(Exception):
-        f.slave.deSerializeFMUstate(bytes(blob))
+        f.slave.deSerializeFMUstate(_reseal(blob))
     assert "invalid mode word" in f.last_error()
     f.slave.setFMUstate(state)
+    f.slave.freeFMUstate(state)
+
+
+def test_an_edited_mode_word_is_refused_by_the_checksum_over_it(fmu_name, open_fmu):
+    """One byte of the mode word changed (a stepping state relabelled Instantiated): the
+    checksum over the contents and the word tells it, as it tells damaged contents."""
+    f = exercised(open_fmu, fmu_name, steps=20)
+    state = f.slave.getFMUstate()
+    blob = bytearray(f.slave.serializeFMUstate(state))
+    assert int.from_bytes(blob[-TAIL:-8], "little") == MODES["step"]
+    blob[-TAIL] = MODES["instantiated"]
+    with pytest.raises(Exception):
+        f.slave.deSerializeFMUstate(bytes(blob))
+    assert "checksum over its contents and mode word does not match" in f.last_error()
+    f.slave.setFMUstate(state)
+    f.slave.freeFMUstate(state)
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_mode_word_that_contradicts_the_models_phase_is_refused_even_resealed(fmi, open_fmu):
+    """A stepping state relabelled Instantiated with both checksums recomputed: re-initialising
+    it would jump time while keeping the model's state, so it is refused; an initialized state
+    relabelled Terminated (a mode that is also of an initialized model) is accepted."""
+    name = "RigidBody" if fmi == 2 else "fmi3/RigidBody"
+    f = exercised(open_fmu, name, steps=20)
+    state = f.slave.getFMUstate()
+    good = bytearray(f.slave.serializeFMUstate(state))
+    for mode in ("instantiated", "initialization"):
+        blob = bytearray(good)
+        blob[-TAIL:-8] = MODES[mode].to_bytes(4, "little")
+        with pytest.raises(Exception):
+            f.slave.deSerializeFMUstate(_reseal(blob))
+        assert "mode word (not initialized) contradicts its model, which is initialized" in f.last_error()
+        f.slave.setFMUstate(state)
+    blob = bytearray(good)
+    blob[-TAIL:-8] = MODES["terminated"].to_bytes(4, "little")
+    s = f.slave.deSerializeFMUstate(_reseal(blob))
+    f.slave.freeFMUstate(s)
     f.slave.freeFMUstate(state)
 
 
