@@ -26,6 +26,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <sstream>
 #include <string>
@@ -64,11 +65,22 @@ inline void fnv1a(std::uint64_t& h, const std::string& s) {
   const char sep = '\x1f';
   fnv1a(h, &sep, 1);
 }
+// The shortest of 15 or 17 significant digits that reads back as v: -6.3, not -6.2999999999999998.
 inline std::string format_value(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  for (int digits : {15, 17}) {
+    std::ostringstream os;
+    os.precision(digits);
+    os << v;
+    if (digits == 17 || std::strtod(os.str().c_str(), nullptr) == v) return os.str();
+  }
+  return {};
+}
+
+// For an angle out of its range in rad: whether the number would fit as degrees.
+inline std::string degrees_hint(double value, double lo, double hi, const std::string& unit) {
+  const double rad = value * 3.14159265358979323846 / 180.0;
+  if (unit.rfind("rad", 0) != 0 || !(rad >= lo && rad <= hi)) return {};
+  return "; " + format_value(value) + " looks like degrees: the value is in " + unit;
 }
 }  // namespace detail
 
@@ -139,7 +151,8 @@ class Runner {
     if (value < v->min || value > v->max)
       return v->name + " = " + detail::format_value(value) + " is outside its valid range [" +
              detail::format_value(v->min) + ", " + detail::format_value(v->max) + "]" +
-             (v->unit_name.empty() ? "" : " " + v->unit_name);
+             (v->unit_name.empty() ? "" : " " + v->unit_name) +
+             detail::degrees_hint(value, v->min, v->max, v->unit_name);
     s_.model.*v->real_member = value;
     s_.dirty = 1;
     if (v->causality == Causality::input) s_.inputs_changed = 1;

@@ -415,3 +415,18 @@ def test_outputs_read_in_initialization_mode_are_finite_or_refused(fmu_name, ver
     if version == 3 and refused:
         assert any("became" in m.decode() and "the state diverged" in m.decode() for m in log if m), log
     s.freeInstance()
+
+
+def test_a_value_outside_its_range_is_named_with_the_range_as_written_and_a_degrees_hint(open_fmu):
+    """The FMU's own message (what any importer shows): the range in its shortest exact digits
+    (-6.3, not -6.2999999999999998), and for an angle in rad whether the number fits as degrees."""
+    f = open_fmu("FlightController")
+    vr = next(v.valueReference for v in f.md.modelVariables if v.name == "wriggle_phase")
+    with pytest.raises(Exception):
+        f.slave.setReal([vr], [90.0])
+    assert f.last_error().endswith("wriggle_phase = 90 is outside its valid range [-6.3, 6.3] rad; 90 looks like "
+                                   "degrees: the value is in rad"), f.last_error()
+    f = open_fmu("FlightController", instance_name="second")  # (the first is in Error now)
+    with pytest.raises(Exception):
+        f.slave.setReal([vr], [1000.0])  # not an angle in degrees either: no hint
+    assert f.last_error().endswith("wriggle_phase = 1000 is outside its valid range [-6.3, 6.3] rad")
