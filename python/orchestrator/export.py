@@ -89,8 +89,9 @@ def plan(system):
                     continue
                 start = system.value(f"{name}.{v.name}") if kind != "output" else None
                 exported.append((len(exported), f"{name}.{v.name}", kind, name, v.name, TYPE_CODE[v.type], start, v))
-    lines += [f"var {vr} {kind} {inst} {v.valueReference} {code} {name}"
-              for vr, name, kind, inst, _, code, _, v in exported]
+    # a tunable parameter may be set while stepping (passed on to its component); the rest only before
+    lines += [f"var {vr} {'tunable' if kind == 'parameter' and v.variability == 'tunable' else kind} {inst} "
+              f"{v.valueReference} {code} {name}" for vr, name, kind, inst, _, code, _, v in exported]
     return lines, exported
 
 

@@ -104,6 +104,60 @@ def test_wrong_steps_and_calls_out_of_order_are_refused_with_a_message(robot, tm
     f.close()
 
 
+def _initialized(path, tmp_path):
+    s, md, f = _slave(path, tmp_path)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    return s, md, f
+
+
+@pytest.mark.parametrize("H, message", [
+    (1e4, "a step of 10000 s is 100000000 internal steps of 0.0001 s; one fmi2DoStep takes 1 to 1000000"),
+    (100.00005, "a step of 100.00005 s is not a whole number of the system's steps of 0.0001 s"),
+    (0.30005, "a step of 0.30005 s is not a whole number"),
+    (0.5e-4, "a step of 5e-05 s is not a whole number"),
+    (0.0, "a step of 0 s is not internal steps"),
+])
+def test_a_step_too_long_or_not_whole_is_refused_at_once(robot, tmp_path, H, message):
+    """A 1e4 s step would run 1e8 steps with no way to cancel; half a step over a long call
+    would slip through a check relative to the call's length. Both refused before any step."""
+    s, md, f = _initialized(robot, tmp_path)
+    with pytest.raises(FMICallException):
+        s.doStep(0.0, H)
+    assert message in f.last_error(), f.last_error()
+    f.close()
+
+
+def test_tunable_parameters_are_tunable_while_stepping_and_fixed_ones_say_so(robot, tmp_path):
+    """What the exported model description declares is what the FMU does: a tunable parameter
+    set between steps reaches its component (the wriggle's phase changes the roll it makes), a
+    fixed one is refused by name."""
+    import math
+
+    md = fmpy.read_model_description(str(robot))
+    var = {v.name: v for v in md.modelVariables}
+    tunable = [v for v in md.modelVariables if v.causality == "parameter" and v.variability == "tunable"]
+    assert var["controller.wriggle_phase"].variability == "tunable" and len(tunable) > 10
+    fixed = next(v for v in md.modelVariables if v.causality == "parameter" and v.variability == "fixed")
+
+    def roll_after(phase):
+        s, _, f = _initialized(robot, tmp_path)
+        s.doStep(0.0, 0.05)
+        s.setReal([var["controller.wriggle_phase"].valueReference], [phase])
+        s.doStep(0.05, 0.1)
+        roll = s.getReal([var["rigid_body.roll"].valueReference])[0]
+        f.close()
+        return roll
+    assert roll_after(math.pi / 2) != roll_after(-math.pi / 2)
+    s, _, f = _initialized(robot, tmp_path)
+    with pytest.raises(FMICallException):
+        s.setReal([fixed.valueReference], [float(fixed.start)]) if fixed.type == "Real" else \
+            s.setInteger([fixed.valueReference], [int(fixed.start)])
+    assert f"{fixed.name} is a fixed parameter; it is set before initialization" in f.last_error()
+    f.close()
+
+
 def test_the_plant_without_its_controller_fed_the_recorded_commands_gives_the_closed_loops_body(tmp_path, reference):
     """--omit controller: the wing model's command inputs are the FMU's; fed at every step the
     commands the controller gave in the closed loop, the body's outputs are the closed loop's."""

@@ -13,6 +13,7 @@
 //   link SRC SRC_VR DST DST_VR                       a Real link, in the transfer order
 //   var VR input|output|parameter NAME COMP_VR r|i|b VARIABLE
 //                                                    this FMU's variable VR is NAME's COMP_VR
+#include <cfloat>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -116,7 +117,7 @@ struct Start {
 };
 
 struct Var {
-  std::string kind;  // input, output, parameter
+  std::string kind;  // input, output, parameter (set before initialization), tunable (a parameter set any time)
   int comp;
   fmi2ValueReference vr;
   char type;  // r, i, b
@@ -125,6 +126,16 @@ struct Var {
 
 void component_logger(fmi2ComponentEnvironment env, fmi2String, fmi2Status status, fmi2String category,
                       fmi2String message, ...);
+
+// The most internal steps one fmi2DoStep takes (100 s at 0.1 ms): a longer step is refused, not
+// run for minutes with no way to cancel it.
+constexpr long kMaxStepsPerCall = 1000000;
+
+inline std::string fmt_num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", x);
+  return buf;
+}
 
 class SystemSlave {
  public:
@@ -194,10 +205,14 @@ class SystemSlave {
     if (!std::isfinite(t) || std::fabs(t - time()) > 1e-9 * std::fmax(1.0, std::fabs(t)))
       return "t = " + std::to_string(t) + " s is not the system's time " + std::to_string(time()) + " s";
     const double ratio = H / h_;
+    if (!std::isfinite(ratio) || ratio < 0.5 || ratio > static_cast<double>(kMaxStepsPerCall) + 0.5)
+      return "a step of " + fmt_num(H) + " s is " + (std::isfinite(ratio) && ratio > 1 ? fmt_num(ratio) : "not") +
+             " internal steps of " + fmt_num(h_) + " s; one fmi2DoStep takes 1 to " +
+             std::to_string(kMaxStepsPerCall) + " of them: step in pieces";
     const long n = std::lround(ratio);
-    if (!std::isfinite(ratio) || n < 1 || std::fabs(ratio - static_cast<double>(n)) > 1e-6 * std::fmax(1.0, ratio))
-      return "a step of " + std::to_string(H) + " s is not a whole number of the system's steps of " +
-             std::to_string(h_) + " s";
+    // whole to within a millionth of one internal step (and the rounding of H itself), however long H is
+    if (std::fabs(H - static_cast<double>(n) * h_) > 1e-6 * h_ + 4 * DBL_EPSILON * std::fabs(H))
+      return "a step of " + fmt_num(H) + " s is not a whole number of the system's steps of " + fmt_num(h_) + " s";
     // points i .. i + n: each exchanged and stepped, the last (t + H) exchanged only
     const auto out = schedule_->run(t0_, h_, i_, i_ + n, 0, {}, 0);
     if (out.failure.component >= 0) {
@@ -267,7 +282,7 @@ class SystemSlave {
     if (!v || v->type != type) return "no variable of this type has value reference " + std::to_string(vr);
     if (v->kind == "output") return "value reference " + std::to_string(vr) + " is an output";
     if (v->kind == "parameter" && initialized_)
-      return "value reference " + std::to_string(vr) + " is a parameter; it is set before initialization";
+      return v->name + " is a fixed parameter; it is set before initialization";
     const Component& comp = *comps_[v->comp];
     fmi2Status st;
     if (type == 'r') {
@@ -385,8 +400,8 @@ std::string SystemSlave::load(const std::string& resources) {
       Var v{};
       ls >> vr >> v.kind >> n >> v.vr >> t >> v.name;
       if (ls.fail() || !comp_of(n, v.comp) || t.size() != 1 || std::string("rib").find(t[0]) == std::string::npos ||
-          (v.kind != "input" && v.kind != "output" && v.kind != "parameter"))
-        return where + "expected: var VR input|output|parameter COMPONENT COMP_VR r|i|b VARIABLE";
+          (v.kind != "input" && v.kind != "output" && v.kind != "parameter" && v.kind != "tunable"))
+        return where + "expected: var VR input|output|parameter|tunable COMPONENT COMP_VR r|i|b VARIABLE";
       v.type = t[0];
       vars_[vr] = v;
     } else {
