@@ -93,6 +93,8 @@ def test_the_compiled_loop_refuses_a_schedule_that_would_write_outside_its_rows(
             sched.run(0.0, m.step, 0, 0, 1, np.empty((4, width - 1)), 1)
         with pytest.raises(ValueError, match="every must be at least 1, got 0"):
             sched.run(0.0, m.step, 0, 0, 0, np.empty((4, width)), 1)
+        with pytest.raises(ValueError, match="a buffer of no rows; recording needs room for at least one"):
+            sched.run(0.0, m.step, 0, 10, 1, np.empty((0, width)), 0)  # (would return at once, forever)
         out = np.full((4, width), np.nan)
         assert sched.run(0.0, m.step, 0, 0, 1, out, 1) == (1, 1, None)  # point 0 recorded, no step, no failure
         assert out[0, 0] == 0.0 and np.isfinite(out[0]).all() and np.isnan(out[1:]).all()

@@ -155,6 +155,8 @@ class Schedule {
   Outcome run(double t0, double h, long i_begin, long n, long every, Rows rows, long max_steps,
               const std::chrono::steady_clock::time_point* deadline = nullptr) {
     if (every < 0) throw std::invalid_argument("every must not be negative, got " + std::to_string(every));
+    if (every > 0 && rows.capacity < 1)  // no row could be written: the loop would return having done nothing
+      throw std::invalid_argument("a buffer of no rows; recording needs room for at least one");
     if (every > 0 && last_column_ >= rows.width)  // rows are written by index: a column past the end would write outside
       throw std::invalid_argument("a row has " + std::to_string(rows.width) + " columns; a record writes column " +
                                   std::to_string(last_column_));
