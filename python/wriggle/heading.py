@@ -148,7 +148,14 @@ def experiment(out_dir, targets=(90.0,), schedule=None, aero="stroke-averaged", 
 
     from . import figures
 
+    from wriggle.orchestrator.files import check_output
+
     out = Path(out_dir)
+    step_files = [out / f"heading_{t:+g}deg.csv".replace("+", "p").replace("-", "m") for t in targets]
+    outputs = ([out / "heading_schedule.csv", out / "heading_schedule.png"] if schedule else
+               step_files + [out / "heading_steps.png"]) + [out / "heading_summary.csv"]
+    for path in outputs + ([out / "heading.gif"] if animate else []):  # before anything runs
+        check_output(path, [schedule] if schedule else [], option="--out")
     out.mkdir(parents=True, exist_ok=True)
     s = system(aero, settings)
     t_step = s.value("controller.wriggle_start_time")
@@ -168,7 +175,7 @@ def experiment(out_dir, targets=(90.0,), schedule=None, aero="stroke-averaged", 
     else:
         for target in targets:
             stop = stop_time or 5.0
-            path = out / f"heading_{target:+g}deg.csv".replace("+", "p").replace("-", "m")
+            path = step_files[targets.index(target)]
             r, s = step_response(target / DEG_PER_RAD, aero, stop, settings, path)
             if not r.completed:
                 raise WriggleError(f"the step to {target:g} deg stopped: {r.error}")

@@ -13,6 +13,9 @@ from helpers import cli, one_line_error
 def files(tmp_path_factory):
     d = tmp_path_factory.mktemp("bad")
     (d / "notzip.ssp").write_text("plain text")
+    (d / "sig.csv").write_text("time,yaw_setpoint\n0,0\n0.001,0.1\n")
+    (d / "sys" / "heading_schedule.csv").parent.mkdir(parents=True, exist_ok=True)
+    (d / "sys" / "heading_schedule.csv").write_text("time,target_deg\n1,30\n")
     (d / "r.csv").write_text("time,rigid_body.yaw,rigid_body.roll,rigid_body.pitch\n0,0,0,0\n0.1,0.1,0,0\n")
     good = write_ssd(shipped("stroke-averaged"), d / "sys" / "good.ssd", fmu_dir=d / "sys" / "resources")
     text = good.read_text()
@@ -87,11 +90,18 @@ def files(tmp_path_factory):
     (["plot", "no.csv"], ["results file not found"]),
     (["export", "flight", "out.txt"], ["must end in .ssp"]),
     (["info", "nosuchsystem"], ["neither a shipped system"]),
+    (["run", "flight", "--set", "controller.wriggle_phase=90"], ["controller.wriggle_phase = 90 rad is outside its "
+                                                                 "range [-6.3, 6.3] rad; 90 looks like degrees"]),
+    (["run", "heading", "--input", "controller.yaw_setpoint=SIG", "--out", "SIG"], ["is an input of this command"]),
+    (["run", "flight", "--out", "DIR"], ["is a folder; give a file path"]),
+    (["run", "flight", "--out", "CSV/x.csv"], ["is a file, not a folder"]),
+    (["heading", "--schedule", "DIR/heading_schedule.csv", "--out", "DIR"], ["heading_schedule.csv is an input"]),
 ])
 def test_bad_input_is_one_line_and_non_zero(files, tmp_path, args, fragments):
     rb = str(wriggle.fmu_path("RigidBody"))
     args = [a.replace("NOTZIP", str(files / "notzip.ssp")).replace("SYS/", str(files / "sys") + "/")
-            .replace("=RB", "=" + rb).replace("CSV", str(files / "r.csv")) for a in args]
+            .replace("=RB", "=" + rb).replace("CSV", str(files / "r.csv")).replace("SIG", str(files / "sig.csv"))
+            .replace("DIR", str(files / "sys")) for a in args]
     p = cli(*args, cwd=tmp_path)
     one_line_error(p, *fragments, start="wriggle: error:")
     # nothing written outside the output path: the working folder holds at most results/

@@ -123,7 +123,10 @@ def test_a_later_run_says_which_earlier_result_it_replaced(tmp_path, monkeypatch
     assert main(args) == 0
     assert "replaced" not in capsys.readouterr().err
     assert main(args) == 0
-    assert "note: replaced the earlier results/stroke-averaged.csv" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    # said before the run (so that a user can stop it) and after it (what happened)
+    before = err.index("note: results/stroke-averaged.csv exists; this run replaces it once it completes")
+    assert before < err.index("note: replaced the earlier results/stroke-averaged.csv")
 
 
 def test_plot_and_animate_a_results_file(tmp_path, monkeypatch, capsys):

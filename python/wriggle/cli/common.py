@@ -114,6 +114,22 @@ def inputs_of(system):
     return [getattr(system, "source_file", None)] + [c.fmu for c in system.components.values()]
 
 
+def output_file(out, inputs, option="--out"):
+    """``out``, checked before anything runs (files.check_output: not an input, not a folder);
+    if it replaces an earlier file, a note on stderr says so now, not after the run."""
+    from wriggle.orchestrator.files import check_output
+
+    earlier = check_output(out, inputs, option)
+    if earlier is not None:
+        print(f"note: {earlier} exists; this run replaces it once it completes", file=sys.stderr)
+    return Path(out)
+
+
+def input_files(args):
+    """The files named by --input INSTANCE.VAR=FILE items, which no output may overwrite."""
+    return [Path(item.partition("=")[2]) for item in getattr(args, "input", None) or [] if "=" in item]
+
+
 def default_out(pattern, system):
     """A default output path from the system's name, sanitized: a name inside a file never
     decides where anything is written (results/<name>.csv at most)."""

@@ -5,7 +5,7 @@ import math
 from pathlib import Path
 
 from wriggle.orchestrator.errors import WriggleError
-from .common import variables_of
+from .common import output_file, variables_of
 
 
 def read_results(path):
@@ -35,13 +35,10 @@ def columns(result, args, default):
 def cmd_plot(args):
     """wriggle plot: a figure of columns of a results CSV, in degrees, deg/s, uN m, mN and mm."""
     from .. import figures
-    from wriggle.orchestrator.files import check_output
-
     csv = Path(args.csv)
     result = read_results(csv)
     names = columns(result, args, figures.DEFAULT_PLOT)
-    out = Path(args.out or csv.with_suffix(".png"))
-    check_output(out, [csv])
+    out = output_file(args.out or csv.with_suffix(".png"), [csv])
     if out.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise WriggleError(f"--out {out}: a figure file ends in .png, .pdf or .svg")
     figures.plot_columns(result, names, out, args.title or f"{csv.name}: t = {result.time[0]:g} .. "
@@ -53,12 +50,9 @@ def cmd_plot(args):
 def cmd_animate(args):
     """wriggle animate: the robot turning, beside its attitude and yaw, from a results CSV."""
     from .. import figures
-    from wriggle.orchestrator.files import check_output
-
     csv = Path(args.csv)
     result = read_results(csv)
-    out = Path(args.out or csv.with_suffix(".gif"))
-    check_output(out, [csv])
+    out = output_file(args.out or csv.with_suffix(".gif"), [csv])
     if args.start_time is not None or args.stop_time is not None:
         lo = -math.inf if args.start_time is None else args.start_time
         hi = math.inf if args.stop_time is None else args.stop_time

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from wriggle.orchestrator.errors import WriggleError
 from wriggle.orchestrator.units import DEG_PER_RAD
-from .common import (STEP_HELP, SYSTEM_HELP, apply_options, default_out, degrees, exit_code, inputs_of, resolve,
+from .common import (STEP_HELP, SYSTEM_HELP, apply_options, default_out, degrees, exit_code, inputs_of, output_file, resolve,
                      stop_on_signals, system_options)
 
 MAX_RUNS = 100_000  # runs per sweep unless --max-runs says more
@@ -19,7 +19,6 @@ def cmd_sweep(args):
     """wriggle sweep: grids and seeds, one run each, one summary CSV and a figure."""
     from .. import sweeps
     from wriggle.orchestrator import sweep as sw
-    from wriggle.orchestrator.files import check_output
 
     if args.seeds is not None and args.seeds < 1:
         raise WriggleError(f"--seeds {args.seeds}: give at least 1 seed (leave it out for no seed axis)")
@@ -42,8 +41,7 @@ def cmd_sweep(args):
     if npoints > args.max_runs:
         raise WriggleError(f"the grid has {npoints} runs, more than {args.max_runs}; --max-runs {npoints} "
                           f"runs it anyway")
-    out = Path(args.out) if args.out else default_out("sweep_{}.csv", system)
-    check_output(out, inputs_of(system))
+    out = output_file(Path(args.out) if args.out else default_out("sweep_{}.csv", system), inputs_of(system))
     sweep = sweeps.sweep(system, grids=grids, seeds=args.seeds or 0, stop_time=args.stop_time, step=args.step)
     engine = "dask" if args.dask else ("serial" if args.workers == 1 else "pool")
     keys = [k for k, _ in grids] + ([sweeps.SEED_PARAMETER] if args.seeds else [])

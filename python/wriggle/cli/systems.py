@@ -6,19 +6,18 @@ from pathlib import Path
 
 from wriggle.orchestrator.errors import WriggleError
 from .common import (STEP_HELP, STOP_HELP, SYSTEM_HELP, apply_options, default_out, exit_code, extraction_options,
-                     fmu_file, inputs_of, parse_inputs, resolve, shipped_fmu_names, stop_on_signals, system_options,
+                     fmu_file, input_files, inputs_of, output_file, parse_inputs, resolve, shipped_fmu_names, stop_on_signals, system_options,
                      variables_of)
 
 
 def cmd_run(args):
     """wriggle run: the system through the master, results to CSV, the summary printed."""
     from ..analysis import describe, run
-    from wriggle.orchestrator.files import check_output
 
     stop_on_signals()
     system = apply_options(resolve(args.system), args)
-    out = Path(args.out) if args.out else default_out("{}.csv", system)
-    check_output(out, inputs_of(system))
+    out = output_file(Path(args.out) if args.out else default_out("{}.csv", system),
+                      inputs_of(system) + input_files(args))
     kw = dict(step=args.step, stop_time=args.stop_time, start_time=args.start_time, output_interval=args.output_interval,
               variables=variables_of(args), algorithm=args.algorithm, max_steps=args.max_steps,
               inputs=parse_inputs(args.input))
@@ -106,12 +105,10 @@ def cmd_validate(args):
 
 def cmd_export(args):
     """wriggle export: a system as .ssp (FMUs inside), .ssd, or one FMU."""
-    from wriggle.orchestrator.files import check_output
     from wriggle.orchestrator.ssp import write_ssd, write_ssp
 
     system = apply_options(resolve(args.system), args)
-    out = Path(args.out)
-    check_output(out, inputs_of(system), option="the output")
+    out = output_file(args.out, inputs_of(system), option="the output")
     if args.omit and out.suffix.lower() != ".fmu":
         raise WriggleError("--omit: only an exported .fmu leaves components out")
     if out.suffix.lower() == ".ssd":
