@@ -33,6 +33,7 @@ from .fmu import Fmu
 from .observers import Feed, Recorder
 from .plan import execution_order, plan, resolve_variables
 from .results import CsvWriter, Progress, RunResult
+from . import states
 from .system import System, check_times, coerce
 from .units import variable_unit
 
@@ -170,6 +171,7 @@ class Master:
         self._tmp = None
         self.schedule = None
         self._session, self._finished = None, False
+        self.set_values = {}  # key -> the values set() gave it between steps
         self.units = {key: variable_unit(system.components[key.partition(".")[0]].variable(key.partition(".")[2]))
                       for key in self.variables}
 
@@ -226,27 +228,14 @@ class Master:
     # ---- state: every component's serialized FMU state, for rollback or to continue elsewhere
     def save_state(self):
         """{instance: bytes}: the serialized FMU state of every component (fmi2SerializeFMUstate)."""
-        out = {}
-        for name, inst in self.instances.items():
-            state = inst.call("fmi2GetFMUstate", inst.fmu.getFMUstate)
-            try:
-                out[name] = bytes(inst.call("fmi2SerializeFMUstate", inst.fmu.serializeFMUstate, state))
-            finally:
-                inst.fmu.freeFMUstate(state)
-        return out
+        return states.save(self)
 
     def restore_state(self, blobs):
         """Sets every component to a state from save_state() (possibly of another process); then
-        run() continues from this Master's start time, which must be the saved state's time."""
-        missing = set(self.instances) - set(blobs)
-        if missing:
-            raise WriggleError(f"saved state lacks the component(s) {', '.join(sorted(missing))}")
-        for name, inst in self.instances.items():
-            state = inst.call("fmi2DeSerializeFMUstate", inst.fmu.deSerializeFMUstate, blobs[name])
-            try:
-                inst.call("fmi2SetFMUstate", inst.fmu.setFMUstate, state)
-            finally:
-                inst.fmu.freeFMUstate(state)
+        run() continues from this Master's start time, which must be the saved state's time. A
+        state belongs to one configuration: if a parameter of the restored FMUs differs from
+        this system's, the restore is refused naming it and the FMUs are left as they were."""
+        states.restore(self, blobs)
 
     def close(self):
         """Frees the FMUs and the extracted files; a run still open is ended, its rows kept as
@@ -375,7 +364,9 @@ class Master:
             raise WriggleError(f"{key} is a {v.variability} {v.causality}; between steps only unconnected inputs "
                                f"and tunable parameters can be set")
         comp = self.system.components[inst]
-        self.instances[inst].set_start_values({var: coerce(v, value, key, comp.choices.get(var))})
+        value = coerce(v, value, key, comp.choices.get(var))
+        self.instances[inst].set_start_values({var: value})
+        self.set_values.setdefault(key, set()).add(value)  # (a state saved after this may hold it)
 
     def _variable(self, key):
         if not self.instances:

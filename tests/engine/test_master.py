@@ -665,3 +665,50 @@ def test_master_set_checks_a_value_as_the_system_does():
         assert m.result().completed
     finally:
         m.close()
+
+
+def test_a_saved_state_is_refused_by_a_master_of_another_configuration():
+    """A state saved with wriggle_frequency 10 Hz restored into a Master whose system says 12:
+    the FMUs would keep 10 while the summary analysed 12, so it is refused naming the parameter,
+    and the FMUs are left as they were (the run then is the fresh one's). A value the master
+    itself set between steps before saving is its own: restoring that state into it is fine."""
+    import numpy as np
+
+    from wriggle.orchestrator import Master, WriggleError
+    from wriggle.systems import shipped
+
+    s = shipped("flight")
+    s.set("controller.wriggle_start_time", 0.01)
+    first = Master(s, stop_time=0.02)
+    first.step_until(0.01)
+    first.set("controller.wriggle_phase", -1.0)
+    first.step_until(0.02)
+    blobs = first.save_state()
+    first.close()
+    other = shipped("flight")
+    other.set("controller.wriggle_start_time", 0.01)
+    other.set("controller.wriggle_frequency", 12.0)
+
+    def fresh(system):
+        m = Master(system, start_time=0.02, stop_time=0.03)
+        m.initialize()
+        return m
+    m = fresh(other)
+    with pytest.raises(WriggleError, match=r"the saved state is of another configuration: controller.wriggle_frequency "
+                                           r"is 10 in the state, 12 in this system"):
+        m.restore_state(blobs)
+    assert m.get("controller.wriggle_frequency") == 12.0
+    r = m.run(progress=False)
+    m.close()
+    m = fresh(other)
+    ref = m.run(progress=False)
+    m.close()
+    assert np.array_equal(r.data, ref.data)  # left as it was: the fresh run's rows
+    # the same system, its phase set by the master that saved: refused by a fresh master (its
+    # system says otherwise), restored by one that set the same value
+    m = fresh(s)
+    with pytest.raises(WriggleError, match="controller.wriggle_phase is -1 in the state"):
+        m.restore_state(blobs)
+    m.set("controller.wriggle_phase", -1.0)
+    m.restore_state(blobs)
+    m.close()
