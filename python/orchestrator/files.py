@@ -270,31 +270,46 @@ def default_name(name, fallback="system"):
     return stem or fallback
 
 
+MAX_SIGNAL_TIME = 1e9  # s: a signal time beyond this is no time a run reaches (and overflows a step count)
+
+
 def read_signal(path):
     """A signal in time from a CSV file: a header ``time,<name>``, then rows of time (s) and
     value, in degrees if the name ends in ``_deg`` (``time,heading_deg``) and in SI units
-    otherwise (``time,yaw_setpoint``). Returns [(t, value in SI)], checked: at least one row,
-    finite values, times increasing. Raises ValueError naming the file and line."""
+    otherwise (``time,yaw_setpoint``). Lines starting with ``#`` and blank lines are skipped; a
+    UTF-8 byte-order mark is allowed. Returns [(t, value in SI)], checked: at least one row,
+    exactly two fields per row (a decimal comma would make three), finite values, times
+    increasing and at most MAX_SIGNAL_TIME. Raises ValueError naming the file and its line."""
     import csv
     import math
 
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"signal file not found: {path}")
-    with open(path, newline="") as f:
-        rows = [r for r in csv.reader(f) if r and not r[0].lstrip().startswith("#")]
-    if not rows or len(rows[0]) != 2 or rows[0][0].strip() != "time":
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as f:
+            lines = [(n, r) for n, r in enumerate(csv.reader(f), start=1)
+                     if r and any(x.strip() for x in r) and not r[0].lstrip().startswith("#")]
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not UTF-8 text (a CSV of time and value)") from None
+    if not lines or len(lines[0][1]) != 2 or lines[0][1][0].strip() != "time":
+        got = ",".join(lines[0][1]) if lines else "nothing"
         raise ValueError(f"{path}: expected a header 'time,<name>' (a name ending in _deg for degrees, any other "
-                         f"for SI units), got {','.join(rows[0]) if rows else 'nothing'}")
-    scale = math.pi / 180.0 if rows[0][1].strip().endswith("_deg") else 1.0
+                         f"for SI units), got {got!r}" + (f" on line {lines[0][0]}" if lines else ""))
+    scale = math.pi / 180.0 if lines[0][1][1].strip().endswith("_deg") else 1.0
     out = []
-    for k, r in enumerate(rows[1:], start=2):
+    for k, r in lines[1:]:
+        if len(r) != 2:
+            raise ValueError(f"{path}, line {k}: {','.join(r)!r} has {len(r)} fields, not 2 (time, value; the "
+                             f"decimal separator is a point)")
         try:
             t, v = float(r[0]), float(r[1]) * scale
-        except (ValueError, IndexError):
+        except ValueError:
             raise ValueError(f"{path}, line {k}: {','.join(r)!r} is not two numbers") from None
         if not (math.isfinite(t) and math.isfinite(v)):
             raise ValueError(f"{path}, line {k}: values must be finite")
+        if abs(t) > MAX_SIGNAL_TIME:
+            raise ValueError(f"{path}, line {k}: time {t:g} s is beyond {MAX_SIGNAL_TIME:g} s")
         if out and t <= out[-1][0]:
             raise ValueError(f"{path}, line {k}: times must increase ({t} after {out[-1][0]})")
         out.append((t, v))

@@ -150,6 +150,10 @@ class Master:
             raise WriggleError(f"output interval {self.output_interval:g} s is not a whole multiple of the step "
                                f"{self.step:g} s ({k:.6g} steps); use {lo * self.step:g} s or {hi * self.step:g} s")
         self.record_every = int(round(k))
+        if isinstance(max_steps, bool) or not isinstance(max_steps, (int, float)) or not max_steps >= 1 \
+                or not math.isfinite(max_steps):
+            raise WriggleError(f"max_steps must be a finite number of steps, at least 1, got {max_steps!r} "
+                               f"(--max-steps)")
         steps = (self.stop_time - self.start_time) / self.step
         if steps > max_steps:
             raise WriggleError(f"t = {self.start_time:g} .. {self.stop_time:g} s at steps of {self.step:g} s is "

@@ -160,6 +160,9 @@ def resolve_inputs(system, inputs, origin, step, i0):
         times = [float(t) for t, _ in table]
         if not table or any(not math.isfinite(t) for t in times) or times != sorted(times):
             raise WriggleError(f"--input {key}: the times must be finite and increasing")
+        if abs(times[0] - origin) / step > 2 ** 62 or abs(times[-1] - origin) / step > 2 ** 62:
+            raise WriggleError(f"--input {key}: a time of {max(times, key=abs):g} s is beyond any step of this "
+                               f"run's grid")
         for t, value in table:
             value = float(value)
             if not math.isfinite(value):

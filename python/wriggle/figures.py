@@ -92,6 +92,47 @@ def plot_columns(result, names, path, title):
 QUANTITY_LABELS = {"mean_yaw_rate_deg_s": "mean yaw rate (deg/s)", "max_position_error_mm": "largest position error (mm)"}
 
 
+def _heat_map(fig, ax, rows, axes, quantity, xaxis, yaxis):
+    """Two swept axes as a heat map of one cell per grid point, on the grid's own values (an
+    uneven grid is drawn as even cells labelled with the values run, never as cells spanning
+    values that were not); a blank cell says why: the run failed, or it has no steady rate."""
+    from matplotlib.colors import TwoSlopeNorm
+
+    (fx, xlabel), (fy, ylabel) = xaxis, yaxis
+    xs, ys = sorted({r[axes[0]] for r in rows}), sorted({r[axes[1]] for r in rows})
+    z = np.full((len(ys), len(xs)), np.nan)
+    why = {}
+    for j, y in enumerate(ys):
+        for i, x in enumerate(xs):
+            here = [r for r in rows if r[axes[0]] == x and r[axes[1]] == y]
+            v = [r[quantity] for r in here if r["status"] == "ok"]
+            if v and np.isfinite(v).any():
+                z[j, i] = np.nanmean(v)
+            else:
+                why[j, i] = "failed" if here and not v else ("no rate" if here else "not run")
+    top = np.nanmax(np.abs(z)) if np.isfinite(z).any() else 1.0
+    top = top if top > 0 else 1.0
+    im = ax.pcolormesh(np.arange(len(xs) + 1) - 0.5, np.arange(len(ys) + 1) - 0.5, z, cmap="RdBu_r",
+                       norm=TwoSlopeNorm(vcenter=0.0, vmin=-top, vmax=top))
+    fig.colorbar(im, ax=ax, label=QUANTITY_LABELS.get(quantity, quantity))
+    small = len(xs) * len(ys) <= 144  # small grids: the value in each cell, to read rather than guess
+    for j in range(len(ys)):
+        for i in range(len(xs)):
+            if np.isfinite(z[j, i]) and small:
+                ax.text(i, j, f"{z[j, i]:.3g}", ha="center", va="center", fontsize=7,
+                        color="w" if abs(z[j, i]) > 0.6 * top else "k")
+            elif (j, i) in why and small:
+                ax.text(i, j, why[j, i], ha="center", va="center", fontsize=6, color="0.4")
+    for axis_set, values, f in ((ax.set_xticks, xs, fx), (ax.set_yticks, ys, fy)):
+        every = max(1, int(np.ceil(len(values) / 12)))
+        ticks = list(range(0, len(values), every))
+        axis_set(ticks, [f"{values[k] * f:.4g}" for k in ticks])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if why and not small:
+        ax.set_title(f"{len(why)} blank cells: failed runs or no steady rate (see the CSV)", fontsize=8)
+
+
 def sweep_figure(rows, keys, path, quantity="mean_yaw_rate_deg_s", axis=None, title=None):
     """One swept axis: the quantity against it (mean and spread over seeds), with the position
     error on a second axis; two: a heat map on a diverging colormap centred on zero (signed
@@ -101,7 +142,6 @@ def sweep_figure(rows, keys, path, quantity="mean_yaw_rate_deg_s", axis=None, ti
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.colors import TwoSlopeNorm
 
     axis = axis or {}
 
@@ -131,26 +171,7 @@ def sweep_figure(rows, keys, path, quantity="mean_yaw_rate_deg_s", axis=None, ti
         ax.legend(handles=handles, fontsize=8, loc="best", framealpha=0.85)
     elif len(axes) == 2:
         (fx, xlabel), (fy, ylabel) = shown(axes[0]), shown(axes[1])
-        xs, ys = sorted({r[axes[0]] for r in ok}), sorted({r[axes[1]] for r in ok})
-        z = np.full((len(ys), len(xs)), np.nan)
-        for j, y in enumerate(ys):
-            for i, x in enumerate(xs):
-                v = [r[quantity] for r in ok if r[axes[0]] == x and r[axes[1]] == y]
-                if v and np.isfinite(v).any():
-                    z[j, i] = np.nanmean(v)
-        top = np.nanmax(np.abs(z)) if np.isfinite(z).any() else 1.0
-        top = top if top > 0 else 1.0
-        im = ax.pcolormesh(np.array(xs) * fx, np.array(ys) * fy, z, shading="nearest", cmap="RdBu_r",
-                           norm=TwoSlopeNorm(vcenter=0.0, vmin=-top, vmax=top))
-        fig.colorbar(im, ax=ax, label=QUANTITY_LABELS.get(quantity, quantity) + " (blank: no steady rate)")
-        if len(xs) * len(ys) <= 144:  # small grids: the value in each cell, to read rather than guess
-            for j, y in enumerate(ys):
-                for i, x in enumerate(xs):
-                    if np.isfinite(z[j, i]):
-                        ax.text(x * fx, y * fy, f"{z[j, i]:.3g}", ha="center", va="center", fontsize=7,
-                                color="w" if abs(z[j, i]) > 0.6 * top else "k")
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel(ylabel)
+        _heat_map(fig, ax, rows, axes, quantity, (fx, xlabel), (fy, ylabel))
     else:
         ax.text(0.5, 0.5, f"{len(axes)} swept axes: see the CSV", ha="center")
     failed = len(rows) - len(ok)
@@ -215,6 +236,9 @@ def _stroke_fans(result, k):
     return fans
 
 
+MAX_FRAMES = 1200  # an animation's frames (at 64 dpi, about 0.17 MB each while the GIF is built)
+
+
 def animate(result, path, title="", fps=10, duration=8.0, dpi=64):
     """An animation of a run: the robot (body, heading mark, the wings' stroke areas) turning in
     3-D beside its roll, pitch and yaw traces with a time cursor. ``duration``: seconds of
@@ -239,6 +263,9 @@ def animate(result, path, title="", fps=10, duration=8.0, dpi=64):
                              f"(rigid_body.roll, .pitch, .yaw; record them with --variables)")
     t = result.time
     nframes = max(2, int(round(duration * fps)))
+    if nframes > MAX_FRAMES:
+        raise ValueError(f"{duration:g} s at {fps:g} frames/s is {nframes} frames, more than {MAX_FRAMES} (each is held "
+                         f"in memory until the file is written); shorten --duration or lower --fps")
     rows = np.unique(np.searchsorted(t, np.linspace(t[0], t[-1], nframes)).clip(0, len(t) - 1))
 
     fig = plt.figure(figsize=(9.6, 4.4), dpi=dpi)
@@ -317,12 +344,13 @@ def _write_gif(fig, draw, n, fps, path, colors=48):
     KiB rather than megabytes."""
     from PIL import Image
 
-    frames = []
-    for j in range(n):
+    def render(j):
         draw(j)
         fig.canvas.draw()
-        frames.append(Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()))
-    palette = frames[n // 2].quantize(colors=colors, method=Image.Quantize.MEDIANCUT)
-    frames = [f.quantize(palette=palette, dither=Image.Dither.NONE) for f in frames]
+        return Image.fromarray(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+
+    # each frame is kept only as its palette indices (one byte a pixel), never as RGB
+    palette = render(n // 2).quantize(colors=colors, method=Image.Quantize.MEDIANCUT)
+    frames = [render(j).quantize(palette=palette, dither=Image.Dither.NONE) for j in range(n)]
     frames[0].save(path, save_all=True, append_images=frames[1:], duration=int(round(1000 / fps)), loop=0,
                    optimize=True, disposal=1)

@@ -96,6 +96,16 @@ def files(tmp_path_factory):
     (["run", "flight", "--out", "DIR"], ["is a folder; give a file path"]),
     (["run", "flight", "--out", "CSV/x.csv"], ["is a file, not a folder"]),
     (["heading", "--schedule", "DIR/heading_schedule.csv", "--out", "DIR"], ["heading_schedule.csv is an input"]),
+    (["run", "flight", "--max-steps", "nan"], ["argument --max-steps: 'nan' is not a finite number"]),
+    (["run", "flight", "--max-steps", "0.5"], ["max_steps must be a finite number of steps, at least 1"]),
+    (["run", "flight", "--stop-time", "nan"], ["argument --stop-time: 'nan' is not a finite number"]),
+    (["sweep", "flight", "--stop-time", "inf"], ["argument --stop-time: 'inf' is not a finite number"]),
+    (["animate", "CSV", "--duration", "nan"], ["argument --duration: 'nan' is not a finite number"]),
+    (["animate", "CSV", "--duration", "1000", "--fps", "30"], ["is 30000 frames, more than 1200"]),
+    (["flight", "--amplitude", "nan"], ["argument --amplitude: 'nan' is not a finite number"]),
+    (["sweep", "flight", "--grid", "controller.wriggle_frequency=1,nan"], ["the value nan is not a finite number"]),
+    (["sweep", "flight", "--workers", "-3", "--grid", "controller.wriggle_frequency=1,2"],
+     ["--workers -3: give a whole number of processes, at least 1"]),
 ])
 def test_bad_input_is_one_line_and_non_zero(files, tmp_path, args, fragments):
     rb = str(wriggle.fmu_path("RigidBody"))
@@ -103,7 +113,8 @@ def test_bad_input_is_one_line_and_non_zero(files, tmp_path, args, fragments):
             .replace("=RB", "=" + rb).replace("CSV", str(files / "r.csv")).replace("SIG", str(files / "sig.csv"))
             .replace("DIR", str(files / "sys")) for a in args]
     p = cli(*args, cwd=tmp_path)
-    one_line_error(p, *fragments, start="wriggle: error:")
+    parsing = any(f.startswith("argument --") for f in fragments)  # argparse's refusal names the command
+    one_line_error(p, *fragments, start=f"wriggle {args[0]}: error:" if parsing else "wriggle: error:")
     # nothing written outside the output path: the working folder holds at most results/
     assert {x.name for x in tmp_path.iterdir()} <= {"results"}
 

@@ -1,5 +1,6 @@
 """Files decide nothing outside themselves: system names, paths in archives, extraction limits,
 temporary folders, outputs that would overwrite an input or mix two runs."""
+import math
 import os
 import re
 import signal
@@ -197,3 +198,45 @@ def test_output_interval_off_the_step_grid_and_runs_past_the_step_limit_are_refu
     one_line_error(cli("run", "flight", "--stop-time", "1e12"), "1e+16 steps", "--max-steps")
     one_line_error(cli("run", "flight", "--stop-time", "2", "--max-steps", "1000"), "limit is 1e+03")
 
+
+
+@pytest.mark.parametrize("text, message", [
+    ("time,x\n# a comment\n\n0,1\n0.5,2,3\n", "line 5: '0.5,2,3' has 3 fields, not 2"),  # line counted in the file
+    ("time,x\n0,1\n0,5\n", "line 3: times must increase"),
+    ("time,x\n0,1\n1,0,5\n", "has 3 fields, not 2 (time, value; the decimal separator is a point)"),
+    ("time,x\n0,1\n1e308,2\n", "line 3: time 1e+308 s is beyond 1e+09 s"),
+    ("time;x\n0;1\n", "expected a header 'time,<name>'"),
+    ("time,x\n0\n", "line 2: '0' has 1 fields, not 2"),
+])
+def test_a_signal_file_is_read_as_written_or_refused_naming_its_line(tmp_path, text, message):
+    from wriggle.orchestrator.files import read_signal
+
+    path = tmp_path / "s.csv"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=message.replace("(", r"\(").replace(")", r"\)").replace("+", r"\+")):
+        read_signal(path)
+
+
+def test_a_signal_file_with_a_byte_order_mark_or_comments_reads_as_its_numbers(tmp_path):
+    from wriggle.orchestrator.files import read_signal
+
+    path = tmp_path / "s.csv"
+    path.write_bytes(b"\xef\xbb\xbftime,heading_deg\r\n# from a spreadsheet\r\n0,0\r\n1.5,90\r\n")
+    assert read_signal(path) == [(0.0, 0.0), (1.5, math.pi / 2)]
+    path.write_bytes(b"time,x\n\xff\xfe\n")
+    with pytest.raises(ValueError, match="not UTF-8 text"):
+        read_signal(path)
+
+
+def test_an_error_that_starts_with_a_line_break_still_shows_its_words(monkeypatch, capsys):
+    from wriggle import cli
+    from wriggle.cli import error_line
+
+    assert error_line(RuntimeError("\n\n  the reason\nmore")) == "the reason"
+    assert error_line(RuntimeError("")) == "RuntimeError"
+
+    def boom(args):
+        raise RuntimeError("\nthe reason")
+    monkeypatch.setattr(cli.systems, "cmd_run", boom)
+    assert cli.main(["run", "flight"]) == 1
+    assert capsys.readouterr().err.strip() == "wriggle: error: the reason"

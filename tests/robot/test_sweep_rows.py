@@ -162,3 +162,34 @@ def test_systems_without_a_controller_or_a_body():
     wing = sw.run_point(ssp_bytes(shipped("wingbeat")), {}, {}, 0.01, None, sweeps.SummaryRow())
     assert wing["status"] == "ok" and wing["error"] == "" and all(math.isnan(wing[k]) for k in sweeps.SUMMARY)
 
+
+
+def test_a_heat_map_of_an_uneven_grid_has_one_cell_per_point_run_labelled_with_its_values():
+    """x = 1, 2, 10 and y = 0, 5: three by two cells, each centred on its tick, the ticks the
+    values run (not a range that spans 2 .. 10 in cells wider than what ran); a failed run's
+    cell and one with no steady rate are blank and say which."""
+    import math
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from wriggle.figures import _heat_map
+
+    rows = []
+    for x in (1.0, 2.0, 10.0):
+        for y in (0.0, 5.0):
+            status = "failed" if (x, y) == (2.0, 5.0) else "ok"
+            q = math.nan if (x, y) == (10.0, 0.0) or status == "failed" else x - y
+            rows.append({"a.x": x, "a.y": y, "q": q, "status": status})
+    fig, ax = plt.subplots()
+    _heat_map(fig, ax, rows, ["a.x", "a.y"], "q", (1.0, "x"), (1.0, "y"))
+    fig.canvas.draw()
+    mesh = ax.collections[0]
+    assert mesh.get_array().shape == (2, 3)
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["1", "2", "10"]
+    assert list(ax.get_xticks()) == [0, 1, 2] and [t.get_text() for t in ax.get_yticklabels()] == ["0", "5"]
+    texts = {(round(t.get_position()[0]), round(t.get_position()[1])): t.get_text() for t in ax.texts}
+    assert texts[(1, 1)] == "failed" and texts[(2, 0)] == "no rate" and texts[(0, 0)] == "1"
+    plt.close(fig)

@@ -39,6 +39,13 @@ def build_parser():
     return parser
 
 
+def error_line(exc):
+    """The one line an error shows: its message's first line with text (a message that starts
+    with a line break would show nothing), or the error's kind if it has no message."""
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    return lines[0] if lines else type(exc).__name__
+
+
 def main(argv=None):
     """The wriggle command: parses argv (default sys.argv[1:]) and returns the exit code."""
     parser = build_parser()
@@ -69,7 +76,7 @@ def main(argv=None):
     except Exception as exc:  # one line for the user, the traceback only with --debug
         if args.debug:
             raise
-        print(f"wriggle: error: {exc}".splitlines()[0], file=sys.stderr)
+        print(f"wriggle: error: {error_line(exc)}", file=sys.stderr)
         return 1
     finally:  # main() called from Python (tests, notebooks) leaves the caller's handlers as they were
         from wriggle.orchestrator.files import replaced_note

@@ -20,14 +20,28 @@ SET_HELP = ("set a parameter or start value (repeat for several): SI units, or a
 STOP_HELP = "s (default: the system's)"
 
 
+def finite(text):
+    """An argparse type for a number that must be finite (nan and inf are refused at the edge)."""
+    import math
+
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(x):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+    return x
+
+
 def degrees(text):
     """An argparse type for angles given at the user's edge in degrees: 10 or 10deg, or in
     radians with a suffix (0.17rad); returns degrees."""
     text = text.strip()
     try:
         if text and (text[-1].isdigit() or text[-1] == "."):
-            return float(text)
-        return parse_quantity(text, "rad", "angle") * DEG_PER_RAD
+            return finite(text)
+        x = parse_quantity(text, "rad", "angle") * DEG_PER_RAD
+        return finite(repr(x))
     except (ValueError, WriggleError) as exc:
         raise argparse.ArgumentTypeError(str(exc).replace("angle: ", "")) from None
 

@@ -7,7 +7,7 @@ import time
 from pathlib import Path
 
 from wriggle.orchestrator.units import DEG_PER_RAD, RAD_PER_DEG
-from .common import SET_HELP, degrees, parse_settings, stop_on_signals
+from .common import SET_HELP, degrees, finite, parse_settings, stop_on_signals
 
 
 def cmd_kinematic(args):
@@ -176,7 +176,7 @@ def add(sub):
     """The paper's experiments, on the subparsers ``sub``."""
     p = sub.add_parser("reproduce", help="every experiment of the paper: figures and report.md")
     p.add_argument("--out", default="results/reproduce", help="output folder (default: %(default)s)")
-    p.add_argument("--stop-time", type=float, default=None,
+    p.add_argument("--stop-time", type=finite, default=None,
                    help="end every experiment by this time in s at the latest (at least 2): a quick look, which "
                         "the report says it is (default: each experiment's own)")
     p.set_defaults(func=cmd_reproduce)
@@ -185,14 +185,14 @@ def add(sub):
     p.add_argument("--out", default="results/flight", help="output folder (default: %(default)s)")
     p.add_argument("--aero", choices=["stroke-averaged", "quasi-steady"], default="stroke-averaged",
                    help="wing model; quasi-steady also switches the controller to the piezo actuator model")
-    p.add_argument("--frequency", type=float, default=10.0, help="wriggle frequency F in Hz (default: %(default)s)")
+    p.add_argument("--frequency", type=finite, default=10.0, help="wriggle frequency F in Hz (default: %(default)s)")
     p.add_argument("--amplitude", type=degrees, default=10.0,
                    help="roll and pitch setpoint amplitude in deg, or with a unit (0.2rad) (default: %(default)s)")
     p.add_argument("--configuration", choices=["both", "flight-test", "defaults"], default="both",
                    help="flight-test: the shipped system flight-test (yaw damping and the resonant attitude loop "
                         "standing in for the paper's robot); defaults: the shipped system flight (Fuller 2014 "
                         "gains); default: both")
-    p.add_argument("--stop-time", type=float, help="s: each turn's run ends here (default: the system's, 4.5)")
+    p.add_argument("--stop-time", type=finite, help="s: each turn's run ends here (default: the system's, 4.5)")
     p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help=SET_HELP)
     p.add_argument("--animate", action="store_true",
                    help="also write turn_<system>_left.gif: the first configuration's left turn, animated")
@@ -208,7 +208,7 @@ def add(sub):
     p.add_argument("--sensing", choices=["ideal", "realistic"], default="ideal",
                    help="the controller reads the body's state (ideal) or motion capture and a gyro with latency, "
                         "noise and bias drift (realistic: wriggle.systems.REALISTIC_SENSING)")
-    p.add_argument("--stop-time", type=float, help="s (default: 5 for steps, the schedule's last time + 3)")
+    p.add_argument("--stop-time", type=finite, help="s (default: 5 for steps, the schedule's last time + 3)")
     p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help=SET_HELP)
     p.add_argument("--out", default="results/heading", help="output folder (default: %(default)s)")
     p.add_argument("--animate", action="store_true", help="also write heading.gif: the first run, animated")
@@ -216,15 +216,15 @@ def add(sub):
 
     p = sub.add_parser("kinematic", help="kinematic wriggle study (paper Sec. II, Fig. 3)")
     p.add_argument("--out", default="results/kinematic", help="output folder (default: %(default)s)")
-    p.add_argument("--stop-time", type=float, default=0.5,
+    p.add_argument("--stop-time", type=finite, default=0.5,
                    help="s: simulated time per run, whole wriggle cycles (default: %(default)s)")
     p.set_defaults(func=cmd_kinematic)
 
     p = sub.add_parser("wingbeat", help="one wingbeat of flat and oval kinematics (paper Figs. 5-6)")
     p.add_argument("--out", default="results/wingbeat", help="output folder (default: %(default)s)")
-    p.add_argument("--deviation", type=float, nargs="+", default=[0.0, 7.5, 15.0],
+    p.add_argument("--deviation", type=finite, nargs="+", default=[0.0, 7.5, 15.0],
                    help="stroke deviation amplitudes in deg (default: 0 7.5 15)")
-    p.add_argument("--stop-time", type=float,
+    p.add_argument("--stop-time", type=finite,
                    help="s: each run's length; its last 3 wingbeats are averaged (default: 12 wingbeats, 0.1 s)")
     p.set_defaults(func=cmd_wingbeat)
 

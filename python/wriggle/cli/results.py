@@ -5,7 +5,7 @@ import math
 from pathlib import Path
 
 from wriggle.orchestrator.errors import WriggleError
-from .common import output_file, variables_of
+from .common import finite, output_file, variables_of
 
 
 def read_results(path):
@@ -86,9 +86,9 @@ def add(sub):
     p.add_argument("csv", help="a results CSV with rigid_body.roll, .pitch and .yaw (the quaternion and the "
                                "controller's Phi, Phi_delta, Phi_m are drawn where present)")
     p.add_argument("--out", help="the animation, .gif or .mp4 (default: next to the CSV, .gif)")
-    p.add_argument("--start-time", type=float, help="s: the first time shown (default: the file's first)")
-    p.add_argument("--stop-time", type=float, help="s: the last time shown (default: the file's last)")
-    p.add_argument("--duration", type=float, default=8.0,
+    p.add_argument("--start-time", type=finite, help="s: the first time shown (default: the file's first)")
+    p.add_argument("--stop-time", type=finite, help="s: the last time shown (default: the file's last)")
+    p.add_argument("--duration", type=finite, default=8.0,
                    help="s of animation; the run is slowed or sped up to fit (default: %(default)s)")
     p.add_argument("--fps", type=int, default=10, help="frames per second (default: %(default)s)")
     p.add_argument("--title", help="the title (default: the file's name)")

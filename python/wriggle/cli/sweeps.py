@@ -9,8 +9,8 @@ from pathlib import Path
 
 from wriggle.orchestrator.errors import WriggleError
 from wriggle.orchestrator.units import DEG_PER_RAD
-from .common import (STEP_HELP, SYSTEM_HELP, apply_options, default_out, degrees, exit_code, inputs_of, output_file, resolve,
-                     stop_on_signals, system_options)
+from .common import (STEP_HELP, SYSTEM_HELP, apply_options, default_out, degrees, exit_code, finite, inputs_of,
+                     output_file, resolve, stop_on_signals, system_options)
 
 MAX_RUNS = 100_000  # runs per sweep unless --max-runs says more
 
@@ -146,8 +146,8 @@ def add(sub):
                    help="a swept axis (repeat for a Cartesian product); values may carry a unit: "
                         "controller.wriggle_phase=-90deg,90deg or =0deg:180deg:7")
     p.add_argument("--seeds", type=int, help="random seeds 1..N of the disturbance torque per point (N >= 1)")
-    p.add_argument("--stop-time", type=float, help="s (default: the system's)")
-    p.add_argument("--step", type=float, help=STEP_HELP)
+    p.add_argument("--stop-time", type=finite, help="s (default: the system's)")
+    p.add_argument("--step", type=finite, help=STEP_HELP)
     p.add_argument("--workers", type=int, help="processes (default: all cores; 1: serial)")
     p.add_argument("--dask", metavar="SCHEDULER", help="run on a Dask cluster at SCHEDULER, or 'local' for a LocalCluster")
     p.add_argument("--out", help="summary CSV (default: results/sweep_<system>.csv); rows stream to "
@@ -171,7 +171,7 @@ def add(sub):
                    help="heading study: the controller's sensing (default %(default)s)")
     p.add_argument("--amplitude", type=degrees, default=10.0,
                    help="frequency study: setpoint amplitude in deg (default: %(default)s)")
-    p.add_argument("--max-position-error", type=float, default=10.0,
+    p.add_argument("--max-position-error", type=finite, default=10.0,
                    help="frequency study: tolerated position error in mm (default %(default)s)")
     p.add_argument("--workers", type=int, help="processes (default: all cores; 1: serial)")
     p.add_argument("--out", help="output folder (default: results/study_<name>)")

@@ -6,8 +6,8 @@ from pathlib import Path
 
 from wriggle.orchestrator.errors import WriggleError
 from .common import (STEP_HELP, STOP_HELP, SYSTEM_HELP, apply_options, default_out, exit_code, extraction_options,
-                     fmu_file, input_files, inputs_of, output_file, parse_inputs, resolve, shipped_fmu_names, stop_on_signals, system_options,
-                     variables_of)
+                     finite, fmu_file, input_files, inputs_of, output_file, parse_inputs, resolve, shipped_fmu_names,
+                     stop_on_signals, system_options, variables_of)
 
 
 def cmd_run(args):
@@ -192,10 +192,10 @@ def add(sub):
     p = sub.add_parser("run", help="run a system (shipped name, .ssd/.ssp, or a single FMU), results to CSV")
     p.add_argument("system", help=SYSTEM_HELP)
     system_options(p)
-    p.add_argument("--stop-time", type=float, help=STOP_HELP)
-    p.add_argument("--start-time", type=float, help="s (default: the system's)")
-    p.add_argument("--step", type=float, help=STEP_HELP)
-    p.add_argument("--output-interval", type=float, help="s between CSV rows (default: every step)")
+    p.add_argument("--stop-time", type=finite, help=STOP_HELP)
+    p.add_argument("--start-time", type=finite, help="s (default: the system's)")
+    p.add_argument("--step", type=finite, help=STEP_HELP)
+    p.add_argument("--output-interval", type=finite, help="s between CSV rows (default: every step)")
     p.add_argument("--variables", help="comma-separated <instance>.<variable> to record (default: every output)")
     p.add_argument("--algorithm", choices=["gauss-seidel", "jacobi"], default="gauss-seidel",
                    help="gauss-seidel: inputs set in the order of the direct-feedthrough graph (default); jacobi: "
@@ -203,7 +203,7 @@ def add(sub):
     p.add_argument("--input", action="append", metavar="INSTANCE.VAR=FILE.csv",
                    help="play a signal into an unconnected Real input: a CSV with the header time,<name> (SI units; "
                         "a name ending in _deg is in degrees), held from each time on")
-    p.add_argument("--max-steps", type=float, default=1e9,
+    p.add_argument("--max-steps", type=finite, default=1e9,
                    help="refuse a run of more communication steps than this (default %(default)g)")
     p.add_argument("--out", help="results CSV (default: results/<system>.csv, from the system's name made safe; "
                                  "written beside it and renamed when complete, <stem>.partial.csv if the run stops)")
@@ -234,8 +234,8 @@ def add(sub):
                                           "the whole experiment")
     p.add_argument("system", help=SYSTEM_HELP)
     system_options(p)
-    p.add_argument("--stop-time", type=float, help="s (default: the system's, the whole default experiment)")
-    p.add_argument("--step", type=float, help=STEP_HELP)
+    p.add_argument("--stop-time", type=finite, help="s (default: the system's, the whole default experiment)")
+    p.add_argument("--step", type=finite, help=STEP_HELP)
     p.add_argument("--engines", default="libcosim,ecos,fmusim",
                    help="the other FMI tools to compare with, comma-separated (default: %(default)s)")
     p.add_argument("--all", action="store_true", help="list every signal, not only the farthest")
