@@ -450,3 +450,31 @@ def test_a_change_of_rate_exactly_at_the_linearity_band_is_still_linear():
             assert r["yaw_accelerating"] is (not linear), (rate, c)
             if linear:
                 assert r["mean_yaw_rate"] == rate
+
+
+@pytest.mark.slow
+def test_the_summary_is_the_same_bits_for_any_block_size_split_and_loop():
+    """The summary a run reports, to the last bit, whether the compiled loop hands back 7 rows
+    at a time or 10 000, whether a caller splits the run with step_until, and whichever loop
+    steps it (the blocks a summary sums over are aligned to the grid, never to the machine's
+    load). The wriggle is on from 0.3 s, so the window's sums vary."""
+    from oracles import master
+
+    s = shipped("flight")
+    s.set("controller.wriggle_start_time", 0.3)
+
+    def summary(engine="kernel", block=2048, pieces=()):
+        m = master(engine, s, stop_time=1.6, summary=True)
+        try:
+            m.start(keep=False, block=block)
+            for t in pieces:
+                m.step_until(t)
+            m.step_until(1.6)
+            return m.result().summary
+        finally:
+            m.close()
+    ref = summary()
+    assert ref["roll_amplitude"] > 0 and "mean_yaw_rate" in ref or ref.get("yaw_accelerating")
+    for other in (summary(block=7), summary(block=10000), summary(pieces=(0.0001, 0.4097, 0.8191, 1.2345)),
+                  summary(engine="python")):
+        assert other == ref
