@@ -39,12 +39,18 @@ def restore(master, blobs):
                                + (f" (and {len(differ) - 3} more)" if len(differ) > 3 else "")
                                + "; restore it into a Master of the system it was saved from")
     except BaseException:
-        for name, inst in master.instances.items():
-            inst.fmu.setFMUstate(before[name])
+        for name, inst in master.instances.items():  # best effort: the error raised is the first one
+            try:
+                inst.fmu.setFMUstate(before[name])
+            except Exception:
+                pass
         raise
     finally:
         for name, inst in master.instances.items():
-            inst.fmu.freeFMUstate(before[name])
+            try:
+                inst.fmu.freeFMUstate(before[name])
+            except Exception:
+                pass
 
 
 def differences(master):

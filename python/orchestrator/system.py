@@ -179,7 +179,9 @@ class System:
         v = comp.variable(var)
         if v.causality not in ("parameter", "input") or v.variability == "constant":
             raise WriggleError(f"{key}: a {v.causality} cannot be set; settable are parameters and inputs")
-        self.parameters[inst][var] = coerce(v, value, key, comp.choices.get(var))
+        # a derived value is the rule's, not the user's: the FMU judges it at initialization (an
+        # intermediate value while a user sets several sources is no error)
+        self.parameters[inst][var] = coerce(v, value, key, comp.choices.get(var), check=not _derived)
         if not _derived:
             if any(key in DERIVATIONS[d].targets for d in self.derived):
                 self.pinned.add(key)
@@ -324,16 +326,17 @@ def check_range(var, x, key):
     raise WriggleError(f"{key} = {x:g}{shown} is outside its range [{lo:g}, {hi:g}]{shown}{hint}")
 
 
-def coerce(var, value, key, choices=None):
+def coerce(var, value, key, choices=None, check=True):
     """A user's value (number or text) as the FMU variable's type. Text for a Real may carry a
     unit (10deg, 5deg/s, 2ms: converted to the variable's SI unit); text for an Integer with
-    named values (``choices``, {name: value}) or an Enumeration may be the name."""
+    named values (``choices``, {name: value}) or an Enumeration may be the name. With ``check``,
+    a number outside the variable's declared range is refused (check_range)."""
     try:
         if var.type == "Real":
             x = parse_quantity(value, variable_unit(var), key) if isinstance(value, str) else float(value)
             if not math.isfinite(x):
                 raise ValueError
-            return check_range(var, x, key)
+            return check_range(var, x, key) if check else x
         if var.type == "Boolean":
             if isinstance(value, str):
                 if value.lower() in ("true", "1"):
@@ -367,7 +370,7 @@ def coerce(var, value, key, choices=None):
                     raise ValueError
             if choices and n not in choices.values():
                 raise ValueError
-            return int(check_range(var, n, key))
+            return int(check_range(var, n, key)) if check else n
     except (TypeError, ValueError, OverflowError) as exc:
         if isinstance(exc, WriggleError):  # this module's WriggleError is a ValueError: already worded
             raise

@@ -9,7 +9,7 @@ import pytest
 
 import wriggle
 from wriggle.cli import main
-from wriggle.cli.common import apply_options as _apply_options, resolve
+from wriggle.cli.common import apply_options as _apply_options, finite, resolve
 
 
 def _subparsers():
@@ -40,7 +40,7 @@ def test_one_vocabulary_across_commands():
         assert "--stop" not in opts, name
         for o in ("--stop-time", "--start-time", "--step"):
             if o in opts:
-                assert opts[o].type is float and "s" in opts[o].help.split(":")[0].split(), (name, o, opts[o].help)
+                assert opts[o].type is finite and "s" in opts[o].help.split(":")[0].split(), (name, o, opts[o].help)
         if "--engine" in opts:
             assert set(opts["--engine"].choices) == {"kernel", "python"}, name
         if "--set" in opts:

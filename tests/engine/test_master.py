@@ -405,9 +405,11 @@ def test_get_reads_a_boolean_as_a_bool_and_the_log_is_bounded():
     m.start()
     try:
         assert m.get("controller.saturated") is False
+        with pytest.raises(WriggleError, match=r"controller.yaw_setpoint = 1e\+300 rad is outside its range"):
+            m.set("controller.yaw_setpoint", 1e300)  # (Master.set checks it; the FMU would refuse it too)
         for _ in range(30):
             with pytest.raises(MasterError, match=r"controller: setting yaw_setpoint failed: fmi2SetReal"):
-                m.set("controller.yaw_setpoint", 1e300)
+                m.instances["controller"].set_start_values({"yaw_setpoint": 1e300})
         assert len(m.instances["controller"].log) == 20
         with pytest.raises(MasterError, match=r"controller: setting saturated failed: fmi2SetBoolean"):
             m.instances["controller"].set_start_values({"saturated": True})
