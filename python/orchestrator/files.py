@@ -160,6 +160,7 @@ class ResultFile:
 
     def __init__(self, path):
         self.path = Path(path)
+        announce_replacing(self.path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.{id(self):x}.tmp")
         self.f = open(self.tmp, "w", newline="")
@@ -200,6 +201,20 @@ class ResultFile:
 WRITTEN, REPLACED = set(), []
 
 
+ANNOUNCE = []  # callables told, as a run starts writing, of an earlier file it will replace (the CLI's note)
+_ANNOUNCED = set()
+
+
+def announce_replacing(path):
+    """Tells the ANNOUNCE callables that ``path`` exists and is about to be replaced (once per
+    file and process, and not for a file this process wrote)."""
+    key = os.path.abspath(path)
+    if key not in WRITTEN and key not in _ANNOUNCED and os.path.isfile(key):
+        _ANNOUNCED.add(key)
+        for tell in ANNOUNCE:
+            tell(Path(path))
+
+
 def note_replacing(path):
     """Call before writing ``path``: remembers it, and that it replaced an earlier file if one
     was there that this process did not write."""
@@ -215,6 +230,7 @@ def replaced_note(clear=True):
     if clear:
         REPLACED.clear()
         WRITTEN.clear()
+        _ANNOUNCED.clear()
     if not files:
         return ""
     if len(files) <= 3:
@@ -333,7 +349,7 @@ def check_output(out, inputs, option="--out"):
     """Refuses, before anything runs, an output path that is one of the inputs (a system file,
     an FMU, a signal or schedule CSV read), that is a folder, or whose folder cannot be one (a
     file is in its place). Returns the earlier file the output will replace, if there is one
-    this process did not write (None otherwise), so that the caller can say so first."""
+    this process did not write (None otherwise)."""
     out = Path(out)
     for p in inputs:
         if p is not None and same_file(out, p):

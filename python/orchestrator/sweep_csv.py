@@ -8,7 +8,7 @@ import os
 from pathlib import Path
 
 from .errors import WriggleError
-from .files import ResultFile, partial_path
+from .files import ResultFile, announce_replacing, partial_path
 
 TEXT_COLUMNS = ("status", "error")
 EXPERIMENT = "experiment"  # the last column: Sweep.identity() of the experiment that made the row
@@ -56,6 +56,8 @@ class SweepCsv:
 
         self.identity = identity
         self.out, self.partial = Path(out), partial_path(out)
+        if not resume:
+            announce_replacing(self.out)
         self.keys, self.numbers = list(keys), list(numbers)
         self.columns = columns_of(keys, numbers)
         self.out.parent.mkdir(parents=True, exist_ok=True)

@@ -101,7 +101,8 @@ def test_an_interrupted_sweep_keeps_its_rows_stops_its_workers_and_resumes(tmp_p
                              engine="pool", workers=2, progress=False, skip=set(range(10)) - {1, 8})
     for k, r in enumerate(rows_direct):
         if r is not None:
-            assert final[1 + k].split(",")[2:-2] == [repr(float(r[c])) for c in sweeps.SUMMARY]
+            assert final[1 + k].split(",")[-3:-1] == ["ok", ""]  # status, error; then the experiment
+            assert final[1 + k].split(",")[2:-3] == [repr(float(r[c])) for c in sweeps.SUMMARY]
 
 
 def _ssp_bytes(name):

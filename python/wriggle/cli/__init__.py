@@ -22,7 +22,7 @@ from __future__ import annotations
 import sys
 
 from . import paper, results, sweeps, systems
-from .common import Parser, Terminated, apply_limits, exit_code
+from .common import Parser, Terminated, apply_limits, exit_code, note_replacing
 
 
 def build_parser():
@@ -57,6 +57,9 @@ def main(argv=None):
 
     saved = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
     signal.signal(signal.SIGTERM, terminated)
+    from wriggle.orchestrator import files
+
+    files.ANNOUNCE.append(note_replacing)
     try:
         apply_limits(args)
         return args.func(args)
@@ -84,6 +87,7 @@ def main(argv=None):
         note = replaced_note()
         if note:
             print(note, file=sys.stderr)
+        files.ANNOUNCE.remove(note_replacing)
         for sig, handler in saved.items():
             signal.signal(sig, handler)
 

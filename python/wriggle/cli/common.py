@@ -129,14 +129,17 @@ def inputs_of(system):
 
 
 def output_file(out, inputs, option="--out"):
-    """``out``, checked before anything runs (files.check_output: not an input, not a folder);
-    if it replaces an earlier file, a note on stderr says so now, not after the run."""
+    """``out``, checked before anything runs (files.check_output: not an input, not a folder).
+    That it replaces an earlier file is said as the run starts writing (announce_replacing)."""
     from wriggle.orchestrator.files import check_output
 
-    earlier = check_output(out, inputs, option)
-    if earlier is not None:
-        print(f"note: {earlier} exists; this run replaces it once it completes", file=sys.stderr)
+    check_output(out, inputs, option)
     return Path(out)
+
+
+def note_replacing(path):
+    """The command line's note, as a run starts writing over an earlier file."""
+    print(f"note: {path} exists; this run replaces it once it completes", file=sys.stderr, flush=True)
 
 
 def input_files(args):
