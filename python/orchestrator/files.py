@@ -348,8 +348,7 @@ def same_file(a, b):
 def check_output(out, inputs, option="--out"):
     """Refuses, before anything runs, an output path that is one of the inputs (a system file,
     an FMU, a signal or schedule CSV read), that is a folder, or whose folder cannot be one (a
-    file is in its place). Returns the earlier file the output will replace, if there is one
-    this process did not write (None otherwise)."""
+    file is in its place). (That it replaces an earlier file is said by announce_replacing.)"""
     out = Path(out)
     for p in inputs:
         if p is not None and same_file(out, p):
@@ -359,6 +358,3 @@ def check_output(out, inputs, option="--out"):
     for parent in out.parents:
         if parent.exists() and not parent.is_dir():
             raise FileLimitError(f"{option} {out}: {parent} is a file, not a folder; choose another path")
-    if out.exists() and os.path.abspath(out) not in WRITTEN:
-        return out
-    return None

@@ -19,7 +19,7 @@ TRANSFORMATIONS = ("LinearTransformation", "BooleanMappingTransformation", "Inte
 
 def ssp_units(parent, ns):
     """{name: (exponents, factor, offset)} of the ssc:Unit children of ``parent``'s ssd:Units or
-    ssv:Units (None: none)."""
+    ssv:Units ({} for no parent or no units)."""
     out = {}
     if parent is None:
         return out

@@ -203,6 +203,12 @@ class Interrupted(KeyboardInterrupt):
 DASK_CONNECT_TIMEOUT = 5.0  # s: an unreachable scheduler fails within this, naming its address
 
 
+def check_workers(workers):
+    """Refuses a number of processes that is not a whole number of at least 1 (None: all cores)."""
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise WriggleError(f"--workers {workers}: give a whole number of processes, at least 1")
+
+
 def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row=None, skip=()):
     """Runs every point (except the indices in ``skip``) and returns the rows in the points'
     order (dicts: the point's parameters, then the summary; None for a skipped point).
@@ -211,8 +217,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
     KeyboardInterrupt stops the workers and raises Interrupted; no worker is left running."""
     from .master import StopRequest
 
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise WriggleError(f"--workers {workers}: give a whole number of processes, at least 1")
+    check_workers(workers)
     points = sweep.points()
     todo = [k for k in range(len(points)) if k not in set(skip)]
     processes = max(1, min(workers or os.cpu_count() or 1, len(todo)))  # never more than there are runs
@@ -342,6 +347,7 @@ def run_to_csv(sweep, out, keys, resume=False, **kw):
     """execute() with the summary streamed to ``out`` (SweepCsv). Returns the rows of every
     point (the resumed ones included); on Interrupted the finished rows are in the partial
     file, whose path the exception carries as ``.partial``."""
+    check_workers(kw.get("workers"))  # (before the partial file is made)
     points = sweep.points()
     sink = SweepCsv(out, keys, sweep.columns, points, resume=resume, identity=sweep.identity())
     try:

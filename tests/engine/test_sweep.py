@@ -488,9 +488,13 @@ def test_a_grid_is_counted_before_its_values_are_made_and_every_value_must_be_fi
 
 
 @pytest.mark.parametrize("workers", [0, -3, 2.5, True])
-def test_workers_must_be_a_whole_positive_number(tiny, workers):
+def test_workers_must_be_a_whole_positive_number(tiny, workers, tmp_path):
     with pytest.raises(sw.WriggleError, match=rf"--workers {workers}: give a whole number of processes, at least 1"):
         sw.execute(tiny, engine="pool", workers=workers, progress=False)
+    with pytest.raises(sw.WriggleError, match=rf"--workers {workers}: "):  # refused before any file is made
+        sw.run_to_csv(tiny, tmp_path / "s.csv", ["controller.wriggle_phase"], engine="pool", workers=workers,
+                      progress=False)
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_a_pool_never_starts_more_processes_than_there_are_runs(tiny, monkeypatch):

@@ -24,8 +24,7 @@ def cmd_sweep(args):
         raise WriggleError(f"--seeds {args.seeds}: give at least 1 seed (leave it out for no seed axis)")
     system = apply_options(resolve(args.system), args)
     system.check()
-    if args.workers is not None and args.workers < 1:
-        raise WriggleError(f"--workers {args.workers}: give a whole number of processes, at least 1")
+    sw.check_workers(args.workers)
     grids = [sw.parse_grid(g, system, max_values=args.max_runs) for g in args.grid or []]
     seen = set()
     for key, values in grids:
