@@ -42,7 +42,7 @@ class PythonLoopMaster(Master):
         for r in self.plan.records:
             n = len(r.vr)
             self.rec.append((inst[r.instance], (ctypes.c_uint * n)(*r.vr), n, (ctypes.c_double * n)(),
-                             np.array(r.column) - 1))  # (columns of the row after its time)
+                             np.array(r.column) - 1, r))  # (columns of the row after its time)
         self.signals = {}
         for u in self.plan.inputs:
             self.signals.setdefault(u.point, []).append(u)
@@ -59,9 +59,15 @@ class PythonLoopMaster(Master):
                 L.dst.slave.fmi2SetReal(L.dst.c, L.dst_vr, L.n, L.buf)
 
     def _record(self, row):
-        for inst, vr, n, buf, idx in self.rec:
-            inst.slave.fmi2GetReal(inst.c, vr, n, buf)
-            row[idx] = np.frombuffer(buf, dtype=np.float64, count=n)
+        for inst, vr, n, buf, idx, r in self.rec:
+            if r.kind == 0:
+                inst.slave.fmi2GetReal(inst.c, vr, n, buf)
+                row[idx] = np.frombuffer(buf, dtype=np.float64, count=n)
+            else:  # integers and Boolean: int64 in their 8-byte cells (values.py)
+                comp = inst.comp
+                by_vr = {v.valueReference: v for v in comp.md.modelVariables}
+                cells = [int(inst.get_value(by_vr[x])) for x in r.vr]
+                row[idx] = np.array(cells, dtype=np.int64).view(np.float64)
 
     def _advance(self, k, final):
         s = self._session

@@ -59,7 +59,8 @@ def record(result):
     return {"rows": int(result.rows), "steps": int(result.steps), "completed": bool(result.completed),
             "time": digest(result.time),
             "columns": {c: {"sha256": digest(result.data[:, j]), "last": repr(float(result.data[-1, j]))}
-                        for j, c in enumerate(result.columns)},
+                        for j, c in enumerate(result.columns)
+                        if result.types.get(c, "float64") in ("float64", "float32")},  # the Real outputs
             "summary": {k: (repr(float(v)) if isinstance(v, float) else v) for k, v in result.summary.items()
                         if not isinstance(v, tuple)}}
 

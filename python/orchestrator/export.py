@@ -22,6 +22,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from .errors import WriggleError
+from .values import KINDS
 from .files import extract, temporary_folder, written_beside
 
 TYPE_CODE = {"Real": "r", "Integer": "i", "Enumeration": "i", "Boolean": "b"}
@@ -67,6 +68,10 @@ def plan(system):
     finally:
         m.close()
     p = make_plan(system)
+    odd = next((L for L in p.links if L.kind != 0), None)
+    if odd is not None:
+        raise WriggleError(f"connection {odd.src} -> {odd.dst}: an exported system moves Float64 values between its "
+                           f"components; this one moves {KINDS[odd.kind]} values (run the system through the master)")
     order = list(p.order)
     links = [(L.src, a, L.dst, b) for L in p.links for a, b in zip(L.src_vr, L.dst_vr)]
     lines = [f"step {system.step!r}"]
@@ -77,6 +82,9 @@ def plan(system):
         comp = system.components[name]
         for var, value in system.parameters.get(name, {}).items():
             v = comp.variable(var)
+            if v.type not in TYPE_CODE:
+                raise WriggleError(f"{name}.{var}: an exported system sets Real, Integer, Enumeration and Boolean "
+                                   f"start values, not {v.type}")
             lines.append(f"start {name} {TYPE_CODE[v.type]} {v.valueReference} {float(value)!r}")
     lines += [f"link {a} {va} {b} {vb}" for a, va, b, vb in links]
     connected = {(k.dst, k.dst_var) for k in system.connections}

@@ -28,6 +28,7 @@ from fmpy import calloc, free
 from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64
 
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
+from .values import BINARY, BOOLEAN, FLOAT, STRING, fmpy_method, kind
 
 # FMI 3 type names as FMI 2's (the orchestrator's vocabulary; Enumeration is Int64 in FMI 3 calls)
 _FMI2_TYPE = {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean", "Enumeration": "Enumeration"}
@@ -243,17 +244,39 @@ class Fmu:
             ) from None
 
     def set(self, **values):
-        """Sets variables by name: fmu.set(torque_x=1e-7, mode=1), typed by the model description."""
+        """Sets variables by name: fmu.set(torque_x=1e-7, mode=1), typed by the model description
+        (an FMI 3 array takes a sequence of its size)."""
         for name, value in values.items():
             var = self.variables.get(name)
             if var is None:
                 self.vr(name)  # raises the helpful KeyError
-            if var.type == "Real":
-                self._call(f"setting {name}", self.slave.setReal, [var.valueReference], [float(value)])
-            elif var.type == "Boolean":
-                self._call(f"setting {name}", self.slave.setBoolean, [var.valueReference], [bool(value)])
-            else:
-                self._call(f"setting {name}", self.slave.setInteger, [var.valueReference], [int(value)])
+            self.set_value(var, value)
+
+    def set_value(self, var, value):
+        """Sets one variable (an fmpy ScalarVariable) to a value of its type, or a sequence for
+        an array."""
+        k = kind(self.version, var, f"{self.name}: ")
+        items = list(value) if isinstance(value, (list, tuple)) else [value]
+        if k in FLOAT:
+            items = [float(x) for x in items]
+        elif k == BOOLEAN:
+            items = [bool(x) for x in items]
+        elif k not in (STRING, BINARY):
+            items = [int(x) for x in items]
+        method = getattr(self.slave, fmpy_method(self.version, k, "set"))
+        self.call(f"setting {var.name}", method, [var.valueReference], items)
+
+    def get_value(self, var, n=1):
+        """The value of one variable (a list of n for an array), of its type."""
+        k = kind(self.version, var, f"{self.name}: ")
+        method = getattr(self.slave, fmpy_method(self.version, k, "get"))
+        args = ([var.valueReference], n) if self.version == 3 else ([var.valueReference],)
+        values = self.call(f"reading {var.name}", method, *args)
+        if k == BOOLEAN:
+            values = [bool(x) for x in values]
+        elif k == STRING and self.version == 2:
+            values = [x.decode("utf-8", "replace") if isinstance(x, bytes) else x for x in values]
+        return values if n > 1 else values[0]
 
     def get(self, *names):
         """Real values by name: one value for one name, a list for several."""

@@ -20,7 +20,6 @@ keeps every row up to it.
 """
 from __future__ import annotations
 
-import ctypes
 import math
 import time as _time
 from pathlib import Path
@@ -29,13 +28,14 @@ import numpy as np
 
 from .errors import MasterError, WriggleError
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
-from .fmu import Fmu
+from .components import Instance, schedule_arguments
 from .observers import Feed, Recorder
-from .plan import execution_order, plan, resolve_variables
+from .plan import execution_order, layout, plan, resolve_variables
 from .results import CsvWriter, Progress, RunResult
 from . import states
-from .system import System, check_times, coerce
+from .system import System, check_times
 from .units import variable_unit
+from .values import FLOAT, KINDS, as_float, coerce, shape, size, typed
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
 MAX_STEPS = 10**9  # communication steps per run, unless raised: a mistyped stop time fails at once
@@ -58,43 +58,6 @@ class StopRequest:
         cls.reason = None
 
 
-class _Instance(Fmu):
-    """A component of the running system: the one FMU handle (fmu.Fmu) on the master's shared
-    extracted copy."""
-
-    def __init__(self, comp, unzipdir, start):
-        super().__init__(comp.fmu, instance_name=comp.name, unzipdir=unzipdir, md=comp.md, log_limit=20)
-        self.comp = comp
-        # no stop time is declared to the FMUs: a saved state may be continued past this run's end
-        self.call("fmi2SetupExperiment", self.slave.setupExperiment, None, start)
-        self.fmu = self.slave
-        self.c = self.slave.component
-
-    def call(self, what, fn, *args):
-        try:
-            return fn(*args)
-        except Exception as exc:
-            raise MasterError(f"{self.name}: {what} failed: {self.last_error() or exc}") from None
-
-    def set_start_values(self, values):
-        for name, value in values.items():
-            v = self.comp.variable(name)
-            vr = [v.valueReference]
-            if v.type == "Real":
-                self.call(f"setting {name}", self.slave.setReal, vr, [float(value)])
-            elif v.type == "Boolean":
-                self.call(f"setting {name}", self.slave.setBoolean, vr, [bool(value)])
-            else:
-                self.call(f"setting {name}", self.slave.setInteger, vr, [int(value)])
-
-    def address(self, name):
-        """The address of one of the FMU's FMI functions (for the compiled loop)."""
-        return ctypes.cast(getattr(self.fmu.dll, name), ctypes.c_void_p).value
-
-    def free(self):
-        self.close(terminate=True)
-
-
 class _Session:
     """The state of one run between the Master's calls: where it is, what it has recorded."""
 
@@ -103,6 +66,7 @@ class _Session:
         self.i = master.i0                        # the next communication point to process
         self.buf = np.empty((block, 1 + len(master.columns)))
         self.completed, self.error = True, None
+        self.ended = None                         # which FMU ended the simulation, and when
         self.last = None                          # the final point, once recorded (not stepped)
         self.wall = _time.perf_counter()
 
@@ -169,15 +133,29 @@ class Master:
         # read; rows reach the CSV every record_every points, the observers every point
         self.observers = [(obs, resolve_variables(system, obs.variables(self))) for obs in observers]
         extra = [key for _, names in self.observers for key in names]
-        self.columns = self.variables + [v for v in dict.fromkeys(extra) if v not in self.variables]
-        self.plan = plan(system, self.columns, inputs, self.origin, self.step, self.i0)
+        keys = self.variables + [v for v in dict.fromkeys(extra) if v not in self.variables]
+        # the recorded columns: the requested variables' values (an array's as name[i]), then
+        # what the observers read; kinds say how each column's 8-byte cells are read (values.py)
+        self.columns, self.kinds, spans = layout(system, keys)
+        self.recorded = sum(size(spans[key][1]) for key in self.variables)
+        for obs, names in self.observers:
+            odd = [key for key in names if self.kinds[spans[key][0]] not in FLOAT or spans[key][1]]
+            if odd:
+                raise WriggleError(f"{type(obs).__name__} reads {odd[0]}; an observer reads scalar Float variables")
+        self.plan = plan(system, keys, inputs, self.origin, self.step, self.i0,
+                         int(round((self.stop_time - self.origin) / self.step)))
+        self.texts = []  # the run's String and Binary values, by the number their cells hold
         self.instances = {}
         self._tmp = None
         self.schedule = None
         self._session, self._finished = None, False
         self.set_values = {}  # key -> the values set() gave it between steps
-        self.units = {key: variable_unit(system.components[key.partition(".")[0]].variable(key.partition(".")[2]))
-                      for key in self.variables}
+        self.units = {}
+        for key in self.variables:
+            inst, _, var = key.partition(".")
+            first, shp = spans[key]
+            unit = variable_unit(system.components[inst].variable(var))
+            self.units.update((c, unit) for c in self.columns[first:first + size(shp)])
 
     @property
     def inputs(self):
@@ -200,7 +178,7 @@ class Master:
                 if key not in unzipped:
                     unzipped[key] = str(extract(key, self._tmp.path / f"{len(unzipped)}_{comp.fmu.stem}",
                                                 what=f"{name} ({comp.fmu})", skip=NOT_FOR_RUNNING))
-                inst = _Instance(comp, unzipped[key], self.start_time)
+                inst = Instance(comp, unzipped[key], self.start_time)
                 self.instances[name] = inst
                 inst.set_start_values(self.system.parameters.get(name, {}))
                 inst.call("fmi2EnterInitializationMode", inst.fmu.enterInitializationMode)
@@ -218,16 +196,9 @@ class Master:
             raise
 
     def _schedule_arguments(self):
-        """The Plan as the compiled loop takes it: components by index in execution order."""
-        index = {name: k for k, name in enumerate(self.order)}
-        names = {2: ("fmi2DoStep", "fmi2GetReal", "fmi2SetReal"), 3: ("fmi3DoStep", "fmi3GetFloat64", "fmi3SetFloat64")}
-        comps = [(*(inst.address(f) for f in names[inst.version]), inst.c, inst.version)
-                 for inst in (self.instances[n] for n in self.order)]
-        p = self.plan
-        links = [(index[L.src], index[L.dst], list(L.src_vr), list(L.dst_vr)) for L in p.links]
-        records = [(index[r.instance], list(r.vr), list(r.column)) for r in p.records]
-        inputs = [(u.point, index[u.instance], u.vr, u.value) for u in p.inputs]
-        return comps, links, records, inputs, self.algorithm == "jacobi", not self.record_after
+        """The Plan as the compiled loop takes it (components.schedule_arguments)."""
+        return schedule_arguments(self.plan, self.order, self.instances, self.algorithm == "jacobi",
+                                  not self.record_after)
 
     # ---- state: every component's serialized FMU state, for rollback or to continue elsewhere
     def save_state(self):
@@ -281,7 +252,9 @@ class Master:
             raise WriggleError(f"stop time {self.stop_time} is not a whole number of steps of {h} from {t0}")
         if not self.instances:
             self.initialize()
-        recorder = Recorder(len(self.variables), self.record_every, CsvWriter(csv, self.variables) if csv else None, keep)
+        names, kinds = self.columns[:self.recorded], self.kinds[:self.recorded]
+        writer = CsvWriter(csv, names, kinds, self.texts) if csv else None
+        recorder = Recorder(self.recorded, self.record_every, writer, keep)
         feed = Feed(self.observers, self.columns) if self.observers else None
         self._session = _Session(self, n, recorder, feed, Progress(n - self.i0, progress), block)
         for obs, _ in self.observers:
@@ -308,9 +281,13 @@ class Master:
                                f"time and the stop time)")
         if not s.completed:
             raise MasterError(f"the run has stopped: {s.error}")
+        if s.ended:
+            raise MasterError(f"the run has ended: {s.ended}")
         self._advance(k, final=False)
         if not s.completed:
             raise MasterError(s.error)
+        if s.ended:  # (result() returns the run, complete up to where the FMU ended it)
+            raise MasterError(f"the run has ended: {s.ended}")
         return self
 
     def result(self):
@@ -320,10 +297,10 @@ class Master:
         s = self._session
         if s is None:
             raise MasterError("no run to return: call run(), or start() / step_until() first")
-        if s.completed and s.i <= s.n:
+        if s.completed and s.i <= s.n and not s.ended:
             k = s.i
             self._advance(k, final=True)
-            if s.completed and k < s.n:  # a run ended before its stop time is not complete
+            if s.completed and k < s.n and not s.ended:  # a run ended before its stop time is not complete
                 self._fail(f"ended by result() at t = {self.origin + k * self.step:.6g} s, before the stop time "
                            f"{self.stop_time:.6g} s")
         try:
@@ -338,23 +315,30 @@ class Master:
                 s.bar.done()
             self._session, self._finished = None, True
         steps = s.last if s.last is not None else min(s.i, s.n)  # the point reached: steps from the origin
-        result = RunResult(columns=list(self.variables), csv=Path(csv) if csv is not None else None,
+        names = self.columns[:self.recorded]
+        result = RunResult(columns=names, csv=Path(csv) if csv is not None else None,
                            rows=s.recorder.rows, completed=s.completed, error=s.error,
                            wall_time=_time.perf_counter() - s.wall, steps=steps, units=self.units,
-                           stop_time=self.stop_time, end_time=self.origin + steps * self.step)
-        result.time, result.data = s.recorder.arrays()
+                           stop_time=self.stop_time, end_time=self.origin + steps * self.step, ended=s.ended,
+                           types={c: KINDS[k] for c, k in zip(names, self.kinds)})
+        result.time, cells = s.recorder.arrays()
+        result.data = cells
+        if cells is not None and any(k not in FLOAT for k in self.kinds[:self.recorded]):
+            result.data = cells.copy()
+            for j, (c, k) in enumerate(zip(names, self.kinds)):
+                if k not in FLOAT:
+                    result.values[c] = typed(cells[:, j], k, self.texts)
+                    result.data[:, j] = as_float(cells[:, j], k)
         for obs, _ in self.observers:
             obs.finish(result)
         return result
 
     def get(self, key):
-        """The current value of ``<instance>.<variable>`` (Real, Integer or Boolean)."""
+        """The current value of ``<instance>.<variable>``, of its type (a list for an FMI 3 array)."""
         inst, var = self._variable(key)
-        v = self.system.components[inst].variable(var)
-        fmu = self.instances[inst]
-        getter = {"Real": fmu.slave.getReal, "Boolean": fmu.slave.getBoolean}.get(v.type, fmu.slave.getInteger)
-        value = fmu.call(f"reading {var}", getter, [v.valueReference])[0]
-        return bool(value) if v.type == "Boolean" else value  # (fmpy gives an fmi2Boolean as an int)
+        comp = self.system.components[inst]
+        v = comp.variable(var)
+        return self.instances[inst].get_value(v, size(shape(comp, v, self.system.parameters.get(inst))))
 
     def set(self, key, value):
         """Sets an unconnected input or a tunable parameter of a running system; it acts from
@@ -368,9 +352,10 @@ class Master:
             raise WriggleError(f"{key} is a {v.variability} {v.causality}; between steps only unconnected inputs "
                                f"and tunable parameters can be set")
         comp = self.system.components[inst]
-        value = coerce(v, value, key, comp.choices.get(var))
+        value = coerce(v, value, key, comp.choices.get(var), shape_=shape(comp, v, self.system.parameters.get(inst)))
         self.instances[inst].set_start_values({var: value})
-        self.set_values.setdefault(key, set()).add(value)  # (a state saved after this may hold it)
+        # (a state saved after this may hold it)
+        self.set_values.setdefault(key, set()).add(tuple(value) if isinstance(value, list) else value)
 
     def _variable(self, key):
         if not self.instances:
@@ -402,6 +387,10 @@ class Master:
         """The rows the compiled loop wrote for points from i_first on: to the observers and the
         Recorder."""
         s = self._session
+        first, texts = self.schedule.take_texts()
+        if texts:
+            assert first == len(self.texts)
+            self.texts.extend(texts)
         if nb == 0:
             return
         rows = s.buf[:nb]
@@ -424,15 +413,20 @@ class Master:
                 i_first = i
                 if StopRequest.reason:  # (set while the last block ran, or between two pieces) point i is
                     # transferred and recorded, not stepped, and the run stops there
-                    _, nb, failure = self.schedule.run(t0, h, i, i, every, s.buf, 1)
+                    _, nb, failure, _ = self.schedule.run(t0, h, i, i, every, s.buf, 1)
                     self._deliver(nb, i_first)
                     self._fail(f"{StopRequest.reason} at t = {t0 + i * h:.6g} s")
                     break
                 limit = min(len(s.buf), k - i + (1 if final else 0))
-                i, nb, failure = self.schedule.run(t0, h, i, k if final else s.n, every, s.buf, limit)
+                i, nb, failure, ended = self.schedule.run(t0, h, i, k if final else s.n, every, s.buf, limit)
                 self._deliver(nb, i_first)
                 if failure is not None:
                     self._fail(self._failure(*failure))
+                    break
+                if ended:  # point i - 1 was the run's last
+                    who, reached = self.schedule.ending()
+                    s.ended = f"{self.order[who]} ended the simulation at t = {reached:.6g} s"
+                    s.last = i - 1
                     break
                 if s.bar:  # the last point processed (after the final point, i is one past it)
                     j = min(i, k)
@@ -451,7 +445,7 @@ class Master:
         inst = self.instances[self.order[who]]
         if call == 4:  # a played input value
             u = [u for u in self.plan.inputs][signal]
-            return (f"at t = {t:.6g} s, {inst.name}: setting {u.key} = {u.value:g} failed: "
+            return (f"at t = {t:.6g} s, {inst.name}: setting {u.key} = {u.value!r} failed: "
                     f"{inst.last_error() or f'fmi2 status {status}'}")
         return f"{inst.name} failed at t = {t:.6g} s: {inst.last_error() or f'fmi2 status {status}'}"
 

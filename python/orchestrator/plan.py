@@ -14,6 +14,8 @@ import math
 from dataclasses import dataclass, field
 
 from .errors import WriggleError
+from .fmu import fmi_version
+from .values import KINDS, NOT_SUPPORTED, coerce, element_names, kind, shape, size
 
 
 def output_depends_on_inputs(comp, output_name):
@@ -61,19 +63,24 @@ def execution_order(system):
 
 @dataclass(frozen=True)
 class Link:
-    """The connected outputs of one source to inputs of one destination: one get, one set."""
+    """The connected outputs of one kind (values.KINDS) of one source to inputs of one
+    destination: one get, one set of n values (n > the references for FMI 3 arrays)."""
     src: str
     dst: str
     src_vr: tuple
     dst_vr: tuple
+    kind: int = 0
+    n: int = 0
 
 
 @dataclass(frozen=True)
 class Record:
-    """Outputs of one component into columns of a recorded row (column 0 is the time)."""
+    """Outputs of one kind of one component into columns of a recorded row (column 0 is the
+    time), one column per value."""
     instance: str
     vr: tuple
     column: tuple
+    kind: int = 0
 
 
 @dataclass(frozen=True)
@@ -83,7 +90,8 @@ class Input:
     key: str
     instance: str
     vr: int
-    value: float
+    value: object
+    kind: int = 0
 
 
 @dataclass
@@ -94,36 +102,71 @@ class Plan:
     inputs: list = field(default_factory=list)    # [Input], by point
 
 
+def variable_kind(system, inst, var):
+    """(kind, shape) of <inst>.<var>: how the loop moves it (values.kind) and its FMI 3 array
+    shape (() for a scalar)."""
+    comp = system.components[inst]
+    v = comp.variable(var)
+    return kind(fmi_version(comp.md), v, f"{inst}."), shape(comp, v, system.parameters.get(inst))
+
+
+def layout(system, keys):
+    """The recorded columns of the variables ``keys`` (<instance>.<variable>): their names (an
+    array's values as name[i]), the kind of each, and {key: (first column, shape)}."""
+    names, kinds, spans = [], [], {}
+    for key in keys:
+        inst, _, var = key.partition(".")
+        k, shp = variable_kind(system, inst, var)
+        spans[key] = (len(names), shp)
+        names += element_names(key, shp)
+        kinds += [k] * size(shp)
+    return names, kinds, spans
+
+
 def links(system, order):
-    """The connections grouped by (source, destination), destinations in execution order."""
+    """The connections grouped by (source, destination, kind), destinations in execution order."""
     groups = {}
     for k in system.connections:
         src, dst = system.components[k.src], system.components[k.dst]
-        g = groups.setdefault((k.src, k.dst), ([], []))
+        kind_a, shape_a = variable_kind(system, k.src, k.src_var)
+        kind_b, shape_b = variable_kind(system, k.dst, k.dst_var)
+        if kind_a != kind_b or shape_a != shape_b:
+            raise WriggleError(f"connection {k}: {KINDS[kind_a]}{list(shape_a) or ''} to "
+                               f"{KINDS[kind_b]}{list(shape_b) or ''}; a connection joins values of one type and shape")
+        g = groups.setdefault((k.src, k.dst, kind_a), ([], [], [0]))
         g[0].append(src.variable(k.src_var).valueReference)
         g[1].append(dst.variable(k.dst_var).valueReference)
+        g[2][0] += size(shape_a)
     rank = {n: i for i, n in enumerate(order)}
-    return [Link(s, d, tuple(a), tuple(b)) for (s, d), (a, b) in sorted(groups.items(), key=lambda kv: rank[kv[0][1]])]
+    return [Link(s, d, tuple(a), tuple(b), kd, n[0] if n[0] != len(a) else 0)
+            for (s, d, kd), (a, b, n) in sorted(groups.items(), key=lambda kv: rank[kv[0][1]])]
 
 
-def records(system, order, columns):
-    """One batched read per component of the recorded ``columns`` (<instance>.<variable>)."""
+def records(system, order, keys):
+    """One batched read per component and kind of the recorded variables ``keys``
+    (<instance>.<variable>), into the columns layout() gives them."""
+    _, kinds, spans = layout(system, keys)
     out = []
     for name in order:
-        idx = [j for j, key in enumerate(columns) if key.partition(".")[0] == name]
-        if idx:
-            comp = system.components[name]
-            out.append(Record(name, tuple(comp.variable(columns[j].partition(".")[2]).valueReference for j in idx),
-                              tuple(j + 1 for j in idx)))
+        groups = {}
+        for key in keys:
+            inst, _, var = key.partition(".")
+            if inst != name:
+                continue
+            first, shp = spans[key]
+            g = groups.setdefault(kinds[first], ([], []))
+            g[0].append(system.components[name].variable(var).valueReference)
+            g[1].extend(range(first + 1, first + 1 + size(shp)))
+        out += [Record(name, tuple(vr), tuple(col), kd) for kd, (vr, col) in sorted(groups.items())]
     return out
 
 
 def resolve_variables(system, variables):
-    """The recorded columns: every Real output (None), or the given names, a short name being
+    """The recorded variables: every output (None), or the given names, a short name being
     the one component's output of that name."""
     if variables is None:
         return [f"{c.name}.{v.name}" for c in system.components.values() for v in c.md.modelVariables
-                if v.causality == "output" and v.type == "Real"]
+                if v.causality == "output" and v.type not in NOT_SUPPORTED]
     out = []
     for key in variables:
         if "." not in key:  # a short name: the one component whose output it is
@@ -136,47 +179,62 @@ def resolve_variables(system, variables):
                                                              "<instance>.<variable>"))
             key = f"{owners[0]}.{key}"
         inst, _, var = key.partition(".")
-        v = system.component(inst).variable(var)
-        if v.type != "Real":
-            raise WriggleError(f"{key} is of type {v.type}; only Real variables are recorded")
+        system.component(inst).variable(var)
+        variable_kind(system, inst, var)  # refuses a type the loop does not move
         out.append(key)
     return out
 
 
-def resolve_inputs(system, inputs, origin, step, i0):
-    """{"<instance>.<input>": [(t, value), ...]}: signals played into unconnected Real inputs,
-    held from each time on (zero-order hold; a value applies from the first communication
-    point at or after its time, and from the run's first point if earlier). Returns [Input]
-    by point; of two values for one point, the later one."""
+def resolve_inputs(system, inputs, origin, step, i0, i_end=2 ** 62):
+    """{"<instance>.<input>": [(t, value), ...]}: signals played into unconnected scalar
+    inputs of any type, held from each time on (zero-order hold; a value applies from the first
+    communication point at or after its time, and from the run's first point if earlier).
+    A table may also be an input file's Signal (input_file.py: interpolated or held, by the
+    standard's rules), played up to point i_end. Returns [Input] by point; of two values for
+    one point, the later one."""
     out = {}
     for key, table in inputs.items():
         inst, _, var = key.partition(".")
         v = system.component(inst).variable(var, "input")
-        if v.causality != "input" or v.type != "Real":
-            raise WriggleError(f"--input {key}: a signal can drive a Real input; {key} is a {v.causality} of type "
-                               f"{v.type}")
-        if any(k.dst == inst and k.dst_var == var for k in system.connections):
+        if v.causality != "input":
+            raise WriggleError(f"--input {key}: a signal drives an input; {key} is a {v.causality}")
+        k, shp = variable_kind(system, inst, var)
+        if shp:
+            raise WriggleError(f"--input {key}: an array input of shape {shp}; a signal drives a scalar input")
+        if any(c.dst == inst and c.dst_var == var for c in system.connections):
             raise WriggleError(f"--input {key}: the input is connected; a signal drives only unconnected inputs")
-        times = [float(t) for t, _ in table]
+        if hasattr(table, "points"):  # an input file's Signal: its own rules (input_file.py)
+            if table.continuous and k > 1:
+                raise WriggleError(f"--input-file {key}: a continuous input of type {v.type}; interpolated are Float "
+                                   f"inputs")
+            table = [(origin + i * step, value, i) for i, value in table.points(origin, step, i0, i_end)]
+        else:
+            table = [(t, value, None) for t, value in table]
+        times = [float(t) for t, _, _ in table]
         if not table or any(not math.isfinite(t) for t in times) or times != sorted(times):
             raise WriggleError(f"--input {key}: the times must be finite and increasing")
         if abs(times[0] - origin) / step > 2 ** 62 or abs(times[-1] - origin) / step > 2 ** 62:
             raise WriggleError(f"--input {key}: a time of {max(times, key=abs):g} s is beyond any step of this "
                                f"run's grid")
-        for t, value in table:
-            value = float(value)
-            if not math.isfinite(value):
-                raise WriggleError(f"--input {key}: value {value} at t = {t} is not finite")
-            i = max(i0, math.ceil((float(t) - origin) / step - 1e-9))
-            out.setdefault(i, {})[key] = Input(i, key, inst, v.valueReference, value)  # the latest for a point wins
+        for t, value, i in table:
+            if k == 0:
+                value = float(value)
+                if not math.isfinite(value):
+                    raise WriggleError(f"--input {key}: value {value} at t = {t} is not finite")
+            else:
+                value = coerce(v, value, f"--input {key} at t = {t:g} s", check=False)
+            if i is None:
+                i = max(i0, math.ceil((float(t) - origin) / step - 1e-9))
+            out.setdefault(i, {})[key] = Input(i, key, inst, v.valueReference, value, k)  # the latest for a point wins
     return [u for i in sorted(out) for u in out[i].values()]
 
 
-def plan(system, columns=(), inputs=None, origin=None, step=None, i0=0):
-    """The Plan of a run of ``system`` recording ``columns``, with input signals (see
+def plan(system, keys=(), inputs=None, origin=None, step=None, i0=0, i_end=2 ** 62):
+    """The Plan of a run of ``system`` recording the variables ``keys`` (<instance>.<variable>:
+    every value of an array), with input signals (see
     resolve_inputs) on the grid origin + i step from point i0."""
     order = execution_order(system)
     origin = system.start_time if origin is None else origin
     step = system.step if step is None else step
-    return Plan(order, links(system, order), records(system, order, list(columns)),
-                resolve_inputs(system, inputs or {}, origin, step, i0))
+    return Plan(order, links(system, order), records(system, order, list(keys)),
+                resolve_inputs(system, inputs or {}, origin, step, i0, i_end))

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import WriggleError
-from .units import RAD_PER_DEG, parse_quantity, variable_unit
+from .values import check_range, coerce, declared_range, shape  # noqa: F401 - the system's checks, from here too
 
 
 @dataclass
@@ -35,7 +35,17 @@ class Component:
             except Exception as exc:
                 raise WriggleError(f"component {self.name}: {self.fmu} is not a readable FMU ({exc})") from None
             if self._md.coSimulation is None:
-                raise WriggleError(f"component {self.name}: {self.fmu.name} is not a co-simulation FMU")
+                other = [k for k, attr in (("Model Exchange", "modelExchange"), ("Scheduled Execution",
+                                                                                 "scheduledExecution"))
+                         if getattr(self._md, attr, None) is not None]
+                raise WriggleError(f"component {self.name}: {self.fmu.name} is not a co-simulation FMU"
+                                   + (f" ({' and '.join(other)} only); the master runs co-simulation FMUs" if other
+                                      else ""))
+            clocks = [v.name for v in self._md.modelVariables if v.type == "Clock"]
+            if clocks:
+                raise WriggleError(f"component {self.name}: {self.fmu.name} has clocks ({', '.join(clocks[:3])}"
+                                   f"{', ...' if len(clocks) > 3 else ''}); clocks need Event Mode, which the master "
+                                   f"does not implement")
         return self._md
 
     @property
@@ -181,7 +191,8 @@ class System:
             raise WriggleError(f"{key}: a {v.causality} cannot be set; settable are parameters and inputs")
         # a derived value is the rule's, not the user's: the FMU judges it at initialization (an
         # intermediate value while a user sets several sources is no error)
-        self.parameters[inst][var] = coerce(v, value, key, comp.choices.get(var), check=not _derived)
+        self.parameters[inst][var] = coerce(v, value, key, comp.choices.get(var), check=not _derived,
+                                            shape_=shape(comp, v, self.parameters.get(inst)))
         if not _derived:
             if any(key in DERIVATIONS[d].targets for d in self.derived):
                 self.pinned.add(key)
@@ -194,7 +205,11 @@ class System:
         if var in self.parameters.get(inst, {}):
             return self.parameters[inst][var]
         v = self.component(inst).variable(var)
-        return float(v.start) if v.type == "Real" else int(float(v.start))
+        if v.type in ("Real", "Float32"):
+            return float(v.start)
+        if v.type in ("Integer", "Enumeration") or v.type[:3] in ("Int", "UIn"):
+            return int(float(v.start))
+        return v.start
 
     def add_derivation(self, name):
         """Applies a rule of DERIVATIONS to this system (values it derives from others)."""
@@ -299,88 +314,6 @@ def read_choices(fmu):
         for choice in tool.iterfind("Choices/Choice"):
             out[choice.get("variable")] = {i.get("name"): int(i.get("value")) for i in choice.iterfind("Item")}
     return out
-
-
-def declared_range(var):
-    """(min, max) of a variable as its modelDescription declares them (or its declared type),
-    -inf / inf where it declares none."""
-    def bound(name, default):
-        x = getattr(var, name, None)
-        if x is None and var.declaredType is not None:
-            x = getattr(var.declaredType, name, None)
-        return float(x) if x is not None else default
-    return bound("min", -math.inf), bound("max", math.inf)
-
-
-def check_range(var, x, key):
-    """x if it lies in the variable's declared range; else a one-line WriggleError giving the
-    range (and, for an angle in rad, whether the number would fit as degrees)."""
-    lo, hi = declared_range(var)
-    if lo <= x <= hi:
-        return x
-    unit = variable_unit(var)
-    shown = f" {unit}" if unit else ""
-    hint = ""
-    if unit.startswith("rad") and lo <= x * RAD_PER_DEG <= hi:
-        hint = f"; {x:g} looks like degrees: write {x:g}deg"
-    raise WriggleError(f"{key} = {x:g}{shown} is outside its range [{lo:g}, {hi:g}]{shown}{hint}")
-
-
-def coerce(var, value, key, choices=None, check=True):
-    """A user's value (number or text) as the FMU variable's type. Text for a Real may carry a
-    unit (10deg, 5deg/s, 2ms: converted to the variable's SI unit); text for an Integer with
-    named values (``choices``, {name: value}) or an Enumeration may be the name. With ``check``,
-    a number outside the variable's declared range is refused (check_range)."""
-    try:
-        if var.type == "Real":
-            x = parse_quantity(value, variable_unit(var), key) if isinstance(value, str) else float(value)
-            if not math.isfinite(x):
-                raise ValueError
-            return check_range(var, x, key) if check else x
-        if var.type == "Boolean":
-            if isinstance(value, str):
-                if value.lower() in ("true", "1"):
-                    return True
-                if value.lower() in ("false", "0"):
-                    return False
-                raise ValueError
-            return bool(value)
-        if var.type in ("Integer", "Enumeration"):
-            if isinstance(value, str) and var.type == "Enumeration" and var.declaredType is not None:
-                names = [item.name for item in var.declaredType.items]
-                if value in names:
-                    return int(var.declaredType.items[names.index(value)].value)
-            if isinstance(value, str) and choices and value.strip() in choices:
-                return int(choices[value.strip()])
-            if isinstance(value, bool):
-                raise ValueError
-            if isinstance(value, str):
-                n = int(value.strip(), 10)  # an integer literal; "1e20" or "2.0" are not
-            elif isinstance(value, float):
-                if not value.is_integer():
-                    raise ValueError
-                n = int(value)
-            else:
-                n = int(value)
-            if not -2 ** 31 <= n < 2 ** 31:  # fmi2Integer is a 32-bit int: a larger one would wrap
-                raise WriggleError(f"{key}: {value!r} is outside the 32-bit range of an FMI {var.type} "
-                                   f"({-2 ** 31} .. {2 ** 31 - 1}); the FMU checks its own range on top")
-            if var.type == "Enumeration" and var.declaredType is not None:
-                if n not in [int(i.value) for i in var.declaredType.items]:
-                    raise ValueError
-            if choices and n not in choices.values():
-                raise ValueError
-            return int(check_range(var, n, key)) if check else n
-    except (TypeError, ValueError, OverflowError) as exc:
-        if isinstance(exc, WriggleError):  # this module's WriggleError is a ValueError: already worded
-            raise
-        hint = ""
-        if var.type == "Enumeration" and var.declaredType is not None:
-            hint = " (one of " + ", ".join(f"{i.value}={i.name}" for i in var.declaredType.items) + ")"
-        elif choices:
-            hint = " (one of " + ", ".join(f"{n}={v}" for v, n in choices.items()) + ")"
-        raise WriggleError(f"{key}: {value!r} is not a valid {var.type} value{hint}") from None
-    raise WriggleError(f"{key}: variables of type {var.type} are not supported")
 
 
 @dataclass(frozen=True)

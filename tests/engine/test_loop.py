@@ -84,7 +84,7 @@ def test_the_compiled_loop_refuses_a_schedule_that_would_write_outside_its_rows(
     m.initialize()
     try:
         comps, links, records, inputs, jacobi, before = m._schedule_arguments()
-        bad = [(records[0][0], records[0][1], [0] * len(records[0][2]))] + records[1:]  # every column 0
+        bad = [(records[0][0], records[0][1], [0] * len(records[0][2]), records[0][3])] + records[1:]  # every column 0
         with pytest.raises(ValueError, match="record column 0 out of range"):
             Schedule(comps, links, bad, inputs, jacobi, before)
         sched = Schedule(comps, links, records, inputs, jacobi, before)
@@ -96,7 +96,7 @@ def test_the_compiled_loop_refuses_a_schedule_that_would_write_outside_its_rows(
         with pytest.raises(ValueError, match="a buffer of no rows; recording needs room for at least one"):
             sched.run(0.0, m.step, 0, 10, 1, np.empty((0, width)), 0)  # (would return at once, forever)
         out = np.full((4, width), np.nan)
-        assert sched.run(0.0, m.step, 0, 0, 1, out, 1) == (1, 1, None)  # point 0 recorded, no step, no failure
+        assert sched.run(0.0, m.step, 0, 0, 1, out, 1) == (1, 1, None, False)  # point 0 recorded, no step, no failure
         assert out[0, 0] == 0.0 and np.isfinite(out[0]).all() and np.isnan(out[1:]).all()
     finally:
         m.close()

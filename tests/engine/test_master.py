@@ -494,8 +494,10 @@ def test_variables_by_short_name_units_and_inputs_are_resolved_or_refused_by_nam
     with pytest.raises(WriggleError, match=r"--variables yaw: ambiguous, an output of rigid_body, sensors; write "
                                            r"rigid_body.yaw or sensors.yaw"):
         Master(h, variables=["yaw"])
-    with pytest.raises(WriggleError, match="controller.mode is of type Integer; only Real"):
-        Master(_flight(), variables=["controller.mode"])
+    # a variable of any type is recorded as its type (an Integer parameter here)
+    r = run(_flight(), stop_time=0.001, variables=["controller.mode", "rigid_body.yaw"])
+    assert r["controller.mode"].dtype == np.int64 and r.types["controller.mode"] == "int32"
+    assert list(r["controller.mode"]) == [_flight().value("controller.mode")] * 11
     # played inputs: Real and unconnected, finite increasing times, on the grid from the origin
     sp = "controller.yaw_setpoint"
     h.start_time = 0.5  # the grid's origin
@@ -503,9 +505,8 @@ def test_variables_by_short_name_units_and_inputs_are_resolved_or_refused_by_nam
     assert sorted(m.inputs) == [0, 200, 501]  # before the start: from the start; up to the next point
     with pytest.raises(WriggleError, match="has no input 'nope'"):
         Master(h, inputs={"controller.nope": [(0.0, 1.0)]})
-    for bad, why in [({"controller.mode": [(0.0, 1)]}, "a signal can drive a Real input; controller.mode is a "
-                                                       "parameter"),
-                     ({"controller.kp_attitude": [(0.0, 1.0)]}, "controller.kp_attitude is a parameter of type Real"),
+    for bad, why in [({"controller.mode": [(0.0, 1)]}, "a signal drives an input; controller.mode is a parameter"),
+                     ({"controller.kp_attitude": [(0.0, 1.0)]}, "controller.kp_attitude is a parameter"),
                      ({sp: []}, "the times must be finite and increasing"),
                      ({sp: [(0.2, 0.0), (0.1, 1.0)]}, "the times must be finite and increasing"),
                      ({sp: [(math.nan, 0.0)]}, "the times must be finite"),
@@ -592,13 +593,14 @@ def test_an_ssp_written_anywhere_is_a_standard_archive(tmp_path):
 def test_start_values_reach_the_fmu_through_the_setter_of_their_type():
     """Each start value goes to the setter of its variable's type, as that type (fmpy passes
     them to C as they are), and a failing call names the variable; on stand-ins for the FMU,
-    since no shipped FMU has a Boolean one can set."""
+    for FMI 2 and FMI 3 (whose Enumeration is an Int64 and whose sized types have setters of
+    their own)."""
     from types import SimpleNamespace
 
-    from wriggle.orchestrator.master import _Instance
+    from wriggle.orchestrator.fmu import Fmu
 
     variables = {"x": ("Real", 3), "on": ("Boolean", 5), "off": ("Boolean", 6), "mode": ("Integer", 7),
-                 "kind": ("Enumeration", 8)}
+                 "kind": ("Enumeration", 8), "name": ("String", 9)}
     calls = []
 
     def setter(name):
@@ -607,16 +609,26 @@ def test_start_values_reach_the_fmu_through_the_setter_of_their_type():
         f.__name__ = name
         return f
 
-    stub = SimpleNamespace(
-        comp=SimpleNamespace(variable=lambda n: SimpleNamespace(type=variables[n][0], valueReference=variables[n][1])),
-        slave=SimpleNamespace(**{n: setter(n) for n in ("setReal", "setBoolean", "setInteger")}),
-        call=lambda what, fn, *args: (calls.append(what), fn(*args)))
-    _Instance.set_start_values(stub, {"x": 2, "on": 1, "off": 0, "mode": 3.0, "kind": 2})
+    def stub(version, setters):
+        return SimpleNamespace(version=version, name="c", slave=SimpleNamespace(**{n: setter(n) for n in setters}),
+                               call=lambda what, fn, *args: (calls.append(what), fn(*args)))
+
+    two = stub(2, ("setReal", "setBoolean", "setInteger", "setString"))
+    for n, value in {"x": 2, "on": 1, "off": 0, "mode": 3.0, "kind": 2, "name": "a"}.items():
+        Fmu.set_value(two, SimpleNamespace(name=n, type=variables[n][0], valueReference=variables[n][1]), value)
     assert calls == ["setting x", ("setReal", [3], [2.0], [float]),
                      "setting on", ("setBoolean", [5], [True], [bool]),
                      "setting off", ("setBoolean", [6], [False], [bool]),
                      "setting mode", ("setInteger", [7], [3], [int]),
-                     "setting kind", ("setInteger", [8], [2], [int])]
+                     "setting kind", ("setInteger", [8], [2], [int]),
+                     "setting name", ("setString", [9], ["a"], [str])]
+    calls.clear()
+    three = stub(3, ("setFloat64", "setInt64", "setUInt8", "setFloat32"))
+    for n, t, value in (("kind", "Enumeration", 2), ("u", "UInt8", 255.0), ("f", "Float32", 1), ("a", "Real", [1, 2])):
+        Fmu.set_value(three, SimpleNamespace(name=n, type=t, valueReference=1), value)
+    assert calls == ["setting kind", ("setInt64", [1], [2], [int]), "setting u", ("setUInt8", [1], [255], [int]),
+                     "setting f", ("setFloat32", [1], [1.0], [float]),
+                     "setting a", ("setFloat64", [1], [1.0, 2.0], [float, float])]
 
 
 def test_a_component_without_parameters_starts_from_its_fmus_values():

@@ -35,26 +35,38 @@ Failed failed(const Failure& f) {
   return std::make_tuple(f.component, static_cast<int>(f.call), f.status, f.time, f.signal);
 }
 
+using ComponentArgs = std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t, int,
+                                 std::vector<std::uintptr_t>, std::vector<std::uintptr_t>, std::uintptr_t,
+                                 std::uintptr_t>;
+using LinkArgs = std::tuple<int, int, std::vector<std::uint32_t>, std::vector<std::uint32_t>, int, std::size_t>;
+using RecordArgs = std::tuple<int, std::vector<std::uint32_t>, std::vector<long>, int>;
+using InputArgs = std::tuple<long, int, std::uint32_t, int, py::object>;
+
+wriggle::cosim::Kind kind_of(int k) {
+  if (k < 0 || k >= wriggle::cosim::kKinds) throw py::value_error("unknown value kind " + std::to_string(k));
+  return static_cast<wriggle::cosim::Kind>(k);
+}
+
 class Kernel {
  public:
-  // components: (DoStep, GetReal / GetFloat64, SetReal / SetFloat64, instance) addresses and the
-  //   FMI version (2 or 3), in execution order
-  // links: (src index, dst index, src value references, dst value references), in transfer order
-  // records: (component index, value references, row columns)
-  // inputs: (point, component index, value reference, value), by point
-  Kernel(const std::vector<std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t, int>>& components,
-         const std::vector<std::tuple<int, int, std::vector<std::uint32_t>, std::vector<std::uint32_t>>>& links,
-         const std::vector<std::tuple<int, std::vector<std::uint32_t>, std::vector<long>>>& records,
-         const std::vector<std::tuple<long, int, std::uint32_t, double>>& inputs, bool jacobi,
+  // components: (DoStep, GetReal / GetFloat64, SetReal / SetFloat64, instance) addresses, the
+  //   FMI version (2 or 3), the typed getters and setters by kind (values.hpp; 0 where none),
+  //   and FMI 2's GetBooleanStatus and GetRealStatus (0 for FMI 3), in execution order
+  // links: (src index, dst index, src value references, dst value references, kind, values:
+  //   0 for one per reference), in transfer order
+  // records: (component index, value references, row columns (one per value), kind)
+  // inputs: (point, component index, value reference, kind, value: float, int or bytes), by point
+  Kernel(const std::vector<ComponentArgs>& components, const std::vector<LinkArgs>& links,
+         const std::vector<RecordArgs>& records, const std::vector<InputArgs>& inputs, bool jacobi,
          bool record_before_exchange)
       : schedule_(make_components(components), make_links(links), make_records(records), make_inputs(inputs), jacobi,
                   record_before_exchange) {}
 
   // Points i_begin .. at most n (n: the run's last, not stepped), every `every`-th recorded into
   // `out` from row 0; at most max_steps points when positive. Returns (next point, rows written,
-  // the failure or None).
-  std::tuple<long, long, Failed> run(double t0, double h, long i_begin, long n, long every,
-                                     py::array_t<double, py::array::c_style> out, long max_steps) {
+  // the failure or None, whether a component ended the simulation: next - 1 was the last point).
+  std::tuple<long, long, Failed, bool> run(double t0, double h, long i_begin, long n, long every,
+                                           py::array_t<double, py::array::c_style> out, long max_steps) {
     if (every < 1) throw py::value_error("every must be at least 1, got " + std::to_string(every));
     auto o = out.mutable_unchecked<2>();
     wriggle::cosim::Rows rows{o.mutable_data(0, 0), static_cast<long>(o.shape(0)), static_cast<long>(o.shape(1))};
@@ -67,7 +79,7 @@ class Kernel {
       const auto deadline = std::chrono::steady_clock::now() + kReturnAfter;
       r = schedule_.run(t0, h, i_begin, n, every, rows, max_steps, &deadline);
     }
-    return {r.next, r.rows, failed(r.failure)};
+    return {r.next, r.rows, failed(r.failure), r.ended};
   }
 
   // One Gauss-Seidel sweep of the links: (-1, 0), or the component and call that failed.
@@ -76,41 +88,81 @@ class Kernel {
     return {f.component, static_cast<int>(f.call)};
   }
 
+  // (component index, the time it reached) of the component that ended the simulation, or None.
+  std::optional<std::tuple<int, double>> ending() const {
+    const auto& e = schedule_.ending();
+    if (e.component < 0) return std::nullopt;
+    return std::make_tuple(e.component, e.time);
+  }
+
+  // (first number, [bytes]): the text values recorded since the last call.
+  std::tuple<std::int64_t, py::list> take_texts() {
+    std::int64_t first = 0;
+    py::list out;
+    for (auto& s : schedule_.take_texts(first)) out.append(py::bytes(s));
+    return {first, out};
+  }
+
  private:
-  static std::vector<wriggle::cosim::Component> make_components(
-      const std::vector<std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t, int>>& in) {
+  static std::vector<wriggle::cosim::Component> make_components(const std::vector<ComponentArgs>& in) {
     std::vector<wriggle::cosim::Component> out;
-    for (const auto& [d, g, s, c, version] : in) {
+    for (const auto& [d, g, s, c, version, getters, setters, bool_status, real_status] : in) {
       if (version != 2 && version != 3) throw py::value_error("FMI version must be 2 or 3");
+      if (getters.size() != wriggle::cosim::kKinds || setters.size() != wriggle::cosim::kKinds)
+        throw py::value_error("a component needs a getter and a setter address per kind (0 where none)");
       wriggle::cosim::Component k;
       k.version = version;
       k.instance = reinterpret_cast<void*>(c);
       if (version == 2) {
         k.do_step2 = as_ptr<fmi2DoStepTYPE>(d), k.get_real2 = as_ptr<fmi2GetRealTYPE>(g), k.set_real2 = as_ptr<fmi2SetRealTYPE>(s);
+        k.get_boolean_status2 = as_ptr<fmi2GetBooleanStatusTYPE>(bool_status);
+        k.get_real_status2 = as_ptr<fmi2GetRealStatusTYPE>(real_status);
       } else {
         k.do_step3 = as_ptr<fmi3DoStepTYPE>(d), k.get_real3 = as_ptr<fmi3GetFloat64TYPE>(g),
         k.set_real3 = as_ptr<fmi3SetFloat64TYPE>(s);
+      }
+      for (int j = 0; j < wriggle::cosim::kKinds; ++j) {
+        k.typed.get[j] = reinterpret_cast<void*>(getters[j]);
+        k.typed.set[j] = reinterpret_cast<void*>(setters[j]);
       }
       out.push_back(k);
     }
     return out;
   }
-  static std::vector<wriggle::cosim::Link> make_links(
-      const std::vector<std::tuple<int, int, std::vector<std::uint32_t>, std::vector<std::uint32_t>>>& in) {
+  static std::vector<wriggle::cosim::Link> make_links(const std::vector<LinkArgs>& in) {
     std::vector<wriggle::cosim::Link> out;
-    for (const auto& [src, dst, a, b] : in) out.push_back({src, dst, a, b, {}});
+    for (const auto& [src, dst, a, b, kind, n] : in) {
+      wriggle::cosim::Link L{src, dst, a, b, {}};
+      L.values.kind = kind_of(kind);
+      L.values.n = n;
+      out.push_back(std::move(L));
+    }
     return out;
   }
-  static std::vector<wriggle::cosim::Record> make_records(
-      const std::vector<std::tuple<int, std::vector<std::uint32_t>, std::vector<long>>>& in) {
+  static std::vector<wriggle::cosim::Record> make_records(const std::vector<RecordArgs>& in) {
     std::vector<wriggle::cosim::Record> out;
-    for (const auto& [comp, vr, col] : in) out.push_back({comp, vr, col, {}});
+    for (const auto& [comp, vr, col, kind] : in) {
+      wriggle::cosim::Record r{comp, vr, col, {}};
+      r.values.kind = kind_of(kind);
+      out.push_back(std::move(r));
+    }
     return out;
   }
-  static std::vector<wriggle::cosim::Input> make_inputs(const std::vector<std::tuple<long, int, std::uint32_t, double>>& in) {
+  static std::vector<wriggle::cosim::Input> make_inputs(const std::vector<InputArgs>& in) {
+    using wriggle::cosim::Kind;
     std::vector<wriggle::cosim::Input> out;
     int k = 0;
-    for (const auto& [point, comp, vr, value] : in) out.push_back({point, comp, vr, value, k++});
+    for (const auto& [point, comp, vr, kind, value] : in) {
+      wriggle::cosim::Input u;
+      u.point = point, u.comp = comp, u.vr = vr, u.signal = k++, u.kind = kind_of(kind);
+      if (u.kind == Kind::float64) u.value = value.cast<double>();
+      else if (u.kind == Kind::float32) u.slot.f = value.cast<double>();
+      else if (wriggle::cosim::is_text(u.kind)) u.text = value.cast<std::string>();
+      else if (u.kind == Kind::uint8 || u.kind == Kind::uint16 || u.kind == Kind::uint32 || u.kind == Kind::uint64)
+        u.slot.u = value.cast<std::uint64_t>();
+      else u.slot.i = value.cast<std::int64_t>();
+      out.push_back(std::move(u));
+    }
     return out;
   }
 
@@ -122,13 +174,13 @@ class Kernel {
 PYBIND11_MODULE(_kernel, m) {
   m.doc() = "the master's compiled step loop (schedule.hpp) over FMI 2.0 and 3.0 function pointers";
   py::class_<Kernel>(m, "Schedule")
-      .def(py::init<const std::vector<std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t, int>>&,
-                    const std::vector<std::tuple<int, int, std::vector<std::uint32_t>, std::vector<std::uint32_t>>>&,
-                    const std::vector<std::tuple<int, std::vector<std::uint32_t>, std::vector<long>>>&,
-                    const std::vector<std::tuple<long, int, std::uint32_t, double>>&, bool, bool>(),
+      .def(py::init<const std::vector<ComponentArgs>&, const std::vector<LinkArgs>&, const std::vector<RecordArgs>&,
+                    const std::vector<InputArgs>&, bool, bool>(),
            py::arg("components"), py::arg("links"), py::arg("records"), py::arg("inputs"), py::arg("jacobi"),
            py::arg("record_before_exchange"))
       .def("run", &Kernel::run, py::arg("t0"), py::arg("h"), py::arg("i_begin"), py::arg("n"), py::arg("every"),
            py::arg("out"), py::arg("max_steps") = 0)
-      .def("sweep", &Kernel::sweep);
+      .def("sweep", &Kernel::sweep)
+      .def("ending", &Kernel::ending)
+      .def("take_texts", &Kernel::take_texts);
 }

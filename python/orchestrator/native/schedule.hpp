@@ -12,12 +12,18 @@
 //      for Jacobi with record_before_exchange, before it: the values transferred at t);
 //   4. unless i is the run's last point, every component steps [t, t + h] in execution order,
 //      with the same h every step.
+// A component may end the simulation in its step (FMI 3's terminateSimulation, FMI 2's
+// fmi2Discard with fmi2Terminated): if it reached t + h the others finish the step and point
+// i + 1, recorded as it is (no exchange, no input), is the run's last; if it stopped short,
+// point i was. The Outcome says so (ended); ending() names the component and its time.
 // A call that fails ends the run at that point; the Failure says which component, which call
 // and its status, so that the caller can name it with the component's own message.
 #pragma once
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -25,51 +31,106 @@
 
 #include "fmi2FunctionTypes.h"
 #include "fmi3FunctionTypes.h"
+#include "values.hpp"
 
 namespace wriggle {
 namespace cosim {
 
-// One component, FMI 2.0 or 3.0: its instance and the three functions the loop calls. Both
-// versions number the statuses alike (OK 0, Warning 1, Discard 2, Error 3, Fatal 4).
+// One component, FMI 2.0 or 3.0: its instance, the three functions of the Float64 path, the
+// typed getters and setters of every other kind (values.hpp) and FMI 2's status queries (a
+// step that returns Discard may be the FMU ending the simulation). Both versions number the
+// statuses alike (OK 0, Warning 1, Discard 2, Error 3, Fatal 4).
 struct Component {
   int version = 2;
   void* instance = nullptr;
   fmi2DoStepTYPE* do_step2 = nullptr;
   fmi2GetRealTYPE* get_real2 = nullptr;
   fmi2SetRealTYPE* set_real2 = nullptr;
+  fmi2GetBooleanStatusTYPE* get_boolean_status2 = nullptr;
+  fmi2GetRealStatusTYPE* get_real_status2 = nullptr;
   fmi3DoStepTYPE* do_step3 = nullptr;
   fmi3GetFloat64TYPE* get_real3 = nullptr;
   fmi3SetFloat64TYPE* set_real3 = nullptr;
+  Accessors typed;
 
-  int do_step(double t, double h) const {
-    if (version == 2) return do_step2(instance, t, h, fmi2True);
+  // One step; `ended` says whether the FMU ended the simulation in it (FMI 3's
+  // terminateSimulation; FMI 2's Discard with fmi2Terminated), `last` where it got to.
+  int do_step(double t, double h, bool& ended, double& last) const {
+    ended = false;
+    last = t + h;
+    if (version == 2) {
+      const int status = do_step2(instance, t, h, fmi2True);
+      if (status != fmi2Discard || !get_boolean_status2) return status;
+      fmi2Boolean terminated = fmi2False;
+      if (get_boolean_status2(instance, fmi2Terminated, &terminated) > fmi2Warning || !terminated) return status;
+      ended = true;
+      fmi2Real reached = t;
+      if (get_real_status2 && get_real_status2(instance, fmi2LastSuccessfulTime, &reached) <= fmi2Warning)
+        last = reached;
+      else
+        last = t;
+      return fmi2OK;
+    }
     fmi3Boolean event = false, terminate = false, early = false;
-    fmi3Float64 last = 0.0;
-    return do_step3(instance, t, h, true, &event, &terminate, &early, &last);
+    fmi3Float64 reached = t + h;
+    const int status = do_step3(instance, t, h, true, &event, &terminate, &early, &reached);
+    if (status <= fmi3Warning && terminate) {
+      ended = true;
+      last = reached;
+    }
+    return status;
   }
-  int get_real(const std::uint32_t* vr, std::size_t n, double* out) const {
-    return version == 2 ? static_cast<int>(get_real2(instance, vr, n, out))
-                        : static_cast<int>(get_real3(instance, vr, n, out, n));
+  // n values of the nvr references (FMI 3 arrays: n > nvr; FMI 2: n == nvr)
+  int get_real(const std::uint32_t* vr, std::size_t nvr, std::size_t n, double* out) const {
+    return version == 2 ? static_cast<int>(get_real2(instance, vr, nvr, out))
+                        : static_cast<int>(get_real3(instance, vr, nvr, out, n));
   }
-  int set_real(const std::uint32_t* vr, std::size_t n, const double* in) const {
-    return version == 2 ? static_cast<int>(set_real2(instance, vr, n, in))
-                        : static_cast<int>(set_real3(instance, vr, n, in, n));
+  int set_real(const std::uint32_t* vr, std::size_t nvr, std::size_t n, const double* in) const {
+    return version == 2 ? static_cast<int>(set_real2(instance, vr, nvr, in))
+                        : static_cast<int>(set_real3(instance, vr, nvr, in, n));
   }
 };
 
-// A source's outputs to a destination's inputs, moved in one get and one set.
+// Values of one kind, `n` of them (n >= the references: FMI 3 arrays), in one typed call.
+struct Values {
+  Kind kind = Kind::float64;
+  std::size_t n = 0;  // 0: one per value reference
+  std::vector<double> buf;          // float64
+  std::vector<Slot> slots;          // the other numeric kinds
+  std::vector<std::string> text;    // string, binary
+  void size(std::size_t nvr) {
+    if (n == 0) n = nvr;
+    if (kind == Kind::float64) buf.assign(n, 0.0);
+    else if (is_text(kind)) text.assign(n, {});
+    else slots.assign(n, Slot{0.0});
+  }
+  int get(const Component& c, const std::vector<std::uint32_t>& vr) {
+    if (kind == Kind::float64) return c.get_real(vr.data(), vr.size(), n, buf.data());
+    if (is_text(kind)) return get_text(c.version, c.typed, c.instance, kind, vr.data(), vr.size(), n, text.data());
+    return get_numeric(c.version, c.typed, c.instance, kind, vr.data(), vr.size(), n, slots.data());
+  }
+  int set(const Component& c, const std::vector<std::uint32_t>& vr) const {
+    if (kind == Kind::float64) return c.set_real(vr.data(), vr.size(), n, buf.data());
+    if (is_text(kind)) return set_text(c.version, c.typed, c.instance, kind, vr.data(), vr.size(), n, text.data());
+    return set_numeric(c.version, c.typed, c.instance, kind, vr.data(), vr.size(), n, slots.data());
+  }
+};
+
+// A source's outputs of one kind to a destination's inputs, moved in one get and one set.
 struct Link {
   int src = 0, dst = 0;
   std::vector<std::uint32_t> src_vr, dst_vr;
-  std::vector<double> buf;
+  Values values;
 };
 
-// Outputs of one component into columns of the recorded row (column 0 is the time).
+// Outputs of one component and kind into columns of the recorded row (column 0 is the time),
+// a column per value. A numeric value fills its 8-byte cell (values.hpp's Slot); a text value
+// is kept by the Schedule (take_texts()) and its cell holds its number as an int64.
 struct Record {
   int comp = 0;
   std::vector<std::uint32_t> vr;
   std::vector<long> column;
-  std::vector<double> buf;
+  Values values;
 };
 
 // A value of an input signal, set at communication point `point` (zero-order hold: it stays
@@ -78,8 +139,11 @@ struct Input {
   long point = 0;
   int comp = 0;
   std::uint32_t vr = 0;
-  double value = 0.0;
+  double value = 0.0;  // float64
   int signal = 0;
+  Kind kind = Kind::float64;
+  Slot slot{0.0};      // the other numeric kinds
+  std::string text;    // string, binary
 };
 
 enum class Call : int { none = 0, do_step = 1, get = 2, set = 3, input = 4 };
@@ -96,6 +160,13 @@ struct Outcome {
   long next = 0;       // the next point to process
   long rows = 0;       // rows written
   Failure failure;
+  bool ended = false;  // a component ended the simulation: next - 1 was the run's last point
+};
+
+// The component that ended the simulation and the time it reached.
+struct Ending {
+  int component = -1;
+  double time = 0.0;
 };
 
 // Where recorded rows go: `capacity` rows of `width` doubles, row-major.
@@ -118,17 +189,19 @@ class Schedule {
       if (L.src_vr.size() != L.dst_vr.size()) throw std::invalid_argument("link value references differ in length");
       check_index(L.src);
       check_index(L.dst);
-      L.buf.assign(L.src_vr.size(), 0.0);
+      if (L.values.n && L.values.n < L.src_vr.size()) throw std::invalid_argument("a link moves fewer values than references");
+      L.values.size(L.src_vr.size());
     }
     for (auto& r : records_) {
-      if (r.vr.size() != r.column.size())
+      if (r.column.size() < r.vr.size() || (r.column.size() != r.vr.size() && comps_.at(r.comp).version == 2))
         throw std::invalid_argument("record value references and columns differ in length");
       check_index(r.comp);
       for (long j : r.column) {
         if (j < 1) throw std::invalid_argument("record column " + std::to_string(j) + " out of range (column 0 is the time)");
         last_column_ = std::max(last_column_, j);
       }
-      r.buf.assign(r.vr.size(), 0.0);
+      r.values.n = r.column.size();
+      r.values.size(r.vr.size());
     }
     for (std::size_t k = 0; k < inputs_.size(); ++k) {
       check_index(inputs_[k].comp);
@@ -137,6 +210,18 @@ class Schedule {
   }
 
   long last_column() const { return last_column_; }
+
+  // The component that ended the simulation (component -1: none) and the time it reached.
+  const Ending& ending() const { return ending_; }
+
+  // The text values recorded since the last call, numbered from the returned first number.
+  std::vector<std::string> take_texts(std::int64_t& first) {
+    first = texts_base_;
+    texts_base_ += static_cast<std::int64_t>(texts_.size());
+    std::vector<std::string> out;
+    out.swap(texts_);
+    return out;
+  }
 
   // One Gauss-Seidel sweep of every link, in transfer order (the consistent initial values
   // after initialization, whatever the algorithm).
@@ -161,6 +246,7 @@ class Schedule {
       throw std::invalid_argument("a row has " + std::to_string(rows.width) + " columns; a record writes column " +
                                   std::to_string(last_column_));
     Outcome out;
+    if (ending_.component >= 0 && !ending_pending_) return end(out, i_begin - 1);
     long i = i_begin;
     const long i_stop = max_steps > 0 ? i_begin + max_steps : n + 1;
     // the next input value at or after i_begin (earlier ones were played by earlier calls)
@@ -180,28 +266,41 @@ class Schedule {
       const double t = t0 + static_cast<double>(i) * h;
       const bool rec = every > 0 && i % every == 0;
       if (rec && out.rows == rows.capacity) break;  // the caller takes the rows and calls again from i
+      if (ending_pending_) {  // the last step ended the simulation: point i is recorded as it is, not exchanged
+        if (rec) {
+          if (!record(rows.data + out.rows * rows.width, t, out.failure)) return at(out, i, t);
+          ++out.rows;
+        }
+        ending_pending_ = false;
+        return end(out, i);
+      }
       Failure& f = out.failure;
       for (; next_input != inputs_.end() && next_input->point == i; ++next_input) {
         const Input& u = *next_input;
-        const int status = comps_[u.comp].set_real(&u.vr, 1, &u.value);
+        const Component& c = comps_[u.comp];
+        const int status = u.kind == Kind::float64 ? c.set_real(&u.vr, 1, 1, &u.value)
+                           : is_text(u.kind)      ? set_text(c.version, c.typed, c.instance, u.kind, &u.vr, 1, 1, &u.text)
+                                                  : set_numeric(c.version, c.typed, c.instance, u.kind, &u.vr, 1, 1, &u.slot);
         if (status > fmi2Warning) return fail(out, i, u.comp, Call::input, status, t, u.signal);
       }
       if (!record_before_ && !transfer(f)) return at(out, i, t);
       if (rec) {
-        double* row = rows.data + out.rows * rows.width;
-        row[0] = t;
-        for (auto& r : records_) {
-          const int status = comps_[r.comp].get_real(r.vr.data(), r.vr.size(), r.buf.data());
-          if (status > fmi2Warning) return fail(out, i, r.comp, Call::get, status, t);
-          for (std::size_t j = 0; j < r.vr.size(); ++j) row[r.column[j]] = r.buf[j];
-        }
+        if (!record(rows.data + out.rows * rows.width, t, f)) return at(out, i, t);
         ++out.rows;
       }
       if (record_before_ && !transfer(f)) return at(out, i, t);
       if (i == n) { ++i; break; }
       for (std::size_t c = 0; c < comps_.size(); ++c) {
-        const int status = comps_[c].do_step(t, h);
+        bool ended = false;
+        double reached = t + h;
+        const int status = comps_[c].do_step(t, h, ended, reached);
         if (status > fmi2Warning) return fail(out, i, static_cast<int>(c), Call::do_step, status, t);
+        if (ended && ending_.component < 0) {
+          ending_ = {static_cast<int>(c), reached};
+          // short of t + h, the FMU is not at the next point: point i was the run's last
+          if (!(std::abs(reached - (t + h)) <= 1e-6 * h)) return end(out, i);
+          ending_pending_ = true;  // the others finish the step; point i + 1 is the last
+        }
       }
     }
     out.next = i;
@@ -212,6 +311,11 @@ class Schedule {
   static Outcome& fail(Outcome& out, long i, int comp, Call call, int status, double t, int signal = -1) {
     out.next = i;
     out.failure = {comp, call, status, t, signal};
+    return out;
+  }
+  static Outcome& end(Outcome& out, long last) {
+    out.next = last + 1;
+    out.ended = true;
     return out;
   }
   static Outcome& at(Outcome& out, long i, double t) {
@@ -233,13 +337,33 @@ class Schedule {
       if (!set(L, f)) return false;
     return true;
   }
+  bool record(double* row, double t, Failure& f) {
+    row[0] = t;
+    for (auto& r : records_) {
+      Values& v = r.values;
+      const int status = v.get(comps_[r.comp], r.vr);
+      if (status > fmi2Warning) { f.component = r.comp; f.call = Call::get; f.status = status; return false; }
+      if (v.kind == Kind::float64) {
+        for (std::size_t j = 0; j < v.n; ++j) row[r.column[j]] = v.buf[j];
+      } else if (is_text(v.kind)) {
+        for (std::size_t j = 0; j < v.n; ++j) {
+          const std::int64_t number = texts_base_ + static_cast<std::int64_t>(texts_.size());
+          texts_.push_back(v.text[j]);
+          std::memcpy(&row[r.column[j]], &number, sizeof number);
+        }
+      } else {
+        for (std::size_t j = 0; j < v.n; ++j) std::memcpy(&row[r.column[j]], &v.slots[j], sizeof(Slot));
+      }
+    }
+    return true;
+  }
   bool get(Link& L, Failure& f) {
-    const int status = comps_[L.src].get_real(L.src_vr.data(), L.src_vr.size(), L.buf.data());
+    const int status = L.values.get(comps_[L.src], L.src_vr);
     if (status > fmi2Warning) { f.component = L.src; f.call = Call::get; f.status = status; return false; }
     return true;
   }
   bool set(Link& L, Failure& f) {
-    const int status = comps_[L.dst].set_real(L.dst_vr.data(), L.dst_vr.size(), L.buf.data());
+    const int status = L.values.set(comps_[L.dst], L.dst_vr);
     if (status > fmi2Warning) { f.component = L.dst; f.call = Call::set; f.status = status; return false; }
     return true;
   }
@@ -250,6 +374,10 @@ class Schedule {
   std::vector<Input> inputs_;
   long last_column_ = 0;
   bool jacobi_, record_before_;
+  Ending ending_;
+  bool ending_pending_ = false;
+  std::vector<std::string> texts_;
+  std::int64_t texts_base_ = 0;
 };
 
 }  // namespace cosim

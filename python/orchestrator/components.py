@@ -1,0 +1,73 @@
+"""The master's running components: each the one FMU handle (fmu.Fmu) on the master's shared
+extracted copy, and the Plan as the compiled loop (native/kernel.cpp) takes it: components by
+index in execution order with the addresses of their FMI functions, links, records and input
+values with the kind of their values (values.KINDS)."""
+from __future__ import annotations
+
+import ctypes
+
+from .errors import MasterError
+from .fmu import Fmu
+from .values import KINDS, function_names
+
+_STEPPING = {2: ("fmi2DoStep", "fmi2GetReal", "fmi2SetReal"), 3: ("fmi3DoStep", "fmi3GetFloat64", "fmi3SetFloat64")}
+
+
+class Instance(Fmu):
+    """A component of the running system: the one FMU handle (fmu.Fmu) on the master's shared
+    extracted copy."""
+
+    def __init__(self, comp, unzipdir, start):
+        super().__init__(comp.fmu, instance_name=comp.name, unzipdir=unzipdir, md=comp.md, log_limit=20)
+        self.comp = comp
+        # no stop time is declared to the FMUs: a saved state may be continued past this run's end
+        self.call("fmi2SetupExperiment", self.slave.setupExperiment, None, start)
+        self.fmu = self.slave
+        self.c = self.slave.component
+
+    def call(self, what, fn, *args):
+        try:
+            return fn(*args)
+        except Exception as exc:
+            raise MasterError(f"{self.name}: {what} failed: {self.last_error() or exc}") from None
+
+    def set_start_values(self, values):
+        for name, value in values.items():
+            self.set_value(self.comp.variable(name), value)
+
+    def address(self, name):
+        """The address of one of the FMU's FMI functions (for the compiled loop); 0 if it has none."""
+        try:
+            return ctypes.cast(getattr(self.fmu.dll, name), ctypes.c_void_p).value or 0
+        except AttributeError:
+            return 0
+
+    def free(self):
+        self.close(terminate=True)
+
+
+def schedule_arguments(plan, order, instances, jacobi, record_before_exchange):
+    """The arguments of _kernel.Schedule for ``plan`` over the initialized ``instances``."""
+    index = {name: k for k, name in enumerate(order)}
+    comps = []
+    for inst in (instances[n] for n in order):
+        typed = function_names(inst.version)
+        getters = [inst.address(typed[k][0]) if k in typed else 0 for k in range(len(KINDS))]
+        setters = [inst.address(typed[k][1]) if k in typed else 0 for k in range(len(KINDS))]
+        status = ((inst.address("fmi2GetBooleanStatus"), inst.address("fmi2GetRealStatus")) if inst.version == 2
+                  else (0, 0))
+        comps.append((*(inst.address(f) for f in _STEPPING[inst.version]), inst.c, inst.version, getters, setters,
+                      *status))
+    links = [(index[L.src], index[L.dst], list(L.src_vr), list(L.dst_vr), L.kind, L.n) for L in plan.links]
+    records = [(index[r.instance], list(r.vr), list(r.column), r.kind) for r in plan.records]
+    inputs = [(u.point, index[u.instance], u.vr, u.kind, _cell(u.value)) for u in plan.inputs]
+    return comps, links, records, inputs, jacobi, record_before_exchange
+
+
+def _cell(value):
+    """An input value as the compiled loop takes it: float, int, or bytes for text."""
+    if isinstance(value, str):
+        return value.encode("utf-8")
+    if isinstance(value, bool):
+        return int(value)
+    return value
