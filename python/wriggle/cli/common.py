@@ -143,8 +143,10 @@ def note_replacing(path):
 
 
 def input_files(args):
-    """The files named by --input INSTANCE.VAR=FILE items, which no output may overwrite."""
-    return [Path(item.partition("=")[2]) for item in getattr(args, "input", None) or [] if "=" in item]
+    """The files named by --input INSTANCE.VAR=FILE and --input-file FILE, which no output may
+    overwrite."""
+    return ([Path(item.partition("=")[2]) for item in getattr(args, "input", None) or [] if "=" in item]
+            + [Path(item) for item in getattr(args, "input_file", None) or []])
 
 
 def default_out(pattern, system):
@@ -185,16 +187,26 @@ def parse_settings(items):
     return out
 
 
-def parse_inputs(items):
+def parse_inputs(items, files=(), system=None):
     """--input INSTANCE.VAR=FILE.csv items as {key: [(t, value)]}: a CSV of time and value
-    (header time,<name>; a name ending in _deg is in degrees, else SI units)."""
+    (header time,<name>; a name ending in _deg is in degrees, else SI units); and the columns of
+    --input-file FILE.csv items (input_file.read_input_file). An input is played from one of
+    them."""
     from wriggle.orchestrator.files import read_signal
+    from wriggle.orchestrator.input_file import read_input_file
 
     out = {}
+    for path in files or []:
+        for key, signal in read_input_file(path, system).items():
+            if key in out:
+                raise WriggleError(f"--input-file {path}: {key} is played by another input file too")
+            out[key] = signal
     for item in items or []:
         key, sep, path = item.partition("=")
         if not sep or "." not in key or not path:
             raise WriggleError(f"--input {item!r}: expected <instance>.<input>=<file.csv>")
+        if key.strip() in out:
+            raise WriggleError(f"--input {key.strip()}: the input is played by an input file too")
         try:
             out[key.strip()] = read_signal(path)
         except ValueError as exc:

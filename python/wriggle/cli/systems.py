@@ -20,10 +20,12 @@ def cmd_run(args):
                       inputs_of(system) + input_files(args))
     kw = dict(step=args.step, stop_time=args.stop_time, start_time=args.start_time, output_interval=args.output_interval,
               variables=variables_of(args), algorithm=args.algorithm, max_steps=args.max_steps,
-              inputs=parse_inputs(args.input))
+              inputs=parse_inputs(args.input, args.input_file, system))
     res = run(system, csv=out, keep=False, progress=None if not args.quiet else False, **kw)
     print(f"{system.name}: {res.steps} steps of {args.step or system.step:g} s in {res.wall_time:.2f} s, "
           f"{res.rows} rows -> {res.csv}")
+    if res.ended:
+        print(f"  {res.ended}: the run is complete up to there (t = {res.end_time:g} of {res.stop_time:g} s)")
     for line in describe(res.summary):
         print(f"  {line}")
     if not res.completed:
@@ -131,6 +133,10 @@ def cmd_crosscheck(args):
     from ..analysis import wriggle_effect
     from wriggle.orchestrator import crosscheck as cc
 
+    if args.fmi_cross_check:
+        return fmi_cross_check(args)
+    if not args.system:
+        raise WriggleError("crosscheck: name a system, or write the FMI Cross-Check layout with --fmi-cross-check DIR")
     system = apply_options(resolve(args.system), args)
     system.check()
     stop = system.stop_time if args.stop_time is None else args.stop_time
@@ -164,6 +170,29 @@ def cmd_crosscheck(args):
     else:
         print(f"agreement: yes, {len(results)} comparisons, every signal within {cc.RTOL:g} of its range")
     return 0 if not refused and not bad else 1
+
+
+def fmi_cross_check(args):
+    """wriggle crosscheck --fmi-cross-check DIR: the shipped FMUs in the FMI Cross-Check's form."""
+    from wriggle import cross_check_layout
+    from wriggle.orchestrator import crosscheck as cc
+
+    if args.system:
+        raise WriggleError("--fmi-cross-check writes every shipped FMU; name no system")
+    root = Path(args.fmi_cross_check)
+    if root.exists() and not root.is_dir():
+        raise WriggleError(f"--fmi-cross-check {root}: not a folder")
+    models, (fmus, results, problems) = cross_check_layout.write(
+        root, fmusim=cc.find_fmusim(), progress=lambda msg: print(f"  {msg}", flush=True))
+    passed = sum(v == "passed" for m in models for v in m.results.values())
+    ran = sum(1 for m in models for v in m.results.values() if not v.startswith("not run"))
+    print(f"{len(models)} FMUs in {root}/fmus, {ran} importer results in {root}/results, {passed} passed FMPy's "
+          f"cross-check validation")
+    print(f"FMPy's validate_vendor_repo (FMI 2.0 folders): {fmus} FMUs and {results} results validated, "
+          f"{len(problems)} problems")
+    for p in problems:
+        print(f"  {p}")
+    return 0 if not problems and passed == ran else 1
 
 
 def cmd_fmus(args):
@@ -203,6 +232,10 @@ def add(sub):
     p.add_argument("--input", action="append", metavar="INSTANCE.VAR=FILE.csv",
                    help="play a signal into an unconnected Real input: a CSV with the header time,<name> (SI units; "
                         "a name ending in _deg is in degrees), held from each time on")
+    p.add_argument("--input-file", action="append", metavar="FILE.csv",
+                   help="play a CSV of time and input columns (named <instance>.<input>, or the input's name where "
+                        "one component has it; FMPy's and fmusim's form): continuous Float inputs interpolated "
+                        "linearly, every other input held from each row's time on")
     p.add_argument("--max-steps", type=finite, default=1e9,
                    help="refuse a run of more communication steps than this (default %(default)g)")
     p.add_argument("--out", help="results CSV (default: results/<system>.csv, from the system's name made safe; "
@@ -232,10 +265,14 @@ def add(sub):
 
     p = sub.add_parser("crosscheck", help="compare this master with libcosim, Ecos and per-FMU fmusim replays over "
                                           "the whole experiment")
-    p.add_argument("system", help=SYSTEM_HELP)
+    p.add_argument("system", nargs="?", help=SYSTEM_HELP)
     system_options(p)
     p.add_argument("--stop-time", type=finite, help="s (default: the system's, the whole default experiment)")
     p.add_argument("--step", type=finite, help=STEP_HELP)
+    p.add_argument("--fmi-cross-check", metavar="DIR",
+                   help="instead: write the shipped FMUs (FMI 2.0 and 3.0) in the FMI Cross-Check's repository layout "
+                        "under DIR, with inputs from a shipped closed loop, and the results of this master, FMPy, "
+                        "fmusim, libcosim and Ecos on them (passed where FMPy's validation passes)")
     p.add_argument("--engines", default="libcosim,ecos,fmusim",
                    help="the other FMI tools to compare with, comma-separated (default: %(default)s)")
     p.add_argument("--all", action="store_true", help="list every signal, not only the farthest")

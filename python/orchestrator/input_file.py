@@ -1,0 +1,135 @@
+"""Input files as other FMI tools write them (FMPy's and fmusim's convention): a CSV whose first
+column is ``time`` (s) and whose other columns are named by input variables, a value of the
+variable's type in each field (numbers, true / false, text, hex for Binary).
+
+The standard's rules for playing them: a continuous Float input is interpolated linearly
+between the rows and held at its first and last values outside them; every other input (a
+discrete Float, the integers, Boolean, String, Binary) is held from each row's time on. Two rows
+of one time are a jump: at that time and after, the later one holds.
+
+``read_input_file(path, system)`` returns {key: Signal}, which Master(inputs=...) plays.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import WriggleError
+from .files import MAX_SIGNAL_TIME
+
+MAX_POINTS = 10 ** 7  # interpolated points of one continuous input
+
+
+@dataclass
+class Signal:
+    """The rows of one input: times (s, non-decreasing) and values as text or numbers;
+    ``continuous``: interpolated linearly between rows, else held."""
+    times: list
+    values: list
+    continuous: bool = False
+
+    def points(self, origin, step, i0, i_end):
+        """[(point, value)] on the grid origin + i step, from point i0 up to i_end: each value
+        from the first point at or after its time (held), or, continuous, the interpolated
+        value at every point where it changes."""
+        t = np.asarray(self.times, dtype=float)
+        if not self.continuous:
+            return [(max(i0, math.ceil((ti - origin) / step - 1e-9)), v) for ti, v in zip(self.times, self.values)]
+        v = np.asarray(self.values, dtype=float)
+        first = max(i0, math.ceil((t[0] - origin) / step - 1e-9))
+        last = min(i_end, max(first, math.ceil((t[-1] - origin) / step - 1e-9)))
+        if last - first + 1 > MAX_POINTS:
+            raise WriggleError(f"an input interpolated over {last - first + 1:.3g} points; at most {MAX_POINTS:.3g}")
+        out = [(i0, float(v[0]))]  # before its first row, an input holds its first value
+        p = np.arange(first, last + 1)
+        tp = origin + p * step
+        j = np.clip(np.searchsorted(t, tp, side="right") - 1, 0, len(t) - 1)  # the last row at or before
+        k = np.minimum(j + 1, len(t) - 1)
+        span = t[k] - t[j]
+        w = np.where(span > 0, (tp - t[j]) / np.where(span > 0, span, 1.0), 0.0)
+        w = np.clip(w, 0.0, 1.0)
+        x = v[j] + w * (v[k] - v[j])
+        x[tp >= t[-1]] = v[-1]
+        keep = np.ones(len(x), dtype=bool)
+        keep[1:] = x[1:] != x[:-1]
+        out += [(int(a), float(b)) for a, b in zip(p[keep], x[keep])]
+        return out
+
+
+def _key(system, name, path):
+    """The <instance>.<input> a column names: itself, or the one component's unconnected input
+    of that name."""
+    if "." in name and name.partition(".")[0] in system.components:
+        inst, _, var = name.partition(".")
+        system.component(inst).variable(var, "input")
+        return name
+    connected = {(k.dst, k.dst_var) for k in system.connections}
+    owners = [c.name for c in system.components.values()
+              if name in c.variables and c.variables[name].causality == "input" and (c.name, name) not in connected]
+    if len(owners) == 1:
+        return f"{owners[0]}.{name}"
+    if owners:
+        raise WriggleError(f"{path}: column {name!r} is an input of {', '.join(owners)}; name it <instance>.{name}")
+    import difflib
+
+    inputs = [f"{c.name}.{v.name}" if len(system.components) > 1 else v.name
+              for c in system.components.values() for v in c.md.modelVariables if v.causality == "input"]
+    near = difflib.get_close_matches(name, inputs, n=3)
+    hint = f"; did you mean {', '.join(near)}?" if near else (f"; the inputs are: {', '.join(inputs)}" if inputs
+                                                            else "; the system has no inputs")
+    raise WriggleError(f"{path}: column {name!r} is not an input{hint}")
+
+
+def read_input_file(path, system):
+    """{<instance>.<input>: Signal} from a CSV of time and input columns (see the module's
+    docstring); WriggleError naming the file, line and column of what is wrong."""
+    path = Path(path)
+    if not path.is_file():
+        raise WriggleError(f"input file not found: {path}")
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as f:
+            lines = [(n, r) for n, r in enumerate(csv.reader(f), start=1)
+                     if r and any(x.strip() for x in r) and not r[0].lstrip().startswith("#")]
+    except UnicodeDecodeError:
+        raise WriggleError(f"{path}: not UTF-8 text (a CSV of time and inputs)") from None
+    if not lines or lines[0][1][0].strip() != "time" or len(lines[0][1]) < 2:
+        raise WriggleError(f"{path}: expected a header 'time,<input>,...' naming inputs")
+    names = [x.strip() for x in lines[0][1][1:]]
+    keys = [_key(system, n, path) for n in names]
+    if len(set(keys)) != len(keys):
+        raise WriggleError(f"{path}: an input named twice in the header")
+    rows = lines[1:]
+    if not rows:
+        raise WriggleError(f"{path}: no rows after the header")
+    times = []
+    for k, r in rows:
+        if len(r) != len(names) + 1:
+            raise WriggleError(f"{path}, line {k}: {len(r)} fields, not {len(names) + 1} (the header's)")
+        try:
+            t = float(r[0])
+        except ValueError:
+            raise WriggleError(f"{path}, line {k}: time {r[0]!r} is not a number") from None
+        if not math.isfinite(t) or abs(t) > MAX_SIGNAL_TIME:
+            raise WriggleError(f"{path}, line {k}: time {r[0]} must be finite and within {MAX_SIGNAL_TIME:g} s")
+        if times and t < times[-1]:
+            raise WriggleError(f"{path}, line {k}: times must not decrease ({t} after {times[-1]})")
+        times.append(t)
+    out = {}
+    for j, key in enumerate(keys):
+        inst, _, var = key.partition(".")
+        v = system.components[inst].variable(var)
+        continuous = v.type in ("Real", "Float32") and v.variability == "continuous"
+        values = [r[j + 1].strip() for _, r in rows]
+        if continuous:
+            try:
+                values = [float(x) for x in values]
+            except ValueError:
+                raise WriggleError(f"{path}: column {names[j]}: a value is not a number") from None
+            if not all(math.isfinite(x) for x in values):
+                raise WriggleError(f"{path}: column {names[j]}: values must be finite")
+        out[key] = Signal(times, values, continuous)
+    return out
