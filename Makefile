@@ -40,7 +40,16 @@ $(FMUSIM):
 	@if [ -f $(FMUSIM_SCRIPT) ]; then bash $(FMUSIM_SCRIPT) $(FMUSIM) > /dev/null; \
 	else echo "note: $(FMUSIM_SCRIPT) not found: the fmusim cross-checks will skip"; fi
 
-test: install $(FMUSIM)
+# The Modelica Association's Reference FMUs (FMI 2.0 and 3.0, with their reference results), the
+# engine's FMUs from elsewhere (tests/engine/test_reference_fmus.py); built with the venv's cmake.
+REFERENCE_FMUS_SCRIPT ?= ../shared/tools/reference-fmus/build.sh
+REFERENCE_FMUS := build/reference-fmus/results
+
+$(REFERENCE_FMUS): | install
+	@if [ -f $(REFERENCE_FMUS_SCRIPT) ]; then PATH="$(abspath $(BIN)):$$PATH" bash $(REFERENCE_FMUS_SCRIPT) \
+	  build/reference-fmus > /dev/null; else echo "note: $(REFERENCE_FMUS_SCRIPT) not found: the Reference FMU tests will skip"; fi
+
+test: install $(FMUSIM) $(REFERENCE_FMUS)
 	@if [ -x $(FMUSIM) ]; then $(BIN)/python -m pytest; else WRIGGLE_ALLOW_NO_FMUSIM=1 $(BIN)/python -m pytest; fi
 
 # The models and the FMI glue under AddressSanitizer + UndefinedBehaviorSanitizer (a fuzz corpus
