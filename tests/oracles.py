@@ -75,6 +75,8 @@ class PythonLoopMaster(Master):
         insts = [self.instances[name] for name in self.order]
         # the recorded values at t are the values transferred at t: read after the sweep in
         # Gauss-Seidel (each source's inputs are set first), before the exchange in Jacobi
+        if self.record_first:
+            raise NotImplementedError("the Python loop records transferred or after-exchange")
         before = self.algorithm == "jacobi" and not self.record_after
         every = 1 if s.feed else self.record_every
         nb, i_first = 0, s.i

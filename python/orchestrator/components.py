@@ -46,7 +46,7 @@ class Instance(Fmu):
         self.close(terminate=True)
 
 
-def schedule_arguments(plan, order, instances, jacobi, record_before_exchange):
+def schedule_arguments(plan, order, instances, jacobi, record_before_exchange, record_before_inputs=False):
     """The arguments of _kernel.Schedule for ``plan`` over the initialized ``instances``."""
     index = {name: k for k, name in enumerate(order)}
     comps = []
@@ -61,7 +61,7 @@ def schedule_arguments(plan, order, instances, jacobi, record_before_exchange):
     links = [(index[L.src], index[L.dst], list(L.src_vr), list(L.dst_vr), L.kind, L.n) for L in plan.links]
     records = [(index[r.instance], list(r.vr), list(r.column), r.kind) for r in plan.records]
     inputs = [(u.point, index[u.instance], u.vr, u.kind, _cell(u.value)) for u in plan.inputs]
-    return comps, links, records, inputs, jacobi, record_before_exchange
+    return comps, links, records, inputs, jacobi, record_before_exchange, record_before_inputs
 
 
 def _cell(value):

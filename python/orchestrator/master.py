@@ -38,6 +38,7 @@ from .units import variable_unit
 from .values import FLOAT, KINDS, as_float, coerce, shape, size, typed
 
 ALGORITHMS = ("gauss-seidel", "jacobi")
+RECORD = ("transferred", "after-exchange", "before-inputs")  # when a point's row is read
 MAX_STEPS = 10**9  # communication steps per run, unless raised: a mistyped stop time fails at once
 _CALLS = {1: "fmi2DoStep", 2: "fmi2GetReal", 3: "fmi2SetReal"}
 
@@ -83,8 +84,9 @@ class Master:
     algorithm: gauss-seidel or jacobi; step, start_time, stop_time: s (default: the system's);
     variables: the <instance>.<variable> to record (default: every Real output);
     output_interval: s between rows (a whole number of steps); max_steps: refuse longer runs;
-    inputs: {key: [(t, value)]} signals played into unconnected Real inputs, held from each
-    time on; observers: what else watches the run (observers.Observer)."""
+    inputs: {key: [(t, value)]} signals played into unconnected inputs, held from each time on,
+    or input_file.Signal; record: transferred, after-exchange or before-inputs (see below);
+    observers: what else watches the run (observers.Observer)."""
     def __init__(self, system: System, algorithm="gauss-seidel", step=None, start_time=None, stop_time=None,
                  variables=None, output_interval=None, record="transferred", max_steps=MAX_STEPS,
                  inputs=None, observers=()):
@@ -122,11 +124,14 @@ class Master:
         if steps > max_steps:
             raise WriggleError(f"t = {self.start_time:g} .. {self.stop_time:g} s at steps of {self.step:g} s is "
                                f"{steps:.3g} steps; the limit is {max_steps:.3g} (max_steps, --max-steps raises it)")
-        if record not in ("transferred", "after-exchange"):
-            raise WriggleError(f"record must be 'transferred' or 'after-exchange', got {record!r}")
+        if record not in RECORD:
+            raise WriggleError(f"record must be one of {', '.join(RECORD)}, got {record!r}")
         # "transferred": the values moved at t (the default); "after-exchange": outputs read after
-        # all inputs at t are set (for Jacobi the feedthrough outputs then already see them)
+        # all inputs at t are set (for Jacobi the feedthrough outputs then already see them);
+        # "before-inputs": outputs as the step to t left them, before any value of t reaches an
+        # input (what FMPy and fmusim record)
         self.record_after = record == "after-exchange"
+        self.record_first = record == "before-inputs"
         self.order = execution_order(system)
         self.variables = resolve_variables(system, variables)
         # recorded at every communication point: the requested variables, then what the observers
@@ -181,6 +186,11 @@ class Master:
                 inst = Instance(comp, unzipped[key], self.start_time)
                 self.instances[name] = inst
                 inst.set_start_values(self.system.parameters.get(name, {}))
+                # a played input's value at the run's first point is its start value too, as other
+                # importers set it (in Initialization Mode, the FMU's initial state may depend on it)
+                for u in self.plan.inputs:
+                    if u.point == self.i0 and u.instance == name:
+                        inst.set_start_values({u.key.partition(".")[2]: u.value})
                 inst.call("fmi2EnterInitializationMode", inst.fmu.enterInitializationMode)
                 inst.call("fmi2ExitInitializationMode", inst.fmu.exitInitializationMode)
             self.schedule = Schedule(*self._schedule_arguments())
@@ -198,7 +208,7 @@ class Master:
     def _schedule_arguments(self):
         """The Plan as the compiled loop takes it (components.schedule_arguments)."""
         return schedule_arguments(self.plan, self.order, self.instances, self.algorithm == "jacobi",
-                                  not self.record_after)
+                                  not self.record_after, self.record_first)
 
     # ---- state: every component's serialized FMU state, for rollback or to continue elsewhere
     def save_state(self):

@@ -83,7 +83,7 @@ def test_the_compiled_loop_refuses_a_schedule_that_would_write_outside_its_rows(
     m = Master(shipped("flight"), stop_time=0.01)
     m.initialize()
     try:
-        comps, links, records, inputs, jacobi, before = m._schedule_arguments()
+        comps, links, records, inputs, jacobi, before, _ = m._schedule_arguments()
         bad = [(records[0][0], records[0][1], [0] * len(records[0][2]), records[0][3])] + records[1:]  # every column 0
         with pytest.raises(ValueError, match="record column 0 out of range"):
             Schedule(comps, links, bad, inputs, jacobi, before)

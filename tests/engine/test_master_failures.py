@@ -205,7 +205,7 @@ def test_the_masters_settings_are_checked_with_the_rule_and_the_fix_named():
         Master(s, step=2.0**-13, stop_time=1000 * 2.0**-13, max_steps=999)
     with pytest.raises(WriggleError, match=r"is 1e\+03 steps; the limit is 999"):
         Master(s, start_time=0.5, stop_time=0.6, max_steps=999)
-    with pytest.raises(WriggleError, match="record must be 'transferred' or 'after-exchange', got 'x'"):
+    with pytest.raises(WriggleError, match="record must be one of transferred, after-exchange, before-inputs, got 'x'"):
         Master(s, record="x")
     assert Master(s, record="after-exchange").record_after is True and Master(s).record_after is False
 

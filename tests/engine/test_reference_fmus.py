@@ -238,3 +238,35 @@ def test_what_the_master_does_not_implement_is_refused_in_one_line(reference):
     with pytest.raises(WriggleError, match=r"Clocks.fmu is not a co-simulation FMU \(.* only\); the master runs "
                                            r"co-simulation FMUs"):
         run(one(reference / "3.0" / "Clocks.fmu"))
+
+
+def test_the_command_line_runs_them_and_refuses_in_one_line(reference, tmp_path):
+    """wriggle run on a Reference FMU says where an FMU ended the run; a Model Exchange FMU and
+    an input file naming no input are refused in one line, with the nearest names."""
+    from helpers import cli, one_line_error
+
+    p = cli("run", str(reference / "2.0" / "Stair.fmu"), "--step", "0.2", "--out", str(tmp_path / "s.csv"))
+    assert p.returncode == 0, p.stderr
+    assert "stair ended the simulation at t = 9 s: the run is complete up to there (t = 9 of 10 s)" in p.stdout
+    one_line_error(cli("run", str(reference / "3.0" / "Clocks.fmu")), "not a co-simulation FMU",
+                   "the master runs co-simulation FMUs")
+    bad = tmp_path / "in.csv"
+    bad.write_text("time,Int8_inptu\n0,1\n")
+    one_line_error(cli("run", str(reference / "3.0" / "Feedthrough.fmu"), "--input-file", str(bad), "--out",
+                       str(tmp_path / "f.csv")), "column 'Int8_inptu' is not an input", "did you mean Int8_input")
+
+
+def test_rows_read_before_the_inputs_of_their_time_lag_a_feedthrough_by_one_step(reference, tmp_path):
+    """Feedthrough's output is its input. Rows read after the inputs of their time (the default)
+    show the input of that time; read before them (record="before-inputs", what FMPy and fmusim
+    record) they show the previous point's; the first row of an input file is also a start
+    value, so the first row shows it either way."""
+    s = one(reference / "2.0" / "Feedthrough.fmu")
+    path = tmp_path / "in.csv"
+    path.write_text("time,Float64_discrete_input\n0,1\n0.5,2\n1,3\n")
+    key = "feedthrough.Float64_discrete_output"
+    after = run(s, step=0.25, stop_time=1.5, inputs=read_input_file(path, s), variables=[key])
+    before = run(s, step=0.25, stop_time=1.5, inputs=read_input_file(path, s), variables=[key],
+                 record="before-inputs")
+    assert list(after[key]) == [1, 1, 2, 2, 3, 3, 3]
+    assert list(before[key]) == [1, 1, 1, 2, 2, 3, 3]

@@ -9,7 +9,9 @@
 //      (Gauss-Seidel: each source's inputs are set before its outputs are read), or all reads
 //      first, then all writes (Jacobi);
 //   3. on a recording point, the recorded outputs are read into a row (after the exchange;
-//      for Jacobi with record_before_exchange, before it: the values transferred at t);
+//      for Jacobi with record_before_exchange, before it: the values transferred at t; with
+//      record_before_inputs, before step 1: the outputs as the step to t left them, which is
+//      what FMPy and fmusim record);
 //   4. unless i is the run's last point, every component steps [t, t + h] in execution order,
 //      with the same h every step.
 // A component may end the simulation in its step (FMI 3's terminateSimulation, FMI 2's
@@ -179,9 +181,10 @@ struct Rows {
 class Schedule {
  public:
   Schedule(std::vector<Component> components, std::vector<Link> links, std::vector<Record> records,
-           std::vector<Input> inputs, bool jacobi, bool record_before_exchange)
+           std::vector<Input> inputs, bool jacobi, bool record_before_exchange, bool record_before_inputs = false)
       : comps_(std::move(components)), links_(std::move(links)), records_(std::move(records)),
-        inputs_(std::move(inputs)), jacobi_(jacobi), record_before_(jacobi && record_before_exchange) {
+        inputs_(std::move(inputs)), jacobi_(jacobi), record_before_(jacobi && record_before_exchange),
+        record_first_(record_before_inputs) {
     auto check_index = [&](int k) {
       if (k < 0 || k >= static_cast<int>(comps_.size())) throw std::invalid_argument("component index out of range");
     };
@@ -275,6 +278,10 @@ class Schedule {
         return end(out, i);
       }
       Failure& f = out.failure;
+      if (rec && record_first_) {  // the outputs as the step to t left them, before any value of t reaches an input
+        if (!record(rows.data + out.rows * rows.width, t, f)) return at(out, i, t);
+        ++out.rows;
+      }
       for (; next_input != inputs_.end() && next_input->point == i; ++next_input) {
         const Input& u = *next_input;
         const Component& c = comps_[u.comp];
@@ -284,7 +291,7 @@ class Schedule {
         if (status > fmi2Warning) return fail(out, i, u.comp, Call::input, status, t, u.signal);
       }
       if (!record_before_ && !transfer(f)) return at(out, i, t);
-      if (rec) {
+      if (rec && !record_first_) {
         if (!record(rows.data + out.rows * rows.width, t, f)) return at(out, i, t);
         ++out.rows;
       }
@@ -373,7 +380,7 @@ class Schedule {
   std::vector<Record> records_;
   std::vector<Input> inputs_;
   long last_column_ = 0;
-  bool jacobi_, record_before_;
+  bool jacobi_, record_before_, record_first_;
   Ending ending_;
   bool ending_pending_ = false;
   std::vector<std::string> texts_;

@@ -179,6 +179,11 @@ def fmi_cross_check(args):
 
     if args.system:
         raise WriggleError("--fmi-cross-check writes every shipped FMU; name no system")
+    try:
+        import scipy  # noqa: F401 - FMPy's cross-check validation needs it
+    except ImportError:
+        raise WriggleError("--fmi-cross-check: FMPy's cross-check validation needs scipy (pip install scipy, or "
+                           "wriggle's [crosscheck] extra)") from None
     root = Path(args.fmi_cross_check)
     if root.exists() and not root.is_dir():
         raise WriggleError(f"--fmi-cross-check {root}: not a folder")
@@ -188,8 +193,8 @@ def fmi_cross_check(args):
     ran = sum(1 for m in models for v in m.results.values() if not v.startswith("not run"))
     print(f"{len(models)} FMUs in {root}/fmus, {ran} importer results in {root}/results, {passed} passed FMPy's "
           f"cross-check validation")
-    print(f"FMPy's validate_vendor_repo (FMI 2.0 folders): {fmus} FMUs and {results} results validated, "
-          f"{len(problems)} problems")
+    print(f"FMPy's validate_vendor_repo: {len(problems)} problems ({fmus} model and {results} result folders seen; "
+          f"it checks those of FMI 1.0 and 2.0)")
     for p in problems:
         print(f"  {p}")
     return 0 if not problems and passed == ran else 1
