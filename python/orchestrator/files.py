@@ -289,6 +289,22 @@ def default_name(name, fallback="system"):
 MAX_SIGNAL_TIME = 1e9  # s: a signal time beyond this is no time a run reaches (and overflows a step count)
 
 
+def csv_lines(path, what, form):
+    """[(line number, fields)] of a CSV file, the file's own line numbers, blank lines and lines
+    starting with ``#`` skipped, a UTF-8 byte-order mark allowed; ValueError naming the file
+    (``what``: "signal file", ...) if it is missing or not text (``form``: what it should be)."""
+    import csv
+
+    if not path.is_file():
+        raise ValueError(f"{what} not found: {path}")
+    try:
+        with open(path, newline="", encoding="utf-8-sig") as f:
+            return [(n, r) for n, r in enumerate(csv.reader(f), start=1)
+                    if r and any(x.strip() for x in r) and not r[0].lstrip().startswith("#")]
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not UTF-8 text ({form})") from None
+
+
 def read_signal(path):
     """A signal in time from a CSV file: a header ``time,<name>``, then rows of time (s) and
     value, in degrees if the name ends in ``_deg`` (``time,heading_deg``) and in SI units
@@ -296,18 +312,10 @@ def read_signal(path):
     UTF-8 byte-order mark is allowed. Returns [(t, value in SI)], checked: at least one row,
     exactly two fields per row (a decimal comma would make three), finite values, times
     increasing and at most MAX_SIGNAL_TIME. Raises ValueError naming the file and its line."""
-    import csv
     import math
 
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"signal file not found: {path}")
-    try:
-        with open(path, newline="", encoding="utf-8-sig") as f:
-            lines = [(n, r) for n, r in enumerate(csv.reader(f), start=1)
-                     if r and any(x.strip() for x in r) and not r[0].lstrip().startswith("#")]
-    except UnicodeDecodeError:
-        raise ValueError(f"{path}: not UTF-8 text (a CSV of time and value)") from None
+    lines = csv_lines(path, "signal file", "a CSV of time and value")
     if not lines or len(lines[0][1]) != 2 or lines[0][1][0].strip() != "time":
         got = ",".join(lines[0][1]) if lines else "nothing"
         raise ValueError(f"{path}: expected a header 'time,<name>' (a name ending in _deg for degrees, any other "

@@ -11,7 +11,6 @@ of one time are a jump: at that time and after, the later one holds.
 """
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import WriggleError
-from .files import MAX_SIGNAL_TIME
+from .files import MAX_SIGNAL_TIME, csv_lines
 
 MAX_POINTS = 10 ** 7  # interpolated points of one continuous input
 
@@ -88,14 +87,10 @@ def read_input_file(path, system):
     """{<instance>.<input>: Signal} from a CSV of time and input columns (see the module's
     docstring); WriggleError naming the file, line and column of what is wrong."""
     path = Path(path)
-    if not path.is_file():
-        raise WriggleError(f"input file not found: {path}")
     try:
-        with open(path, newline="", encoding="utf-8-sig") as f:
-            lines = [(n, r) for n, r in enumerate(csv.reader(f), start=1)
-                     if r and any(x.strip() for x in r) and not r[0].lstrip().startswith("#")]
-    except UnicodeDecodeError:
-        raise WriggleError(f"{path}: not UTF-8 text (a CSV of time and inputs)") from None
+        lines = csv_lines(path, "input file", "a CSV of time and inputs")
+    except ValueError as exc:
+        raise WriggleError(str(exc)) from None
     if not lines or lines[0][1][0].strip() != "time" or len(lines[0][1]) < 2:
         raise WriggleError(f"{path}: expected a header 'time,<input>,...' naming inputs")
     names = [x.strip() for x in lines[0][1][1:]]

@@ -148,9 +148,13 @@ def test_temporary_folders_are_removed_on_success_error_and_signal(tmp_path, fli
     assert p.returncode == 0, p.stderr
     assert list(tmp.iterdir()) == []  # the pool workers' folders too
     # SIGTERM outside a run (here while the FMUs are validated) is a normal exit that cleans up
+    # (signalled once its first FMU's line is out, so that the command is running, however
+    # long a loaded machine takes to start it)
     proc = subprocess.Popen([sys.executable, "-m", "wriggle.cli", "validate", str(flight_ssp)], text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env={**os.environ, **env})
-    time.sleep(1.5)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            env={**os.environ, **env, "PYTHONUNBUFFERED": "1"})
+    first = proc.stdout.readline()
+    assert first.strip(), proc.stderr.read()
     proc.send_signal(signal.SIGTERM)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode in (0, 143), err  # 0 if it had finished
