@@ -59,11 +59,25 @@ T narrow(const Slot& s) {
   else return static_cast<T>(s.u);
 }
 
+// n values of T for one call: on the stack for a few (no allocation per step), else on the heap
+template <class T>
+class Scratch {
+ public:
+  explicit Scratch(std::size_t n) : heap_(n > kFew ? new T[n]() : nullptr) {}
+  T* get() { return heap_ ? heap_.get() : few_; }
+  T& operator[](std::size_t j) { return get()[j]; }
+
+ private:
+  static constexpr std::size_t kFew = 32;
+  T few_[kFew] = {};
+  std::unique_ptr<T[]> heap_;
+};
+
 // FMI 3.0 getters and setters of numeric types: f(instance, vr, nvr, values, nValues)
 template <class T>
 int get3(void* fn, void* inst, const std::uint32_t* vr, std::size_t nvr, std::size_t n, Slot* out) {
   using F = fmi3Status(fmi3Instance, const fmi3ValueReference*, size_t, T*, size_t);
-  std::unique_ptr<T[]> tmp(new T[n ? n : 1]());
+  Scratch<T> tmp(n);
   const int status = reinterpret_cast<F*>(fn)(inst, vr, nvr, tmp.get(), n);
   for (std::size_t j = 0; j < n; ++j) widen<T>(tmp[j], out[j]);
   return status;
@@ -71,7 +85,7 @@ int get3(void* fn, void* inst, const std::uint32_t* vr, std::size_t nvr, std::si
 template <class T>
 int set3(void* fn, void* inst, const std::uint32_t* vr, std::size_t nvr, std::size_t n, const Slot* in) {
   using F = fmi3Status(fmi3Instance, const fmi3ValueReference*, size_t, const T*, size_t);
-  std::unique_ptr<T[]> tmp(new T[n ? n : 1]());
+  Scratch<T> tmp(n);
   for (std::size_t j = 0; j < n; ++j) tmp[j] = narrow<T>(in[j]);
   return reinterpret_cast<F*>(fn)(inst, vr, nvr, tmp.get(), n);
 }
@@ -79,7 +93,7 @@ int set3(void* fn, void* inst, const std::uint32_t* vr, std::size_t nvr, std::si
 template <class T>
 int get2(void* fn, void* inst, const std::uint32_t* vr, std::size_t nvr, Slot* out) {
   using F = fmi2Status(fmi2Component, const fmi2ValueReference*, size_t, T*);
-  std::unique_ptr<T[]> tmp(new T[nvr ? nvr : 1]());
+  Scratch<T> tmp(nvr);
   const int status = reinterpret_cast<F*>(fn)(inst, vr, nvr, tmp.get());
   for (std::size_t j = 0; j < nvr; ++j) widen<T>(tmp[j], out[j]);
   return status;
@@ -87,7 +101,7 @@ int get2(void* fn, void* inst, const std::uint32_t* vr, std::size_t nvr, Slot* o
 template <class T>
 int set2(void* fn, void* inst, const std::uint32_t* vr, std::size_t nvr, const Slot* in) {
   using F = fmi2Status(fmi2Component, const fmi2ValueReference*, size_t, const T*);
-  std::unique_ptr<T[]> tmp(new T[nvr ? nvr : 1]());
+  Scratch<T> tmp(nvr);
   for (std::size_t j = 0; j < nvr; ++j) tmp[j] = narrow<T>(in[j]);
   return reinterpret_cast<F*>(fn)(inst, vr, nvr, tmp.get());
 }
