@@ -70,10 +70,10 @@ def cells(texts):
 @pytest.mark.parametrize("version,model", [(v, m) for v in MODELS for m in MODELS[v]])
 def test_every_co_simulation_reference_fmu_matches_its_reference_result(reference, version, model):
     """Run on the reference's own time grid (its step is the reference's row spacing), every
-    column the reference has and the model has too matches it at every row: numbers to 1e-12
-    of their range (fmusim's times are accumulated sums, ours integer multiples of the step),
-    integers, Boolean, String and Binary exactly. The compared signals move where they should
-    (a flat comparison would show nothing)."""
+    column the reference has and the model has too matches it at every row, bit for bit
+    (numbers, integers, Boolean, String and Binary; fmusim's times are accumulated sums, ours
+    integer multiples of the step, which the models do not feel). The compared signals move
+    where they should (a flat comparison would show nothing)."""
     ref = read_reference(reference / "results" / f"{model}_out.csv")
     t_ref = np.array([float(x) for x in ref["time"]])
     s = one(reference / version / f"{model}.fmu")
@@ -102,8 +102,7 @@ def test_every_co_simulation_reference_fmu_matches_its_reference_result(referenc
                 assert g == w, name
             else:
                 g = np.asarray(g, dtype=float)
-                span = max(1.0, float(np.ptp(w)))
-                assert np.max(np.abs(g - w)) <= 1e-12 * span, (name, np.max(np.abs(g - w)))
+                assert np.array_equal(g, w), (name, np.max(np.abs(g - w)))  # the same bits
             compared += 1
     assert compared >= 1
     moving = {"BouncingBall": "h", "Dahlquist": "x", "VanDerPol": "x0", "Stair": "counter", "StateSpace": "y[1]"}
