@@ -3,6 +3,7 @@ block, so that none of them breaks unnoticed. Long commands run with short stop 
 rules are in SHORTEN); the few that cannot be shortened (the paper's whole reproduction, the
 studies, the calibration that rewrites the source tree, a remote Dask cluster) are parsed,
 and their system, --set, --swap and --grid values resolved, without running."""
+import os
 import re
 import shlex
 import shutil
@@ -88,10 +89,17 @@ def test_every_readme_command_runs(tmp_path, monkeypatch, capsys):
     from wriggle.cli import main
 
     shutil.copytree(ROOT / "examples", tmp_path / "examples")
+    # the Reference FMUs, where the README's commands find them in the checkout (make test builds them)
+    (tmp_path / "build").mkdir()
+    (tmp_path / "build" / "reference-fmus").symlink_to(ROOT / "build" / "reference-fmus")
     monkeypatch.chdir(tmp_path)
     ran, parsed = [], []
     for args in commands():
         short = shorten(args)
+        if any(a.startswith("build/reference-fmus") for a in args) and not (ROOT / "build" / "reference-fmus").is_dir():
+            if os.environ.get("WRIGGLE_ALLOW_NO_FMUSIM") != "1":
+                pytest.fail("the Reference FMUs are not built: run ../shared/tools/reference-fmus/build.sh (make test does)")
+            continue  # (no ../shared: nothing built from it)
         if short is None:
             _parse_and_resolve(args)
             parsed.append(args[0])
