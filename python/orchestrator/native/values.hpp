@@ -106,6 +106,38 @@ int set2(void* fn, void* inst, const std::uint32_t* vr, std::size_t nvr, const S
   return reinterpret_cast<F*>(fn)(inst, vr, nvr, tmp.get());
 }
 
+template <class T>
+struct Type {
+  using type = T;
+};
+
+// f(Type<T>{}) with T the C type of a numeric `kind` in the FMI version; Error where it has none.
+template <class F>
+int by_type(int version, Kind kind, F&& f) {
+  if (version == 2) {
+    switch (kind) {
+      case Kind::float64: return f(Type<fmi2Real>{});
+      case Kind::int32: return f(Type<fmi2Integer>{});
+      case Kind::boolean: return f(Type<fmi2Boolean>{});
+      default: return fmi2Error;
+    }
+  }
+  switch (kind) {
+    case Kind::float64: return f(Type<fmi3Float64>{});
+    case Kind::float32: return f(Type<fmi3Float32>{});
+    case Kind::int8: return f(Type<fmi3Int8>{});
+    case Kind::uint8: return f(Type<fmi3UInt8>{});
+    case Kind::int16: return f(Type<fmi3Int16>{});
+    case Kind::uint16: return f(Type<fmi3UInt16>{});
+    case Kind::int32: return f(Type<fmi3Int32>{});
+    case Kind::uint32: return f(Type<fmi3UInt32>{});
+    case Kind::int64: return f(Type<fmi3Int64>{});
+    case Kind::uint64: return f(Type<fmi3UInt64>{});
+    case Kind::boolean: return f(Type<fmi3Boolean>{});
+    default: return fmi3Error;
+  }
+}
+
 }  // namespace detail
 
 // Numeric values of `kind` (not text): n values of the nvr references into `out`.
@@ -113,56 +145,20 @@ inline int get_numeric(int version, const Accessors& a, void* inst, Kind kind, c
                        std::size_t nvr, std::size_t n, Slot* out) {
   void* fn = a.get[static_cast<int>(kind)];
   if (!fn) return fmi2Error;
-  if (version == 2) {
-    switch (kind) {
-      case Kind::float64: return detail::get2<fmi2Real>(fn, inst, vr, nvr, out);
-      case Kind::int32: return detail::get2<fmi2Integer>(fn, inst, vr, nvr, out);
-      case Kind::boolean: return detail::get2<fmi2Boolean>(fn, inst, vr, nvr, out);
-      default: return fmi2Error;
-    }
-  }
-  switch (kind) {
-    case Kind::float64: return detail::get3<fmi3Float64>(fn, inst, vr, nvr, n, out);
-    case Kind::float32: return detail::get3<fmi3Float32>(fn, inst, vr, nvr, n, out);
-    case Kind::int8: return detail::get3<fmi3Int8>(fn, inst, vr, nvr, n, out);
-    case Kind::uint8: return detail::get3<fmi3UInt8>(fn, inst, vr, nvr, n, out);
-    case Kind::int16: return detail::get3<fmi3Int16>(fn, inst, vr, nvr, n, out);
-    case Kind::uint16: return detail::get3<fmi3UInt16>(fn, inst, vr, nvr, n, out);
-    case Kind::int32: return detail::get3<fmi3Int32>(fn, inst, vr, nvr, n, out);
-    case Kind::uint32: return detail::get3<fmi3UInt32>(fn, inst, vr, nvr, n, out);
-    case Kind::int64: return detail::get3<fmi3Int64>(fn, inst, vr, nvr, n, out);
-    case Kind::uint64: return detail::get3<fmi3UInt64>(fn, inst, vr, nvr, n, out);
-    case Kind::boolean: return detail::get3<fmi3Boolean>(fn, inst, vr, nvr, n, out);
-    default: return fmi3Error;
-  }
+  return detail::by_type(version, kind, [&](auto t) {
+    using T = typename decltype(t)::type;
+    return version == 2 ? detail::get2<T>(fn, inst, vr, nvr, out) : detail::get3<T>(fn, inst, vr, nvr, n, out);
+  });
 }
 
 inline int set_numeric(int version, const Accessors& a, void* inst, Kind kind, const std::uint32_t* vr,
                        std::size_t nvr, std::size_t n, const Slot* in) {
   void* fn = a.set[static_cast<int>(kind)];
   if (!fn) return fmi2Error;
-  if (version == 2) {
-    switch (kind) {
-      case Kind::float64: return detail::set2<fmi2Real>(fn, inst, vr, nvr, in);
-      case Kind::int32: return detail::set2<fmi2Integer>(fn, inst, vr, nvr, in);
-      case Kind::boolean: return detail::set2<fmi2Boolean>(fn, inst, vr, nvr, in);
-      default: return fmi2Error;
-    }
-  }
-  switch (kind) {
-    case Kind::float64: return detail::set3<fmi3Float64>(fn, inst, vr, nvr, n, in);
-    case Kind::float32: return detail::set3<fmi3Float32>(fn, inst, vr, nvr, n, in);
-    case Kind::int8: return detail::set3<fmi3Int8>(fn, inst, vr, nvr, n, in);
-    case Kind::uint8: return detail::set3<fmi3UInt8>(fn, inst, vr, nvr, n, in);
-    case Kind::int16: return detail::set3<fmi3Int16>(fn, inst, vr, nvr, n, in);
-    case Kind::uint16: return detail::set3<fmi3UInt16>(fn, inst, vr, nvr, n, in);
-    case Kind::int32: return detail::set3<fmi3Int32>(fn, inst, vr, nvr, n, in);
-    case Kind::uint32: return detail::set3<fmi3UInt32>(fn, inst, vr, nvr, n, in);
-    case Kind::int64: return detail::set3<fmi3Int64>(fn, inst, vr, nvr, n, in);
-    case Kind::uint64: return detail::set3<fmi3UInt64>(fn, inst, vr, nvr, n, in);
-    case Kind::boolean: return detail::set3<fmi3Boolean>(fn, inst, vr, nvr, n, in);
-    default: return fmi3Error;
-  }
+  return detail::by_type(version, kind, [&](auto t) {
+    using T = typename decltype(t)::type;
+    return version == 2 ? detail::set2<T>(fn, inst, vr, nvr, in) : detail::set3<T>(fn, inst, vr, nvr, n, in);
+  });
 }
 
 // String (a C string) or Binary (bytes of a size) values, copied out: the FMU's buffers last
