@@ -20,6 +20,7 @@ keeps every row up to it.
 """
 from __future__ import annotations
 
+import itertools
 import math
 import time as _time
 from pathlib import Path
@@ -176,6 +177,8 @@ class Master:
 
         self._tmp = temporary_folder("wriggle-master-")
         unzipped = {}
+        # the input values of the first point: a prefix of the plan's, which are by point from i0 on
+        first = list(itertools.takewhile(lambda u: u.point == self.i0, self.plan.inputs))
         try:
             for name in self.order:
                 comp = self.system.components[name]
@@ -188,9 +191,7 @@ class Master:
                 inst.set_start_values(self.system.parameters.get(name, {}))
                 # a played input's value at the run's first point is its start value too, as other
                 # importers set it (in Initialization Mode, the FMU's initial state may depend on it)
-                for u in self.plan.inputs:
-                    if u.point == self.i0 and u.instance == name:
-                        inst.set_start_values({u.key.partition(".")[2]: u.value})
+                inst.set_start_values({u.key.partition(".")[2]: u.value for u in first if u.instance == name})
                 inst.call("fmi2EnterInitializationMode", inst.fmu.enterInitializationMode)
                 inst.call("fmi2ExitInitializationMode", inst.fmu.exitInitializationMode)
             self.schedule = Schedule(*self._schedule_arguments())

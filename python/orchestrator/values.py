@@ -18,7 +18,7 @@ from .units import RAD_PER_DEG, parse_quantity, variable_unit
 
 KINDS = ("float64", "float32", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64", "boolean",
          "string", "binary")
-FLOAT, SIGNED, UNSIGNED = {0, 1}, {2, 4, 6, 8, 10}, {3, 5, 7, 9}
+FLOAT, SIGNED, UNSIGNED = {0, 1}, {2, 4, 6, 8}, {3, 5, 7, 9}
 BOOLEAN, STRING, BINARY = 10, 11, 12
 
 # the variable's type (as fmu.read_md names it) -> kind, per FMI version
