@@ -20,15 +20,28 @@ class Instance(Fmu):
     def __init__(self, comp, unzipdir, start):
         super().__init__(comp.fmu, instance_name=comp.name, unzipdir=unzipdir, md=comp.md, log_limit=20)
         self.comp = comp
+        self.failed = False  # a call through call() failed: the instance is not reused (reuse.py)
         # no stop time is declared to the FMUs: a saved state may be continued past this run's end
         self.call("fmi2SetupExperiment", self.slave.setupExperiment, None, start)
         self.fmu = self.slave
         self.c = self.slave.component
 
+    def reset(self):
+        """fmi2Reset / fmi3Reset: the instance as just instantiated, for another run."""
+        self.call("fmi2Reset", self.slave.reset)
+        self.log.clear()
+
+    def again(self, comp, start):
+        """The reset instance as a component of another run (of the same FMU, same name)."""
+        self.comp = comp
+        self.call("fmi2SetupExperiment", self.slave.setupExperiment, None, start)
+        return self
+
     def call(self, what, fn, *args):
         try:
             return fn(*args)
         except Exception as exc:
+            self.failed = True
             raise MasterError(f"{self.name}: {what} failed: {self.last_error() or exc}") from None
 
     def set_start_values(self, values):

@@ -95,9 +95,9 @@ def extract(zip_path, dest, what=None, skip=()):
             name = PurePosixPath(m.filename.replace("\\", "/"))
             if name.is_absolute() or ".." in name.parts or re.match(r"^[A-Za-z]:", m.filename):
                 raise FileLimitError(f"{what}: member {m.filename!r} would be extracted outside the target folder")
-            target = (root / Path(*name.parts)).resolve() if name.parts else root
-            if target != root and root not in target.parents:
-                raise FileLimitError(f"{what}: member {m.filename!r} would be extracted outside the target folder")
+            # (not absolute, no "..", and no links among the members: so the target is inside root,
+            # and the path's parts need no resolving, which took most of the time of an extraction)
+            target = root.joinpath(*name.parts) if name.parts else root
             if stat.S_ISLNK(m.external_attr >> 16):
                 raise FileLimitError(f"{what}: member {m.filename!r} is a symbolic link; links are not extracted")
             targets.append((m, target))
@@ -137,8 +137,8 @@ class temporary_folder(tempfile.TemporaryDirectory):
     gives): removed by ``cleanup()``, by leaving the ``with`` block, when garbage collected, or
     at interpreter exit, whichever comes first."""
 
-    def __init__(self, prefix="wriggle-"):
-        super().__init__(prefix=prefix)
+    def __init__(self, prefix="wriggle-", dir=None):
+        super().__init__(prefix=prefix, dir=dir)
         self.path = Path(self.name)
 
     def __enter__(self):

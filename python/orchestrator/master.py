@@ -33,7 +33,7 @@ from .components import Instance, schedule_arguments
 from .observers import Feed, Recorder
 from .plan import execution_order, layout, plan, resolve_variables
 from .results import CsvWriter, Progress, RunResult
-from . import states
+from . import reuse, states
 from .system import System, check_times
 from .units import variable_unit
 from .values import FLOAT, KINDS, as_float, coerce, shape, size, typed
@@ -153,6 +153,7 @@ class Master:
         self.texts = []  # the run's String and Binary values, by the number their cells hold
         self.instances = {}
         self._tmp = None
+        self._kept, self._clean = None, True  # (reuse.Kept: where the instances go back when closed)
         self.schedule = None
         self._session, self._finished = None, False
         self.set_values = {}  # key -> the values set() gave it between steps
@@ -175,18 +176,22 @@ class Master:
         source's initial output. run(), start() and step_until() call it if needed."""
         from ._kernel import Schedule
 
-        self._tmp = temporary_folder("wriggle-master-")
+        kept = self._kept = reuse.active()
+        self._tmp = temporary_folder("wriggle-master-") if kept is None else None
         unzipped = {}
         # the input values of the first point: a prefix of the plan's, which are by point from i0 on
         first = list(itertools.takewhile(lambda u: u.point == self.i0, self.plan.inputs))
         try:
             for name in self.order:
                 comp = self.system.components[name]
-                key = str(comp.fmu.resolve())
-                if key not in unzipped:
-                    unzipped[key] = str(extract(key, self._tmp.path / f"{len(unzipped)}_{comp.fmu.stem}",
-                                                what=f"{name} ({comp.fmu})", skip=NOT_FOR_RUNNING))
-                inst = Instance(comp, unzipped[key], self.start_time)
+                if kept is not None:  # (set-up once per process: reuse.py)
+                    inst = kept.take(comp, self.start_time, lambda folder: Instance(comp, folder, self.start_time))
+                else:
+                    key = str(comp.fmu.resolve())
+                    if key not in unzipped:
+                        unzipped[key] = str(extract(key, self._tmp.path / f"{len(unzipped)}_{comp.fmu.stem}",
+                                                    what=f"{name} ({comp.fmu})", skip=NOT_FOR_RUNNING))
+                    inst = Instance(comp, unzipped[key], self.start_time)
                 self.instances[name] = inst
                 inst.set_start_values(self.system.parameters.get(name, {}))
                 # a played input's value at the run's first point is its start value too, as other
@@ -203,6 +208,7 @@ class Master:
                 raise MasterError(f"{inst.name}: {_CALLS[call]} failed on exchanging the initial values: "
                                   f"{inst.last_error() or 'no message'}")
         except Exception:
+            self._clean = False
             self.close()
             raise
 
@@ -234,7 +240,10 @@ class Master:
                 pass
         self.schedule = None
         for inst in self.instances.values():
-            inst.free()
+            if self._kept is not None:
+                self._kept.give(inst, self._clean)
+            else:
+                inst.free()
         self.instances = {}
         if self._tmp:
             self._tmp.cleanup()
@@ -393,6 +402,7 @@ class Master:
     def _fail(self, error):
         s = self._session
         s.completed, s.error = False, error
+        self._clean = False  # (its instances are freed, not kept for another run: reuse.py)
 
     def _deliver(self, nb, i_first):
         """The rows the compiled loop wrote for points from i_first on: to the observers and the

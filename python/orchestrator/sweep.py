@@ -144,10 +144,27 @@ class Sweep:
 
 # ---------------------------------------------------------------- one run (on any worker)
 
-def _worker_init():
+# What a process keeps between the runs of a sweep (set-up once per worker): the system's bytes
+# (a pool worker receives them once, at its start), the system loaded from them, and its FMUs
+# extracted and instantiated (reuse.Kept), reset between runs. A point's run gets a copy of the
+# loaded system with the point's settings, and nothing else is made per run.
+_WORKER = {"data": None, "digest": None, "loaded": None, "dir": None}
+
+
+def digest(data):
+    """The key by which workers know a system's bytes."""
+    import hashlib
+
+    return hashlib.sha256(data).hexdigest()
+
+
+def _worker_init(data=None, key=None, folder=None):
     """Pool workers: SIGINT (a Ctrl-C reaching the whole process group) is left to the main
     process, which stops the sweep; SIGTERM stops the run in hand at its next block of steps
-    (the master's StopRequest), so its temporary folders are removed before the worker exits."""
+    (the master's StopRequest). The system's bytes arrive here, once per worker; what the worker
+    extracts goes under ``folder`` (the sweep's, which the main process removes at the end, even
+    if a worker had to be killed), and is removed when the worker exits."""
+    import multiprocessing.util
     import signal
 
     from .master import StopRequest
@@ -155,16 +172,61 @@ def _worker_init():
     StopRequest.clear()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, lambda signum, frame: StopRequest.request("interrupted by SIGTERM"))
+    _WORKER.update(data=data, digest=key, dir=folder if folder and os.path.isdir(folder) else None)
+    multiprocessing.util.Finalize(None, release, exitpriority=10)
+
+
+def release():
+    """Frees what this process keeps for a sweep: the FMU instances and the extracted files."""
+    loaded = _WORKER["loaded"]
+    _WORKER["loaded"] = None
+    if loaded is not None:
+        key, folder, system, kept = loaded
+        kept.close()
+        folder.cleanup()
+
+
+def _system(data, key):
+    """A fresh copy of the sweep's system, loaded once per process; and the process's Kept."""
+    import copy
+    import dataclasses
+
+    from .reuse import Kept
+    from .ssp import load
+
+    loaded = _WORKER["loaded"]
+    if loaded is None or loaded[0] != key:
+        release()
+        if data is None:
+            data = _WORKER["data"] if _WORKER["digest"] == key else None
+            if data is None:  # pragma: no cover - the engines always give the bytes one way
+                raise RunFailed("this worker was not given the system")
+        folder = temporary_folder("wriggle-sweep-", dir=_WORKER["dir"])
+        (folder.path / "system.ssp").write_bytes(data)
+        system = load(folder.path / "system.ssp", workdir=folder.path / "x")
+        loaded = _WORKER["loaded"] = (key, folder, system, Kept(dir=folder.path))
+        if _WORKER["dir"] is None:  # (a Dask worker: nobody else removes it)
+            import atexit
+
+            atexit.register(release)
+    _, _, base, kept = loaded
+    system = dataclasses.replace(base, components=dict(base.components), connections=list(base.connections),
+                                 parameters=copy.deepcopy(base.parameters), pinned=set(base.pinned),
+                                 derived=list(base.derived))
+    return system, kept
 
 
 def _empty(columns):
     return {k: math.nan for k in columns}
 
 
-def run_point(data, params, fixed, stop_time, step, task):
+def run_point(data, params, fixed, stop_time, step, task, setup_key=None):
     """One co-simulation; a row. Never raises: a failure is a row with its error; a run
-    stopped by a signal is a row of status "interrupted", which a sweep does not record. The
-    system is extracted into a temporary folder of this run's own, removed when it ends."""
+    stopped by a signal is a row of status "interrupted", which a sweep does not record.
+    ``data``: the system's bytes (None: the ones this worker was given at its start). With
+    ``setup_key``, their digest, the system is loaded and its FMUs instantiated once per process and
+    reset between runs (the same bits); without, the run extracts and instantiates its own,
+    removed when it ends."""
     from .master import StopRequest
     from .ssp import load
 
@@ -172,12 +234,19 @@ def run_point(data, params, fixed, stop_time, step, task):
         return {"status": "interrupted", "error": "", **_empty(task.columns)}
     row = {"status": "ok", "error": ""}
     try:
-        with temporary_folder("wriggle-sweep-") as folder:
-            (folder / "system.ssp").write_bytes(data)
-            system = load(folder / "system.ssp", workdir=folder / "x")
-            for key, value in {**fixed, **params}.items():
-                system.set(key, value)
-            row.update(task(system, stop_time, step))
+        if setup_key is not None:
+            system, kept = _system(data, setup_key)
+            for k, value in {**fixed, **params}.items():
+                system.set(k, value)
+            with kept.active():
+                row.update(task(system, stop_time, step))
+        else:
+            with temporary_folder("wriggle-sweep-") as folder:
+                (folder / "system.ssp").write_bytes(data)
+                system = load(folder / "system.ssp", workdir=folder / "x")
+                for k, value in {**fixed, **params}.items():
+                    system.set(k, value)
+                row.update(task(system, stop_time, step))
     except RunFailed as exc:  # a run that stopped has no numbers to report: they would be partial
         if StopRequest.reason:
             return {"status": "interrupted", "error": "", **_empty(task.columns)}
@@ -209,9 +278,11 @@ def check_workers(workers):
         raise WriggleError(f"--workers {workers}: give a whole number of processes, at least 1")
 
 
-def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row=None, skip=()):
+def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row=None, skip=(), setup_once=True):
     """Runs every point (except the indices in ``skip``) and returns the rows in the points'
     order (dicts: the point's parameters, then the summary; None for a skipped point).
+    ``setup_once``: each process loads the system and instantiates its FMUs once, and resets
+    them between its runs (the same rows, bit for bit); False: every run sets up its own.
     ``on_row(k, row)`` is called as each run finishes, in completion order. A stop request
     (master.StopRequest, set by the command line's SIGINT/SIGTERM handler) or a
     KeyboardInterrupt stops the workers and raises Interrupted; no worker is left running."""
@@ -226,6 +297,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
     rows = [None] * len(points)
     finished = 0
     cut = []  # points whose run was stopped by a signal to the worker (not recorded)
+    key = digest(sweep.system_bytes) if setup_once else None
 
     def record(k, r):
         nonlocal finished
@@ -247,20 +319,27 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
             for k in todo:
                 if StopRequest.reason:
                     raise stopped()
-                record(k, run_point(sweep.system_bytes, points[k], *args))
+                record(k, run_point(sweep.system_bytes, points[k], *args, setup_key=key))
             if StopRequest.reason and finished < len(todo):
                 raise stopped()
         except Interrupted:
             raise
         except KeyboardInterrupt:
             raise stopped("interrupted") from None
+        finally:
+            release()
     elif engine == "pool":
         from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
-        ex = ProcessPoolExecutor(max_workers=processes, initializer=_worker_init)
+        # the system's bytes go to each worker once, at its start; a run is sent its point only.
+        # What the workers extract lies in the sweep's folder, removed here whatever happened to them.
+        folder = temporary_folder("wriggle-sweep-")
+        ex = ProcessPoolExecutor(max_workers=processes, initializer=_worker_init,
+                                 initargs=(sweep.system_bytes, key, str(folder.path)) if key else ())
         pending = {}
         try:
-            pending = {ex.submit(run_point, sweep.system_bytes, points[k], *args): k for k in todo}
+            data = None if key else sweep.system_bytes
+            pending = {ex.submit(run_point, data, points[k], *args, setup_key=key): k for k in todo}
             while pending:
                 done, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
                 for f in done:
@@ -271,10 +350,12 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
                 raise stopped()
         except BaseException as exc:
             _stop_pool(ex, pending)
+            folder.cleanup()
             if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, Interrupted):
                 raise stopped("interrupted") from None
             raise
         ex.shutdown(wait=True)
+        folder.cleanup()
     elif engine == "dask":
         try:
             from distributed import Client, LocalCluster
@@ -295,7 +376,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
         pending = {}
         try:
             data = client.scatter(sweep.system_bytes, broadcast=True)  # the FMUs travel once per worker
-            pending = {client.submit(run_point, data, points[k], *args, pure=False): k for k in todo}
+            pending = {client.submit(run_point, data, points[k], *args, setup_key=key, pure=False): k for k in todo}
             while pending:
                 for f in [f for f in pending if f.done()]:
                     record(pending.pop(f), f.result())

@@ -169,9 +169,9 @@ def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_pat
 
     real, calls, stop = sw.run_point, [], [True]
 
-    def first_then_stop(*a):
+    def first_then_stop(*a, **kw):
         calls.append(a[1]["controller.wriggle_phase"])
-        r = real(*a)
+        r = real(*a, **kw)
         if stop[0]:
             StopRequest.request("interrupted")
         return r
@@ -354,9 +354,9 @@ def test_the_partial_csv_is_read_as_written_and_damage_is_handled(tiny, tmp_path
     ran = []
     real = sw.run_point
 
-    def counting(*a):
+    def counting(*a, **kw):
         ran.append(a[1]["controller.wriggle_phase"])
-        return real(*a)
+        return real(*a, **kw)
 
     sw.run_point = counting
     try:
