@@ -143,6 +143,22 @@ class Runner {
   }
 
   std::string set_real(std::uint32_t vr, double value) {
+    const Index& x = index();
+    if (vr < x.rows.size()) {  // a value every check accepts, without touching the table
+      const auto& r = x.rows[vr];
+      if (r.real && (r.flags & (s_.phase == Phase::running ? kSetWhileRunning : kSetWhileConfiguring)) &&
+          std::isfinite(value) && value >= r.lo && value <= r.hi) {
+        s_.model.*r.real = value;
+        s_.dirty = 1;
+        if (r.flags & kInput) s_.inputs_changed = 1;
+        return {};
+      }
+    }
+    return set_real_checked(vr, value);
+  }
+
+  // set_real of a value the quick checks did not accept: the table's checks, which say why.
+  [[gnu::noinline]] std::string set_real_checked(std::uint32_t vr, double value) {
     const Variable<M>* v = nullptr;
     if (auto e = check_settable(vr, v); !e.empty()) return e;
     if (v->type != Type::real) return v->name + " is of type " + to_string(v->type) + ", not Real";
@@ -182,6 +198,19 @@ class Runner {
   }
 
   std::string get_real(std::uint32_t vr, double& out) {
+    const Index& x = index();
+    if (vr < x.rows.size() && x.rows[vr].real && s_.phase == Phase::running) {
+      if (s_.inputs_changed && has_feedthrough()) {
+        s_.model.update_outputs();
+        s_.inputs_changed = 0;
+      }
+      out = s_.model.*x.rows[vr].real;
+      return {};
+    }
+    return get_real_checked(vr, out);
+  }
+
+  [[gnu::noinline]] std::string get_real_checked(std::uint32_t vr, double& out) {
     const Variable<M>* v = lookup(vr);
     if (!v) return unknown_vr(vr);
     if (v->type != Type::real) return v->name + " is of type " + to_string(v->type) + ", not Real";
@@ -383,6 +412,39 @@ class Runner {
 
   // Whether any output depends directly on an input (then outputs are recomputed when an
   // input changes between steps); from the table, once.
+  // The table as the calls of every step read it: per value reference the Real member (null for
+  // other types), its range and who may set it; and the Real outputs. Made once, from the table.
+  static constexpr unsigned char kSetWhileConfiguring = 1, kSetWhileRunning = 2, kInput = 4;
+  struct Index {
+    struct Row {
+      double M::*real = nullptr;
+      double lo = 0.0, hi = 0.0;
+      unsigned char flags = 0;
+    };
+    std::vector<Row> rows;
+    std::vector<double M::*> real_outputs;
+  };
+  static const Index& index() {
+    static const Index x = [] {
+      Index i;
+      for (const auto& v : table()) {
+        typename Index::Row r;
+        if (v.type == Type::real) r.real = v.real_member;
+        r.lo = v.min;
+        r.hi = v.max;
+        if (v.has_start()) r.flags |= kSetWhileConfiguring;
+        if (v.causality == Causality::input ||
+            (v.causality == Causality::parameter && v.variability == Variability::tunable))
+          r.flags |= kSetWhileRunning;
+        if (v.causality == Causality::input) r.flags |= kInput;
+        i.rows.push_back(r);
+        if (v.causality == Causality::output && v.type == Type::real) i.real_outputs.push_back(v.real_member);
+      }
+      return i;
+    }();
+    return x;
+  }
+
   static bool has_feedthrough() {
     static const bool any = [] {
       for (const auto& v : table())
@@ -418,6 +480,9 @@ class Runner {
   // The first Real output that is not finite, or null. The error message is only built when
   // there is one: this runs after every communication step.
   const Variable<M>* nonfinite_output() const {
+    bool finite = true;
+    for (const auto m : index().real_outputs) finite &= std::isfinite(s_.model.*m);
+    if (finite) return nullptr;
     for (const auto& v : table())
       if (v.causality == Causality::output && v.type == Type::real && !std::isfinite(s_.model.*v.real_member))
         return &v;

@@ -35,6 +35,7 @@ class Kept:
     def __init__(self, dir=None):
         self._dir = dir        # where its folder is made (None: the system's temporary directory)
         self._folder = None
+        self._real = {}        # an FMU's path as given -> the file it names
         self._extracted = {}   # (FMU file, size, mtime) -> its extracted folder
         self._idle = {}        # (instance name, FMU file, size, mtime) -> [Instance]
         self.instantiated = 0  # instances made, and reused, so far (what a benchmark reads)
@@ -49,9 +50,10 @@ class Kept:
         finally:
             _ACTIVE.reset(token)
 
-    @staticmethod
-    def _file(fmu):
-        path = os.path.realpath(fmu)
+    def _file(self, fmu):
+        path = self._real.get(str(fmu))
+        if path is None:
+            path = self._real[str(fmu)] = os.path.realpath(fmu)
         st = os.stat(path)
         return path, st.st_size, st.st_mtime_ns  # (an FMU file rewritten in place is a new one)
 

@@ -50,8 +50,11 @@ class Component:
 
     @property
     def variables(self):
-        """{name: fmpy ScalarVariable} of the FMU."""
-        return {v.name: v for v in self.md.modelVariables}
+        """{name: fmpy ScalarVariable} of the FMU (made once, with the model description)."""
+        md = self.md
+        if getattr(self, "_variables", (None,))[0] is not md:
+            self._variables = (md, {v.name: v for v in md.modelVariables})
+        return self._variables[1]
 
     def variable(self, name, what="variable"):
         """The named variable; WriggleError naming the ones there are if it does not exist."""
