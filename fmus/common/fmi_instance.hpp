@@ -36,6 +36,8 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <unordered_set>
 #include <vector>
 
@@ -319,10 +321,19 @@ constexpr std::uint32_t kNoTime = 0xffffffffu;
 
 // Real values; `time_vr` is the value reference of the independent variable (FMI 3.0), which
 // reads as the slave's time and is never set.
+// A slave whose every-step calls have a quick path (ModelSlave: quick_get_real, quick_set_real,
+// which do what get_real and set_real do for a value they accept, and nothing otherwise).
+template <class S, class = void>
+struct has_quick_reals : std::false_type {};
+template <class S>
+struct has_quick_reals<S, std::void_t<decltype(std::declval<S&>().quick_set_real(0u, 0.0))>> : std::true_type {};
+
 template <class S>
 int get_reals(Instance<S>& i, const char* fn, const std::uint32_t vr[], std::size_t n, double value[],
               std::uint32_t time_vr = kNoTime) {
   for (std::size_t k = 0; k < n; ++k) {
+    if constexpr (has_quick_reals<S>::value)
+      if (vr[k] != time_vr && i.slave.quick_get_real(vr[k], value[k])) continue;
     if (vr[k] == time_vr) { value[k] = i.slave.time(); continue; }
     if (auto e = i.slave.get_real(vr[k], value[k]); !e.empty()) return i.fail(fn, e);
   }
@@ -333,6 +344,8 @@ template <class S>
 int set_reals(Instance<S>& i, const char* fn, const std::uint32_t vr[], std::size_t n, const double value[],
               std::uint32_t time_vr = kNoTime) {
   for (std::size_t k = 0; k < n; ++k) {
+    if constexpr (has_quick_reals<S>::value)
+      if (vr[k] != time_vr && i.slave.quick_set_real(vr[k], value[k])) continue;
     if (vr[k] == time_vr) return i.fail(fn, "time is the independent variable; it is not set");
     if (auto e = i.slave.set_real(vr[k], value[k]); !e.empty()) return i.fail(fn, e);
   }

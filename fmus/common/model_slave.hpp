@@ -58,6 +58,8 @@ struct ModelSlave {
   }
   std::string get_real(std::uint32_t vr, double& out) { return runner.get_real(vr, out); }
   std::string set_real(std::uint32_t vr, double value) { return runner.set_real(vr, value); }
+  bool quick_get_real(std::uint32_t vr, double& out) { return runner.quick_get_real(vr, out); }
+  bool quick_set_real(std::uint32_t vr, double value) { return runner.quick_set_real(vr, value); }
   std::string get_int(std::uint32_t vr, int& out) { return runner.get_int(vr, out); }
   std::string set_int(std::uint32_t vr, int value) { return runner.set_int(vr, value); }
 

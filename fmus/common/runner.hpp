@@ -143,18 +143,33 @@ class Runner {
   }
 
   std::string set_real(std::uint32_t vr, double value) {
+    return quick_set_real(vr, value) ? std::string() : set_real_checked(vr, value);
+  }
+
+  // The calls of every step: a value every check accepts, set (true) without touching the
+  // table; false: nothing was done, and set_real / get_real say why.
+  bool quick_set_real(std::uint32_t vr, double value) {
     const Index& x = index();
-    if (vr < x.rows.size()) {  // a value every check accepts, without touching the table
-      const auto& r = x.rows[vr];
-      if (r.real && (r.flags & (s_.phase == Phase::running ? kSetWhileRunning : kSetWhileConfiguring)) &&
-          std::isfinite(value) && value >= r.lo && value <= r.hi) {
-        s_.model.*r.real = value;
-        s_.dirty = 1;
-        if (r.flags & kInput) s_.inputs_changed = 1;
-        return {};
-      }
+    if (vr >= x.rows.size()) return false;
+    const auto& r = x.rows[vr];
+    if (!(r.real && (r.flags & (s_.phase == Phase::running ? kSetWhileRunning : kSetWhileConfiguring)) &&
+          std::isfinite(value) && value >= r.lo && value <= r.hi))
+      return false;
+    s_.model.*r.real = value;
+    s_.dirty = 1;
+    if (r.flags & kInput) s_.inputs_changed = 1;
+    return true;
+  }
+
+  bool quick_get_real(std::uint32_t vr, double& out) {
+    const Index& x = index();
+    if (!(vr < x.rows.size() && x.rows[vr].real && s_.phase == Phase::running)) return false;
+    if (s_.inputs_changed && has_feedthrough()) {
+      s_.model.update_outputs();
+      s_.inputs_changed = 0;
     }
-    return set_real_checked(vr, value);
+    out = s_.model.*x.rows[vr].real;
+    return true;
   }
 
   // set_real of a value the quick checks did not accept: the table's checks, which say why.
@@ -198,16 +213,7 @@ class Runner {
   }
 
   std::string get_real(std::uint32_t vr, double& out) {
-    const Index& x = index();
-    if (vr < x.rows.size() && x.rows[vr].real && s_.phase == Phase::running) {
-      if (s_.inputs_changed && has_feedthrough()) {
-        s_.model.update_outputs();
-        s_.inputs_changed = 0;
-      }
-      out = s_.model.*x.rows[vr].real;
-      return {};
-    }
-    return get_real_checked(vr, out);
+    return quick_get_real(vr, out) ? std::string() : get_real_checked(vr, out);
   }
 
   [[gnu::noinline]] std::string get_real_checked(std::uint32_t vr, double& out) {
