@@ -358,14 +358,19 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
         folder.cleanup()
     elif engine == "dask":
         try:
-            from distributed import Client, LocalCluster
+            from distributed import Client, LocalCluster, wait
         except ImportError:
             raise WriggleError("the dask engine needs the distributed package: pip install 'dask[distributed]'") from None
 
         cluster = None
         if dask in (None, "local"):
-            cluster = LocalCluster(n_workers=processes, threads_per_worker=1,
-                                   processes=True, dashboard_address=None)
+            import dask as dask_config
+
+            # no statistical profiler in the workers: sampling their threads every 10 ms slowed a
+            # run's stepping by a fifth on 2 cores
+            with dask_config.config.set({"distributed.worker.profile.enabled": False}):
+                cluster = LocalCluster(n_workers=processes, threads_per_worker=1,
+                                       processes=True, dashboard_address=None)
             client = Client(cluster)
         else:
             try:
@@ -378,12 +383,17 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
             data = client.scatter(sweep.system_bytes, broadcast=True)  # the FMUs travel once per worker
             pending = {client.submit(run_point, data, points[k], *args, setup_key=key, pure=False): k for k in todo}
             while pending:
-                for f in [f for f in pending if f.done()]:
-                    record(pending.pop(f), f.result())
+                # (woken by a completion, not by polling every future: the scheduler shares this
+                # process's cores with the workers of a LocalCluster)
+                try:
+                    done = wait(list(pending), timeout=0.2, return_when="FIRST_COMPLETED").done
+                except TimeoutError:
+                    done = ()
+                for f in done:
+                    k = pending.pop(f)
+                    record(k, f.result())
                 if StopRequest.reason and pending:
                     raise stopped()
-                if pending:
-                    time.sleep(0.05)
             if cut:
                 raise stopped()
         except KeyboardInterrupt as exc:
