@@ -21,7 +21,7 @@ import os
 
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
 
-_ACTIVE = contextvars.ContextVar("wriggle_kept_instances", default=None)
+_ACTIVE = contextvars.ContextVar("kept_instances", default=None)
 
 
 def active():

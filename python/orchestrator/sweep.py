@@ -205,10 +205,11 @@ def _system(data, key):
         (folder.path / "system.ssp").write_bytes(data)
         system = load(folder.path / "system.ssp", workdir=folder.path / "x")
         loaded = _WORKER["loaded"] = (key, folder, system, Kept(dir=folder.path))
-        if _WORKER["dir"] is None:  # (a Dask worker: nobody else removes it)
+        if _WORKER["dir"] is None and not _WORKER.get("released at exit"):  # (nobody else removes it)
             import atexit
 
             atexit.register(release)
+            _WORKER["released at exit"] = True
     _, _, base, kept = loaded
     system = dataclasses.replace(base, components=dict(base.components), connections=list(base.connections),
                                  parameters=copy.deepcopy(base.parameters), pinned=set(base.pinned),
