@@ -95,8 +95,8 @@ def extract(zip_path, dest, what=None, skip=()):
             name = PurePosixPath(m.filename.replace("\\", "/"))
             if name.is_absolute() or ".." in name.parts or re.match(r"^[A-Za-z]:", m.filename):
                 raise FileLimitError(f"{what}: member {m.filename!r} would be extracted outside the target folder")
-            # (not absolute, no "..", and no links among the members: so the target is inside root,
-            # and the path's parts need no resolving, which took most of the time of an extraction)
+            # (not absolute, no "..", and no links among the members: so the target is inside root
+            # and the path's parts need no resolving)
             target = root.joinpath(*name.parts) if name.parts else root
             if stat.S_ISLNK(m.external_attr >> 16):
                 raise FileLimitError(f"{what}: member {m.filename!r} is a symbolic link; links are not extracted")

@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import contextvars
 import os
+from pathlib import Path
 
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
 
@@ -63,7 +64,7 @@ class Kept:
         if key not in self._extracted:
             if self._folder is None:
                 self._folder = temporary_folder("wriggle-kept-", dir=self._dir)
-            self._extracted[key] = str(extract(key[0], self._folder.path / f"{len(self._extracted)}_{comp_stem(fmu)}",
+            self._extracted[key] = str(extract(key[0], self._folder.path / f"{len(self._extracted)}_{Path(fmu).stem}",
                                                what=what, skip=NOT_FOR_RUNNING))
         return self._extracted[key]
 
@@ -108,6 +109,3 @@ class Kept:
     def __exit__(self, *exc):
         self.close()
 
-
-def comp_stem(fmu):
-    return os.path.splitext(os.path.basename(str(fmu)))[0]
