@@ -164,10 +164,7 @@ class Runner {
   bool quick_get_real(std::uint32_t vr, double& out) {
     const Index& x = index();
     if (!(vr < x.rows.size() && x.rows[vr].real && s_.phase == Phase::running)) return false;
-    if (s_.inputs_changed && has_feedthrough()) {
-      s_.model.update_outputs();
-      s_.inputs_changed = 0;
-    }
+    follow_inputs();
     out = s_.model.*x.rows[vr].real;
     return true;
   }
@@ -236,12 +233,16 @@ class Runner {
 
   // While configuring, outputs follow the parameters: re-initialize when anything changed.
   // While running, outputs with direct feedthrough follow the inputs set since the last step.
+  void follow_inputs() {
+    if (s_.inputs_changed && has_feedthrough()) {
+      s_.model.update_outputs();
+      s_.inputs_changed = 0;
+    }
+  }
+
   std::string refresh() {
     if (s_.phase == Phase::running) {
-      if (s_.inputs_changed && has_feedthrough()) {
-        s_.model.update_outputs();
-        s_.inputs_changed = 0;
-      }
+      follow_inputs();
       return {};
     }
     if (!s_.dirty) return {};
