@@ -170,6 +170,7 @@ void FlightController::command(double t_cmd, double h, bool feedback) {
     tx = on * wriggle_roll_torque_scale * wriggle_torque_amplitude * std::sin(w_f * tw) - k_d * wx;
     ty = on * wriggle_torque_amplitude * std::sin(w_f * tw + delta) - k_d * wy;
   } else if (mode == kFlapping) {
+    thrust = flapping_thrust * mass * g;
     tx = -k_d * wx;
     ty = -k_d * wy;
   } else if (!feedback) {  // the first command, before any measurement: setpoints, hover thrust

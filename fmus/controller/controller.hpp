@@ -34,6 +34,7 @@ struct FlightController {
   double x_setpoint, y_setpoint, z_setpoint;
   double wriggle_frequency, wriggle_phase, wriggle_roll_amplitude, wriggle_pitch_amplitude;
   double wriggle_torque_amplitude, wriggle_start_time, wriggle_stop_time, deviation_amplitude;
+  double flapping_thrust;            // flapping mode: thrust command as a fraction of m g
   double wriggle_roll_torque_scale;  // torque mode: roll amplitude = this times T0 (Fig. 3c)
   double wriggle_phase_offset;       // added to wriggle_phase: compensates the loops' phase lags
   double piezo_natural_frequency, piezo_damping_ratio, drive_bias, drive_nominal_amplitude, drive_max_swing;

@@ -113,6 +113,9 @@ const VariableTable<FlightController>& FlightController::variables() {
         real("deviation_amplitude", &M::deviation_amplitude).parameter(T).start(0.0).range(-1.0, 1.0).unit("rad")
             .describe("flapping mode: oval stroke deviation Theta (rad), theta_L = Theta sin(2 pi f t) = -theta_R "
                       "[paper: 0, 7.5, 15 deg]"),
+        real("flapping_thrust", &M::flapping_thrust).parameter(T).start(1.0).range(0.0, 10.0)
+            .describe("flapping mode: thrust command as a fraction of m g, through eq. (6) for the stroke amplitude "
+                      "[1: the weight; wriggle reproduce trims it so the Fig. 7 body hovers]"),
         real("piezo_natural_frequency", &M::piezo_natural_frequency).parameter().start(130.0).range(1.0, 1e4).unit("Hz")
             .describe("actuator-transmission-wing resonance f_n [est: 120-150 Hz, Finio, Perez-Arancibia & Wood 2011]"),
         real("piezo_damping_ratio", &M::piezo_damping_ratio).parameter().start(0.25).range(0.01, 10.0)

@@ -34,7 +34,7 @@ std::string WingAeroQuasiSteady::derive_wing() {
 
 std::string WingAeroQuasiSteady::initialize() {
   if (auto e = derive_wing(); !e.empty()) return e;
-  x[0] = psi0_left; x[1] = 0.0; x[2] = psi0_right; x[3] = 0.0;
+  x[0] = psi0_left; x[1] = dpsi0_left; x[2] = psi0_right; x[3] = dpsi0_right;
   kin0[0] = input_kinematics(0);
   kin0[1] = input_kinematics(1);
   t0 = 0.0;

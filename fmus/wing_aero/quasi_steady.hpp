@@ -20,6 +20,7 @@ struct WingAeroQuasiSteady {
   double rho, CL_max, CD_0, CD_90, cop_slope, cop_offset, C_rd;
   double hinge_stiffness;       // k_h, N m/rad
   double psi0_left, psi0_right; // initial pitch angles, rad
+  double dpsi0_left, dpsi0_right;  // initial pitch rates, rad/s
   double max_step;              // internal step limit, s
   int n_strips;
   double wing_spar_fraction;    // fraction of wing_mass on the leading-edge spar (pitch axis)

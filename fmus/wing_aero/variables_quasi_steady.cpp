@@ -53,6 +53,10 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
             .describe("initial pitch angle of the left wing (0: vertical)"),
         real("psi0_right", &M::psi0_right).parameter().start(0.0).range(-1.6, 1.6).unit("rad")
             .describe("initial pitch angle of the right wing (0: vertical)"),
+        real("dpsi0_left", &M::dpsi0_left).parameter().start(0.0).range(-1e4, 1e4).unit("rad/s")
+            .describe("initial pitch rate of the left wing (0: at rest; a periodic start takes the settled wingbeat's)"),
+        real("dpsi0_right", &M::dpsi0_right).parameter().start(0.0).range(-1e4, 1e4).unit("rad/s")
+            .describe("initial pitch rate of the right wing (0: at rest; a periodic start takes the settled wingbeat's)"),
         real("max_step", &M::max_step).parameter().start(1e-4).range(1e-7, 1e-3).unit("s")
             .describe("internal RK4 step limit for the passive pitch dynamics [convergence study, README]"),
         integer("n_strips", &M::n_strips).parameter().start(20).range(1, 400)
