@@ -125,15 +125,30 @@ def pitch_lead(beat, Phi):
     return (d + 90.0) % 180.0 - 90.0
 
 
-def flapping_counter_torque_reference(Phi0, f=wingbeat.FLAPPING_FREQUENCY):
+def mid_stroke_angle_of_attack(beat, Phi):
+    """The angle of attack (rad) at peak stroke speed of a flat wingbeat phi = Phi cos(w t): 90 deg
+    less the left wing's |passive pitch| at mid-stroke (w t = pi/2 and 3 pi/2), averaged over
+    the beat's window, the pitch interpolated between samples."""
+    t = beat.time[beat.window]
+    w = 2 * math.pi * beat.f
+    k = np.arange(math.ceil(2 * t[0] * beat.f - 0.5), math.floor(2 * t[-1] * beat.f - 0.5) + 1)
+    mids = (k + 0.5) * math.pi / w
+    psi = np.interp(mids, t, beat.series["psi_left"][beat.window])
+    if len(mids) == 0 or Phi <= 0:
+        raise ValueError("the wingbeat's window holds no mid-stroke")
+    return math.pi / 2 - float(np.mean(np.abs(psi)))
+
+
+def flapping_counter_torque_reference(Phi0, beat, f=wingbeat.FLAPPING_FREQUENCY):
     """The flapping counter-torque model's yaw damping (Hedrick, Cheng & Deng 2009, Science 324:
     252), written for this wing: a body yaw rate W adds W rho_r to the speed of a strip at
     distance rho_r = r + root_offset from the yaw axis, against the stroke on one half-stroke
     and with it on the other; the drag 1/2 rho C_D c (u|u|) dr then changes on average by
     rho C_D <|u|> c W rho_r dr, with u = r dphi/dt and <|dphi/dt|> = 4 f Phi. Two wings:
-    c = 2 rho C_D 4 f Phi int c r (r + root_offset)^2 dr, with C_D held at the mid-stroke angle of
-    attack of the 52.5 deg peak pitch (37.5 deg) and the pitch held still, over the default
-    wing's strips. Returns (c in N m s/rad, C_D)."""
+    c = 2 rho C_D 4 f Phi int c r (r + root_offset)^2 dr, with C_D at the angle of attack the
+    wing has at peak stroke speed in the hover wingbeat ``beat`` (mid_stroke_angle_of_attack;
+    the drag matters most where the wing moves fastest) and the pitch held still, over the
+    default wing's strips. Returns (c in N m s/rad, C_D, that angle of attack in rad)."""
     from . import _models
 
     m = _models.WingAeroQuasiSteady()
@@ -141,10 +156,10 @@ def flapping_counter_torque_reference(Phi0, f=wingbeat.FLAPPING_FREQUENCY):
     geo = m.wing_geometry()
     r, c = np.array(geo["r"]), np.array(geo["c"])
     p = {k: m.get(k) for k in ("root_offset", "rho", "CD_0", "CD_90")}
-    alpha = math.pi / 2 - PSI_PEAK_TARGET
+    alpha = mid_stroke_angle_of_attack(beat, Phi0)
     C_D = 0.5 * (p["CD_90"] + p["CD_0"]) - 0.5 * (p["CD_90"] - p["CD_0"]) * math.cos(2 * alpha)
     integral = float(np.sum(c * r * (r + p["root_offset"]) ** 2) * geo["dr"])
-    return 2 * p["rho"] * C_D * 4 * f * Phi0 * integral, C_D
+    return 2 * p["rho"] * C_D * 4 * f * Phi0 * integral, C_D, alpha
 
 
 INERTIA_VARIANTS = [(form, spar) for form in (1, 2) for spar in (0.0, 0.5, 0.8)]
@@ -314,7 +329,7 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
                  inertia=None):
     """Writes calibration.md: the calibration's numbers, fits and their quality."""
     mg = weight()
-    c_ref, C_D_ref = flapping_counter_torque_reference(Phi0)
+    c_ref, C_D_ref, alpha_ref = flapping_counter_torque_reference(Phi0, beat)
     out = [
         "# Wing aerodynamics calibration",
         "",
@@ -334,7 +349,8 @@ def write_report(path, k_h, Phi0, beat, const, quality, rows, conv, command, sec
         f"| flapping counter-torque (yaw damping) at Phi_0 | {c_yaw:.4e} N m s/rad (time constant J3 / c = "
         f"{0.45e-9 / c_yaw * 1e3:.1f} ms) |",
         "| the flapping counter-torque model for this wing (Hedrick, Cheng & Deng 2009; "
-        f"C_D = {C_D_ref:.2f} at mid-stroke, pitch held still) | {c_ref:.4e} N m s/rad "
+        f"C_D = {C_D_ref:.2f} at the angle of attack of peak stroke speed, {math.degrees(alpha_ref):.1f} deg; pitch "
+        f"held still) | {c_ref:.4e} N m s/rad "
         f"({(c_ref / c_yaw - 1) * 100:+.0f} %) |",
         "",
         "## Eq. (6) fit",
