@@ -32,10 +32,16 @@ class _Link:
 
 class PythonLoopMaster(Master):
     """A Master stepped by the Python loop below (fmpy's FMI wrappers raise on a status above
-    Warning, which the loop turns into the run's failure, naming the component that logged it)."""
+    Warning, which the loop turns into the run's failure, naming the component that logged it).
+    ``rounding``: how the time reaches the FMUs, as other importers pass it (the rows keep
+    t_0 + k h): None, t_0 + k h and h; "accumulated", a time summed step by step (t += h);
+    "difference", t_0 + k h and the step (k + 1) h - k h."""
+
+    rounding = None
 
     def initialize(self):
         super().initialize()
+        self._t_acc = self.origin
         inst = self.instances
         self.links = [_Link(inst[L.src], inst[L.dst], L.src_vr, L.dst_vr) for L in self.plan.links]
         self.rec = []
@@ -108,8 +114,14 @@ class PythonLoopMaster(Master):
                 if StopRequest.reason:
                     self._fail(f"{StopRequest.reason} at t = {t:.6g} s")
                     break
+                t_step, h_step = t, h
+                if self.rounding == "accumulated":
+                    t_step = self._t_acc
+                elif self.rounding == "difference":
+                    h_step = (i + 1) * h - i * h
                 for inst in insts:
-                    inst.slave.fmi2DoStep(inst.c, t, h, 1)
+                    inst.slave.fmi2DoStep(inst.c, t_step, h_step, 1)
+                self._t_acc += h
                 i += 1
                 if s.bar:
                     s.bar.update(i - self.i0, t0 + i * h)
@@ -122,12 +134,26 @@ class PythonLoopMaster(Master):
             s.i = i
 
 
+class AccumulatingLoopMaster(PythonLoopMaster):
+    """The Python loop passing the FMUs an accumulated time."""
+
+    rounding = "accumulated"
+
+
+class DifferenceLoopMaster(PythonLoopMaster):
+    """The Python loop passing the FMUs the step as a difference of grid points."""
+
+    rounding = "difference"
+
+
 def master(engine, system, summary=False, observers=(), **kw):
     """A Master of ``system`` stepped by ``engine``'s loop ("kernel": the production one;
-    "python": PythonLoopMaster), with the wriggle summary as an observer if ``summary``."""
+    "python": PythonLoopMaster; "python-accumulated", "python-difference": the Python loop with that
+    rounding of the time), with the wriggle summary as an observer if ``summary``."""
     from wriggle.analysis import WriggleSummary
 
-    cls = {"kernel": Master, "python": PythonLoopMaster}[engine]
+    cls = {"kernel": Master, "python": PythonLoopMaster, "python-accumulated": AccumulatingLoopMaster,
+           "python-difference": DifferenceLoopMaster}[engine]
     return cls(system, observers=([WriggleSummary()] if summary else []) + list(observers), **kw)
 
 

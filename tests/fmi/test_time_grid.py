@@ -128,3 +128,23 @@ def test_outputs_do_not_depend_on_how_the_importer_rounds_h_or_t(name, rounding)
     rel = np.where(moving, diff / np.where(moving, span, 1.0), diff)
     worst = int(np.argmax(rel))
     assert rel[worst] <= 1e-12, f"{name}.{cols[worst]} differs by {rel[worst]:.3e} of its range ({rounding})"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rounding", ["accumulated", "difference"])
+def test_in_closed_loop_a_rounded_time_changes_no_output(rounding):
+    """The bound above is per FMU in open loop. In the closed-loop `flight-test` (4.5 s, every
+    FMU, the wriggle from 1 s), a loop that passes the FMUs an accumulated t, or steps of
+    (k + 1) h - k h, gives the same outputs bit for bit as t_0 + k h and h (measured: no output
+    differs): the FMUs' own grids absorb the rounding before it can feed back. The outputs
+    compared vary over the run."""
+    from oracles import run
+
+    from wriggle.systems import shipped
+
+    exact = run(shipped("flight-test"), engine="python", summary=False, progress=None)
+    rounded = run(shipped("flight-test"), engine=f"python-{rounding}", summary=False, progress=None)
+    assert exact.completed and rounded.completed
+    span = exact.data.max(axis=0) - exact.data.min(axis=0)
+    assert np.count_nonzero(span > 0) >= 20
+    assert np.array_equal(exact.data, rounded.data)
