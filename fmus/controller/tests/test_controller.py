@@ -274,3 +274,34 @@ def test_inconsistent_limits_are_errors_at_initialization(open_fmu):
     f = open_fmu("FlightController")
     with pytest.raises(FmuError, match="change sign"):
         f.initialize(Phi_min=5 * DEG)
+
+
+@pytest.mark.parametrize("fraction", [1 / 16, 1 / 4, 1.0, 2.0])
+@pytest.mark.parametrize("sign", [1, -1])
+def test_the_heading_loop_scales_both_setpoint_amplitudes_by_the_square_root_of_the_rate_command(fraction, sign):
+    """Heading mode with the integral off: a yaw-rate command r = heading_gain e (clipped to
+    heading_rate_max) wriggles roll and pitch by sqrt(|r| / r_max) times their full amplitudes,
+    so that their product, and with it the mean yaw rate (eq. (4) to second order), is
+    proportional to r; r > 0 (turn left, yaw increasing) puts pitch 90 deg behind roll, r < 0
+    ahead. fraction 2 saturates: the full wriggle. Inputs at rest, so the position loop adds
+    nothing; amplitudes over the second wriggle cycle."""
+    e = 0.2 * sign  # rad, outside the hold band
+    r_max = 0.0995
+    m = controller(mode=4, wriggle_frequency=10.0, heading_integral_gain=0.0, heading_rate_max=r_max,
+                   heading_gain=fraction * r_max / 0.2, wriggle_roll_amplitude=10 * DEG, wriggle_pitch_amplitude=6 * DEG)
+    m.set("yaw_setpoint", e)
+    h = 1e-4
+    t, r, p = [], [], []
+    for i in range(2000):
+        m.do_step(i * h, h)
+        if i >= 1000:
+            t.append(m.time)
+            r.append(m.get("roll_setpoint"))
+            p.append(m.get("pitch_setpoint"))
+    t, r, p = map(np.array, (t, r, p))
+    R, P = harmonic(t, r, 10.0), harmonic(t, p, 10.0)
+    scale = math.sqrt(min(fraction, 1.0))
+    assert m.get("yaw_rate_command") == pytest.approx(sign * min(fraction, 1.0) * r_max, rel=1e-12)
+    assert abs(R) == pytest.approx(scale * 10 * DEG, rel=1e-3)
+    assert abs(P) == pytest.approx(scale * 6 * DEG, rel=1e-3)
+    assert np.angle(P / R) == pytest.approx(-sign * 90 * DEG, abs=1e-3)

@@ -264,3 +264,31 @@ def test_yaw_damping_decays_the_yaw_rate_with_time_constant_J3_over_c():
     w = run(rb, 100, ["omega_z"])[:, 0]  # 10 ms
     assert w[-1] == pytest.approx(10.0 * math.exp(-0.01 * c / 0.45e-9), rel=1e-6)
     assert run(make(dict(omega0_z=10.0, g=0.0, b_w=0.0)), 100, ["omega_z"])[-1, 0] == 10.0  # 0 by default
+
+
+@pytest.mark.parametrize("kind", ["bias", "stochastic"])
+def test_the_disturbance_torque_acts_in_the_body_frame(kind):
+    """An isotropic body (no gyroscopic term), no gravity or drag, started tilted and turned
+    (roll 0.7, pitch -0.4, yaw 1.1 rad): a torque in the body frame changes the body rates by its
+    integral over J. Bias: a constant torque about body y gives omega = (0, tau t / J, 0)
+    exactly. Stochastic: the rates equal h / J times the running sum of the disturbance outputs
+    (the output after a step is the torque that acted during it). A world-frame torque would
+    spread over the body axes by the attitude."""
+    J = 1.4e-9
+    params = dict(J1=J, J2=J, J3=J, g=0.0, b_w=0.0, roll0=0.7, pitch0=-0.4, yaw0=1.1)
+    if kind == "bias":
+        params.update(disturbance_bias_y=2e-8)
+    else:
+        params.update(disturbance_torque_std=2e-8, disturbance_time_constant=0.01, disturbance_seed=3)
+    n = 2000
+    out = run(make(params), n, ["omega_x", "omega_y", "omega_z", "disturbance_x", "disturbance_y", "disturbance_z",
+                                "roll", "pitch"])
+    w, d = out[:, 0:3], out[:, 3:6]
+    if kind == "bias":
+        t = np.arange(n + 1) * H
+        assert np.allclose(w[:, 1], 2e-8 * t / J, rtol=1e-12, atol=0)
+        assert np.all(w[:, [0, 2]] == 0.0)
+    else:
+        expected = np.vstack([np.zeros(3), np.cumsum(d[1:], axis=0) * H / J])
+        assert np.abs(w).max() > 0.3  # rad/s: the body is really spun
+        assert np.allclose(w, expected, rtol=1e-9, atol=1e-12)
