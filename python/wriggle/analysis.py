@@ -300,6 +300,13 @@ class WriggleSummary(Observer):
         result.summary = self.stats.result(None if result.completed else f"ended early: {result.error}")
 
 
+def yaw_rate(summary):
+    """The summary's mean yaw rate, or (when yaw accelerates) the rate at the window's end."""
+    if "mean_yaw_rate" in summary:
+        return summary["mean_yaw_rate"]
+    return summary.get("yaw_rate_end", math.nan)
+
+
 def run(system, csv=None, keep=True, progress=None, summary=True, observers=(), **kw):
     """The engine's run (wriggle.orchestrator.run, keyword arguments as its Master's) with the
     wriggle summary in ``result.summary`` (unless ``summary`` is False)."""

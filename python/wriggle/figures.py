@@ -354,3 +354,28 @@ def _write_gif(fig, draw, n, fps, path, colors=48):
     frames = [render(j).quantize(palette=palette, dither=Image.Dither.NONE) for j in range(n)]
     frames[0].save(path, save_all=True, append_images=frames[1:], duration=int(round(1000 / fps)), loop=0,
                    optimize=True, disposal=1)
+
+
+def plot_attitude_and_yaw(path, runs, title):
+    """Roll and pitch over the first 0.25 s and yaw over the run, one colour per run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.2), constrained_layout=True)
+    for label, r in runs.items():
+        k = r.time <= 0.25
+        line, = a.plot(r.time[k], r["rigid_body.roll"][k] * DEG_PER_RAD, label=f"{label} roll")
+        a.plot(r.time[k], r["rigid_body.pitch"][k] * DEG_PER_RAD, "--", color=line.get_color(), label=f"{label} pitch")
+        b.plot(r.time, r["rigid_body.yaw"] * DEG_PER_RAD, color=line.get_color(), label=label)
+    a.set_xlabel("time (s)")
+    a.set_ylabel("roll (solid), pitch (dashed) (deg)")
+    a.legend(fontsize=7)
+    b.set_xlabel("time (s)")
+    b.set_ylabel("yaw (deg)")
+    b.legend(fontsize=8)
+    for ax in (a, b):
+        ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    save_figure(fig, path, dpi=110)

@@ -4,10 +4,12 @@ and the command that produced it. Figures:
 
 - fig3_kinematics.png, fig3d_phase.png: Sec. II, the kinematic model (RigidBody FMU, J = I);
 - fig5_oval_7.5deg.png, fig5_oval_15deg.png, fig6_flat.png: one wingbeat (WingAeroQuasiSteady);
-- fig7_stroke_frequency.png: wriggling at the flapping frequency, oval deviation 0/7.5/15 deg
-  (the shipped `stroke-frequency` system: the body driven by the wings' roll and pitch torques
-  as in the paper, yaw damped); fig7_stroke_frequency_all_torques.png with every torque and no
-  yaw damping;
+- fig7_stroke_frequency.png: wriggling at the flapping frequency at hover, oval deviation
+  0/7.5/15 deg (the shipped `stroke-frequency` system: the body driven by the wings' roll and
+  pitch torques as in the paper, yaw damped); fig7_stroke_frequency_all_torques.png with every
+  torque and no yaw damping, fig7_stroke_frequency_coupled.png with every torque and wings that
+  feel the body; fig7_hover_curve.png, the wings' yaw couple and the yaw rates over the
+  deviation (wriggle.stroke_frequency);
 - fig8_stroke_averaged.png: the `stroke-averaged` system at F = 5, 10, 20 Hz (T0 = 0.5 uN m,
   tau_c = -k_d w on the body), with an independent numpy integration of eqs. (2)-(4), (7), (8)
   under the same wing loads;
@@ -29,63 +31,11 @@ import numpy as np
 
 from wriggle.orchestrator.files import save_figure, write_text
 from wriggle.orchestrator.units import DEG_PER_RAD
+
+from .analysis import yaw_rate
+from .figures import plot_attitude_and_yaw
+
 PAPER = {"fig7_yaw_15deg": 2.5, "left": 131.0, "right": -139.0, "roll_amp": 20.0, "pitch_amp": 10.0}
-
-
-# ---------------------------------------------------------------- Fig. 7
-
-def _rate(summary):
-    """The summary's mean yaw rate, or (when yaw accelerates) the rate at the window's end."""
-    if "mean_yaw_rate" in summary:
-        return summary["mean_yaw_rate"]
-    return summary.get("yaw_rate_end", math.nan)
-
-
-def fig7(out, duration=None, paper_method=True):
-    """Wriggling at the flapping frequency, oval deviation 0, 7.5, 15 deg: the shipped
-    `stroke-frequency` system (the paper's method: the body driven by the wings' roll and pitch
-    torques, yaw damped; see its description). Without paper_method, a variant with every wing
-    torque connected and no yaw damping (still-air wings: nothing damps the body's yaw)."""
-    from .analysis import run
-    from .systems import shipped
-
-    res = {}
-    for th in (0.0, 7.5, 15.0):
-        s = shipped("stroke-frequency")
-        s.set("controller.deviation_amplitude", th / DEG_PER_RAD)
-        if paper_method == "coupled":  # every torque, the wings feeling the body: their own damping
-            from .systems import BODY_MOTION
-
-            s.connect("wing_aero", "torque_z", "rigid_body", "torque_z")
-            s.connect_all("rigid_body", "wing_aero", BODY_MOTION)
-            s.set("rigid_body.yaw_damping", 0.0)
-            s.set("rigid_body.b_w", 0.0)
-        elif not paper_method:
-            s.connect("wing_aero", "torque_z", "rigid_body", "torque_z")
-            s.set("rigid_body.yaw_damping", 0.0)
-        _shorten(s, duration)
-        r = run(s, progress=False, variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw",
-                                              "rigid_body.omega_x", "rigid_body.omega_y", "rigid_body.omega_z"])
-        sm = r.summary
-        ok = r.completed and bool(np.all(np.isfinite(r.data)))
-        # the body-axis yaw rate over the analysis window: without attitude control the body's
-        # attitude wanders by degrees, and the Euler yaw rate picks up its omega_y, not only omega_z
-        body = math.nan
-        if ok and "window" in sm:
-            w = (r.time >= sm["window"][0]) & (r.time < sm["window"][1])
-            body = float(np.mean(r["rigid_body.omega_z"][w]))
-        res[th] = {"result": r, "completed": ok, "error": r.error, "summary": sm,
-                   "yaw_rate": _rate(sm) if ok else math.nan, "accelerating": bool(sm.get("yaw_accelerating")),
-                   "body_yaw_rate": body,
-                   "roll_amp": sm.get("roll_amplitude", math.nan) if ok else math.nan,
-                   "pitch_amp": sm.get("pitch_amplitude", math.nan) if ok else math.nan}
-    name, how = {True: ("fig7_stroke_frequency.png", ": roll and pitch torques, yaw damped"),
-                 False: ("fig7_stroke_frequency_all_torques.png", ": every torque, no yaw damping"),
-                 "coupled": ("fig7_stroke_frequency_coupled.png",
-                             ": every torque, wings that feel the body")}[paper_method]
-    _plot_three(out / name, {f"deviation {th:g} deg": v["result"] for th, v in res.items()},
-                "Wriggling at the flapping frequency (quasi-steady wings, oval deviation)" + how)
-    return res
 
 
 # ---------------------------------------------------------------- Fig. 8 and its numpy reference
@@ -141,7 +91,7 @@ def fig8(out, reference=True, stop_time=None):
         loads = [f"wing_aero.{q}" for q in ("force_x", "force_y", "force_z", "torque_x", "torque_y", "torque_z")]
         r = run(s, progress=False, variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"] + loads)
         sm = r.summary
-        entry = {"result": r, "summary": sm, "yaw_rate": _rate(sm), "roll_amp": sm["roll_amplitude"],
+        entry = {"result": r, "summary": sm, "yaw_rate": yaw_rate(sm), "roll_amp": sm["roll_amplitude"],
                  "pitch_amp": sm["pitch_amplitude"], "linear": "mean_yaw_rate" in sm}
         if reference:  # the same torques: those the wings applied in the co-simulation
             from .analysis import summarize
@@ -149,36 +99,12 @@ def fig8(out, reference=True, stop_time=None):
             yaw = numpy_replay(r.time, np.column_stack([r[q] for q in loads]))
             ref = summarize(s, r.time, {"rigid_body.yaw": yaw, "rigid_body.roll": r["rigid_body.roll"],
                                         "rigid_body.pitch": r["rigid_body.pitch"]})
-            entry["numpy_yaw_rate"] = _rate(ref)  # the same analysis on the numpy yaw
+            entry["numpy_yaw_rate"] = yaw_rate(ref)  # the same analysis on the numpy yaw
             entry["numpy_max_yaw_difference"] = float(np.max(np.abs(yaw - r["rigid_body.yaw"])))
         res[F] = entry
-    _plot_three(out / "fig8_stroke_averaged.png", {f"F = {F:g} Hz": v["result"] for F, v in res.items()},
+    plot_attitude_and_yaw(out / "fig8_stroke_averaged.png", {f"F = {F:g} Hz": v["result"] for F, v in res.items()},
                 "Stroke-averaged torques of eq. (1), T0 = 0.5 uN m, feedback torque -k_d w on the body")
     return res
-
-
-def _plot_three(path, runs, title):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.2), constrained_layout=True)
-    for label, r in runs.items():
-        k = r.time <= 0.25
-        line, = a.plot(r.time[k], r["rigid_body.roll"][k] * DEG_PER_RAD, label=f"{label} roll")
-        a.plot(r.time[k], r["rigid_body.pitch"][k] * DEG_PER_RAD, "--", color=line.get_color(), label=f"{label} pitch")
-        b.plot(r.time, r["rigid_body.yaw"] * DEG_PER_RAD, color=line.get_color(), label=label)
-    a.set_xlabel("time (s)")
-    a.set_ylabel("roll (solid), pitch (dashed) (deg)")
-    a.legend(fontsize=7)
-    b.set_xlabel("time (s)")
-    b.set_ylabel("yaw (deg)")
-    b.legend(fontsize=8)
-    for ax in (a, b):
-        ax.grid(alpha=0.3)
-    fig.suptitle(title)
-    save_figure(fig, path, dpi=110)
 
 
 # ---------------------------------------------------------------- Fig. 10
@@ -207,7 +133,7 @@ def fig10(out, events=12, stop_time=None):
             r = flight.turn(s, phase)
             k = (r.time >= start) & (r.time <= stop)
             rows.append((r.time[k] - start, (r["rigid_body.yaw"][k] - r["rigid_body.yaw"][k][0]) * DEG_PER_RAD,
-                         _rate(r.summary) * DEG_PER_RAD))
+                         yaw_rate(r.summary) * DEG_PER_RAD))
         curves[label] = rows
     import matplotlib
 
@@ -262,7 +188,7 @@ def reproduce(out_dir, progress=print, stop_time=None):
     number beside the paper's and the command that measures it. ``stop_time`` (s) ends every
     experiment by then at the latest: a quick look, which the report says it is; the flight
     experiments wriggle from 1 s, so it is at least MIN_STOP_TIME."""
-    from . import flight, kinematic, wingbeat
+    from . import flight, kinematic, stroke_frequency, wingbeat
     from .systems import shipped
 
     check_stop_time(stop_time)
@@ -290,34 +216,14 @@ def reproduce(out_dir, progress=print, stop_time=None):
         wingbeat.plot_wingbeats({f"deviation {th:g} deg": b}, out / f"{name}.png", f"One wingbeat at Phi_0, {th:g} deg")
         if th:
             d = wingbeat.phase_difference_deg(b.first_harmonic("torque_x"), b.first_harmonic("torque_y"))
-            row(f"Fig. 5 roll-pitch torque phase about the CM, deviation {th:g} deg", 90.0, abs(d), "wriggle wingbeat",
-                "deg")
-            da = wingbeat.phase_difference_deg(wingbeat.roll_about_roots(b), b.first_harmonic("torque_y"))
-            row(f"Fig. 5 roll-pitch torque phase about the wing roots' midpoint, deviation {th:g} deg", 90.0, abs(da),
+            row(f"Fig. 5 phase of the roll torque's first harmonic less the pitch torque's, about the CM, deviation "
+                f"{th:g} deg (> 0: roll leads; as `wriggle wingbeat` prints it)", "+-90 (quadrature)", d,
                 "wriggle wingbeat", "deg")
-    progress("Fig. 7: wriggling at the flapping frequency")
-    f7_all = {}
-    for method, f7 in ((True, fig7(out, duration=stop_time)),
-                       (False, fig7(out, duration=_cap(2.0, stop_time), paper_method=False)),
-                       ("coupled", fig7(out, duration=stop_time, paper_method="coupled"))):
-        f7_all[method] = f7
-        how = {True: "roll and pitch torques, yaw damped", False: "every torque, no yaw damping",
-               "coupled": "every torque, wings that feel the body"}[method]
-        for th, v in f7.items():
-            note = "" if v["completed"] else ", run failed"
-            if v["completed"] and v["accelerating"]:
-                sm = v["summary"]
-                note = (f", yaw accelerating from {sm['yaw_rate_start'] * DEG_PER_RAD:.2f} to {sm['yaw_rate_end'] * DEG_PER_RAD:.2f}"
-                        f" deg/s over t = {sm['window'][0]:g} .. {sm['window'][1]:g} s: the rate at the end")
-            cmd = (f"wriggle run stroke-frequency --set controller.deviation_amplitude={th / DEG_PER_RAD:.6g}"
-                   if method is True else "wriggle reproduce")
-            row(f"Fig. 7 yaw rate, deviation {th:g} deg ({how}){note}",
-                PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["yaw_rate"] * DEG_PER_RAD, cmd, "deg/s")
-            row(f"Fig. 7 body-axis yaw rate omega_z (window mean), deviation {th:g} deg ({how})",
-                PAPER["fig7_yaw_15deg"] if th == 15.0 else "-", v["body_yaw_rate"] * DEG_PER_RAD, cmd, "deg/s")
-            if method is True:
-                row(f"Fig. 7 pitch / roll oscillation at 120 Hz, deviation {th:g} deg (paper: 1-2 deg)", "-",
-                    v["pitch_amp"] * DEG_PER_RAD, cmd, f"deg (roll {v['roll_amp'] * DEG_PER_RAD:.2f} deg)")
+            da = wingbeat.phase_difference_deg(wingbeat.roll_about_roots(b), b.first_harmonic("torque_y"))
+            row(f"Fig. 5 the same about the wing roots' midpoint, deviation {th:g} deg", "+-90 (quadrature)", da,
+                "wriggle wingbeat", "deg")
+    progress("Fig. 7: wriggling at the flapping frequency, at hover")
+    f7, f7_lines = stroke_frequency.report(out, lambda *a: row(*a), PAPER["fig7_yaw_15deg"], duration=stop_time)
     progress("Fig. 8: stroke-averaged torques")
     f8 = fig8(out, stop_time=stop_time)
     for F, v in f8.items():
@@ -379,16 +285,29 @@ def reproduce(out_dir, progress=print, stop_time=None):
     for label, s in f10.items():
         row(f"Fig. 10 mean of 12 {label} turns (spread {s['std']:.1f} deg/s)", PAPER[label], s["mean"],
             "wriggle reproduce", "deg/s")
-    oval = f7_all.get("coupled", {}).get(15.0, {})
-    oval_rate = ((abs(oval["yaw_rate"]) * DEG_PER_RAD, bool(oval.get("accelerating"))) if oval.get("completed") else None)
-    write_report(out / "report.md", rows, time.perf_counter() - t0, oval_rate=oval_rate, stop_time=stop_time)
+    write_report(out / "report.md", rows, time.perf_counter() - t0, fig7=f7_findings(f7), sections=f7_lines,
+                 stop_time=stop_time)
     return rows
 
 
-def write_report(path, rows, seconds, oval_rate=None, stop_time=None):
-    """report.md from the rows; oval_rate: (|yaw rate| deg/s, accelerating) of the 15 deg oval
-    with every torque and wings that feel the body, for the findings paragraph; stop_time: the
-    cap every experiment ran under, if any."""
+def f7_findings(records):
+    """The Fig. 7 numbers the findings paragraph quotes: the coupled 15 deg run's yaw rate (deg/s),
+    the deviations (deg) between which the wings' couple at hover changes sign and the largest
+    distance (mm) of a paper-method run from its start."""
+    from .stroke_frequency import CURVE_DEVIATIONS
+
+    oval = records.get(("coupled", 15.0), {})
+    couples = [(th, records[("paper", th)].get("couple")) for th in CURVE_DEVIATIONS
+               if records.get(("paper", th), {}).get("completed")]
+    flips = [(a, b) for (a, ca), (b, cb) in zip(couples, couples[1:]) if ca * cb < 0]
+    far = [v["max_distance"] for (m, _), v in records.items() if m == "paper" and v.get("completed")]
+    return {"oval_rate": oval["yaw_rate"] * DEG_PER_RAD if oval.get("completed") else None, "flips": flips,
+            "paper_distance": max(far) * 1e3 if far else None}
+
+
+def write_report(path, rows, seconds, fig7=None, sections=(), stop_time=None):
+    """report.md from the rows, then the ``sections`` lines; fig7: the numbers of f7_findings for
+    the findings paragraph; stop_time: the cap every experiment ran under, if any."""
     command = "wriggle reproduce" + ("" if stop_time is None else f" --stop-time {stop_time:g}")
     shortened = ([] if stop_time is None else
                  [f"**Shortened: every experiment ended by {stop_time:g} s** (`--stop-time`), so its windows are "
@@ -405,20 +324,25 @@ def write_report(path, rows, seconds, oval_rate=None, stop_time=None):
         lines.append(f"| {q} | {pv} | {mv} | {rv} | `{cmd}` |")
     from . import _models
 
-    oval = (f"{oval_rate[0]:.0f} deg/s" + (" (accelerating)" if oval_rate[1] else "")) if oval_rate else "n/a"
+    fig7 = fig7 or {}
+    oval = f"{fig7['oval_rate']:+.1f} deg/s" if fig7.get("oval_rate") is not None else "n/a"
+    flips = " and ".join(f"{a:g} and {b:g} deg" for a, b in fig7.get("flips", [])) or "nowhere in 0-20 deg"
+    far = f"{fig7['paper_distance']:.2f} mm" if fig7.get("paper_distance") is not None else "n/a"
     lines += ["", "Known gaps and findings (see the FMU READMEs and the issue notes): the hover amplitude is "
               f"{_models.calibration['Phi0'] * DEG_PER_RAD:.1f} deg (the robot's is larger: this quasi-steady model is "
               "stronger); the oval roll torque is nearly in phase with the pitch torque about the CM, not in "
               "quadrature (the Fig. 5 rows; fmus/wing_aero/README.md explains it), so less of it turns the body in "
-              "Fig. 7; without attitude control the Fig. 7 body's attitude wanders and its Euler yaw rate "
-              "accelerates, while the body-axis rate is steady (the omega_z rows); the paper's body model damps "
-              "nothing about yaw, so with every wing torque on still-air wings the ovals spin the body (the 'every "
-              "torque, no yaw damping' Fig. 7 rows). With wings that feel the body the damping comes from the wings "
-              "(the 'wings' damping' rows, against the paper's b_w): the flight systems then turn steadily at the "
-              "kinematic rate with stroke-averaged wings, below it with quasi-steady wings (the wriggle's own stroke "
-              f"modulation makes a yaw torque against the turn), and the oval stroke's own mean yaw couple turns the "
-              f"body at {oval} at 15 deg deviation, far more than the wriggle of Fig. 7 (the 'wings that feel "
-              "the body' rows). The Fuller-2014 attitude gains attenuate the 10 Hz setpoints, so the flight-test "
-              "configuration lowers the rate gains (roll more than pitch) to give the robot's resonance; it is tuned "
-              "for the stroke-averaged wings."]
+              "Fig. 7. Fig. 7 runs at hover: started on the wingbeat's periodic motion, with the thrust trimmed, the "
+              f"paper-method body stays within {far} of its start; there the body-axis yaw rate is "
+              "the gyroscopic term of the 120 Hz rocking, and the wriggle-steering part is the heading's rate less "
+              "it (the kinematic model's rows beside it). The paper's body model damps nothing about yaw, so with "
+              "every wing torque on still-air wings the ovals spin the body (the 'every torque, no yaw damping' "
+              "rows). With wings that feel the body the damping comes from the wings (the 'wings' damping' rows, "
+              "against the paper's b_w): the flight systems then turn steadily at the kinematic rate with "
+              "stroke-averaged wings, below it with quasi-steady wings (the wriggle's own stroke modulation makes a "
+              "yaw torque against the turn), and at hover the oval stroke's own mean yaw couple turns the body at "
+              f"{oval} at 15 deg deviation, more than the wriggle of Fig. 7; the couple is not monotonic in the "
+              f"deviation and changes sign between {flips} (the hover curve below). The Fuller-2014 attitude gains "
+              "attenuate the 10 Hz setpoints, so the flight-test configuration lowers the rate gains (roll more than "
+              "pitch) to give the robot's resonance; it is tuned for the stroke-averaged wings.", *sections]
     write_text(path, "\n".join(lines) + "\n")
