@@ -83,6 +83,10 @@ struct BladeElementWing {
   double I_ss = 0.0;        // pitch inertia about the leading edge, int y^2 dm, kg m^2
   double I_sc = 0.0;        // product of inertia -int(r y dm), kg m^2
   double I_am = 0.0;        // added-mass pitch inertia about the axis, kg m^2
+  // the wing's mass about its root in wing axes (span s, chord c): first moments int r dm,
+  // int y dm (kg m) and the second moment int r^2 dm (kg m^2); the spar's mass is spread evenly
+  // along the span on the pitch axis [est]; int y^2 dm is I_ss, -int r y dm is I_sc
+  double M_r = 0.0, M_y = 0.0, I_rr = 0.0;
   // Planform moments S_mk = sum over strips of r^m c^k dr. Every strip's velocity and
   // acceleration are proportional to its radius (they come from stroke and deviation about
   // the root), so the angle of attack, C_N, the CoP fraction and the flow side are the same
@@ -106,6 +110,16 @@ struct BladeElementWing {
   // body (Euler's equation in wing axes).
   double pitch_acceleration(const WingKinematics& k, double psi, double dpsi, double k_h,
                             const BodyMotion* body = nullptr) const;
+
+  // The inertial reaction of the wing's mass on the body, about the CM, body frame (force and
+  // torque only): minus the wing's mass times its acceleration relative to the body, a_rel +
+  // 2 w_b x v_rel (the relative motion of stroke, deviation and pitch, pitch acceleration
+  // ddpsi, and its Coriolis part in a body turning at w_b; body null: at rest), and its moment.
+  // The body's rigid motion with the wing at rest relative to it is the body model's (its mass
+  // and inertia count the wings); terms of the body's acceleration times the wing's offset
+  // from its mean position are left out.
+  WingLoads inertial_reaction(const WingKinematics& k, double psi, double dpsi, double ddpsi,
+                              const BodyMotion* body = nullptr) const;
 
   // The loads with the pitch acceleration of the hinge equation, in one sweep of the strips.
   WingLoads loads_with_pitch_acceleration(const WingKinematics& k, double psi, double dpsi, double k_h,

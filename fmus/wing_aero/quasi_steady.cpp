@@ -104,22 +104,33 @@ void WingAeroQuasiSteady::update_outputs() { outputs_from(input_kinematics(0), i
 
 void WingAeroQuasiSteady::outputs_from(const WingKinematics& left, const WingKinematics& right) {
   BodyMotion bl, br;
-  const WingLoads L = wing.loads_with_pitch_acceleration(left, x[0], x[1], hinge_stiffness, nullptr, body_motion(0, bl));
-  const WingLoads R = wing.loads_with_pitch_acceleration(right, x[2], x[3], hinge_stiffness, nullptr, body_motion(1, br));
+  const BodyMotion* mb[2] = {body_motion(0, bl), body_motion(1, br)};
+  double dd[2];
+  const WingLoads L = wing.loads_with_pitch_acceleration(left, x[0], x[1], hinge_stiffness, &dd[0], mb[0]);
+  const WingLoads R = wing.loads_with_pitch_acceleration(right, x[2], x[3], hinge_stiffness, &dd[1], mb[1]);
+  const WingLoads IL = wing.inertial_reaction(left, x[0], x[1], dd[0], mb[0]);
+  const WingLoads IR = wing.inertial_reaction(right, x[2], x[3], dd[1], mb[1]);
   // The right wing is the mirror image (y -> -y) of the canonical one: a force mirrors as
   // (fx, -fy, fz), a torque (a pseudovector) as (-tx, ty, -tz).
-  force_x = L.force.x() + R.force.x();
-  force_y = L.force.y() - R.force.y();
-  force_z = L.force.z() + R.force.z();
-  torque_x = L.torque.x() - R.torque.x();
-  torque_y = L.torque.y() + R.torque.y();
-  torque_z = L.torque.z() - R.torque.z();
+  inertial_force_x = IL.force.x() + IR.force.x();
+  inertial_force_y = IL.force.y() - IR.force.y();
+  inertial_force_z = IL.force.z() + IR.force.z();
+  inertial_torque_x = IL.torque.x() - IR.torque.x();
+  inertial_torque_y = IL.torque.y() + IR.torque.y();
+  inertial_torque_z = IL.torque.z() - IR.torque.z();
+  const double in = wing_inertia == kInertiaIncluded ? 1.0 : 0.0;
+  force_x = L.force.x() + R.force.x() + in * inertial_force_x;
+  force_y = L.force.y() - R.force.y() + in * inertial_force_y;
+  force_z = L.force.z() + R.force.z() + in * inertial_force_z;
+  torque_x = L.torque.x() - R.torque.x() + in * inertial_torque_x;
+  torque_y = L.torque.y() + R.torque.y() + in * inertial_torque_y;
+  torque_z = L.torque.z() - R.torque.z() + in * inertial_torque_z;
   torque_x_lift = L.roll_from_lift - R.roll_from_lift;
   lift_left = L.force.z();
   lift_right = R.force.z();
-  lift = force_z;
-  psi_left = x[0]; dpsi_left = x[1];
-  psi_right = x[2]; dpsi_right = x[3];
+  lift = lift_left + lift_right;
+  psi_left = x[0]; dpsi_left = x[1]; ddpsi_left = dd[0];
+  psi_right = x[2]; dpsi_right = x[3]; ddpsi_right = dd[1];
   hinge_moment_left = L.hinge_moment;
   hinge_moment_right = R.hinge_moment;
 }

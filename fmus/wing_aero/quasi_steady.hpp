@@ -26,6 +26,8 @@ struct WingAeroQuasiSteady {
   double wing_spar_fraction;    // fraction of wing_mass on the leading-edge spar (pitch axis)
   enum AddedMassForm { kImpulse = 1, kNormalOnly = 2 };  // the values of added_mass_form
   int added_mass_form;          // kImpulse: potential-flow impulse -d(m_a W n)/dt; kNormalOnly
+  enum WingInertia { kInertiaLeftOut = 1, kInertiaIncluded = 2 };  // the values of wing_inertia
+  int wing_inertia;             // whether force_* and torque_* include the wings' inertial reaction
 
   // ---- inputs (shared interface with WingAeroStrokeAveraged)
   double phi_left, dphi_left, ddphi_left, theta_left, dtheta_left, ddtheta_left;
@@ -37,8 +39,11 @@ struct WingAeroQuasiSteady {
   double force_x, force_y, force_z, torque_x, torque_y, torque_z;
   double lift, lift_left, lift_right;   // body-z force, N
   double psi_left, psi_right, dpsi_left, dpsi_right;
+  double ddpsi_left, ddpsi_right;  // pitch accelerations of the hinge equation, rad/s^2
   double hinge_moment_left, hinge_moment_right;  // aerodynamic moment about each pitch axis
   double torque_x_lift;         // part of torque_x from the vertical forces, sum of y F_z
+  double inertial_force_x, inertial_force_y, inertial_force_z;     // the wings' inertial reaction, N
+  double inertial_torque_x, inertial_torque_y, inertial_torque_z;  // and its torque about the CM, N m
 
   // ---- state
   BladeElementWing wing;            // geometry, derived at initialize()

@@ -71,19 +71,22 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
       if (feed) v = v.feedthrough(kin);
       t.push_back(v);
     };
-    out("force_x", &M::force_x, "N", "aerodynamic force of both wings, body x", true);
-    out("force_y", &M::force_y, "N", "aerodynamic force of both wings, body y", true);
-    out("force_z", &M::force_z, "N", "aerodynamic force of both wings, body z (lift)", true);
-    out("torque_x", &M::torque_x, "N.m", "aerodynamic torque about the CM, body x (roll)", true);
-    out("torque_y", &M::torque_y, "N.m", "aerodynamic torque about the CM, body y (pitch)", true);
-    out("torque_z", &M::torque_z, "N.m", "aerodynamic torque about the CM, body z (yaw)", true);
-    out("lift", &M::lift, "N", "total lift: body-z force of both wings (= force_z)", true);
+    out("force_x", &M::force_x, "N", "force of both wings on the body, body x (aerodynamic; with wing_inertia "
+        "included, plus the inertial reaction)", true);
+    out("force_y", &M::force_y, "N", "force of both wings on the body, body y (as force_x)", true);
+    out("force_z", &M::force_z, "N", "force of both wings on the body, body z (as force_x)", true);
+    out("torque_x", &M::torque_x, "N.m", "torque of both wings about the CM, body x (roll; as force_x)", true);
+    out("torque_y", &M::torque_y, "N.m", "torque of both wings about the CM, body y (pitch; as force_x)", true);
+    out("torque_z", &M::torque_z, "N.m", "torque of both wings about the CM, body z (yaw; as force_x)", true);
+    out("lift", &M::lift, "N", "aerodynamic lift: body-z aerodynamic force of both wings", true);
     out("lift_left", &M::lift_left, "N", "body-z force of the left wing", true);
     out("lift_right", &M::lift_right, "N", "body-z force of the right wing", true);
     out("psi_left", &M::psi_left, "rad", "passive pitch angle of the left wing (0: vertical)", false);
     out("psi_right", &M::psi_right, "rad", "passive pitch angle of the right wing (0: vertical)", false);
     out("dpsi_left", &M::dpsi_left, "rad/s", "pitch rate of the left wing", false);
     out("dpsi_right", &M::dpsi_right, "rad/s", "pitch rate of the right wing", false);
+    out("ddpsi_left", &M::ddpsi_left, "rad/s2", "pitch acceleration of the left wing (the hinge equation)", true);
+    out("ddpsi_right", &M::ddpsi_right, "rad/s2", "pitch acceleration of the right wing (the hinge equation)", true);
     out("hinge_moment_left", &M::hinge_moment_left, "N.m",
         "aerodynamic moment about the left pitch axis (translational + damping + added mass)", true);
     out("hinge_moment_right", &M::hinge_moment_right, "N.m",
@@ -91,12 +94,30 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
     out("torque_x_lift", &M::torque_x_lift, "N.m",
         "part of torque_x from the wings' vertical forces (sum of y F_z); the rest, torque_x - torque_x_lift, "
         "comes mainly from lift tilted sideways by the stroke deviation, acting root_z above the CM", true);
+    const char* axes[] = {"x", "y", "z"};
+    double M::*fi[] = {&M::inertial_force_x, &M::inertial_force_y, &M::inertial_force_z};
+    double M::*ti[] = {&M::inertial_torque_x, &M::inertial_torque_y, &M::inertial_torque_z};
+    for (int a = 0; a < 3; ++a) {
+      const std::string force = std::string("inertial_force_") + axes[a], torque = std::string("inertial_torque_") + axes[a];
+      out(force.c_str(), fi[a], "N",
+          "the wings' inertial reaction on the body (minus the rate of change of their momentum relative to it), "
+          "body frame; in force_* when wing_inertia is included", true);
+      out(torque.c_str(), ti[a], "N.m",
+          "the torque of the wings' inertial reaction about the CM (minus the rate of change of their angular "
+          "momentum relative to the body), body frame; in torque_* when wing_inertia is included", true);
+    }
     append_body_motion_inputs(t);
     t.push_back(real("wing_spar_fraction", &M::wing_spar_fraction).parameter().start(0.5)
                     .range(0.0, 1.0)
                     .describe("fraction of wing_mass carried by the leading-edge spar, on the pitch axis; the "
                               "rest (membrane, veins) is spread uniformly over the planform. Sets the pitch "
                               "inertia and the chordwise first moment [est, README: Wing inertia]"));
+    t.push_back(choice("wing_inertia", &M::wing_inertia,
+                       {{"left_out", "force_* and torque_* are the aerodynamic loads alone"},
+                        {"included", "force_* and torque_* add the wings' inertial reaction (inertial_*)"}})
+                    .parameter().start(M::kInertiaLeftOut)
+                    .describe("the wings' inertial reaction on the body: 1 left out, 2 included in force_* and "
+                              "torque_* (its cycle mean is zero; at 120 Hz it rocks the body) [README: Wing inertia]"));
     t.push_back(choice("added_mass_form", &M::added_mass_form,
                        {{"impulse", "potential-flow impulse: force -d(m_a W n)/dt, zero cycle mean"},
                         {"normal", "normal-only: -m_a (dW/dt) n (Sane & Dickinson 2002 style)"}})
