@@ -222,6 +222,12 @@ MUTANTS = [
      "R.transpose() * Vector3d(disturbance_x + disturbance_bias_x, disturbance_y + disturbance_bias_y, "
      "disturbance_z + disturbance_bias_z) + Vector3d(torque_x, torque_y, torque_z - yaw_damping * w.z())",
      "the disturbance torque applied in the world frame", ["fmus/rigid_body/tests", "-k", "body_frame"]),
+    ("wing-inertia-arm", "fmus/wing_aero/blade_element.cpp",
+     "const Vector3d dh = root.cross(dL) + I * a + w.cross(I * w);", "const Vector3d dh = I * a + w.cross(I * w);",
+     "the wings' inertial reaction taken about the root, not the CM", ["fmus/wing_aero/tests/test_wing_inertia.py"]),
+    ("wing-inertia-coriolis", "fmus/wing_aero/blade_element.cpp", "out.force -= 2.0 * wb.cross(L);",
+     "out.force -= wb.cross(L);", "half the Coriolis force of the wings' relative motion in a turning body",
+     ["fmus/wing_aero/tests/test_wing_inertia.py"]),
     ("system-inner-time", "python/orchestrator/native/system_fmu.cpp", "    i_ += n;\n", "    i_ += 2 * n;\n",
      "the exported system's time counted twice a step", ["tests/engine/test_export.py", "-k", "wrong_steps or tenth"]),
 ]

@@ -35,6 +35,8 @@ from wriggle.orchestrator.units import DEG_PER_RAD
 from .analysis import yaw_rate
 from .figures import plot_attitude_and_yaw
 
+INERTIA = "wing_aero.wing_inertia"  # 2: the wings' inertial reaction in their loads
+
 PAPER = {"fig7_yaw_15deg": 2.5, "left": 131.0, "right": -139.0, "roll_amp": 20.0, "pitch_amp": 10.0}
 
 
@@ -222,6 +224,13 @@ def reproduce(out_dir, progress=print, stop_time=None):
             da = wingbeat.phase_difference_deg(wingbeat.roll_about_roots(b), b.first_harmonic("torque_y"))
             row(f"Fig. 5 the same about the wing roots' midpoint, deviation {th:g} deg", "+-90 (quadrature)", da,
                 "wriggle wingbeat", "deg")
+            bi = wingbeat.through_master(th / DEG_PER_RAD, settings=[(INERTIA, 2)])
+            di = wingbeat.phase_difference_deg(bi.first_harmonic("torque_x"), bi.first_harmonic("torque_y"))
+            row(f"Fig. 5 the same about the CM with the wings' inertial reaction in the loads, deviation {th:g} deg "
+                f"(roll / pitch first harmonics {abs(bi.first_harmonic('torque_x')) * 1e6:.2f} / "
+                f"{abs(bi.first_harmonic('torque_y')) * 1e6:.2f} uN m; aerodynamic alone "
+                f"{abs(b.first_harmonic('torque_x')) * 1e6:.2f} / {abs(b.first_harmonic('torque_y')) * 1e6:.2f})",
+                "+-90 (quadrature)", di, "wriggle reproduce", "deg")
     progress("Fig. 7: wriggling at the flapping frequency, at hover")
     f7, f7_lines = stroke_frequency.report(out, lambda *a: row(*a), PAPER["fig7_yaw_15deg"], duration=stop_time)
     progress("Fig. 8: stroke-averaged torques")
@@ -267,19 +276,28 @@ def reproduce(out_dir, progress=print, stop_time=None):
         ref = -2e-4 if name in ("dfx_dvx", "dfy_dvy", "dfz_dvz") else "-"  # the paper's b_w, the body's drag
         row(f"wings' damping d {load} / d {motion} at hover (reference: -b_w of the paper's eq. (8) where it "
             f"has one)", ref, coef[name], "wriggle calibrate", unit)
-    for label, r in flight.turns("defaults", aero="quasi-steady", stop_time=flight_stop).items():
-        s = r.summary
-        key = label.split()[0]
-        cmd = (f"wriggle run flight --swap wing_aero=WingAeroQuasiSteady --set controller.actuator=piezo "
-               f"--set controller.wriggle_phase={'-' if key == 'left' else ''}90deg")
-        if "mean_yaw_rate" in s:
-            row(f"Fig. 9 {label}, flight with quasi-steady wings that feel the body (no hand-set damping): mean yaw "
-                f"rate vs the kinematic model for its {s['roll_amplitude'] * DEG_PER_RAD:.2f} / {s['pitch_amplitude'] * DEG_PER_RAD:.2f} "
-                f"deg", s["predicted_yaw_rate"] * DEG_PER_RAD, s["mean_yaw_rate"] * DEG_PER_RAD, cmd, "deg/s")
-        else:
-            row(f"Fig. 9 {label}, flight with quasi-steady wings: yaw accelerating from "
-                f"{s['yaw_rate_start'] * DEG_PER_RAD:.1f} to {s['yaw_rate_end'] * DEG_PER_RAD:.1f} deg/s", PAPER[key],
-                s["yaw_rate_end"] * DEG_PER_RAD, cmd, "deg/s")
+    for conf, name, inertia in (("defaults", "flight", False), ("defaults", "flight", True),
+                                ("flight-test", "flight-test", False), ("flight-test", "flight-test", True)):
+        settings = [(INERTIA, 2)] if inertia else []
+        what = " and the wings' inertial reaction" if inertia else ""
+        for label, r in flight.turns(conf, aero="quasi-steady", stop_time=flight_stop, settings=settings).items():
+            s = r.summary
+            key = label.split()[0]
+            cmd = (f"wriggle run {name} --swap wing_aero=WingAeroQuasiSteady --set controller.actuator=piezo "
+                   f"--set controller.wriggle_phase={'-' if key == 'left' else ''}90deg"
+                   + (f" --set {INERTIA}=included" if inertia else ""))
+            if conf == "flight-test":
+                cmd = "wriggle reproduce"  # with the configuration's quasi-steady gains (wriggle.flight.system)
+            if "mean_yaw_rate" in s:
+                row(f"Fig. 9 {label}, {name} with quasi-steady wings that feel the body{what}: mean yaw rate vs the "
+                    f"kinematic model for its {s['roll_amplitude'] * DEG_PER_RAD:.2f} / "
+                    f"{s['pitch_amplitude'] * DEG_PER_RAD:.2f} deg ({s['max_position_error'] * 1e3:.1f} mm from the "
+                    f"start at most)", s["predicted_yaw_rate"] * DEG_PER_RAD, s["mean_yaw_rate"] * DEG_PER_RAD, cmd,
+                    "deg/s")
+            else:
+                row(f"Fig. 9 {label}, {name} with quasi-steady wings{what}: yaw accelerating from "
+                    f"{s['yaw_rate_start'] * DEG_PER_RAD:.1f} to {s['yaw_rate_end'] * DEG_PER_RAD:.1f} deg/s", PAPER[key],
+                    s["yaw_rate_end"] * DEG_PER_RAD, cmd, "deg/s")
     progress("Fig. 10: 12 left and 12 right turns with the disturbance torque (flight-test configuration)")
     f10 = fig10(out, stop_time=stop_time)
     for label, s in f10.items():
@@ -342,7 +360,12 @@ def write_report(path, rows, seconds, fig7=None, sections=(), stop_time=None):
               "stroke-averaged wings, below it with quasi-steady wings (the wriggle's own stroke modulation makes a "
               "yaw torque against the turn), and at hover the oval stroke's own mean yaw couple turns the body at "
               f"{oval} at 15 deg deviation, more than the wriggle of Fig. 7; the couple is not monotonic in the "
-              f"deviation and changes sign between {flips} (the hover curve below). The Fuller-2014 attitude gains "
-              "attenuate the 10 Hz setpoints, so the flight-test configuration lowers the rate gains (roll more than "
-              "pitch) to give the robot's resonance; it is tuned for the stroke-averaged wings.", *sections]
+              f"deviation and changes sign between {flips} (the hover curve below). The wings' inertial reaction "
+              "(wing_aero.wing_inertia, left out by default; the rows 'with the wings' inertial reaction') is larger "
+              "than their aerodynamic roll and pitch torques at 120 Hz: with it the Fig. 5 phase moves toward the "
+              "paper's quadrature and the Fig. 7 body rocks by about 2 deg, as the paper's did, and its wriggle turns "
+              "the body faster than the paper's; the flight configurations are tuned without it. The Fuller-2014 "
+              "attitude gains attenuate the 10 Hz setpoints, so the flight-test configuration lowers the rate gains "
+              "(roll more than pitch) to give the robot's resonance; it is tuned for the stroke-averaged wings.",
+              *sections]
     write_text(path, "\n".join(lines) + "\n")

@@ -9,7 +9,9 @@ the damping -k_d w through the kinematics, no attitude control) in three variant
 - ``all``: every wing torque connected, no yaw damping (the paper's body damps nothing about
   yaw);
 - ``coupled``: every wing torque connected and the wings feeling the body's motion, which then
-  supplies the damping (RigidBody's own b_w and yaw damping zero).
+  supplies the damping (RigidBody's own b_w and yaw damping zero);
+- ``inertia``: the paper's method with the wings' inertial reaction in their loads
+  (wing_aero.wing_inertia included).
 
 Every run is at hover (wriggle.hover): it starts on the wingbeat's periodic motion and its
 thrust is trimmed so that the body neither climbs nor sinks; the report gives the trims and the
@@ -43,7 +45,9 @@ from .analysis import yaw_rate
 from .figures import plot_attitude_and_yaw
 
 METHODS = {"paper": "roll and pitch torques, yaw damped", "all": "every torque, no yaw damping",
-           "coupled": "every torque, wings that feel the body"}
+           "coupled": "every torque, wings that feel the body",
+           "inertia": "roll and pitch torques with the wings' inertial reaction, yaw damped"}
+INERTIA = "wing_aero.wing_inertia"   # 2: the wings' inertial reaction in their loads
 FIGURE_DEVIATIONS = (0.0, 7.5, 15.0)                   # deg: the paper's Fig. 7
 CURVE_DEVIATIONS = tuple(2.5 * i for i in range(9))    # deg: 0 .. 20
 ALL_DURATION = 2.0    # s: with no yaw damping the ovals spin the body up; the rest of the 3 s adds nothing
@@ -60,12 +64,14 @@ def system(method, deviation, duration=None):
         raise WriggleError(f"unknown Fig. 7 method {method!r}; known: {', '.join(METHODS)}")
     s = shipped("stroke-frequency")
     s.set("controller.deviation_amplitude", deviation / DEG_PER_RAD)
-    if method != "paper":
+    if method in ("all", "coupled"):
         s.connect("wing_aero", "torque_z", "rigid_body", "torque_z")
         s.set("rigid_body.yaw_damping", 0.0)
     if method == "coupled":
         s.connect_all("rigid_body", "wing_aero", BODY_MOTION)
         s.set("rigid_body.b_w", 0.0)
+    if method == "inertia":
+        s.set(INERTIA, 2)
     if method == "all":
         s.stop_time = min(s.stop_time, ALL_DURATION)
     if duration is not None and duration < s.stop_time:
@@ -124,16 +130,19 @@ def at_hover(method, deviation, duration=None):
 
 
 def command(record):
-    """The ``wriggle run`` that repeats a ``paper`` record (its hover settings included), or
-    ``wriggle reproduce`` for the variants that connect more than the shipped system."""
-    if record["method"] != "paper" or not record.get("settings"):
+    """The ``wriggle run`` that repeats a ``paper`` or ``inertia`` record (its hover settings
+    included), or ``wriggle reproduce`` for the variants that connect more than the shipped
+    system."""
+    if record["method"] not in ("paper", "inertia") or not record.get("settings"):
         return "wriggle reproduce"
     sets = [("controller.deviation_amplitude", record["deviation"] / DEG_PER_RAD), *record["settings"].items()]
+    if record["method"] == "inertia":
+        sets.insert(1, (INERTIA, 2))
     return "wriggle run stroke-frequency " + " ".join(f"--set {k}={v:.9g}" for k, v in sets)
 
 
 FIGURES = {"paper": "fig7_stroke_frequency.png", "all": "fig7_stroke_frequency_all_torques.png",
-           "coupled": "fig7_stroke_frequency_coupled.png"}
+           "coupled": "fig7_stroke_frequency_coupled.png", "inertia": "fig7_stroke_frequency_inertia.png"}
 
 
 def fig7(out, method="paper", duration=None, deviations=FIGURE_DEVIATIONS, records=None):
@@ -214,7 +223,7 @@ def report(out, row, paper_rate, duration=None):
                 note = (f", yaw accelerating from {sm['yaw_rate_start'] * deg:.0f} to {sm['yaw_rate_end'] * deg:.0f} "
                         f"deg/s: the rate at the end")
             row(f"{where}: heading's yaw rate{note}", paper, v["yaw_rate"] * deg, cmd, "deg/s")
-            if method == "paper":
+            if method in ("paper", "inertia"):
                 row(f"{where}: body-axis omega_z, the gyroscopic term of the 120 Hz rocking, not wriggle (reference: "
                     f"(J1 - J2) <w_x w_y> / c from the recorded rates)", v["gyroscopic"] * deg,
                     v["body_yaw_rate"] * deg, cmd, "deg/s")
@@ -243,7 +252,8 @@ def report(out, row, paper_rate, duration=None):
         lines.append(f"| {th:g} | {p['couple'] * 1e9:+.1f} | {p['yaw_rate'] * deg:+.3f} / {p['body_yaw_rate'] * deg:+.3f}"
                      f" / {p['wriggle_part'] * deg:+.3f} | {c['yaw_rate'] * deg:+.2f} / {c['couple_rate'] * deg:+.2f} | "
                      f"{p['max_distance'] * 1e3:.2f} / {c['max_distance'] * 1e3:.2f} |")
-    lines += ["", "The paper-method runs at hover, each as one command:", ""]
-    lines += [f"- {th:g} deg: `{command(records[('paper', th)])}`" for th in FIGURE_DEVIATIONS
-              if records[("paper", th)].get("completed")]
+    for method, what in (("paper", "The paper-method runs"), ("inertia", "With the wings' inertial reaction")):
+        lines += ["", f"{what} at hover, each as one command:", ""]
+        lines += [f"- {th:g} deg: `{command(records[(method, th)])}`" for th in FIGURE_DEVIATIONS
+                  if records[(method, th)].get("completed")]
     return records, lines
