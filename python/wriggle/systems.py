@@ -93,7 +93,12 @@ def stroke_frequency():
     wings' roll and pitch torques (the torques its Fig. 5 plots): the wings' yaw torque is not
     connected, and yaw is damped by the wings' flapping counter-torque (rigid_body.yaw_damping,
     the estimate of fmus/wing_aero/calibration.md; the paper's body has none and this model's
-    oval stroke adds a mean yaw torque of its own, which would otherwise run away)."""
+    oval stroke adds a mean yaw torque of its own, which would otherwise run away).
+
+    As shipped it starts from rest at the weight's thrust, so the unattended body is kicked by the
+    first wingbeats and climbs; ``wriggle reproduce`` runs it at hover (wriggle.hover: a start on
+    the wingbeat's periodic motion, controller.flapping_thrust trimmed) and prints each run's
+    settings as a ``wriggle run`` command."""
     from ._models import calibration
 
     s = _three("stroke-frequency", "WingAeroQuasiSteady", _first_paragraph(stroke_frequency.__doc__))
