@@ -98,8 +98,8 @@ MUTANTS = [
     ("ctl-notch-b1", "fmus/controller/controller.cpp", "notch.b1 = 2.0 * (c - a) / d;", "notch.b1 = 2.0 * (a - c) / d;",
      "the notch's zeros off its frequency", ["fmus/controller/tests"]),
     # ---- wings
-    ("qs-right-mirror-fx", "fmus/wing_aero/quasi_steady.cpp", "force_x = L.force.x() + R.force.x() + in",
-     "force_x = L.force.x() - R.force.x() + in", "the right wing's fore-aft force mirrored wrongly",
+    ("qs-right-mirror-fx", "fmus/wing_aero/quasi_steady.cpp", "f[0] = l.force.x() + r.force.x();",
+     "f[0] = l.force.x() - r.force.x();", "the right wing's fore-aft force mirrored wrongly",
      ["fmus/wing_aero/tests"]),
     ("qs-body-root-rotation", "fmus/wing_aero/blade_element.cpp",
      "Vector3d(body->vel + body->omega.cross(root))", "Vector3d(body->vel)",

@@ -58,11 +58,12 @@ double BladeElementWing::chord_at(double radius) const {
 void BladeElementWing::setup() {
   dr = length / n_strips;
   area = 0.0;
-  double int_c3 = 0.0, int_rc2 = 0.0, am = 0.0;
+  double int_c3 = 0.0, int_rc2 = 0.0, int_rc = 0.0, am = 0.0;
   for (int i = 0; i < n_strips; ++i) {
     r[i] = (i + 0.5) * dr;
     c[i] = chord_at(r[i]);
     area += c[i] * dr;
+    int_rc += r[i] * c[i] * dr;
     int_c3 += c[i] * c[i] * c[i] * dr;
     int_rc2 += r[i] * c[i] * c[i] * dr;
     const double a = 0.5 * c[i], y_h = 0.5 * c[i];  // semi-chord; mid-chord behind the axis
@@ -85,39 +86,33 @@ void BladeElementWing::setup() {
   I_ss = sigma * int_c3 / 3.0;       // int y^2 dm, y in [0, c]
   I_sc = -sigma * int_rc2 / 2.0;     // -int r y dm
   I_am = am;
-  double int_rc = 0.0, int_r2c = 0.0, int_c2 = 0.0;
-  for (int i = 0; i < n_strips; ++i) {
-    int_rc += r[i] * c[i] * dr;
-    int_r2c += r[i] * r[i] * c[i] * dr;
-    int_c2 += c[i] * c[i] * dr;
-  }
   const double spar = spar_fraction * mass;  // evenly along the span, on the pitch axis
   M_r = sigma * int_rc + spar * length / 2.0;
-  M_y = sigma * int_c2 / 2.0;
-  I_rr = sigma * int_r2c + spar * length * length / 3.0;
+  M_y = sigma * S02 / 2.0;
+  I_rr = sigma * S21 + spar * length * length / 3.0;
 }
 
 WingLoads BladeElementWing::inertial_reaction(const WingKinematics& k, double psi, double dpsi, double ddpsi,
                                               const BodyMotion* body) const {
   const WingFrame f = frame(k, psi, dpsi, ddpsi);  // relative to the body
   const Vector3d root(0.0, root_offset, root_z);
-  // first moment and inertia about the root in body axes, from the wing axes (s, c, n):
-  // I = int (|q|^2 1 - q q^T) dm for q = r s + y c
+  // first moment, second moment S = int q q^T dm and inertia I = int (|q|^2 1 - q q^T) dm
+  // about the root in body axes, from the wing axes (s, c, n), for q = r s + y c
   const Vector3d M1 = M_r * f.s + M_y * f.c;
   Matrix3d Q;
   Q.col(0) = f.s;
   Q.col(1) = f.c;
   Q.col(2) = f.n;
-  Matrix3d Iw = Matrix3d::Zero();
-  Iw(0, 0) = I_ss;            // about the span: int y^2 dm
-  Iw(1, 1) = I_rr;            // about the chord: int r^2 dm
-  Iw(2, 2) = I_rr + I_ss;     // about the normal
-  Iw(0, 1) = Iw(1, 0) = I_sc; // -int r y dm
-  const Matrix3d I = Q * Iw * Q.transpose();
+  Matrix3d Sw = Matrix3d::Zero();
+  Sw(0, 0) = I_rr;              // int r^2 dm
+  Sw(1, 1) = I_ss;              // int y^2 dm
+  Sw(0, 1) = Sw(1, 0) = -I_sc;  // int r y dm
+  const Matrix3d S = Q * Sw * Q.transpose();
+  const Matrix3d I = (I_rr + I_ss) * Matrix3d::Identity() - S;
   const Vector3d& w = f.omega;
   const Vector3d& a = f.domega;
-  // relative linear momentum L = w x M1 and angular momentum about the CM h = root x L + I w,
-  // their rates of change in the body frame
+  // relative linear momentum L = w x M1, and the rates of change in the body frame of L and
+  // of the relative angular momentum about the CM, h = root x L + I w
   const Vector3d L = w.cross(M1);
   const Vector3d dL = a.cross(M1) + w.cross(w.cross(M1));
   const Vector3d dh = root.cross(dL) + I * a + w.cross(I * w);
@@ -129,11 +124,6 @@ WingLoads BladeElementWing::inertial_reaction(const WingKinematics& k, double ps
     // moment -2 int p x (w_b x v) dm = -2 [w_b (root . L) - L (root . w_b) - w x (S w_b)], with
     // S = int q q^T dm; the centripetal and Euler terms are the body's rigid motion
     const Vector3d& wb = body->omega;
-    Matrix3d Sw = Matrix3d::Zero();
-    Sw(0, 0) = I_rr;
-    Sw(1, 1) = I_ss;
-    Sw(0, 1) = Sw(1, 0) = -I_sc;  // int r y dm
-    const Matrix3d S = Q * Sw * Q.transpose();
     out.force -= 2.0 * wb.cross(L);
     out.torque -= 2.0 * (wb * root.dot(L) - L * root.dot(wb) - w.cross(S * wb));
   }

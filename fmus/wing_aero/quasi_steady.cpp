@@ -112,19 +112,23 @@ void WingAeroQuasiSteady::outputs_from(const WingKinematics& left, const WingKin
   const WingLoads IR = wing.inertial_reaction(right, x[2], x[3], dd[1], mb[1]);
   // The right wing is the mirror image (y -> -y) of the canonical one: a force mirrors as
   // (fx, -fy, fz), a torque (a pseudovector) as (-tx, ty, -tz).
-  inertial_force_x = IL.force.x() + IR.force.x();
-  inertial_force_y = IL.force.y() - IR.force.y();
-  inertial_force_z = IL.force.z() + IR.force.z();
-  inertial_torque_x = IL.torque.x() - IR.torque.x();
-  inertial_torque_y = IL.torque.y() + IR.torque.y();
-  inertial_torque_z = IL.torque.z() - IR.torque.z();
-  const double in = wing_inertia == kInertiaIncluded ? 1.0 : 0.0;
-  force_x = L.force.x() + R.force.x() + in * inertial_force_x;
-  force_y = L.force.y() - R.force.y() + in * inertial_force_y;
-  force_z = L.force.z() + R.force.z() + in * inertial_force_z;
-  torque_x = L.torque.x() - R.torque.x() + in * inertial_torque_x;
-  torque_y = L.torque.y() + R.torque.y() + in * inertial_torque_y;
-  torque_z = L.torque.z() - R.torque.z() + in * inertial_torque_z;
+  const auto both = [](const WingLoads& l, const WingLoads& r, double* f, double* t) {
+    f[0] = l.force.x() + r.force.x(); f[1] = l.force.y() - r.force.y(); f[2] = l.force.z() + r.force.z();
+    t[0] = l.torque.x() - r.torque.x(); t[1] = l.torque.y() + r.torque.y(); t[2] = l.torque.z() - r.torque.z();
+  };
+  double f[3], t[3], fi[3], ti[3];
+  both(L, R, f, t);
+  both(IL, IR, fi, ti);
+  if (wing_inertia == kInertiaIncluded) {
+    for (int a = 0; a < 3; ++a) {
+      f[a] += fi[a];
+      t[a] += ti[a];
+    }
+  }
+  force_x = f[0]; force_y = f[1]; force_z = f[2];
+  torque_x = t[0]; torque_y = t[1]; torque_z = t[2];
+  inertial_force_x = fi[0]; inertial_force_y = fi[1]; inertial_force_z = fi[2];
+  inertial_torque_x = ti[0]; inertial_torque_y = ti[1]; inertial_torque_z = ti[2];
   torque_x_lift = L.roll_from_lift - R.roll_from_lift;
   lift_left = L.force.z();
   lift_right = R.force.z();
