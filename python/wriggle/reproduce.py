@@ -283,11 +283,11 @@ def reproduce(out_dir, progress=print, stop_time=None):
         for label, r in flight.turns(conf, aero="quasi-steady", stop_time=flight_stop, settings=settings).items():
             s = r.summary
             key = label.split()[0]
-            cmd = (f"wriggle run {name} --swap wing_aero=WingAeroQuasiSteady --set controller.actuator=piezo "
-                   f"--set controller.wriggle_phase={'-' if key == 'left' else ''}90deg"
-                   + (f" --set {INERTIA}=included" if inertia else ""))
-            if conf == "flight-test":
-                cmd = "wriggle reproduce"  # with the configuration's quasi-steady gains (wriggle.flight.system)
+            # flight-test runs with its quasi-steady gains (wriggle.flight.system), which no one --swap gives
+            cmd = "wriggle reproduce" if conf == "flight-test" else (
+                f"wriggle run {name} --swap wing_aero=WingAeroQuasiSteady --set controller.actuator=piezo "
+                f"--set controller.wriggle_phase={'-' if key == 'left' else ''}90deg"
+                + (f" --set {INERTIA}=included" if inertia else ""))
             if "mean_yaw_rate" in s:
                 row(f"Fig. 9 {label}, {name} with quasi-steady wings that feel the body{what}: mean yaw rate vs the "
                     f"kinematic model for its {s['roll_amplitude'] * DEG_PER_RAD:.2f} / "
