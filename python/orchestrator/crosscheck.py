@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from .master import run
+from .python_components import refuse
 from .ssp import write_ssp
 
 RTOL = 1e-9
@@ -366,6 +367,7 @@ def crosscheck(system, stop_time=None, step=None, engines=("libcosim", "ecos", "
     """Every available engine against this master; a list of Comparisons, each refused as
     evidence unless it sees ``effect`` (an Effect, or None). Ecos is skipped (with a note
     through progress) where ecospy does not load."""
+    refuse(system, "a cross-check with other FMI tools")
     out = []
     say = progress or (lambda msg: None)
     if "libcosim" in engines:

@@ -22,6 +22,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 from .errors import WriggleError
+from .python_components import refuse
 from .values import KINDS
 from .files import extract, temporary_folder, written_beside
 
@@ -226,6 +227,7 @@ def export_fmu(system, out, omit=()):
     binaries are not installed."""
     if omit:
         system = without(system, list(omit))
+    refuse(system, "an exported system FMU")
     out = Path(out)
     if out.suffix.lower() != ".fmu":
         raise WriggleError(f"{out}: an exported system FMU must end in .fmu")

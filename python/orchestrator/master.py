@@ -30,6 +30,7 @@ import numpy as np
 from .errors import MasterError, WriggleError
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
 from .components import Instance, schedule_arguments
+from .python_components import PythonInstance
 from .observers import Feed, Recorder
 from .plan import execution_order, layout, plan, resolve_variables
 from .results import CsvWriter, Progress, RunResult
@@ -184,7 +185,9 @@ class Master:
         try:
             for name in self.order:
                 comp = self.system.components[name]
-                if kept is not None:  # (set-up once per process: reuse.py)
+                if comp.python:  # a Python object (python_components.py)
+                    inst = PythonInstance(comp, self.start_time)
+                elif kept is not None:  # (set-up once per process: reuse.py)
                     inst = kept.take(comp, self.start_time, lambda folder: Instance(comp, folder, self.start_time))
                 else:
                     key = str(comp.fmu.resolve())

@@ -13,6 +13,7 @@ from pathlib import Path, PurePosixPath
 
 from .errors import WriggleError
 from .files import extract, temporary_folder
+from .python_components import refuse
 from .ssp_units import check_connection, convert_parameter, ssp_units
 from .system import DERIVATIONS, System
 
@@ -232,6 +233,7 @@ def write_ssd(system, path, fmu_dir=None):
     the .ssd. FMUs already in the .ssd's folder (or below it) are referred to where they are;
     the others are copied into ``fmu_dir`` (default: resources/ beside the .ssd), because a
     system may only refer to files inside its folder."""
+    refuse(system, "an SSP file")
     system.check()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -275,6 +277,7 @@ def _file_names(system):
 
 def write_ssp(system, path):
     """A zipped .ssp: SystemStructure.ssd at the root, the FMUs under resources/."""
+    refuse(system, "an SSP file")
     system.check()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

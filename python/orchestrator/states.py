@@ -5,10 +5,12 @@ from __future__ import annotations
 import math
 
 from .errors import WriggleError
+from .python_components import refuse
 
 
 def save(master):
     """{instance: bytes}: the serialized FMU state of every component (fmi2SerializeFMUstate)."""
+    refuse(master.system, "saving a state")
     out = {}
     for name, inst in master.instances.items():
         state = inst.call("fmi2GetFMUstate", inst.fmu.getFMUstate)
@@ -22,6 +24,7 @@ def save(master):
 def restore(master, blobs):
     """Sets every component of ``master`` to a state from save(); refused (the FMUs left as they
     were) for a state lacking a component or of another configuration."""
+    refuse(master.system, "restoring a state")
     missing = set(master.instances) - set(blobs)
     if missing:
         raise WriggleError(f"saved state lacks the component(s) {', '.join(sorted(missing))}")

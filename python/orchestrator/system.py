@@ -7,76 +7,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
+from .component import Component, read_choices  # noqa: F401 - the system's parts, from here too
 from .errors import WriggleError, alternatives
+from .python_components import PythonComponent, is_python_source
 from .values import check_range, coerce, declared_range, shape  # noqa: F401 - the system's checks, from here too
 
 
-@dataclass
-class Component:
-    name: str
-    fmu: Path
-
-    def __post_init__(self):
-        self.fmu = Path(self.fmu)
-        self._md = None
-
-    @property
-    def md(self):
-        """The FMU's model description (fmpy), read once."""
-        if self._md is None:
-            if not self.fmu.is_file():
-                raise WriggleError(f"component {self.name}: FMU file not found: {self.fmu}")
-            try:
-                from .fmu import read_md
-
-                self._md = read_md(self.fmu)
-            except Exception as exc:
-                raise WriggleError(f"component {self.name}: {self.fmu} is not a readable FMU ({exc})") from None
-            if self._md.coSimulation is None:
-                other = [k for k, attr in (("Model Exchange", "modelExchange"), ("Scheduled Execution",
-                                                                                 "scheduledExecution"))
-                         if getattr(self._md, attr, None) is not None]
-                raise WriggleError(f"component {self.name}: {self.fmu.name} is not a co-simulation FMU"
-                                   + (f" ({' and '.join(other)} only); the master runs co-simulation FMUs" if other
-                                      else ""))
-            clocks = [v.name for v in self._md.modelVariables if v.type == "Clock"]
-            if clocks:
-                raise WriggleError(f"component {self.name}: {self.fmu.name} has clocks ({', '.join(clocks[:3])}"
-                                   f"{', ...' if len(clocks) > 3 else ''}); clocks need Event Mode, which the master "
-                                   f"does not implement")
-        return self._md
-
-    @property
-    def variables(self):
-        """{name: fmpy ScalarVariable} of the FMU (made once, with the model description)."""
-        md = self.md
-        if getattr(self, "_variables", (None,))[0] is not md:
-            self._variables = (md, {v.name: v for v in md.modelVariables})
-        return self._variables[1]
-
-    def variable(self, name, what="variable"):
-        """The named variable; WriggleError naming the ones there are if it does not exist."""
-        v = self.variables.get(name)
-        if v is None:
-            raise WriggleError(f"{self.name} ({self.fmu.name}) has no {what} {name!r}; "
-                               f"{alternatives(name, sorted(self.variables), 'variables')} "
-                               f"(wriggle info <system> --parameters lists the parameters)")
-        return v
-
-    @property
-    def choices(self):
-        """{variable: {name: value}}: the named values of Integer variables, from the FMU's
-        wriggle VendorAnnotations (the portable form of an enumeration); FMI Enumeration
-        variables carry theirs in their declared type instead."""
-        if getattr(self, "_choices", None) is None:
-            self._choices = read_choices(self.fmu)
-        return self._choices
-
-    def ports(self, causality):
-        """Names of the variables of a causality (input, output, parameter)."""
-        return [v.name for v in self.md.modelVariables if v.causality == causality]
+def make_component(name, source):
+    """A component from its source: an FMU file, or a Python class (python_components.py)."""
+    return PythonComponent(name, source) if is_python_source(source) else Component(name, source)
 
 
 @dataclass(frozen=True)
@@ -151,12 +91,13 @@ class System:
 
     # ---- building
     def add(self, name, fmu):
-        """Adds a component: an instance name and its FMU file."""
+        """Adds a component: an instance name and its FMU file (or a Python class:
+        python_components.py)."""
         if name in self.components:
             raise WriggleError(f"duplicate instance name {name!r}")
         if not name or not name.replace("_", "").isalnum():
             raise WriggleError(f"instance name {name!r} must be a non-empty identifier")
-        self.components[name] = Component(name, fmu)
+        self.components[name] = make_component(name, fmu)
         self.parameters.setdefault(name, {})
         return self
 
@@ -241,9 +182,9 @@ class System:
                     self.set(key, value, _derived=True)
 
     def swap(self, name, fmu):
-        """Replace a component's FMU, keeping its connections and parameters."""
+        """Replace a component's FMU (or Python class), keeping its connections and parameters."""
         old = self.component(name)
-        new = Component(name, fmu)
+        new = make_component(name, fmu)
         ports = {v.name: v for v in new.md.modelVariables}
         needed = sorted({k.src_var for k in self.connections if k.src == name} |
                         {k.dst_var for k in self.connections if k.dst == name})
@@ -299,26 +240,6 @@ def check_times(start, stop, step):
         raise WriggleError(f"start and stop time must be finite, got {start} and {stop}")
     if stop < start:
         raise WriggleError(f"stop time {stop} is before start time {start}")
-
-
-def read_choices(fmu):
-    """The named values of an FMU's Integer variables from its modelDescription's
-    ``<VendorAnnotations><Tool name="wriggle"><Choices><Choice variable=...><Item name= value=/>``
-    (FMI 2; FMI 3: ``<Annotations><Annotation type="wriggle">``); {} for an FMU without them."""
-    import xml.etree.ElementTree as ET
-    import zipfile
-
-    try:
-        with zipfile.ZipFile(fmu) as z:
-            root = ET.fromstring(z.read("modelDescription.xml"))
-    except (OSError, KeyError, zipfile.BadZipFile, ET.ParseError):
-        return {}
-    out = {}
-    tools = [*root.iterfind("VendorAnnotations/Tool[@name='wriggle']"), *root.iterfind("Annotations/Annotation[@type='wriggle']")]
-    for tool in tools:
-        for choice in tool.iterfind("Choices/Choice"):
-            out[choice.get("variable")] = {i.get("name"): int(i.get("value")) for i in choice.iterfind("Item")}
-    return out
 
 
 @dataclass(frozen=True)

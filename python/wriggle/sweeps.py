@@ -13,6 +13,7 @@ import numpy as np
 
 from . import derivations  # noqa: F401 (registers the rules the shipped systems' SSPs name, for the workers)
 from wriggle.orchestrator import sweep as sw
+from wriggle.orchestrator.python_components import refuse
 from wriggle.orchestrator.ssp import write_ssp
 from wriggle.orchestrator.units import DEG_PER_RAD
 
@@ -70,6 +71,7 @@ class SummaryRow:
 
 def system_bytes(system):
     """The system as a zipped SSP with its FMUs, as a sweep ships it to its workers."""
+    refuse(system, "a sweep (its workers load the system as an SSP file)")
     with tempfile.TemporaryDirectory() as tmp:
         return write_ssp(system, Path(tmp) / "system.ssp").read_bytes()
 

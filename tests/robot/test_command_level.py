@@ -89,33 +89,43 @@ def test_another_controller_fmu_takes_the_controller_place():
     assert turn("flight-commands", -math.pi / 2, fmi3=True) == turn("flight-commands", -math.pi / 2)
 
 
-def test_a_python_controller_built_with_pythonfmu_holds_hover_at_the_command_level(tmp_path):
-    """examples/pd_controller.py, built by pythonfmu into an FMU and swapped into the
+def _recover(controller):
+    from wriggle.orchestrator.units import RAD_PER_DEG
+
+    s = shipped("flight-commands")
+    s.swap("controller", controller)
+    s.set("rigid_body.roll0", 10 * RAD_PER_DEG)
+    r = run(s, stop_time=2.0, variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.pos_x", "rigid_body.pos_y",
+                                         "rigid_body.pos_z", "drive.Phi_delta"], output_interval=1e-3, progress=False)
+    assert r.completed, r.error
+    return r
+
+
+def test_a_python_controller_holds_hover_at_the_command_level_as_a_component_and_as_a_pythonfmu_fmu(tmp_path):
+    """examples/pd_controller.py's PDController, run by the master as a Python component and
+    built by pythonfmu into an FMU (examples/pd_controller_fmu.py), each swapped into the
     controller place of flight-commands, brings the robot back from 10 deg of roll: upright
-    within 1 deg from 1 s, within 1 cm of its point (measured 6.2 mm at most, 0.04 deg at
-    1 s). The drive turns its commands into the stroke; a drive that ignored them, or a swap
-    that left the shipped law in place (it would start its wriggle at 1 s), would not."""
+    within 1 deg from 1 s, within 1 cm of its point (measured 6.2 mm at most, 0.04 deg at 1 s),
+    and the two give the same bits. The drive turns the commands into the stroke; a drive that
+    ignored them, or a swap that left the shipped law in place (it would start its wriggle at
+    1 s), would not."""
     from pathlib import Path
 
     from pythonfmu.builder import FmuBuilder
 
     from wriggle.orchestrator.units import RAD_PER_DEG
 
-    script = Path(__file__).resolve().parents[2] / "examples" / "pd_controller.py"
-    fmu = FmuBuilder.build_FMU(script, dest=tmp_path)
-    s = shipped("flight-commands")
-    s.swap("controller", fmu)
-    assert s.component("controller").fmu == Path(fmu)
-    s.set("rigid_body.roll0", 10 * RAD_PER_DEG)
-    r = run(s, stop_time=2.0, variables=["rigid_body.roll", "rigid_body.pitch", "rigid_body.pos_x", "rigid_body.pos_y",
-                                         "rigid_body.pos_z", "drive.Phi_delta"], output_interval=1e-3, progress=False)
-    assert r.completed, r.error
-    late = r.time >= 1.0
-    assert np.max(np.abs(r["rigid_body.roll"][late])) < 1 * RAD_PER_DEG
-    assert np.max(np.abs(r["rigid_body.pitch"][late])) < 1 * RAD_PER_DEG
-    assert np.max(np.hypot(r["rigid_body.pos_x"], r["rigid_body.pos_y"])) < 0.01
-    assert np.max(np.abs(r["rigid_body.pos_z"])) < 0.01
-    assert np.ptp(r["drive.Phi_delta"]) > 1e-3  # the drive moved the stroke to right the robot
+    examples = Path(__file__).resolve().parents[2] / "examples"
+    fmu = FmuBuilder.build_FMU(examples / "pd_controller_fmu.py", project_files=[examples / "pd_controller.py"],
+                               dest=tmp_path)
+    a, b = _recover(f"{examples / 'pd_controller.py'}:PDController"), _recover(fmu)
+    assert a.data.tobytes() == b.data.tobytes()
+    late = a.time >= 1.0
+    assert np.max(np.abs(a["rigid_body.roll"][late])) < 1 * RAD_PER_DEG
+    assert np.max(np.abs(a["rigid_body.pitch"][late])) < 1 * RAD_PER_DEG
+    assert np.max(np.hypot(a["rigid_body.pos_x"], a["rigid_body.pos_y"])) < 0.01
+    assert np.max(np.abs(a["rigid_body.pos_z"])) < 0.01
+    assert np.ptp(a["drive.Phi_delta"]) > 1e-3  # the drive moved the stroke to right the robot
 
 
 def test_a_negative_thrust_command_is_clipped_to_none():
@@ -124,3 +134,25 @@ def test_a_negative_thrust_command_is_clipped_to_none():
     m.do_step(0.0, H)
     assert m.get("thrust_cmd") == 0.0 and m.get("saturated") == 1
     assert m.get("Phi") == m.get("Phi_min")
+
+
+def test_the_command_line_swaps_a_python_class_in_and_names_a_wrong_one(tmp_path):
+    """--swap controller=<file.py>:<Class> runs the class as the controller (its parameters
+    settable with --set); a misspelt class is one line naming the right one; a sweep, which
+    needs FMUs, says so in one line."""
+    from pathlib import Path
+
+    from helpers import cli, one_line_error
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "pd_controller.py"
+    p = cli("run", "flight-commands", "--swap", f"controller={example}:PDController", "--set",
+            "controller.kd_attitude=1e-7", "--stop-time", "0.01", "--out", str(tmp_path / "r.csv"))
+    assert p.returncode == 0, p.stderr
+    head = (tmp_path / "r.csv").read_text().splitlines()[0]
+    assert "controller.thrust_cmd" in head and "controller.torque_cmd_x" in head
+    one_line_error(cli("run", "flight-commands", "--swap", f"controller={example}:PDControler"),
+                   "no class 'PDControler'", "did you mean PDController")
+    p = cli("sweep", "flight-commands", "--swap", f"controller={example}:PDController", "--grid",
+            "controller.kp_attitude=1e-6:4e-6:2", "--stop-time", "0.01")
+    last = p.stderr.strip().splitlines()[-1]  # (after the note of the parameters the swap dropped)
+    assert p.returncode != 0 and "Traceback" not in p.stderr and "a sweep" in last and "pythonfmu" in last, p.stderr

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from wriggle.orchestrator.errors import WriggleError
+from wriggle.orchestrator.python_components import is_python_source
 from wriggle.orchestrator.units import DEG_PER_RAD, parse_quantity
 from ..registry import INSTANCE_OF
 from ..systems import SHIPPED, shipped
@@ -166,10 +167,10 @@ def apply_options(system, args):
     for item in getattr(args, "swap", None) or []:
         inst, sep, path = item.partition("=")
         if not sep or not inst or not path:
-            raise WriggleError(f"--swap {item!r}: expected <instance>=<path to FMU>")
-        dropped = system.swap(inst, fmu_file(path, f"--swap {item}"))
+            raise WriggleError(f"--swap {item!r}: expected <instance>=<path to FMU> or <instance>=<file.py>:<Class>")
+        dropped = system.swap(inst, path if is_python_source(path) else fmu_file(path, f"--swap {item}"))
         if dropped:
-            print(f"note: {inst}: the new FMU lacks the parameters {', '.join(dropped)}; they were dropped",
+            print(f"note: {inst}: its new model lacks the parameters {', '.join(dropped)}; they were dropped",
                   file=sys.stderr)
     for key, value in parse_settings(getattr(args, "set", None)):
         system.set(key, value)
@@ -249,8 +250,9 @@ def system_options(p, swap=True):
     """--swap and --fmi (unless swap is False), --set and the extraction limits."""
     if swap:
         p.add_argument("--swap", action="append", metavar="INSTANCE=FMU",
-                       help="replace a component's FMU: a path, or a name that wriggle fmus lists "
-                            "(--swap wing_aero=WingAeroQuasiSteady, --swap rigid_body=fmi3/RigidBody)")
+                       help="replace a component's FMU: a path, a name that wriggle fmus lists, or a Python "
+                            "class as FILE.py:CLASS (--swap wing_aero=WingAeroQuasiSteady, --swap "
+                            "rigid_body=fmi3/RigidBody, --swap controller=examples/pd_controller.py:PDController)")
         p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
                        help="run the shipped FMUs of the system in this FMI version (default 2; the same "
                             "models and numbers)")
