@@ -6,7 +6,9 @@ loop (schedule.hpp), which executes it; the exported system FMU is written from 
 Gauss-Seidel sweeps the coupling in the order of the direct-feedthrough graph (an output that
 depends on an input, per each FMU's ModelStructure): a component's inputs are set only after
 the components it depends on within the step have their inputs set, so every input at t sees
-its source's output at t. A cycle in that graph is an algebraic loop and is refused, naming it.
+its source's output at t. Where components feed each other both ways through outputs that
+depend on other inputs than the ones fed back, the order is made variable by variable; a
+cycle between variables is an algebraic loop and is refused, naming it.
 """
 from __future__ import annotations
 
@@ -21,44 +23,88 @@ from .values import KINDS, NOT_SUPPORTED, coerce, element_names, kind, shape, si
 def output_depends_on_inputs(comp, output_name):
     """Whether the output has direct feedthrough from any input (ModelStructure/Outputs; an
     output whose dependencies are not declared depends on everything)."""
+    return bool(input_dependencies(comp, output_name))
+
+
+def input_dependencies(comp, output_name):
+    """The names of the inputs the output depends on within a step (ModelStructure/Outputs;
+    every input where its dependencies are not declared; none for a name that is no output)."""
     for unknown in comp.md.outputs:
         if unknown.variable.name != output_name:
             continue
         deps = unknown.dependencies
         if deps is None:
-            return True
-        return any(d.causality == "input" for d in deps)
-    return False
+            return {v.name for v in comp.md.modelVariables if v.causality == "input"}
+        return {d.name for d in deps if d.causality == "input"}
+    return set()
 
 
-def execution_order(system):
-    """Components in an order in which every direct-feedthrough dependency within a step
-    comes first; raises WriggleError naming an algebraic loop."""
-    names = list(system.components)
-    feeds = {}  # dst -> {src: the connection}: src's outputs reach dst's inputs within the step
+def _component_order(system):
+    """Components in an order in which every component whose inputs feed another's input within
+    the step comes first, or None where that graph of components has a cycle."""
+    feeds = {}  # dst -> {src}: src's outputs reach dst's inputs within the step
     for k in system.connections:
         # dst's input is current at t only if its source's output is: when that output depends
         # directly on the source's inputs, the source's inputs must be set first
         if output_depends_on_inputs(system.components[k.src], k.src_var):
-            feeds.setdefault(k.dst, {})[k.src] = k
+            feeds.setdefault(k.dst, set()).add(k.src)
     order, state = [], {}
 
-    def visit(n, path):
+    def visit(n):
         if state.get(n) == "done":
-            return
+            return True
         if state.get(n) == "active":
-            loop = path[path.index(n):] + [n]
-            hops = " -> ".join(f"{feeds[b][a].src}.{feeds[b][a].src_var} => {b}" for a, b in zip(loop, loop[1:]))
-            raise WriggleError(f"algebraic loop: {hops} (every component on it has direct feedthrough)")
+            return False
         state[n] = "active"
-        for src in feeds.get(n, {}):
-            visit(src, path + [n])
+        if not all(visit(src) for src in sorted(feeds.get(n, ()))):
+            return False
         state[n] = "done"
         order.append(n)
+        return True
 
-    for n in names:
-        visit(n, [])
+    return order if all(visit(n) for n in system.components) else None
+
+
+def transfer_order(system):
+    """The connections in an order in which each is made after every connection into an input
+    its source's output depends on within the step; raises WriggleError naming an algebraic loop
+    between variables (each output on it depends on the input before it)."""
+    into = {(k.dst, k.dst_var): k for k in system.connections}
+    before = {}
+    for k in system.connections:
+        deps = input_dependencies(system.components[k.src], k.src_var)
+        before[k] = [into[(k.src, u)] for u in sorted(deps) if (k.src, u) in into]
+    order, state = [], {}
+
+    def visit(k, path):
+        if state.get(k) == "done":
+            return
+        if state.get(k) == "active":
+            flow = path[path.index(k):][::-1]  # the connections in the direction the values go
+            deps = ", ".join(f"{n.src}.{n.src_var} on {c.dst}.{c.dst_var}" for c, n in zip(flow, flow[1:] + flow[:1]))
+            raise WriggleError(f"algebraic loop: {', '.join(str(c) for c in flow)} (within a step, {deps}: each "
+                               f"output on it depends directly on the input before it)")
+        state[k] = "active"
+        for c in before[k]:
+            visit(c, path + [k])
+        state[k] = "done"
+        order.append(k)
+
+    for k in system.connections:
+        visit(k, [])
     return order
+
+
+def execution_order(system):
+    """Components in an order in which every direct-feedthrough dependency within a step comes
+    first (where the components alone admit one; otherwise the system's order, the links then
+    ordered variable by variable: transfer_order); raises WriggleError naming an algebraic loop
+    between variables."""
+    order = _component_order(system)
+    if order is not None:
+        return order
+    transfer_order(system)  # (raises if the variables close a loop)
+    return list(system.components)
 
 
 @dataclass(frozen=True)
@@ -124,22 +170,34 @@ def layout(system, keys):
 
 
 def links(system, order):
-    """The connections grouped by (source, destination, kind), destinations in execution order."""
-    groups = {}
-    for k in system.connections:
+    """The connections grouped by (source, destination, kind), destinations in execution order;
+    where the components admit no such order (their variables do: execution_order), in
+    transfer_order, consecutive connections of one source, destination and kind grouped."""
+    by_component = _component_order(system) is not None
+    groups = []  # [((src, dst, kind), ([src vr], [dst vr], [values]))]
+    at = {}
+    for k in (system.connections if by_component else transfer_order(system)):
         src, dst = system.components[k.src], system.components[k.dst]
         kind_a, shape_a = variable_kind(system, k.src, k.src_var)
         kind_b, shape_b = variable_kind(system, k.dst, k.dst_var)
         if kind_a != kind_b or shape_a != shape_b:
             raise WriggleError(f"connection {k}: {KINDS[kind_a]}{list(shape_a) or ''} to "
                                f"{KINDS[kind_b]}{list(shape_b) or ''}; a connection joins values of one type and shape")
-        g = groups.setdefault((k.src, k.dst, kind_a), ([], [], [0]))
+        key = (k.src, k.dst, kind_a)
+        if by_component and key in at:
+            g = groups[at[key]][1]
+        elif not by_component and groups and groups[-1][0] == key:
+            g = groups[-1][1]
+        else:
+            at[key] = len(groups)
+            groups.append((key, g := ([], [], [0])))
         g[0].append(src.variable(k.src_var).valueReference)
         g[1].append(dst.variable(k.dst_var).valueReference)
         g[2][0] += size(shape_a)
-    rank = {n: i for i, n in enumerate(order)}
-    return [Link(s, d, tuple(a), tuple(b), kd, n[0] if n[0] != len(a) else 0)
-            for (s, d, kd), (a, b, n) in sorted(groups.items(), key=lambda kv: rank[kv[0][1]])]
+    if by_component:
+        rank = {n: i for i, n in enumerate(order)}
+        groups.sort(key=lambda kv: rank[kv[0][1]])
+    return [Link(s, d, tuple(a), tuple(b), kd, n[0] if n[0] != len(a) else 0) for (s, d, kd), (a, b, n) in groups]
 
 
 def records(system, order, keys):

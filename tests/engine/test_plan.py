@@ -33,8 +33,11 @@ def test_algebraic_loop_is_reported_by_name():
     s = System("loop").add("a", sa).add("b", sa)
     s.connect("a", "force_z", "b", "Phi")
     s.connect("b", "force_z", "a", "Phi")
-    with pytest.raises(WriggleError, match=r"algebraic loop: (a|b)\.force_z => (b|a) -> (b|a)\.force_z => (a|b) \("):
+    with pytest.raises(WriggleError) as e:
         execution_order(s)
+    assert str(e.value) in [f"algebraic loop: {x}.force_z -> {y}.Phi, {y}.force_z -> {x}.Phi (within a step, "
+                            f"{y}.force_z on {y}.Phi, {x}.force_z on {x}.Phi: each output on it depends directly on "
+                            f"the input before it)" for x, y in ("ab", "ba")], str(e.value)
 
 
 def test_execution_order_puts_feedthrough_after_its_source():
@@ -97,17 +100,19 @@ def test_feedthrough_follows_the_declared_dependencies():
     list or states only mean none; an output not listed has none declared."""
     from types import SimpleNamespace as NS
 
-    from wriggle.orchestrator.plan import output_depends_on_inputs
+    from wriggle.orchestrator.plan import input_dependencies, output_depends_on_inputs
 
     u, x = NS(name="u", causality="input"), NS(name="x", causality="local")
 
     def comp(deps):
         return NS(md=NS(outputs=[NS(variable=NS(name="other"), dependencies=[u]), NS(variable=NS(name="y"),
-                                                                                    dependencies=deps)]))
+                                                                                    dependencies=deps)],
+                        modelVariables=[u, x, NS(name="v", causality="input")]))
 
     assert output_depends_on_inputs(comp(None), "y") is True
     assert output_depends_on_inputs(comp([x, u]), "y") is True
     assert output_depends_on_inputs(comp([x]), "y") is False
     assert output_depends_on_inputs(comp([]), "y") is False
     assert output_depends_on_inputs(comp(None), "z") is False
+    assert input_dependencies(comp(None), "y") == {"u", "v"} and input_dependencies(comp([x, u]), "y") == {"u"}
 

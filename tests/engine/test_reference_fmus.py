@@ -269,3 +269,30 @@ def test_rows_read_before_the_inputs_of_their_time_lag_a_feedthrough_by_one_step
                  record="before-inputs")
     assert list(after[key]) == [1, 1, 2, 2, 3, 3, 3]
     assert list(before[key]) == [1, 1, 1, 2, 2, 3, 3]
+
+
+@pytest.mark.parametrize("version", ["2.0", "3.0"])
+def test_loops_are_found_between_variables_not_between_components(reference, version):
+    """Two Feedthrough FMUs, each feeding the other through an output that depends on another
+    input than the one fed back: the components feed each other both ways, the variables close
+    no loop. Gauss-Seidel orders the transfers variable by variable, so each played input
+    reaches the far output at its own point; one more connection, from the output that the
+    fed-back input drives, closes a real loop, refused naming its variables."""
+    fmu = reference / version / "Feedthrough.fmu"
+    s = System("both-ways", stop_time=0.5, step=0.1)
+    s.add("a", fmu).add("b", fmu)
+    s.connect("a", "Float64_continuous_output", "b", "Float64_continuous_input")
+    s.connect("b", "Int32_output", "a", "Int32_input")
+    played = {"a.Float64_continuous_input": [(0.1 * k, 1.5 * k) for k in range(6)],
+              "b.Int32_input": [(0.1 * k, 10 + k) for k in range(6)]}
+    r = run(s, inputs=played, variables=["b.Float64_continuous_output", "a.Int32_output"], progress=False)
+    assert r.completed, r.error
+    assert list(r["b.Float64_continuous_output"]) == [1.5 * k for k in range(6)]
+    assert list(r["a.Int32_output"]) == [10 + k for k in range(6)]
+    s.connect("a", "Int32_output", "b", "Int32_input")
+    with pytest.raises(WriggleError) as e:
+        run(s, variables=["a.Int32_output"], progress=False)
+    msg = str(e.value)
+    assert msg.startswith("algebraic loop: ") and "\n" not in msg
+    assert "a.Int32_output -> b.Int32_input" in msg and "b.Int32_output -> a.Int32_input" in msg
+    assert "Float64" not in msg
