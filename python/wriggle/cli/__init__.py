@@ -10,18 +10,21 @@
     wriggle run SYSTEM [options]    run a system (kinematics, wingbeat, stroke-frequency, stroke-averaged,
                                     flight, flight-test, heading, or an .ssd/.ssp, or one FMU) through the master
     wriggle info|validate|export|crosscheck SYSTEM, wriggle sweep|study, wriggle plot|animate CSV
+    wriggle linearize SYSTEM        the plant's linear model about hover: A, B, C, D and its modes
+    wriggle response SYSTEM         the closed loop's frequency response by sine dwell, a Bode plot
                                     (see wriggle CMD --help)
 
 Errors are one line on stderr and a non-zero exit; ``--debug`` shows the traceback. The
 commands live by family: systems.py (run, info, validate, export, crosscheck, fmus),
-results.py (plot, animate), sweeps.py (sweep, study), paper.py (the paper's experiments);
+results.py (plot, animate), sweeps.py (sweep, study), paper.py (the paper's experiments),
+linear.py (linearize, response);
 common.py holds what they share.
 """
 from __future__ import annotations
 
 import sys
 
-from . import paper, results, sweeps, systems
+from . import linear, paper, results, sweeps, systems
 from .common import Parser, Terminated, apply_limits, exit_code, note_replacing
 
 
@@ -34,7 +37,7 @@ def build_parser():
     parser.add_argument("--version", action="version", version=f"wriggle {__version__} (FMI 2.0 and 3.0 co-simulation)",
                         help="print the version and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
-    for family in (paper, systems, results, sweeps):
+    for family in (paper, systems, linear, results, sweeps):
         family.add(sub)
     return parser
 

@@ -1,0 +1,153 @@
+"""A control designer's commands: ``linearize`` (the plant's linear model about hover) and
+``response`` (the closed loop's frequency response, by sine dwell)."""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from wriggle.orchestrator.errors import WriggleError
+from wriggle.orchestrator.units import DEG_PER_RAD, RAD_PER_DEG
+from .common import SYSTEM_HELP, apply_options, default_out, degrees, finite, inputs_of, output_file, resolve, \
+    system_options
+
+
+def cmd_linearize(args):
+    """wriggle linearize: the plant's A, B, C, D about hover, its modes printed, the model to .npz."""
+    from .. import linearization
+    from wriggle.orchestrator.files import written_beside
+
+    system = apply_options(resolve(args.system), args)
+    out = output_file(Path(args.out) if args.out else default_out("{}-linear.npz", system), inputs_of(system))
+    if out.suffix != ".npz":
+        raise WriggleError(f"--out {out}: the linear model is written as .npz (numpy's np.load reads it)")
+    outputs = [k.strip() for k in args.outputs.split(",")] if args.outputs else None
+    model = linearization.linearize(system, outputs=outputs, interval=args.interval)
+    model, idle = model.without_idle_inputs()
+    print(f"{system.name}: the plant (the system without its controller) linearized about hover, by central "
+          f"differences over {model.interval * 1e3:g} ms runs through the master")
+    print("  operating inputs (the controller's at the start): "
+          + ", ".join(f"{k} = {v:.6g} {model.units.get(k, '')}".rstrip() for k, v in zip(model.inputs, model.u0)))
+    if idle:
+        print(f"  inputs with no effect on the states or outputs, left out: {', '.join(idle)}")
+    print(f"  states: {', '.join(model.states)} (SI units)")
+    print(f"  outputs: {', '.join(model.outputs)}")
+    if args.matrices:
+        for name, M, rows, cols in (("A", model.A, model.states, model.states), ("B", model.B, model.states,
+                                                                                 model.inputs)):
+            print(f"  {name} (rows: {', '.join(r.split('.')[-1] for r in rows)}; columns: "
+                  f"{', '.join(c.split('.')[-1] for c in cols)})")
+            for row in M:
+                print("    " + " ".join(f"{x:+.4e}" for x in row))
+    print("  modes (eigenvalues of A), least stable first:")
+    for line in linearization.describe_modes(model):
+        print(f"    {line}")
+    unstable = model.unstable()
+    shown = sorted({round(f, 3) for _, f, _ in unstable})
+    print(f"  open loop at hover: {len(unstable)} unstable eigenvalue(s)"
+          + (f", at {', '.join(f'{f:g}' for f in shown)} Hz" if shown else ""))
+    with written_beside(out) as tmp:
+        model.save(tmp)
+    print(f"A, B, C, D with names, units and the operating point -> {out} (np.load; "
+          f"scipy.signal.StateSpace(A, B, C, D) or control.ss(A, B, C, D))")
+    return 0
+
+
+def frequencies(text):
+    """'LOW:HIGH:N' (N log-spaced, Hz) or a comma-separated list of Hz."""
+    try:
+        if ":" in text:
+            lo, hi, n = text.split(":")
+            lo, hi, n = float(lo), float(hi), int(n)
+            if not (0 < lo < hi and math.isfinite(hi) and 2 <= n <= 1000):
+                raise ValueError
+            return list(np.geomspace(lo, hi, n))
+        out = [float(x) for x in text.split(",")]
+        if not out or not all(math.isfinite(f) and f > 0 for f in out):
+            raise ValueError
+        return sorted(out)
+    except ValueError:
+        raise WriggleError(f"--frequencies {text!r}: LOW:HIGH:N (N log-spaced frequencies, Hz, 0 < LOW < HIGH, "
+                           f"2 <= N <= 1000) or a comma-separated list of positive Hz") from None
+
+
+def cmd_response(args):
+    """wriggle response: the closed loop's gain and phase from attitude setpoint to attitude."""
+    import csv
+
+    from .. import linearization
+    from wriggle.orchestrator.files import written_beside
+
+    system = apply_options(resolve(args.system), args)
+    out = Path(args.out) if args.out else default_out("{}-response", system)
+    csv_path = output_file(out / "response.csv", inputs_of(system))
+    png_path = output_file(out / "bode.png", inputs_of(system))
+    pairs = dict(linearization.COMMANDED_PAIRS)
+    if args.pair:
+        pairs = {}
+        for item in args.pair:
+            a, sep, b = item.partition("=")
+            if not sep or "." not in b or ("." not in a and a not in linearization.COMMANDED):
+                raise WriggleError(f"--pair {item!r}: expected <signal>=<instance>.<output>, the signal "
+                                   f"{' or '.join(linearization.COMMANDED)} or <instance>.<variable>")
+            for key in (a, b):
+                if key not in linearization.COMMANDED:
+                    inst, _, var = key.partition(".")
+                    system.component(inst).variable(var)
+            pairs[a] = b
+    freqs = frequencies(args.frequencies)
+    print(f"{system.name}: the closed loop's response by sine dwell, the controller's wriggle at each frequency, "
+          f"{args.amplitude:g} deg setpoint amplitude on roll and pitch, read over "
+          f"{linearization.MEASURE_PERIODS} periods after at least {linearization.SETTLE_S:g} s")
+    names = [f"{a} -> {b}" for a, b in pairs.items()]
+    print("  " + "; ".join(f"({j + 1}) {n}" for j, n in enumerate(names)))
+    print(f"  {'Hz':>7}  " + "  ".join(f"{f'({j + 1}) gain':>14} {'phase (deg)':>11}" for j in range(len(names))))
+
+    def show(f, gains):
+        print(f"  {f:7.3f}  " + "  ".join(f"{abs(g):14.4f} {math.degrees(np.angle(g)):+11.1f}" for g in gains.values()),
+              flush=True)
+
+    rows = linearization.response(system, freqs, args.amplitude * RAD_PER_DEG, pairs, progress=show)
+    for pair, name in zip(pairs.items(), names):
+        f, g = linearization.peak(rows, pair)
+        print(f"  peak of {name}: gain {abs(g):.3f} ({20 * math.log10(abs(g)):+.1f} dB) at {f:.3g} Hz, phase "
+              f"{np.angle(g) * DEG_PER_RAD:+.1f} deg")
+    with written_beside(csv_path) as tmp:
+        with open(tmp, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["frequency_Hz"] + [x for n in names for x in (f"{n} gain", f"{n} phase_deg")])
+            for f, gains in rows:
+                w.writerow([repr(f)] + [x for g in gains.values() for x in (repr(abs(g)),
+                                                                              repr(math.degrees(np.angle(g))))])
+    with written_beside(png_path) as tmp:
+        linearization.bode(rows, tmp, f"{system.name}: closed loop, measured by sine dwell")
+    print(f"-> {csv_path}, {png_path}")
+    return 0
+
+
+def add(sub):
+    """The control designer's commands, on the subparsers ``sub``."""
+    p = sub.add_parser("linearize", help="the plant's linear model about hover (A, B, C, D), its modes, to .npz")
+    p.add_argument("system", help=SYSTEM_HELP + " (a flight system with stroke-averaged wings)")
+    system_options(p)
+    p.add_argument("--outputs", help="comma-separated <instance>.<variable> outputs of the model (default: the "
+                                     "body's twelve states)")
+    p.add_argument("--interval", type=finite, help="s each perturbed run lasts (default: 10 steps)")
+    p.add_argument("--matrices", action="store_true", help="also print A and B")
+    p.add_argument("--out", help="the .npz to write (default: results/<system>-linear.npz)")
+    p.set_defaults(func=cmd_linearize)
+
+    p = sub.add_parser("response", help="the closed loop's frequency response from attitude setpoint to attitude, "
+                                        "by sine dwell through the master; a Bode plot")
+    p.add_argument("system", help=SYSTEM_HELP + " (a flight system: its controller's wriggle is the sine)")
+    system_options(p)
+    p.add_argument("--frequencies", default="1:30:24", help="LOW:HIGH:N log-spaced Hz, or a list (default %(default)s)")
+    p.add_argument("--amplitude", type=degrees, default=2.0,
+                   help="roll and pitch setpoint amplitude, deg (default %(default)g)")
+    p.add_argument("--pair", action="append", metavar="INSTANCE.VAR=INSTANCE.VAR",
+                   help="a signal and the response to it (repeat): the signal wriggle:roll or wriggle:pitch (the "
+                        "commanded wriggle, the default pairs with rigid_body.roll and rigid_body.pitch) or a recorded "
+                        "variable (controller.roll_setpoint=rigid_body.roll: the attitude loop alone)")
+    p.add_argument("--out", help="the folder for response.csv and bode.png (default: results/<system>-response)")
+    p.set_defaults(func=cmd_response)
