@@ -285,7 +285,8 @@ def _value_text(v):
 # fmusim looks up each input by a linear search from the first row at every step, so one run
 # over n steps costs O(n^2); the replay runs in chunks of this many steps, each continuing
 # from the previous one's serialized FMU state (fmusim's --initial/--final-fmu-state-file,
-# which exercises fmi2SerializeFMUstate and fmi2DeSerializeFMUstate in another importer too).
+# which exercises fmi2SerializeFMUstate and fmi2DeSerializeFMUstate in another importer too; a
+# replay in one chunk needs no state, for an FMU that cannot save one).
 CHUNK = 2000
 
 
@@ -296,7 +297,9 @@ def _fmusim_chunk(fmusim, comp, tmp, tag, t_a, n, step, inputs, values, start_va
     times = t_a + np.arange(n + 1, dtype=np.float64) * step
     out_csv = Path(tmp) / f"{tag}_out.csv"
     cmd = [fmusim, "--interface-type", "cs", "--start-time", repr(t_a), "--stop-time", repr(float(times[-1])),
-           "--output-interval", repr(step), "--output-file", str(out_csv), "--final-fmu-state-file", str(state_out)]
+           "--output-interval", repr(step), "--output-file", str(out_csv)]
+    if state_out is not None:  # (another chunk follows; the last one saves no state)
+        cmd += ["--final-fmu-state-file", str(state_out)]
     if inputs:
         path = Path(tmp) / f"{tag}_in.csv"
         np.savetxt(path, np.column_stack([times, values]), fmt="%.17g", delimiter=",", comments="",
@@ -346,7 +349,7 @@ def replay_fmusim(system, stop_time=None, step=None, fmusim=None, chunk=CHUNK, e
             while a < n_total:
                 n = min(chunk, n_total - a)
                 t_a = system.start_time + a * step
-                state_out = Path(tmp) / f"{comp.name}_{a}.state"
+                state_out = Path(tmp) / f"{comp.name}_{a}.state" if a + n < n_total else None
                 rows, header = _fmusim_chunk(fmusim, comp, tmp, f"{comp.name}_{a}", t_a, n, step,
                                              [k.dst_var for k in ins], u[a:a + n + 1] if ins else None,
                                              params, outs, state, state_out)
