@@ -156,3 +156,32 @@ def test_the_command_line_swaps_a_python_class_in_and_names_a_wrong_one(tmp_path
             "controller.kp_attitude=1e-6:4e-6:2", "--stop-time", "0.01")
     last = p.stderr.strip().splitlines()[-1]  # (after the note of the parameters the swap dropped)
     assert p.returncode != 0 and "Traceback" not in p.stderr and "a sweep" in last and "pythonfmu" in last, p.stderr
+
+
+@pytest.mark.slow  # (a cmake build)
+def test_a_cpp_controller_on_the_model_template_flies_as_the_python_one(tmp_path):
+    """examples/cpp_controller: the same PD law as a C++ FMU built with the project's template
+    (cmake, as the tutorial says), swapped into flight-commands: bit for bit the Python
+    component's run, FMI 2 and FMI 3 (the same arithmetic in the same order)."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+
+    def tool(name):
+        here = Path(sys.executable).parent / name
+        return str(here) if here.exists() else shutil.which(name)
+
+    if not tool("cmake"):
+        pytest.fail("cmake is needed to build examples/cpp_controller (pip install cmake)")
+    build = tmp_path / "build"
+    generator = ["-G", "Ninja", f"-DCMAKE_MAKE_PROGRAM={tool('ninja')}"] if tool("ninja") else []
+    for cmd in ([tool("cmake"), "-S", str(root / "examples" / "cpp_controller"), "-B", str(build), *generator,
+                 f"-DPython_EXECUTABLE={sys.executable}"], [tool("cmake"), "--build", str(build)]):
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-3000:]
+    python = _recover(f"{root / 'examples' / 'pd_controller.py'}:PDController")
+    for fmu in (build / "fmus" / "PDControllerCpp.fmu", build / "fmus" / "fmi3" / "PDControllerCpp.fmu"):
+        assert _recover(fmu).data.tobytes() == python.data.tobytes(), fmu

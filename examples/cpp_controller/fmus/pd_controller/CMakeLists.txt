@@ -1,0 +1,1 @@
+wriggle_add_fmu(NAME PDControllerCpp README README.md SOURCES variables.cpp)
