@@ -1,5 +1,5 @@
 # The two set-up commands of the README:
-#   make demo   builds everything into .venv and runs the main job
+#   make demo   runs the main job on a native build first, then builds every artefact into .venv
 #   make test   builds everything into .venv and runs the tests
 # Needs only python3 (with venv) and a C++ compiler; the rest comes from PyPI.
 PYTHON ?= python3
@@ -11,7 +11,7 @@ OUT    ?= results
 # re-installs build incrementally in build/.
 SOURCES := $(shell find fmus python cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
 
-.PHONY: demo test sanitize install clean mutate mutate-python docs
+.PHONY: demo demo-run test sanitize install clean mutate mutate-python docs
 
 install: $(VENV)/.installed
 
@@ -19,12 +19,42 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
-$(VENV)/.installed: $(BIN)/python $(SOURCES)
+$(VENV)/.build-requirements: $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet $$($(BIN)/python cmake/build_requirements.py)
-	$(BIN)/python -m pip install --quiet --no-build-isolation ".[test]"
 	touch $@
 
-demo: install
+# The installation: every FMU with portable binaries (linux64 for glibc 2.17 and win64, by the
+# Zig toolchain), the Python modules, the exported-system binaries.
+$(VENV)/.installed: $(VENV)/.build-requirements $(SOURCES)
+	$(BIN)/python -m pip install --quiet --no-build-isolation .
+	rm -f $(VENV)/.native
+	touch $@
+
+# The same package with this compiler's binaries only (build/native), for the demo's first run:
+# the Zig toolchain builds its C++ runtime for each platform once, minutes on a fresh machine,
+# which the demo need not wait for. The binaries step bit for bit as the portable ones.
+$(VENV)/.native: $(VENV)/.build-requirements $(SOURCES)
+	$(BIN)/python -m pip install --quiet --no-build-isolation -C cmake.define.WRIGGLE_ZIG=OFF \
+	  -C build-dir=build/native .
+	rm -f $(VENV)/.installed
+	touch $@
+
+$(VENV)/.test-requirements: $(BIN)/python pyproject.toml
+	$(BIN)/python -m pip install --quiet $$($(BIN)/python cmake/build_requirements.py --extra test)
+	touch $@
+
+# The main job on whichever build is current (the installation if it is, else the native one),
+# then the installation, so that make demo leaves every artefact built.
+demo:
+	@if [ -f $(VENV)/.installed ] && [ -z "$$(find $(SOURCES) -newer $(VENV)/.installed -print -quit)" ]; then \
+	  $(MAKE) --no-print-directory demo-run; \
+	else \
+	  $(MAKE) --no-print-directory $(VENV)/.native demo-run && \
+	  echo "the demo's results are in $(OUT)/; now building the installation's portable FMU binaries" && \
+	  $(MAKE) --no-print-directory install; \
+	fi
+
+demo-run:
 	$(BIN)/wriggle flight --animate --out $(OUT)/flight
 	$(BIN)/wriggle kinematic --out $(OUT)/kinematic
 	$(BIN)/wriggle wingbeat --out $(OUT)/wingbeat
@@ -49,7 +79,7 @@ $(REFERENCE_FMUS): | install
 	@if [ -f $(REFERENCE_FMUS_SCRIPT) ]; then PATH="$(abspath $(BIN)):$$PATH" bash $(REFERENCE_FMUS_SCRIPT) \
 	  build/reference-fmus > /dev/null; else echo "note: $(REFERENCE_FMUS_SCRIPT) not found: the Reference FMU tests will skip"; fi
 
-test: install $(FMUSIM) $(REFERENCE_FMUS)
+test: install $(VENV)/.test-requirements $(FMUSIM) $(REFERENCE_FMUS)
 	@if [ -x $(FMUSIM) ]; then $(BIN)/python -m pytest; else WRIGGLE_ALLOW_NO_FMUSIM=1 $(BIN)/python -m pytest; fi
 
 # The models and the FMI glue under AddressSanitizer + UndefinedBehaviorSanitizer (a fuzz corpus
@@ -71,7 +101,7 @@ sanitize: install
 # applied alone, rebuilt and run against its tests (docs/generated/mutation/MUTATION.md); then mutmut over the
 # orchestrator's master, analysis, sweep and SSP code (tools/mutate_python.py,
 # docs/generated/mutation/MUTATION_PYTHON.md). mutmut is a development tool, installed here, not by the package.
-mutate: install
+mutate: install $(VENV)/.test-requirements
 	$(BIN)/python tools/mutate.py
 	$(MAKE) mutate-python
 
