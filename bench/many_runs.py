@@ -81,10 +81,8 @@ def main(argv=None):
     for engine in ("serial", "pool", "dask"):
         address = "local"
         if engine == "dask":  # one cluster for both sweeps of a set-up; its own start-up beside
-            from distributed import LocalCluster
-
             t = time.perf_counter()
-            cluster = LocalCluster(n_workers=WORKERS, threads_per_worker=1, processes=True, dashboard_address=None)
+            cluster = sw.local_cluster(WORKERS)  # (the cluster the sweep makes for dask="local")
             cluster_start = time.perf_counter() - t
             address = cluster.scheduler_address
         for once in (True, False):

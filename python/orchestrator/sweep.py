@@ -15,6 +15,7 @@ from __future__ import annotations
 import itertools
 import math
 import os
+import queue
 import sys
 import time
 from dataclasses import dataclass, field
@@ -279,6 +280,22 @@ def check_workers(workers):
         raise WriggleError(f"--workers {workers}: give a whole number of processes, at least 1")
 
 
+def local_cluster(workers):
+    """A Dask LocalCluster of ``workers`` single-threaded worker processes, set for runs that
+    step in compiled code: no statistical profiler in the workers (sampling their threads every
+    10 ms slowed a run's stepping by a fifth on 2 cores) and glibc's own malloc trimming (the
+    nanny's MALLOC_TRIM_THRESHOLD_ of 64 KiB returns each run's buffers to the system and faults
+    them in again, a fifth more CPU for the same run: measured, a heading run 183.5 ms with that
+    setting, 151.9 ms without)."""
+    import dask
+    from distributed import LocalCluster
+
+    environ = {k: v for k, v in dask.config.get("distributed.nanny.pre-spawn-environ", {}).items()
+               if k != "MALLOC_TRIM_THRESHOLD_"}
+    with dask.config.set({"distributed.worker.profile.enabled": False, "distributed.nanny.pre-spawn-environ": environ}):
+        return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+
+
 def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row=None, skip=(), setup_once=True):
     """Runs every point (except the indices in ``skip``) and returns the rows in the points'
     order (dicts: the point's parameters, then the summary; None for a skipped point).
@@ -359,19 +376,13 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
         folder.cleanup()
     elif engine == "dask":
         try:
-            from distributed import Client, LocalCluster, wait
+            from distributed import Client
         except ImportError:
             raise WriggleError("the dask engine needs the distributed package: pip install 'dask[distributed]'") from None
 
         cluster = None
         if dask in (None, "local"):
-            import dask as dask_config
-
-            # no statistical profiler in the workers: sampling their threads every 10 ms slowed a
-            # run's stepping by a fifth on 2 cores
-            with dask_config.config.set({"distributed.worker.profile.enabled": False}):
-                cluster = LocalCluster(n_workers=processes, threads_per_worker=1,
-                                       processes=True, dashboard_address=None)
+            cluster = local_cluster(processes)
             client = Client(cluster)
         else:
             try:
@@ -383,16 +394,19 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
         try:
             data = client.scatter(sweep.system_bytes, broadcast=True)  # the FMUs travel once per worker
             pending = {client.submit(run_point, data, points[k], *args, setup_key=key, pure=False): k for k in todo}
+            # each future says when it is done (a callback into a queue, O(1) a run: waiting on
+            # every pending future at each completion cost the client's process, which holds a
+            # LocalCluster's scheduler and shares the workers' cores, O(runs^2))
+            ready = queue.Queue()
+            for f in pending:
+                f.add_done_callback(ready.put)
             while pending:
-                # (woken by a completion, not by polling every future: the scheduler shares this
-                # process's cores with the workers of a LocalCluster)
                 try:
-                    done = wait(list(pending), timeout=0.2, return_when="FIRST_COMPLETED").done
-                except TimeoutError:
-                    done = ()
-                for f in done:
-                    k = pending.pop(f)
-                    record(k, f.result())
+                    f = ready.get(timeout=0.2)
+                except queue.Empty:
+                    f = None
+                if f is not None:
+                    record(pending.pop(f), f.result())
                 if StopRequest.reason and pending:
                     raise stopped()
             if cut:

@@ -510,3 +510,29 @@ def test_a_pool_never_starts_more_processes_than_there_are_runs(tiny, monkeypatc
     monkeypatch.setattr(cf, "ProcessPoolExecutor", Counting)
     rows = sw.execute(tiny, engine="pool", workers=60, progress=False, skip={0})
     assert seen == [2] and [r is None for r in rows] == [True, False, False]
+
+
+def _worker_settings():
+    import os
+
+    from wriggle.orchestrator.master import Master
+
+    return os.environ.get("MALLOC_TRIM_THRESHOLD_"), Master.__module__
+
+
+@pytest.mark.slow  # (a LocalCluster)
+def test_the_local_cluster_leaves_malloc_its_own_trimming():
+    """Dask's nanny gives its workers MALLOC_TRIM_THRESHOLD_=65536, which returns every run's
+    buffers to the system and costs a heading run a fifth more CPU (measured); the sweep's
+    LocalCluster leaves glibc's default, and keeps the nanny's other settings."""
+    from distributed import Client
+
+    cluster = sw.local_cluster(2)
+    try:
+        with Client(cluster) as client:
+            found = client.run(_worker_settings)
+            env = client.run(lambda: __import__("os").environ.get("OMP_NUM_THREADS"))
+    finally:
+        cluster.close()
+    assert len(found) == 2 and all(v == (None, "wriggle.orchestrator.master") for v in found.values()), found
+    assert set(env.values()) == {"1"}
