@@ -126,6 +126,7 @@ def amplitude(out_dir, workers=None, progress=True):
 HEADING_STD = [0.0, 5e-9, 1e-8, 2e-8, 3.5e-8, 5e-8]   # N m: the tether torque's standard deviation per axis
 HEADING_TAU = [0.05, 0.2, 1.0]                # s: its correlation time
 HOLD_LIMIT = 10.0                             # deg: "holds the heading" = within this after settling
+LOST_LIMIT = 100.0                            # mm: a run whose CM went farther from its start lost its hover
 LATENCIES = [0.0, 2.5e-4, 5e-4, 7.5e-4, 1e-3, 2e-3, 5e-3]  # s: the motion-capture latencies tried
 LATENCY_SEEDS = 4                             # sensor-noise seeds per latency
 
@@ -176,8 +177,10 @@ def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None,
                 err = np.array([r["max_heading_error_deg"] for r in c])
                 rms = np.array([r["rms_heading_error_deg"] for r in c])
                 turn = np.array([r["net_yaw_change_deg"] for r in o])
+                lost = np.array([r["max_position_error_mm"] > LOST_LIMIT for r in c])
                 table.append({"sensing": kind, "std_Nm": sd, "tau_s": tau, "runs": len(c),
                               "hold_fraction": float(np.mean(err <= HOLD_LIMIT)) if len(c) else math.nan,
+                              "lost_fraction": float(np.mean(lost)) if len(c) else math.nan,
                               "max_error_deg_median": float(np.median(err)) if len(c) else math.nan,
                               "rms_error_deg_mean": float(np.mean(rms)) if len(c) else math.nan,
                               "rms_error_deg_sd": float(np.std(rms)) if len(c) else math.nan,

@@ -176,10 +176,25 @@ def test_heading_study_holds_where_the_open_loop_turn_scatters(tmp_path):
     calm, rough = res["table"]
     assert calm["runs"] == rough["runs"] == 3
     assert calm["hold_fraction"] == 1.0 and calm["open_loop_turn_deg_sd"] == 0.0
+    assert calm["lost_fraction"] == rough["lost_fraction"] == 0.0
     assert calm["open_loop_turn_deg_mean"] > 400  # about 112 deg/s for 4.5 s, left
     assert rough["open_loop_turn_deg_sd"] > 3 * rough["rms_error_deg_mean"] > 0
     assert res["largest_rejected"][("ideal", 1.0)] == 0.0
     assert (tmp_path / "heading.png").is_file() and (tmp_path / "heading_table.csv").is_file()
+
+
+@pytest.mark.slow
+def test_the_heading_study_counts_the_runs_that_lost_their_hover(tmp_path):
+    """With realistic sensing the flight-test configuration's loop falls (the camera's latency;
+    README, Sensing): the study says so, every such run lost (its CM metres from the start),
+    rather than showing heading errors alone."""
+    from wriggle import studies
+
+    res = studies.heading(tmp_path, seeds=2, stds=[0.0], taus=[1.0], progress=False, workers=2,
+                          sensing=("ideal", "realistic"))
+    ideal, realistic = res["table"]
+    assert (ideal["sensing"], realistic["sensing"]) == ("ideal", "realistic")
+    assert ideal["lost_fraction"] == 0.0 and realistic["lost_fraction"] == 1.0
 
 
 def test_motion_capture_latency_decides_whether_the_heading_holds():

@@ -97,17 +97,18 @@ def cmd_study(args):
         sensing = ("ideal", "realistic") if args.sensing == "both" else (args.sensing,)
         res = studies.heading(out, seeds=args.seeds or 8, workers=args.workers, dask=args.dask,
                               progress=not args.quiet, sensing=sensing)
-        print(f"{'sensing':>9s} {'std':>6s} {'tau':>5s} {'runs':>4s} {'hold':>5s} {'max err':>8s} {'rms err':>13s} "
-              f"{'open-loop turn':>16s}")
-        print(f"{'':>9s} {'(nN m)':>6s} {'(s)':>5s} {'':>4s} {'':>5s} {'(deg)':>8s} {'(deg)':>13s} "
+        print(f"{'sensing':>9s} {'std':>6s} {'tau':>5s} {'runs':>4s} {'hold':>5s} {'lost':>5s} {'max err':>8s} "
+              f"{'rms err':>13s} {'open-loop turn':>16s}")
+        print(f"{'':>9s} {'(nN m)':>6s} {'(s)':>5s} {'':>4s} {'':>5s} {'':>5s} {'(deg)':>8s} {'(deg)':>13s} "
               f"{'(deg, 0.5-5 s)':>16s}")
         for t in res["table"]:
             print(f"{t['sensing']:>9s} {t['std_Nm'] * 1e9:6g} {t['tau_s']:5g} {t['runs']:4d} {t['hold_fraction']:5.2f} "
-                  f"{t['max_error_deg_median']:8.2f} {t['rms_error_deg_mean']:6.2f} +- {t['rms_error_deg_sd']:4.2f} "
-                  f"{t['open_loop_turn_deg_mean']:8.1f} +- {t['open_loop_turn_deg_sd']:5.1f}")
-        print(f"(hold: fraction of runs within +-{studies.HOLD_LIMIT:g} deg of the +90 deg step from 3 s; max err: "
-              f"median over seeds of the largest error from 3 s; rms err: mean +- sd over seeds; realistic sensing: "
-              f"wriggle.systems.REALISTIC_SENSING)")
+                  f"{t['lost_fraction']:5.2f} {t['max_error_deg_median']:8.2f} {t['rms_error_deg_mean']:6.2f} +- "
+                  f"{t['rms_error_deg_sd']:4.2f} {t['open_loop_turn_deg_mean']:8.1f} +- {t['open_loop_turn_deg_sd']:5.1f}")
+        print(f"(hold: fraction of runs within +-{studies.HOLD_LIMIT:g} deg of the +90 deg step from 3 s; lost: "
+              f"fraction whose centre of mass went more than {studies.LOST_LIMIT:g} mm from its start, whose heading "
+              f"errors are those of a robot that lost its hover; max err: median over seeds of the largest error from "
+              f"3 s; rms err: mean +- sd over seeds; realistic sensing: wriggle.systems.REALISTIC_SENSING)")
         for (kind, tau), sd in res["largest_rejected"].items():
             print(f"{kind} sensing, tau = {tau:g} s: largest disturbance held by 90 % of runs: "
                   + ("none on this grid" if sd is None else f"{sd * 1e9:g} nN m"))
