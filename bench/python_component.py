@@ -18,6 +18,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from run import timed_run  # (bench/run.py, beside this script)
+
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLE = ROOT / "examples" / "pd_controller.py"
 STEP = 1e-4
@@ -30,14 +32,7 @@ def wall(controller, seconds):
     s = shipped("flight-commands")
     if controller is not None:
         s.swap("controller", controller)
-    m = Master(s, stop_time=seconds, variables=["rigid_body.yaw"], output_interval=1e-3)
-    m.initialize()
-    t = time.perf_counter()
-    r = m.run(keep=False, progress=False)
-    wall = time.perf_counter() - t
-    m.close()
-    assert r.completed, r.error
-    return wall
+    return timed_run(Master(s, stop_time=seconds, variables=["rigid_body.yaw"], output_interval=1e-3))
 
 
 def main(argv=None):

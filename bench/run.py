@@ -59,6 +59,19 @@ ENGINES = ("wriggle-kernel", "wriggle-python", "fmpy-ssp", "fmpy-loop", "libcosi
 STEP = 1e-4
 
 
+def timed_run(m):
+    """The wall time of a Master's run (its step loop), initialized first and closed after."""
+    m.initialize()
+    try:
+        t = time.perf_counter()
+        r = m.run(keep=False, progress=False)
+        wall = time.perf_counter() - t
+    finally:
+        m.close()
+    assert r.completed, r.error
+    return wall
+
+
 def one(engine, system_name, seconds):
     """Runs in a child process; returns {"wall": s, "steps": n}."""
     s = build(system_name)
@@ -66,13 +79,8 @@ def one(engine, system_name, seconds):
     if engine in ("wriggle-kernel", "wriggle-python"):
         from oracles import master
 
-        m = master(engine.split("-")[1], s, stop_time=seconds, variables=["rigid_body.yaw"], output_interval=1e-3)
-        m.initialize()
-        t = time.perf_counter()
-        r = m.run(keep=False, progress=False)
-        wall = time.perf_counter() - t
-        m.close()
-        assert r.completed, r.error
+        wall = timed_run(master(engine.split("-")[1], s, stop_time=seconds, variables=["rigid_body.yaw"],
+                                output_interval=1e-3))
     elif engine == "fmpy-ssp":
         from fmpy.ssp.ssd import Parameter, ParameterSet
         from fmpy.ssp.simulation import simulate_ssp

@@ -31,3 +31,24 @@ def ssp_bytes(system):
 
     with tempfile.TemporaryDirectory() as tmp:
         return write_ssp(system, Path(tmp) / "s.ssp").read_bytes()
+
+
+def closed_by(system, controller, plant, name=None):
+    """The plant FMU exported from ``system`` (--omit controller) closed by the FMU ``controller``,
+    wired as the system wires its controller, with the system's controller settings that the
+    controller has."""
+    from wriggle.orchestrator.system import System
+
+    loop = System(name or f"{system.name}-exported", stop_time=system.stop_time, step=system.step)
+    loop.add("controller", controller)
+    loop.add("plant", plant)
+    for k in system.connections:
+        if k.src == "controller":
+            loop.connect("controller", k.src_var, "plant", f"{k.dst}.{k.dst_var}")
+        elif k.dst == "controller":
+            loop.connect("plant", f"{k.src}.{k.src_var}", "controller", k.dst_var)
+    have = loop.components["controller"].variables
+    for key, value in system.parameters.get("controller", {}).items():
+        if key in have:
+            loop.set(f"controller.{key}", value)
+    return loop

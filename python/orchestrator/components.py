@@ -13,7 +13,23 @@ from .values import KINDS, function_names
 _STEPPING = {2: ("fmi2DoStep", "fmi2GetReal", "fmi2SetReal"), 3: ("fmi3DoStep", "fmi3GetFloat64", "fmi3SetFloat64")}
 
 
-class Instance(Fmu):
+class Running:
+    """What the master asks of every running component (an FMU's Instance, a Python object's
+    PythonInstance): a call whose failure names it with its own message, and start values."""
+
+    def call(self, what, fn, *args):
+        try:
+            return fn(*args)
+        except Exception as exc:
+            self.failed = True
+            raise MasterError(f"{self.name}: {what} failed: {self.last_error() or exc}") from None
+
+    def set_start_values(self, values):
+        for name, value in values.items():
+            self.set_value(self.comp.variable(name), value)
+
+
+class Instance(Running, Fmu):
     """A component of the running system: the one FMU handle (fmu.Fmu) on the master's shared
     extracted copy."""
 
@@ -36,17 +52,6 @@ class Instance(Fmu):
         self.comp = comp
         self.call("fmi2SetupExperiment", self.slave.setupExperiment, None, start)
         return self
-
-    def call(self, what, fn, *args):
-        try:
-            return fn(*args)
-        except Exception as exc:
-            self.failed = True
-            raise MasterError(f"{self.name}: {what} failed: {self.last_error() or exc}") from None
-
-    def set_start_values(self, values):
-        for name, value in values.items():
-            self.set_value(self.comp.variable(name), value)
 
     def address(self, name):
         """The address of one of the FMU's FMI functions (for the compiled loop); 0 if it has none."""

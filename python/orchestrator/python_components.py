@@ -41,6 +41,7 @@ from fmpy.model_description import CoSimulation, ModelDescription, ScalarVariabl
 
 from .errors import WriggleError
 from .component import Component
+from .components import Running
 
 _STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
 _VALUES = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t,
@@ -187,7 +188,7 @@ def refuse(system, what):
                                f"as one (pythonfmu builds an FMU from a Python class)")
 
 
-class PythonInstance:
+class PythonInstance(Running):
     """A running Python component, as the master's Instance: the object, its variables by value
     reference, and the C entry points the compiled loop calls."""
 
@@ -214,19 +215,6 @@ class PythonInstance:
     def address(self, name):
         fn = self._entry.get(name)
         return ctypes.cast(fn, ctypes.c_void_p).value if fn is not None else 0
-
-    def call(self, what, fn, *args):
-        from .errors import MasterError
-
-        try:
-            return fn(*args)
-        except Exception as exc:
-            self.failed = True
-            raise MasterError(f"{self.name}: {what} failed: {self.last_error() or exc}") from None
-
-    def set_start_values(self, values):
-        for name, value in values.items():
-            self.set_value(self.comp.variable(name), value)
 
     def set_value(self, var, value):
         setattr(self.obj, var.name, float(value))

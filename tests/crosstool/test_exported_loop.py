@@ -18,32 +18,15 @@ from wriggle.analysis import wriggle_effect
 from wriggle.orchestrator import crosscheck as cc
 from wriggle.orchestrator.export import export_fmu
 from wriggle.orchestrator.master import run
-from wriggle.orchestrator.system import System
 from wriggle.registry import fmu_path
 from wriggle.systems import shipped
+
+from helpers import closed_by
 
 pytestmark = pytest.mark.slow  # two engines over the loop's wriggle
 
 ROOT = Path(__file__).resolve().parents[2]
 STOP = 1.3  # s: hover, then the first 0.3 s of the wriggle
-
-
-def closed_by(system, controller, plant):
-    """The plant FMU of ``system`` closed by the FMU ``controller``, wired as the system wires
-    its controller, with the system's controller settings that the FMU has."""
-    loop = System(f"{system.name}-exported", stop_time=system.stop_time, step=system.step)
-    loop.add("controller", controller)
-    loop.add("plant", plant)
-    for k in system.connections:
-        if k.src == "controller":
-            loop.connect("controller", k.src_var, "plant", f"{k.dst}.{k.dst_var}")
-        elif k.dst == "controller":
-            loop.connect("plant", f"{k.src}.{k.src_var}", "controller", k.dst_var)
-    have = loop.components["controller"].variables
-    for key, value in system.parameters.get("controller", {}).items():
-        if key in have:
-            loop.set(f"controller.{key}", value)
-    return loop
 
 
 def need_fmusim():

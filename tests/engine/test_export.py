@@ -235,7 +235,7 @@ def test_the_exported_plant_declares_its_dependencies_and_flies_with_a_controlle
     and connections: the wing loads depend on the wing commands, the body's states on none. So
     plant plus the shipped controller FMU is no algebraic loop for the master, and the loop
     flies as the shipped system does, the body's outputs bit for bit."""
-    from wriggle.orchestrator.system import System
+    from helpers import closed_by
     from wriggle.registry import fmu_path
 
     s = flight()
@@ -247,16 +247,7 @@ def test_the_exported_plant_declares_its_dependencies_and_flies_with_a_controlle
     assert deps["wing_aero.force_z"] and deps["wing_aero.force_z"] <= commands
     init = {u.variable.name: {d.name for d in u.dependencies if d.causality == "input"} for u in md.initialUnknowns}
     assert init == deps
-    loop = System("plant-and-controller")
-    loop.add("controller", fmu_path("FlightController"))
-    loop.add("plant", plant)
-    for k in s.connections:
-        if k.src == "controller":
-            loop.connect("controller", k.src_var, "plant", f"{k.dst}.{k.dst_var}")
-        elif k.dst == "controller":
-            loop.connect("plant", f"{k.src}.{k.src_var}", "controller", k.dst_var)
-    for key, value in s.parameters.get("controller", {}).items():
-        loop.set(f"controller.{key}", value)
+    loop = closed_by(s, fmu_path("FlightController"), plant, "plant-and-controller")
     r = run(loop, stop_time=STOP, progress=False, variables=[f"plant.{k}" for k in OUTS[:4]])
     assert r.completed, r.error
     for k in OUTS[:4]:
