@@ -17,6 +17,8 @@ class Running:
     """What the master asks of every running component (an FMU's Instance, a Python object's
     PythonInstance): a call whose failure names it with its own message, and start values."""
 
+    python = False  # (a Python object's: made afresh for every run, never kept by reuse.Kept)
+
     def call(self, what, fn, *args):
         try:
             return fn(*args)

@@ -243,7 +243,7 @@ class Master:
                 pass
         self.schedule = None
         for inst in self.instances.values():
-            if self._kept is not None:
+            if self._kept is not None and not inst.python:  # (a Python object is made afresh every run)
                 self._kept.give(inst, self._clean)
             else:
                 inst.free()

@@ -183,7 +183,7 @@ class PythonComponent(Component):
 def refuse(system, what):
     """A one-line WriggleError if ``system`` has a Python component: ``what`` needs FMUs."""
     for comp in system.components.values():
-        if getattr(comp, "python", False):
+        if comp.python:
             raise WriggleError(f"component {comp.name} is a Python object ({comp.label}); {what} takes FMUs: build it "
                                f"as one (pythonfmu builds an FMU from a Python class)")
 
@@ -199,7 +199,6 @@ class PythonInstance(Running):
     def __init__(self, comp, start):
         self.comp, self.name, self.failed, self.log = comp, comp.name, False, []
         self.names = [v.name for v in comp.md.modelVariables]
-        self.outputs = {v.valueReference for v in comp.md.modelVariables if v.causality == "output"}
         self.time = float(start)
         try:
             self.obj = comp.cls()

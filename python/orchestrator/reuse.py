@@ -82,9 +82,6 @@ class Kept:
     def give(self, inst, clean):
         """Takes an instance back once its Master is done with it: reset and kept if its run was
         clean, freed otherwise (or if the reset fails, or this Kept is closed)."""
-        if getattr(inst, "python", False):  # (a Python object is made afresh for every run)
-            inst.free()
-            return
         if clean and not inst.failed and self._folder is not None:
             try:
                 inst.reset()
