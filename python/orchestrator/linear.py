@@ -156,7 +156,7 @@ def linearize(system, states, inputs, outputs=None, interval=None, perturbation=
             return run(s, inputs=signals, stop_time=stop, variables=variables, progress=False)
 
     def once(params, held):
-        s = _copy(system)
+        s = system.variant()
         for p, value in params.items():
             s.set(p, value)
         r = master(s, {key: [(t0, value)] for key, value in held.items()}, t0 + interval, keys)
@@ -195,15 +195,6 @@ def linearize(system, states, inputs, outputs=None, interval=None, perturbation=
         units[key] = variable_unit(system.component(inst).variable(var))
     return LinearModel(L[:n, :n], L[:n, n:], first[:, :n], first[:, n:], list(states), list(inputs), outputs, x0, u0,
                        y0, interval, {k: u for k, u in units.items() if u})
-
-
-def _copy(system):
-    """The system with its own parameter tables (the components and connections shared)."""
-    import copy
-    import dataclasses
-
-    return dataclasses.replace(system, components=dict(system.components), connections=list(system.connections),
-                               parameters=copy.deepcopy(system.parameters), pinned=set(system.pinned))
 
 
 def sine_response(time, u, y, frequency, periods):

@@ -189,9 +189,6 @@ def release():
 
 def _system(data, key):
     """A fresh copy of the sweep's system, loaded once per process; and the process's Kept."""
-    import copy
-    import dataclasses
-
     from .reuse import Kept
     from .ssp import load
 
@@ -212,10 +209,7 @@ def _system(data, key):
             atexit.register(release)
             _WORKER["released at exit"] = True
     _, _, base, kept = loaded
-    system = dataclasses.replace(base, components=dict(base.components), connections=list(base.connections),
-                                 parameters=copy.deepcopy(base.parameters), pinned=set(base.pinned),
-                                 derived=list(base.derived))
-    return system, kept
+    return base.variant(), kept
 
 
 def _empty(columns):

@@ -101,6 +101,16 @@ class System:
         self.parameters.setdefault(name, {})
         return self
 
+    def variant(self):
+        """A copy to set differently: its own parameter tables, connections and derivations; the
+        components (and the model descriptions they have read) shared."""
+        import copy
+        import dataclasses
+
+        return dataclasses.replace(self, components=dict(self.components), connections=list(self.connections),
+                                   parameters=copy.deepcopy(self.parameters), pinned=set(self.pinned),
+                                   derived=list(self.derived))
+
     def component(self, name):
         """The named component; WriggleError naming the system's instances otherwise."""
         c = self.components.get(name)

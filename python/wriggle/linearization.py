@@ -112,7 +112,7 @@ def response(system, frequencies, amplitude, pairs=None, progress=None):
                                    f"steps a period at the system's step)")
             settle = max(SETTLE_PERIODS / f, SETTLE_S)
             stop = start + round((settle + MEASURE_PERIODS / f) / system.step) * system.step
-            s = _copy(system)
+            s = system.variant()
             s.set("controller.wriggle_frequency", f)
             s.set("controller.wriggle_roll_amplitude", amplitude)
             s.set("controller.wriggle_pitch_amplitude", amplitude)
@@ -129,12 +129,6 @@ def response(system, frequencies, amplitude, pairs=None, progress=None):
             if progress:
                 progress(f, gains)
     return out
-
-
-def _copy(system):
-    import copy
-
-    return copy.deepcopy(system)
 
 
 def peak(rows, pair):
