@@ -17,7 +17,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 # No contraction of a*b+c into FMA: the FMU and the Python module must step bit for bit alike.
-add_compile_options(-ffp-contract=off -Wall -Wextra)
+# sqrt sets no errno and floating-point operations raise no traps (none is read), so loops with
+# them vectorise; neither changes a computed value.
+add_compile_options(-ffp-contract=off -fno-math-errno -fno-trapping-math -Wall -Wextra)
 
 # make sanitize: the models, the FMI glue and harnesses (tests/sanitize), under AddressSanitizer
 # and UndefinedBehaviorSanitizer (WRIGGLE_SANITIZE) or plain for valgrind; not part of the package.

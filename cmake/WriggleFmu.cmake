@@ -32,9 +32,10 @@ set(WRIGGLE_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 
 # The Zig toolchain (PyPI's ziglang, a build requirement) cross-compiles the shipped binaries:
 # glibc 2.17 is the manylinux2014 baseline; baseline x86_64 (SSE2) like the host build, no FMA
-# contraction, so every binary steps bit for bit like the Python module (tests/fmi/test_portable.py).
+# contraction, no errno or traps (as the host build), so every binary steps bit for bit like the
+# Python module (tests/fmi/test_portable.py).
 option(WRIGGLE_ZIG "build the FMUs' binaries with the Zig toolchain (portable linux64 and win64)" ON)
-set(WRIGGLE_ZIG_FLAGS -std=c++17 -O3 -DNDEBUG -g0 -s -mcpu=baseline -ffp-contract=off
+set(WRIGGLE_ZIG_FLAGS -std=c++17 -O3 -DNDEBUG -g0 -s -mcpu=baseline -ffp-contract=off -fno-math-errno -fno-trapping-math
     -fvisibility=hidden -fvisibility-inlines-hidden)
 set(WRIGGLE_ZIG_TARGET_linux64 x86_64-linux-gnu.2.17)
 set(WRIGGLE_ZIG_TARGET_win64 x86_64-windows-gnu)

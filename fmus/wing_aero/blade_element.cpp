@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "quadrant_angle.hpp"
+
 namespace wriggle {
 
 namespace {
@@ -145,7 +147,7 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
   // translational (quasi-steady) normal force, strip: K_tr r^2 c dr at y_cp = kappa c; sin and
   // cos of the angle of attack come from the velocity components, alpha itself for the CoP
   const double an = std::fabs(v_n), ac = std::fabs(v_c);
-  const double alpha = std::atan2(an, ac);  // 0 .. pi/2
+  const double alpha = quadrant_angle(an, ac);  // 0 .. pi/2
   const double V2 = v_c * v_c + v_n * v_n;
   const double V = std::sqrt(V2);
   const double sa = V > 0.0 ? an / V : 0.0, ca = V > 0.0 ? ac / V : 1.0;
@@ -163,26 +165,33 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
   if (body) {
     // A moving body adds the root's velocity u0 = v + w_b x root to every strip, so the strip
     // velocity u0 + r v is no longer proportional to r: angle of attack, C_N and the centre of
-    // pressure vary along the span, and the strips are summed one by one.
-    F_tr = T_s = T_c = M_tr = 0.0;
-    for (int i = 0; i < n_strips; ++i) {
-      const Vector3d u = u0 + r[i] * v;
-      const double uc = u.dot(f.c), un = u.dot(f.n);
-      const double aun = std::fabs(un), auc = std::fabs(uc);
-      const double U2 = uc * uc + un * un;
-      const double U = std::sqrt(U2);
-      const double s_a = U > 0.0 ? aun / U : 0.0, c_a = U > 0.0 ? auc / U : 1.0;
-      const double CN_i = CL_max * (2.0 * s_a * c_a) * c_a +
-                          (0.5 * (CD_90 + CD_0) - 0.5 * (CD_90 - CD_0) * (c_a * c_a - s_a * s_a)) * s_a;
-      const double K_i = -std::copysign(1.0, un) * 0.5 * rho * U2 * CN_i;
-      const double cop_i = cop_slope * std::atan2(aun, auc) / kPi + cop_offset;
-      const double kappa_i = uc <= 0.0 ? cop_i : 1.0 - cop_i;
-      const double f_i = K_i * c[i] * dr;
-      F_tr += f_i;
-      T_s += r[i] * f_i;
-      T_c += kappa_i * c[i] * f_i;
-      M_tr += K_i * kappa_i * c[i] * c[i] * dr;
+    // pressure vary along the span, and the strips are summed one by one. With the strip's
+    // velocity (u_c, u_n), |u| = U, sin = |u_n| / U and cos = |u_c| / U, the translational
+    // normal-force factor -sign(u_n) 1/2 rho U^2 C_N is
+    //   K = -1/2 rho (u_n / U) ((2 CL_max + CD_0) u_c^2 + CD_90 u_n^2);
+    // the strips' K and centre of pressure come from one straight-line loop (vectorised), then
+    // their sums in strip order.
+    const double u0c = u0.dot(f.c), u0n = u0.dot(f.n);
+    const double kc = -0.5 * rho * (2.0 * CL_max + CD_0), kn = -0.5 * rho * CD_90;
+    const double ks = cop_slope / kPi;
+    const int n = n_strips;
+    double fs[kMaxStrips], ys[kMaxStrips];  // strip force and its centre of pressure behind the axis
+    for (int i = 0; i < n; ++i) {
+      const double uc = u0c + r[i] * v_c, un = u0n + r[i] * v_n;
+      const double uc2 = uc * uc, un2 = un * un;
+      const double U = std::sqrt(uc2 + un2);
+      const double K = un / (U > 0.0 ? U : 1.0) * (kc * uc2 + kn * un2);  // u = 0: K = 0
+      const double cop = ks * quadrant_angle(std::fabs(un), std::fabs(uc)) + cop_offset;
+      fs[i] = K * c[i] * dr;
+      ys[i] = (uc <= 0.0 ? cop : 1.0 - cop) * c[i];
     }
+    F_tr = T_s = T_c = 0.0;
+    for (int i = 0; i < n; ++i) {
+      F_tr += fs[i];
+      T_s += r[i] * fs[i];
+      T_c += ys[i] * fs[i];
+    }
+    M_tr = T_c;
   }
 
   // rotational damping: pressure 1/2 rho C_rd (w_s y)|w_s y| over the chord y in [0, c];

@@ -1,6 +1,7 @@
 // wriggle._models: the FMUs' model classes for Python, stepped by the same Runner as the FMUs:
 // every model of fmus/registry.json (wriggle_models.hpp, written by the build from it), the
-// wing calibration's constants, the blade-element core of the quasi-steady wing for its tests,
+// wing calibration's constants, the blade-element core of the quasi-steady wing and its angle
+// function for their tests,
 // and the benchmark's monolithic loop (monolithic_loop.hpp).
 #include <array>
 #include <memory>
@@ -10,6 +11,7 @@
 #include "calibration.hpp"
 #include "monolithic_loop.hpp"
 #include "pybind_model.hpp"
+#include "quadrant_angle.hpp"
 #include "wriggle_models.hpp"
 
 namespace py = pybind11;
@@ -143,6 +145,15 @@ PYBIND11_MODULE(_models, m) {
   cal["beta_2"] = wriggle::kBeta2;
   cal["yaw_damping"] = wriggle::kYawDampingFlapping;
   m.attr("calibration") = cal;
+  m.def(
+      "quadrant_angle",
+      [](const std::vector<double>& y, const std::vector<double>& x) {
+        if (y.size() != x.size()) throw py::value_error("y and x differ in length");
+        std::vector<double> out(y.size());
+        for (std::size_t i = 0; i < y.size(); ++i) out[i] = wriggle::quadrant_angle(y[i], x[i]);
+        return out;
+      },
+      py::arg("y"), py::arg("x"), "The blade-element strips' atan2(y, x) for y, x >= 0 (fmus/wing_aero/quadrant_angle.hpp).");
   m.def("run_monolithic", &run_monolithic, py::arg("components"), py::arg("links"), py::arg("h"), py::arg("n"),
         py::arg("outputs"),
         "A system's models in one C++ loop, no FMI (the benchmark's floor): components (model, parameters) in "

@@ -509,7 +509,8 @@ def test_a_yawing_body_gets_the_flapping_counter_torque_of_the_calibration():
 
 def test_translational_force_of_a_moving_body_against_an_independent_numpy_strip_sum():
     """One wing at one instant of the stroke, the body translating at (0.3, -0.2, 0.1) m/s: the
-    change of the wing force from still air equals a numpy blade-element sum written here,
+    change of the wing force from still air, and the translational hinge moment (each strip's
+    centre of pressure), equal a numpy blade-element sum written here,
     strip by strip, of the translational force with the strip velocity u0 + r v and of the added
     mass's share, -m_a (d(u0.n)/dt n + (u0.n) dn/dt), the impulse form's (rotational damping
     does not see a pure translation). Tolerance 1e-9 relative: the same equations summed in
@@ -550,6 +551,22 @@ def test_translational_force_of_a_moving_body_against_an_independent_numpy_strip
             F += -math.copysign(1.0, un) * 0.5 * p["rho"] * U2 * (CL * ca + CD * sa) * c * geo["dr"]
         return F * n_ax
 
+    def translational_moment(u0):
+        """The strips' moment about the pitch axis: force times the centre of pressure's
+        distance behind the axis, from the leading edge of the flow."""
+        M = 0.0
+        for r, c in zip(geo["r"], geo["c"]):
+            u = u0 + r * v1
+            un, uc = u @ n_ax, u @ c_ax
+            U2 = un * un + uc * uc
+            sa, ca = abs(un) / math.sqrt(U2), abs(uc) / math.sqrt(U2)
+            CN = p["CL_max"] * 2 * sa * ca * ca + (0.5 * (p["CD_90"] + p["CD_0"]) - 0.5 * (p["CD_90"] - p["CD_0"])
+                                                    * (ca * ca - sa * sa)) * sa
+            cop = p["cop_slope"] * math.atan2(abs(un), abs(uc)) / math.pi + p["cop_offset"]
+            kappa = cop if uc <= 0 else 1.0 - cop
+            M += -math.copysign(1.0, un) * 0.5 * p["rho"] * U2 * CN * kappa * c * c * geo["dr"]
+        return M
+
     Omega = omega + dpsi * s_ax  # the wing's angular velocity
     dn = np.cross(Omega, n_ax)
     added_mass = sum(-math.pi * p["rho"] * (c / 2) ** 2 * geo["dr"] * ((vel @ dn) * n_ax + (vel @ n_ax) * dn)
@@ -558,3 +575,16 @@ def test_translational_force_of_a_moving_body_against_an_independent_numpy_strip
     got = np.array(moving["force"]) - np.array(still["force"])
     assert np.linalg.norm(expected) > 1e-6 * np.linalg.norm(still["force"])  # the motion matters
     np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-9 * np.linalg.norm(still["force"]))
+    # the centre of pressure of each strip: the translational hinge moment, moving and still,
+    # with the leading edge leading (the stroke at this instant, u_c < 0) and trailing (the
+    # stroke reversed: the strips' u_c > 0 but for the root's, where the body's motion wins)
+    for sign in (1.0, -1.0):
+        k = (kin[0], sign * kin[1], *kin[2:])
+        v1 = np.cross(-k[1] * np.array([0, 0, 1.0]) + dtheta * (Rs @ [1, 0, 0]), s_ax)
+        still, moving = m.wing_loads(k, psi, dpsi, 0.0), m.wing_loads(k, psi, dpsi, 0.0, body_vel=tuple(vel))
+        uc = [(vel + r * v1) @ c_ax for r in geo["r"]]
+        assert (max(uc) < 0) if sign > 0 else (min(uc) < 0 < max(uc))
+        for u0, loads in ((vel, moving), (np.zeros(3), still)):
+            assert loads["translational_moment"] == pytest.approx(translational_moment(u0), rel=1e-9)
+        assert abs(moving["translational_moment"] - still["translational_moment"]) > 1e-4 * abs(
+            still["translational_moment"])
