@@ -280,6 +280,15 @@ def main(argv=None):
             us = 1e6 * r["wall"] / r["steps"]
             ratio = f"{r['wall'] / base:.2f}" if base else "-"
             lines.append(f"| {system} | {engine} | {r['wall']:.3f} | {rtf:.2f} | {us:.1f} | {r['rss']:.0f} | {ratio} |")
+    lines += ["", "The quasi-steady wings that feel the body against the same wings in still air (the strip-by-strip "
+              "sums against the planform moments), per macro step in this run; the goal is at most 1.5x:", "",
+              "| engine | feel the body (us) | still air (us) | ratio |", "|---|---|---|---|"]
+    for engine in engines:
+        coupled = results.get(("flight-quasi-steady", engine), {})
+        still = results.get(("flight-quasi-steady-still-air", engine), {})
+        if "wall" in coupled and "wall" in still:
+            lines.append(f"| {engine} | {1e6 * coupled['wall'] / coupled['steps']:.2f} | "
+                         f"{1e6 * still['wall'] / still['steps']:.2f} | {coupled['wall'] / still['wall']:.2f} |")
     lines += ["", "Peak memory against simulated time (flight-quasi-steady, wriggle-kernel, results streamed to nowhere):", "",
               "| simulated time | wall (s) | peak memory (MiB) |", "|---|---|---|"]
     for sec, r in memory.items():

@@ -6,8 +6,9 @@
 // pi/2 minus it when y > x; above tan(pi/8), atan(a / b) = pi/4 + atan((a - b) / (a + b)), so
 // one division gives t with |t| <= tan(pi/8) and atan(t) = t P(t^2). P is the degree-11
 // Chebyshev interpolant of atan(sqrt z) / sqrt z on [0, tan^2(pi/8)] (tools/fit_quadrant_angle.py,
-// 40-digit arithmetic); its own error is 1.3e-18, and in double precision the angle is within
-// 2 ulp of pi/2 of the correctly rounded atan2 (fmus/wing_aero/tests/test_quadrant_angle.py).
+// 40-digit arithmetic); its own error is 1.3e-18. In double precision the angle is within 2 ulp
+// of pi/2 of the C library's atan2, and within 4 eps relative (1 ulp and 2 eps measured;
+// fmus/wing_aero/tests/test_quadrant_angle.py).
 #pragma once
 
 namespace wriggle {
@@ -25,9 +26,12 @@ inline double quadrant_angle(double y, double x) {
   const double num = upper ? a - b : a, den = upper ? a + b : b;
   const double t = num / (den > 0.0 ? den : 1.0);  // y = x = 0: angle 0
   const double z = t * t;
-  const double p =
-      ((((((((((P[0] * z + P[1]) * z + P[2]) * z + P[3]) * z + P[4]) * z + P[5]) * z + P[6]) * z + P[7]) * z +
-          P[8]) * z + P[9]) * z + P[10]) * z + P[11];
+  // Estrin's scheme (a short dependency chain): p = sum a_k z^k, a_k = P[11 - k]
+  const double z2 = z * z, z4 = z2 * z2;
+  const double b0 = P[11] + P[10] * z, b1 = P[9] + P[8] * z, b2 = P[7] + P[6] * z;
+  const double b3 = P[5] + P[4] * z, b4 = P[3] + P[2] * z, b5 = P[1] + P[0] * z;
+  const double c0 = b0 + b1 * z2, c1 = b2 + b3 * z2, c2 = b4 + b5 * z2;
+  const double p = c0 + (c1 + c2 * z4) * z4;
   const double angle = (upper ? kPi4 : 0.0) + t * p;
   return steep ? kPi2 - angle : angle;
 }
