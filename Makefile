@@ -23,10 +23,27 @@ $(VENV)/.build-requirements: $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet $$($(BIN)/python cmake/build_requirements.py)
 	touch $@
 
+# The Zig toolchain of the venv's ziglang, copied once per version to $(ZIG_HOME) (hard links
+# where it can): Zig's cache keys the C++ runtime it builds for each platform (minutes on two
+# cores) by the toolchain's location, so a copy every clone shares builds those runtimes once per
+# machine, not once per venv. $(VENV)/.zig names the zig to build with.
+ZIG_HOME ?= $(or $(XDG_CACHE_HOME),$(HOME)/.cache)/wriggle
+$(VENV)/.zig: $(VENV)/.build-requirements
+	@v=$$($(BIN)/python -m ziglang version) && d="$(ZIG_HOME)/ziglang-$$v" && \
+	if [ ! -x "$$d/zig" ]; then \
+	  src=$$($(BIN)/python -c "import os, ziglang; print(os.path.dirname(ziglang.__file__))") && \
+	  mkdir -p "$(ZIG_HOME)" && t=$$(mktemp -d "$(ZIG_HOME)/.copy.XXXXXX") && \
+	  { cp -al "$$src" "$$t/zig" 2>/dev/null || cp -a "$$src" "$$t/zig"; } && \
+	  { mv -T "$$t/zig" "$$d" 2>/dev/null || true; } && rm -rf "$$t"; \
+	fi && test -x "$$d/zig" && echo "$$d/zig" > $@
+
 # The installation: every FMU with portable binaries (linux64 for glibc 2.17 and win64, by the
-# Zig toolchain), the Python modules, the exported-system binaries.
-$(VENV)/.installed: $(VENV)/.build-requirements $(SOURCES)
-	$(BIN)/python -m pip install --quiet --no-build-isolation .
+# Zig toolchain), the Python modules, the exported-system binaries. Once it is built, the zig's
+# folder says so (.runtimes-built): its C++ runtimes are in Zig's cache from then on.
+$(VENV)/.installed: $(VENV)/.build-requirements $(VENV)/.zig $(SOURCES)
+	$(BIN)/python -m pip install --quiet --no-build-isolation \
+	  -C cmake.define.WRIGGLE_ZIG_EXECUTABLE="$$(cat $(VENV)/.zig)" .
+	touch "$$(dirname "$$(cat $(VENV)/.zig)")/.runtimes-built"
 	rm -f $(VENV)/.native
 	touch $@
 
@@ -43,11 +60,13 @@ $(VENV)/.test-requirements: $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet $$($(BIN)/python cmake/build_requirements.py --extra test)
 	touch $@
 
-# The main job on whichever build is current (the installation if it is, else the native one),
-# then the installation, so that make demo leaves every artefact built.
-demo:
-	@if [ -f $(VENV)/.installed ] && [ -z "$$(find $(SOURCES) -newer $(VENV)/.installed -print -quit)" ]; then \
-	  $(MAKE) --no-print-directory demo-run; \
+# The main job, then the installation, so that make demo leaves every artefact built: on the
+# installation when it is current or its zig has built its C++ runtimes on this machine before
+# (the portable build is then about a minute), else on the native build first.
+demo: $(VENV)/.zig
+	@if [ -f "$$(dirname "$$(cat $(VENV)/.zig)")/.runtimes-built" ] || { [ -f $(VENV)/.installed ] && \
+	    [ -z "$$(find $(SOURCES) -newer $(VENV)/.installed -print -quit)" ]; }; then \
+	  $(MAKE) --no-print-directory install demo-run; \
 	else \
 	  $(MAKE) --no-print-directory $(VENV)/.native demo-run && \
 	  echo "the demo's results are in $(OUT)/; now building the installation's portable FMU binaries" && \
@@ -80,7 +99,8 @@ $(REFERENCE_FMUS): | install
 	  build/reference-fmus > /dev/null; else echo "note: $(REFERENCE_FMUS_SCRIPT) not found: the Reference FMU tests will skip"; fi
 
 test: install $(VENV)/.test-requirements $(FMUSIM) $(REFERENCE_FMUS)
-	@if [ -x $(FMUSIM) ]; then $(BIN)/python -m pytest; else WRIGGLE_ALLOW_NO_FMUSIM=1 $(BIN)/python -m pytest; fi
+	@export WRIGGLE_ZIG_EXECUTABLE="$$(cat $(VENV)/.zig)"; \
+	if [ -x $(FMUSIM) ]; then $(BIN)/python -m pytest; else WRIGGLE_ALLOW_NO_FMUSIM=1 $(BIN)/python -m pytest; fi
 
 # The models and the FMI glue under AddressSanitizer + UndefinedBehaviorSanitizer (a fuzz corpus
 # of FMI call sequences per FMU and a full flight), then under valgrind (tests/sanitize/README.md).

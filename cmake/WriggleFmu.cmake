@@ -41,12 +41,20 @@ set(WRIGGLE_ZIG_TARGET_linux64 x86_64-linux-gnu.2.17)
 set(WRIGGLE_ZIG_TARGET_win64 x86_64-windows-gnu)
 set(WRIGGLE_SUFFIX_linux64 .so)
 set(WRIGGLE_SUFFIX_win64 .dll)
+# WRIGGLE_ZIG_EXECUTABLE: a zig to use instead of the build Python's ziglang (make passes one
+# kept outside the clone, whose C++ runtimes Zig's cache then keeps across clones).
+set(WRIGGLE_ZIG_EXECUTABLE "" CACHE FILEPATH "zig executable for the portable binaries (default: ${WRIGGLE_PYTHON} -m ziglang)")
+if(WRIGGLE_ZIG_EXECUTABLE)
+  set(WRIGGLE_ZIG_COMMAND ${WRIGGLE_ZIG_EXECUTABLE})
+else()
+  set(WRIGGLE_ZIG_COMMAND ${WRIGGLE_PYTHON} -m ziglang)
+endif()
 if(WRIGGLE_ZIG AND NOT WRIGGLE_HARNESSES)
-  execute_process(COMMAND ${WRIGGLE_PYTHON} -m ziglang version
+  execute_process(COMMAND ${WRIGGLE_ZIG_COMMAND} version
                   OUTPUT_VARIABLE WRIGGLE_ZIG_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
                   RESULT_VARIABLE _zig_rc ERROR_QUIET)
   if(NOT _zig_rc EQUAL 0)
-    message(WARNING "ziglang not found in ${WRIGGLE_PYTHON} (pip install ziglang): the FMUs get "
+    message(WARNING "no zig (${WRIGGLE_ZIG_COMMAND}; pip install ziglang): the FMUs get "
                     "linux64 binaries of this compiler only, which need this machine's glibc")
     set(WRIGGLE_ZIG OFF)
   else()
@@ -77,7 +85,7 @@ function(wriggle_zig_library)
   add_custom_command(
     OUTPUT ${Z_OUTPUT}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${dir}
-    COMMAND ${WRIGGLE_PYTHON} -m ziglang c++ -target ${WRIGGLE_ZIG_TARGET_${Z_PLATFORM}} ${flags} ${includes}
+    COMMAND ${WRIGGLE_ZIG_COMMAND} c++ -target ${WRIGGLE_ZIG_TARGET_${Z_PLATFORM}} ${flags} ${includes}
             ${Z_SOURCES} -o ${Z_OUTPUT}
     ${after}
     DEPENDS ${Z_SOURCES} ${Z_DEPENDS} ${Z_EXPORTS}

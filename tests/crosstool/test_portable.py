@@ -39,8 +39,13 @@ MAX_GLIBC = (2, 17)
 LINUX_LIBS = {"libc.so.6", "libm.so.6", "libpthread.so.0", "libdl.so.2", "librt.so.1", "ld-linux-x86-64.so.2"}
 
 
+# the zig the build used when make says so (the copy kept outside the clone), else the venv's ziglang
+ZIG = [os.environ["WRIGGLE_ZIG_EXECUTABLE"]] if os.environ.get("WRIGGLE_ZIG_EXECUTABLE") else [sys.executable, "-m",
+                                                                                               "ziglang"]
+
+
 def zig():
-    p = subprocess.run([sys.executable, "-m", "ziglang", "version"], capture_output=True, text=True)
+    p = subprocess.run([*ZIG, "version"], capture_output=True, text=True)
     return p.returncode == 0
 
 
@@ -169,7 +174,7 @@ def harness_windows(tmp_path_factory):
     if not zig():
         pytest.fail("the Zig toolchain (pip install ziglang) builds the win64 harness and the FMUs' binaries")
     exe = tmp_path_factory.mktemp("harness") / "harness.exe"
-    subprocess.run([sys.executable, "-m", "ziglang", "c++", "-target", "x86_64-windows-gnu", "-std=c++17", "-O2",
+    subprocess.run([*ZIG, "c++", "-target", "x86_64-windows-gnu", "-std=c++17", "-O2",
                     f"-I{FMI_HEADERS}", str(HARNESS), "-o", str(exe)], check=True)
     return exe
 
