@@ -20,9 +20,11 @@
 #   fmi3/<NAME>.fmu  the FMI 3.0 FMU of the same model (binaries/x86_64-linux and x86_64-windows;
 #                    sources/buildDescription.xml), installed to wriggle/fmus/fmi3
 #
-# wriggle_zig_library(OUTPUT <file> PLATFORM linux64|win64 SOURCES ... INCLUDES ...
+# wriggle_zig_library(OUTPUT <file> PLATFORM linux64|win64 SOURCES ... [OBJECTS ...] INCLUDES ...
 #                     [EXPORTS <version script>] [DEPENDS ...] COMMENT <text>)
-#   one portable shared library cross-compiled by Zig: every binary this project ships.
+#   one portable shared library cross-compiled by Zig: every binary this project ships. A model's
+#   own sources are compiled once per platform (wriggle_zig_object) and linked into both its
+#   FMI 2.0 and its FMI 3.0 binary; only the FMI layer's entry file is compiled per version.
 set(WRIGGLE_COMMON_DIR ${CMAKE_CURRENT_LIST_DIR}/../fmus/common)
 get_filename_component(WRIGGLE_COMMON_DIR ${WRIGGLE_COMMON_DIR} ABSOLUTE)
 set(WRIGGLE_FMI2_EXPORTS ${CMAKE_CURRENT_LIST_DIR}/fmi2_exports.map)
@@ -64,8 +66,31 @@ else()
   set(WRIGGLE_ZIG OFF)
 endif()
 
+# One object compiled by Zig for a platform (wriggle_zig_object(OUTPUT <file.o> PLATFORM ...
+# SOURCE <file> INCLUDES ... [DEPENDS ...])), to be linked by wriggle_zig_library's OBJECTS.
+function(wriggle_zig_object)
+  cmake_parse_arguments(Z "" "OUTPUT;PLATFORM;SOURCE" "INCLUDES;DEPENDS" ${ARGN})
+  get_filename_component(dir ${Z_OUTPUT} DIRECTORY)
+  set(flags ${WRIGGLE_ZIG_FLAGS} -c)
+  if(Z_PLATFORM STREQUAL "linux64")
+    list(APPEND flags -fPIC)
+  endif()
+  set(includes)
+  foreach(inc ${Z_INCLUDES})
+    list(APPEND includes -I ${inc})
+  endforeach()
+  get_filename_component(name ${Z_SOURCE} NAME)
+  add_custom_command(
+    OUTPUT ${Z_OUTPUT}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${dir}
+    COMMAND ${WRIGGLE_ZIG_COMMAND} c++ -target ${WRIGGLE_ZIG_TARGET_${Z_PLATFORM}} ${flags} ${includes}
+            ${Z_SOURCE} -o ${Z_OUTPUT}
+    DEPENDS ${Z_SOURCE} ${Z_DEPENDS}
+    COMMENT "Compiling ${name} for ${Z_PLATFORM} with Zig")
+endfunction()
+
 function(wriggle_zig_library)
-  cmake_parse_arguments(Z "" "OUTPUT;PLATFORM;EXPORTS;COMMENT" "SOURCES;INCLUDES;DEPENDS" ${ARGN})
+  cmake_parse_arguments(Z "" "OUTPUT;PLATFORM;EXPORTS;COMMENT" "SOURCES;OBJECTS;INCLUDES;DEPENDS" ${ARGN})
   get_filename_component(dir ${Z_OUTPUT} DIRECTORY)
   set(flags ${WRIGGLE_ZIG_FLAGS} -shared)
   set(after)
@@ -86,9 +111,9 @@ function(wriggle_zig_library)
     OUTPUT ${Z_OUTPUT}
     COMMAND ${CMAKE_COMMAND} -E make_directory ${dir}
     COMMAND ${WRIGGLE_ZIG_COMMAND} c++ -target ${WRIGGLE_ZIG_TARGET_${Z_PLATFORM}} ${flags} ${includes}
-            ${Z_SOURCES} -o ${Z_OUTPUT}
+            ${Z_SOURCES} ${Z_OBJECTS} -o ${Z_OUTPUT}
     ${after}
-    DEPENDS ${Z_SOURCES} ${Z_DEPENDS} ${Z_EXPORTS}
+    DEPENDS ${Z_SOURCES} ${Z_OBJECTS} ${Z_DEPENDS} ${Z_EXPORTS}
     COMMENT "${Z_COMMENT}")
 endfunction()
 
@@ -215,8 +240,23 @@ function(_wriggle_fmu_version V)
   set(binary_depends)
   if(WRIGGLE_ZIG)
     foreach(platform linux64 win64)
+      # the model's sources once per platform, from the FMI 2.0 stage (the FMI 3.0 stage holds
+      # the same files): the FMI 3.0 binary links the same objects
+      if(V STREQUAL "2")
+        set(objects)
+        foreach(src ${FMU_SOURCES})
+          get_filename_component(name ${src} NAME)
+          set(obj ${CMAKE_BINARY_DIR}/fmu_objects/${FMU_NAME}/${platform}/${name}.o)
+          wriggle_zig_object(OUTPUT ${obj} PLATFORM ${platform} SOURCE ${stage}/sources/${name}
+                             INCLUDES ${stage}/sources DEPENDS ${stage}/sources/README.md)
+          list(APPEND objects ${obj})
+        endforeach()
+        set_property(GLOBAL PROPERTY WRIGGLE_OBJECTS_${FMU_NAME}_${platform} ${objects})
+      endif()
+      get_property(objects GLOBAL PROPERTY WRIGGLE_OBJECTS_${FMU_NAME}_${platform})
       set(rel binaries/${dir_${platform}}/${FMU_NAME}${WRIGGLE_SUFFIX_${platform}})
-      wriggle_zig_library(OUTPUT ${stage}/${rel} PLATFORM ${platform} SOURCES ${staged} EXPORTS ${exports}
+      wriggle_zig_library(OUTPUT ${stage}/${rel} PLATFORM ${platform}
+                          SOURCES ${stage}/sources/${FMU_NAME}_fmi${V}.cpp OBJECTS ${objects} EXPORTS ${exports}
                           INCLUDES ${stage}/sources DEPENDS ${stage}/sources/README.md
                           COMMENT "Compiling ${FMU_NAME} (FMI ${V}) for ${dir_${platform}} with Zig")
       list(APPEND binaries ${rel})
