@@ -82,6 +82,11 @@ if(WRIGGLE_HARNESSES)
   return()
 endif()
 
+# No link-time optimisation for the two Python modules (pybind11's default): each is one
+# translation unit, whose static libraries are not LTO objects, so it gained nothing and its
+# link was a tenth of the whole build.
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
+
 # The Python module of the same model classes (python/wriggle/_models.cpp binds every one).
 pybind11_add_module(_models python/wriggle/_models.cpp)
 target_link_libraries(_models PRIVATE ${_model_libs})
