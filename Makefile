@@ -1,5 +1,6 @@
 # The two set-up commands of the README:
-#   make demo   runs the main job on a native build first, then builds every artefact into .venv
+#   make demo   builds every artefact into .venv and runs the main job (the first time on a
+#               machine, on a native build first: see $(VENV)/.zig)
 #   make test   builds everything into .venv and runs the tests
 # Needs only python3 (with venv) and a C++ compiler; the rest comes from PyPI.
 PYTHON ?= python3
