@@ -31,12 +31,14 @@ $(VENV)/.build-requirements: $(BIN)/python pyproject.toml
 ZIG_HOME ?= $(or $(XDG_CACHE_HOME),$(HOME)/.cache)/wriggle
 $(VENV)/.zig: $(VENV)/.build-requirements
 	@v=$$($(BIN)/python -m ziglang version) && d="$(ZIG_HOME)/ziglang-$$v" && \
+	src=$$($(BIN)/python -c "import os, ziglang; print(os.path.dirname(ziglang.__file__))") && \
 	if [ ! -x "$$d/zig" ]; then \
-	  src=$$($(BIN)/python -c "import os, ziglang; print(os.path.dirname(ziglang.__file__))") && \
-	  mkdir -p "$(ZIG_HOME)" && t=$$(mktemp -d "$(ZIG_HOME)/.copy.XXXXXX") && \
-	  { cp -al "$$src" "$$t/zig" 2>/dev/null || cp -a "$$src" "$$t/zig"; } && \
-	  { mv -T "$$t/zig" "$$d" 2>/dev/null || true; } && rm -rf "$$t"; \
-	fi && test -x "$$d/zig" && echo "$$d/zig" > $@
+	  { mkdir -p "$(ZIG_HOME)" && t=$$(mktemp -d "$(ZIG_HOME)/.copy.XXXXXX") && \
+	    { cp -al "$$src" "$$t/zig" 2>/dev/null || cp -a "$$src" "$$t/zig"; } && \
+	    { mv -T "$$t/zig" "$$d" 2>/dev/null || true; } && rm -rf "$$t"; } || \
+	  echo "note: no copy of the Zig toolchain in $(ZIG_HOME): the venv's builds its C++ runtimes itself"; \
+	fi; \
+	if [ -x "$$d/zig" ]; then echo "$$d/zig"; else echo "$$src/zig"; fi > $@
 
 # The installation: every FMU with portable binaries (linux64 for glibc 2.17 and win64, by the
 # Zig toolchain), the Python modules, the exported-system binaries. Once it is built, the zig's
@@ -44,7 +46,7 @@ $(VENV)/.zig: $(VENV)/.build-requirements
 $(VENV)/.installed: $(VENV)/.build-requirements $(VENV)/.zig $(SOURCES)
 	$(BIN)/python -m pip install --quiet --no-build-isolation \
 	  -C cmake.define.WRIGGLE_ZIG_EXECUTABLE="$$(cat $(VENV)/.zig)" .
-	touch "$$(dirname "$$(cat $(VENV)/.zig)")/.runtimes-built"
+	touch "$$(dirname "$$(cat $(VENV)/.zig)")/.runtimes-built" 2>/dev/null || true
 	rm -f $(VENV)/.native
 	touch $@
 
