@@ -539,8 +539,11 @@ def test_translational_force_of_a_moving_body_against_an_independent_numpy_strip
     omega = -dphi * np.array([0, 0, 1.0]) + dtheta * (Rs @ [1, 0, 0])
     v1 = np.cross(omega, s_ax)  # velocity of the axis at unit radius
 
-    def translational_force(u0):
-        F = 0.0
+    def translational(u0):
+        """The strips' translational force (along n) and its moment about the pitch axis: each
+        strip's force times its centre of pressure's distance behind the axis, from the leading
+        edge of the flow."""
+        F = M = 0.0
         for r, c in zip(geo["r"], geo["c"]):
             u = u0 + r * v1
             un, uc = u @ n_ax, u @ c_ax
@@ -548,30 +551,17 @@ def test_translational_force_of_a_moving_body_against_an_independent_numpy_strip
             sa, ca = abs(un) / math.sqrt(U2), abs(uc) / math.sqrt(U2)
             CL = p["CL_max"] * 2 * sa * ca
             CD = 0.5 * (p["CD_90"] + p["CD_0"]) - 0.5 * (p["CD_90"] - p["CD_0"]) * (ca * ca - sa * sa)
-            F += -math.copysign(1.0, un) * 0.5 * p["rho"] * U2 * (CL * ca + CD * sa) * c * geo["dr"]
-        return F * n_ax
-
-    def translational_moment(u0):
-        """The strips' moment about the pitch axis: force times the centre of pressure's
-        distance behind the axis, from the leading edge of the flow."""
-        M = 0.0
-        for r, c in zip(geo["r"], geo["c"]):
-            u = u0 + r * v1
-            un, uc = u @ n_ax, u @ c_ax
-            U2 = un * un + uc * uc
-            sa, ca = abs(un) / math.sqrt(U2), abs(uc) / math.sqrt(U2)
-            CN = p["CL_max"] * 2 * sa * ca * ca + (0.5 * (p["CD_90"] + p["CD_0"]) - 0.5 * (p["CD_90"] - p["CD_0"])
-                                                    * (ca * ca - sa * sa)) * sa
+            f = -math.copysign(1.0, un) * 0.5 * p["rho"] * U2 * (CL * ca + CD * sa) * c * geo["dr"]
             cop = p["cop_slope"] * math.atan2(abs(un), abs(uc)) / math.pi + p["cop_offset"]
-            kappa = cop if uc <= 0 else 1.0 - cop
-            M += -math.copysign(1.0, un) * 0.5 * p["rho"] * U2 * CN * kappa * c * c * geo["dr"]
-        return M
+            F += f
+            M += f * (cop if uc <= 0 else 1.0 - cop) * c
+        return F * n_ax, M
 
     Omega = omega + dpsi * s_ax  # the wing's angular velocity
     dn = np.cross(Omega, n_ax)
     added_mass = sum(-math.pi * p["rho"] * (c / 2) ** 2 * geo["dr"] * ((vel @ dn) * n_ax + (vel @ n_ax) * dn)
                      for c in geo["c"])
-    expected = translational_force(vel) - translational_force(np.zeros(3)) + added_mass
+    expected = translational(vel)[0] - translational(np.zeros(3))[0] + added_mass
     got = np.array(moving["force"]) - np.array(still["force"])
     assert np.linalg.norm(expected) > 1e-6 * np.linalg.norm(still["force"])  # the motion matters
     np.testing.assert_allclose(got, expected, rtol=1e-9, atol=1e-9 * np.linalg.norm(still["force"]))
@@ -585,6 +575,6 @@ def test_translational_force_of_a_moving_body_against_an_independent_numpy_strip
         uc = [(vel + r * v1) @ c_ax for r in geo["r"]]
         assert (max(uc) < 0) if sign > 0 else (min(uc) < 0 < max(uc))
         for u0, loads in ((vel, moving), (np.zeros(3), still)):
-            assert loads["translational_moment"] == pytest.approx(translational_moment(u0), rel=1e-9)
+            assert loads["translational_moment"] == pytest.approx(translational(u0)[1], rel=1e-9)
         assert abs(moving["translational_moment"] - still["translational_moment"]) > 1e-4 * abs(
             still["translational_moment"])
