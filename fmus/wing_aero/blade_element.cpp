@@ -144,46 +144,45 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
   const Vector3d a = f.domega_sd.cross(f.s) + f.omega_sd.cross(v);
   const double v_c = v.dot(f.c), v_n = v.dot(f.n);
 
-  // translational (quasi-steady) normal force, strip: K_tr r^2 c dr at y_cp = kappa c; sin and
-  // cos of the angle of attack come from the velocity components, alpha itself for the CoP
-  const double an = std::fabs(v_n), ac = std::fabs(v_c);
-  const double alpha = quadrant_angle(an, ac);  // 0 .. pi/2
-  const double V2 = v_c * v_c + v_n * v_n;
-  const double V = std::sqrt(V2);
-  const double sa = V > 0.0 ? an / V : 0.0, ca = V > 0.0 ? ac / V : 1.0;
-  const double CL = CL_max * (2.0 * sa * ca);
-  const double CD = 0.5 * (CD_90 + CD_0) - 0.5 * (CD_90 - CD_0) * (ca * ca - sa * sa);
-  const double CN = CL * ca + CD * sa;
-  const double K_tr = -std::copysign(1.0, v_n) * 0.5 * rho * V2 * CN;
-  const double cop = cop_slope * alpha / kPi + cop_offset;  // from the leading edge of the flow
-  const double kappa = v_c <= 0.0 ? cop : 1.0 - cop;       // leading edge leads unless v_c > 0
-  // the translational force, its first moments along the span and the chord, and its moment
-  // about the pitch axis: F = sum f_i, T_s = sum r_i f_i, T_c = sum y_cp,i f_i, M = the same
-  double F_tr = K_tr * S21, T_s = K_tr * S31, T_c = K_tr * kappa * S22, M_tr = K_tr * kappa * S22;
+  // Translational (quasi-steady) normal force of a strip moving at (u_c, u_n) in the chord-
+  // normal plane: with U = |u|, sin = |u_n| / U, cos = |u_c| / U the coefficient is
+  // C_N = 2 CL_max sin cos^2 + (CD_0 cos^2 + CD_90 sin^2) sin, and the strip's force per unit
+  // chord and width, -sign(u_n) 1/2 rho U^2 C_N, is
+  //   K = -1/2 rho (u_n / U) ((2 CL_max + CD_0) u_c^2 + CD_90 u_n^2)
+  // (one square root, one division); its centre of pressure lies kappa c behind the pitch axis,
+  // cop_slope alpha / pi + cop_offset of the chord from the leading edge of the flow (the
+  // leading edge leads unless u_c > 0). Straight-line code: the strip loop below vectorises.
+  const double kc = -0.5 * rho * (2.0 * CL_max + CD_0), kn = -0.5 * rho * CD_90;
+  const double ks = cop_slope / kPi;
+  const auto normal_factor = [kc, kn](double uc, double un) {
+    const double uc2 = uc * uc, un2 = un * un;
+    const double U = std::sqrt(uc2 + un2);
+    return un / (U > 0.0 ? U : 1.0) * (kc * uc2 + kn * un2);  // u = 0: K = 0
+  };
+  const auto behind_axis = [this, ks](double uc, double un) {
+    const double cop = ks * quadrant_angle(std::fabs(un), std::fabs(uc)) + cop_offset;
+    return uc <= 0.0 ? cop : 1.0 - cop;
+  };
+  // Without the body's motion every strip moves at r (v_c, v_n): K = K_tr r^2 and kappa is the
+  // same along the span, so the force F = sum f_i, its first moments along the span and the
+  // chord, T_s = sum r_i f_i and T_c = sum kappa c_i f_i, factor into the planform moments.
+  // T_c is also the force's moment about the pitch axis.
+  const double K_tr = normal_factor(v_c, v_n), kappa = behind_axis(v_c, v_n);
+  double F_tr = K_tr * S21, T_s = K_tr * S31, T_c = K_tr * kappa * S22;
   // the body's velocity at the wing root (zero at rest)
   const Vector3d u0 = body ? Vector3d(body->vel + body->omega.cross(root)) : Vector3d::Zero();
   if (body) {
     // A moving body adds the root's velocity u0 = v + w_b x root to every strip, so the strip
     // velocity u0 + r v is no longer proportional to r: angle of attack, C_N and the centre of
-    // pressure vary along the span, and the strips are summed one by one. With the strip's
-    // velocity (u_c, u_n), |u| = U, sin = |u_n| / U and cos = |u_c| / U, the translational
-    // normal-force factor -sign(u_n) 1/2 rho U^2 C_N is
-    //   K = -1/2 rho (u_n / U) ((2 CL_max + CD_0) u_c^2 + CD_90 u_n^2);
-    // the strips' K and centre of pressure come from one straight-line loop (vectorised), then
-    // their sums in strip order.
+    // pressure vary along the span, and the strips are summed one by one, their forces and
+    // centres of pressure first (the loop vectorises), then the sums in strip order.
     const double u0c = u0.dot(f.c), u0n = u0.dot(f.n);
-    const double kc = -0.5 * rho * (2.0 * CL_max + CD_0), kn = -0.5 * rho * CD_90;
-    const double ks = cop_slope / kPi;
     const int n = n_strips;
     double fs[kMaxStrips], ys[kMaxStrips];  // strip force and its centre of pressure behind the axis
     for (int i = 0; i < n; ++i) {
       const double uc = u0c + r[i] * v_c, un = u0n + r[i] * v_n;
-      const double uc2 = uc * uc, un2 = un * un;
-      const double U = std::sqrt(uc2 + un2);
-      const double K = un / (U > 0.0 ? U : 1.0) * (kc * uc2 + kn * un2);  // u = 0: K = 0
-      const double cop = ks * quadrant_angle(std::fabs(un), std::fabs(uc)) + cop_offset;
-      fs[i] = K * c[i] * dr;
-      ys[i] = (uc <= 0.0 ? cop : 1.0 - cop) * c[i];
+      fs[i] = normal_factor(uc, un) * c[i] * dr;
+      ys[i] = behind_axis(uc, un) * c[i];
     }
     F_tr = T_s = T_c = 0.0;
     for (int i = 0; i < n; ++i) {
@@ -191,7 +190,6 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
       T_s += r[i] * fs[i];
       T_c += ys[i] * fs[i];
     }
-    M_tr = T_c;
   }
 
   // rotational damping: pressure 1/2 rho C_rd (w_s y)|w_s y| over the chord y in [0, c];
@@ -242,7 +240,7 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
   WingLoads out;
   out.force = Fn * f.n + Ae * dn;
   out.torque = arm_n.cross(f.n) + arm_e.cross(dn) + couple;
-  out.translational_moment = M_tr;
+  out.translational_moment = T_c;
   out.damping_moment = q_rd * S04 / 4.0;
   out.added_mass_moment = An_c + C_am;
   out.hinge_moment = out.translational_moment + out.damping_moment + out.added_mass_moment;
