@@ -11,7 +11,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path, PurePosixPath
 
-from .errors import WriggleError
+from .errors import WriggleError, alternatives
 from .files import extract, temporary_folder
 from .python_components import refuse
 from .ssp_units import check_connection, convert_parameter, ssp_units
@@ -85,6 +85,104 @@ def _inside(folder, ref, what, where, kind):
     return target
 
 
+SSP1 = {NS["ssd"], NS["ssc"], NS["ssv"]}  # the namespaces of SSP 1.0 this engine reads
+CONNECTOR_KINDS = {"input": "input", "output": "output", "parameter": "parameter",
+                   "calculatedParameter": "calculatedParameter"}  # (inout and unspecified: any causality)
+VALUE_TYPES = ("Real", "Integer", "Boolean", "String", "Enumeration", "Binary")
+VARIABLE_TYPES = {"Real": ("Real", "Float64", "Float32"), "Boolean": ("Boolean",), "String": ("String",),
+                  "Enumeration": ("Enumeration",), "Binary": ("Binary",),
+                  "Integer": ("Integer", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64")}
+
+
+def _local(tag):
+    return tag.rpartition("}")[2]
+
+
+def _check_vocabulary(root, where):
+    """Refuses an element of a namespace other than SSP 1.0's outside an annotation: a value it
+    carries (an SSP 2.0 parameter set, say) would otherwise be skipped without a word."""
+    def walk(el):
+        for child in el:
+            if not isinstance(child.tag, str):  # (comments, processing instructions)
+                continue
+            if _local(child.tag) == "Annotations":
+                continue  # annotations are each tool's own
+            ns = child.tag[1:].partition("}")[0] if child.tag.startswith("{") else ""
+            if ns not in SSP1:
+                raise WriggleError(f"{where}: element {_local(child.tag)!r} of the namespace {ns or '(none)'!r} inside "
+                                   f"{_local(el.tag)}: this engine reads SSP 1.0 (namespaces {', '.join(sorted(SSP1))}) "
+                                   f"and does not skip what it does not know; write it in SSP 1.0")
+            walk(child)
+    walk(root)
+
+
+def _only(el, allowed, where, what):
+    """Refuses a child of ``el`` other than the ``allowed`` local names (annotations aside)."""
+    for child in el:
+        if isinstance(child.tag, str) and _local(child.tag) not in allowed + ("Annotations",):
+            raise WriggleError(f"{where}: {what} has an element {_local(child.tag)!r}, which this engine does not "
+                               f"apply; it takes {', '.join(allowed) or 'nothing'} there")
+
+
+def _check_connectors(comp_el, comp, where):
+    """Each ssd:Connector of a component names a variable of its FMU, of the kind and type the
+    FMU declares."""
+    name = comp.name
+    for k in comp_el.findall("ssd:Connectors/ssd:Connector", NS):
+        var = k.get("name")
+        if not var:
+            raise WriggleError(f"{where}: component {name}: a connector without a name")
+        v = comp.variables.get(var)
+        if v is None:
+            ports = comp.ports("input") + comp.ports("output")
+            raise WriggleError(f"{where}: component {name}: connector {var!r} is no variable of {comp.fmu.name}; "
+                               f"{alternatives(var, ports, 'ports')}")
+        kind = k.get("kind")
+        if kind in CONNECTOR_KINDS and CONNECTOR_KINDS[kind] != v.causality:
+            raise WriggleError(f"{where}: component {name}: connector {var} is declared kind={kind!r}, but "
+                               f"{comp.fmu.name} declares it a {v.causality}")
+        if kind is not None and kind not in CONNECTOR_KINDS and kind not in ("inout", "unspecified"):
+            raise WriggleError(f"{where}: component {name}: connector {var} has kind={kind!r}; SSP 1.0's kinds are "
+                               f"{', '.join(list(CONNECTOR_KINDS) + ['inout', 'unspecified'])}")
+        typ = next((t for t in k if isinstance(t.tag, str) and t.tag.startswith(f"{{{NS['ssc']}}}")), None)
+        if typ is not None:
+            declared = _local(typ.tag)
+            if declared not in VARIABLE_TYPES:
+                raise WriggleError(f"{where}: component {name}: connector {var} has the type {declared!r}; SSP 1.0's "
+                                   f"are {', '.join(VARIABLE_TYPES)}")
+            if v.type not in VARIABLE_TYPES[declared]:
+                raise WriggleError(f"{where}: component {name}: connector {var} is declared {declared}, but "
+                                   f"{comp.fmu.name} declares it {v.type}")
+
+
+def _value_element(p, where, key):
+    """The ssv:<Type> child that holds a parameter's value."""
+    values = [c for c in p if isinstance(c.tag, str) and _local(c.tag) != "Annotations"]
+    if not values:
+        raise WriggleError(f"{where}: parameter {key} has no value (an ssv:Real, ssv:Integer, ... element)")
+    if len(values) != 1 or _local(values[0].tag) not in VALUE_TYPES:
+        got = ", ".join(_local(c.tag) for c in values) or "nothing"
+        raise WriggleError(f"{where}: parameter {key} holds {got}; a parameter holds one of "
+                           f"{', '.join('ssv:' + t for t in VALUE_TYPES)}")
+    if values[0].get("value") is None:
+        raise WriggleError(f"{where}: parameter {key} has no value")
+    return values[0]
+
+
+def _time(el, attr, default, where):
+    """A time attribute (s) of the default experiment, a finite number."""
+    text = el.get(attr)
+    if text is None:
+        return default
+    try:
+        x = float(text)
+    except ValueError:
+        x = float("nan")
+    if x != x or x in (float("inf"), float("-inf")):
+        raise WriggleError(f"{where}: {_local(el.tag)} {attr}={text!r} is not a finite number of seconds")
+    return x
+
+
 def read_ssd(path, archive=None):
     """A System from an .ssd; every file it refers to must lie inside its folder (inside the
     archive, when ``archive`` names the .ssp it was extracted from)."""
@@ -100,15 +198,18 @@ def read_ssd(path, archive=None):
     system_el = root.find("ssd:System", NS)
     if system_el is None:
         raise WriggleError(f"{path}: no ssd:System element")
+    _check_vocabulary(root, where)
+    _only(root, ("System", "Enumerations", "Units", "DefaultExperiment"), where, "the ssd:SystemStructureDescription")
+    _only(system_el, ("Connectors", "ElementGeometry", "Elements", "Connections", "SignalDictionaries",
+                      "SystemGeometry", "GraphicalElements"), where, f"the system {system_el.get('name')!r}")
     s = System(root.get("name") or system_el.get("name") or path.stem, description=system_el.get("description", ""))
     de = root.find("ssd:DefaultExperiment", NS)
     if de is not None:
-        s.start_time = float(de.get("startTime", 0.0))
-        if de.get("stopTime") is not None:
-            s.stop_time = float(de.get("stopTime"))
+        s.start_time = _time(de, "startTime", 0.0, where)
+        s.stop_time = _time(de, "stopTime", s.stop_time, where)
         fixed = de.find(".//osp:FixedStepAlgorithm", NS)
         if fixed is not None and fixed.get("baseStepSize"):
-            s.step = float(fixed.get("baseStepSize"))
+            s.step = _time(fixed, "baseStepSize", s.step, where)
     units = ssp_units(root, NS)
     elements = system_el.find("ssd:Elements", NS)
     connector_units = {}  # (component, connector) -> the unit its ssd:Connector declares
@@ -127,9 +228,30 @@ def read_ssd(path, archive=None):
         name, source = comp.get("name"), comp.get("source")
         if not name or not source:
             raise WriggleError(f"{path}: a component lacks its name or source")
+        if comp.get("implementation", "any") not in ("any", "CoSimulation"):
+            raise WriggleError(f"{where}: component {name} asks for implementation={comp.get('implementation')!r}; "
+                               f"this engine runs co-simulation FMUs (implementation 'CoSimulation' or 'any')")
+        if not source.lower().endswith(".fmu"):
+            raise WriggleError(f"{where}: component {name}: source {source!r} is not an FMU (.fmu); a system file "
+                               f"names FMUs only (a Python component is named on the command line, --swap "
+                               f"{name}=file.py:Class, or in code, System.swap)")
         fmu = _inside(path.parent, source, f"component {name}: source", where, kind)
-        s.add(name, fmu)
+        s.add(name, fmu, fmu_only=True)
+        _check_connectors(comp, s.component(name), where)
+        _only(comp, ("Connectors", "ParameterBindings", "ElementGeometry"), where, f"component {name}")
+        for bindings in comp.findall("ssd:ParameterBindings", NS):
+            _only(bindings, ("ParameterBinding",), where, f"component {name}'s ssd:ParameterBindings")
         for binding in comp.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
+            if binding.get("prefix"):
+                raise WriggleError(f"{where}: component {name}: a parameter binding with prefix="
+                                   f"{binding.get('prefix')!r}, which this engine does not apply; name the FMU's "
+                                   f"parameters in the parameter set without a prefix")
+            if binding.get("type", "application/x-ssp-parameter-set") != "application/x-ssp-parameter-set":
+                raise WriggleError(f"{where}: component {name}: a parameter binding of type {binding.get('type')!r}; "
+                                   f"this engine reads SSP parameter sets (application/x-ssp-parameter-set)")
+            _only(binding, ("ParameterValues", "ParameterMapping"), where, f"component {name}'s parameter binding")
+            for values in binding.findall("ssd:ParameterValues", NS):
+                _only(values, ("ParameterSet",), where, f"component {name}'s ssd:ParameterValues")
             if binding.get("source"):
                 ssv = _inside(path.parent, binding.get("source"), f"component {name}: parameter file", where, kind)
                 if not ssv.is_file():
@@ -138,6 +260,10 @@ def read_ssd(path, archive=None):
                     pset = ET.parse(ssv).getroot()
                 except ET.ParseError as exc:
                     raise WriggleError(f"{where}: parameter file {binding.get('source')}: not valid XML ({exc})") from None
+                if pset.tag != _q("ssv", "ParameterSet"):
+                    raise WriggleError(f"{where}: parameter file {binding.get('source')}: the root element is "
+                                       f"{pset.tag}, not an SSP 1.0 ssv:ParameterSet")
+                _check_vocabulary(pset, f"{where}: parameter file {binding.get('source')}")
             else:
                 pset = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
             if binding.find("ssd:ParameterMapping", NS) is not None:
@@ -146,10 +272,11 @@ def read_ssd(path, archive=None):
             if pset is None:
                 continue
             pset_units = {**units, **ssp_units(pset, NS)}
+            _only(pset, ("Parameters", "Units"), where, f"component {name}'s parameter set")
+            for plist in pset.findall("ssv:Parameters", NS):
+                _only(plist, ("Parameter",), where, f"component {name}'s ssv:Parameters")
             for p in pset.findall("ssv:Parameters/ssv:Parameter", NS):
-                value_el = next(iter(p), None)
-                if value_el is None or value_el.get("value") is None:
-                    raise WriggleError(f"{path}: parameter {name}.{p.get('name')} has no value")
+                value_el = _value_element(p, where, f"{name}.{p.get('name')}")
                 value = value_el.get("value")
                 if value_el.get("unit"):
                     s.component(name).variable(p.get("name"))  # (names what exists if it does not)

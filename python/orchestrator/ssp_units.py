@@ -9,6 +9,8 @@ only where nothing would change them: no transformation other than the identity,
 connectors of one unit. Everything else is refused in one line, never ignored."""
 from __future__ import annotations
 
+import math
+
 from .errors import WriggleError
 from .units import variable_unit
 
@@ -78,6 +80,21 @@ def convert_parameter(value, unit, units, comp, var, where):
     return repr(((f1 * x + o1) - o2) / f2)
 
 
+def _number(el, attr, default, label, where):
+    """The number an attribute of a transformation holds; WriggleError naming it otherwise."""
+    text = el.get(attr)
+    if text is None:
+        return default
+    try:
+        x = float(text)
+    except ValueError:
+        x = math.nan
+    if not math.isfinite(x):
+        raise WriggleError(f"{where}: connection {label}: its ssc:LinearTransformation's {attr}={text!r} is not a "
+                           f"finite number")
+    return x
+
+
 def check_connection(c, ns, ends, units, where):
     """Refuses a connection whose values this engine would pass unchanged where SSP changes
     them: a transformation other than the identity, or connectors of different units.
@@ -85,7 +102,8 @@ def check_connection(c, ns, ends, units, where):
     label = f"{c.get('startElement')}.{c.get('startConnector')} -> {c.get('endElement')}.{c.get('endConnector')}"
     for name in TRANSFORMATIONS:
         for t in c.findall(f"ssc:{name}", ns):
-            if name == "LinearTransformation" and float(t.get("factor", 1.0)) == 1.0 and float(t.get("offset", 0.0)) == 0.0:
+            if name == "LinearTransformation" and _number(t, "factor", 1.0, label, where) == 1.0 \
+                    and _number(t, "offset", 0.0, label, where) == 0.0:
                 continue
             raise WriggleError(f"{where}: connection {label} has an ssc:{name}, which this engine does not apply; "
                                f"connect the signals unchanged or put the conversion in a component")

@@ -90,14 +90,15 @@ class System:
         return text if not changed else f"{text} Changed from that: {'; '.join(changed)}."
 
     # ---- building
-    def add(self, name, fmu):
+    def add(self, name, fmu, fmu_only=False):
         """Adds a component: an instance name and its FMU file (or a Python class:
-        python_components.py)."""
+        python_components.py, unless ``fmu_only``: what a system file names is an FMU, never code
+        to import)."""
         if name in self.components:
             raise WriggleError(f"duplicate instance name {name!r}")
         if not name or not name.replace("_", "").isalnum():
             raise WriggleError(f"instance name {name!r} must be a non-empty identifier")
-        self.components[name] = make_component(name, fmu)
+        self.components[name] = Component(name, fmu) if fmu_only else make_component(name, fmu)
         self.parameters.setdefault(name, {})
         return self
 
@@ -126,7 +127,21 @@ class System:
         if any(k.dst == c.dst and k.dst_var == c.dst_var for k in self.connections):
             raise WriggleError(f"input {c.dst}.{c.dst_var} is already connected")
         self.connections.append(c)
+        if c.dst_var in self.parameters.get(c.dst, {}):
+            self.connections.pop()
+            raise WriggleError(f"input {c.dst}.{c.dst_var} has a value set ({self.parameters[c.dst][c.dst_var]!r}), "
+                               f"but connecting it from {c.src}.{c.src_var} sets it at every step: the value would "
+                               f"have no effect; remove the value, or leave the input unconnected")
         return self
+
+    def _refuse_connected(self, inst, var):
+        """A connected input takes its source's value at every step: a value set for it would
+        have no effect, so it is refused."""
+        k = next((k for k in self.connections if k.dst == inst and k.dst_var == var), None)
+        if k is not None:
+            raise WriggleError(f"{inst}.{var} is an input connected from {k.src}.{k.src_var}, which sets it at every "
+                               f"step: a value given to it would have no effect; set the source's value, or "
+                               f"give it a system without that connection")
 
     def connect_all(self, src, dst, names):
         """Connects each of names from src to the same name in dst."""
@@ -145,6 +160,7 @@ class System:
         v = comp.variable(var)
         if v.causality not in ("parameter", "input") or v.variability == "constant":
             raise WriggleError(f"{key}: a {v.causality} cannot be set; settable are parameters and inputs")
+        self._refuse_connected(inst, var)
         # a derived value is the rule's, not the user's: the FMU judges it at initialization (an
         # intermediate value while a user sets several sources is no error)
         self.parameters[inst][var] = coerce(v, value, key, comp.choices.get(var), check=not _derived,
@@ -165,6 +181,8 @@ class System:
             return float(v.start)
         if v.type in ("Integer", "Enumeration") or v.type[:3] in ("Int", "UIn"):
             return int(float(v.start))
+        if v.type == "Boolean" and v.start is not None:
+            return str(v.start).strip().lower() in ("true", "1")
         return v.start
 
     def add_derivation(self, name):
@@ -177,16 +195,29 @@ class System:
         self.derive()
         return self
 
+    def applies(self, name):
+        """Whether the derivation ``name`` applies to this system's models: every source and
+        target it names is a variable of a component here (a swapped model may lack them)."""
+        d = DERIVATIONS[name]
+        return all(k.partition(".")[0] in self.components and
+                   k.partition(".")[2] in self.components[k.partition(".")[0]].variables
+                   for k in d.sources + d.targets)
+
     def derive(self, changed=None):
-        """Recomputes the derived values (all, or those that depend on ``changed``)."""
+        """Recomputes the derived values (all, or those that depend on ``changed``). A rule that
+        does not apply to these models (a swapped component lacks its variables) derives
+        nothing, and the values it had derived are withdrawn (their FMUs' start values hold),
+        unless pinned: they came from models that are no longer there."""
         for name in self.derived:
             d = DERIVATIONS[name]
+            if not self.applies(name):
+                for key in d.targets:
+                    inst, _, var = key.partition(".")
+                    if key not in self.pinned:
+                        self.parameters.get(inst, {}).pop(var, None)
+                continue
             if changed is not None and changed not in d.sources:
                 continue
-            if not all(k.partition(".")[0] in self.components and
-                       k.partition(".")[2] in self.components[k.partition(".")[0]].variables
-                       for k in d.sources + d.targets):
-                continue  # the rule does not apply to these models (e.g. a swapped wing model)
             for key, value in d.compute(self.value).items():
                 if key not in self.pinned:
                     self.set(key, value, _derived=True)
@@ -239,6 +270,7 @@ class System:
         for inst, params in self.parameters.items():
             for var, value in params.items():
                 self.component(inst).variable(var)
+                self._refuse_connected(inst, var)
         return self
 
 
