@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import WriggleError
+from .files import check_replaceable, folder_inside, written_beside
 from .input_file import read_input_file
 from .master import run
 from .results import csv_line
@@ -56,9 +57,15 @@ class Model:
 
 
 def _write_csv(path, time, columns, names):
-    with open(path, "w", newline="") as f:
+    with written_beside(path) as tmp, open(tmp, "x", newline="") as f:
         f.write(csv_line(["time"] + list(names)))
         np.savetxt(f, np.column_stack([time] + list(columns)), fmt="%.17g", delimiter=",")
+
+
+def _write_text(path, text):
+    with written_beside(path) as tmp:
+        with open(tmp, "x") as f:
+            f.write(text)
 
 
 def write_model(root, system, instance, tool, tool_version, stop_time, step=None, why=""):
@@ -72,9 +79,9 @@ def write_model(root, system, instance, tool, tool_version, stop_time, step=None
     name = md.modelName if md.modelName.isidentifier() else comp.fmu.stem
     step = step or system.step
     start = system.start_time
-    folder = Path(root) / "fmus" / version / "cs" / PLATFORM / tool / tool_version / name
-    folder.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(comp.fmu, folder / f"{name}.fmu")
+    folder = folder_inside(root, "fmus", version, "cs", PLATFORM, tool, tool_version, name)
+    with written_beside(folder / f"{name}.fmu") as tmp:
+        shutil.copyfile(comp.fmu, tmp)
     inputs = [v.name for v in md.modelVariables if v.causality == "input" and v.type == "Real"]
     outputs = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
     alone = System(name=name)
@@ -92,9 +99,9 @@ def write_model(root, system, instance, tool, tool_version, stop_time, step=None
     if not ref.completed:
         raise WriggleError(f"{name} alone on its recorded inputs failed: {ref.error}")
     _write_csv(folder / f"{name}_ref.csv", ref.time, ref.data.T, outputs)
-    (folder / f"{name}_ref.opt").write_text(f"StepSize,{step!r}\nStartTime,{start!r}\nStopTime,{stop_time!r}\n"
+    _write_text(folder / f"{name}_ref.opt", f"StepSize,{step!r}\nStartTime,{start!r}\nStopTime,{stop_time!r}\n"
                                             f"RelTol,{REL_TOL!r}\n")
-    (folder / "ReadMe.txt").write_text(
+    _write_text(folder / "ReadMe.txt",
         f"{name} (FMI {version} co-simulation), exported by {tool} {tool_version}.\n\n"
         f"{name}_in.csv: its inputs as the system '{system.name}' fed them in closed loop, every {step:g} s from "
         f"t = {start:g} to {stop_time:g} s{why}.\n"
@@ -283,26 +290,27 @@ def run_importers(root, model, tool, tool_version, fmusim=None):
         if isinstance(runner, str):
             model.results[name] = f"not run: {runner}"
             continue
-        folder = (Path(root) / "results" / model.fmi_version / "cs" / PLATFORM / name / version / tool / tool_version
-                  / model.name)
-        folder.mkdir(parents=True, exist_ok=True)
+        folder = folder_inside(root, "results", model.fmi_version, "cs", PLATFORM, name, version, tool, tool_version,
+                               model.name)
         out = folder / f"{model.name}_out.csv"
+        check_replaceable(folder / "passed")
         (folder / "passed").unlink(missing_ok=True)
         try:
-            runner(model, out)
+            with written_beside(out) as tmp:  # (the importer writes a file of this process's own, then it moves in)
+                runner(model, tmp)
         except Exception as exc:
             model.results[name] = f"failed: {exc}"
-            (folder / "ReadMe.txt").write_text(f"{name} {version} failed on {model.name}: {exc}\n")
+            _write_text(folder / "ReadMe.txt", f"{name} {version} failed on {model.name}: {exc}\n")
             continue
         problem = validate(model, out)
         model.deviation[name] = deviation(model, out)
-        (folder / "ReadMe.txt").write_text(
+        _write_text(folder / "ReadMe.txt",
             f"{model.name} run by {name} {version}: co-simulation from t = {model.start:g} to {model.stop:g} s, "
             f"communication step {model.step:g} s, {model.name}_in.csv played, every output recorded at every "
             f"step{START_ROW.get(name, '')}.\nFMPy's cross-check validation: {problem or 'passed'}.\nLargest difference from the "
             f"reference, relative to the range of its column: {model.deviation[name]:.3g}.\n")
         if problem is None:
-            (folder / "passed").write_text("")
+            _write_text(folder / "passed", "")
         model.results[name] = problem or "passed"
     return model
 

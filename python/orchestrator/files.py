@@ -90,6 +90,15 @@ def extract(zip_path, dest, what=None, skip=()):
         if declared > LIMITS.extract_bytes:
             raise FileLimitError(f"{what} would inflate to {_human(declared)}; the limit is "
                                  f"{_human(LIMITS.extract_bytes)} (--max-extract-size raises it)")
+        seen = {}
+        for m in members:
+            key = m.filename.replace("\\", "/")
+            if m.is_dir():
+                continue  # (a folder named twice is the same folder)
+            if seen.setdefault(key, (m.CRC, m.file_size)) != (m.CRC, m.file_size):
+                raise FileLimitError(f"{what}: the member {m.filename!r} is in the archive twice, with different "
+                                     f"contents; which of the two a tool reads is undefined: write the archive "
+                                     f"with each member once")
         targets = []
         for m in members:
             name = PurePosixPath(m.filename.replace("\\", "/"))
@@ -153,28 +162,65 @@ def partial_path(path):
     return path.with_name(f"{path.stem}.partial{path.suffix}")
 
 
+_KINDS = ((stat.S_ISDIR, "a folder"), (stat.S_ISLNK, "a symbolic link"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+          (stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))
+
+
+def check_replaceable(path, option=None):
+    """Refuses a target that exists and is not a regular file (a folder, a symbolic link, a FIFO,
+    a device, a socket): only regular files are ever replaced, and a file is written in place of
+    nothing else. ``option`` names where the path came from (``--out``)."""
+    try:
+        mode = os.lstat(path).st_mode
+    except (FileNotFoundError, NotADirectoryError):  # (nothing there to replace; a parent that is a
+        return                                          # file is the writer's own error)
+    except OSError as exc:
+        raise FileLimitError(f"{option + ' ' if option else ''}{path}: {exc.strerror}") from None
+    if stat.S_ISREG(mode):
+        return
+    kind = next((k for test, k in _KINDS if test(mode)), "not a regular file")
+    raise FileLimitError(f"{option + ' ' if option else ''}{path} is {kind}; only regular files are replaced: give "
+                         f"the path of a new or regular file")
+
+
+def free_name(path):
+    """``path`` if nothing is there, else the first of <stem>-2<suffix>, <stem>-3<suffix>, ...
+    that is free: for a file that must not replace one this process did not write."""
+    path = Path(path)
+    if not os.path.lexists(path) or os.path.abspath(path) in WRITTEN:
+        return path
+    n = 2
+    while os.path.lexists(path.with_name(f"{path.stem}-{n}{path.suffix}")):
+        n += 1
+    return path.with_name(f"{path.stem}-{n}{path.suffix}")
+
+
 class ResultFile:
     """A results file opened for writing (text): ``.f`` is the stream. It is written to a file
     of this process's own beside the target; ``commit()`` renames it into place, ``abandon()``
-    keeps it as the partial file (see partial_path). Returns the final path."""
+    keeps it as the partial file (see partial_path; where a file this process did not write is
+    there, the next free name beside it). Returns the final path, as it was given (relative
+    paths stay relative). Where it writes is fixed when it opens, so a change of the working
+    folder while it is open moves nothing."""
 
-    def __init__(self, path):
-        self.path = Path(path)
-        announce_replacing(self.path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.{id(self):x}.tmp")
-        self.f = open(self.tmp, "w", newline="")
+    def __init__(self, path, shown=None):
+        self.path = Path(shown if shown is not None else path)  # (as the user gave it, for messages)
+        self._abs = Path(os.path.abspath(path))
+        check_replaceable(self._abs)
+        announce_replacing(self._abs, shown=self.path)
+        self._abs.parent.mkdir(parents=True, exist_ok=True)
+        self.tmp = self._abs.with_name(f".{self._abs.name}.{os.getpid()}.{id(self):x}.tmp")
+        self.f = open(self.tmp, "x", newline="")
         self.final = None
 
     def commit(self):
-        """The file is complete: renames it into place; returns the final path."""
+        """The file is complete: renames it into place; returns the final path. (A partial file
+        of an earlier run stays: it is that run's result.)"""
         if self.final is None:
             self.f.close()
-            note_replacing(self.path)
-            os.replace(self.tmp, self.path)
-            stale = partial_path(self.path)
-            if stale.exists():  # the rows of an earlier unfinished run, now superseded
-                stale.unlink()
+            check_replaceable(self._abs)
+            note_replacing(self._abs, shown=self.path)
+            os.replace(self.tmp, self._abs)
             self.final = self.path
         return self.final
 
@@ -182,8 +228,10 @@ class ResultFile:
         """The run did not complete: keeps the rows as <stem>.partial.csv; returns that path."""
         if self.final is None:
             self.f.close()
-            self.final = partial_path(self.path)
-            os.replace(self.tmp, self.final)
+            target = free_name(partial_path(self._abs))
+            WRITTEN.add(str(target))
+            os.replace(self.tmp, target)
+            self.final = self.path.with_name(target.name)
         return self.final
 
     def __enter__(self):
@@ -205,22 +253,23 @@ ANNOUNCE = []  # callables told, as a run starts writing, of an earlier file it 
 _ANNOUNCED = set()
 
 
-def announce_replacing(path):
+def announce_replacing(path, shown=None):
     """Tells the ANNOUNCE callables that ``path`` exists and is about to be replaced (once per
-    file and process, and not for a file this process wrote)."""
+    file and process, and not for a file this process wrote); ``shown``: the path as the user
+    gave it, for the message."""
     key = os.path.abspath(path)
     if key not in WRITTEN and key not in _ANNOUNCED and os.path.isfile(key):
         _ANNOUNCED.add(key)
         for tell in ANNOUNCE:
-            tell(Path(path))
+            tell(Path(shown or path))
 
 
-def note_replacing(path):
+def note_replacing(path, shown=None):
     """Call before writing ``path``: remembers it, and that it replaced an earlier file if one
-    was there that this process did not write."""
+    was there that this process did not write (named as ``shown``, if given)."""
     key = os.path.abspath(path)
     if key not in WRITTEN and os.path.exists(key):
-        REPLACED.append(Path(path))
+        REPLACED.append(Path(shown or path))
     WRITTEN.add(key)
 
 
@@ -239,17 +288,40 @@ def replaced_note(clear=True):
     return f"note: replaced {len(files)} earlier files in {', '.join(folders)}"
 
 
+def folder_inside(root, *parts):
+    """root/parts..., made where missing; a part that exists as a symbolic link or as anything
+    but a folder is refused, so that what is written there stays inside ``root``."""
+    folder = Path(root)
+    for part in parts:
+        if part in ("", ".", "..") or "/" in part or "\\" in part:
+            raise FileLimitError(f"{folder}: {part!r} is not a folder name")
+        folder = folder / part
+        try:
+            mode = os.lstat(folder).st_mode
+        except FileNotFoundError:
+            folder.mkdir()
+            continue
+        if stat.S_ISLNK(mode):
+            raise FileLimitError(f"{folder} is a symbolic link; this layout is written inside {root} only: "
+                                 f"remove the link or choose another folder")
+        if not stat.S_ISDIR(mode):
+            raise FileLimitError(f"{folder} is not a folder; remove it or choose another folder")
+    return folder
+
+
 @contextmanager
 def written_beside(path):
     """For a writer that takes a file name (matplotlib, Pillow, ffmpeg): yields a file of this
     process's own beside ``path``; when the block ends without an error it replaces ``path``
     (noting a replaced file), and the temporary file never outlives the block."""
-    path = Path(path)
+    shown, path = Path(path), Path(os.path.abspath(path))
+    check_replaceable(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
     try:
         yield tmp
-        note_replacing(path)
+        check_replaceable(path)
+        note_replacing(path, shown=shown)
         os.replace(tmp, path)
     finally:
         if tmp.exists():
@@ -361,8 +433,9 @@ def check_output(out, inputs, option="--out"):
     for p in inputs:
         if p is not None and same_file(out, p):
             raise FileLimitError(f"{option} {out} is an input of this command; choose another path")
-    if out.is_dir():
+    if out.is_dir() and not out.is_symlink():
         raise FileLimitError(f"{option} {out} is a folder; give a file path, such as {out}/<name>.csv")
+    check_replaceable(out, option)
     for parent in out.parents:
         if parent.exists() and not parent.is_dir():
             raise FileLimitError(f"{option} {out}: {parent} is a file, not a folder; choose another path")

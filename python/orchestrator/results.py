@@ -161,15 +161,16 @@ class CsvWriter:
     ``path`` and renamed into place by ``close(completed=True)``; a run that did not complete
     leaves its rows in <stem>.partial.csv (files.ResultFile). ``final`` is where the rows are
     once closed. kinds: each column's kind (default: all Float64); texts: the run's String and
-    Binary values by number, for their cells."""
+    Binary values by number, for their cells; shown: the path as the user gave it (for messages
+    and ``final``), where ``path`` is it resolved."""
 
-    def __init__(self, path, columns, kinds=None, texts=None):
+    def __init__(self, path, columns, kinds=None, texts=None, shown=None):
         self.path = Path(path)
         self.kinds = list(kinds) if kinds is not None else [0] * len(columns)
         self.floats = all(k in FLOAT for k in self.kinds)
         self.exact = all(k in EXACT_IN_DOUBLE for k in self.kinds)  # as doubles, every value exact
         self.texts = texts
-        self.file = ResultFile(self.path)
+        self.file = ResultFile(self.path, shown=shown)
         self.f = self.file.f
         self.f.write(csv_line(["time"] + list(columns)))
         self.f.flush()

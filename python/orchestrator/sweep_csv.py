@@ -8,7 +8,7 @@ import os
 from pathlib import Path
 
 from .errors import WriggleError
-from .files import ResultFile, announce_replacing, partial_path
+from .files import ResultFile, announce_replacing, check_replaceable, partial_path
 
 TEXT_COLUMNS = ("status", "error")
 EXPERIMENT = "experiment"  # the last column: Sweep.identity() of the experiment that made the row
@@ -61,8 +61,9 @@ class SweepCsv:
         self.keys, self.numbers = list(keys), list(numbers)
         self.columns = columns_of(keys, numbers)
         self.out.parent.mkdir(parents=True, exist_ok=True)
+        check_replaceable(self.partial)
         existed = self.partial.exists()
-        fd = os.open(self.partial, os.O_RDWR | os.O_CREAT, 0o644)
+        fd = os.open(self.partial, os.O_RDWR | os.O_CREAT | getattr(os, "O_NOFOLLOW", 0), 0o644)
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
@@ -71,6 +72,12 @@ class SweepCsv:
                               f"to finish or choose another --out") from None
         self.f = os.fdopen(fd, "r+", newline="")
         self.done = {}
+        if not resume and existed:
+            try:
+                self._check_own()
+            except BaseException:
+                self.f.close()
+                raise
         if resume:
             try:
                 self.done = self._read(points)
@@ -86,6 +93,22 @@ class SweepCsv:
         for k in sorted(self.done):
             self._w.writerow(_line(k, self.done[k], self.columns, self.identity))
         self.f.flush()
+
+    def _check_own(self):
+        """Without --resume, a partial file already there is replaced only if it holds rows of
+        this same experiment (a new start of it); the rows of another sweep, or a file that is no
+        sweep's, are refused: they are the only copy of what that run finished."""
+        text = self.f.read()
+        self.f.seek(0)
+        if not text.strip():
+            return
+        lines = list(csv.reader(text.splitlines()))
+        ours = lines[0] == self.columns and all(len(r) != len(self.columns) or r[-1] == self.identity
+                                                for r in lines[1:])
+        if not ours:
+            raise WriggleError(f"{self.partial} holds the rows of an unfinished run of another sweep, or is no "
+                              f"sweep's file; it is the only copy of them: give another --out, or move it away")
+        announce_replacing(self.partial)
 
     def _read(self, points):
         text = self.f.read()
