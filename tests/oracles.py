@@ -95,7 +95,8 @@ class PythonLoopMaster(Master):
                     inst.call(f"setting {u.key} = {u.value:g}", inst.slave.setReal, [u.vr], [u.value])
                 if not before:
                     self._transfer()
-                if i % every == 0:
+                last = final and i == k  # the run's last point: a row, on the output grid or not
+                if i % every == 0 or last:
                     if nb == 0:
                         i_first = i
                     row = s.buf[nb]
@@ -103,7 +104,7 @@ class PythonLoopMaster(Master):
                     self._record(row[1:])
                     nb += 1
                     if nb == len(s.buf):
-                        self._deliver(nb, i_first)
+                        self._deliver(nb, i_first, last=k if last else None)
                         nb = 0
                 if before:
                     self._transfer()
@@ -130,7 +131,7 @@ class PythonLoopMaster(Master):
         except Exception as exc:
             self._failed(exc, t0 + i * h)
         finally:
-            self._deliver(nb, i_first)
+            self._deliver(nb, i_first, last=s.last)
             s.i = i
 
 

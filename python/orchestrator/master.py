@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import os
 import time as _time
 from pathlib import Path
 
@@ -95,7 +96,7 @@ class Master:
         if algorithm not in ALGORITHMS:
             raise WriggleError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
         system.check()
-        self.system = system
+        self.system, self._cwd = system, os.getcwd()  # (a relative csv is of this folder, wherever a component goes)
         self.algorithm = algorithm
         self.step = system.step if step is None else float(step)
         self.start_time = system.start_time if start_time is None else float(start_time)
@@ -276,7 +277,7 @@ class Master:
         if not self.instances:
             self.initialize()
         names, kinds = self.columns[:self.recorded], self.kinds[:self.recorded]
-        writer = CsvWriter(csv, names, kinds, self.texts) if csv else None
+        writer = CsvWriter(os.path.join(self._cwd, csv), names, kinds, self.texts, shown=csv) if csv else None
         recorder = Recorder(self.recorded, self.record_every, writer, keep)
         feed = Feed(self.observers, self.columns) if self.observers else None
         self._session = _Session(self, n, recorder, feed, Progress(n - self.i0, progress), block)
@@ -337,12 +338,13 @@ class Master:
             if s.bar:
                 s.bar.done()
             self._session, self._finished = None, True
-        steps = s.last if s.last is not None else min(s.i, s.n)  # the point reached: steps from the origin
+        reached = s.last if s.last is not None else min(s.i, s.n)  # the point reached (from the origin)
+        steps = reached - self.i0  # the steps this run took
         names = self.columns[:self.recorded]
         result = RunResult(columns=names, csv=Path(csv) if csv is not None else None,
                            rows=s.recorder.rows, completed=s.completed, error=s.error,
                            wall_time=_time.perf_counter() - s.wall, steps=steps, units=self.units,
-                           stop_time=self.stop_time, end_time=self.origin + steps * self.step, ended=s.ended,
+                           stop_time=self.stop_time, end_time=self.origin + reached * self.step, ended=s.ended,
                            types={c: KINDS[k] for c, k in zip(names, self.kinds)})
         result.time, cells = s.recorder.arrays()
         result.data = cells
@@ -376,8 +378,7 @@ class Master:
                                f"and tunable parameters can be set")
         comp = self.system.components[inst]
         value = coerce(v, value, key, comp.choices.get(var), shape_=shape(comp, v, self.system.parameters.get(inst)))
-        self.instances[inst].set_start_values({var: value})
-        # (a state saved after this may hold it)
+        self.instances[inst].set_start_values({var: value})  # (a state saved after this may hold it:)
         self.set_values.setdefault(key, set()).add(tuple(value) if isinstance(value, list) else value)
 
     def _variable(self, key):
@@ -407,9 +408,9 @@ class Master:
         s.completed, s.error = False, error
         self._clean = False  # (its instances are freed, not kept for another run: reuse.py)
 
-    def _deliver(self, nb, i_first):
+    def _deliver(self, nb, i_first, last=None):
         """The rows the compiled loop wrote for points from i_first on: to the observers and the
-        Recorder."""
+        Recorder (``last``: the run's last point, when it is among them)."""
         s = self._session
         first, texts = self.schedule.take_texts()
         if texts:
@@ -420,7 +421,7 @@ class Master:
         rows = s.buf[:nb]
         if s.feed:
             s.feed.add(rows, i_first)
-            s.recorder.add(rows, i_first)
+            s.recorder.add(rows, i_first, last=last)
         else:  # the loop recorded only every record_every-th point
             s.recorder.add(rows, i_first, decimated=True)
 
@@ -438,12 +439,13 @@ class Master:
                 if StopRequest.reason:  # (set while the last block ran, or between two pieces) point i is
                     # transferred and recorded, not stepped, and the run stops there
                     _, nb, failure, _ = self.schedule.run(t0, h, i, i, every, s.buf, 1)
-                    self._deliver(nb, i_first)
+                    self._deliver(nb, i_first, last=i)
                     self._fail(f"{StopRequest.reason} at t = {t0 + i * h:.6g} s")
                     break
                 limit = min(len(s.buf), k - i + (1 if final else 0))
                 i, nb, failure, ended = self.schedule.run(t0, h, i, k if final else s.n, every, s.buf, limit)
-                self._deliver(nb, i_first)
+                last = i - 1 if ended or (final and i == k + 1) else None
+                self._deliver(nb, i_first, last=last)
                 if failure is not None:
                     self._fail(self._failure(*failure))
                     break
@@ -467,6 +469,8 @@ class Master:
     def _failure(self, who, call, status, t, signal):
         """The message of a call the compiled loop saw fail, with the component's own words."""
         inst = self.instances[self.order[who]]
+        if getattr(inst, "interrupted", False):  # a KeyboardInterrupt raised in a Python component's own code
+            return f"interrupted at t = {t:.6g} s (a KeyboardInterrupt in {inst.name}: {inst.last_error()})"
         if call == 4:  # a played input value
             u = [u for u in self.plan.inputs][signal]
             return (f"at t = {t:.6g} s, {inst.name}: setting {u.key} = {u.value!r} failed: "

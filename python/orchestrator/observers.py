@@ -78,13 +78,17 @@ class Recorder:
         self.ncolumns, self.every, self.writer, self.keep = ncolumns, every, writer, keep
         self.kept, self.rows = [], 0
 
-    def add(self, rows, i_first, decimated=False):
+    def add(self, rows, i_first, decimated=False, last=None):
         """Rows of the points i_first, i_first + 1, ... (``decimated``: only the recorded
-        points' rows, already one every ``every`` points)."""
+        points' rows, already one every ``every`` points and the run's last). ``last``: the
+        run's last point, when it is among these rows: recorded whether on the grid or not."""
         if decimated:
             out = rows[:, :1 + self.ncolumns]
         else:
             out = rows[(-i_first) % self.every::self.every, :1 + self.ncolumns]
+            j = None if last is None else last - i_first
+            if j is not None and 0 <= j < len(rows) and last % self.every:
+                out = np.vstack([out, rows[j:j + 1, :1 + self.ncolumns]])
         if not len(out):
             return
         if self.writer:

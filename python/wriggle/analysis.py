@@ -91,14 +91,14 @@ def summary_variables(system):
     return [k for k in keys if _has(system, k)]
 
 
-def wriggle_window(system, stop_time):
-    """(start, stop) of the wriggle within [start_time, stop_time], or None if the system has
-    no wriggle generator (no controller)."""
+def wriggle_window(system, stop_time, start_time=None):
+    """(start, stop) of the wriggle within the run [start_time (the system's unless given),
+    stop_time], or None if the system has no wriggle generator (no controller)."""
     start = _parameter(system, "controller.wriggle_start_time")
     if start is None:
         return None
     stop = _parameter(system, "controller.wriggle_stop_time", math.inf)
-    return max(start, system.start_time), min(stop, stop_time)
+    return max(start, system.start_time if start_time is None else start_time), min(stop, stop_time)
 
 
 def wriggle_effect(system, stop_time):
@@ -111,15 +111,17 @@ def wriggle_effect(system, stop_time):
     return None if window is None else Effect("the wriggle", window[0], window[1], ("roll", "pitch", "yaw"))
 
 
-def analysis_window(system, stop_time):
-    """(t0, t1, F): the summary's window and the wriggle frequency (0 without a controller)."""
+def analysis_window(system, stop_time, start_time=None):
+    """(t0, t1, F): the summary's window within the run [start_time (the system's unless
+    given), stop_time] and the wriggle frequency (0 without a controller)."""
+    run_start = system.start_time if start_time is None else start_time
     start = _parameter(system, "controller.wriggle_start_time")
     if start is None:
-        return system.start_time, stop_time, 0.0
+        return run_start, stop_time, 0.0
     F = _parameter(system, "controller.wriggle_frequency", 0.0)
     if _parameter(system, "controller.mode") == 2:  # flapping: the wriggle is the wingbeat's own
         F = _parameter(system, "controller.flapping_frequency", 0.0)
-    start = max(start, system.start_time)
+    start = max(start, run_start)
     end = min(_parameter(system, "controller.wriggle_stop_time", math.inf), stop_time)
     t0 = start + min(1.0, 0.25 * max(0.0, end - start))
     if F > 0 and end > t0:
@@ -132,9 +134,9 @@ def analysis_window(system, stop_time):
 class Summary:
     """Streaming statistics of a run; add(block) with rows [time, columns...], then result()."""
 
-    def __init__(self, system, columns, stop_time, step):
+    def __init__(self, system, columns, stop_time, step, start_time=None):
         self.col = {c: j + 1 for j, c in enumerate(columns)}
-        self.t0, self.t1, self.F = analysis_window(system, stop_time)
+        self.t0, self.t1, self.F = analysis_window(system, stop_time, start_time)
         self.tol = 1e-9 * max(1.0, abs(stop_time)) + 1e-3 * step  # a point on the window's edge is in it
         self.mid = 0.5 * (self.t0 + self.t1)
         self.cycles = {}  # cycle index -> [points, sum t, sum yaw] (F > 0: one bin per wriggle cycle)
@@ -244,7 +246,7 @@ def summarize(system, time, series, stop_time=None, step=None):
     cols = list(series)
     stop_time = float(time[-1]) if stop_time is None else stop_time
     step = step or system.step
-    s = Summary(system, cols, stop_time, step)
+    s = Summary(system, cols, stop_time, step, float(time[0]) if len(time) else None)
     s.add(np.column_stack([np.asarray(time)] + [np.asarray(series[c]) for c in cols]))
     return s.result()
 
@@ -291,7 +293,8 @@ class WriggleSummary(Observer):
         return summary_variables(master.system)
 
     def start(self, master):
-        self.stats = Summary(master.system, summary_variables(master.system), master.stop_time, master.step)
+        self.stats = Summary(master.system, summary_variables(master.system), master.stop_time, master.step,
+                             master.start_time)
 
     def observe(self, time, values):
         self.stats.add(np.column_stack([time, values]))

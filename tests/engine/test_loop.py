@@ -25,7 +25,7 @@ def test_compiled_kernel_and_python_loop_are_identical(name, algorithm):
     """The C++ step loop makes the Python loop's calls in the Python loop's order: bit for bit."""
     a = run(shipped(name), stop_time=0.2, progress=False, engine="python", algorithm=algorithm, output_interval=3e-4)
     b = run(shipped(name), stop_time=0.2, progress=False, engine="kernel", algorithm=algorithm, output_interval=3e-4)
-    assert a.data.shape == b.data.shape == (667, len(a.columns))
+    assert a.data.shape == b.data.shape == (668, len(a.columns))  # every 3rd of 2000 points, and the last
     assert np.array_equal(a.time, b.time) and np.array_equal(a.data, b.data)
     assert a.summary == b.summary
 

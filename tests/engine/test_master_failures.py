@@ -127,7 +127,8 @@ def test_the_rows_have_the_requested_columns_whatever_the_summary_records(engine
 def test_run_streams_in_blocks_of_the_size_asked(engine, monkeypatch):
     sizes = []
     real = Master._deliver
-    monkeypatch.setattr(Master, "_deliver", lambda self, nb, i_first: (sizes.append(nb), real(self, nb, i_first))[1])
+    monkeypatch.setattr(Master, "_deliver",
+                        lambda self, nb, i_first, last=None: (sizes.append(nb), real(self, nb, i_first, last))[1])
     m = master(engine, _flight(), stop_time=0.01, summary=True)
     m.run(progress=False, block=7)
     m.close()

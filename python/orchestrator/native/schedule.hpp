@@ -214,6 +214,12 @@ class Schedule {
 
   long last_column() const { return last_column_; }
 
+  // Forgets that a component ended the simulation (after the components were reset).
+  void restart() {
+    ending_ = {};
+    ending_pending_ = false;
+  }
+
   // The component that ended the simulation (component -1: none) and the time it reached.
   const Ending& ending() const { return ending_; }
 
@@ -236,8 +242,9 @@ class Schedule {
   }
 
   // Processes points i = i_begin .. at most n (t = t0 + i h); point n is the run's last:
-  // exchanged and recorded, not stepped. Records every `every`-th point (grid-absolute) into
-  // `rows` until it is full; `every` = 0 records nothing. Ends before i_begin + max_steps
+  // exchanged and recorded, not stepped. Records every `every`-th point (grid-absolute) and the
+  // run's last point (n, or the one at which a component ended the simulation) into `rows`
+  // until it is full; `every` = 0 records nothing. Ends before i_begin + max_steps
   // points when max_steps > 0, and, when `deadline` is set, once it has passed (so that a
   // caller can honour a stop request within it, whatever the steps cost).
   Outcome run(double t0, double h, long i_begin, long n, long every, Rows rows, long max_steps,
@@ -267,10 +274,11 @@ class Schedule {
         next_check = i + stride;
       }
       const double t = t0 + static_cast<double>(i) * h;
-      const bool rec = every > 0 && i % every == 0;
+      const bool rec = every > 0 && (i % every == 0 || i == n);  // (the run's last point is always a row)
       if (rec && out.rows == rows.capacity) break;  // the caller takes the rows and calls again from i
-      if (ending_pending_) {  // the last step ended the simulation: point i is recorded as it is, not exchanged
-        if (rec) {
+      if (ending_pending_) {  // the last step ended the simulation: point i, the run's last, is recorded as it is
+        if (every > 0) {
+          if (out.rows == rows.capacity) break;
           if (!record(rows.data + out.rows * rows.width, t, out.failure)) return at(out, i, t);
           ++out.rows;
         }
