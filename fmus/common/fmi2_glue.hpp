@@ -157,7 +157,7 @@ fmi2Status get_boolean_status(fmi2Component c, fmi2StatusKind s, fmi2Boolean* va
   return guarded<S>(c, "fmi2GetBooleanStatus", allowed::status, [&](Inst<S>& i) {
     if (!value) return i.fail("fmi2GetBooleanStatus", "null value pointer");
     if (s != fmi2Terminated) return static_cast<int>(fmi2Discard);
-    *value = fmi2False;
+    *value = fmi::ended(i) ? fmi2True : fmi2False;
     return static_cast<int>(fmi2OK);
   });
 }

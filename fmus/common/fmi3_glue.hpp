@@ -163,6 +163,7 @@ fmi3Status do_step(fmi3Instance c, fmi3Float64 t, fmi3Float64 h, fmi3Boolean* ev
     *terminate_sim = false;
     *early_return = false;
     const int st = fmi::do_step(i, "fmi3DoStep", t, h);
+    *terminate_sim = fmi::ended(i);
     *last_time = i.slave.time();
     return st;
   });

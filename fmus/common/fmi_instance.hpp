@@ -311,9 +311,30 @@ int reset(Instance<S>& i, const char* fn) {
   return kStatusOK;
 }
 
+// A slave that can end the simulation (an exported system whose component did) says so by
+// ended(); the step that ends it returns Discard, and the status queries report it (FMI 2's
+// fmi2Terminated and fmi2LastSuccessfulTime, FMI 3's terminateSimulation and lastSuccessfulTime).
+template <class S, class = void>
+struct can_end : std::false_type {};
+template <class S>
+struct can_end<S, std::void_t<decltype(std::declval<const S&>().ended())>> : std::true_type {};
+
+template <class S>
+bool ended(const Instance<S>& i) {
+  if constexpr (can_end<S>::value) return i.slave.ended();
+  return false;
+}
+
 template <class S>
 int do_step(Instance<S>& i, const char* fn, double t, double h) {
+  if (ended(i))
+    return i.fail(fn, "the simulation ended at t = " + std::to_string(i.slave.time()) +
+                          " s; no step follows it: call terminate");
   if (auto e = i.slave.do_step(t, h); !e.empty()) return i.fail(fn, e);
+  if (ended(i)) {
+    i.event(std::string(fn) + ": the simulation ended at t = " + std::to_string(i.slave.time()) + " s");
+    return kStatusDiscard;
+  }
   return kStatusOK;
 }
 

@@ -136,7 +136,9 @@ def model_description(system, identifier, guid, exported):
                f'stepSize="{system.step!r}"/>')
     out.append("  <ModelVariables>")
     for vr, name, kind, inst, var, code, start, v in exported:
-        variability = v.variability if kind == "parameter" else ("continuous" if code == "r" else "discrete")
+        # what the component declares (a discrete Real stays discrete); FMI 2.0's default where it declares none
+        variability = v.variability if kind == "parameter" else \
+            ("discrete" if code != "r" or v.variability == "discrete" else "continuous")
         desc = f"{inst}'s {var}" + (f": {v.description}" if v.description else "")
         attrs = f'name={quoteattr(name)} valueReference="{vr}" causality="{kind}" variability="{variability}"'
         elem = {"r": "Real", "i": "Integer", "b": "Boolean"}[code]
@@ -207,9 +209,12 @@ def without(system, names):
     without its controller, whose inputs the controller fed are then the plant's own."""
     import copy
 
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise WriggleError(f"--omit names {', '.join(twice)} more than once; name each component once")
     missing = [n for n in names if n not in system.components]
     if missing:
-        raise WriggleError(f"--omit {', '.join(missing)}: no such component; the system has "
+        raise WriggleError(f"--omit {', '.join(repr(n) for n in missing)}: no such component; the system has "
                            f"{', '.join(system.components)}")
     if len(names) >= len(system.components):
         raise WriggleError("--omit: nothing would be left of the system")

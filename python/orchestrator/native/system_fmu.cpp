@@ -102,6 +102,8 @@ struct Component {
   fmi2GetBooleanTYPE* get_boolean = nullptr;
   fmi2SetBooleanTYPE* set_boolean = nullptr;
   fmi2DoStepTYPE* do_step = nullptr;
+  fmi2GetBooleanStatusTYPE* get_boolean_status = nullptr;  // (optional: how a component says it ended the simulation)
+  fmi2GetRealStatusTYPE* get_real_status = nullptr;
 
   ~Component() {
     if (c) free_instance(c);
@@ -197,9 +199,13 @@ class SystemSlave {
       if (k->reset(k->c) > fmi2Warning) return k->name + ": fmi2Reset failed";
     i_ = 0;
     initialized_ = false;
+    ended_ = false;
+    schedule_->restart();
     return apply_starts();
   }
-  double time() const { return t0_ + static_cast<double>(i_) * h_; }
+  double time() const { return ended_ ? ended_at_ : t0_ + static_cast<double>(i_) * h_; }
+  // A component ended the simulation (fmi2Discard with fmi2Terminated): the system ends there too.
+  bool ended() const { return ended_; }
 
   std::string do_step(double t, double H) {
     if (!std::isfinite(t) || std::fabs(t - time()) > 1e-9 * std::fmax(1.0, std::fabs(t)))
@@ -218,6 +224,14 @@ class SystemSlave {
     if (out.failure.component >= 0) {
       i_ = out.next;
       return failure(out.failure);
+    }
+    if (out.ended) {  // point out.next - 1 was the last; the component reached its own time
+      i_ = out.next - 1;
+      ended_ = true;
+      ended_at_ = schedule_->ending().time;
+      log(fmi2OK, "logEvents", comps_[schedule_->ending().component]->name + " ended the simulation at t = " +
+                                   fmt_num(ended_at_) + " s");
+      return {};
     }
     i_ += n;
     return {};
@@ -301,6 +315,8 @@ class SystemSlave {
   double h_ = 0, t0_ = 0;
   long i_ = 0;  // the current point: t = t0 + i h
   bool initialized_ = false;
+  bool ended_ = false;    // a component ended the simulation,
+  double ended_at_ = 0;   // at this time (s)
   std::vector<std::unique_ptr<Component>> comps_;
   std::vector<Start> starts_;
   std::map<fmi2ValueReference, Var> vars_;
@@ -368,6 +384,8 @@ std::string SystemSlave::load(const std::string& resources) {
           !bind(*c, c->set_integer, "fmi2SetInteger", e) || !bind(*c, c->get_boolean, "fmi2GetBoolean", e) ||
           !bind(*c, c->set_boolean, "fmi2SetBoolean", e) || !bind(*c, c->do_step, "fmi2DoStep", e))
         return e;
+      c->get_boolean_status = reinterpret_cast<fmi2GetBooleanStatusTYPE*>(symbol(c->lib, "fmi2GetBooleanStatus"));
+      c->get_real_status = reinterpret_cast<fmi2GetRealStatusTYPE*>(symbol(c->lib, "fmi2GetRealStatus"));
       c->callbacks = {component_logger, std::calloc, std::free, nullptr, c.get()};
       const std::string uri = "file://" + std::string(dir[0] == '/' ? "" : "/") + dir + "/resources";
       c->c = c->instantiate(c->name.c_str(), fmi2CoSimulation, c->guid.c_str(), uri.c_str(), &c->callbacks, fmi2False,
@@ -415,6 +433,7 @@ std::string SystemSlave::load(const std::string& resources) {
     wriggle::cosim::Component k;
     k.instance = c->c;
     k.do_step2 = c->do_step, k.get_real2 = c->get_real, k.set_real2 = c->set_real;
+    k.get_boolean_status2 = c->get_boolean_status, k.get_real_status2 = c->get_real_status;
     steppers.push_back(k);
   }
   schedule_ = std::make_unique<wriggle::cosim::Schedule>(std::move(steppers), std::move(links),
