@@ -114,7 +114,8 @@ def read_input_file(path, system):
         inst, _, var = key.partition(".")
         v = system.components[inst].variable(var)
         continuous = v.type in ("Real", "Float32") and v.variability == "continuous"
-        values = [r[j + 1].strip() for _, r in rows]
+        # a String's value is its field as written (spaces are characters of it); a number's, stripped
+        values = [r[j + 1] if v.type == "String" else r[j + 1].strip() for _, r in rows]
         if continuous:
             try:
                 values = [float(x) for x in values]

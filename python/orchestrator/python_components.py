@@ -33,7 +33,9 @@ from __future__ import annotations
 import ctypes
 import importlib
 import importlib.util
+import inspect
 import math
+import numbers
 import sys
 from pathlib import Path
 
@@ -48,6 +50,12 @@ _VALUES = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(ctypes.
                            ctypes.POINTER(ctypes.c_double))
 _OK, _ERROR = 0, 3
 CAUSALITIES = ("inputs", "outputs", "parameters")
+
+
+def _scalar_array(x):
+    """Whether x is a numpy array of one integer or float number (shape ())."""
+    return getattr(x, "shape", None) == () and getattr(getattr(x, "dtype", None), "kind", "") in "iuf" \
+        and hasattr(x, "dtype")
 
 
 def is_python_source(source):
@@ -73,11 +81,16 @@ def load_class(source):
         if module is None or getattr(module, "__file__", None) != str(path.resolve()):
             spec = importlib.util.spec_from_file_location(module_name, path.resolve())
             module = importlib.util.module_from_spec(spec)
+            folder = str(path.resolve().parent)  # (its own modules beside it import as they would from a script)
+            sys.path.insert(0, folder)
             try:
                 spec.loader.exec_module(module)
             except Exception as exc:
                 raise WriggleError(f"Python component {source}: importing {path} failed: "
                                    f"{type(exc).__name__}: {exc}") from None
+            finally:
+                if folder in sys.path:
+                    sys.path.remove(folder)
             sys.modules[module_name] = module
     else:
         try:
@@ -100,6 +113,13 @@ def model_description(cls, source):
     the order inputs, outputs, parameters; outputs with no direct dependency on any input."""
     if not callable(getattr(cls, "step", None)):
         raise WriggleError(f"Python component {source}: {cls.__name__} has no step(self, t, h) method")
+    for method in ("step", "initialize"):
+        fn = getattr(cls, method, None)
+        if fn is not None and (inspect.isgeneratorfunction(fn) or inspect.iscoroutinefunction(fn)
+                               or inspect.isasyncgenfunction(fn)):
+            raise WriggleError(f"Python component {source}: {cls.__name__}.{method} is a generator or coroutine "
+                               f"function (it has yield, or is async), so calling it would run none of its body; "
+                               f"write it as a plain method")
     units = dict(getattr(cls, "units", None) or {})
     texts = dict(getattr(cls, "descriptions", None) or {})
     md = ModelDescription(fmiVersion="2.0", modelName=cls.__name__, instantiationToken=f"python:{source}",
@@ -198,6 +218,7 @@ class PythonInstance(Running):
 
     def __init__(self, comp, start):
         self.comp, self.name, self.failed, self.log = comp, comp.name, False, []
+        self.interrupted = False  # a KeyboardInterrupt in its own code: the run is interrupted, not failed
         self.names = [v.name for v in comp.md.modelVariables]
         self.time = float(start)
         try:
@@ -227,6 +248,8 @@ class PythonInstance(Running):
     def exitInitializationMode(self):
         init = getattr(self.obj, "initialize", None)
         if init is not None and self._guard(f"{type(self.obj).__name__}.initialize", init, self.time) != _OK:
+            if self.interrupted:
+                raise KeyboardInterrupt(f"interrupted in {self.name}'s initialize")
             raise RuntimeError(self.last_error())
 
     def last_error(self):
@@ -238,13 +261,19 @@ class PythonInstance(Running):
     # ---- the loop's side (ctypes callbacks: they return a status, never raise)
     def _guard(self, what, fn, *args):
         try:
-            fn(*args)
-            return _OK
+            returned = fn(*args)
         except BaseException as exc:  # (a callback cannot raise: the loop gets fmi2Error and this message)
             self.failed = True
+            self.interrupted = isinstance(exc, KeyboardInterrupt)
             self.log.append(f"{what} raised {type(exc).__name__}: {exc}")
             del self.log[:-20]
             return _ERROR
+        if inspect.isgenerator(returned) or inspect.isawaitable(returned) or inspect.isasyncgen(returned):
+            if hasattr(returned, "close"):
+                returned.close()
+            return self._fail(f"{what} returned a {type(returned).__name__}, so none of its body ran; write it as "
+                              f"a plain method (no yield, not async)")
+        return _OK
 
     def _do_step(self, _c, t, h, _no_prior):
         status = self._guard(f"{type(self.obj).__name__}.step", self.obj.step, t, h)
@@ -255,10 +284,15 @@ class PythonInstance(Running):
         obj, names = self.obj, self.names
         for j in range(n):
             try:
-                x = float(getattr(obj, names[vr[j]]))
+                held = getattr(obj, names[vr[j]])
             except Exception as exc:
                 return self._fail(f"reading {names[vr[j]] if vr[j] < len(names) else vr[j]}: "
                                   f"{type(exc).__name__}: {exc}")
+            if isinstance(held, bool) or not (isinstance(held, numbers.Real) or _scalar_array(held)):
+                return self._fail(f"{type(obj).__name__} left output {names[vr[j]]} = {held!r} "
+                                  f"({type(held).__name__}) at t = {self.time:g} s; an output must be a number "
+                                  f"(int or float), not a bool, a text or an array")
+            x = float(held)
             if x - x != 0.0:  # (nan or inf)
                 return self._fail(f"{type(obj).__name__} left output {names[vr[j]]} = {x} at t = {self.time:g} s; "
                                   f"an output must be a finite number")

@@ -25,6 +25,7 @@ import numpy as np
 from .errors import WriggleError
 from .files import partial_path, temporary_folder  # noqa: F401 (partial_path: the sweep CSV's, re-exported)
 from .sweep_csv import EXPERIMENT, TEXT_COLUMNS, SweepCsv, _line, _parse_row, columns_of, write_csv  # noqa: F401
+from .workers import die_with
 
 
 class RunFailed(RuntimeError):
@@ -159,17 +160,20 @@ def digest(data):
     return hashlib.sha256(data).hexdigest()
 
 
-def _worker_init(data=None, key=None, folder=None):
+def _worker_init(data=None, key=None, folder=None, parent=None):
     """Pool workers: SIGINT (a Ctrl-C reaching the whole process group) is left to the main
     process, which stops the sweep; SIGTERM stops the run in hand at its next block of steps
-    (the master's StopRequest). The system's bytes arrive here, once per worker; what the worker
-    extracts goes under ``folder`` (the sweep's, which the main process removes at the end, even
-    if a worker had to be killed), and is removed when the worker exits."""
+    (the master's StopRequest); they die with the process ``parent`` (workers.die_with). The system's
+    bytes arrive here, once per worker; what the worker extracts goes under ``folder`` (the
+    sweep's, which the main process removes at the end, even if a worker had to be killed), and
+    is removed when the worker exits."""
     import multiprocessing.util
     import signal
 
     from .master import StopRequest
 
+    if parent is not None:
+        die_with(parent)
     StopRequest.clear()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, lambda signum, frame: StopRequest.request("interrupted by SIGTERM"))
@@ -347,7 +351,8 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
         # What the workers extract lies in the sweep's folder, removed here whatever happened to them.
         folder = temporary_folder("wriggle-sweep-")
         ex = ProcessPoolExecutor(max_workers=processes, initializer=_worker_init,
-                                 initargs=(sweep.system_bytes, key, str(folder.path)) if key else ())
+                                 initargs=(sweep.system_bytes if key else None, key, str(folder.path) if key else None,
+                                           os.getpid()))
         pending = {}
         try:
             data = None if key else sweep.system_bytes
