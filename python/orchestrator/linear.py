@@ -172,6 +172,7 @@ def linearize(system, states, inputs, outputs=None, interval=None, perturbation=
         y0 = once({}, operating)[0]
         for j, (key, param) in enumerate(states.items()):
             d = perturbation * scales.get(key, max(1.0, abs(x0[j])))
+            _check_room(system, param, x0[j], d)
             plus, minus = once({param: x0[j] + d}, operating), once({param: x0[j] - d}, operating)
             columns.append(((plus[0] - minus[0]) / (2 * d), (plus[1] - minus[1]) / (2 * d)))
         for j, key in enumerate(inputs):
@@ -195,6 +196,20 @@ def linearize(system, states, inputs, outputs=None, interval=None, perturbation=
         units[key] = variable_unit(system.component(inst).variable(var))
     return LinearModel(L[:n, :n], L[:n, n:], first[:, :n], first[:, n:], list(states), list(inputs), outputs, x0, u0,
                        y0, interval, {k: u for k, u in units.items() if u})
+
+
+def _check_room(system, param, x, d):
+    """The perturbed runs set ``param`` to x - d and x + d: both must lie in its declared range."""
+    from .values import declared_range
+
+    inst, _, var = param.partition(".")
+    v = system.component(inst).variable(var)
+    lo, hi = declared_range(v)
+    if not lo <= x - d <= x + d <= hi:
+        unit = variable_unit(v)
+        raise WriggleError(f"linearization: {param} = {x:.6g} {unit} is perturbed by +-{d:.3g} {unit}, which leaves "
+                           f"its range [{lo:g}, {hi:g}] {unit}; linearize about a point at least {d:.3g} {unit} "
+                           f"inside it")
 
 
 def sine_response(time, u, y, frequency, periods):

@@ -97,18 +97,30 @@ def declared_range(var):
     return bound("min", -math.inf), bound("max", math.inf)
 
 
-def check_range(var, x, key):
+def check_range(var, x, key, written=None):
     """x if it lies in the variable's declared range; else a one-line WriggleError giving the
-    range (and, for an angle in rad, whether the number would fit as degrees)."""
+    range, the value as the user ``written`` it (``180deg``) beside its SI value, and, for a bare
+    number given to an angle in rad, whether it would fit as degrees."""
     lo, hi = declared_range(var)
     if lo <= x <= hi:
         return x
     unit = variable_unit(var)
     shown = f" {unit}" if unit else ""
+    text = str(written).strip() if written is not None else None
+    bare = text is None or _is_number(text)
+    value = f"{x:g}{shown}" if bare else f"{text} (= {x:g}{shown})"
     hint = ""
-    if unit.startswith("rad") and lo <= x * RAD_PER_DEG <= hi:
+    if bare and unit.startswith("rad") and lo <= x * RAD_PER_DEG <= hi:
         hint = f"; {x:g} looks like degrees: write {x:g}deg"
-    raise WriggleError(f"{key} = {x:g}{shown} is outside its range [{lo:g}, {hi:g}]{shown}{hint}")
+    raise WriggleError(f"{key} = {value} is outside its range [{lo:g}, {hi:g}]{shown}{hint}")
+
+
+def _is_number(text):
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def _integer_limits(var):
@@ -123,7 +135,7 @@ def _scalar(var, value, key, choices, check):
         x = parse_quantity(value, variable_unit(var), key) if isinstance(value, str) else float(value)
         if not math.isfinite(x) or (t == "Float32" and abs(x) > float(np.finfo(np.float32).max)):
             raise ValueError
-        return check_range(var, x, key) if check else x
+        return check_range(var, x, key, value if isinstance(value, str) else None) if check else x
     if t == "Boolean":
         if isinstance(value, str):
             if value.strip().lower() in ("true", "1"):

@@ -77,13 +77,19 @@ def plot_columns(result, names, path, title):
     for ax, name in zip(axes[:, 0], names):
         factor, label = display(name, result.units)
         ax.plot(result.time, result[name] * factor, lw=1.0)
-        inst, _, var = label.partition(".")
-        ax.set_ylabel(f"{var}\n[{inst}]" if var else label, fontsize=8)
+        inst, _, var = _plain(label).partition(".")
+        ax.set_ylabel(f"{var}\n[{inst}]" if var else inst, fontsize=8)
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=8)
     axes[-1, 0].set_xlabel("time (s)")
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle(_plain(title), fontsize=10)
     return save_figure(fig, path)
+
+
+def _plain(text):
+    """A user's text (a file or column name, a title) as matplotlib shows it literally: a '$'
+    would start its math mode."""
+    return str(text).replace("$", r"\$")
 
 
 # ---------------------------------------------------------------- sweeps

@@ -4,6 +4,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
+
 from wriggle.orchestrator.errors import WriggleError
 from .common import finite, output_file, variables_of
 
@@ -38,6 +40,14 @@ def cmd_plot(args):
     csv = Path(args.csv)
     result = read_results(csv)
     names = columns(result, args, figures.DEFAULT_PLOT)
+    if not names:
+        raise WriggleError(f"{csv}: no column to plot (it holds only time); a results CSV has time, then "
+                           f"<instance>.<variable> columns")
+    texts = [n for n in names if np.asarray(result[n]).dtype.kind not in "biuf"]
+    if texts:
+        numeric = [c for c in result.columns if np.asarray(result[c]).dtype.kind in "biuf"]
+        raise WriggleError(f"{csv}: column {', '.join(texts)} holds text, not numbers, and has no plot; plot "
+                           f"number columns: --variables {','.join(numeric[:4]) or '(none in this file)'}")
     out = output_file(args.out or csv.with_suffix(".png"), [csv])
     if out.suffix.lower() not in (".png", ".pdf", ".svg"):
         raise WriggleError(f"--out {out}: a figure file ends in .png, .pdf or .svg")

@@ -75,7 +75,9 @@ def cmd_info(args):
         print("\nderived values (recomputed when a source is set; a target set by --set is pinned):")
         for name in system.derived:
             d = DERIVATIONS[name]
-            print(f"  {name}: {', '.join(d.targets)} from {', '.join(d.sources)}")
+            off = "" if system.applies(name) else \
+                " -- does not apply to these models (a variable it names is missing): derives nothing"
+            print(f"  {name}: {', '.join(d.targets)} from {', '.join(d.sources)}{off}")
         if system.pinned:
             print(f"  pinned: {', '.join(sorted(system.pinned))}")
     return 0
