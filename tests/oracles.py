@@ -13,6 +13,7 @@ and the benchmark; neither is a production path.
 from __future__ import annotations
 
 import ctypes
+import dataclasses
 
 import numpy as np
 
@@ -52,6 +53,18 @@ class PythonLoopMaster(Master):
         self.signals = {}
         for u in self.plan.inputs:
             self.signals.setdefault(u.point, []).append(u)
+        # a ramp sets its value at every later point it covers where the value changes, until
+        # the next input of its variable
+        nxt = {}
+        for u in reversed(self.plan.inputs):
+            if u.ramp is not None:
+                last, end = u.value, min(int(u.ramp[6]), nxt.get(u.key, 2 ** 62) - 1)
+                for i in range(u.point + 1, end + 1):
+                    x = u.value_at(self.origin + i * self.step)
+                    if x != last:
+                        self.signals.setdefault(i, []).insert(0, dataclasses.replace(u, point=i, value=x, ramp=None))
+                        last = x
+            nxt[u.key] = u.point
 
     def _transfer(self):
         if self.algorithm == "gauss-seidel":

@@ -80,7 +80,7 @@ def schedule_arguments(plan, order, instances, jacobi, record_before_exchange, r
                       *status))
     links = [(index[L.src], index[L.dst], list(L.src_vr), list(L.dst_vr), L.kind, L.n) for L in plan.links]
     records = [(index[r.instance], list(r.vr), list(r.column), r.kind) for r in plan.records]
-    inputs = [(u.point, index[u.instance], u.vr, u.kind, _cell(u.value)) for u in plan.inputs]
+    inputs = [(u.point, index[u.instance], u.vr, u.kind, _cell(u.value), list(u.ramp or ())) for u in plan.inputs]
     return comps, links, records, inputs, jacobi, record_before_exchange, record_before_inputs
 
 

@@ -20,9 +20,6 @@ import numpy as np
 from .errors import WriggleError, alternatives
 from .files import MAX_SIGNAL_TIME, csv_lines
 
-MAX_POINTS = 10 ** 7  # interpolated points of one continuous input
-
-
 @dataclass
 class Signal:
     """The rows of one input: times (s, non-decreasing) and values as text or numbers;
@@ -32,31 +29,56 @@ class Signal:
     continuous: bool = False
 
     def points(self, origin, step, i0, i_end):
-        """[(point, value)] on the grid origin + i step, from point i0 up to i_end: each value
-        from the first point at or after its time (held), or, continuous, the interpolated
-        value at every point where it changes."""
-        t = np.asarray(self.times, dtype=float)
+        """[(point, value, ramp)] on the grid origin + i step, from point i0 up to i_end: held,
+        each value from the first point at or after its time (ramp None); continuous, one
+        record per stretch of points between two rows, its value at its first point and the
+        ramp (ta, va, tb, vb, t_last, v_last, until) by which the loop interpolates the rest up
+        to point ``until`` (plan.Input): as many records as rows, however long the run."""
         if not self.continuous:
-            return [(max(i0, math.ceil((ti - origin) / step - 1e-9)), v) for ti, v in zip(self.times, self.values)]
+            return [(max(i0, math.ceil((ti - origin) / step - 1e-9)), v, None) for ti, v in zip(self.times, self.values)]
+        t = np.asarray(self.times, dtype=float)
         v = np.asarray(self.values, dtype=float)
         first = max(i0, math.ceil((t[0] - origin) / step - 1e-9))
         last = min(i_end, max(first, math.ceil((t[-1] - origin) / step - 1e-9)))
-        if last - first + 1 > MAX_POINTS:
-            raise WriggleError(f"an input interpolated over {last - first + 1:.3g} points; at most {MAX_POINTS:.3g}")
-        out = [(i0, float(v[0]))]  # before its first row, an input holds its first value
-        p = np.arange(first, last + 1)
-        tp = origin + p * step
-        j = np.clip(np.searchsorted(t, tp, side="right") - 1, 0, len(t) - 1)  # the last row at or before
-        k = np.minimum(j + 1, len(t) - 1)
-        span = t[k] - t[j]
-        w = np.where(span > 0, (tp - t[j]) / np.where(span > 0, span, 1.0), 0.0)
-        w = np.clip(w, 0.0, 1.0)
-        x = v[j] + w * (v[k] - v[j])
-        x[tp >= t[-1]] = v[-1]
-        keep = np.ones(len(x), dtype=bool)
-        keep[1:] = x[1:] != x[:-1]
-        out += [(int(a), float(b)) for a, b in zip(p[keep], x[keep])]
+        out = [(i0, float(v[0]), None)]  # before its first row, an input holds its first value
+        previous = None  # the row of the stretch the last chunk ended in
+        for a in range(first, last + 1, CHUNK):
+            p = np.arange(a, min(a + CHUNK, last + 1))
+            tp = origin + p * step
+            x, j = interpolate(t, v, tp)
+            row = np.where(tp >= t[-1], -1, j)  # the row a stretch begins at (-1: after the last, held)
+            starts = np.flatnonzero(np.r_[True, row[1:] != row[:-1]])
+            for s, e in zip(starts, np.r_[starts[1:], len(p)] - 1):
+                jj = int(row[s])
+                if s == 0 and jj == previous:  # the stretch goes on from the last chunk
+                    if jj >= 0:
+                        point, value, ramp = out[-1]
+                        out[-1] = (point, value, ramp[:6] + (float(p[e]),))
+                elif jj < 0:
+                    out.append((int(p[s]), float(v[-1]), None))
+                else:
+                    k = min(jj + 1, len(t) - 1)
+                    out.append((int(p[s]), float(x[s]), (float(t[jj]), float(v[jj]), float(t[k]), float(v[k]),
+                                                         float(t[-1]), float(v[-1]), float(p[e]))))
+                previous = jj
         return out
+
+
+CHUNK = 1 << 16  # grid points interpolated at once, to find where the stretches between rows begin
+
+
+def interpolate(t, v, tp):
+    """The values at the times tp of rows (t, v) interpolated linearly, held at the first and
+    last values outside them (the last row of one time wins), and the row each lies after. The
+    compiled loop's ramps (schedule.hpp, Input::at) compute the same, operation for operation."""
+    j = np.clip(np.searchsorted(t, tp, side="right") - 1, 0, len(t) - 1)  # the last row at or before
+    k = np.minimum(j + 1, len(t) - 1)
+    span = t[k] - t[j]
+    w = np.where(span > 0, (tp - t[j]) / np.where(span > 0, span, 1.0), 0.0)
+    w = np.clip(w, 0.0, 1.0)
+    x = v[j] + w * (v[k] - v[j])
+    x[tp >= t[-1]] = v[-1]
+    return x, j
 
 
 def _key(system, name, path):

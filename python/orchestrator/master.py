@@ -473,7 +473,7 @@ class Master:
             return f"interrupted at t = {t:.6g} s (a KeyboardInterrupt in {inst.name}: {inst.last_error()})"
         if call == 4:  # a played input value
             u = [u for u in self.plan.inputs][signal]
-            return (f"at t = {t:.6g} s, {inst.name}: setting {u.key} = {u.value!r} failed: "
+            return (f"at t = {t:.6g} s, {inst.name}: setting {u.key} = {u.value_at(t)!r} failed: "
                     f"{inst.last_error() or f'fmi2 status {status}'}")
         return f"{inst.name} failed at t = {t:.6g} s: {inst.last_error() or f'fmi2 status {status}'}"
 

@@ -138,6 +138,17 @@ class Input:
     vr: int
     value: object
     kind: int = 0
+    ramp: tuple = None  # a Float64 ramp from this point: (ta, va, tb, vb, t_last, v_last, until) (input_file.py)
+
+    def value_at(self, t):
+        """The value at time t (s) of a point this input covers: its ramp's, or its value."""
+        if self.ramp is None:
+            return self.value
+        ta, va, tb, vb, t_last, v_last, _ = self.ramp
+        if t >= t_last:
+            return v_last
+        w = (t - ta) / (tb - ta) if tb - ta > 0 else 0.0
+        return va + min(max(w, 0.0), 1.0) * (vb - va)
 
 
 @dataclass
@@ -265,16 +276,16 @@ def resolve_inputs(system, inputs, origin, step, i0, i_end=2 ** 62):
             if table.continuous and k > 1:
                 raise WriggleError(f"--input-file {key}: a continuous input of type {v.type}; interpolated are Float "
                                    f"inputs")
-            table = [(origin + i * step, value, i) for i, value in table.points(origin, step, i0, i_end)]
+            table = [(origin + i * step, value, i, ramp) for i, value, ramp in table.points(origin, step, i0, i_end)]
         else:
-            table = [(t, value, None) for t, value in table]
-        times = [float(t) for t, _, _ in table]
+            table = [(t, value, None, None) for t, value in table]
+        times = [float(t) for t, *_ in table]
         if not table or any(not math.isfinite(t) for t in times) or times != sorted(times):
             raise WriggleError(f"--input {key}: the times must be finite and increasing")
         if abs(times[0] - origin) / step > 2 ** 62 or abs(times[-1] - origin) / step > 2 ** 62:
             raise WriggleError(f"--input {key}: a time of {max(times, key=abs):g} s is beyond any step of this "
                                f"run's grid")
-        for t, value, i in table:
+        for t, value, i, ramp in table:
             if k == 0:
                 value = float(value)
                 if not math.isfinite(value):
@@ -283,7 +294,8 @@ def resolve_inputs(system, inputs, origin, step, i0, i_end=2 ** 62):
                 value = coerce(v, value, f"--input {key} at t = {t:g} s", check=False)
             if i is None:
                 i = max(i0, math.ceil((float(t) - origin) / step - 1e-9))
-            out.setdefault(i, {})[key] = Input(i, key, inst, v.valueReference, value, k)  # the latest for a point wins
+            # the latest for a point wins
+            out.setdefault(i, {})[key] = Input(i, key, inst, v.valueReference, value, k, ramp)
     return [u for i in sorted(out) for u in out[i].values()]
 
 

@@ -529,3 +529,25 @@ def test_a_linearization_perturbation_outside_a_range_is_named():
     s.set("rigid_body.roll0", "180deg")
     with pytest.raises(WriggleError, match=r"rigid_body.roll0 = 3.14159 rad is perturbed by"):
         linearize(s, {"rigid_body.roll": "rigid_body.roll0"}, {}, outputs=["rigid_body.roll"])
+
+
+def test_an_input_file_costs_its_rows_not_the_runs_length(tmp_path):
+    """A ramp over a long run is one record per stretch between rows (the loop interpolates),
+    and the values played are the file's interpolation, bit for bit, at every point."""
+    from wriggle.orchestrator.input_file import interpolate, read_input_file
+    from wriggle.orchestrator.plan import plan
+
+    body = System("body", stop_time=300.0, step=1e-4)
+    body.add("rigid_body", shipped("kinematics").components["rigid_body"].fmu)
+    f = tmp_path / "ramp.csv"
+    f.write_text("time,force_x,torque_z\n0,0,0\n0.0123,1e-6,0\n0.0123,2e-6,1e-9\n300,3e-6,-1e-9\n")
+    signals = read_input_file(f, body)
+    p = plan(body, inputs=signals, origin=0.0, step=1e-4, i0=0, i_end=3_000_000)
+    assert len(p.inputs) <= 2 * 5 and any(u.ramp for u in p.inputs)
+    r = run(body, stop_time=0.05, inputs=signals, progress=False, variables=["rigid_body.force_x",
+                                                                          "rigid_body.torque_z"])
+    t = np.asarray(signals["rigid_body.force_x"].times)
+    for key in ("rigid_body.force_x", "rigid_body.torque_z"):
+        expected, _ = interpolate(t, np.asarray(signals[key].values, float), r.time)
+        assert np.array_equal(r[key], expected), key
+        assert np.ptp(r[key]) > 0  # (it varies where it is compared)

@@ -40,7 +40,7 @@ using ComponentArgs = std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t,
                                  std::uintptr_t>;
 using LinkArgs = std::tuple<int, int, std::vector<std::uint32_t>, std::vector<std::uint32_t>, int, std::size_t>;
 using RecordArgs = std::tuple<int, std::vector<std::uint32_t>, std::vector<long>, int>;
-using InputArgs = std::tuple<long, int, std::uint32_t, int, py::object>;
+using InputArgs = std::tuple<long, int, std::uint32_t, int, py::object, std::vector<double>>;
 
 wriggle::cosim::Kind kind_of(int k) {
   if (k < 0 || k >= wriggle::cosim::kKinds) throw py::value_error("unknown value kind " + std::to_string(k));
@@ -55,7 +55,8 @@ class Kernel {
   // links: (src index, dst index, src value references, dst value references, kind, values:
   //   0 for one per reference), in transfer order
   // records: (component index, value references, row columns (one per value), kind)
-  // inputs: (point, component index, value reference, kind, value: float, int or bytes), by point
+  // inputs: (point, component index, value reference, kind, value: float, int or bytes, ramp: empty,
+  //   or (ta, va, tb, vb, t_last, v_last, until) for a float64 ramp), by point
   Kernel(const std::vector<ComponentArgs>& components, const std::vector<LinkArgs>& links,
          const std::vector<RecordArgs>& records, const std::vector<InputArgs>& inputs, bool jacobi,
          bool record_before_exchange, bool record_before_inputs)
@@ -152,9 +153,16 @@ class Kernel {
     using wriggle::cosim::Kind;
     std::vector<wriggle::cosim::Input> out;
     int k = 0;
-    for (const auto& [point, comp, vr, kind, value] : in) {
+    for (const auto& [point, comp, vr, kind, value, ramp] : in) {
       wriggle::cosim::Input u;
       u.point = point, u.comp = comp, u.vr = vr, u.signal = k++, u.kind = kind_of(kind);
+      if (!ramp.empty()) {
+        if (ramp.size() != 7 || (u.kind != Kind::float64 && u.kind != Kind::float32))
+          throw py::value_error("a ramp is 7 numbers, of a float64 or float32 input");
+        u.ramp = true;
+        u.ta = ramp[0], u.va = ramp[1], u.tb = ramp[2], u.vb = ramp[3], u.t_last = ramp[4], u.v_last = ramp[5];
+        u.until = static_cast<long>(ramp[6]);
+      }
       if (u.kind == Kind::float64) u.value = value.cast<double>();
       else if (u.kind == Kind::float32) u.slot.f = value.cast<double>();
       else if (wriggle::cosim::is_text(u.kind)) u.text = value.cast<std::string>();

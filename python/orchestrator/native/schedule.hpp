@@ -27,8 +27,10 @@
 #include <cmath>
 #include <cstring>
 #include <cstdint>
+#include <iterator>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "fmi2FunctionTypes.h"
@@ -141,11 +143,27 @@ struct Input {
   long point = 0;
   int comp = 0;
   std::uint32_t vr = 0;
-  double value = 0.0;  // float64
+  double value = 0.0;  // float64: the value at `point`
   int signal = 0;
   Kind kind = Kind::float64;
   Slot slot{0.0};      // the other numeric kinds
   std::string text;    // string, binary
+  // A float ramp: from `point` to `until` the value at t is the row (ta, va) interpolated
+  // linearly toward (tb, vb), held at the ends, and v_last from t_last on (input_file.py's
+  // rule, in its order of operations, so the values are the same bits). A later input of the
+  // same variable ends it.
+  bool ramp = false;
+  double ta = 0, va = 0, tb = 0, vb = 0, t_last = 0, v_last = 0;
+  long until = 0;
+  double at(double t) const {
+    if (t >= t_last) return v_last;
+    const double span = tb - ta;
+    double w = span > 0 ? (t - ta) / span : 0.0;
+    w = std::min(std::max(w, 0.0), 1.0);
+    const double rise = vb - va;
+    const double part = w * rise;  // (two statements: never fused into one multiply-add)
+    return va + part;
+  }
 };
 
 enum class Call : int { none = 0, do_step = 1, get = 2, set = 3, input = 4 };
@@ -262,6 +280,7 @@ class Schedule {
     // the next input value at or after i_begin (earlier ones were played by earlier calls)
     auto next_input = std::lower_bound(inputs_.begin(), inputs_.end(), i_begin,
                                        [](const Input& a, long p) { return a.point < p; });
+    if (i_begin != ramps_from_) find_ramps(next_input, i_begin);
     // the clock is read every `stride` points, the stride doubling while points are fast
     auto last = std::chrono::steady_clock::now();
     long stride = 1, next_check = i_begin + 1;
@@ -290,14 +309,28 @@ class Schedule {
         if (!record(rows.data + out.rows * rows.width, t, f)) return at(out, i, t);
         ++out.rows;
       }
+      for (auto& r : ramps_) {  // the ramps begun before this point: each value where it changes
+        const double x = r.u->at(t);
+        if (x == r.last) continue;
+        const Component& c = comps_[r.u->comp];
+        r.last = x;
+        const Slot slot{x};
+        const int status = r.u->kind == Kind::float64
+                               ? c.set_real(&r.u->vr, 1, 1, &x)
+                               : set_numeric(c.version, c.typed, c.instance, r.u->kind, &r.u->vr, 1, 1, &slot);
+        if (status > fmi2Warning) return fail(out, i, r.u->comp, Call::input, status, t, r.u->signal);
+      }
       for (; next_input != inputs_.end() && next_input->point == i; ++next_input) {
         const Input& u = *next_input;
         const Component& c = comps_[u.comp];
+        end_ramp(u);
         const int status = u.kind == Kind::float64 ? c.set_real(&u.vr, 1, 1, &u.value)
                            : is_text(u.kind)      ? set_text(c.version, c.typed, c.instance, u.kind, &u.vr, 1, 1, &u.text)
                                                   : set_numeric(c.version, c.typed, c.instance, u.kind, &u.vr, 1, 1, &u.slot);
         if (status > fmi2Warning) return fail(out, i, u.comp, Call::input, status, t, u.signal);
+        if (u.ramp && u.until > i) ramps_.push_back({&u, u.kind == Kind::float64 ? u.value : u.slot.f});
       }
+      drop_ramps(i);
       if (!record_before_ && !transfer(f)) return at(out, i, t);
       if (rec && !record_first_) {
         if (!record(rows.data + out.rows * rows.width, t, f)) return at(out, i, t);
@@ -323,6 +356,32 @@ class Schedule {
   }
 
  private:
+  // A new input of a variable ends its ramp under way.
+  void end_ramp(const Input& u) {
+    ramps_.erase(std::remove_if(ramps_.begin(), ramps_.end(),
+                                [&](const Ramp& r) { return r.u->comp == u.comp && r.u->vr == u.vr; }),
+                 ramps_.end());
+  }
+  // After point i: the ramps that end there are done; the next call continues from i + 1.
+  void drop_ramps(long i) {
+    ramps_.erase(std::remove_if(ramps_.begin(), ramps_.end(), [&](const Ramp& r) { return r.u->until <= i; }),
+                 ramps_.end());
+    ramps_from_ = i + 1;
+  }
+  // The ramps under way at a point the last call did not end before (a new run, a restored
+  // state): the latest input of each variable before it, if that is a ramp reaching it.
+  void find_ramps(std::vector<Input>::const_iterator next, long i_begin) {
+    ramps_.clear();
+    std::vector<std::pair<int, std::uint32_t>> seen;
+    for (auto it = std::make_reverse_iterator(next); it != inputs_.crend(); ++it) {
+      const std::pair<int, std::uint32_t> var{it->comp, it->vr};
+      if (std::find(seen.begin(), seen.end(), var) != seen.end()) continue;
+      seen.push_back(var);
+      if (it->ramp && it->until >= i_begin) ramps_.push_back({&*it, std::nan("")});
+    }
+    ramps_from_ = i_begin;
+  }
+
   static Outcome& fail(Outcome& out, long i, int comp, Call call, int status, double t, int signal = -1) {
     out.next = i;
     out.failure = {comp, call, status, t, signal};
@@ -387,6 +446,12 @@ class Schedule {
   std::vector<Link> links_;
   std::vector<Record> records_;
   std::vector<Input> inputs_;
+  struct Ramp {
+    const Input* u;
+    double last;  // the value set last
+  };
+  std::vector<Ramp> ramps_;  // the ramps under way after point ramps_from_ - 1
+  long ramps_from_ = -1;
   long last_column_ = 0;
   bool jacobi_, record_before_, record_first_;
   Ending ending_;
