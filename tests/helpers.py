@@ -1,9 +1,10 @@
 """What many tests share: the command line in a subprocess, its one-line errors, a system as the
-bytes of an SSP. (The FMU fixtures are the root conftest.py's; the loop oracles are oracles.py.)"""
+bytes of an SSP, an SSP rewritten. (The FMU fixtures are the root conftest.py's; the loop oracles are oracles.py.)"""
 import os
 import subprocess
 import sys
 import tempfile
+import zipfile
 from pathlib import Path
 
 
@@ -52,3 +53,17 @@ def closed_by(system, controller, plant, name=None):
         if key in have:
             loop.set(f"controller.{key}", value)
     return loop
+
+
+def rewrite_ssp(src, dst, edit=None, extra=()):
+    """A copy of an .ssp with its SystemStructure.ssd passed through edit(text) and extra
+    members (name, bytes) added."""
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            data = zin.read(item)
+            if item.filename == "SystemStructure.ssd" and edit:
+                data = edit(data.decode()).encode()
+            zout.writestr(item, data)
+        for name, data in extra:
+            zout.writestr(name, data)
+    return dst

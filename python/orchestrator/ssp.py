@@ -14,7 +14,7 @@ from pathlib import Path, PurePosixPath
 from .errors import WriggleError, alternatives
 from .files import extract, temporary_folder
 from .python_components import refuse
-from .ssp_units import check_connection, convert_parameter, ssp_units
+from .ssp_units import check_connection, convert_parameter, finite_attribute, ssp_units
 from .system import DERIVATIONS, System
 
 NS = {
@@ -169,20 +169,6 @@ def _value_element(p, where, key):
     return values[0]
 
 
-def _time(el, attr, default, where):
-    """A time attribute (s) of the default experiment, a finite number."""
-    text = el.get(attr)
-    if text is None:
-        return default
-    try:
-        x = float(text)
-    except ValueError:
-        x = float("nan")
-    if x != x or x in (float("inf"), float("-inf")):
-        raise WriggleError(f"{where}: {_local(el.tag)} {attr}={text!r} is not a finite number of seconds")
-    return x
-
-
 def read_ssd(path, archive=None):
     """A System from an .ssd; every file it refers to must lie inside its folder (inside the
     archive, when ``archive`` names the .ssp it was extracted from)."""
@@ -205,11 +191,11 @@ def read_ssd(path, archive=None):
     s = System(root.get("name") or system_el.get("name") or path.stem, description=system_el.get("description", ""))
     de = root.find("ssd:DefaultExperiment", NS)
     if de is not None:
-        s.start_time = _time(de, "startTime", 0.0, where)
-        s.stop_time = _time(de, "stopTime", s.stop_time, where)
+        s.start_time = finite_attribute(de, "startTime", 0.0, f"{where}: DefaultExperiment")
+        s.stop_time = finite_attribute(de, "stopTime", s.stop_time, f"{where}: DefaultExperiment")
         fixed = de.find(".//osp:FixedStepAlgorithm", NS)
         if fixed is not None and fixed.get("baseStepSize"):
-            s.step = _time(fixed, "baseStepSize", s.step, where)
+            s.step = finite_attribute(fixed, "baseStepSize", s.step, f"{where}: FixedStepAlgorithm")
     units = ssp_units(root, NS)
     elements = system_el.find("ssd:Elements", NS)
     connector_units = {}  # (component, connector) -> the unit its ssd:Connector declares

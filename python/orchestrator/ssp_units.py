@@ -80,8 +80,9 @@ def convert_parameter(value, unit, units, comp, var, where):
     return repr(((f1 * x + o1) - o2) / f2)
 
 
-def _number(el, attr, default, label, where):
-    """The number an attribute of a transformation holds; WriggleError naming it otherwise."""
+def finite_attribute(el, attr, default, what):
+    """The finite number an attribute holds (``default`` where it is absent); WriggleError
+    "<what> <attr>='...' is not a finite number" otherwise."""
     text = el.get(attr)
     if text is None:
         return default
@@ -90,8 +91,7 @@ def _number(el, attr, default, label, where):
     except ValueError:
         x = math.nan
     if not math.isfinite(x):
-        raise WriggleError(f"{where}: connection {label}: its ssc:LinearTransformation's {attr}={text!r} is not a "
-                           f"finite number")
+        raise WriggleError(f"{what} {attr}={text!r} is not a finite number")
     return x
 
 
@@ -102,8 +102,9 @@ def check_connection(c, ns, ends, units, where):
     label = f"{c.get('startElement')}.{c.get('startConnector')} -> {c.get('endElement')}.{c.get('endConnector')}"
     for name in TRANSFORMATIONS:
         for t in c.findall(f"ssc:{name}", ns):
-            if name == "LinearTransformation" and _number(t, "factor", 1.0, label, where) == 1.0 \
-                    and _number(t, "offset", 0.0, label, where) == 0.0:
+            what = f"{where}: connection {label}: its ssc:LinearTransformation's"
+            if name == "LinearTransformation" and finite_attribute(t, "factor", 1.0, what) == 1.0 \
+                    and finite_attribute(t, "offset", 0.0, what) == 0.0:
                 continue
             raise WriggleError(f"{where}: connection {label} has an ssc:{name}, which this engine does not apply; "
                                f"connect the signals unchanged or put the conversion in a component")

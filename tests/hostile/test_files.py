@@ -18,25 +18,11 @@ from wriggle.orchestrator import load, write_ssp
 from wriggle.systems import shipped
 from wriggle.orchestrator.system import WriggleError
 
-from helpers import cli, one_line_error
+from helpers import cli, one_line_error, rewrite_ssp
 
 
 def all_files(folder):
     return sorted(str(p.relative_to(folder)) for p in Path(folder).rglob("*") if p.is_file())
-
-
-def rewrite_ssp(src, dst, edit=None, extra=()):
-    """A copy of an .ssp with its SystemStructure.ssd passed through edit(text) and extra
-    members (name, bytes) added."""
-    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
-        for item in zin.infolist():
-            data = zin.read(item)
-            if item.filename == "SystemStructure.ssd" and edit:
-                data = edit(data.decode()).encode()
-            zout.writestr(item, data)
-        for name, data in extra:
-            zout.writestr(name, data)
-    return dst
 
 
 @pytest.fixture(scope="module")
@@ -236,11 +222,14 @@ def test_an_error_that_starts_with_a_line_break_still_shows_its_words(monkeypatc
     from wriggle import cli
     from wriggle.cli import error_line
 
-    assert error_line(RuntimeError("\n\n  the reason\nmore")) == "the reason"
-    assert error_line(RuntimeError("")) == "RuntimeError"
+    assert error_line(WriggleError("\n\n  the reason\nmore")) == "the reason"
+    assert error_line(WriggleError("")) == "WriggleError"
+    # an error none of this tool's says its kind, and that it was not foreseen
+    assert error_line(KeyError("controller")).startswith("KeyError: 'controller' (an error this tool did not foresee")
+    assert error_line(RuntimeError("")).startswith("RuntimeError (an error this tool did not foresee")
 
     def boom(args):
-        raise RuntimeError("\nthe reason")
+        raise WriggleError("\nthe reason")
     monkeypatch.setattr(cli.systems, "cmd_run", boom)
     assert cli.main(["run", "flight"]) == 1
     assert capsys.readouterr().err.strip() == "wriggle: error: the reason"

@@ -22,7 +22,7 @@ from wriggle.orchestrator.master import Master, run
 from wriggle.orchestrator.system import System
 from wriggle.systems import shipped
 
-from helpers import cli, one_line_error
+from helpers import cli, one_line_error, rewrite_ssp
 
 ROOT = Path(__file__).resolve().parents[2]
 REFERENCE = Path(os.environ.get("WRIGGLE_REFERENCE_FMUS", ROOT / "build" / "reference-fmus"))
@@ -95,17 +95,7 @@ def reference():
 def edited_ssp(tmp_path, edit=None, extra=(), name="edited.ssp", system="kinematics"):
     """A shipped system as an .ssp whose SystemStructure.ssd went through edit(text), with
     extra members (name, bytes)."""
-    src = write_ssp(shipped(system), tmp_path / "src.ssp")
-    dst = tmp_path / name
-    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w", zipfile.ZIP_DEFLATED) as zout:
-        for item in zin.infolist():
-            data = zin.read(item)
-            if item.filename == "SystemStructure.ssd" and edit:
-                data = edit(data.decode()).encode()
-            zout.writestr(item, data)
-        for member, data in extra:
-            zout.writestr(member, data)
-    return dst
+    return rewrite_ssp(write_ssp(shipped(system), tmp_path / "src.ssp"), tmp_path / name, edit, extra)
 
 
 def refused(path, *fragments):
