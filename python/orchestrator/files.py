@@ -292,6 +292,7 @@ def folder_inside(root, *parts):
     """root/parts..., made where missing; a part that exists as a symbolic link or as anything
     but a folder is refused, so that what is written there stays inside ``root``."""
     folder = Path(root)
+    folder.mkdir(parents=True, exist_ok=True)  # (the root is the caller's to name)
     for part in parts:
         if part in ("", ".", "..") or "/" in part or "\\" in part:
             raise FileLimitError(f"{folder}: {part!r} is not a folder name")

@@ -127,7 +127,8 @@ def test_rows_written_are_the_same_with_and_without_a_summary(engine):
     s = shipped("flight")
     a = run(s, stop_time=0.3, output_interval=7e-4, progress=False, engine=engine)
     b = run(s, stop_time=0.3, output_interval=7e-4, progress=False, engine=engine, summary=False)
-    assert a.rows == b.rows == 429 and np.array_equal(a.time, b.time) and np.array_equal(a.data, b.data)
+    # every 7th of 3000 points (429) and the last, 3000
+    assert a.rows == b.rows == 430 and np.array_equal(a.time, b.time) and np.array_equal(a.data, b.data)
 
 
 class _Mode(_Stub):
