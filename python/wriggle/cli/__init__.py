@@ -44,9 +44,16 @@ def build_parser():
 
 def error_line(exc):
     """The one line an error shows: its message's first line with text (a message that starts
-    with a line break would show nothing), or the error's kind if it has no message."""
+    with a line break would show nothing), or the error's kind if it has no message. An error
+    that is none of this tool's (a KeyError's bare "'controller'") says its kind and that it
+    was not foreseen."""
+    from wriggle.orchestrator.errors import MasterError, WriggleError
+
     lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
-    return lines[0] if lines else type(exc).__name__
+    if isinstance(exc, (WriggleError, MasterError, OSError)):
+        return lines[0] if lines else type(exc).__name__
+    said = f"{type(exc).__name__}: {lines[0]}" if lines else type(exc).__name__
+    return f"{said} (an error this tool did not foresee: wriggle --debug ... shows where; please report it)"
 
 
 def terminated(signum, frame, resend_after=0.01):
