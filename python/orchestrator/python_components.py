@@ -17,8 +17,10 @@ Float variables with their start values and steps:
         def step(self, t, h):      # [t, t + h]: reads the inputs, writes the outputs
             self.y = self.k * self.u
 
-Every variable is an attribute of the object, a float. The outputs are what the object holds
-after its step (or its initialize), so no output depends directly on an input within a step,
+Every variable is an attribute of the object, a float (an output must hold an int or float
+number: a bool, a text or an array is refused; ``step`` and ``initialize`` are plain methods,
+not generators or coroutines, whose bodies would never run). The outputs are what the object
+holds after its step (or its initialize), so no output depends directly on an input within a step,
 as for most co-simulation FMUs: a component of this kind closes any loop. The compiled loop
 calls the object through three C entry points (ctypes callbacks standing for fmi2DoStep,
 fmi2GetReal and fmi2SetReal), so it runs in the same schedule as the FMUs. An exception, an
