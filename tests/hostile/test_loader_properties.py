@@ -5,7 +5,8 @@ from a system file.
 
 - SSDs: the shipped kinematics system's, mutated element by element (removed, duplicated,
   an element of SSP 1.0, SSP 2.0, no or a foreign namespace inserted, attributes set to
-  generated text); what loads must run, and a parameter it sets must reach its FMU.
+  generated text, a component's source among them); what loads must run, and a parameter it
+  sets must reach its FMU.
 - Input CSVs: headers of real and unknown inputs, rows of generated fields; what is read must
   play: the recorded input equals the file's value where the file holds it.
 - Python components: generated variable tables and steps that write any kind of value, raise
@@ -54,13 +55,19 @@ def ssd_folder(tmp_path_factory):
     return folder, path.read_text()
 
 
-mutation = st.tuples(st.sampled_from(["remove", "duplicate", "insert", "attribute"]), st.integers(0, 10 ** 6),
-                     st.sampled_from(NAMESPACES), st.sampled_from(NAMES), st.sampled_from(ATTRS), TEXT)
+SOURCES = st.sampled_from(["evil.py:Evil", "evil:Evil", "os:getcwd", "resources/RigidBody.fmu", "evil.py",
+                           "resources/FlightController.fmu", "x.fmu"])
+mutation = st.tuples(st.sampled_from(["remove", "duplicate", "insert", "attribute", "source"]), st.integers(0, 10 ** 6),
+                     st.sampled_from(NAMESPACES), st.sampled_from(NAMES), st.sampled_from(ATTRS), TEXT, SOURCES)
 
 
 def mutate(text, mutations):
     root = ET.fromstring(text)
-    for kind, pick, ns, name, attr, value in mutations:
+    for kind, pick, ns, name, attr, value, source in mutations:
+        if kind == "source":  # a component's source, the door to code
+            elements = [el for el in root.iter() if el.tag.endswith("}Component")]
+            elements[pick % len(elements)].set("source", source)
+            continue
         elements = list(root.iter())
         el = elements[pick % len(elements)]
         parents = {c: p for p in root.iter() for c in p}
