@@ -82,13 +82,19 @@ class LinearModel:
     def save(self, path):
         """A .npz that numpy loads (np.load): A, B, C, D, x0, u0, y0, the names and their units;
         scipy.signal.StateSpace(A, B, C, D) or control.ss(A, B, C, D) take the matrices."""
-        np.savez(path, A=self.A, B=self.B, C=self.C, D=self.D, x0=self.x0, u0=self.u0, y0=self.y0,
+        from .files import written_beside
+
+        with written_beside(path) as tmp, open(tmp, "xb") as f:
+            self._savez(f)
+        return path
+
+    def _savez(self, f):
+        np.savez(f, A=self.A, B=self.B, C=self.C, D=self.D, x0=self.x0, u0=self.u0, y0=self.y0,
                  states=np.array(self.states, dtype=str), inputs=np.array(self.inputs, dtype=str),
                  outputs=np.array(self.outputs, dtype=str), interval=self.interval,
                  state_units=np.array([self.units.get(k, "") for k in self.states], dtype=str),
                  input_units=np.array([self.units.get(k, "") for k in self.inputs], dtype=str),
                  output_units=np.array([self.units.get(k, "") for k in self.outputs], dtype=str))
-        return path
 
     @classmethod
     def load(cls, path):

@@ -12,7 +12,7 @@ import zipfile
 from pathlib import Path, PurePosixPath
 
 from .errors import WriggleError, alternatives
-from .files import extract, temporary_folder
+from .files import extract, folder_inside, temporary_folder, written_beside
 from .python_components import refuse
 from .ssp_units import check_connection, convert_parameter, finite_attribute, ssp_units
 from .system import DERIVATIONS, System
@@ -351,23 +351,26 @@ def write_ssd(system, path, fmu_dir=None):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     folder = path.parent.resolve()
-    d = Path(fmu_dir) if fmu_dir is not None else path.parent / "resources"
     names = _file_names(system)
 
     def source_of(comp):
         target = comp.fmu.resolve()
         if fmu_dir is not None or folder not in target.parents:
+            d = Path(fmu_dir) if fmu_dir is not None else folder_inside(path.parent, "resources")
             d.mkdir(parents=True, exist_ok=True)
             copy = d / names[target]
             if copy.resolve() != target:
-                shutil.copyfile(comp.fmu, copy)
+                with written_beside(copy) as tmp:
+                    shutil.copyfile(comp.fmu, tmp)
             target = copy.resolve()
         try:
             return target.relative_to(folder).as_posix()
         except ValueError:
-            raise WriggleError(f"{path}: fmu_dir {d} is not inside the .ssd's folder {folder}") from None
+            raise WriggleError(f"{path}: fmu_dir {fmu_dir} is not inside the .ssd's folder {folder}") from None
 
-    _ssd_tree(system, source_of).write(path, encoding="UTF-8", xml_declaration=True)
+    tree = _ssd_tree(system, source_of)
+    with written_beside(path) as tmp:
+        tree.write(tmp, encoding="UTF-8", xml_declaration=True)
     return path
 
 
@@ -398,7 +401,7 @@ def write_ssp(system, path):
     ssd = io.BytesIO()
     _ssd_tree(system, lambda comp: f"resources/{names[comp.fmu.resolve()]}").write(ssd, encoding="UTF-8",
                                                                                    xml_declaration=True)
-    with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:
+    with written_beside(path) as tmp, zipfile.ZipFile(tmp, "x", zipfile.ZIP_DEFLATED) as z:
         z.writestr("SystemStructure.ssd", ssd.getvalue())
         for fmu, name in sorted(set(names.items())):
             z.write(fmu, f"resources/{name}")

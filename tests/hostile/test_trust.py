@@ -159,6 +159,31 @@ def test_out_refuses_a_fifo_a_device_a_folder_link_and_a_symlink(tmp_path):
                 pass
 
 
+def test_system_files_and_linear_models_are_written_in_place_of_regular_files_only(tmp_path):
+    from wriggle.orchestrator import write_ssd
+    from wriggle.orchestrator.linear import linearize
+
+    target = tmp_path / "elsewhere"
+    target.write_text("precious\n")
+    s = shipped("kinematics")
+    model = linearize(s, {"rigid_body.yaw": "rigid_body.yaw0"}, {}, interval=1e-3)
+    writers = {"s.ssp": lambda p: write_ssp(s, p), "s.ssd": lambda p: write_ssd(s, p), "m.npz": model.save}
+    for name, write in writers.items():
+        (tmp_path / name).symlink_to(target)
+        with pytest.raises(wf.FileLimitError, match="symbolic link"):
+            write(tmp_path / name)
+        assert target.read_text() == "precious\n"
+        (tmp_path / name).unlink()
+        write(tmp_path / name)
+        assert (tmp_path / name).is_file() and not (tmp_path / name).is_symlink()
+    assert np.load(tmp_path / "m.npz")["A"].shape == (1, 1)
+    # an .ssd's FMU folder planted as a link elsewhere is refused
+    (tmp_path / "d").mkdir()
+    (tmp_path / "d" / "resources").symlink_to(tmp_path)
+    with pytest.raises(wf.FileLimitError, match="symbolic link"):
+        write_ssd(s, tmp_path / "d" / "s.ssd")
+
+
 def test_a_sweep_refuses_a_partial_file_that_is_a_link(tmp_path):
     from wriggle.orchestrator.sweep_csv import SweepCsv
 
