@@ -226,7 +226,10 @@ def test_an_error_that_starts_with_a_line_break_still_shows_its_words(monkeypatc
     assert error_line(WriggleError("")) == "WriggleError"
     # an error none of this tool's says its kind, and that it was not foreseen
     assert error_line(KeyError("controller")).startswith("KeyError: 'controller' (an error this tool did not foresee")
-    assert error_line(RuntimeError("")).startswith("RuntimeError (an error this tool did not foresee")
+    assert error_line(KeyError("no column 'x'; did you mean y?")) == "no column 'x'; did you mean y?"
+    assert error_line(TypeError("")).startswith("TypeError (an error this tool did not foresee")
+    assert error_line(ValueError("a stop time of 1.5 s ...")) == "a stop time of 1.5 s ..."  # (messages are raised so)
+    assert error_line(RuntimeError("")) == "RuntimeError"
 
     def boom(args):
         raise WriggleError("\nthe reason")

@@ -87,6 +87,8 @@ def reference():
     """The Reference FMUs (make test builds them)."""
     if not (REFERENCE / "results").is_dir():
         if not SCRIPT.is_file():
+            if os.environ.get("WRIGGLE_ALLOW_NO_FMUSIM") == "1":  # (make test's word for a tree without ../shared)
+                pytest.skip(f"the Reference FMUs are not built and {SCRIPT} is not there")
             pytest.fail(f"the Reference FMUs are not built: run {SCRIPT} (make test does)")
         subprocess.run(["bash", str(SCRIPT), str(REFERENCE)], check=True, capture_output=True, cwd=ROOT)
     return REFERENCE

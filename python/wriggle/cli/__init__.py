@@ -45,15 +45,20 @@ def build_parser():
 def error_line(exc):
     """The one line an error shows: its message's first line with text (a message that starts
     with a line break would show nothing), or the error's kind if it has no message. An error
-    that is none of this tool's (a KeyError's bare "'controller'") says its kind and that it
-    was not foreseen."""
-    from wriggle.orchestrator.errors import MasterError, WriggleError
-
-    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
-    if isinstance(exc, (WriggleError, MasterError, OSError)):
+    of a kind that is a bug's (UNFORESEEN: a KeyError's bare "'controller'") says its kind and
+    that it was not foreseen."""
+    sentence = isinstance(exc, KeyError) and exc.args and isinstance(exc.args[0], str) and " " in exc.args[0]
+    text = exc.args[0] if sentence else str(exc)  # (a KeyError's str() is its message quoted)
+    lines = [line.strip() for line in text.splitlines() if line.strip()]
+    if sentence or not isinstance(exc, UNFORESEEN):
         return lines[0] if lines else type(exc).__name__
     said = f"{type(exc).__name__}: {lines[0]}" if lines else type(exc).__name__
     return f"{said} (an error this tool did not foresee: wriggle --debug ... shows where; please report it)"
+
+
+# the kinds of error a bug raises, whose words alone say nothing (a KeyError whose message is a
+# sentence is this tool's own: error_line shows it as it is)
+UNFORESEEN = (LookupError, TypeError, AttributeError, NameError, ArithmeticError, AssertionError)
 
 
 def terminated(signum, frame, resend_after=0.01):
