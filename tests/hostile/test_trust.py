@@ -490,13 +490,14 @@ def _children(pid):
 def test_a_killed_sweeps_workers_die_with_it_and_its_file_resumes(tmp_path):
     out = tmp_path / "s.csv"
     args = [sys.executable, "-m", "wriggle.cli", "sweep", "kinematics", "--grid",
-            "controller.wriggle_frequency=100:140:40", "--stop-time", "0.3", "--workers", "2", "--quiet",
+            "controller.wriggle_frequency=100:140:16", "--stop-time", "3", "--workers", "2", "--quiet",
             "--out", str(out)]
     p = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     partial = tmp_path / "s.partial.csv"
-    deadline = time.time() + 120
+    deadline = time.time() + 300
     while time.time() < deadline and (not partial.is_file() or len(partial.read_text().splitlines()) < 2):
-        time.sleep(0.1)
+        assert p.poll() is None, "the sweep ended before it could be killed: give it more runs"
+        time.sleep(0.02)
     workers = _children(p.pid)
     assert len(partial.read_text().splitlines()) >= 2 and workers
     p.send_signal(signal.SIGKILL)
@@ -507,8 +508,7 @@ def test_a_killed_sweeps_workers_die_with_it_and_its_file_resumes(tmp_path):
         time.sleep(0.1)
     alive = [w for w in workers if Path(f"/proc/{w}").exists() and "zombie" not in Path(f"/proc/{w}/status").read_text()]
     assert not alive
-    q = subprocess.run(args[:-2] + ["--out", str(out), "--resume", "--stop-time", "0.3"], capture_output=True, text=True,
-                       timeout=600)
+    q = subprocess.run(args + ["--resume"], capture_output=True, text=True, timeout=600)
     assert q.returncode == 0 and "another sweep is writing" not in q.stderr, q.stderr
 
 
