@@ -58,7 +58,7 @@ class PythonLoopMaster(Master):
         nxt = {}
         for u in reversed(self.plan.inputs):
             if u.ramp is not None:
-                last, end = u.value, min(int(u.ramp[6]), nxt.get(u.key, 2 ** 62) - 1)
+                last, end = u.value, min(int(u.ramp[4]), nxt.get(u.key, 2 ** 62) - 1)
                 for i in range(u.point + 1, end + 1):
                     x = u.value_at(self.origin + i * self.step)
                     if x != last:

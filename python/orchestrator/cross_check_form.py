@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import WriggleError
-from .files import check_replaceable, folder_inside, written_beside
+from .files import check_replaceable, folder_inside, write_text, written_beside
 from .input_file import read_input_file
 from .master import run
 from .results import csv_line
@@ -60,12 +60,6 @@ def _write_csv(path, time, columns, names):
     with written_beside(path) as tmp, open(tmp, "x", newline="") as f:
         f.write(csv_line(["time"] + list(names)))
         np.savetxt(f, np.column_stack([time] + list(columns)), fmt="%.17g", delimiter=",")
-
-
-def _write_text(path, text):
-    with written_beside(path) as tmp:
-        with open(tmp, "x") as f:
-            f.write(text)
 
 
 def write_model(root, system, instance, tool, tool_version, stop_time, step=None, why=""):
@@ -99,9 +93,9 @@ def write_model(root, system, instance, tool, tool_version, stop_time, step=None
     if not ref.completed:
         raise WriggleError(f"{name} alone on its recorded inputs failed: {ref.error}")
     _write_csv(folder / f"{name}_ref.csv", ref.time, ref.data.T, outputs)
-    _write_text(folder / f"{name}_ref.opt", f"StepSize,{step!r}\nStartTime,{start!r}\nStopTime,{stop_time!r}\n"
+    write_text(folder / f"{name}_ref.opt", f"StepSize,{step!r}\nStartTime,{start!r}\nStopTime,{stop_time!r}\n"
                                             f"RelTol,{REL_TOL!r}\n")
-    _write_text(folder / "ReadMe.txt",
+    write_text(folder / "ReadMe.txt",
         f"{name} (FMI {version} co-simulation), exported by {tool} {tool_version}.\n\n"
         f"{name}_in.csv: its inputs as the system '{system.name}' fed them in closed loop, every {step:g} s from "
         f"t = {start:g} to {stop_time:g} s{why}.\n"
@@ -300,17 +294,17 @@ def run_importers(root, model, tool, tool_version, fmusim=None):
                 runner(model, tmp)
         except Exception as exc:
             model.results[name] = f"failed: {exc}"
-            _write_text(folder / "ReadMe.txt", f"{name} {version} failed on {model.name}: {exc}\n")
+            write_text(folder / "ReadMe.txt", f"{name} {version} failed on {model.name}: {exc}\n")
             continue
         problem = validate(model, out)
         model.deviation[name] = deviation(model, out)
-        _write_text(folder / "ReadMe.txt",
+        write_text(folder / "ReadMe.txt",
             f"{model.name} run by {name} {version}: co-simulation from t = {model.start:g} to {model.stop:g} s, "
             f"communication step {model.step:g} s, {model.name}_in.csv played, every output recorded at every "
             f"step{START_ROW.get(name, '')}.\nFMPy's cross-check validation: {problem or 'passed'}.\nLargest difference from the "
             f"reference, relative to the range of its column: {model.deviation[name]:.3g}.\n")
         if problem is None:
-            _write_text(folder / "passed", "")
+            write_text(folder / "passed", "")
         model.results[name] = problem or "passed"
     return model
 

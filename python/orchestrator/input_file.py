@@ -32,7 +32,7 @@ class Signal:
         """[(point, value, ramp)] on the grid origin + i step, from point i0 up to i_end: held,
         each value from the first point at or after its time (ramp None); continuous, one
         record per stretch of points between two rows, its value at its first point and the
-        ramp (ta, va, tb, vb, t_last, v_last, until) by which the loop interpolates the rest up
+        ramp (ta, va, tb, vb, until) by which the loop interpolates the rest up
         to point ``until`` (plan.Input): as many records as rows, however long the run."""
         if not self.continuous:
             return [(max(i0, math.ceil((ti - origin) / step - 1e-9)), v, None) for ti, v in zip(self.times, self.values)]
@@ -53,13 +53,13 @@ class Signal:
                 if s == 0 and jj == previous:  # the stretch goes on from the last chunk
                     if jj >= 0:
                         point, value, ramp = out[-1]
-                        out[-1] = (point, value, ramp[:6] + (float(p[e]),))
+                        out[-1] = (point, value, ramp[:4] + (float(p[e]),))
                 elif jj < 0:
                     out.append((int(p[s]), float(v[-1]), None))
                 else:
-                    k = min(jj + 1, len(t) - 1)
+                    k = jj + 1  # (a row before the last: the points after the last row are held)
                     out.append((int(p[s]), float(x[s]), (float(t[jj]), float(v[jj]), float(t[k]), float(v[k]),
-                                                         float(t[-1]), float(v[-1]), float(p[e]))))
+                                                         float(p[e]))))
                 previous = jj
         return out
 

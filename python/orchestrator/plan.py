@@ -138,17 +138,18 @@ class Input:
     vr: int
     value: object
     kind: int = 0
-    ramp: tuple = None  # a Float64 ramp from this point: (ta, va, tb, vb, t_last, v_last, until) (input_file.py)
+    ramp: tuple = None  # a float ramp from this point: (ta, va, tb, vb, until) (input_file.py)
 
     def value_at(self, t):
         """The value at time t (s) of a point this input covers: its ramp's, or its value."""
         if self.ramp is None:
             return self.value
-        ta, va, tb, vb, t_last, v_last, _ = self.ramp
-        if t >= t_last:
-            return v_last
-        w = (t - ta) / (tb - ta) if tb - ta > 0 else 0.0
-        return va + min(max(w, 0.0), 1.0) * (vb - va)
+        import numpy as np
+
+        from .input_file import interpolate
+
+        ta, va, tb, vb, _ = self.ramp
+        return float(interpolate(np.array([ta, tb]), np.array([va, vb]), np.array([t]))[0][0])
 
 
 @dataclass

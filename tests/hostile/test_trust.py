@@ -562,7 +562,7 @@ def test_an_input_file_costs_its_rows_not_the_runs_length(tmp_path):
     p = plan(body, inputs=signals, origin=0.0, step=1e-4, i0=0, i_end=3_000_000)
     assert len(p.inputs) <= 2 * 5 and any(u.ramp for u in p.inputs)
     ramps = [u for u in p.inputs if u.ramp and u.key == "rigid_body.force_x"]
-    assert ramps[-1].ramp[6] == 3_000_000 - 1  # the last stretch reaches the point before 300 s, across chunks
+    assert ramps[-1].ramp[4] == 3_000_000 - 1  # the last stretch reaches the point before 300 s, across chunks
     # held before the first row, a ramp, a jump, a ramp, held after the last row: all within the run
     g = tmp_path / "short.csv"
     g.write_text("time,force_x,torque_z\n0.00405,1e-7,0\n0.0123,1e-6,0\n0.0123,2e-6,1e-9\n0.03,3e-6,-1e-9\n")

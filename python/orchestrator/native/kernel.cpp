@@ -56,7 +56,7 @@ class Kernel {
   //   0 for one per reference), in transfer order
   // records: (component index, value references, row columns (one per value), kind)
   // inputs: (point, component index, value reference, kind, value: float, int or bytes, ramp: empty,
-  //   or (ta, va, tb, vb, t_last, v_last, until) for a float64 ramp), by point
+  //   or (ta, va, tb, vb, until) for a float ramp), by point
   Kernel(const std::vector<ComponentArgs>& components, const std::vector<LinkArgs>& links,
          const std::vector<RecordArgs>& records, const std::vector<InputArgs>& inputs, bool jacobi,
          bool record_before_exchange, bool record_before_inputs)
@@ -157,11 +157,11 @@ class Kernel {
       wriggle::cosim::Input u;
       u.point = point, u.comp = comp, u.vr = vr, u.signal = k++, u.kind = kind_of(kind);
       if (!ramp.empty()) {
-        if (ramp.size() != 7 || (u.kind != Kind::float64 && u.kind != Kind::float32))
-          throw py::value_error("a ramp is 7 numbers, of a float64 or float32 input");
+        if (ramp.size() != 5 || (u.kind != Kind::float64 && u.kind != Kind::float32) || !(ramp[2] > ramp[0]))
+          throw py::value_error("a ramp is (ta, va, tb, vb, until) with tb > ta, of a float64 or float32 input");
         u.ramp = true;
-        u.ta = ramp[0], u.va = ramp[1], u.tb = ramp[2], u.vb = ramp[3], u.t_last = ramp[4], u.v_last = ramp[5];
-        u.until = static_cast<long>(ramp[6]);
+        u.ta = ramp[0], u.va = ramp[1], u.tb = ramp[2], u.vb = ramp[3];
+        u.until = static_cast<long>(ramp[4]);
       }
       if (u.kind == Kind::float64) u.value = value.cast<double>();
       else if (u.kind == Kind::float32) u.slot.f = value.cast<double>();

@@ -148,20 +148,15 @@ struct Input {
   Kind kind = Kind::float64;
   Slot slot{0.0};      // the other numeric kinds
   std::string text;    // string, binary
-  // A float ramp: from `point` to `until` the value at t is the row (ta, va) interpolated
-  // linearly toward (tb, vb), held at the ends, and v_last from t_last on (input_file.py's
-  // rule, in its order of operations, so the values are the same bits). A later input of the
-  // same variable ends it.
+  // A float ramp: from `point` to `until`, the points between the rows (ta, va) and (tb, vb)
+  // (ta <= t < tb), the value at t is their linear interpolation, in input_file.interpolate's
+  // order of operations, so the values are the same bits. A later input of the variable ends it.
   bool ramp = false;
-  double ta = 0, va = 0, tb = 0, vb = 0, t_last = 0, v_last = 0;
+  double ta = 0, va = 0, tb = 0, vb = 0;
   long until = 0;
   double at(double t) const {
-    if (t >= t_last) return v_last;
-    const double span = tb - ta;
-    double w = span > 0 ? (t - ta) / span : 0.0;
-    w = std::min(std::max(w, 0.0), 1.0);
-    const double rise = vb - va;
-    const double part = w * rise;  // (two statements: never fused into one multiply-add)
+    const double w = (t - ta) / (tb - ta);
+    const double part = w * (vb - va);  // (two statements: never fused into one multiply-add)
     return va + part;
   }
 };
@@ -330,7 +325,8 @@ class Schedule {
         if (status > fmi2Warning) return fail(out, i, u.comp, Call::input, status, t, u.signal);
         if (u.ramp && u.until > i) ramps_.push_back({&u, u.kind == Kind::float64 ? u.value : u.slot.f});
       }
-      drop_ramps(i);
+      if (!ramps_.empty()) drop_ramps(i);
+      ramps_from_ = i + 1;
       if (!record_before_ && !transfer(f)) return at(out, i, t);
       if (rec && !record_first_) {
         if (!record(rows.data + out.rows * rows.width, t, f)) return at(out, i, t);
@@ -362,11 +358,10 @@ class Schedule {
                                 [&](const Ramp& r) { return r.u->comp == u.comp && r.u->vr == u.vr; }),
                  ramps_.end());
   }
-  // After point i: the ramps that end there are done; the next call continues from i + 1.
+  // After point i: the ramps that end there are done.
   void drop_ramps(long i) {
     ramps_.erase(std::remove_if(ramps_.begin(), ramps_.end(), [&](const Ramp& r) { return r.u->until <= i; }),
                  ramps_.end());
-    ramps_from_ = i + 1;
   }
   // The ramps under way at a point the last call did not end before (a new run, a restored
   // state): the latest input of each variable before it, if that is a ramp reaching it.
