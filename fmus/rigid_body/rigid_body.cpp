@@ -43,6 +43,7 @@ std::string RigidBody::initialize() {
   disturbance_y = disturbance_torque_std * standard_normal(rng);
   disturbance_z = disturbance_torque_std * standard_normal(rng);
   update_outputs();
+  set_accelerations(false);  // a function of the state: the start's inputs are not loads yet
   return {};
 }
 
@@ -54,7 +55,7 @@ std::string RigidBody::on_restore() {
   return {};
 }
 
-void RigidBody::derivative(const double* s, double* ds) const {
+void RigidBody::derivative(const double* s, double* ds, bool loads) const {
   const Quaterniond q = quat_of(s);
   const Map<const Vector3d> w(&s[4]);
   const Map<const Vector3d> v(&s[7]);
@@ -69,11 +70,13 @@ void RigidBody::derivative(const double* s, double* ds) const {
   const Vector3d tau_d = r_w.cross(f_d);
   const Vector3d gravity_body = R.transpose() * Vector3d(0.0, 0.0, -m * g);
 
-  const Vector3d f = Vector3d(force_x, force_y, force_z) + f_d + gravity_body;
+  const Vector3d f_in = loads ? Vector3d(force_x, force_y, force_z) : Vector3d::Zero();
+  const Vector3d t_in = loads ? Vector3d(torque_x, torque_y, torque_z) : Vector3d::Zero();
+  const Vector3d f = f_in + f_d + gravity_body;
   // flapping counter-torque: the wings' stroke-averaged drag resists body yaw, -c w_z (0 in the paper)
   // and the paper's simulation feedback torque tau_c = -k_d w (Sec. V-B; 0 unless a system sets it)
-  const Vector3d tau = Vector3d(torque_x + disturbance_x + disturbance_bias_x, torque_y + disturbance_y + disturbance_bias_y,
-                                torque_z + disturbance_z + disturbance_bias_z - yaw_damping * w.z()) + tau_d - k_d * w;
+  const Vector3d tau = Vector3d(t_in.x() + disturbance_x + disturbance_bias_x, t_in.y() + disturbance_y + disturbance_bias_y,
+                                t_in.z() + disturbance_z + disturbance_bias_z - yaw_damping * w.z()) + tau_d - k_d * w;
 
   // eq. (3): J dw/dt = tau - w x (J w);  eq. (7): m dv/dt = f - w x (m v)
   const Vector3d dw = (tau - w.cross(J.cwiseProduct(w))).cwiseQuotient(J);
@@ -105,7 +108,20 @@ std::string RigidBody::step(double, double h) {
   for (double xi : x)
     if (!std::isfinite(xi)) return "rigid-body state is no longer finite";
   update_outputs();
+  set_accelerations(true);
   return {};
+}
+
+void RigidBody::set_accelerations(bool loads) {
+  double ds[13];
+  derivative(x.data(), ds, loads);
+  domega_x = ds[4]; domega_y = ds[5]; domega_z = ds[6];
+  // dv/dt = f/m - w x v with f the loads, the drag and gravity: the loads and the drag per unit mass
+  const Quaterniond q = quat_of(x.data());
+  const Vector3d w(x[4], x[5], x[6]), v(x[7], x[8], x[9]);
+  const Vector3d gravity_body = q.toRotationMatrix().transpose() * Vector3d(0.0, 0.0, -g);
+  const Vector3d f_s = Vector3d(ds[7], ds[8], ds[9]) + w.cross(v) - gravity_body;
+  specific_force_x = f_s.x(); specific_force_y = f_s.y(); specific_force_z = f_s.z();
 }
 
 void RigidBody::update_outputs() {

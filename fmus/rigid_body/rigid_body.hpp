@@ -49,6 +49,11 @@ struct RigidBody {
   double vel_x, vel_y, vel_z;           // m/s, body
   double q_w, q_x, q_y, q_z;            // attitude quaternion, body to world
   double disturbance_x, disturbance_y, disturbance_z;  // the disturbance torque now, N m
+  // at the end of the last step under that step's inputs (at the start: without loads): the
+  // angular acceleration (rad/s^2) and the specific force, the CM's acceleration less gravity's
+  // (m/s^2, what an accelerometer at the CM reads), body frame
+  double domega_x, domega_y, domega_z;
+  double specific_force_x, specific_force_y, specific_force_z;
 
   // ---- state: q (4), w (3), v (3), p (3); the disturbance's random generator
   using State = std::array<double, 13>;
@@ -61,10 +66,15 @@ struct RigidBody {
   void begin_step(double, double) {}  // inputs are held constant over the step
   std::string on_restore();           // a deserialized state: finite, a unit quaternion
 
-  // Time derivative of the state for the current inputs and parameters.
-  void derivative(const double* s, double* ds) const;  // 13 states in, 13 derivatives out
+  // Time derivative of the state for the current inputs and parameters (loads false: with the
+  // force and torque inputs taken as zero).
+  void derivative(const double* s, double* ds, bool loads = true) const;  // 13 states in, 13 out
   // Outputs from the state (they do not depend on the inputs directly).
   void update_outputs();
+  // domega_* and specific_force_* from the state, with the inputs held over the step just taken
+  // (loads true) or without loads (at the start): never with inputs set since, so no output
+  // has feedthrough.
+  void set_accelerations(bool loads);
 };
 
 }  // namespace wriggle

@@ -123,6 +123,17 @@ const VariableTable<RigidBody>& RigidBody::variables() {
       real("disturbance_bias_z", &M::disturbance_bias_z).parameter(Variability::tunable).start(0.0).range(-1e-3, 1e-3)
           .unit("N.m").describe("constant disturbance torque, body z: a steady yaw bias such as a tether's twist "
                                 "(the paper's Fig. 10 turns fight one) [est: 0]"),
+      // appended: value references above are unchanged
+      real("domega_x", &M::domega_x).output().unit("rad/s2")
+          .describe("angular acceleration about x at the end of the last step, under that step's inputs (at the "
+                    "start: under no loads); the wings' mass and hinge need it"),
+      real("domega_y", &M::domega_y).output().unit("rad/s2").describe("angular acceleration about y (as domega_x)"),
+      real("domega_z", &M::domega_z).output().unit("rad/s2").describe("angular acceleration about z (as domega_x)"),
+      real("specific_force_x", &M::specific_force_x).output().unit("m/s2")
+          .describe("specific force, body x: the CM's acceleration less gravity's (what an accelerometer at the CM "
+                    "reads), at the end of the last step under that step's inputs (at the start: under no loads)"),
+      real("specific_force_y", &M::specific_force_y).output().unit("m/s2").describe("specific force, body y (as specific_force_x)"),
+      real("specific_force_z", &M::specific_force_z).output().unit("m/s2").describe("specific force, body z (as specific_force_x)"),
   };
   return table;
 }

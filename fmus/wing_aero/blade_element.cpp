@@ -40,9 +40,9 @@ WingFrame frame(const WingKinematics& k, double psi, double dpsi, double ddpsi, 
   f.domega_sd = -k.ddphi * Vector3d::UnitZ() + k.ddtheta * e_theta + k.dtheta * w_stroke.cross(e_theta);
   if (body) {
     // absolute angular velocity of the span axis: the body's plus the stroke's; its inertial
-    // rate of change gains the transport term w_b x w_rel (the body's own angular acceleration
-    // is not known here and is left out)
-    f.domega_sd += body->omega.cross(f.omega_sd);
+    // rate of change is the body's angular acceleration, the relative one and the transport
+    // term w_b x w_rel
+    f.domega_sd += body->alpha + body->omega.cross(f.omega_sd);
     f.omega_sd += body->omega;
   }
   f.omega = f.omega_sd + dpsi * f.s;
@@ -124,10 +124,28 @@ WingLoads BladeElementWing::inertial_reaction(const WingKinematics& k, double ps
   if (body) {
     // the Coriolis force of the relative motion in the turning body, -2 int w_b x v dm, and its
     // moment -2 int p x (w_b x v) dm = -2 [w_b (root . L) - L (root . w_b) - w x (S w_b)], with
-    // S = int q q^T dm; the centripetal and Euler terms are the body's rigid motion
+    // S = int q q^T dm
     const Vector3d& wb = body->omega;
+    const Vector3d& ab = body->alpha;
     out.force -= 2.0 * wb.cross(L);
     out.torque -= 2.0 * (wb * root.dot(L) - L * root.dot(wb) - w.cross(S * wb));
+    // the Euler and centripetal forces of the body's rotation on the wing's displacement from
+    // its nominal place (s = +y, c = -z), where the body's mass and inertia count it: the first
+    // moment moves by dP, the second moment about the CM, int p p^T dm with p = root + q, by
+    // root dP^T + dP root^T + dS, and the inertia about the CM by dI = tr(dS_cm) 1 - dS_cm; the
+    // force -(a_b x dP + w_b x (w_b x dP)) and its moment -(dI a_b + w_b x (dI w_b))
+    Matrix3d Q0;
+    Q0.col(0) = Vector3d::UnitY();
+    Q0.col(1) = -Vector3d::UnitZ();
+    Q0.col(2) = -Vector3d::UnitX();
+    const Vector3d dP = M1 - (M_r * Q0.col(0) + M_y * Q0.col(1));
+    const Matrix3d dS = root * dP.transpose() + dP * root.transpose() + S - Q0 * Sw * Q0.transpose();
+    const Matrix3d dI = dS.trace() * Matrix3d::Identity() - dS;
+    out.force -= ab.cross(dP) + wb.cross(wb.cross(dP));
+    out.torque -= dI * ab + wb.cross(dI * wb);
+    // the CM's acceleration and gravity on the displaced mass: the moment -dP x f_s (the force
+    // is the whole mass's, in the body's own equation)
+    out.torque -= dP.cross(body->specific_force);
   }
   return out;
 }
@@ -209,9 +227,9 @@ WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dp
   const Vector3d dn = f.omega.cross(f.n);
   const double W1 = dn.dot(v) + f.n.dot(a);  // d/dt of the unit-radius normal velocity
   double w0 = 0.0, dw0 = 0.0;
-  if (body) {  // u0 is fixed in the body frame, which turns at w_b
+  if (body) {  // u0 turns with the body and changes with its angular acceleration
     w0 = u0.dot(f.n);
-    dw0 = body->omega.cross(u0).dot(f.n) + u0.dot(dn);
+    dw0 = (body->omega.cross(u0) + body->alpha.cross(root)).dot(f.n) + u0.dot(dn);
   }
   const double pr = kPi * rho;
   const double kf = full_added_mass ? 1.0 : 0.0;
@@ -284,7 +302,14 @@ double BladeElementWing::solve_pitch(const WingKinematics& k, double psi, double
   // (flat plate). dw_s = ddpsi + domega_sd . s; dw_c has no ddpsi.
   const double w_s = f.omega.dot(f.s), w_c = f.omega.dot(f.c), w_n = f.omega.dot(f.n);
   const double dw_s0 = f.domega.dot(f.s), dw_c = f.domega.dot(f.c);
-  const double inertial = I_ss * dw_s0 + I_sc * dw_c + I_ss * w_c * w_n - I_sc * w_s * w_n;
+  double inertial = I_ss * dw_s0 + I_sc * dw_c + I_ss * w_c * w_n - I_sc * w_s * w_n;
+  if (body) {
+    // about a root accelerating at a_root, in gravity g, Euler's equation gains
+    // (M1 x (a_root - g)) . s = M_y (a_root - g) . n
+    const Vector3d root(0.0, root_offset, root_z);
+    const Vector3d a_root = body->specific_force + body->alpha.cross(root) + body->omega.cross(body->omega.cross(root));
+    inertial += M_y * a_root.dot(f.n);
+  }
   return (l.hinge_moment - k_h * psi - inertial) / (I_ss + I_am);
 }
 

@@ -24,18 +24,26 @@ struct WingKinematics {
   double theta, dtheta, ddtheta;  // stroke deviation (rad) and its time derivatives
 };
 
-// The body's motion relative to still air, body frame: angular velocity and CM velocity. The
-// canonical (left) wing sees it as given; the right wing, the mirror image, sees its mirror
-// (omega -> (-wx, wy, -wz), v -> (vx, -vy, vz)). Body accelerations are not inputs: the added
-// mass and the hinge's inertial coupling see the body's rates, not their rates of change.
+// The body's motion relative to still air, body frame: angular velocity omega, angular
+// acceleration alpha, CM velocity vel and the specific force f_s (the CM's acceleration less
+// gravity's, what an accelerometer at the CM reads). The canonical (left) wing sees it as given;
+// the right wing, the mirror image, sees its mirror (omega, alpha -> (-x, y, -z); vel, f_s ->
+// (x, -y, z)). The hinge and the wings' mass feel f_s; the added mass takes the CM's velocity
+// as steady in the body frame (its acceleration relative to the air, w x v).
 struct BodyMotion {
   Eigen::Vector3d omega = Eigen::Vector3d::Zero();
+  Eigen::Vector3d alpha = Eigen::Vector3d::Zero();
   Eigen::Vector3d vel = Eigen::Vector3d::Zero();
-  bool moving() const { return !omega.isZero(0.0) || !vel.isZero(0.0); }
+  Eigen::Vector3d specific_force = Eigen::Vector3d::Zero();
+  bool moving() const {
+    return !omega.isZero(0.0) || !alpha.isZero(0.0) || !vel.isZero(0.0) || !specific_force.isZero(0.0);
+  }
   BodyMotion mirrored() const {
     BodyMotion m;
     m.omega = Eigen::Vector3d(-omega.x(), omega.y(), -omega.z());
+    m.alpha = Eigen::Vector3d(-alpha.x(), alpha.y(), -alpha.z());
     m.vel = Eigen::Vector3d(vel.x(), -vel.y(), vel.z());
+    m.specific_force = Eigen::Vector3d(specific_force.x(), -specific_force.y(), specific_force.z());
     return m;
   }
 };
@@ -100,24 +108,26 @@ struct BladeElementWing {
 
   // Loads for the given kinematics and pitch state. ddpsi enters the added-mass terms only;
   // if per_ddpsi is given it receives their derivative with respect to ddpsi.
-  // body: the body's motion (null or at rest: the still-air model, bit for bit as before).
+  // body: the body's motion (null or at rest: the still-air model).
   WingLoads loads(const WingKinematics& k, double psi, double dpsi, double ddpsi,
                   WingLoads* per_ddpsi = nullptr, const BodyMotion* body = nullptr) const;
 
   // Pitch acceleration from the hinge equation
   //   (I_ss + I_am) ddpsi = M_aero(ddpsi = 0) - k_h psi - [inertial coupling to the stroke],
   // the inertial coupling being the span component of d(J Omega)/dt of the wing as a rigid
-  // body (Euler's equation in wing axes).
+  // body (Euler's equation in wing axes) and, in a moving body, of the first moment times the
+  // root's acceleration less gravity's, (M1 x (f_s + alpha x root + w x (w x root))) . s.
   double pitch_acceleration(const WingKinematics& k, double psi, double dpsi, double k_h,
                             const BodyMotion* body = nullptr) const;
 
   // The inertial reaction of the wing's mass on the body, about the CM, body frame (force and
-  // torque only): minus the wing's mass times its acceleration relative to the body, a_rel +
-  // 2 w_b x v_rel (the relative motion of stroke, deviation and pitch, pitch acceleration
-  // ddpsi, and its Coriolis part in a body turning at w_b; body null: at rest), and its moment.
-  // The body's rigid motion with the wing at rest relative to it is the body model's (its mass
-  // and inertia count the wings); terms of the body's acceleration times the wing's offset
-  // from its mean position are left out.
+  // torque only): minus the wing's mass times its acceleration relative to the rigid motion of
+  // its nominal place (stroke, deviation and pitch zero), where the body's mass properties count
+  // it. That is a_rel + 2 w_b x v_rel (the relative motion of stroke, deviation and pitch, pitch
+  // acceleration ddpsi, and its Coriolis part in a body turning at w_b) plus the body's rotation
+  // acting on the wing's displacement dq from the nominal place, alpha_b x dq + w_b x (w_b x dq),
+  // and the moment of all of it, with the moment of the specific force on the displacement's
+  // mass, -dq x f_s (the CM's acceleration and gravity acting off the CM); body null: at rest.
   WingLoads inertial_reaction(const WingKinematics& k, double psi, double dpsi, double ddpsi,
                               const BodyMotion* body = nullptr) const;
 

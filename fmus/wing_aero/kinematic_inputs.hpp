@@ -58,8 +58,31 @@ void append_body_motion_inputs(VariableTable<M>& t) {
                               "): the wings feel the body's translation"));
 }
 
+// The body's angular acceleration and specific force, as RigidBody outputs them: appended after
+// everything else. used: whether the model's loads depend on them (the stroke-averaged model
+// has no wing mass).
+template <class M>
+void append_body_acceleration_inputs(VariableTable<M>& t, bool used) {
+  const char* axis[3] = {"x", "y", "z"};
+  double M::*a[3] = {&M::domega_x, &M::domega_y, &M::domega_z};
+  double M::*f[3] = {&M::specific_force_x, &M::specific_force_y, &M::specific_force_z};
+  const std::string unused = "): not used by this model (no wing mass)";
+  for (int k = 0; k < 3; ++k)
+    t.push_back(real(std::string("domega_") + axis[k], a[k]).input().start(0.0).range(-1e8, 1e8).unit("rad/s2")
+                    .describe(std::string("body angular acceleration, body ") + axis[k] + " (RigidBody.domega_" +
+                              axis[k] + (used ? "): the wings' mass and hinge feel the body's rotation speeding up"
+                                              : unused)));
+  for (int k = 0; k < 3; ++k)
+    t.push_back(real(std::string("specific_force_") + axis[k], f[k]).input().start(0.0).range(-1e6, 1e6)
+                    .unit("m/s2")
+                    .describe(std::string("the CM's acceleration less gravity's, body ") + axis[k] +
+                              " (RigidBody.specific_force_" + axis[k] +
+                              (used ? "): the wings' mass and hinge feel the body's acceleration and gravity" : unused)));
+}
+
 inline std::vector<std::string> body_motion_input_names() {
-  return {"omega_x", "omega_y", "omega_z", "vel_x", "vel_y", "vel_z"};
+  return {"omega_x", "omega_y", "omega_z", "vel_x", "vel_y", "vel_z", "domega_x", "domega_y", "domega_z",
+          "specific_force_x", "specific_force_y", "specific_force_z"};
 }
 
 inline std::vector<std::string> kinematic_input_names() {

@@ -66,6 +66,8 @@ void WingAeroQuasiSteady::begin_step(double t, double) {
 const BodyMotion* WingAeroQuasiSteady::body_motion(int w, BodyMotion& buf) const {
   BodyMotion b;
   b.omega = Eigen::Vector3d(omega_x, omega_y, omega_z);
+  b.alpha = Eigen::Vector3d(domega_x, domega_y, domega_z);
+  b.specific_force = Eigen::Vector3d(specific_force_x, specific_force_y, specific_force_z);
   b.vel = Eigen::Vector3d(vel_x, vel_y, vel_z);
   if (!b.moving()) return nullptr;
   buf = w == 0 ? b : b.mirrored();

@@ -31,6 +31,8 @@ struct WingAeroStrokeAveraged {
   double phi_right, dphi_right, ddphi_right, theta_right, dtheta_right, ddtheta_right;
   double Phi, Phi_delta, Phi_m;
   double omega_x, omega_y, omega_z, vel_x, vel_y, vel_z;  // the body's motion (RigidBody outputs)
+  double domega_x, domega_y, domega_z;  // the body's angular acceleration (RigidBody outputs)
+  double specific_force_x, specific_force_y, specific_force_z;  // its CM acceleration less gravity's
 
   double force_x, force_y, force_z, torque_x, torque_y, torque_z, lift;
 

@@ -134,6 +134,7 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
                     .parameter().start(M::kImpulse)
                     .describe("added-mass force: 1 impulse, -d(m_a W n)/dt (potential flow; averages to zero "
                               "over a cycle), 2 normal-only, -m_a dW/dt n [README: Added mass]"));
+    append_body_acceleration_inputs(t, true);
     return t;
   }();
   return table;

@@ -67,6 +67,7 @@ const VariableTable<WingAeroStrokeAveraged>& WingAeroStrokeAveraged::variables()
                     .describe("the flapping counter-torque (no yaw torque in eq. (6))"));
     t.push_back(real("lift", &M::lift).output().unit("N").feedthrough({"Phi", "vel_z"}).describe("(= force_z)"));
     append_body_motion_inputs(t);
+    append_body_acceleration_inputs(t, false);
     return t;
   }();
   return table;

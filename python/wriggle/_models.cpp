@@ -19,6 +19,18 @@ using wriggle::PyModel;
 
 namespace {
 
+constexpr std::array<double, 3> kZero{0.0, 0.0, 0.0};
+
+wriggle::BodyMotion body_motion(const std::array<double, 3>& omega, const std::array<double, 3>& vel,
+                                const std::array<double, 3>& alpha, const std::array<double, 3>& specific_force) {
+  wriggle::BodyMotion b;
+  b.specific_force = Eigen::Vector3d(specific_force[0], specific_force[1], specific_force[2]);
+  b.omega = Eigen::Vector3d(omega[0], omega[1], omega[2]);
+  b.vel = Eigen::Vector3d(vel[0], vel[1], vel[2]);
+  b.alpha = Eigen::Vector3d(alpha[0], alpha[1], alpha[2]);
+  return b;
+}
+
 // What a model's Python class has beyond bind_model's: nothing, but for the quasi-steady wing.
 template <class M>
 void extend(py::class_<PyModel<M>>) {}
@@ -32,12 +44,11 @@ void extend<wriggle::WingAeroQuasiSteady>(py::class_<PyModel<wriggle::WingAeroQu
       .def(
           "wing_loads",
           [](const PyModel<QS>& p, std::array<double, 6> k, double psi, double dpsi, double ddpsi,
-             std::array<double, 3> body_omega, std::array<double, 3> body_vel) {
+             std::array<double, 3> body_omega, std::array<double, 3> body_vel, std::array<double, 3> body_alpha,
+             std::array<double, 3> body_specific_force) {
             if (!p.initialized()) throw py::value_error("initialize() the model first");
             const wriggle::WingKinematics kin{k[0], k[1], k[2], k[3], k[4], k[5]};
-            wriggle::BodyMotion b;
-            b.omega = Eigen::Vector3d(body_omega[0], body_omega[1], body_omega[2]);
-            b.vel = Eigen::Vector3d(body_vel[0], body_vel[1], body_vel[2]);
+            const wriggle::BodyMotion b = body_motion(body_omega, body_vel, body_alpha, body_specific_force);
             const auto l = p.model().wing.loads(kin, psi, dpsi, ddpsi, nullptr, &b);
             py::dict d;
             d["force"] = std::array<double, 3>{l.force.x(), l.force.y(), l.force.z()};
@@ -50,17 +61,39 @@ void extend<wriggle::WingAeroQuasiSteady>(py::class_<PyModel<wriggle::WingAeroQu
             return d;
           },
           py::arg("kinematics"), py::arg("psi"), py::arg("dpsi"), py::arg("ddpsi"),
-          py::arg("body_omega") = std::array<double, 3>{0, 0, 0}, py::arg("body_vel") = std::array<double, 3>{0, 0, 0},
+          py::arg("body_omega") = kZero, py::arg("body_vel") = kZero, py::arg("body_alpha") = kZero,
+          py::arg("body_specific_force") = kZero,
           "Loads on the canonical (left) wing: kinematics = (phi, dphi, ddphi, theta, dtheta, ddtheta); the "
-          "body's angular velocity and CM velocity (body frame) as the wing sees them.")
+          "body's angular velocity, CM velocity, angular acceleration and specific force (body frame) as the wing "
+          "sees them.")
       .def(
-          "pitch_acceleration",
-          [](const PyModel<QS>& p, std::array<double, 6> k, double psi, double dpsi) {
+          "wing_inertial_reaction",
+          [](const PyModel<QS>& p, std::array<double, 6> k, double psi, double dpsi, double ddpsi,
+             std::array<double, 3> body_omega, std::array<double, 3> body_alpha,
+             std::array<double, 3> body_specific_force) {
             if (!p.initialized()) throw py::value_error("initialize() the model first");
             const wriggle::WingKinematics kin{k[0], k[1], k[2], k[3], k[4], k[5]};
-            return p.model().wing.pitch_acceleration(kin, psi, dpsi, p.model().hinge_stiffness);
+            const wriggle::BodyMotion b = body_motion(body_omega, kZero, body_alpha, body_specific_force);
+            const auto l = p.model().wing.inertial_reaction(kin, psi, dpsi, ddpsi, b.moving() ? &b : nullptr);
+            return std::make_tuple(std::array<double, 3>{l.force.x(), l.force.y(), l.force.z()},
+                                   std::array<double, 3>{l.torque.x(), l.torque.y(), l.torque.z()});
           },
-          py::arg("kinematics"), py::arg("psi"), py::arg("dpsi"))
+          py::arg("kinematics"), py::arg("psi"), py::arg("dpsi"), py::arg("ddpsi"), py::arg("body_omega") = kZero,
+          py::arg("body_alpha") = kZero, py::arg("body_specific_force") = kZero,
+          "(force, torque about the CM) of the canonical (left) wing's inertial reaction on the body, body frame, "
+          "for prescribed kinematics, pitch angle, rate and acceleration in a body turning at body_omega, "
+          "speeding up at body_alpha, its CM accelerating at body_specific_force plus gravity.")
+      .def(
+          "pitch_acceleration",
+          [](const PyModel<QS>& p, std::array<double, 6> k, double psi, double dpsi, std::array<double, 3> body_omega,
+             std::array<double, 3> body_vel, std::array<double, 3> body_alpha, std::array<double, 3> body_specific_force) {
+            if (!p.initialized()) throw py::value_error("initialize() the model first");
+            const wriggle::WingKinematics kin{k[0], k[1], k[2], k[3], k[4], k[5]};
+            const wriggle::BodyMotion b = body_motion(body_omega, body_vel, body_alpha, body_specific_force);
+            return p.model().wing.pitch_acceleration(kin, psi, dpsi, p.model().hinge_stiffness, &b);
+          },
+          py::arg("kinematics"), py::arg("psi"), py::arg("dpsi"), py::arg("body_omega") = kZero,
+          py::arg("body_vel") = kZero, py::arg("body_alpha") = kZero, py::arg("body_specific_force") = kZero)
       .def("wing_geometry", [](const PyModel<QS>& p) {
         if (!p.initialized()) throw py::value_error("initialize() the model first");
         const auto& w = p.model().wing;

@@ -23,6 +23,8 @@ from wriggle.orchestrator.errors import WriggleError
 from wriggle.orchestrator.files import ResultFile, save_figure
 from wriggle.orchestrator.units import DEG_PER_RAD
 
+from .flight import LOST
+
 SETTLE_BAND = 5.0 / DEG_PER_RAD   # rad: settled once the heading stays within this of the target
 RECORD = ["rigid_body.yaw", "rigid_body.roll", "rigid_body.pitch", "rigid_body.pos_x", "rigid_body.pos_y",
           "rigid_body.pos_z", "controller.yaw_setpoint", "controller.heading_error", "controller.yaw_rate_command",
@@ -43,10 +45,12 @@ class Metrics:
     steady_error: float      # rad: mean of target - yaw over the last 0.5 s
     position_excursion: float  # m: largest horizontal distance from the hover point after the step
     height_excursion: float = math.nan  # m: largest |z - z0| after the step (a lost altitude shows here)
+    lost: bool = False       # the body left the hover point by more than flight.LOST: no step figures
 
     def row(self):
         """The figures of merit as a CSV row, in the units its column names say."""
-        return {"step_deg": self.step * DEG_PER_RAD, "rise_time_s": self.rise_time, "rise_10_90_s": self.rise_10_90,
+        return {"lost": float(self.lost),
+                "step_deg": self.step * DEG_PER_RAD, "rise_time_s": self.rise_time, "rise_10_90_s": self.rise_10_90,
                 "settling_time_s": self.settling_time, "overshoot_deg": self.overshoot * DEG_PER_RAD,
                 "steady_error_deg": self.steady_error * DEG_PER_RAD, "position_excursion_mm": self.position_excursion * 1e3,
                 "height_excursion_mm": self.height_excursion * 1e3}
@@ -55,7 +59,10 @@ class Metrics:
 def metrics(t, yaw, target, t_step, pos_x=None, pos_y=None, x0=0.0, y0=0.0, tail=0.5, pos_z=None, z0=0.0):
     """Figures of merit of a heading step at t_step to the (absolute) target heading, from the
     unwrapped yaw: the step is taken the short way, target - yaw(t_step) wrapped to [-pi, pi]
-    (half a turn: the way the yaw went)."""
+    (half a turn: the way the yaw went). A run whose body left the hover point by more than
+    flight.LOST, horizontally or in height, is lost: its rise, settling, overshoot and error
+    are nan, whatever its yaw did."""
+
     t, yaw = np.asarray(t), np.asarray(yaw)
     k0 = int(np.searchsorted(t, t_step - 1e-12))
     start = yaw[k0]
@@ -88,6 +95,9 @@ def metrics(t, yaw, target, t_step, pos_x=None, pos_y=None, x0=0.0, y0=0.0, tail
         px, py = np.asarray(pos_x)[after], np.asarray(pos_y)[after]
         excursion = float(np.max(np.hypot(px - x0, py - y0)))
     height = math.nan if pos_z is None else float(np.max(np.abs(np.asarray(pos_z)[after] - z0)))
+    if excursion > LOST or height > LOST:
+        nan = math.nan
+        return Metrics(step, nan, nan, nan, nan, nan, excursion, height, lost=True)
     return Metrics(step, t90 - t_step, t90 - t10, settling, overshoot, steady, excursion, height)
 
 
@@ -201,7 +211,9 @@ def experiment(out_dir, targets=(90.0,), schedule=None, aero=None, settings=(), 
             m = metrics(r.time, r["rigid_body.yaw"], target / DEG_PER_RAD, t_step, r["rigid_body.pos_x"],
                         r["rigid_body.pos_y"], s.value("rigid_body.pos0_x"), s.value("rigid_body.pos0_y"),
                         pos_z=r["rigid_body.pos_z"], z0=s.value("rigid_body.pos0_z"))
-            runs.append((f"step to {target:+g} deg: settles in {m.settling_time:.2f} s, overshoot "
+            away = max(m.position_excursion, m.height_excursion)
+            runs.append((f"step to {target:+g} deg: lost control ({away:.2f} m from the hover point)" if m.lost else
+                         f"step to {target:+g} deg: settles in {m.settling_time:.2f} s, overshoot "
                          f"{m.overshoot * DEG_PER_RAD:.1f} deg", r, t_step))
             rows.append({"time_s": t_step, "target_deg": target, **m.row()})
     with ResultFile(out / "heading_summary.csv") as f:

@@ -75,15 +75,18 @@ def linearize(system, outputs=None, interval=None, perturbation=1e-6):
 
 
 def describe_modes(model):
-    """Lines: each mode's eigenvalue, frequency and damping, the unstable ones marked."""
-    lines = [f"{'eigenvalue (1/s)':>28}  {'frequency (Hz)':>14}  {'damping':>8}  {'largest in (SI units)':<30}"]
+    """Lines: each mode's eigenvalue, the frequency it oscillates at (|Im lambda| / 2 pi), its
+    natural frequency (|lambda| / 2 pi) and damping ratio, the unstable ones marked."""
+    lines = [f"{'eigenvalue (1/s)':>28}  {'oscillates (Hz)':>15}  {'natural (Hz)':>12}  {'damping':>8}  "
+             f"{'largest in (SI units)':<30}"]
     unstable = model.unstable()
     values, vectors = np.linalg.eig(model.A)
     free = list(range(len(values)))  # (a repeated eigenvalue: each its own eigenvector)
     for lam, f, zeta in model.modes():
         k = free.pop(int(np.argmin(np.abs(values[free] - lam))))
         top = [model.states[j].split(".")[-1] for j in np.argsort(-np.abs(vectors[:, k]))[:3]]
-        text = f"{lam.real:+12.5g} {lam.imag:+12.5g}j  {f:14.4g}  {zeta:8.3f}  {', '.join(top):<30}"
+        text = (f"{lam.real:+12.5g} {lam.imag:+12.5g}j  {abs(lam.imag) / (2 * math.pi):15.4g}  {f:12.4g}  "
+                f"{zeta:8.3f}  {', '.join(top):<30}")
         lines.append((text + ("  unstable" if any(lam == m[0] for m in unstable) else "")).rstrip())
     return lines
 

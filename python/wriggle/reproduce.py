@@ -354,8 +354,11 @@ def heading_rows(row, stop_time=None):
                             r["rigid_body.pos_y"], s.value("rigid_body.pos0_x"), s.value("rigid_body.pos0_y"),
                             pos_z=r["rigid_body.pos_z"], z0=s.value("rigid_body.pos0_z"))
         settle = m.settling_time if math.isfinite(m.settling_time) else float("nan")
-        row(f"Heading +90 deg step, {what}: time to stay within 5 deg of the target, of a {stop:g} s run (n/a: not by its end)", "goal: < 2 s",
-            settle, cmd, "s")
+        if m.lost:
+            row(f"Heading +90 deg step, {what}: LOST CONTROL (over {heading.LOST * 1e3:g} mm from the hover point; "
+                f"no step figures)", "goal: hover", max(m.position_excursion, m.height_excursion) * 1e3, cmd, "mm")
+        row(f"Heading +90 deg step, {what}: time to stay within 5 deg of the target, of a {stop:g} s run (n/a: not by "
+            f"its end{', or lost' if m.lost else ''})", "goal: < 2 s", settle, cmd, "s")
         row(f"Heading +90 deg step, {what}: overshoot", "goal: < 10 deg", m.overshoot * DEG_PER_RAD, cmd, "deg")
         row(f"Heading +90 deg step, {what}: farthest from the hover point, horizontally", "goal: < 10 mm",
             m.position_excursion * 1e3, cmd, "mm")

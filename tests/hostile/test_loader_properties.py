@@ -66,7 +66,8 @@ def mutate(text, mutations):
     for kind, pick, ns, name, attr, value, source in mutations:
         if kind == "source":  # a component's source, the door to code
             elements = [el for el in root.iter() if el.tag.endswith("}Component")]
-            elements[pick % len(elements)].set("source", source)
+            if elements:  # an earlier mutation may have removed them all
+                elements[pick % len(elements)].set("source", source)
             continue
         elements = list(root.iter())
         el = elements[pick % len(elements)]

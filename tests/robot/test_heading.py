@@ -53,6 +53,24 @@ def test_metrics_of_a_first_order_response_are_its_closed_form_numbers():
             tau * math.log(180 / 5), abs=2e-4) and abs(m3.steady_error) < 1e-8
 
 
+def test_a_lost_run_has_no_step_figures_whatever_its_yaw_did():
+    """The same yaw settling as above, the body sinking 3 m (or drifting 0.3 m sideways) after
+    the step: the run is lost and its rise, settling, overshoot and error are nan, its
+    excursions kept; just inside the hover limit it is a step with its figures."""
+    tau, A, t0 = 0.2, 90 * RAD_PER_DEG, 0.5
+    t = np.arange(0, 5.0 + 1e-9, 1e-4)
+    yaw = np.where(t < t0, 0.0, A * (1 - np.exp(-(t - t0) / tau)))
+    after = np.clip(t - t0, 0.0, None)
+    for pos_x, pos_z in ((0 * t, -0.7 * after), (0.07 * after, 0 * t)):
+        m = hd.metrics(t, yaw, A, t0, pos_x=pos_x, pos_y=0 * t, pos_z=pos_z, z0=0.0)
+        assert m.lost and m.row()["lost"] == 1.0
+        for figure in (m.rise_time, m.rise_10_90, m.settling_time, m.overshoot, m.steady_error):
+            assert math.isnan(figure)
+        assert max(m.position_excursion, m.height_excursion) > 0.3
+    kept = hd.metrics(t, yaw, A, t0, pos_x=0 * t, pos_y=0 * t, pos_z=0.9 * hd.LOST * after / after.max(), z0=0.0)
+    assert not kept.lost and kept.settling_time == pytest.approx(tau * math.log(90 / 5), abs=2e-4)
+
+
 @pytest.mark.parametrize("target", [90.0, -30.0])
 def test_heading_steps_settle_inside_the_band_in_both_directions(target):
     """Steps from hover at 0.5 s settle within 5 deg and stay there, turning the right way; the

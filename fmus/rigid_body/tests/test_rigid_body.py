@@ -86,6 +86,37 @@ def test_free_fall_and_hover():
     assert np.max(np.abs(out)) < 1e-15
 
 
+def test_the_accelerations_are_the_last_steps_under_its_loads_and_do_not_follow_new_inputs():
+    """domega_* and specific_force_* after a step are the equations of motion at the new state
+    under that step's inputs: J dw/dt = tau - w x J w, and the specific force (the loads and
+    the drag per unit mass, what an accelerometer reads) is dv/dt + w x v less gravity in body
+    axes; at the start they are those of no loads. Inputs set since the step change neither
+    (no feedthrough: they are the step's)."""
+    J = np.array(TABLE_I["J"])
+    rb = make(dict(omega0_x=3.0, omega0_y=-2.0, omega0_z=5.0, vel0_x=0.2, vel0_z=-0.1, roll0=0.3, pitch0=-0.2))
+    w0, v0, r_w = np.array([3.0, -2.0, 5.0]), np.array([0.2, 0.0, -0.1]), np.array(TABLE_I["r_w"])
+    drag0 = -TABLE_I["b_w"] * (v0 + np.cross(w0, r_w))
+    start = np.array([rb.get(f"domega_{a}") for a in "xyz"])
+    np.testing.assert_allclose(start, (np.cross(r_w, drag0) - np.cross(w0, J * w0)) / J, rtol=1e-12)
+    np.testing.assert_allclose([rb.get(f"specific_force_{a}") for a in "xyz"], drag0 / TABLE_I["m"], rtol=1e-12)
+    tau, force = np.array([2e-7, -1e-7, 3e-8]), np.array([1e-4, -2e-4, 9e-4])
+    for a, t, f in zip("xyz", tau, force):
+        rb.set(f"torque_{a}", t)
+        rb.set(f"force_{a}", f)
+    rb.do_step(0.0, H)
+    w = np.array([rb.get(f"omega_{a}") for a in "xyz"])
+    v = np.array([rb.get(f"vel_{a}") for a in "xyz"])
+    drag = -TABLE_I["b_w"] * (v + np.cross(w, r_w))
+    expected_dw = (tau + np.cross(r_w, drag) - np.cross(w, J * w)) / J
+    got = np.array([rb.get(f"domega_{a}") for a in "xyz"])
+    np.testing.assert_allclose(got, expected_dw, rtol=1e-9)
+    np.testing.assert_allclose([rb.get(f"specific_force_{a}") for a in "xyz"], (force + drag) / TABLE_I["m"], rtol=1e-9)
+    assert np.abs(got - start).max() > 10.0  # the loads moved it
+    rb.set("torque_x", -5e-6)
+    rb.set("force_z", 0.0)
+    assert rb.get("domega_x") == got[0] and rb.get("specific_force_z") == pytest.approx((force + drag)[2] / TABLE_I["m"])
+
+
 def test_drag_gives_terminal_velocity():
     """Eq. (8) with gravity only: the body falls at m g / b_w (3.97 m/s), time constant m / b_w."""
     rb = make({})

@@ -44,9 +44,9 @@ def cmd_linearize(args):
     for line in linearization.describe_modes(model):
         print(f"    {line}")
     unstable = model.unstable()
-    shown = sorted({round(f, 3) for _, f, _ in unstable})
+    shown = sorted({round(abs(lam.imag) / (2 * math.pi), 3) for lam, _, _ in unstable})
     print(f"  open loop at hover: {len(unstable)} unstable eigenvalue(s)"
-          + (f", at {', '.join(f'{f:g}' for f in shown)} Hz" if shown else ""))
+          + (f", oscillating at {', '.join(f'{f:g}' for f in shown)} Hz" if shown else ""))
     with written_beside(out) as tmp:
         model.save(tmp)
     print(f"A, B, C, D with names, units and the operating point -> {out} (np.load; "

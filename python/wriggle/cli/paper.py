@@ -36,10 +36,16 @@ def cmd_kinematic(args):
 def cmd_wingbeat(args):
     """wriggle wingbeat: one wingbeat, flat and oval (Figs. 5-6)."""
     from .. import wingbeat
+    from ..systems import shipped
 
     out = Path(args.out)
     print("Wingbeats at 120 Hz: the wingbeat system (controller in flapping mode at the hover amplitude, "
           "WingAeroQuasiSteady) through the FMI master at 0.1 ms")
+    system = shipped("wingbeat")
+    names = {v: k for k, v in system.components["wing_aero"].choices["wing_inertia"].items()}
+    inertia = names[int(system.value("wing_aero.wing_inertia"))]
+    print(f"torques: {'the aerodynamic loads alone' if inertia == 'left_out' else 'aerodynamic plus the inertial reaction'}"
+          f" (wing_aero.wing_inertia = {inertia}; the reaction of the wings' mass is wing_aero.inertial_torque_*)")
     print(f"{'kinematics':22s} {'lift':>8s} {'peak psi':>9s} {'roll 1st':>9s} {'pitch 1st':>9s} {'roll-pitch':>10s} "
           f"{'of y F_z':>9s} {'at roots':>9s}")
     print(f"{'':22s} {'(mN)':>8s} {'(deg)':>9s} {'(uN m)':>9s} {'(uN m)':>9s} {'(deg)':>10s} {'(deg)':>9s} "
@@ -150,13 +156,18 @@ def cmd_heading(args):
     print(f"{'(s)':>7s} {'(deg)':>7s} {'(deg)':>7s} {'(s)':>6s} {'(s)':>6s} {'(s)':>7s} {'(deg)':>6s} {'(deg)':>6s} "
           f"{'(mm)':>9s} {'(mm)':>7s}")
     for row in rows:
+        if row["lost"]:  # the body left the hover point: no figures of a step
+            print(f"{row['time_s']:7.2f} {row['target_deg']:7.1f} {row['step_deg']:7.1f} {'lost control':>43s} "
+                  f"{row['position_excursion_mm']:9.2f} {row['height_excursion_mm']:7.2f}")
+            continue
         settle = "never" if math.isnan(row["settling_time_s"]) else f"{row['settling_time_s']:.3f}"
         print(f"{row['time_s']:7.2f} {row['target_deg']:7.1f} {row['step_deg']:7.1f} {row['rise_time_s']:6.3f} "
               f"{row['rise_10_90_s']:6.3f} {settle:>7s} {row['overshoot_deg']:6.2f} {row['steady_error_deg']:6.2f} "
               f"{row['position_excursion_mm']:9.2f} {row['height_excursion_mm']:7.2f}")
     print(f"(rise: from the step to 90 % of it; settle: to within {hd.SETTLE_BAND * DEG_PER_RAD:g} deg for good; "
           f"over: beyond the target; error: mean over the last 0.5 s; excursion: largest horizontal distance from "
-          f"hover; height: largest distance from the hover height)")
+          f"hover; height: largest distance from the hover height; lost control: over "
+          f"{hd.LOST * 1e3:g} mm from hover, no step figures)")
     print(f"\nwrote {', '.join(str(w) for w in wrote)} and the time series")
     return 0
 
