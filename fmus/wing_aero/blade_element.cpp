@@ -152,7 +152,7 @@ WingLoads BladeElementWing::inertial_reaction(const WingKinematics& k, double ps
 
 WingLoads BladeElementWing::loads(const WingKinematics& k, double psi, double dpsi, double ddpsi,
                                   WingLoads* per_ddpsi, const BodyMotion* body) const {
-  if (body && !body->moving()) body = nullptr;  // at rest: exactly the still-air model
+  if (still_air_aerodynamics || (body && !body->moving())) body = nullptr;  // the still-air model
   const WingFrame f = frame(k, psi, dpsi, ddpsi, body);
   const Vector3d root(0.0, root_offset, root_z);
   const double w_s = f.omega.dot(f.s);

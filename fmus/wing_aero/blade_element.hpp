@@ -78,6 +78,8 @@ struct BladeElementWing {
                                 // axis); the rest is spread uniformly over the planform
   bool full_added_mass = true;  // added-mass force -d(m_a W n)/dt (potential-flow impulse);
                                 // false: the normal-only -m_a dW/dt n
+  bool still_air_aerodynamics = false;  // the aerodynamic loads as in a body at rest (the paper's
+                                        // quasi-steady model); the wing's mass still feels the body
   double rho;                   // kg/m^3
   double CL_max, CD_0, CD_90;   // translational coefficients (Dickinson et al. 1999)
   double cop_slope, cop_offset; // centre of pressure: d_cp / c = cop_slope |alpha| / pi + cop_offset

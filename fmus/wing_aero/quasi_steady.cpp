@@ -17,6 +17,7 @@ std::string WingAeroQuasiSteady::derive_wing() {
   wing.mass = wing_mass;
   wing.spar_fraction = wing_spar_fraction;
   wing.full_added_mass = added_mass_form == kImpulse;
+  wing.still_air_aerodynamics = body_motion_aerodynamics == kAerodynamicsStill;
   wing.rho = rho;
   wing.CL_max = CL_max;
   wing.CD_0 = CD_0;

@@ -28,6 +28,8 @@ struct WingAeroQuasiSteady {
   int added_mass_form;          // kImpulse: potential-flow impulse -d(m_a W n)/dt; kNormalOnly
   enum WingInertia { kInertiaLeftOut = 1, kInertiaIncluded = 2 };  // the values of wing_inertia
   int wing_inertia;             // whether force_* and torque_* include the wings' inertial reaction
+  enum BodyMotionAerodynamics { kAerodynamicsMoving = 1, kAerodynamicsStill = 2 };  // its values
+  int body_motion_aerodynamics;  // whether the aerodynamic loads feel the body's motion
 
   // ---- inputs (shared interface with WingAeroStrokeAveraged)
   double phi_left, dphi_left, ddphi_left, theta_left, dtheta_left, ddtheta_left;

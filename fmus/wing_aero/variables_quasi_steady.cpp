@@ -135,6 +135,14 @@ const VariableTable<WingAeroQuasiSteady>& WingAeroQuasiSteady::variables() {
                     .describe("added-mass force: 1 impulse, -d(m_a W n)/dt (potential flow; averages to zero "
                               "over a cycle), 2 normal-only, -m_a dW/dt n [README: Added mass]"));
     append_body_acceleration_inputs(t, true);
+    t.push_back(choice("body_motion_aerodynamics", &M::body_motion_aerodynamics,
+                       {{"included", "the blade elements move through the air with the body (v + w x r)"},
+                        {"left_out", "the aerodynamic loads of a body at rest in still air, the paper's quasi-steady "
+                                     "model; the wings' mass (hinge, inertial reaction) still feels the body"}})
+                    .parameter().start(M::kAerodynamicsMoving)
+                    .describe("whether the aerodynamic loads feel the body's motion (the body-motion inputs): "
+                              "1 included, 2 left out, the paper's still-air wings with their mass moved by the body "
+                              "[README: Wing inertia]"));
     return t;
   }();
   return table;

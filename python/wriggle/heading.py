@@ -58,8 +58,9 @@ class Metrics:
 
 def metrics(t, yaw, target, t_step, pos_x=None, pos_y=None, x0=0.0, y0=0.0, tail=0.5, pos_z=None, z0=0.0):
     """Figures of merit of a heading step at t_step to the (absolute) target heading, from the
-    unwrapped yaw: the step is taken the short way, target - yaw(t_step) wrapped to [-pi, pi]
-    (half a turn: the way the yaw went). A run whose body left the hover point by more than
+    unwrapped yaw: the step is taken the short way, target - yaw(t_step) wrapped to [-pi, pi],
+    unless the yaw ended nearer the same heading the other way round (a step near half a turn:
+    the way the yaw went). A run whose body left the hover point by more than
     flight.LOST, horizontally or in height, is lost: its rise, settling, overshoot and error
     are nan, whatever its yaw did."""
 
@@ -69,6 +70,9 @@ def metrics(t, yaw, target, t_step, pos_x=None, pos_y=None, x0=0.0, y0=0.0, tail
     step = math.remainder(target - start, 2 * math.pi)
     if abs(abs(step) - math.pi) < 1e-9:  # half a turn: either way is the short way; the one taken
         step = math.copysign(math.pi, yaw[-1] - start)
+    other = step - math.copysign(2 * math.pi, step)  # the same heading the other way round
+    if abs(yaw[-1] - (start + other)) < abs(yaw[-1] - (start + step)):
+        step = other  # the loop went the long way (a step near half a turn): measured as it went
     goal = start + step
     after = slice(k0, None)
     tt, yy = t[after], yaw[after]

@@ -147,6 +147,8 @@ def hover(system, run, flapping_frequency, progress=None):
     for the trim's runs, which need HEIGHT and YAW_RATE. Returns (settings, result): every
     parameter set ({key: value}) and the final run's result."""
     settings = {THRUST: 1.0}
+    system.set(THRUST, 1.0)  # from the weight's thrust and rest, whatever the system carries
+    system.set(YAW_START, 0.0)
     for _ in range(2):
         settings.update(periodic_start(system, lambda s: run(s, columns=START_COLUMNS), flapping_frequency))
         settings[THRUST], result, _ = trim(system, lambda s: run(s, columns=None), start=settings[THRUST],
@@ -156,3 +158,25 @@ def hover(system, run, flapping_frequency, progress=None):
         settings[YAW_START] = float(np.mean(result[YAW_RATE][settled]))
         system.set(YAW_START, settings[YAW_START])
     return settings, result
+
+
+def of_shipped(name, progress=None):
+    """(settings, result): the hover of a shipped flapping-mode system at its own settings, found
+    from rest (hover sets every start and the thrust it trims anew)."""
+    from .analysis import run as run_system
+    from .systems import shipped
+
+    system = shipped(name)
+    def run(s, columns=None):
+        if columns is None:
+            return run_system(s, progress=False, summary=False, variables=[HEIGHT, YAW_RATE])
+        return run_system(s, progress=False, summary=False, variables=list(columns))
+
+    return hover(system, run, float(system.value("controller.flapping_frequency")), progress=progress)
+
+
+if __name__ == "__main__":
+    import sys
+
+    settings, _ = of_shipped(sys.argv[1] if len(sys.argv) > 1 else "stroke-frequency", progress=print)
+    print("{\n" + "".join(f"    {k!r}: {v!r},\n" for k, v in settings.items()) + "}")

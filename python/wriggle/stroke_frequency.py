@@ -1,7 +1,7 @@
 """Sec. IV-A, Fig. 7: wriggling at the flapping frequency by the oval stroke, at hover.
 
 The shipped ``stroke-frequency`` system (quasi-steady wings, the controller's flapping mode:
-the damping -k_d w through the kinematics, no attitude control) in three variants (METHODS):
+the damping -k_d w through the kinematics, no attitude control) in five variants (METHODS):
 
 - ``paper``: the paper's method, the body driven by the wings' roll and pitch torques (those its
   Fig. 5 plots), the wings' yaw torque not connected and yaw damped by the wings' flapping
@@ -10,8 +10,13 @@ the damping -k_d w through the kinematics, no attitude control) in three variant
   yaw);
 - ``coupled``: every wing torque connected and the wings feeling the body's motion, which then
   supplies the damping (RigidBody's own b_w and yaw damping zero);
+- ``torque``: the paper's body exactly, its feedback torque tau_c = -k_d w on the body's three
+  axes (rigid_body.k_d, the controller's damping off) as the paper writes it, and no yaw damping
+  of the wings' (rigid_body.yaw_damping zero): the kinematic form above passes the body's
+  rocking through the controller's notch into the stroke;
 - ``inertia``: the paper's method with the wings' inertial reaction in their loads
-  (wing_aero.wing_inertia included).
+  (wing_aero.wing_inertia included): the wings' mass feels the body's motion, their
+  aerodynamics stay the paper's still-air model (wing_aero.body_motion_aerodynamics left out).
 
 Every run is at hover (wriggle.hover): it starts on the wingbeat's periodic motion and its
 thrust is trimmed so that the body neither climbs nor sinks; the report gives the trims and the
@@ -46,6 +51,7 @@ from .figures import plot_attitude_and_yaw
 
 METHODS = {"paper": "roll and pitch torques, yaw damped", "all": "every torque, no yaw damping",
            "coupled": "every torque, wings that feel the body",
+           "torque": "roll and pitch torques, the paper's -k_d w on the body",
            "inertia": "roll and pitch torques with the wings' inertial reaction, yaw damped"}
 INERTIA = "wing_aero.wing_inertia"   # 2: the wings' inertial reaction in their loads
 FIGURE_DEVIATIONS = (0.0, 7.5, 15.0)                   # deg: the paper's Fig. 7
@@ -70,8 +76,16 @@ def system(method, deviation, duration=None):
     if method == "coupled":
         s.connect_all("rigid_body", "wing_aero", BODY_MOTION)
         s.set("rigid_body.b_w", 0.0)
+    if method == "torque":
+        from .systems import PAPER_K_D
+
+        s.set("controller.k_d", 0.0)
+        s.set("rigid_body.k_d", PAPER_K_D)
+        s.set("rigid_body.yaw_damping", 0.0)
     if method == "inertia":
         s.set(INERTIA, 2)
+        s.connect_all("rigid_body", "wing_aero", BODY_MOTION)
+        s.set("wing_aero.body_motion_aerodynamics", 2)
     if method == "all":
         s.stop_time = min(s.stop_time, ALL_DURATION)
     if duration is not None and duration < s.stop_time:
@@ -116,7 +130,8 @@ def at_hover(method, deviation, duration=None):
         return out
     w = (r.time >= sm["window"][0]) & (r.time < sm["window"][1])
     wx, wy, wz = (r[f"rigid_body.omega_{a}"][w] for a in "xyz")
-    J1, J2, c = (float(s.value(f"rigid_body.{n}")) for n in ("J1", "J2", "yaw_damping"))
+    J1, J2, c, k_d = (float(s.value(f"rigid_body.{n}")) for n in ("J1", "J2", "yaw_damping", "k_d"))
+    c += k_d  # the body's yaw damping: the wings' counter-torque and the paper's feedback torque
     couple = wings_couple(deviation, settings[hover.THRUST])
     out.update(yaw_rate=yaw_rate(sm), accelerating=bool(sm.get("yaw_accelerating")),
                body_yaw_rate=float(np.mean(wz)),
@@ -130,19 +145,22 @@ def at_hover(method, deviation, duration=None):
 
 
 def command(record):
-    """The ``wriggle run`` that repeats a ``paper`` or ``inertia`` record (its hover settings
+    """The ``wriggle run`` that repeats a ``paper`` or ``torque`` record (its hover settings
     included), or ``wriggle reproduce`` for the variants that connect more than the shipped
     system."""
-    if record["method"] not in ("paper", "inertia") or not record.get("settings"):
+    if record["method"] not in ("paper", "torque") or not record.get("settings"):
         return "wriggle reproduce"
     sets = [("controller.deviation_amplitude", record["deviation"] / DEG_PER_RAD), *record["settings"].items()]
-    if record["method"] == "inertia":
-        sets.insert(1, (INERTIA, 2))
+    if record["method"] == "torque":
+        from .systems import PAPER_K_D
+
+        sets[1:1] = [("controller.k_d", 0.0), ("rigid_body.k_d", PAPER_K_D), ("rigid_body.yaw_damping", 0.0)]
     return "wriggle run stroke-frequency " + " ".join(f"--set {k}={v:.9g}" for k, v in sets)
 
 
 FIGURES = {"paper": "fig7_stroke_frequency.png", "all": "fig7_stroke_frequency_all_torques.png",
-           "coupled": "fig7_stroke_frequency_coupled.png", "inertia": "fig7_stroke_frequency_inertia.png"}
+           "coupled": "fig7_stroke_frequency_coupled.png", "inertia": "fig7_stroke_frequency_inertia.png",
+           "torque": "fig7_stroke_frequency_body_torque.png"}
 
 
 def fig7(out, method="paper", duration=None, deviations=FIGURE_DEVIATIONS, records=None):
@@ -223,7 +241,7 @@ def report(out, row, paper_rate, duration=None):
                 note = (f", yaw accelerating from {sm['yaw_rate_start'] * deg:.0f} to {sm['yaw_rate_end'] * deg:.0f} "
                         f"deg/s: the rate at the end")
             row(f"{where}: heading's yaw rate{note}", paper, v["yaw_rate"] * deg, cmd, "deg/s")
-            if method in ("paper", "inertia"):
+            if method in ("paper", "inertia", "torque"):
                 row(f"{where}: body-axis omega_z, the gyroscopic term of the 120 Hz rocking, not wriggle (reference: "
                     f"(J1 - J2) <w_x w_y> / c from the recorded rates)", v["gyroscopic"] * deg,
                     v["body_yaw_rate"] * deg, cmd, "deg/s")
@@ -252,7 +270,7 @@ def report(out, row, paper_rate, duration=None):
         lines.append(f"| {th:g} | {p['couple'] * 1e9:+.1f} | {p['yaw_rate'] * deg:+.3f} / {p['body_yaw_rate'] * deg:+.3f}"
                      f" / {p['wriggle_part'] * deg:+.3f} | {c['yaw_rate'] * deg:+.2f} / {c['couple_rate'] * deg:+.2f} | "
                      f"{p['max_distance'] * 1e3:.2f} / {c['max_distance'] * 1e3:.2f} |")
-    for method, what in (("paper", "The paper-method runs"), ("inertia", "With the wings' inertial reaction")):
+    for method, what in (("paper", "The paper-method runs"), ("torque", "With the paper's -k_d w on the body")):
         lines += ["", f"{what} at hover, each as one command:", ""]
         lines += [f"- {th:g} deg: `{command(records[(method, th)])}`" for th in FIGURE_DEVIATIONS
                   if records[(method, th)].get("completed")]

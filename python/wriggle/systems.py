@@ -91,16 +91,17 @@ def wingbeat():
 
 def stroke_frequency():
     """Sec. IV-A, Fig. 7: wriggling at the flapping frequency, oval deviation 15 deg, quasi-steady
-    wings, damping -k_d w through the kinematics, 3 s. As in the paper, the body is driven by the
-    wings' roll and pitch torques (the torques its Fig. 5 plots): the wings' yaw torque is not
-    connected, and yaw is damped by the wings' flapping counter-torque (rigid_body.yaw_damping,
-    the estimate of fmus/wing_aero/calibration.md; the paper's body has none and this model's
-    oval stroke adds a mean yaw torque of its own, which would otherwise run away).
+    wings, the damping -k_d w through the kinematics (stroke_frequency.METHODS["torque"] applies
+    it to the body, as the paper writes it), 3 s, at hover. As in the paper, the
+    body is driven by the wings' roll and pitch torques (the torques its Fig. 5 plots): the
+    wings' yaw torque is not connected, and yaw is damped by the wings' flapping counter-torque
+    (rigid_body.yaw_damping, the estimate of fmus/wing_aero/calibration.md; the paper's body has
+    none and this model's oval stroke adds a mean yaw torque of its own, which would otherwise
+    run away).
 
-    As shipped it starts from rest at the weight's thrust, so the unattended body is kicked by the
-    first wingbeats and climbs; ``wriggle reproduce`` runs it at hover (wriggle.hover: a start on
-    the wingbeat's periodic motion, controller.flapping_thrust trimmed) and prints each run's
-    settings as a ``wriggle run`` command."""
+    It carries its hover (STROKE_FREQUENCY_HOVER: a start on the wingbeat's periodic motion and
+    the trimmed controller.flapping_thrust, wriggle.hover); a run with other settings is not at
+    hover, and ``wriggle run`` says so; ``wriggle reproduce`` trims every run of its own."""
     from ._models import calibration
 
     s = _three("stroke-frequency", "WingAeroQuasiSteady", _first_paragraph(stroke_frequency.__doc__))
@@ -108,8 +109,36 @@ def stroke_frequency():
     s.set("controller.mode", 2)
     s.set("controller.deviation_amplitude", 15 * RAD_PER_DEG)
     s.set("rigid_body.yaw_damping", calibration["yaw_damping"])
+    for key, value in STROKE_FREQUENCY_HOVER.items():
+        s.set(key, value)
     s.stop_time = 3.0
     return s
+
+
+# N m s/rad [paper, Sec. IV: "an additional feedback torque was added to the simulation,
+# tau_c = -k_d w", on the body]
+PAPER_K_D = 1.5e-7
+
+# The stroke-frequency system's hover at its own settings (wriggle.hover.hover: the wings' pitch
+# and the body's start on the periodic wingbeat, the thrust for which the body neither climbs nor
+# sinks): measured by `python -m wriggle.hover stroke-frequency`, held to a fresh trim by
+# tests/robot/test_hover.py.
+STROKE_FREQUENCY_HOVER = {
+    'controller.flapping_thrust': 0.9975857844788261,
+    'wing_aero.psi0_left': -0.4852978294829181,
+    'wing_aero.dpsi0_left': -454.84688193603176,
+    'wing_aero.psi0_right': -0.29620344750977723,
+    'wing_aero.dpsi0_right': -876.8418792842318,
+    'rigid_body.roll0': 0.0016645756596925748,
+    'rigid_body.pitch0': 0.003260017087847033,
+    'rigid_body.omega0_x': -1.9996728036020421,
+    'rigid_body.omega0_y': -13.548533547974845,
+    'rigid_body.vel0_x': -0.03981711038100261,
+    'rigid_body.vel0_y': 0.00506202688548368,
+    'rigid_body.vel0_z': -0.007576574570061265,
+    'rigid_body.omega0_z': 0.019919788937175505,
+}
+CARRIES_HOVER = {"stroke-frequency": "wriggle reproduce --part fig7"}  # and what re-trims it
 
 
 def stroke_averaged():
@@ -121,7 +150,7 @@ def stroke_averaged():
     s.set("controller.k_d", 0.0)
     s.set("controller.wriggle_frequency", 10.0)
     s.set("controller.wriggle_torque_amplitude", 0.5e-6)
-    s.set("rigid_body.k_d", 1.5e-7)
+    s.set("rigid_body.k_d", PAPER_K_D)
     s.stop_time = 3.0
     return s
 
@@ -175,7 +204,7 @@ FLIGHT_TEST_PHASE_OFFSET_RAD = -38.77 * RAD_PER_DEG
 # from hover: the drive's second-order lag with the blade-element wings leaves the lowered roll
 # loop unstable), and its loops add another phase at 10 Hz; measured the same way.
 FLIGHT_TEST_QS_SETTINGS = {"controller.kd_attitude": 5.5e-8, "controller.roll_rate_gain_scale": 1.0,
-                           "controller.wriggle_phase_offset": 1.3 * RAD_PER_DEG}
+                           "controller.wriggle_phase_offset": -9.7 * RAD_PER_DEG}
 
 
 def flight_test():
@@ -298,7 +327,7 @@ ROBOT_SETTINGS = {
     "controller.torque_limit": 4e-6,
     # Measured: the phase the loops add between the setpoints and the achieved angles at 10 Hz,
     # undone (`wriggle flight --configuration robot` prints the achieved phase).
-    "controller.wriggle_phase_offset": -5.5 * RAD_PER_DEG,
+    "controller.wriggle_phase_offset": -52.0 * RAD_PER_DEG,
 }
 
 

@@ -58,7 +58,7 @@ def test_the_flight_test_configuration_holds_its_turns_with_quasi_steady_wings(p
     (FLIGHT_TEST_QS_SETTINGS: full roll rate gain, another phase offset). The turn holds: within
     1 cm of hover, pitch leading roll by the commanded +-90 deg within 3 deg, roll 15-25 deg,
     yaw steady in the commanded direction at 0.8-1.0 of the kinematic prediction for the
-    achieved amplitudes (measured 0.91: the stroke modulation's opposing yaw torque, as above).
+    achieved amplitudes (measured 0.84: the stroke modulation's opposing yaw torque, as above).
     With the stroke-averaged wings' gains it drifts 0.8 m (the reason for the settings)."""
     s = flight.system("flight-test", aero="quasi-steady")
     s.set("controller.wriggle_phase", phase)

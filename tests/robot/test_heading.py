@@ -46,6 +46,10 @@ def test_metrics_of_a_first_order_response_are_its_closed_form_numbers():
     assert m2.overshoot == pytest.approx(0.1 * A, rel=1e-3) and math.isnan(m2.settling_time)
     # the step is taken the short way: 350 deg from 0 is a step of -10 deg
     assert hd.metrics(t, -yaw / 9, 350 * RAD_PER_DEG, t0).step == pytest.approx(-10 * RAD_PER_DEG)
+    # a step of 179 deg that the loop takes the other way round is measured as it went, settling
+    m4 = hd.metrics(t, -yaw * 181 / 90, 179 * RAD_PER_DEG, t0)
+    assert m4.step == pytest.approx(-181 * RAD_PER_DEG) and abs(m4.steady_error) < 1e-8
+    assert m4.settling_time == pytest.approx(tau * math.log(181 / 5), abs=2e-4)
     # half a turn either way is the short way: measured the way the yaw went, it settles
     for sign in (1, -1):
         m3 = hd.metrics(t, sign * 2 * yaw, 180 * RAD_PER_DEG, t0)

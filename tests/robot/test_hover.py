@@ -98,6 +98,24 @@ def test_the_paper_method_body_hovers_at_15_deg_and_would_not_without_the_start_
     assert abs(hover.height_at_end(untrimmed.time, untrimmed["rigid_body.pos_z"])) > 10e-3
 
 
+def test_the_shipped_system_carries_its_hover_at_its_own_settings(tmp_path):
+    """`wriggle run stroke-frequency` as shipped (15 deg) is the trimmed run: the start and the
+    thrust it carries are a fresh trim's at its settings (`python -m wriggle.hover`), and it stays
+    within 0.5 mm of its start over its 3 s (measured 0.33 mm); `wriggle run` says when a change
+    leaves that hover."""
+    from helpers import cli
+    from wriggle.analysis import run
+    from wriggle.systems import STROKE_FREQUENCY_HOVER, shipped
+
+    fresh, _ = hover.of_shipped("stroke-frequency")
+    assert STROKE_FREQUENCY_HOVER == pytest.approx(fresh, rel=1e-12, abs=1e-15)
+    r = run(shipped("stroke-frequency"), progress=False)
+    assert r.completed and r.summary["max_position_error"] < 0.5e-3
+    for change, noted in ((["--set", "controller.deviation_amplitude=0"], True), ([], False)):
+        p = cli("run", "stroke-frequency", *change, "--stop-time", "0.01", "--out", str(tmp_path / "run.csv"))
+        assert p.returncode == 0 and ("not trimmed to hover" in p.stdout) == noted, p.stdout
+
+
 def test_the_paper_methods_yaw_rates_are_what_their_rows_say(paper15):
     """Body-axis omega_z is the gyroscopic term (J1 - J2) <w_x w_y> / c of the recorded rates
     (within 1 %; measured 0.14 %), and the heading's rate less it is the wriggle of the 120 Hz

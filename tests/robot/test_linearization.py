@@ -78,8 +78,9 @@ def test_the_hover_model_holds_the_equations_own_entries(hover):
 
 def test_hover_is_unstable_in_two_oscillatory_modes_of_a_few_hertz(hover):
     """The paper's body has an unstable natural mode of about 3 Hz: the wings' drag above the
-    centre of mass swings it. Measured: pitch 3.73 Hz, roll 2.03 Hz (the wings' fore-aft drag is
-    the larger), both growing; each mode is its axis's angle, rate and velocity."""
+    centre of mass swings it. Measured: pitch oscillating at 3.54 Hz (natural frequency 3.73 Hz),
+    roll at 1.98 Hz (2.03; the wings' fore-aft drag is the larger), both growing; each mode is its
+    axis's angle, rate and velocity."""
     model, _ = hover
     unstable = model.unstable()
     assert len(unstable) == 4
@@ -147,7 +148,7 @@ def test_the_commands_write_their_files_and_refuse_in_one_line(tmp_path):
 
     p = cli("linearize", "flight", "--out", str(tmp_path / "m.npz"))
     assert p.returncode == 0, p.stderr
-    assert "4 unstable eigenvalue(s), at 2.032, 3.73 Hz" in p.stdout and "wing_aero.Phi = 0.649" in p.stdout
+    assert "4 unstable eigenvalue(s), oscillating at 1.983, 3.539 Hz" in p.stdout and "wing_aero.Phi = 0.649" in p.stdout
     assert LinearModel.load(tmp_path / "m.npz").inputs == ["wing_aero.Phi", "wing_aero.Phi_delta", "wing_aero.Phi_m"]
     p = cli("response", "flight-test", "--frequencies", "5,10", "--out", str(tmp_path / "r"))
     assert p.returncode == 0, p.stderr

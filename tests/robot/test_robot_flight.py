@@ -77,18 +77,20 @@ def test_the_attitude_integrals_learn_the_robots_trim_torques_in_hover():
     each flight; here the attitude integrals do. A robot built with 0.2 uN m of roll and -0.2
     of pitch offset (rigid_body.disturbance_bias_x/y) hovers 2-3 s after the start within
     about 2 mm of its point (measured 1.9 / 1.1 mm); without the integrals the position loop
-    takes the offset up with a lean, 8.6 / 7.4 mm off. The torque command cancels the offset
-    either way (-0.22 uN m)."""
+    takes the offset up with a lean, 8.6 / 7.4 mm off. The wings' aerodynamic roll torque
+    cancels the offset either way (-0.20 uN m; the command for it is -0.27 uN m, the body's
+    120 Hz rocking lowering what a command buys)."""
     def offset(ki):
         settings = [("rigid_body.disturbance_bias_x", 2e-7), ("rigid_body.disturbance_bias_y", -2e-7),
                     ("controller.wriggle_start_time", 10.0), ("controller.wriggle_stop_time", 10.0)]
         if ki is not None:
             settings.append(("controller.ki_attitude", ki))
         r = run(flight.system("robot", settings=settings, stop_time=3.0),
-                variables=["rigid_body.pos_x", "rigid_body.pos_y", "controller.torque_cmd_x"], output_interval=1e-3,
-                progress=False)
+                variables=["rigid_body.pos_x", "rigid_body.pos_y", "wing_aero.torque_x", "wing_aero.inertial_torque_x"],
+                output_interval=1e-4, progress=False)
         m = r.time >= 2.0
-        assert r["controller.torque_cmd_x"][m].mean() == pytest.approx(-2.2e-7, rel=0.1)
+        aero = r["wing_aero.torque_x"][m] - r["wing_aero.inertial_torque_x"][m]  # wing_inertia included
+        assert aero.mean() == pytest.approx(-2.0e-7, rel=0.05)
         return math.hypot(r["rigid_body.pos_x"][m].mean(), r["rigid_body.pos_y"][m].mean())
     learnt, without = offset(None), offset(0.0)
     assert without > 5e-3

@@ -23,6 +23,7 @@ def cmd_run(args):
     kw = dict(step=args.step, stop_time=args.stop_time, start_time=args.start_time, output_interval=args.output_interval,
               variables=variables_of(args), algorithm=args.algorithm, max_steps=args.max_steps,
               inputs=parse_inputs(args.input, args.input_file, system))
+    hover_note(args)
     res = run(system, csv=out, keep=False, progress=None if not args.quiet else False, **kw)
     print(f"{system.name}: {res.steps} steps of {args.step or system.step:g} s in {res.wall_time:.2f} s, "
           f"{res.rows} rows -> {res.csv}")
@@ -35,6 +36,17 @@ def cmd_run(args):
               file=sys.stderr)
         return exit_code(res.error) if res.error.startswith("interrupted") else 1
     return 0
+
+
+def hover_note(args):
+    """A shipped system that carries its hover says when the run's settings leave it."""
+    from ..systems import CARRIES_HOVER
+
+    changed = [*(s.split("=")[0] for s in (args.set or [])), *(s.split("=")[0] for s in (args.swap or [])),
+               *(f"--{k.replace('_', '-')}" for k in ("step", "start_time") if getattr(args, k, None) is not None)]
+    if args.system in CARRIES_HOVER and changed:
+        print(f"note: {args.system} carries its hover for its own settings; with {', '.join(changed)} changed the "
+              f"body is not trimmed to hover ({CARRIES_HOVER[args.system]} trims each run)")
 
 
 def cmd_info(args):
