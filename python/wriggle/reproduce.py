@@ -8,8 +8,9 @@ and the command that produced it. Figures:
   0/7.5/15 deg (the shipped `stroke-frequency` system: the body driven by the wings' roll and
   pitch torques as in the paper, yaw damped); fig7_stroke_frequency_all_torques.png with every
   torque and no yaw damping, fig7_stroke_frequency_coupled.png with every torque and wings that
-  feel the body; fig7_hover_curve.png, the wings' yaw couple and the yaw rates over the
-  deviation (wriggle.stroke_frequency);
+  feel the body, fig7_stroke_frequency_body_torque.png with the paper's -k_d w on the body,
+  fig7_stroke_frequency_inertia.png with the wings' inertial reaction; fig7_hover_curve.png,
+  the wings' yaw couple and the yaw rates over the deviation (wriggle.stroke_frequency);
 - fig8_stroke_averaged.png: the `stroke-averaged` system at F = 5, 10, 20 Hz (T0 = 0.5 uN m,
   tau_c = -k_d w on the body), with an independent numpy integration of eqs. (2)-(4), (7), (8)
   under the same wing loads;
@@ -25,6 +26,7 @@ wriggle.analysis; each report row names the command that gives its number.
 from __future__ import annotations
 
 import math
+import shlex
 import time
 from pathlib import Path
 
@@ -198,12 +200,13 @@ def check_parts(parts):
             raise ValueError(f"no part {p!r} of the reproduction; {alternatives(p, PARTS, 'parts', limit=20)}")
 
 
-def reproduce(out_dir, progress=print, stop_time=None, parts=None):
+def reproduce(out_dir, progress=print, stop_time=None, parts=None, against=None, causes=()):
     """Every experiment of the paper into out_dir: the figures and report.md with each
     number beside the paper's and the command that measures it. ``stop_time`` (s) ends every
     experiment by then at the latest: a quick look, which the report says it is; the flight
     experiments wriggle from 1 s, so it is at least MIN_STOP_TIME. ``parts`` (names of
-    PARTS): only those experiments, which the report says too."""
+    PARTS): only those experiments, which the report says too. ``against``: an earlier report.md,
+    whose rows that moved the report lists with the cause ``causes`` ([(pattern, cause)]) names."""
     from . import flight, kinematic, stroke_frequency, wingbeat
     from .systems import shipped
 
@@ -330,9 +333,19 @@ def reproduce(out_dir, progress=print, stop_time=None, parts=None):
     if want("heading"):
         progress("Heading: a +90 deg step with the robot's own sensing, and flight-test's with cameras and a gyro")
         heading_rows(row, stop_time)
+    sections = list(f7_lines) if want("fig7") else []
+    if against is not None:
+        from .report_against import section
+
+        sections += section(against, {q: model_text(model, unit) for q, _, model, _, _, unit in rows}, causes)
     write_report(out / "report.md", rows, time.perf_counter() - t0, fig7=f7_findings(f7) if want("fig7") else None,
-                 sections=f7_lines if want("fig7") else (), stop_time=stop_time, parts=parts)
+                 sections=sections, stop_time=stop_time, parts=parts, against=against, causes=causes)
     return rows
+
+
+def model_text(model, unit):
+    """A row's model value as the report's table writes it."""
+    return f"{model:.3g} {unit}" if isinstance(model, (int, float)) and math.isfinite(model) else "n/a"
 
 
 def heading_rows(row, stop_time=None):
@@ -370,6 +383,7 @@ def f7_findings(records):
     """The Fig. 7 numbers the findings paragraph quotes: the coupled 15 deg run's yaw rate (deg/s),
     the deviations (deg) between which the wings' couple at hover changes sign and the largest
     distance (mm) of a paper-method run from its start."""
+    from .hover import THRUST
     from .stroke_frequency import CURVE_DEVIATIONS
 
     oval = records.get(("coupled", 15.0), {})
@@ -377,16 +391,21 @@ def f7_findings(records):
                if records.get(("paper", th), {}).get("completed")]
     flips = [(a, b) for (a, ca), (b, cb) in zip(couples, couples[1:]) if ca * cb < 0]
     far = [v["max_distance"] for (m, _), v in records.items() if m == "paper" and v.get("completed")]
+    # the inertia runs' trims against the paper-method ones at the same deviations (fraction of m g)
+    gaps = [abs(v["settings"][THRUST] - records[("paper", th)]["settings"][THRUST]) for (m, th), v in records.items()
+            if m == "inertia" and v.get("completed") and records.get(("paper", th), {}).get("completed")]
     return {"oval_rate": oval["yaw_rate"] * DEG_PER_RAD if oval.get("completed") else None, "flips": flips,
-            "paper_distance": max(far) * 1e3 if far else None}
+            "paper_distance": max(far) * 1e3 if far else None, "trim_gap": max(gaps) if gaps else None}
 
 
-def write_report(path, rows, seconds, fig7=None, sections=(), stop_time=None, parts=None):
+def write_report(path, rows, seconds, fig7=None, sections=(), stop_time=None, parts=None, against=None, causes=()):
     """report.md from the rows, then the ``sections`` lines; fig7: the numbers of f7_findings for
     the findings paragraph; stop_time: the cap every experiment ran under, if any; parts: the
     experiments run, if not all."""
     command = ("wriggle reproduce" + ("" if stop_time is None else f" --stop-time {stop_time:g}")
-               + "".join(f" --part {p}" for p in parts or ()))
+               + "".join(f" --part {p}" for p in parts or ())
+               + ("" if against is None else f" --against {against}")
+               + "".join(f" --cause {shlex.quote(f'{p}={c}')}" for p, c in causes))
     shortened = ([] if stop_time is None else
                  [f"**Shortened: every experiment ended by {stop_time:g} s** (`--stop-time`), so its windows are "
                   "shorter than the paper's and the numbers are a quick look, not the reproduction.", ""])
@@ -400,7 +419,7 @@ def write_report(path, rows, seconds, fig7=None, sections=(), stop_time=None, pa
              "| quantity | paper / reference | this model | ratio | command |", "|---|---|---|---|---|"]
     for q, paper, model, ratio, cmd, unit in rows:
         pv = f"{paper:.3g} {unit}" if isinstance(paper, (int, float)) else str(paper)
-        mv = f"{model:.3g} {unit}" if isinstance(model, (int, float)) and math.isfinite(model) else "n/a"
+        mv = model_text(model, unit)
         rv = f"{ratio:.3f}" if ratio is not None else "-"
         lines.append(f"| {q} | {pv} | {mv} | {rv} | `{cmd}` |")
     from . import _models
@@ -409,6 +428,7 @@ def write_report(path, rows, seconds, fig7=None, sections=(), stop_time=None, pa
     oval = f"{fig7['oval_rate']:+.1f} deg/s" if fig7.get("oval_rate") is not None else "n/a"
     flips = " and ".join(f"{a:g} and {b:g} deg" for a, b in fig7.get("flips", [])) or "nowhere in 0-20 deg"
     far = f"{fig7['paper_distance']:.2f} mm" if fig7.get("paper_distance") is not None else "n/a"
+    gap = f"{fig7['trim_gap'] * 100:.1f} %" if fig7.get("trim_gap") is not None else "n/a"
     lines += ["", "Known gaps and findings (see the FMU READMEs and the issue notes): the hover amplitude is "
               f"{_models.calibration['Phi0'] * DEG_PER_RAD:.1f} deg (the robot's is larger: this quasi-steady model is "
               "stronger); the oval roll torque is nearly in phase with the pitch torque about the CM, not in "
@@ -423,11 +443,17 @@ def write_report(path, rows, seconds, fig7=None, sections=(), stop_time=None, pa
               "stroke-averaged wings, below it with quasi-steady wings (the wriggle's own stroke modulation makes a "
               "yaw torque against the turn), and at hover the oval stroke's own mean yaw couple turns the body at "
               f"{oval} at 15 deg deviation, more than the wriggle of Fig. 7; the couple is not monotonic in the "
-              f"deviation and changes sign between {flips} (the hover curve below). The wings' inertial reaction "
-              "(wing_aero.wing_inertia, left out by default; the rows 'with the wings' inertial reaction') is larger "
-              "than their aerodynamic roll and pitch torques at 120 Hz: with it the Fig. 5 phase moves toward the "
-              "paper's quadrature and the Fig. 7 body rocks by about 2 deg, as the paper's did, and its wriggle turns "
-              "the body faster than the paper's; flight and flight-test are tuned without it. The Fuller-2014 "
+              f"deviation and changes sign between {flips} (the hover curve below); near that change the turn is a "
+              "small difference of large yaw torques, and these runs' rates are not converged in the step "
+              "(fmus/wing_aero/README.md). The wings' inertial reaction "
+              "(wing_aero.wing_inertia, left out by default; the rows 'with the wings' inertial reaction', whose "
+              "mass feels the body while their aerodynamics stay still-air) is larger than their aerodynamic roll "
+              "and pitch torques at 120 Hz: with it the Fig. 5 phase moves toward the paper's quadrature and the "
+              "Fig. 7 body rocks by about 2 deg, as the paper's did, and its wriggle turns the body faster than the "
+              f"paper's; its cycle mean is zero, so its hover trims are the paper method's within {gap} of the "
+              "weight. The paper's feedback torque applied to the body (the rows 'the paper's -k_d w on the body') "
+              "damps yaw as well, and the Fig. 7 turn is slower. Flight and flight-test are tuned without the "
+              "wings' inertia. The Fuller-2014 "
               "attitude gains attenuate the 10 Hz setpoints, so the flight-test configuration lowers the rate gains "
               "(roll more than pitch) to give the robot's resonance; it is tuned for the stroke-averaged wings. The "
               "flight-robot configuration builds that resonance from the robot's own loop instead (the wings' mass, "

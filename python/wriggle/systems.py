@@ -228,10 +228,10 @@ def flight_test():
 # The mean yaw rates of the full wriggle (10 deg setpoints at 10 Hz) in the flight-test
 # configuration, the heading loop's rate limit and its map from rate to wriggle amplitude.
 # Measured, the mean of |left| and |right|: `wriggle flight --configuration flight-test` (stroke-
-# averaged wings: +109.6 / -109.6 deg/s) and the same with `--aero quasi-steady` (+85.2 / -85.2).
-# The robot configuration's likewise: `wriggle flight --configuration robot` (+94.0 / -102.1 deg/s).
-ROBOT_RATE_MAX_DEG_S = 98.1
-HEADING_RATE_MAX = {"stroke-averaged": 109.6 * RAD_PER_DEG, "quasi-steady": 85.2 * RAD_PER_DEG,
+# averaged wings: +109.6 / -109.6 deg/s) and the same with `--aero quasi-steady` (+71.0 / -71.0).
+# The robot configuration's likewise: `wriggle flight --configuration robot` (+85.3 / -91.8 deg/s).
+ROBOT_RATE_MAX_DEG_S = 88.5
+HEADING_RATE_MAX = {"stroke-averaged": 109.6 * RAD_PER_DEG, "quasi-steady": 71.0 * RAD_PER_DEG,
                     "robot": ROBOT_RATE_MAX_DEG_S * RAD_PER_DEG}
 HEADING_STEP = 90 * RAD_PER_DEG      # the shipped heading systems' step: +90 deg ...
 HEADING_START = 0.5          # s: ... after half a second of hover

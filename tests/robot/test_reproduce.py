@@ -191,3 +191,32 @@ def test_a_reproduction_in_parts_runs_only_those_and_says_so(tmp_path):
     p = cli("reproduce", "--part", "fig9", "--part", "fig11", "--out", str(tmp_path / "x"))
     one_line_error(p, "did you mean", start="wriggle: error: no part 'fig11'")
     assert not (tmp_path / "x").exists()
+
+
+def test_a_report_against_an_earlier_one_lists_the_rows_that_moved_with_their_cause(tmp_path):
+    """Of an earlier report's rows, the one whose value differs is listed there and here with the
+    cause its pattern names, the unchanged one is not, and the new and the missing rows are
+    counted and named; a file without a report table, and a cause without its pattern, are
+    refused in one line."""
+    from wriggle import report_against
+    from wriggle.orchestrator.errors import WriggleError
+
+    old = tmp_path / "report.md"
+    old.write_text("# r\n\n| quantity | paper / reference | this model | ratio | command |\n|---|---|---|---|---|\n"
+                   "| Fig. 9 left turn, flight-robot: mean yaw rate | 131 deg/s | 94 deg/s | 0.717 | `x` |\n"
+                   "| Fig. 3b yaw rate | -23.1 deg/s | -23.1 deg/s | 0.999 | `y` |\n"
+                   "| Fig. 7 gone row | - | 1 mm | - | `z` |\n\n| deviation (deg) | a | b | c | d |\n|---|---|---|---|---|\n"
+                   "| 15 | +1 | +2 | +3 | 4 |\n")
+    rows = {"Fig. 9 left turn, flight-robot: mean yaw rate": "85.3 deg/s", "Fig. 3b yaw rate": "-23.1 deg/s",
+            "Fig. 7 new row": "2 mm"}
+    lines = report_against.section(old, rows, report_against.parse_causes(["flight-robot=the wings' mass"]))
+    table = [line for line in lines if line.startswith("| Fig.")]
+    assert table == ["| Fig. 9 left turn, flight-robot: mean yaw rate | 94 deg/s | 85.3 deg/s | the wings' mass |"]
+    text = "\n".join(lines)
+    assert "1 of the 3 rows moved" in text and "New here: Fig. 7 new row." in text and "Not here: Fig. 7 gone row." in text
+    (tmp_path / "empty.md").write_text("no table\n")
+    for bad in (lambda: report_against.read_rows(tmp_path / "empty.md"), lambda: report_against.read_rows(tmp_path / "no.md"),
+                lambda: report_against.parse_causes(["no pattern"])):
+        with pytest.raises(WriggleError) as e:
+            bad()
+        assert "\n" not in str(e.value)

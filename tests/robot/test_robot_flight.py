@@ -25,7 +25,7 @@ def left_turn(**settings):
 
 
 def test_ten_degree_setpoints_give_twenty_of_roll_and_ten_of_pitch():
-    """Measured 20.0 / 10.2 deg, pitch leading by -89.8 deg, +94 deg/s: one rate gain for both
+    """Measured 18.7 / 10.3 deg, pitch leading by -89.3 deg, +85 deg/s: one rate gain for both
     axes, no roll scale."""
     roll, pitch, phase, sm = left_turn()
     assert 18.0 < roll < 22.0 and 9.0 < pitch < 11.5
@@ -36,11 +36,11 @@ def test_ten_degree_setpoints_give_twenty_of_roll_and_ten_of_pitch():
 
 
 @pytest.mark.parametrize("setting,value,check", [
-    # an ideal drive: the same gains make pitch the larger (measured 10.5 roll, 16.7 pitch)
+    # an ideal drive: the same gains make pitch the larger (measured 10.2 roll, 15.1 pitch)
     ("controller__actuator", 1, lambda roll, pitch: pitch > 1.3 * roll),
-    # no camera latency: the resonance weakens (13.5 / 9.1)
+    # no camera latency: the resonance weakens (13.0 / 9.5)
     ("sensors__mocap_latency", 0.0, lambda roll, pitch: roll < 15.5),
-    # the raw differences, unfiltered: less lag, less resonance (10.8 / 7.0)
+    # the raw differences, unfiltered: less lag, less resonance (9.5 / 6.8)
     ("sensors__rate_filter_frequency", 0.0, lambda roll, pitch: roll < 13.0),
 ])
 def test_the_resonance_comes_from_the_loops_parts(setting, value, check):
@@ -49,8 +49,8 @@ def test_the_resonance_comes_from_the_loops_parts(setting, value, check):
 
 
 def test_the_heading_step_settles_within_two_seconds():
-    """+90 deg from hover with the cameras alone: measured 1.24 s to within 5 deg, 1.9 deg of
-    overshoot, 2.5 mm from the hover point horizontally and 8.0 mm from its height (the goals:
+    """+90 deg from hover with the cameras alone: measured 1.32 s to within 5 deg, 1.8 deg of
+    overshoot, 3.2 mm from the hover point horizontally and 3.6 mm from its height (the goals:
     2 s, 10 deg, 10 mm)."""
     r, s = hd.step_response(math.pi / 2, aero=None, configuration="robot", stop_time=4.0)
     assert r.completed, r.error
@@ -62,7 +62,7 @@ def test_the_heading_step_settles_within_two_seconds():
     assert m.overshoot < 10 / DEG_PER_RAD
     assert m.position_excursion < 10e-3
     assert m.position_excursion > 0.0
-    assert m.height_excursion < 10e-3  # measured 8.2 mm: the first wingbeats' drop, recovering
+    assert m.height_excursion < 10e-3  # measured 3.6 mm
 
 
 def test_the_robot_configuration_refuses_stroke_averaged_wings():

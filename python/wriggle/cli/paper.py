@@ -6,6 +6,7 @@ import math
 import time
 from pathlib import Path
 
+from wriggle.orchestrator.errors import WriggleError
 from wriggle.orchestrator.units import DEG_PER_RAD, RAD_PER_DEG
 from .common import SET_HELP, degrees, finite, parse_settings, stop_on_signals
 
@@ -175,6 +176,7 @@ def cmd_heading(args):
 def cmd_reproduce(args):
     """wriggle reproduce: every experiment of the paper, its figures and report.md."""
     from .. import reproduce
+    from .. import report_against as reproduce_against
 
     reproduce.check_stop_time(args.stop_time)
     parts = list(dict.fromkeys(args.part)) if args.part else None
@@ -182,7 +184,14 @@ def cmd_reproduce(args):
     out = Path(args.out)
     t0 = time.perf_counter()
     print(f"Reproducing the paper's experiments -> {out}" + (f" (only {', '.join(parts)})" if parts else ""))
-    reproduce.reproduce(out, progress=lambda m: print(f"  {m}", flush=True), stop_time=args.stop_time, parts=parts)
+    causes = reproduce_against.parse_causes(args.cause)
+    if causes and args.against is None:
+        raise WriggleError("--cause names the cause of rows that moved against an earlier report: give it --against "
+                           "REPORT.md")
+    if args.against is not None:
+        reproduce_against.read_rows(args.against)  # a wrong file is refused before the runs
+    reproduce.reproduce(out, progress=lambda m: print(f"  {m}", flush=True), stop_time=args.stop_time, parts=parts,
+                        against=args.against, causes=causes)
     print(f"\n{(out / 'report.md').read_text()}")
     print(f"wrote {out}/report.md and the figures ({time.perf_counter() - t0:.0f} s)")
     return 0
@@ -198,6 +207,11 @@ def add(sub):
     p.add_argument("--part", action="append", metavar="PART",
                    help="run only this experiment (repeat for several): fig3, fig5 (Figs. 5-6), fig7, fig8, fig9, "
                         "fig10 or heading; the report says which ran (default: all)")
+    p.add_argument("--against", metavar="REPORT.md", default=None,
+                   help="an earlier report.md: the report lists its rows that moved against it, there and here")
+    p.add_argument("--cause", action="append", metavar="PATTERN=CAUSE",
+                   help="with --against: the cause of the moved rows whose quantity contains PATTERN (repeat; the "
+                        "first that matches names it)")
     p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser("flight", help="left and right wriggle turns in closed-loop flight (paper Sec. V, Fig. 9)")
