@@ -23,7 +23,9 @@ from .units import variable_unit
 @dataclass
 class LinearModel:
     """dx/dt = A dx + B du, dy = C dx + D du about (x0, u0, y0), names in order; SI units, the
-    variables' own. ``interval``: the simulated time each perturbation ran (s)."""
+    variables' own. ``interval``: the simulated time each perturbation ran (s). ``xdot0``: the
+    states' rate of change at the operating point itself over that interval (zero at an
+    equilibrium), and ``dx`` the states' perturbations (None where not measured)."""
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
@@ -36,6 +38,22 @@ class LinearModel:
     y0: np.ndarray
     interval: float = 0.0
     units: dict = field(default_factory=dict)
+    xdot0: np.ndarray = None
+    dx: np.ndarray = None
+
+    def at_rest(self):
+        """Whether the operating point is an equilibrium to the resolution of the differences:
+        over the interval no state moved by more than its perturbation (None: not measured)."""
+        if self.xdot0 is None or self.dx is None:
+            return None
+        return bool(np.all(np.abs(self.xdot0) * self.interval <= self.dx))
+
+    def fastest_moving(self):
+        """(state, its rate of change at the operating point, the rate relative to its
+        perturbation per interval): the state that moves the most, relative to its perturbation."""
+        moved = np.abs(self.xdot0) * self.interval / self.dx
+        j = int(np.argmax(moved))
+        return self.states[j], float(self.xdot0[j]), float(moved[j])
 
     def modes(self):
         """[(eigenvalue, natural frequency Hz, damping ratio)] of A, the least stable first
@@ -58,7 +76,7 @@ class LinearModel:
         idle = [k for j, k in enumerate(self.inputs) if j not in keep]
         return LinearModel(self.A, self.B[:, keep], self.C, self.D[:, keep], self.states,
                            [self.inputs[j] for j in keep], self.outputs, self.x0, self.u0[keep], self.y0,
-                           self.interval, self.units), idle
+                           self.interval, self.units, self.xdot0, self.dx), idle
 
     def response(self, frequencies, input, output):
         """The complex gain from ``input`` to ``output`` at the frequencies (Hz)."""
@@ -94,7 +112,8 @@ class LinearModel:
                  outputs=np.array(self.outputs, dtype=str), interval=self.interval,
                  state_units=np.array([self.units.get(k, "") for k in self.states], dtype=str),
                  input_units=np.array([self.units.get(k, "") for k in self.inputs], dtype=str),
-                 output_units=np.array([self.units.get(k, "") for k in self.outputs], dtype=str))
+                 output_units=np.array([self.units.get(k, "") for k in self.outputs], dtype=str),
+                 **({} if self.xdot0 is None else {"xdot0": self.xdot0, "dx": self.dx}))
 
     @classmethod
     def load(cls, path):
@@ -104,7 +123,8 @@ class LinearModel:
         for k in ("state", "input", "output"):
             units.update(zip(names[k + "s"], (str(x) for x in z[k + "_units"])))
         return cls(z["A"], z["B"], z["C"], z["D"], names["states"], names["inputs"], names["outputs"], z["x0"],
-                   z["u0"], z["y0"], float(z["interval"]), {k: v for k, v in units.items() if v})
+                   z["u0"], z["y0"], float(z["interval"]), {k: v for k, v in units.items() if v},
+                   z["xdot0"] if "xdot0" in z else None, z["dx"] if "dx" in z else None)
 
 
 def _log_near_identity(M):
@@ -174,10 +194,11 @@ def linearize(system, states, inputs, outputs=None, interval=None, perturbation=
 
     operating = dict(zip(inputs, u0))
     columns = []
+    dx = np.array([perturbation * scales.get(key, max(1.0, abs(x0[j]))) for j, key in enumerate(states)])
     with Kept() as kept, kept.active():  # (the FMUs set up once for every perturbed run)
-        y0 = once({}, operating)[0]
+        y0, x_end = once({}, operating)
         for j, (key, param) in enumerate(states.items()):
-            d = perturbation * scales.get(key, max(1.0, abs(x0[j])))
+            d = dx[j]
             _check_room(system, param, x0[j], d)
             plus, minus = once({param: x0[j] + d}, operating), once({param: x0[j] - d}, operating)
             columns.append(((plus[0] - minus[0]) / (2 * d), (plus[1] - minus[1]) / (2 * d)))
@@ -201,7 +222,7 @@ def linearize(system, states, inputs, outputs=None, interval=None, perturbation=
         inst, _, var = key.partition(".")
         units[key] = variable_unit(system.component(inst).variable(var))
     return LinearModel(L[:n, :n], L[:n, n:], first[:, :n], first[:, n:], list(states), list(inputs), outputs, x0, u0,
-                       y0, interval, {k: u for k, u in units.items() if u})
+                       y0, interval, {k: u for k, u in units.items() if u}, (x_end - x0) / interval, dx)
 
 
 def _check_room(system, param, x, d):

@@ -267,8 +267,10 @@ def describe(summary, deg=DEG_PER_RAD):
         lines.append(f"mean yaw rate {s['mean_yaw_rate'] * deg:+.3f} deg/s over t = {t0:g} .. {t1:g} s "
                      f"(yaw grows linearly there)")
     elif s.get("yaw_accelerating"):
-        lines.append(f"yaw is accelerating over t = {t0:g} .. {t1:g} s, no mean rate: from "
-                     f"{s['yaw_rate_start'] * deg:+.1f} to {s['yaw_rate_end'] * deg:+.1f} deg/s (spinning up)")
+        a, b = s["yaw_rate_start"], s["yaw_rate_end"]
+        how = ("reversing" if a * b < 0 else "spinning up" if abs(b) > abs(a) else "slowing down")
+        lines.append(f"yaw rate changing over t = {t0:g} .. {t1:g} s, no mean rate: from {a * deg:+.3g} to "
+                     f"{b * deg:+.3g} deg/s ({how})")
     if "heading_error_mean" in s:
         lines.append(f"heading mode: heading error over the last {HEADING_TAIL:g} s: mean "
                      f"{s['heading_error_mean'] * deg:+.2f} deg, largest {s['heading_error_max'] * deg:.2f} deg")

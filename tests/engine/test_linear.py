@@ -71,6 +71,19 @@ def test_the_operating_point_is_the_systems_configuration():
     assert m.A[1, 0] == pytest.approx(-k / M, rel=1e-7) and m.A[1, 1] == pytest.approx(-C / M, rel=1e-6)
     assert m.x0.tolist() == [0.3, 0.0] and m.u0.tolist() == [f0]
     assert m.C[0] == pytest.approx([K * 0.3, 0.0], abs=1e-6)
+    assert m.at_rest() and np.abs(m.xdot0).max() < 1e-9  # held there: an equilibrium
+
+
+def test_a_point_that_is_no_equilibrium_says_how_fast_it_moves():
+    """Released at x0 = 0.3 with no force to hold it, the spring accelerates at -k x0 / m: the
+    model is about a moving point, and the rate of change at it is the equations' (within the
+    interval's first order, 10 steps of 1 ms); the same held still is at rest."""
+    m = linearize(spring(x0=0.3), STATES, {"body.F": 0.0})
+    assert not m.at_rest()
+    name, rate, moved = m.fastest_moving()
+    assert name == "body.v" and rate == pytest.approx(-K * 0.3 / M, rel=0.1) and moved > 1e3
+    assert m.xdot0[0] == pytest.approx(0.5 * (-K * 0.3 / M) * m.interval, rel=0.1)  # x: v grows from 0
+    assert linearize(spring(), STATES, {"body.F": 0.0}).at_rest()
 
 
 def test_modes_give_frequency_and_damping_and_the_response_is_the_transfer_function():
@@ -96,7 +109,7 @@ def test_a_saved_model_loads_with_its_names_and_units(tmp_path):
     m = linearize(spring(), STATES, {"body.F": 0.0})
     m.units = {"body.x": "m", "body.F": "N"}
     back = LinearModel.load(m.save(tmp_path / "m.npz"))
-    for name in ("A", "B", "C", "D", "x0", "u0", "y0"):
+    for name in ("A", "B", "C", "D", "x0", "u0", "y0", "xdot0", "dx"):
         assert np.array_equal(getattr(back, name), getattr(m, name))
     assert (back.states, back.inputs, back.outputs, back.units) == (m.states, m.inputs, m.outputs, m.units)
     z = np.load(tmp_path / "m.npz")

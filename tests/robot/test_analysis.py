@@ -211,7 +211,14 @@ def test_describe_prints_each_quantity_in_its_display_unit_with_its_window():
     spin = {"window": (1.8, 4.0), "yaw_accelerating": True, "yaw_rate_start": math.radians(-12.34),
             "yaw_rate_end": math.radians(-56.78)}
     assert analysis.describe(spin) == [
-        "yaw is accelerating over t = 1.8 .. 4 s, no mean rate: from -12.3 to -56.8 deg/s (spinning up)"]
+        "yaw rate changing over t = 1.8 .. 4 s, no mean rate: from -12.3 to -56.8 deg/s (spinning up)"]
+    # a hover's yaw rate wandering about zero is not a spin-up, and its figures are shown
+    wander = {"window": (1.0, 2.0), "yaw_accelerating": True, "yaw_rate_start": math.radians(-0.0412),
+              "yaw_rate_end": math.radians(0.0398)}
+    assert analysis.describe(wander) == [
+        "yaw rate changing over t = 1 .. 2 s, no mean rate: from -0.0412 to +0.0398 deg/s (reversing)"]
+    slowing = {"window": (1.0, 2.0), "yaw_accelerating": True, "yaw_rate_start": 2.0, "yaw_rate_end": 1.0}
+    assert analysis.describe(slowing)[0].endswith("(slowing down)")
     assert analysis.describe({}) == []
 
 

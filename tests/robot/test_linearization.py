@@ -148,8 +148,13 @@ def test_the_commands_write_their_files_and_refuse_in_one_line(tmp_path):
 
     p = cli("linearize", "flight", "--out", str(tmp_path / "m.npz"))
     assert p.returncode == 0, p.stderr
-    assert "4 unstable eigenvalue(s), oscillating at 1.983, 3.539 Hz" in p.stdout and "wing_aero.Phi = 0.649" in p.stdout
+    assert "4 unstable eigenvalue(s), oscillating at 1.983, 3.539 Hz" in p.stdout and "about hover" in p.stdout and "wing_aero.Phi = 0.649" in p.stdout
     assert LinearModel.load(tmp_path / "m.npz").inputs == ["wing_aero.Phi", "wing_aero.Phi_delta", "wing_aero.Phi_m"]
+    # a tilted, spinning start is no hover, and the command says how fast it moves there
+    p = cli("linearize", "flight", "--set", "rigid_body.roll0=60deg", "--set", "rigid_body.omega0_z=20", "--out",
+            str(tmp_path / "m2.npz"))
+    assert p.returncode == 0, p.stderr
+    assert "about hover" not in p.stdout and "not an equilibrium: there rigid_body.omega_z changes" in p.stdout
     p = cli("response", "flight-test", "--frequencies", "5,10", "--out", str(tmp_path / "r"))
     assert p.returncode == 0, p.stderr
     lines = (tmp_path / "r" / "response.csv").read_text().splitlines()

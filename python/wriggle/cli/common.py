@@ -129,12 +129,16 @@ def inputs_of(system):
     return [getattr(system, "source_file", None)] + [c.fmu for c in system.components.values()]
 
 
-def output_file(out, inputs, option="--out"):
-    """``out``, checked before anything runs (files.check_output: not an input, not a folder).
-    That it replaces an earlier file is said as the run starts writing (announce_replacing)."""
+def output_file(out, inputs, option="--out", suffixes=None):
+    """``out``, checked before anything runs (files.check_output: not an input, not a folder;
+    its suffix one of ``suffixes``, the formats the command writes, if given). That it replaces
+    an earlier file is said as the run starts writing (announce_replacing)."""
     from wriggle.orchestrator.files import check_output
 
     check_output(out, inputs, option)
+    if suffixes and Path(out).suffix.lower() not in suffixes:
+        raise WriggleError(f"{option} {out}: this command writes {' or '.join(suffixes)} (a file of another name "
+                           f"would hold text of that format), not {Path(out).suffix or 'a file without a suffix'}")
     return Path(out)
 
 

@@ -25,7 +25,14 @@ def cmd_linearize(args):
     outputs = [k.strip() for k in args.outputs.split(",")] if args.outputs else None
     model = linearization.linearize(system, outputs=outputs, interval=args.interval)
     model, idle = model.without_idle_inputs()
-    print(f"{system.name}: the plant (the system without its controller) linearized about hover, by central "
+    if model.at_rest():
+        where = "about hover (an equilibrium: over the interval no state moves by more than its perturbation)"
+    else:
+        name, rate, moved = model.fastest_moving()
+        where = (f"about its start state, which is not an equilibrium: there {name} changes at {rate:.4g} "
+                 f"{model.units.get(name, '')} per s, {moved:.3g} times its perturbation over the interval; the "
+                 f"modes describe the motion about that moving point")
+    print(f"{system.name}: the plant (the system without its controller) linearized {where}, by central "
           f"differences over {model.interval * 1e3:g} ms runs through the master")
     print("  operating inputs (the controller's at the start): "
           + ", ".join(f"{k} = {v:.6g} {model.units.get(k, '')}".rstrip() for k, v in zip(model.inputs, model.u0)))
@@ -45,7 +52,7 @@ def cmd_linearize(args):
         print(f"    {line}")
     unstable = model.unstable()
     shown = sorted({round(abs(lam.imag) / (2 * math.pi), 3) for lam, _, _ in unstable})
-    print(f"  open loop at hover: {len(unstable)} unstable eigenvalue(s)"
+    print(f"  open loop{' at hover' if model.at_rest() else ''}: {len(unstable)} unstable eigenvalue(s)"
           + (f", oscillating at {', '.join(f'{f:g}' for f in shown)} Hz" if shown else ""))
     with written_beside(out) as tmp:
         model.save(tmp)

@@ -40,7 +40,8 @@ def cmd_sweep(args):
     if npoints > args.max_runs:
         raise WriggleError(f"the grid has {npoints} runs, more than {args.max_runs}; --max-runs {npoints} "
                           f"runs it anyway")
-    out = output_file(Path(args.out) if args.out else default_out("sweep_{}.csv", system), inputs_of(system))
+    out = output_file(Path(args.out) if args.out else default_out("sweep_{}.csv", system), inputs_of(system),
+                      suffixes=(".csv",))
     sweep = sweeps.sweep(system, grids=grids, seeds=args.seeds or 0, stop_time=args.stop_time, step=args.step)
     engine = "dask" if args.dask else ("serial" if args.workers == 1 else "pool")
     keys = [k for k, _ in grids] + ([sweeps.SEED_PARAMETER] if args.seeds else [])

@@ -19,7 +19,7 @@ def cmd_run(args):
     stop_on_signals()
     system = apply_options(resolve(args.system), args)
     out = output_file(Path(args.out) if args.out else default_out("{}.csv", system),
-                      inputs_of(system) + input_files(args))
+                      inputs_of(system) + input_files(args), suffixes=(".csv",))
     kw = dict(step=args.step, stop_time=args.stop_time, start_time=args.start_time, output_interval=args.output_interval,
               variables=variables_of(args), algorithm=args.algorithm, max_steps=args.max_steps,
               inputs=parse_inputs(args.input, args.input_file, system))
