@@ -133,13 +133,15 @@ WingLoads BladeElementWing::inertial_reaction(const WingKinematics& k, double ps
     // its nominal place (s = +y, c = -z), where the body's mass and inertia count it: the first
     // moment moves by dP, the second moment about the CM, int p p^T dm with p = root + q, by
     // root dP^T + dP root^T + dS, and the inertia about the CM by dI = tr(dS_cm) 1 - dS_cm; the
-    // force -(a_b x dP + w_b x (w_b x dP)) and its moment -(dI a_b + w_b x (dI w_b))
-    Matrix3d Q0;
-    Q0.col(0) = Vector3d::UnitY();
-    Q0.col(1) = -Vector3d::UnitZ();
-    Q0.col(2) = -Vector3d::UnitX();
-    const Vector3d dP = M1 - (M_r * Q0.col(0) + M_y * Q0.col(1));
-    const Matrix3d dS = root * dP.transpose() + dP * root.transpose() + S - Q0 * Sw * Q0.transpose();
+    // force -(a_b x dP + w_b x (w_b x dP)) and its moment -(dI a_b + w_b x (dI w_b)); at the
+    // nominal place q = r e_y - y e_z, so M1 = (0, M_r, -M_y) and S has int r^2 dm, int y^2 dm
+    // and int q_y q_z dm = -int r y dm = I_sc in its y-z block
+    Matrix3d S_nominal = Matrix3d::Zero();
+    S_nominal(1, 1) = I_rr;
+    S_nominal(2, 2) = I_ss;
+    S_nominal(1, 2) = S_nominal(2, 1) = I_sc;
+    const Vector3d dP = M1 - Vector3d(0.0, M_r, -M_y);
+    const Matrix3d dS = root * dP.transpose() + dP * root.transpose() + S - S_nominal;
     const Matrix3d dI = dS.trace() * Matrix3d::Identity() - dS;
     out.force -= ab.cross(dP) + wb.cross(wb.cross(dP));
     out.torque -= dI * ab + wb.cross(dI * wb);
