@@ -12,7 +12,7 @@ import zipfile
 from pathlib import Path, PurePosixPath
 
 from .errors import WriggleError, alternatives
-from .files import extract, folder_inside, temporary_folder, written_beside
+from .files import extract, folder_inside, temporary_folder, write_text, written_beside
 from .python_components import refuse
 from .ssp_units import check_connection, convert_parameter, finite_attribute, ssp_units
 from .system import DERIVATIONS, System
@@ -169,6 +169,85 @@ def _value_element(p, where, key):
     return values[0]
 
 
+def _parameter_file(ssv, where):
+    """The root ssv:ParameterSet of a parameter file, checked to be SSP 1.0."""
+    if not ssv.is_file():
+        raise WriggleError(f"{where}: not found")
+    try:
+        pset = ET.parse(ssv).getroot()
+    except ET.ParseError as exc:
+        raise WriggleError(f"{where}: not valid XML ({exc})") from None
+    if pset.tag != _q("ssv", "ParameterSet"):
+        raise WriggleError(f"{where}: the root element is {pset.tag}, not an SSP 1.0 ssv:ParameterSet")
+    _check_vocabulary(pset, where)
+    return pset
+
+
+def _apply_parameters(s, pset, units, where, component=None):
+    """Sets the values of an ssv:ParameterSet on system s: bound to ``component``, its names are
+    that component's variables; bound to the system (None), they are ``<component>.<variable>``.
+    A value with a unit is converted into the FMU's unit."""
+    pset_units = {**units, **ssp_units(pset, NS)}
+    what = f"component {component}'s parameter set" if component else "the parameter set"
+    _only(pset, ("Parameters", "Units"), where, what)
+    for plist in pset.findall("ssv:Parameters", NS):
+        _only(plist, ("Parameter",), where, f"{what}'s ssv:Parameters")
+    for p in pset.findall("ssv:Parameters/ssv:Parameter", NS):
+        if component:
+            inst, var = component, p.get("name")
+        else:
+            inst, _, var = (p.get("name") or "").partition(".")
+            if not var:
+                raise WriggleError(f"{where}: parameter {p.get('name')!r} does not name a component's variable "
+                                   f"(<component>.<variable>)")
+        value_el = _value_element(p, where, f"{inst}.{var}")
+        value = value_el.get("value")
+        if value_el.get("unit"):
+            s.component(inst).variable(var)  # (names what exists if it does not)
+            value = convert_parameter(value, value_el.get("unit"), pset_units, s.component(inst), var, where)
+        s.set(f"{inst}.{var}", value)
+
+
+def apply_parameter_set(system, path):
+    """Applies an SSP 1.0 parameter set file (.ssv) to ``system``, as a binding on the system
+    would: each ssv:Parameter names ``<component>.<variable>``; values with a unit (defined in
+    the file's ssv:Units) are converted into the FMU's unit. Returns the system."""
+    path = Path(path)
+    _apply_parameters(system, _parameter_file(path, f"parameter set {path}"), {}, f"parameter set {path.name}")
+    return system
+
+
+def parameter_set_entries(path):
+    """The parameters of an SSP 1.0 parameter set file as [(name, value text, unit or None,
+    description)], in the file's order, without applying them."""
+    path = Path(path)
+    pset = _parameter_file(path, f"parameter set {path}")
+    return [(p.get("name"), el.get("value"), el.get("unit"), p.get("description") or "")
+            for p in pset.findall("ssv:Parameters/ssv:Parameter", NS)
+            for el in [_value_element(p, f"parameter set {path.name}", p.get("name"))]]
+
+
+def write_parameter_set(path, values, name, about=""):
+    """Writes ``values`` ({"<component>.<variable>": number or bool}) as an SSP 1.0 parameter
+    set file, each Real as the shortest text that reads back to the same float, so that
+    ``apply_parameter_set`` gives the same bits; ``about``: a comment at its top."""
+    pset = ET.Element(_q("ssv", "ParameterSet"), {"version": "1.0", "name": name})
+    plist = ET.SubElement(pset, _q("ssv", "Parameters"))
+    for key, value in values.items():
+        p = ET.SubElement(plist, _q("ssv", "Parameter"), {"name": key})
+        if isinstance(value, bool):
+            ET.SubElement(p, _q("ssv", "Boolean"), {"value": "true" if value else "false"})
+        elif isinstance(value, int):
+            ET.SubElement(p, _q("ssv", "Integer"), {"value": str(value)})
+        else:
+            ET.SubElement(p, _q("ssv", "Real"), {"value": repr(float(value))})
+    if about:
+        pset.insert(0, ET.Comment(f" {about} "))
+    ET.indent(pset)
+    write_text(path, '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(pset, encoding="unicode") + "\n")
+    return Path(path)
+
+
 def read_ssd(path, archive=None):
     """A System from an .ssd; every file it refers to must lie inside its folder (inside the
     archive, when ``archive`` names the .ssp it was extracted from)."""
@@ -240,35 +319,14 @@ def read_ssd(path, archive=None):
                 _only(values, ("ParameterSet",), where, f"component {name}'s ssd:ParameterValues")
             if binding.get("source"):
                 ssv = _inside(path.parent, binding.get("source"), f"component {name}: parameter file", where, kind)
-                if not ssv.is_file():
-                    raise WriggleError(f"{where}: parameter file {binding.get('source')} of {name} not found")
-                try:
-                    pset = ET.parse(ssv).getroot()
-                except ET.ParseError as exc:
-                    raise WriggleError(f"{where}: parameter file {binding.get('source')}: not valid XML ({exc})") from None
-                if pset.tag != _q("ssv", "ParameterSet"):
-                    raise WriggleError(f"{where}: parameter file {binding.get('source')}: the root element is "
-                                       f"{pset.tag}, not an SSP 1.0 ssv:ParameterSet")
-                _check_vocabulary(pset, f"{where}: parameter file {binding.get('source')}")
+                pset = _parameter_file(ssv, f"{where}: parameter file {binding.get('source')}")
             else:
                 pset = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
             if binding.find("ssd:ParameterMapping", NS) is not None:
                 raise WriggleError(f"{where}: component {name}: an ssd:ParameterMapping, which this engine does not "
                                    f"apply; name the FMU's parameters in the parameter set")
-            if pset is None:
-                continue
-            pset_units = {**units, **ssp_units(pset, NS)}
-            _only(pset, ("Parameters", "Units"), where, f"component {name}'s parameter set")
-            for plist in pset.findall("ssv:Parameters", NS):
-                _only(plist, ("Parameter",), where, f"component {name}'s ssv:Parameters")
-            for p in pset.findall("ssv:Parameters/ssv:Parameter", NS):
-                value_el = _value_element(p, where, f"{name}.{p.get('name')}")
-                value = value_el.get("value")
-                if value_el.get("unit"):
-                    s.component(name).variable(p.get("name"))  # (names what exists if it does not)
-                    value = convert_parameter(value, value_el.get("unit"), pset_units, s.component(name),
-                                              p.get("name"), where)
-                s.set(f"{name}.{p.get('name')}", value)
+            if pset is not None:
+                _apply_parameters(s, pset, units, where, name)
     for c in system_el.findall("ssd:Connections/ssd:Connection", NS):
         a, av, b, bv = c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector")
         s.connect(a, av, b, bv)
