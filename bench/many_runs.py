@@ -27,7 +27,8 @@ os.environ["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).resolve().parent)
 from timed_task import TimedRow  # noqa: E402 (after the path)
 from wriggle import sweeps  # noqa: E402
 from wriggle.orchestrator import sweep as sw
-from wriggle.systems import REALISTIC_SENSING, shipped
+from wriggle import catalogue
+from wriggle.systems import shipped
 
 WORKERS = 2
 
@@ -107,7 +108,7 @@ def main(argv=None):
               f"Rows identical on every engine and either set-up: {'yes' if same else 'NO'}.", ""]
 
     heading = shipped("heading")
-    for key, value in REALISTIC_SENSING.items():
+    for key, value in catalogue.preset("sensing", "realistic"):
         heading.set(key, value)
     heading.set("rigid_body.disturbance_torque_std", 2e-8)
     mc = sweeps.sweep(heading, seeds=args.monte_carlo, stop_time=args.mc_seconds)

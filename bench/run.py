@@ -43,13 +43,10 @@ SYSTEMS = ("kinematics", "stroke-averaged", "flight", "flight-quasi-steady", "fl
 
 
 def build(name):
-    from wriggle import fmu_path
     from wriggle.systems import shipped
 
     if name.startswith("flight-quasi-steady"):
-        s = shipped("flight")
-        s.swap("wing_aero", fmu_path("WingAeroQuasiSteady"))
-        s.set("controller.actuator", 2)
+        s = shipped("flight-quasi-steady")
         if name.endswith("still-air"):
             s.connections = [k for k in s.connections if not (k.src == "rigid_body" and k.dst == "wing_aero")]
             s.set("rigid_body.b_w", 2e-4)

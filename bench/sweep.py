@@ -23,11 +23,8 @@ def main(argv=None):
     ap.add_argument("--seconds", type=float, default=3.0)
     ap.add_argument("--out", default=str(Path(__file__).resolve().parent.parent / "docs" / "generated" / "bench" / "SWEEP.md"))
     args = ap.parse_args(argv)
-    from wriggle import fmu_path
 
-    s = shipped("flight")  # with the quasi-steady wings and the piezo drive: runs worth distributing
-    s.swap("wing_aero", fmu_path("WingAeroQuasiSteady"))
-    s.set("controller.actuator", 2)
+    s = shipped("flight-quasi-steady")  # the quasi-steady wings and the piezo drive: runs worth distributing
     s.set("rigid_body.disturbance_torque_std", 5e-8)
     s.set("controller.wriggle_start_time", 0.25 * args.seconds)
     sweep = sweeps.sweep(s, grids=[("controller.wriggle_phase", list(np.linspace(-1.57, 1.57, args.runs)))],

@@ -3,9 +3,10 @@ tests/robot/test_baseline.py compares every later build with, bit for bit.
 
     .venv/bin/python tools/record_baseline.py
 
-Each run is a shipped system over its default experiment (and the paper's left turn and the
-quasi-steady flights), every Real output recorded every 1 ms; the file keeps, per column, a
-SHA-256 of its float64 values and its last value, and the run's summary. Re-record only when a
+Each run is a system of the catalogue (wriggle.catalogue) over its default experiment, and
+the paper's left turn and two quasi-steady turns (TURNS), every Real output recorded every
+1 ms; the file keeps, per column, a SHA-256 of its float64 values and its last value, and the
+run's summary. Re-record only when a
 change of the results is intended, and say why in the commit.
 """
 from __future__ import annotations
@@ -22,8 +23,10 @@ OUT = ROOT / "tests" / "data" / "baseline.json"
 
 
 def runs():
-    """{label: a function that gives the run's RunResult (with its summary)}."""
-    from wriggle import flight
+    """{label: a function that gives the run's RunResult (with its summary)}: every system of
+    the catalogue over its default experiment, and the paper's left turn and two quasi-steady
+    turns (TURNS)."""
+    from wriggle import catalogue
     from wriggle.analysis import run
     from wriggle.systems import shipped
 
@@ -35,20 +38,16 @@ def runs():
             return run(s, output_interval=1e-3, progress=False)
         return make
 
-    def turn(configuration, phase):
-        def make():
-            s = flight.system(configuration, aero="quasi-steady")
-            s.set("controller.wriggle_phase", phase)
-            return run(s, output_interval=1e-3, progress=False)
-        return make
-
-    out = {name: system(name) for name in ("kinematics", "wingbeat", "stroke-frequency", "stroke-averaged", "flight",
-                                           "flight-test", "heading", "heading-quasi-steady", "flight-robot",
-                                           "heading-robot", "flight-commands")}
-    out["flight-test left turn"] = system("flight-test", **{"controller.wriggle_phase": "-90deg"})
-    out["flight quasi-steady right turn"] = turn("defaults", "90deg")
-    out["flight-test quasi-steady left turn"] = turn("flight-test", "-90deg")
+    out = {name: system(name) for name in catalogue.NAMES}
+    for label, (name, phase) in TURNS.items():
+        out[label] = system(name, **{"controller.wriggle_phase": phase})
     return out
+
+
+# the turns recorded beside the catalogue's default runs: label -> (system, wriggle_phase)
+TURNS = {"flight-test left turn": ("flight-test", "-90deg"),
+         "flight quasi-steady right turn": ("flight-quasi-steady", "90deg"),
+         "flight-test quasi-steady left turn": ("flight-test-quasi-steady", "-90deg")}
 
 
 def digest(values):

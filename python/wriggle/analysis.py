@@ -45,7 +45,7 @@ from wriggle.orchestrator.units import DEG_PER_RAD
 
 SUMMARY_VARIABLES = ("rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.pos_x",
                      "rigid_body.pos_y", "rigid_body.pos_z")
-HEADING_MODE = 4        # controller.mode: the heading loop sets the wriggle (wriggle_frequency, yaw_setpoint)
+HEADING_MODE = "heading"  # controller.mode: the heading loop sets the wriggle (wriggle_frequency, yaw_setpoint)
 HEADING_TAIL = 0.5      # s: the heading error is judged over the run's last this
 LINEARITY = 0.10        # relative change of the yaw rate across the window still called "linear"
 LINEARITY_FLOOR = 1e-3  # rad/s: below this, changes of the rate are noise
@@ -81,12 +81,25 @@ def _parameter(system, key, default=None):
     return float(system.value(key)) if _has(system, key) else default
 
 
+def controller_mode(system):
+    """The name of the controller's mode (torque, flapping, flight, heading, drive), or None
+    where the system has no controller with a mode."""
+    if not _has(system, "controller.mode"):
+        return None
+    value = system.value("controller.mode")
+    if isinstance(value, str):
+        return value
+    choices = getattr(system.components["controller"], "choices", None) or {}
+    names = {v: k for k, v in (choices.get("mode") or {}).items()}
+    return names.get(int(value), int(value))
+
+
 def summary_variables(system):
     """The columns the summary reads from this system, among those it has: the body's attitude
     and position, and in heading mode the controller's heading error (recorded every step, so
     only where it is used)."""
     keys = list(SUMMARY_VARIABLES)
-    if _parameter(system, "controller.mode") == HEADING_MODE:
+    if controller_mode(system) == HEADING_MODE:
         keys.append("controller.heading_error")
     return [k for k in keys if _has(system, k)]
 
@@ -119,7 +132,7 @@ def analysis_window(system, stop_time, start_time=None):
     if start is None:
         return run_start, stop_time, 0.0
     F = _parameter(system, "controller.wriggle_frequency", 0.0)
-    if _parameter(system, "controller.mode") == 2:  # flapping: the wriggle is the wingbeat's own
+    if controller_mode(system) == "flapping":  # flapping: the wriggle is the wingbeat's own
         F = _parameter(system, "controller.flapping_frequency", 0.0)
     start = max(start, run_start)
     end = min(_parameter(system, "controller.wriggle_stop_time", math.inf), stop_time)
@@ -145,7 +158,7 @@ class Summary:
         self.nH = 0
         self.pos0, self.drift = None, 0.0
         self.covered = None  # (first, last) time seen
-        self.heading = _parameter(system, "controller.mode") == HEADING_MODE
+        self.heading = controller_mode(system) == HEADING_MODE
         self.tail = stop_time - HEADING_TAIL
         self.he = [0, 0.0, 0.0]  # heading mode, over the tail: points, sum of the error, largest |error|
 

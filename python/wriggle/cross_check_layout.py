@@ -11,7 +11,8 @@ from wriggle.orchestrator import cross_check_form as form
 from wriggle.orchestrator import run
 
 from . import __version__
-from .systems import SHIPPED, shipped, use_fmi_version
+from . import catalogue
+from .systems import shipped, use_fmi_version
 
 TOOL = "wriggle"
 WINDOW = 0.1  # s of each closed loop recorded: 1000 steps of 0.1 ms, a dozen wingbeats
@@ -19,10 +20,10 @@ WINDOW = 0.1  # s of each closed loop recorded: 1000 steps of 0.1 ms, a dozen wi
 
 def sources():
     """{model identifier: (shipped system, instance)}: for each FMU, the shipped system in whose
-    closed loop most of its inputs move over the first WINDOW (the first such in SHIPPED's
+    closed loop most of its inputs move over the first WINDOW (the first such in the catalogue's
     order), so that its check exercises it."""
     best = {}
-    for name in SHIPPED:
+    for name in catalogue.SHIPPED:
         s = shipped(name)
         keys = [f"{inst}.{v.name}" for inst, comp in s.components.items() for v in comp.md.modelVariables
                 if v.causality == "input" and v.type == "Real"]

@@ -24,37 +24,28 @@ RECORD = ["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.o
           # what wriggle animate draws: the attitude as a quaternion, the wings' stroke parameters
           "rigid_body.q_w", "rigid_body.q_x", "rigid_body.q_y", "rigid_body.q_z", "controller.Phi",
           "controller.Phi_delta", "controller.Phi_m"]
-CONFIGURATIONS = {"flight-test": "flight-test", "defaults": "flight", "robot": "flight-robot"}
 TITLES = {"flight-test": "Flight-test configuration", "defaults": "Shipped defaults",
           "robot": "Robot configuration (motion capture alone, the wings' mass, piezo drive)"}
 TURNS = (("left turn", -math.pi / 2), ("right turn", math.pi / 2))
 LOST = 0.1  # m from the hover point: the run has lost control
 
 
-def system(configuration="flight-test", aero=None, F=None, amplitude=None, settings=(), stop_time=None):
-    """The shipped system of a configuration, with the quasi-steady wings and the piezo drive
-    swapped in if asked (the flight-test configuration then with its quasi-steady gains,
-    wriggle.systems.FLIGHT_TEST_QS_SETTINGS), the user's settings (``[(key, value)]``) applied
-    last, and its stop time, if given. aero None: the configuration's own wings (the robot
-    configuration's are quasi-steady, and it has no stroke-averaged version)."""
-    from .registry import fmu_path
-    from .systems import FLIGHT_TEST_QS_SETTINGS, shipped
+def configurations():
+    """The flight configurations the catalogue has (--configuration), in its order."""
+    from . import catalogue
 
-    if configuration not in CONFIGURATIONS:
-        raise ValueError(f"unknown configuration {configuration!r}; choose {', '.join(CONFIGURATIONS)}")
-    s = shipped(CONFIGURATIONS[configuration])
-    if configuration == "robot":
-        if aero not in (None, "quasi-steady"):
-            raise ValueError(f"the robot configuration flies quasi-steady wings (its resonance comes from their "
-                             f"drive and mass), not {aero}: leave the wing model out or give quasi-steady")
-    elif aero == "quasi-steady":
-        s.swap("wing_aero", fmu_path("WingAeroQuasiSteady"))
-        s.set("controller.actuator", 2)
-        if configuration == "flight-test":
-            for key, value in FLIGHT_TEST_QS_SETTINGS.items():
-                s.set(key, value)
-    elif aero not in (None, "stroke-averaged"):
-        raise ValueError(f"unknown aerodynamics {aero!r}; choose stroke-averaged or quasi-steady")
+    return catalogue.choices("flight", "configuration")
+
+
+def system(configuration="flight-test", aero=None, F=None, amplitude=None, settings=(), stop_time=None):
+    """The catalogue's flight system of a configuration and wing model (aero None: the
+    configuration's shipped system; "quasi-steady": its variant with the quasi-steady wings and
+    the piezo drive), the user's settings (``[(key, value)]``) applied last, and its stop time,
+    if given."""
+    from . import catalogue
+    from .systems import shipped
+
+    s = shipped(catalogue.select("flight", configuration, aero).name)
     if F is not None:
         s.set("controller.wriggle_frequency", F)
     if amplitude is not None:
@@ -68,31 +59,22 @@ def system(configuration="flight-test", aero=None, F=None, amplitude=None, setti
 
 
 def turn(s, phase, csv=None, progress=False):
-    """One turn of system s at the commanded phase (rad): the master's RunResult (rows every
-    1 ms; the summary is computed from every 0.1 ms step)."""
+    """One turn of system s at the commanded phase (rad), on a variant of s (s stays as it is): the
+    master's RunResult (rows every 1 ms; the summary is computed from every 0.1 ms step)."""
     from .analysis import run
 
-    params = s.parameters["controller"]
-    before = params.get("wriggle_phase")
+    s = s.variant()
     s.set("controller.wriggle_phase", phase)
-    try:
-        return run(s, csv=csv, variables=RECORD, output_interval=1e-3, progress=progress)
-    finally:  # the system stays as described: each turn sets its own phase
-        if before is None:
-            del params["wriggle_phase"]
-            s.derive(changed="controller.wriggle_phase")
-        else:
-            s.set("controller.wriggle_phase", before)
+    return run(s, csv=csv, variables=RECORD, output_interval=1e-3, progress=progress)
 
 
-def turns(configuration="flight-test", out_dir=None, progress=None, **kw):
-    """Left and right turns of a configuration; {label: RunResult}. With out_dir, one CSV per
-    turn (``<system>_left.csv``, ``<system>_right.csv``) and the Fig. 9 plot."""
+def turns(configuration="flight-test", out_dir=None, progress=None, system_=None, **kw):
+    """Left and right turns of a configuration, both from one build of its system (``system_``
+    if given); {label: RunResult}. With out_dir, one CSV per turn (``<system>_left.csv``,
+    ``<system>_right.csv``) and the Fig. 9 plot."""
+    s = system_ if system_ is not None else system(configuration, **kw)
     res = {}
-    name = None
     for label, phase in TURNS:
-        s = system(configuration, **kw)
-        name = s.name
         if progress:
             progress(f"  {s.name}, {label}: wriggle_phase {phase * DEG_PER_RAD:+.0f} deg, {s.stop_time:g} s at "
                      f"{s.step * 1e3:g} ms")
@@ -102,9 +84,8 @@ def turns(configuration="flight-test", out_dir=None, progress=None, **kw):
             csv = Path(out_dir) / f"{s.name.replace('-', '_')}_{label.split()[0]}.csv"
         res[label] = turn(s, phase, csv=csv)
     if out_dir is not None:
-        s = system(configuration, **kw)
-        plot(res, Path(out_dir) / f"fig9_{name.replace('-', '_')}.png", s,
-             f"{TITLES[configuration]} ({aero_of(s)} wings): setpoints "
+        plot(res, Path(out_dir) / f"fig9_{s.name.replace('-', '_')}.png", s,
+             f"{TITLES.get(configuration, configuration)} ({aero_of(s)} wings): setpoints "
              f"{s.value('controller.wriggle_roll_amplitude') * DEG_PER_RAD:g} deg at "
              f"{s.value('controller.wriggle_frequency'):g} Hz")
     return res
@@ -121,7 +102,7 @@ def experiment(out_dir, configurations=("flight-test", "defaults"), animate=Fals
     done, wrote = [], []
     for conf in configurations:
         s = system(conf, **kw)
-        res = turns(conf, out, progress=progress, **kw)
+        res = turns(conf, out, progress=progress, system_=s)
         stem = s.name.replace("-", "_")
         if animate and not done:
             r = res["left turn"]

@@ -30,8 +30,7 @@ RECORD = ["rigid_body.yaw", "rigid_body.roll", "rigid_body.pitch", "rigid_body.p
           "rigid_body.pos_z", "controller.yaw_setpoint", "controller.heading_error", "controller.yaw_rate_command",
           "rigid_body.q_w", "rigid_body.q_x", "rigid_body.q_y", "rigid_body.q_z", "controller.Phi", "controller.Phi_delta",
           "controller.Phi_m"]  # the last seven for wriggle animate
-SYSTEMS = {"stroke-averaged": "heading", "quasi-steady": "heading-quasi-steady"}
-ROBOT = "heading-robot"  # the robot configuration (quasi-steady wings only)
+
 
 
 @dataclass
@@ -106,22 +105,12 @@ def metrics(t, yaw, target, t_step, pos_x=None, pos_y=None, x0=0.0, y0=0.0, tail
 
 
 def system(aero=None, settings=(), configuration="flight-test"):
-    """The heading system (aero None or stroke-averaged) or heading-quasi-steady, or with
-    configuration "robot" heading-robot (aero None or quasi-steady), with settings applied."""
+    """The catalogue's heading system of a configuration (flight-test or robot) and wing model
+    (None: the configuration's shipped one), with settings applied."""
+    from . import catalogue
     from .systems import shipped
 
-    if configuration == "robot":
-        if aero not in (None, "quasi-steady"):
-            raise ValueError(f"the robot configuration flies quasi-steady wings, not {aero}: leave the wing model "
-                             f"out or give quasi-steady")
-        name = ROBOT
-    elif configuration != "flight-test":
-        raise ValueError(f"unknown configuration {configuration!r}; choose flight-test or robot")
-    elif (aero or "stroke-averaged") not in SYSTEMS:
-        raise ValueError(f"unknown aerodynamics {aero!r}; choose {' or '.join(SYSTEMS)}")
-    else:
-        name = SYSTEMS[aero or "stroke-averaged"]
-    s = shipped(name)
+    s = shipped(catalogue.select("heading", configuration, aero).name)
     for key, value in settings:
         s.set(key, value)
     return s

@@ -175,8 +175,24 @@ def of_shipped(name, progress=None):
     return hover(system, run, float(system.value("controller.flapping_frequency")), progress=progress)
 
 
+def write_carried(name, progress=None):
+    """Trims a system that carries its hover (its catalogue entry's carries_hover) and writes
+    the hover into the parameter set file the entry names; returns the file's path."""
+    from wriggle.orchestrator.ssp import write_parameter_set
+
+    from . import catalogue
+
+    carried = catalogue.entry(name).carries_hover
+    if not carried:
+        raise WriggleError(f"the system {name} carries no hover (its catalogue entry has no carries_hover)")
+    settings, _ = of_shipped(name, progress=progress)
+    return write_parameter_set(catalogue.path(carried["parameters"]), settings, f"{name}-hover",
+                               f"the {name} system's hover at its own settings (wriggle.hover.hover: the wings' "
+                               f"pitch and the body's start on the periodic wingbeat, the thrust for which the body "
+                               f"neither climbs nor sinks), written by python -m wriggle.hover {name}")
+
+
 if __name__ == "__main__":
     import sys
 
-    settings, _ = of_shipped(sys.argv[1] if len(sys.argv) > 1 else "stroke-frequency", progress=print)
-    print("{\n" + "".join(f"    {k!r}: {v!r},\n" for k, v in settings.items()) + "}")
+    print(f"wrote {write_carried(sys.argv[1] if len(sys.argv) > 1 else 'stroke-frequency', progress=print)}")

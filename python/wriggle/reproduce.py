@@ -352,15 +352,15 @@ def heading_rows(row, stop_time=None):
     """The +90 deg heading step from hover against the goals of a flight with real sensing
     (settled within 5 deg in 2 s, under 10 deg of overshoot, under 10 mm from the hover point):
     the robot configuration (motion capture alone), and flight-test with cameras and a gyro
-    (wriggle.systems.REALISTIC_SENSING), whose resonance is set by a gain scale."""
+    (the catalogue's realistic sensing preset), whose resonance is set by a gain scale."""
     from . import heading
-    from .systems import SENSING
+    from . import catalogue
 
     stop = 5.0 if stop_time is None else min(5.0, stop_time)  # `wriggle heading`'s step runs
     for conf, sensing, what, cmd in (
             ("robot", None, "heading-robot, motion capture alone", "wriggle heading --configuration robot --target 90"),
             ("flight-test", "realistic", "heading, cameras and a gyro", "wriggle heading --sensing realistic --target 90")):
-        settings = list(SENSING[sensing].items()) if sensing else []
+        settings = catalogue.preset("sensing", sensing) if sensing else []
         r, s = heading.step_response(math.pi / 2, aero=None, stop_time=stop, settings=settings, configuration=conf)
         t_step = s.value("controller.wriggle_start_time")
         m = heading.metrics(r.time, r["rigid_body.yaw"], math.pi / 2, t_step, r["rigid_body.pos_x"],

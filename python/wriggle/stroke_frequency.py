@@ -53,12 +53,20 @@ METHODS = {"paper": "roll and pitch torques, yaw damped", "all": "every torque, 
            "coupled": "every torque, wings that feel the body",
            "torque": "roll and pitch torques, the paper's -k_d w on the body",
            "inertia": "roll and pitch torques with the wings' inertial reaction, yaw damped"}
-INERTIA = "wing_aero.wing_inertia"   # 2: the wings' inertial reaction in their loads
+INERTIA = "wing_aero.wing_inertia"   # included: the wings' inertial reaction in their loads
 FIGURE_DEVIATIONS = (0.0, 7.5, 15.0)                   # deg: the paper's Fig. 7
 CURVE_DEVIATIONS = tuple(2.5 * i for i in range(9))    # deg: 0 .. 20
 ALL_DURATION = 2.0    # s: with no yaw damping the ovals spin the body up; the rest of the 3 s adds nothing
 HOVER_VARIABLES = ("rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.omega_x",
                    "rigid_body.omega_y", "rigid_body.omega_z", "rigid_body.pos_z", "wing_aero.torque_z")
+
+
+def paper_k_d():
+    """N m s/rad: the paper's simulation feedback torque tau_c = -k_d w on the body (Sec. IV),
+    as the stroke-averaged system's parameter set holds it."""
+    from . import catalogue
+
+    return float(dict(catalogue.settings("stroke-averaged.ssv"))["rigid_body.k_d"])
 
 
 def system(method, deviation, duration=None):
@@ -77,15 +85,13 @@ def system(method, deviation, duration=None):
         s.connect_all("rigid_body", "wing_aero", BODY_MOTION)
         s.set("rigid_body.b_w", 0.0)
     if method == "torque":
-        from .systems import PAPER_K_D
-
         s.set("controller.k_d", 0.0)
-        s.set("rigid_body.k_d", PAPER_K_D)
+        s.set("rigid_body.k_d", paper_k_d())
         s.set("rigid_body.yaw_damping", 0.0)
     if method == "inertia":
-        s.set(INERTIA, 2)
+        s.set(INERTIA, "included")
         s.connect_all("rigid_body", "wing_aero", BODY_MOTION)
-        s.set("wing_aero.body_motion_aerodynamics", 2)
+        s.set("wing_aero.body_motion_aerodynamics", "left_out")
     if method == "all":
         s.stop_time = min(s.stop_time, ALL_DURATION)
     if duration is not None and duration < s.stop_time:
@@ -152,9 +158,7 @@ def command(record):
         return "wriggle reproduce"
     sets = [("controller.deviation_amplitude", record["deviation"] / DEG_PER_RAD), *record["settings"].items()]
     if record["method"] == "torque":
-        from .systems import PAPER_K_D
-
-        sets[1:1] = [("controller.k_d", 0.0), ("rigid_body.k_d", PAPER_K_D), ("rigid_body.yaw_damping", 0.0)]
+        sets[1:1] = [("controller.k_d", 0.0), ("rigid_body.k_d", paper_k_d()), ("rigid_body.yaw_damping", 0.0)]
     return "wriggle run stroke-frequency " + " ".join(f"--set {k}={v:.9g}" for k, v in sets)
 
 

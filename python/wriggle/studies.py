@@ -20,7 +20,8 @@ from . import sweeps
 from wriggle.orchestrator import sweep as sw
 from wriggle.orchestrator.files import ResultFile, save_figure
 from wriggle.orchestrator.units import DEG_PER_RAD
-from .systems import REALISTIC_SENSING, shipped
+from . import catalogue
+from .systems import shipped
 
 
 def _plot(path, x, ys, xlabel, labels, title, twin=None):
@@ -139,7 +140,7 @@ def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None,
     and beside it the open-loop left turn of the flight-test system under the same
     disturbances (Fig. 10: wriggling from 0.5 s with no heading loop). ``sensing``: the heading
     loop with ideal sensing (the controller reads the body's state) and/or with realistic
-    sensing (systems.REALISTIC_SENSING: motion capture with latency and noise, a gyro with a
+    sensing (the catalogue's realistic sensing preset: motion capture with latency and noise, a gyro with a
     drifting bias; the seed axis seeds the sensors' noise too). Returns the table rows."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -152,7 +153,7 @@ def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None,
     for kind in sensing:
         s = shipped("heading")
         if kind == "realistic":
-            for key, value in REALISTIC_SENSING.items():
+            for key, value in catalogue.preset("sensing", "realistic"):
                 s.set(key, value)
         elif kind != "ideal":
             raise ValueError(f"unknown sensing {kind!r}; choose ideal or realistic")
@@ -195,7 +196,7 @@ def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None,
     latency = []
     if "realistic" in sensing:  # how much motion-capture delay the loop tolerates, undisturbed
         s = shipped("heading")
-        for key, value in REALISTIC_SENSING.items():
+        for key, value in catalogue.preset("sensing", "realistic"):
             s.set(key, value)
         lgrids = [("sensors.mocap_latency", list(LATENCIES)), ("sensors.seed", list(range(1, LATENCY_SEEDS + 1)))]
         rows_l = sw.run_to_csv(sweeps.sweep(s, grids=lgrids, stop_time=stop_time), out_dir / "heading_latency.csv",

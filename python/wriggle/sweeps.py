@@ -21,7 +21,7 @@ SEED_PARAMETER = "rigid_body.disturbance_seed"
 SUMMARY = ("mean_yaw_rate_deg_s", "yaw_rate_start_deg_s", "yaw_rate_end_deg_s", "roll_amplitude_deg",
            "pitch_amplitude_deg", "phase_deg", "predicted_yaw_rate_deg_s", "max_position_error_mm",
            "net_yaw_change_deg", "max_heading_error_deg", "rms_heading_error_deg")
-# Heading mode (controller.mode = 4): the heading error is judged from this long after the
+# Heading mode (controller.mode = heading): the heading error is judged from this long after the
 # heading loop starts (controller.wriggle_start_time), once a step has settled.
 HOLD_AFTER = 2.5  # s
 

@@ -108,16 +108,21 @@ def test_a_crosscheck_that_compared_nothing_does_not_claim_agreement(monkeypatch
 
 
 def test_what_is_printed_of_a_system_describes_what_runs():
-    """The flight system with the quasi-steady wings and the piezo drive swapped in: its
+    """The flight system with the quasi-steady wings and the piezo drive swapped in by hand: its
     description still speaks of stroke-averaged wings and an ideal drive, so describe() names
     every change from it; an unchanged system is its description alone, and turning a system
     leaves it as it was."""
+    from wriggle import fmu_path
     from wriggle.flight import system, turn
     from wriggle.systems import shipped
 
     plain = shipped("flight")
     assert plain.describe() == plain.description and plain.changes() == []
-    s = system("defaults", "quasi-steady", stop_time=0.01)
+    variant = system("defaults", "quasi-steady")  # the catalogue's variant: its own description
+    assert variant.describe() == variant.description and "quasi-steady" in variant.description
+    s = shipped("flight")
+    s.swap("wing_aero", fmu_path("WingAeroQuasiSteady"))
+    s.set("controller.actuator", "piezo")
     text = s.describe()
     assert text.startswith(plain.description)
     assert "wing_aero is WingAeroQuasiSteady (was WingAeroStrokeAveraged)" in text

@@ -63,7 +63,7 @@ class _Stub:
 
     def __init__(self, start=1.0, stop=4.0, F=10.0):
         self.parameters = {"controller": {"wriggle_start_time": start, "wriggle_stop_time": stop,
-                                          "wriggle_frequency": F, "mode": 3}}
+                                          "wriggle_frequency": F, "mode": "flight"}}
 
         class C:
             variables = dict.fromkeys(self.parameters["controller"])
@@ -155,10 +155,10 @@ def test_the_analysis_window(start, stop, F, run_stop, expected):
 
 
 def test_the_window_in_flapping_mode_counts_wingbeats_and_without_a_controller_is_the_run():
-    t0, t1, F = analysis.analysis_window(_Mode(2, start=0.0, stop=0.1), 0.1)
+    t0, t1, F = analysis.analysis_window(_Mode("flapping", start=0.0, stop=0.1), 0.1)
     assert F == 120.0 and t1 == 0.1
     assert t0 == pytest.approx(0.1 - 9 / 120.0)  # settle 0.025 s, then the last 9 whole wingbeats
-    assert analysis.analysis_window(_Mode(3, start=0.0, stop=0.1), 0.1)[2] == 10.0
+    assert analysis.analysis_window(_Mode("flight", start=0.0, stop=0.1), 0.1)[2] == 10.0
 
     class Body:
         components = {"rigid_body": type("C", (), {"variables": {"yaw": None}})()}
@@ -229,7 +229,7 @@ def test_heading_mode_reports_the_heading_error_not_a_rate_of_turn():
     err = np.where(t >= 4.0, -0.02 + 0.01 * np.sin(2 * math.pi * 10 * t), 0.5)  # settled for the tail
     yaw = 1.5 - err
     cols = ["rigid_body.yaw", "controller.heading_error"]
-    s = analysis.Summary(_Mode(4), cols, 4.5, 1e-4)
+    s = analysis.Summary(_Mode("heading"), cols, 4.5, 1e-4)
     block = np.column_stack([t, yaw, err])
     for k in range(0, len(t), 1013):
         s.add(block[k:k + 1013])
@@ -242,12 +242,12 @@ def test_heading_mode_reports_the_heading_error_not_a_rate_of_turn():
                                        f"{math.degrees(tail.mean()):+.2f} deg, largest "
                                        f"{math.degrees(np.abs(tail).max()):.2f} deg")
     # not in heading mode: the same columns give a rate and no heading error
-    s = analysis.Summary(_Mode(3), cols, 4.5, 1e-4)
+    s = analysis.Summary(_Mode("flight"), cols, 4.5, 1e-4)
     s.add(block)
     assert "heading_error_mean" not in s.result()
     # heading mode, but a controller without a heading_error output (another one swapped in):
     # neither a heading error nor a rate, and no failure
-    s = analysis.Summary(_Mode(4), cols[:1], 4.5, 1e-4)
+    s = analysis.Summary(_Mode("heading"), cols[:1], 4.5, 1e-4)
     s.add(block[:, :2])
     r = s.result()
     assert "heading_error_mean" not in r and "mean_yaw_rate" not in r and "yaw_accelerating" not in r
@@ -317,7 +317,7 @@ def test_the_wriggle_mode_rate_is_the_fit_of_whole_cycle_means(F):
     closing point left out or counted twice moves the last cycle's mean) and a slow frequency
     (0.75 Hz, below 1 Hz) as well as the paper's 10 Hz. No wriggle stop time: the run's end."""
     stop = 16.0
-    sysm = _Partial({"wriggle_start_time": 1.0, "wriggle_frequency": F, "mode": 3})
+    sysm = _Partial({"wriggle_start_time": 1.0, "wriggle_frequency": F, "mode": "flight"})
     t0, t1, F_ = analysis.analysis_window(sysm, stop)
     assert t1 == stop and F_ == F and ((t1 - t0) * F) == pytest.approx(round((t1 - t0) * F))
     t = np.arange(16001) * 1e-3
@@ -330,7 +330,7 @@ def test_the_wriggle_mode_rate_is_the_fit_of_whole_cycle_means(F):
     off = _cycle_fit(t[:-1], yaw[:-1], t0, t1, F)[0]
     assert abs(off - rate) > 1e-6 * abs(rate)
     # a controller without a frequency parameter has F = 0: the point fit over the window
-    nof = _Partial({"wriggle_start_time": 1.0, "mode": 3})
+    nof = _Partial({"wriggle_start_time": 1.0, "mode": "flight"})
     assert analysis.analysis_window(nof, stop) == (2.0, 16.0, 0.0)  # 1 s of settling, then to the end
     assert analysis.wriggle_window(nof, stop) == (1.0, 16.0)
 
@@ -344,7 +344,7 @@ def test_window_edges_one_whole_cycle_and_a_flapping_mode_without_its_frequency(
     # 0.25 s of settling leaves 0.75 s = 0.75 cycles at 1 Hz: less than one, no trimming
     assert analysis.analysis_window(_Stub(start=1.0, stop=2.0, F=1.0), 2.0) == pytest.approx(
         (1.25, 2.0, 1.0), abs=1e-12)
-    flap = _Partial({"wriggle_start_time": 1.0, "wriggle_frequency": 10.0, "mode": 2})
+    flap = _Partial({"wriggle_start_time": 1.0, "wriggle_frequency": 10.0, "mode": "flapping"})
     assert analysis.analysis_window(flap, 5.0) == (2.0, 5.0, 0.0)
 
 
@@ -409,7 +409,7 @@ def test_amplitudes_below_one_hertz_and_a_still_roll():
     """The harmonic sums run for any F > 0 (0.75 Hz here); with roll still and pitch moving the
     phase is 0 by definition (no reference to lead), not NaN."""
     t = np.arange(16001) * 1e-3
-    sysm = _Partial({"wriggle_start_time": 1.0, "wriggle_frequency": 0.75, "mode": 3})
+    sysm = _Partial({"wriggle_start_time": 1.0, "wriggle_frequency": 0.75, "mode": "flight"})
     s = analysis.Summary(sysm, ["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw"], 16.0, 1e-3)
     w = 2 * math.pi * 0.75
     s.add(np.column_stack([t, 0.2 * np.sin(w * t), 0.1 * np.sin(w * t + 0.4), 0.3 * t]))
@@ -430,13 +430,13 @@ def test_the_heading_tail_starts_at_its_first_point_and_a_zero_error_is_reported
     t = np.arange(4501) * 1e-3
     cols = ["rigid_body.yaw", "controller.heading_error"]
     err = np.where(t >= 4.0, 0.01 * np.cos(2 * math.pi * 10 * (t - 4.0)), 0.5)
-    s = analysis.Summary(_Mode(4), cols, 4.5, 1e-3)
+    s = analysis.Summary(_Mode("heading"), cols, 4.5, 1e-3)
     s.add(np.column_stack([t, 1.0 - err, err]))
     tail = err[4000:]
     assert len(tail) == 501
     assert s.result()["heading_error_mean"] == pytest.approx(tail.mean(), rel=1e-9)
     assert abs(tail.mean() - tail[1:].mean()) > 1e-7  # the first point matters
-    s = analysis.Summary(_Mode(4), cols, 4.5, 1e-3)
+    s = analysis.Summary(_Mode("heading"), cols, 4.5, 1e-3)
     s.add(np.column_stack([t, 0 * t, 0 * t]))
     assert s.result()["heading_error_mean"] == 0.0 and s.result()["heading_error_max"] == 0.0
 

@@ -1,6 +1,6 @@
 """The headline runs against the results recorded in tests/data/baseline.json
-(tools/record_baseline.py): every shipped system over its default experiment, the paper's
-left turn and the quasi-steady flights, every Real output every 1 ms, bit for bit; the
+(tools/record_baseline.py): every system of the catalogue over its default experiment, the
+paper's left turn and two quasi-steady turns, every Real output every 1 ms, bit for bit; the
 summary to 1e-12 of each value (its sums are formed over blocks of the run, whose bounds the
 recorded runs did not fix)."""
 import importlib.util
@@ -18,8 +18,20 @@ BASELINE = json.loads((ROOT / "tests" / "data" / "baseline.json").read_text())
 RUNS = record_baseline.runs()
 
 
-def test_every_recorded_run_is_run():
-    assert sorted(RUNS) == sorted(BASELINE) and len(RUNS) == 14
+def test_every_system_of_the_catalogue_is_recorded_and_every_recorded_run_is_run():
+    from wriggle import catalogue
+
+    assert sorted(RUNS) == sorted(BASELINE)
+    assert set(catalogue.NAMES) <= set(RUNS) and len(RUNS) == len(catalogue.NAMES) + len(record_baseline.TURNS)
+
+
+@pytest.mark.parametrize("name", sorted(BASELINE))
+def test_the_catalogue_names_metrics_its_runs_report(name):
+    """Each entry's metrics are figures of its recorded run's summary."""
+    from wriggle import catalogue
+
+    if name in catalogue.ENTRIES:
+        assert set(catalogue.ENTRIES[name].metrics) <= set(BASELINE[name]["summary"])
 
 
 @pytest.mark.parametrize("label", sorted(BASELINE))

@@ -55,7 +55,7 @@ def test_the_coupled_defaults_turn_at_the_kinematic_rate():
 @pytest.mark.parametrize("phase", [-math.pi / 2, math.pi / 2])
 def test_the_flight_test_configuration_holds_its_turns_with_quasi_steady_wings(phase):
     """With the quasi-steady wings and the piezo drive, flight-test takes its own gains
-    (FLIGHT_TEST_QS_SETTINGS: full roll rate gain, another phase offset). The turn holds: within
+    (flight-test-quasi-steady.ssv: full roll rate gain, another phase offset). The turn holds: within
     1 cm of hover, pitch leading roll by the commanded +-90 deg within 3 deg, roll 15-25 deg,
     yaw steady in the commanded direction at 0.8-1.0 of the kinematic prediction for the
     achieved amplitudes (measured 0.84: the stroke modulation's opposing yaw torque, as above).

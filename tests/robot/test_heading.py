@@ -222,15 +222,15 @@ def test_the_heading_study_counts_the_runs_that_lost_their_hover(tmp_path):
 def test_motion_capture_latency_decides_whether_the_heading_holds():
     """With realistic sensing (motion capture every 2 ms with noise, a noisy drifting gyro) and
     no disturbance, the +90 deg step holds within 10 deg at 0.5 ms of motion-capture latency;
-    at the 2 ms of REALISTIC_SENSING the flight-test configuration's resonant attitude loop
+    at the 2 ms of the realistic sensing preset the flight-test configuration's resonant attitude loop
     (little phase margin near 10 Hz) loses the wriggle's quadrature and the heading (measured
     with four noise seeds: held up to 0.5 ms, 1 of 4 at 0.75 ms, none from 1 ms)."""
-    from wriggle.systems import REALISTIC_SENSING
+    from wriggle import catalogue
 
     results = {}
     for latency in (5e-4, 2e-3):
         s = shipped("heading")
-        for k, v in REALISTIC_SENSING.items():
+        for k, v in catalogue.preset("sensing", "realistic"):
             s.set(k, v)
         s.set("sensors.mocap_latency", latency)
         r = run(s, stop_time=5.0, variables=VARS, output_interval=1e-3, progress=False)

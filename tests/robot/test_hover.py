@@ -100,15 +100,17 @@ def test_the_paper_method_body_hovers_at_15_deg_and_would_not_without_the_start_
 
 def test_the_shipped_system_carries_its_hover_at_its_own_settings(tmp_path):
     """`wriggle run stroke-frequency` as shipped (15 deg) is the trimmed run: the start and the
-    thrust it carries are a fresh trim's at its settings (`python -m wriggle.hover`), and it stays
+    thrust it carries are a fresh trim's at its settings (`python -m wriggle.hover`, which writes them into the catalogue's stroke-frequency-hover.ssv), and it stays
     within 0.5 mm of its start over its 3 s (measured 0.33 mm); `wriggle run` says when a change
     leaves that hover."""
     from helpers import cli
     from wriggle.analysis import run
-    from wriggle.systems import STROKE_FREQUENCY_HOVER, shipped
+    from wriggle import catalogue
+    from wriggle.systems import shipped
 
     fresh, _ = hover.of_shipped("stroke-frequency")
-    assert STROKE_FREQUENCY_HOVER == pytest.approx(fresh, rel=1e-12, abs=1e-15)
+    carried = {k: float(v) for k, v in catalogue.settings(catalogue.entry("stroke-frequency").carries_hover["parameters"])}
+    assert carried == pytest.approx(fresh, rel=1e-12, abs=1e-15)
     r = run(shipped("stroke-frequency"), progress=False)
     assert r.completed and r.summary["max_position_error"] < 0.5e-3
     for change, noted in ((["--set", "controller.deviation_amplitude=0"], True), ([], False)):

@@ -110,16 +110,16 @@ def test_bad_settings_are_refused_at_initialization(params, message):
 def test_a_system_with_ideal_sensors_keeps_its_results_bit_for_bit():
     """The heading system reads the body through Sensors; with its defaults the run equals the
     same system built without the component, sample for sample."""
+    from wriggle import catalogue
     from wriggle.analysis import run
     from wriggle.systems import shipped
-    from wriggle import systems as S
 
-    plain = S.flight_test()
-    for k, v in {"controller.mode": 4, "controller.yaw_setpoint": S.HEADING_STEP,
-                 "controller.heading_rate_max": S.HEADING_RATE_MAX["stroke-averaged"],
-                 "controller.wriggle_start_time": S.HEADING_START, "controller.wriggle_stop_time": 1e6}.items():
+    plain = shipped("flight-test")
+    for k, v in catalogue.settings("heading.ssv", "heading-rate-flight-test.ssv"):
         plain.set(k, v)
     sensed = shipped("heading")
+    assert catalogue.entry("heading").parameters == catalogue.entry("flight-test").parameters + (
+        "heading.ssv", "heading-rate-flight-test.ssv")
     assert "sensors" in sensed.components and "sensors" not in plain.components
     variables = ["rigid_body.yaw", "rigid_body.roll", "rigid_body.pos_x", "controller.torque_cmd_y"]
     a = run(plain, stop_time=2.0, variables=variables, progress=False)

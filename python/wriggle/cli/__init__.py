@@ -7,8 +7,8 @@
     wriggle reproduce               every experiment of the paper, figures and report.md
     wriggle calibrate               hinge stiffness, Phi_0 and the eq. (6) fit (to results/calibration)
     wriggle fmus                    the FMUs this installation ships, with their paths
-    wriggle run SYSTEM [options]    run a system (kinematics, wingbeat, stroke-frequency, stroke-averaged,
-                                    flight, flight-test, heading, or an .ssd/.ssp, or one FMU) through the master
+    wriggle run SYSTEM [options]    run a system (one of the catalogue's, which wriggle run --help lists,
+                                    an .ssd/.ssp, or one FMU) through the master
     wriggle info|validate|export|crosscheck SYSTEM, wriggle sweep|study, wriggle plot|animate CSV
     wriggle linearize SYSTEM        the plant's linear model about hover: A, B, C, D and its modes
     wriggle response SYSTEM         the closed loop's frequency response by sine dwell, a Bode plot

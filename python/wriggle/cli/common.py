@@ -11,10 +11,17 @@ from wriggle.orchestrator.errors import WriggleError
 from wriggle.orchestrator.python_components import is_python_source
 from wriggle.orchestrator.units import DEG_PER_RAD, parse_quantity
 from ..registry import INSTANCE_OF
-from ..systems import SHIPPED, shipped
+from .. import catalogue
+from ..systems import shipped
 
-SYSTEM_HELP = ("a shipped system (" + ", ".join(SHIPPED) + "), an .ssd/.ssp file, or a single FMU (a .fmu path or a "
-               "name that wriggle fmus lists)")
+
+def system_help():
+    """The help of a SYSTEM argument, listing the catalogue's systems."""
+    variants = [n for n in catalogue.NAMES if n not in catalogue.SHIPPED]
+    return (f"a shipped system ({', '.join(catalogue.SHIPPED)}) or a variant ({', '.join(variants)}), an .ssd/.ssp "
+            f"file, or a single FMU (a .fmu path or a name that wriggle fmus lists)")
+
+
 STEP_HELP = "communication step in s (default: the system's; 1e-4 in the shipped ones)"
 SET_HELP = ("set a parameter or start value (repeat for several): SI units, or a number with a unit (10deg, 5deg/s, "
             "2ms, 0.5uN.m), or a named value (controller.mode=torque)")
@@ -109,7 +116,7 @@ def resolve(spec):
     ``wriggle fmus``) as a one-component system."""
     from wriggle.orchestrator.ssp import load
 
-    if spec in SHIPPED:
+    if spec in catalogue.NAMES:
         return shipped(spec)
     p = Path(spec)
     if p.suffix.lower() == ".fmu" or (spec in shipped_fmu_names() and not p.exists()):
@@ -120,7 +127,7 @@ def resolve(spec):
         system = load(p)
         system.source_file = p
         return system
-    raise WriggleError(f"{spec!r} is neither a shipped system ({', '.join(SHIPPED)}), an .ssd/.ssp file nor an FMU "
+    raise WriggleError(f"{spec!r} is neither a shipped system ({', '.join(catalogue.NAMES)}), an .ssd/.ssp file nor an FMU "
                        f"(a .fmu path or one of: {', '.join(shipped_fmu_names())})")
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from wriggle.orchestrator.errors import WriggleError
 from wriggle.orchestrator.units import DEG_PER_RAD, RAD_PER_DEG
-from .common import SYSTEM_HELP, apply_options, default_out, degrees, finite, inputs_of, output_file, resolve, \
+from .common import system_help, apply_options, default_out, degrees, finite, inputs_of, output_file, resolve, \
     system_options
 
 
@@ -136,7 +136,7 @@ def cmd_response(args):
 def add(sub):
     """The control designer's commands, on the subparsers ``sub``."""
     p = sub.add_parser("linearize", help="the plant's linear model about hover (A, B, C, D), its modes, to .npz")
-    p.add_argument("system", help=SYSTEM_HELP + " (a flight system with stroke-averaged wings)")
+    p.add_argument("system", help=system_help() + " (a flight system with stroke-averaged wings)")
     system_options(p)
     p.add_argument("--outputs", help="comma-separated <instance>.<variable> outputs of the model (default: the "
                                      "body's twelve states)")
@@ -147,7 +147,7 @@ def add(sub):
 
     p = sub.add_parser("response", help="the closed loop's frequency response from attitude setpoint to attitude, "
                                         "by sine dwell through the master; a Bode plot")
-    p.add_argument("system", help=SYSTEM_HELP + " (a flight system: its controller's wriggle is the sine)")
+    p.add_argument("system", help=system_help() + " (a flight system: its controller's wriggle is the sine)")
     system_options(p)
     p.add_argument("--frequencies", default="1:30:24", help="LOW:HIGH:N log-spaced Hz, or a list (default %(default)s)")
     p.add_argument("--amplitude", type=degrees, default=2.0,

@@ -9,6 +9,7 @@ from pathlib import Path
 from wriggle.orchestrator.errors import WriggleError
 from wriggle.orchestrator.units import DEG_PER_RAD, RAD_PER_DEG
 from .common import SET_HELP, degrees, finite, parse_settings, stop_on_signals
+from .. import catalogue
 
 
 def cmd_kinematic(args):
@@ -110,12 +111,16 @@ def cmd_flight(args):
     kw = dict(aero=args.aero, F=args.frequency, amplitude=args.amplitude * RAD_PER_DEG,
               settings=parse_settings(args.set), stop_time=args.stop_time)
     configurations = ["flight-test", "defaults"] if args.configuration == "both" else [args.configuration]
-    if "flight-test" in configurations and args.aero == "quasi-steady":
-        from ..systems import FLIGHT_TEST_QS_SETTINGS
-
-        gains = ", ".join(f"{k} = {v:.4g}" for k, v in FLIGHT_TEST_QS_SETTINGS.items())
-        print(f"flight-test with quasi-steady wings and the piezo drive takes its own gains (SI units): {gains} "
-              "(wriggle.systems.FLIGHT_TEST_QS_SETTINGS)")
+    try:
+        for conf in configurations:
+            catalogue.select("flight", conf, args.aero)
+    except ValueError as exc:
+        raise WriggleError(f"--configuration {args.configuration} --aero {args.aero}: {exc}") from None
+    for conf in configurations:
+        variant = catalogue.select("flight", conf, args.aero)
+        if variant.variant:
+            print(f"{conf} with {args.aero} wings: the variant {variant.name} "
+                  f"(parameter sets {', '.join(variant.parameters)})")
     done, wrote = flight.experiment(out, configurations, animate=args.animate, **kw)
     for s, res in done:
         print(f"\n{s.name}: {s.describe()}")
@@ -139,9 +144,7 @@ def cmd_heading(args):
 
     settings = parse_settings(args.set)
     if args.sensing is not None:  # else the configuration's own (flight-test: ideal; robot: motion capture)
-        from ..systems import SENSING
-
-        settings = list(SENSING[args.sensing].items()) + settings
+        settings = catalogue.preset("sensing", args.sensing) + settings
     stop_on_signals()
     s = hd.system(args.aero, settings, args.configuration)
     t_step = s.value("controller.wriggle_start_time")
@@ -216,13 +219,13 @@ def add(sub):
 
     p = sub.add_parser("flight", help="left and right wriggle turns in closed-loop flight (paper Sec. V, Fig. 9)")
     p.add_argument("--out", default="results/flight", help="output folder (default: %(default)s)")
-    p.add_argument("--aero", choices=["stroke-averaged", "quasi-steady"],
+    p.add_argument("--aero", choices=catalogue.choices("flight", "aero"),
                    help="wing model; quasi-steady also switches the controller to the piezo actuator model "
                         "(default: the configuration's own, stroke-averaged but for robot)")
     p.add_argument("--frequency", type=finite, default=10.0, help="wriggle frequency F in Hz (default: %(default)s)")
     p.add_argument("--amplitude", type=degrees, default=10.0,
                    help="roll and pitch setpoint amplitude in deg, or with a unit (0.2rad) (default: %(default)s)")
-    p.add_argument("--configuration", choices=["both", "flight-test", "defaults", "robot"], default="both",
+    p.add_argument("--configuration", choices=["both", *catalogue.choices("flight", "configuration")], default="both",
                    help="flight-test: the shipped system flight-test (yaw damping and the resonant attitude loop "
                         "standing in for the paper's robot); defaults: the shipped system flight (Fuller 2014 "
                         "gains); robot: flight-robot (the paper's robot as it flew: motion capture alone, the "
@@ -238,17 +241,17 @@ def add(sub):
                    help="a heading step from hover, in deg (repeat for several; default 90)")
     p.add_argument("--schedule", metavar="FILE.csv",
                    help="a mission instead: CSV time,heading_deg (or time,yaw_setpoint in rad), held from each time")
-    p.add_argument("--configuration", choices=["flight-test", "robot"], default="flight-test",
+    p.add_argument("--configuration", choices=catalogue.choices("heading", "configuration"), default="flight-test",
                    help="flight-test: the heading systems of the flight-test configuration; robot: heading-robot "
                         "(the paper's robot as it flew: motion capture alone, the wings' mass, the piezo drive) "
                         "(default %(default)s)")
-    p.add_argument("--aero", choices=["stroke-averaged", "quasi-steady"],
+    p.add_argument("--aero", choices=catalogue.choices("heading", "aero"),
                    help="wing model: the heading or the heading-quasi-steady system (default stroke-averaged; "
                         "robot: quasi-steady only)")
-    p.add_argument("--sensing", choices=["ideal", "realistic", "motion-capture"],
+    p.add_argument("--sensing", choices=list(catalogue.PRESETS["sensing"]),
                    help="the controller reads the body's state (ideal), motion capture and a gyro with latency, "
-                        "noise and bias drift (realistic: wriggle.systems.REALISTIC_SENSING), or motion capture "
-                        "alone, the rates from its attitude (motion-capture: MOTION_CAPTURE_SENSING) (default: the "
+                        "noise and bias drift (realistic), or motion capture alone, the rates from its attitude "
+                        "(motion-capture); the catalogue's sensing presets (default: the "
                         "configuration's own, ideal for flight-test, motion-capture for robot)")
     p.add_argument("--stop-time", type=finite, help="s (default: 5 for steps, the schedule's last time + 3)")
     p.add_argument("--set", action="append", metavar="INSTANCE.VAR=VALUE", help=SET_HELP)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from wriggle.orchestrator.errors import WriggleError
 from wriggle.orchestrator.units import DEG_PER_RAD
-from .common import (STEP_HELP, SYSTEM_HELP, apply_options, default_out, degrees, exit_code, finite, inputs_of,
+from .common import (STEP_HELP, system_help, apply_options, default_out, degrees, exit_code, finite, inputs_of,
                      output_file, resolve, stop_on_signals, system_options)
 
 MAX_RUNS = 100_000  # runs per sweep unless --max-runs says more
@@ -109,7 +109,7 @@ def cmd_study(args):
         print(f"(hold: fraction of runs within +-{studies.HOLD_LIMIT:g} deg of the +90 deg step from 3 s; lost: "
               f"fraction whose centre of mass went more than {studies.LOST_LIMIT:g} mm from its start, whose heading "
               f"errors are those of a robot that lost its hover; max err: median over seeds of the largest error from "
-              f"3 s; rms err: mean +- sd over seeds; realistic sensing: wriggle.systems.REALISTIC_SENSING)")
+              f"3 s; rms err: mean +- sd over seeds; realistic sensing: the catalogue's realistic preset)")
         for (kind, tau), sd in res["largest_rejected"].items():
             print(f"{kind} sensing, tau = {tau:g} s: largest disturbance held by 90 % of runs: "
                   + ("none on this grid" if sd is None else f"{sd * 1e9:g} nN m"))
@@ -141,7 +141,7 @@ def cmd_study(args):
 def add(sub):
     """The commands of many runs, on the subparsers ``sub``."""
     p = sub.add_parser("sweep", help="parameter grids x random seeds, each a full run, one summary CSV")
-    p.add_argument("system", help=SYSTEM_HELP)
+    p.add_argument("system", help=system_help())
     system_options(p)
     p.add_argument("--grid", action="append", metavar="INSTANCE.VAR=V1,V2|START:STOP:COUNT",
                    help="a swept axis (repeat for a Cartesian product); values may carry a unit: "

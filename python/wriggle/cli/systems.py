@@ -7,7 +7,8 @@ import sys
 from pathlib import Path
 
 from wriggle.orchestrator.errors import WriggleError
-from .common import (STEP_HELP, STOP_HELP, SYSTEM_HELP, apply_options, default_out, exit_code, extraction_options,
+from .. import catalogue
+from .common import (STEP_HELP, STOP_HELP, system_help, apply_options, default_out, exit_code, extraction_options,
                      finite, fmu_file, input_files, inputs_of, output_file, parse_inputs, resolve, shipped_fmu_names,
                      stop_on_signals, system_options, variables_of)
 
@@ -40,13 +41,14 @@ def cmd_run(args):
 
 def hover_note(args):
     """A shipped system that carries its hover says when the run's settings leave it."""
-    from ..systems import CARRIES_HOVER
+    from .. import catalogue
 
     changed = [*(s.split("=")[0] for s in (args.set or [])), *(s.split("=")[0] for s in (args.swap or [])),
                *(f"--{k.replace('_', '-')}" for k in ("step", "start_time") if getattr(args, k, None) is not None)]
-    if args.system in CARRIES_HOVER and changed:
+    carried = catalogue.ENTRIES[args.system].carries_hover if args.system in catalogue.ENTRIES else None
+    if carried and changed:
         print(f"note: {args.system} carries its hover for its own settings; with {', '.join(changed)} changed the "
-              f"body is not trimmed to hover ({CARRIES_HOVER[args.system]} trims each run)")
+              f"body is not trimmed to hover ({carried['retrim']} trims each run)")
 
 
 def cmd_info(args):
@@ -60,6 +62,11 @@ def cmd_info(args):
     print(f"system {system.name}: {system.describe()}")
     print(f"  default experiment: {system.start_time:g} .. {system.stop_time:g} s, step {system.step:g} s")
     print(f"  step order (direct feedthrough first): {' -> '.join(execution_order(system))}")
+    if args.system in catalogue.ENTRIES:
+        e = catalogue.ENTRIES[args.system]
+        print(f"  catalogue: {'a variant' if e.variant else 'a shipped system'}, wiring {e.wiring}, parameter sets "
+              f"{', '.join(e.parameters)} (in {catalogue.HOME})")
+        print(f"  its runs report: {', '.join(e.metrics) or 'no summary'}; sources: {'; '.join(e.sources)}")
     for c in system.components.values():
         md = c.md
         print(f"\ncomponent {c.name}: {c.fmu.name} ({md.modelName} {md.version or ''}, GUID {md.guid})")
@@ -270,7 +277,7 @@ def cmd_fmus(args):
 def add(sub):
     """The commands on systems, on the subparsers ``sub``."""
     p = sub.add_parser("run", help="run a system (shipped name, .ssd/.ssp, or a single FMU), results to CSV")
-    p.add_argument("system", help=SYSTEM_HELP)
+    p.add_argument("system", help=system_help())
     system_options(p)
     p.add_argument("--stop-time", type=finite, help=STOP_HELP)
     p.add_argument("--start-time", type=finite, help="s (default: the system's)")
@@ -295,7 +302,7 @@ def add(sub):
     p.set_defaults(func=cmd_run)
 
     p = sub.add_parser("info", help="components, ports, connections and parameters of a system")
-    p.add_argument("system", help=SYSTEM_HELP)
+    p.add_argument("system", help=system_help())
     p.add_argument("--parameters", action="store_true",
                    help="also list every parameter of each component: value, unit, range, variability, description")
     system_options(p)
@@ -307,7 +314,7 @@ def add(sub):
     p.set_defaults(func=cmd_validate)
 
     p = sub.add_parser("export", help="write a system as .ssp (FMUs inside), .ssd, or one FMU (.fmu)")
-    p.add_argument("system", help=SYSTEM_HELP)
+    p.add_argument("system", help=system_help())
     p.add_argument("out", help="the file to write: .ssp (zipped, FMUs inside), .ssd (FMUs copied to resources/), or "
                                ".fmu (the whole system as one FMI 2.0 co-simulation FMU, for tools without SSP)")
     system_options(p)
@@ -318,7 +325,7 @@ def add(sub):
 
     p = sub.add_parser("crosscheck", help="compare this master with libcosim, Ecos and per-FMU fmusim replays over "
                                           "the whole experiment")
-    p.add_argument("system", nargs="?", help=SYSTEM_HELP)
+    p.add_argument("system", nargs="?", help=system_help())
     system_options(p)
     p.add_argument("--stop-time", type=finite, help="s (default: the system's, the whole default experiment)")
     p.add_argument("--step", type=finite, help=STEP_HELP)
