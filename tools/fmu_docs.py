@@ -1,7 +1,8 @@
 """The variable lists of the FMU READMEs, generated from the FMUs' variable tables (through the
-built modelDescription.xml, which the build writes from them), so that they cannot drift.
+built modelDescription.xml, which the build writes from them), and the README's systems table,
+generated from the catalogue (wriggle.catalogue), so that they cannot drift.
 
-    python tools/fmu_docs.py           rewrite the generated blocks of fmus/*/README.md
+    python tools/fmu_docs.py           rewrite the generated blocks of fmus/*/README.md and README.md
     python tools/fmu_docs.py --check   exit 1 naming every README whose block is out of date
 
 A block sits between ``<!-- BEGIN variables <Model> ... -->`` and ``<!-- END variables <Model> -->``
@@ -137,6 +138,16 @@ def main(argv=None):
             if not args.check:
                 path.write_text(new)
                 print(f"rewrote the variables of {path.relative_to(ROOT)}")
+    from wriggle import catalogue
+
+    readme = ROOT / "README.md"
+    text = readme.read_text()
+    new = catalogue.with_table(text)
+    if new != text:
+        stale.append(readme)
+        if not args.check:
+            readme.write_text(new)
+            print("rewrote the systems table of README.md")
     if args.check and stale:
         print("out of date (python tools/fmu_docs.py rewrites them): "
               + ", ".join(str(p.relative_to(ROOT)) for p in stale), file=sys.stderr)

@@ -1,6 +1,6 @@
-"""The README's code blocks, run: every `wriggle ...` line of its sh blocks and every python
-block, so that none of them breaks unnoticed. Long commands run with short stop times (the
-rules are in SHORTEN); the few that cannot be shortened (the paper's whole reproduction, the
+"""The README's code blocks and those of the pages it points to (PAGES), run: every
+`wriggle ...` line of their sh blocks and every python block, so that none of them breaks
+unnoticed. Long commands run with short stop times (the rules are in SHORTEN); the few that cannot be shortened (the paper's whole reproduction, the
 studies, the calibration that rewrites the source tree, a remote Dask cluster) are parsed,
 and their system, --set, --swap and --grid values resolved, without running."""
 import os
@@ -14,10 +14,13 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 README = ROOT / "README.md"
+# the user's pages the README points to for the detail: their commands and code run the same way
+PAGES = [README] + [ROOT / "docs" / f for f in ("command-line.md", "control.md", "engine.md", "fmus.md", "heading.md",
+                                               "performance.md", "results.md", "setup.md", "sweeps.md")]
 
 
-def blocks(kind):
-    return re.findall(rf"```{kind}\n(.*?)```", README.read_text(), re.S)
+def blocks(kind, pages=PAGES):
+    return [b for page in pages for b in re.findall(rf"```{kind}\n(.*?)```", page.read_text(), re.S)]
 
 
 def commands():
@@ -65,10 +68,18 @@ def shorten(args):
     return args
 
 
-def test_the_readme_has_the_commands_users_copy():
+def test_the_readme_has_the_commands_users_copy_and_stays_short():
     cmds = {a[0] for a in commands()}
     assert {"flight", "run", "sweep", "heading", "plot", "animate", "fmus", "study"} <= cmds
-    assert len(blocks("python")) >= 3
+    assert len(blocks("python", [README])) >= 3
+    assert len(README.read_text().splitlines()) < 250
+
+
+def test_the_readme_points_to_pages_that_exist():
+    text = README.read_text()
+    links = re.findall(r"\]\(([^)#]+)\)", text)
+    assert links and all((ROOT / link).exists() for link in links), [k for k in links if not (ROOT / k).exists()]
+    assert all(page.is_file() for page in PAGES)
 
 
 def _parse_and_resolve(args):
@@ -115,7 +126,7 @@ def test_every_readme_command_runs(tmp_path, monkeypatch, capsys):
 def test_every_readme_python_block_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     for code in blocks("python"):
-        exec(compile(code, str(README), "exec"), {"__name__": "readme"})
+        exec(compile(code, "README.md and its pages", "exec"), {"__name__": "readme"})
     assert Path("results/flight.csv").is_file()
 
 
