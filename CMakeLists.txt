@@ -33,16 +33,25 @@ elseif(WRIGGLE_HARNESSES)
   add_compile_options(-g -O1)
 endif()
 
+# WRIGGLE_ENGINE_ONLY (WRIGGLE_ENGINE_ONLY=1 pip install .): the engine alone, its compiled step
+# loop and the exported-system binary, without the robot's FMUs, registry or model module.
+option(WRIGGLE_ENGINE_ONLY "build the co-simulation engine's native parts alone" OFF)
+if(WRIGGLE_ENGINE_ONLY)
+  set(WRIGGLE_ZIG OFF)
+endif()
+
 include(cmake/WriggleDependencies.cmake)  # Python, Eigen, the FMI headers, pybind11
 
 include(cmake/WriggleFmu.cmake)
 
 # The FMUs: one folder and one entry of fmus/registry.json each.
-wriggle_read_registry(${CMAKE_SOURCE_DIR}/fmus/registry.json)
-foreach(folder ${WRIGGLE_FMU_FOLDERS})
-  add_subdirectory(fmus/${folder})
-endforeach()
-install(FILES ${CMAKE_SOURCE_DIR}/fmus/registry.json DESTINATION wriggle)
+if(NOT WRIGGLE_ENGINE_ONLY)
+  wriggle_read_registry(${CMAKE_SOURCE_DIR}/fmus/registry.json)
+  foreach(folder ${WRIGGLE_FMU_FOLDERS})
+    add_subdirectory(fmus/${folder})
+  endforeach()
+  install(FILES ${CMAKE_SOURCE_DIR}/fmus/registry.json DESTINATION wriggle)
+endif()
 
 # The engine's native parts: the step loop (schedule.hpp) serves both.
 set(WRIGGLE_NATIVE_DIR ${CMAKE_SOURCE_DIR}/python/orchestrator/native)
@@ -56,7 +65,7 @@ if(WRIGGLE_ZIG)  # the binary of the FMUs `wriggle export` writes: a master on t
                         INCLUDES ${WRIGGLE_FMI_HEADERS} ${WRIGGLE_COMMON_DIR} ${WRIGGLE_NATIVE_DIR}
                         DEPENDS ${_sys_headers} COMMENT "Compiling the exported-system FMU binary for ${platform}")
     list(APPEND _sys_binaries ${out})
-    install(FILES ${out} DESTINATION wriggle/system_fmu/binaries/${platform})
+    install(FILES ${out} DESTINATION wriggle/orchestrator/system_fmu/binaries/${platform})
   endforeach()
   add_custom_target(wriggle_system_fmu ALL DEPENDS ${_sys_binaries})
 elseif(NOT WRIGGLE_HARNESSES)
@@ -66,7 +75,7 @@ elseif(NOT WRIGGLE_HARNESSES)
                       -Wl,--version-script=${WRIGGLE_FMI2_EXPORTS})
   target_link_libraries(WriggleSystem PRIVATE ${CMAKE_DL_LIBS})
   set_target_properties(WriggleSystem PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${_sys_out}/linux64)
-  install(TARGETS WriggleSystem LIBRARY DESTINATION wriggle/system_fmu/binaries/linux64)
+  install(TARGETS WriggleSystem LIBRARY DESTINATION wriggle/orchestrator/system_fmu/binaries/linux64)
 endif()
 
 get_property(_model_libs GLOBAL PROPERTY WRIGGLE_MODEL_LIBS)
@@ -88,10 +97,12 @@ endif()
 set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
 
 # The Python module of the same model classes (python/wriggle/_models.cpp binds every one).
-pybind11_add_module(_models python/wriggle/_models.cpp)
-target_link_libraries(_models PRIVATE ${_model_libs})
-target_include_directories(_models PRIVATE ${WRIGGLE_COMMON_DIR} ${WRIGGLE_GENERATED_DIR})
-install(TARGETS _models LIBRARY DESTINATION wriggle)
+if(NOT WRIGGLE_ENGINE_ONLY)
+  pybind11_add_module(_models python/wriggle/_models.cpp)
+  target_link_libraries(_models PRIVATE ${_model_libs})
+  target_include_directories(_models PRIVATE ${WRIGGLE_COMMON_DIR} ${WRIGGLE_GENERATED_DIR})
+  install(TARGETS _models LIBRARY DESTINATION wriggle)
+endif()
 
 # The master's compiled step loop, beside the master it serves.
 pybind11_add_module(_kernel ${WRIGGLE_NATIVE_DIR}/kernel.cpp)

@@ -14,7 +14,7 @@ Modules: ``system`` (the data model and derived values), ``ssp`` (SSP/SSD read a
 ``crosscheck`` (libcosim, Ecos and fmusim against this master), ``files`` (extraction limits,
 temporary folders, results written atomically), ``units``, ``errors``.
 """
-from .errors import MasterError, WriggleError
+from .errors import MasterError, CosimError
 from .master import Master, StopRequest, run
 from .observers import Observer
 from .results import RunResult
@@ -22,4 +22,4 @@ from .ssp import load, write_ssd, write_ssp
 from .system import Component, Connection, Derivation, System, register_derivation
 
 __all__ = ["Component", "Connection", "Derivation", "Master", "MasterError", "Observer", "RunResult", "StopRequest",
-           "System", "WriggleError", "load", "register_derivation", "run", "write_ssd", "write_ssp"]
+           "System", "CosimError", "load", "register_derivation", "run", "write_ssd", "write_ssp"]

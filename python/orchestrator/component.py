@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from .errors import WriggleError, alternatives
+from .errors import CosimError, alternatives
 
 
 @dataclass
@@ -23,25 +23,25 @@ class Component:
         """The FMU's model description (fmpy), read once."""
         if self._md is None:
             if not self.fmu.is_file():
-                raise WriggleError(f"component {self.name}: FMU file not found: {self.fmu}")
+                raise CosimError(f"component {self.name}: FMU file not found: {self.fmu}")
             try:
                 from .fmu import read_md
 
                 self._md = read_md(self.fmu)
             except Exception as exc:
-                raise WriggleError(f"component {self.name}: {self.fmu} is not a readable FMU ({exc})") from None
+                raise CosimError(f"component {self.name}: {self.fmu} is not a readable FMU ({exc})") from None
             if self._md.coSimulation is None:
                 other = [k for k, attr in (("Model Exchange", "modelExchange"), ("Scheduled Execution",
                                                                                  "scheduledExecution"))
                          if getattr(self._md, attr, None) is not None]
-                raise WriggleError(f"component {self.name}: {self.fmu.name} is not a co-simulation FMU"
-                                   + (f" ({' and '.join(other)} only); the master runs co-simulation FMUs" if other
+                raise CosimError(f"component {self.name}: {self.fmu.name} is not a co-simulation FMU"
+                                 + (f" ({' and '.join(other)} only); the master runs co-simulation FMUs" if other
                                       else ""))
             clocks = [v.name for v in self._md.modelVariables if v.type == "Clock"]
             if clocks:
-                raise WriggleError(f"component {self.name}: {self.fmu.name} has clocks ({', '.join(clocks[:3])}"
-                                   f"{', ...' if len(clocks) > 3 else ''}); clocks need Event Mode, which the master "
-                                   f"does not implement")
+                raise CosimError(f"component {self.name}: {self.fmu.name} has clocks ({', '.join(clocks[:3])}"
+                                 f"{', ...' if len(clocks) > 3 else ''}); clocks need Event Mode, which the master "
+                                 f"does not implement")
         return self._md
 
     @property
@@ -53,12 +53,12 @@ class Component:
         return self._variables[1]
 
     def variable(self, name, what="variable"):
-        """The named variable; WriggleError naming the ones there are if it does not exist."""
+        """The named variable; CosimError naming the ones there are if it does not exist."""
         v = self.variables.get(name)
         if v is None:
-            raise WriggleError(f"{self.name} ({self.fmu.name}) has no {what} {name!r}; "
-                               f"{alternatives(name, sorted(self.variables), 'variables')} "
-                               f"(wriggle info <system> --parameters lists the parameters)")
+            raise CosimError(f"{self.name} ({self.fmu.name}) has no {what} {name!r}; "
+                             f"{alternatives(name, sorted(self.variables), 'variables')} "
+                             f"(its modelDescription.xml lists them)")
         return v
 
     @property

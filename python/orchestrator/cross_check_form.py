@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import WriggleError
+from .errors import CosimError
 from .files import check_replaceable, folder_inside, write_text, written_beside
 from .input_file import read_input_file
 from .master import run
@@ -85,13 +85,13 @@ def write_model(root, system, instance, tool, tool_version, stop_time, step=None
         loop = run(system, stop_time=stop_time, step=step, variables=[f"{instance}.{v}" for v in inputs],
                    progress=False)
         if not loop.completed:
-            raise WriggleError(f"{system.name}: the closed loop recording {instance}'s inputs failed: {loop.error}")
+            raise CosimError(f"{system.name}: the closed loop recording {instance}'s inputs failed: {loop.error}")
         _write_csv(folder / f"{name}_in.csv", loop.time, loop.data.T, inputs)
         signals = read_input_file(folder / f"{name}_in.csv", alone)
     ref = run(alone, stop_time=stop_time, step=step, variables=[f"{instance}.{v}" for v in outputs],
               inputs=signals, progress=False, record="before-inputs")
     if not ref.completed:
-        raise WriggleError(f"{name} alone on its recorded inputs failed: {ref.error}")
+        raise CosimError(f"{name} alone on its recorded inputs failed: {ref.error}")
     _write_csv(folder / f"{name}_ref.csv", ref.time, ref.data.T, outputs)
     write_text(folder / f"{name}_ref.opt", f"StepSize,{step!r}\nStartTime,{start!r}\nStopTime,{stop_time!r}\n"
                                             f"RelTol,{REL_TOL!r}\n")
@@ -164,7 +164,7 @@ def run_ours(model, out):
     r = run(s, stop_time=model.stop, step=model.step, start_time=model.start,
             variables=[f"fmu.{v}" for v in model.outputs], inputs=signals, progress=False, record="before-inputs")
     if not r.completed:
-        raise WriggleError(r.error)
+        raise CosimError(r.error)
     _write_csv(out, r.time, r.data.T, model.outputs)
 
 
@@ -190,7 +190,7 @@ def run_fmusim(model, out, fmusim):
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         lines = (p.stderr or p.stdout).strip().splitlines()
-        raise WriggleError(f"fmusim failed: {lines[-1] if lines else p.returncode}")
+        raise CosimError(f"fmusim failed: {lines[-1] if lines else p.returncode}")
 
 
 def run_stepwise(model, out, engine):
@@ -227,7 +227,7 @@ def run_stepwise(model, out, engine):
                 if ins:
                     man.slave_real_values(0, ins, list(u[k]))
                 if not ex.step():
-                    raise WriggleError(f"libcosim failed at step {k + 1}")
+                    raise CosimError(f"libcosim failed at step {k + 1}")
                 rows[k] = obs.last_real_values(0, outs)
         else:
             from ecospy import EcosSimulation

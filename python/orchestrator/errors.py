@@ -2,9 +2,9 @@
 import difflib
 
 
-class WriggleError(ValueError):
+class CosimError(ValueError):
     """A system, connection, parameter, swap, file or option that does not fit: the message names
-    the thing and what would be right. (Named so as not to shadow Python's builtin SystemError.)"""
+    the thing and what would be right."""
 
 
 class MasterError(RuntimeError):

@@ -21,7 +21,7 @@ import zipfile
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
-from .errors import WriggleError
+from .errors import CosimError
 from .python_components import refuse
 from .values import KINDS
 from .files import extract, temporary_folder, written_beside
@@ -32,7 +32,7 @@ PLATFORMS = {"linux64": ".so", "win64": ".dll"}
 
 def system_binaries():
     """{platform: path} of the exported-system binary this installation ships."""
-    root = Path(__file__).resolve().parent.parent / "system_fmu" / "binaries"
+    root = Path(__file__).resolve().parent / "system_fmu" / "binaries"
     return {p: root / p / f"WriggleSystem{suffix}" for p, suffix in PLATFORMS.items()
             if (root / p / f"WriggleSystem{suffix}").is_file()}
 
@@ -61,8 +61,8 @@ def plan(system):
     system.check()
     for name, comp in system.components.items():
         if not str(comp.md.fmiVersion).startswith("2"):
-            raise WriggleError(f"component {name}: {comp.fmu.name} is an FMI {comp.md.fmiVersion} FMU; an exported "
-                               "system is built of FMI 2.0 components (the shipped FMUs: --fmi 2)")
+            raise CosimError(f"component {name}: {comp.fmu.name} is an FMI {comp.md.fmiVersion} FMU; an exported "
+                             "system is built of FMI 2.0 components (the shipped FMUs: --fmi 2)")
     m = Master(system, stop_time=system.start_time + system.step)
     try:
         m.initialize()
@@ -71,8 +71,8 @@ def plan(system):
     p = make_plan(system)
     odd = next((L for L in p.links if L.kind != 0), None)
     if odd is not None:
-        raise WriggleError(f"connection {odd.src} -> {odd.dst}: an exported system moves Float64 values between its "
-                           f"components; this one moves {KINDS[odd.kind]} values (run the system through the master)")
+        raise CosimError(f"connection {odd.src} -> {odd.dst}: an exported system moves Float64 values between its "
+                         f"components; this one moves {KINDS[odd.kind]} values (run the system through the master)")
     order = list(p.order)
     links = [(L.src, a, L.dst, b) for L in p.links for a, b in zip(L.src_vr, L.dst_vr)]
     lines = [f"step {system.step!r}"]
@@ -84,8 +84,8 @@ def plan(system):
         for var, value in system.parameters.get(name, {}).items():
             v = comp.variable(var)
             if v.type not in TYPE_CODE:
-                raise WriggleError(f"{name}.{var}: an exported system sets Real, Integer, Enumeration and Boolean "
-                                   f"start values, not {v.type}")
+                raise CosimError(f"{name}.{var}: an exported system sets Real, Integer, Enumeration and Boolean "
+                                 f"start values, not {v.type}")
             lines.append(f"start {name} {TYPE_CODE[v.type]} {v.valueReference} {float(value)!r}")
     lines += [f"link {a} {va} {b} {vb}" for a, va, b, vb in links]
     connected = {(k.dst, k.dst_var) for k in system.connections}
@@ -211,13 +211,13 @@ def without(system, names):
 
     twice = sorted({n for n in names if names.count(n) > 1})
     if twice:
-        raise WriggleError(f"--omit names {', '.join(twice)} more than once; name each component once")
+        raise CosimError(f"--omit names {', '.join(twice)} more than once; name each component once")
     missing = [n for n in names if n not in system.components]
     if missing:
-        raise WriggleError(f"--omit {', '.join(repr(n) for n in missing)}: no such component; the system has "
-                           f"{', '.join(system.components)}")
+        raise CosimError(f"--omit {', '.join(repr(n) for n in missing)}: no such component; the system has "
+                         f"{', '.join(system.components)}")
     if len(names) >= len(system.components):
-        raise WriggleError("--omit: nothing would be left of the system")
+        raise CosimError("--omit: nothing would be left of the system")
     s = copy.deepcopy(system)
     for n in names:
         del s.components[n]
@@ -228,17 +228,17 @@ def without(system, names):
 
 def export_fmu(system, out, omit=()):
     """Writes ``system`` (without the components ``omit``) as one FMI 2.0 co-simulation FMU at
-    ``out`` (atomically); returns its path. WriggleError if a component is not FMI 2.0 or the
+    ``out`` (atomically); returns its path. CosimError if a component is not FMI 2.0 or the
     binaries are not installed."""
     if omit:
         system = without(system, list(omit))
     refuse(system, "an exported system FMU")
     out = Path(out)
     if out.suffix.lower() != ".fmu":
-        raise WriggleError(f"{out}: an exported system FMU must end in .fmu")
+        raise CosimError(f"{out}: an exported system FMU must end in .fmu")
     binaries = system_binaries()
     if "linux64" not in binaries:
-        raise WriggleError("the exported-system binary (wriggle/system_fmu) is not installed; rebuild with pip install .")
+        raise CosimError("the exported-system binary (system_fmu/ beside the engine) is not installed; rebuild with pip install .")
     lines, exported = plan(system)
     identifier = _model_identifier(out)
     script = "\n".join(lines) + "\n"

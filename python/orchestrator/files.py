@@ -26,10 +26,10 @@ from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 
-from .errors import WriggleError
+from .errors import CosimError
 
 
-class FileLimitError(WriggleError):
+class FileLimitError(CosimError):
     """A file breaks one of the limits (too large, too many members, a path escaping)."""
 
 

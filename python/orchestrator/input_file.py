@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import WriggleError, alternatives
+from .errors import CosimError, alternatives
 from .files import MAX_SIGNAL_TIME, csv_lines
 
 @dataclass
@@ -94,42 +94,42 @@ def _key(system, name, path):
     if len(owners) == 1:
         return f"{owners[0]}.{name}"
     if owners:
-        raise WriggleError(f"{path}: column {name!r} is an input of {', '.join(owners)}; name it <instance>.{name}")
+        raise CosimError(f"{path}: column {name!r} is an input of {', '.join(owners)}; name it <instance>.{name}")
     inputs = [f"{c.name}.{v.name}" if len(system.components) > 1 else v.name
               for c in system.components.values() for v in c.md.modelVariables if v.causality == "input"]
     hint = alternatives(name, inputs, "inputs", limit=len(inputs)) if inputs else "the system has no inputs"
-    raise WriggleError(f"{path}: column {name!r} is not an input; {hint}")
+    raise CosimError(f"{path}: column {name!r} is not an input; {hint}")
 
 
 def read_input_file(path, system):
     """{<instance>.<input>: Signal} from a CSV of time and input columns (see the module's
-    docstring); WriggleError naming the file, line and column of what is wrong."""
+    docstring); CosimError naming the file, line and column of what is wrong."""
     path = Path(path)
     try:
         lines = csv_lines(path, "input file", "a CSV of time and inputs")
     except ValueError as exc:
-        raise WriggleError(str(exc)) from None
+        raise CosimError(str(exc)) from None
     if not lines or lines[0][1][0].strip() != "time" or len(lines[0][1]) < 2:
-        raise WriggleError(f"{path}: expected a header 'time,<input>,...' naming inputs")
+        raise CosimError(f"{path}: expected a header 'time,<input>,...' naming inputs")
     names = [x.strip() for x in lines[0][1][1:]]
     keys = [_key(system, n, path) for n in names]
     if len(set(keys)) != len(keys):
-        raise WriggleError(f"{path}: an input named twice in the header")
+        raise CosimError(f"{path}: an input named twice in the header")
     rows = lines[1:]
     if not rows:
-        raise WriggleError(f"{path}: no rows after the header")
+        raise CosimError(f"{path}: no rows after the header")
     times = []
     for k, r in rows:
         if len(r) != len(names) + 1:
-            raise WriggleError(f"{path}, line {k}: {len(r)} fields, not {len(names) + 1} (the header's)")
+            raise CosimError(f"{path}, line {k}: {len(r)} fields, not {len(names) + 1} (the header's)")
         try:
             t = float(r[0])
         except ValueError:
-            raise WriggleError(f"{path}, line {k}: time {r[0]!r} is not a number") from None
+            raise CosimError(f"{path}, line {k}: time {r[0]!r} is not a number") from None
         if not math.isfinite(t) or abs(t) > MAX_SIGNAL_TIME:
-            raise WriggleError(f"{path}, line {k}: time {r[0]} must be finite and within {MAX_SIGNAL_TIME:g} s")
+            raise CosimError(f"{path}, line {k}: time {r[0]} must be finite and within {MAX_SIGNAL_TIME:g} s")
         if times and t < times[-1]:
-            raise WriggleError(f"{path}, line {k}: times must not decrease ({t} after {times[-1]})")
+            raise CosimError(f"{path}, line {k}: times must not decrease ({t} after {times[-1]})")
         times.append(t)
     out = {}
     for j, key in enumerate(keys):
@@ -142,8 +142,8 @@ def read_input_file(path, system):
             try:
                 values = [float(x) for x in values]
             except ValueError:
-                raise WriggleError(f"{path}: column {names[j]}: a value is not a number") from None
+                raise CosimError(f"{path}: column {names[j]}: a value is not a number") from None
             if not all(math.isfinite(x) for x in values):
-                raise WriggleError(f"{path}: column {names[j]}: values must be finite")
+                raise CosimError(f"{path}: column {names[j]}: values must be finite")
         out[key] = Signal(times, values, continuous)
     return out

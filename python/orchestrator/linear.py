@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import WriggleError
+from .errors import CosimError
 from .units import variable_unit
 
 
@@ -94,7 +94,7 @@ class LinearModel:
         if name not in names:
             from .errors import alternatives
 
-            raise WriggleError(f"the linear model has no {what} {name!r}; {alternatives(name, names, what + 's')}")
+            raise CosimError(f"the linear model has no {what} {name!r}; {alternatives(name, names, what + 's')}")
         return names.index(name)
 
     def save(self, path):
@@ -156,8 +156,8 @@ def linearize(system, states, inputs, outputs=None, interval=None, perturbation=
 
     outputs = list(outputs) if outputs is not None else list(states)
     if not states:
-        raise WriggleError("linearization: no states named; name each as its output and the parameter of its initial "
-                           "value")
+        raise CosimError("linearization: no states named; name each as its output and the parameter of its initial "
+                         "value")
     for key in outputs:
         inst, _, var = key.partition(".")
         system.component(inst).variable(var)
@@ -165,14 +165,14 @@ def linearize(system, states, inputs, outputs=None, interval=None, perturbation=
     interval = 10 * step if interval is None else float(interval)
     k = interval / step
     if not (math.isfinite(k) and k >= 1 and abs(k - round(k)) < 1e-9 * k):
-        raise WriggleError(f"linearization interval {interval:g} s: a whole number of steps of {step:g} s, at least one")
+        raise CosimError(f"linearization interval {interval:g} s: a whole number of steps of {step:g} s, at least one")
     scales = dict(scales or {})
     for key in inputs:
         inst, _, var = key.partition(".")
         v = system.component(inst).variable(var)
         if v.causality != "input" or any(c.dst == inst and c.dst_var == var for c in system.connections):
-            raise WriggleError(f"linearization input {key}: an unconnected input, not a {v.causality}"
-                               + (" that is connected" if v.causality == "input" else ""))
+            raise CosimError(f"linearization input {key}: an unconnected input, not a {v.causality}"
+                             + (" that is connected" if v.causality == "input" else ""))
     x0 = np.array([float(system.value(p)) for p in states.values()])
     u0 = np.array([float(v) for v in inputs.values()])
     keys = list(dict.fromkeys([*states, *outputs]))
@@ -187,7 +187,7 @@ def linearize(system, states, inputs, outputs=None, interval=None, perturbation=
             s.set(p, value)
         r = master(s, {key: [(t0, value)] for key, value in held.items()}, t0 + interval, keys)
         if not r.completed:
-            raise WriggleError(f"linearization: a perturbed run failed: {r.error}")
+            raise CosimError(f"linearization: a perturbed run failed: {r.error}")
         first = np.array([r[key][0] for key in outputs])
         last = np.array([r[key][-1] for key in states])
         return first, last
@@ -214,8 +214,8 @@ def linearize(system, states, inputs, outputs=None, interval=None, perturbation=
     M[:n] = last
     distance = np.max(np.abs(np.linalg.eigvals(M - np.eye(n + m)))) if n + m else 0.0
     if distance >= 0.5:
-        raise WriggleError(f"linearization interval {interval:g} s is too long for the system's fastest dynamics "
-                           f"(the state moves by {distance:.2g} of a perturbation in it); choose a shorter one")
+        raise CosimError(f"linearization interval {interval:g} s is too long for the system's fastest dynamics "
+                         f"(the state moves by {distance:.2g} of a perturbation in it); choose a shorter one")
     L = _log_near_identity(M) / interval
     units = {}
     for key in [*states, *inputs, *outputs]:
@@ -234,28 +234,28 @@ def _check_room(system, param, x, d):
     lo, hi = declared_range(v)
     if not lo <= x - d <= x + d <= hi:
         unit = variable_unit(v)
-        raise WriggleError(f"linearization: {param} = {x:.6g} {unit} is perturbed by +-{d:.3g} {unit}, which leaves "
-                           f"its range [{lo:g}, {hi:g}] {unit}; linearize about a point at least {d:.3g} {unit} "
-                           f"inside it")
+        raise CosimError(f"linearization: {param} = {x:.6g} {unit} is perturbed by +-{d:.3g} {unit}, which leaves "
+                         f"its range [{lo:g}, {hi:g}] {unit}; linearize about a point at least {d:.3g} {unit} "
+                         f"inside it")
 
 
 def sine_response(time, u, y, frequency, periods):
     """The complex gain y/u at ``frequency`` (Hz) from signals sampled at ``time``, over the
     last ``periods`` periods: each signal's phasor at that frequency by a least-squares fit of
     a sine, a cosine, a constant and a slope (so an offset or a slow drift leaks nothing);
-    WriggleError if the record is shorter or the input does not move at that frequency."""
+    CosimError if the record is shorter or the input does not move at that frequency."""
     time, u, y = (np.asarray(a, dtype=float) for a in (time, u, y))
     T = periods / float(frequency)
     end = time[-1]
     sel = time >= end - T - 1e-12
     if time[0] > end - T + 1e-9 or sel.sum() < 8 * periods:
-        raise WriggleError(f"sine response at {frequency:g} Hz: the record of {end - time[0]:g} s at "
-                           f"{time[1] - time[0]:g} s holds fewer than {periods} periods of 8 samples each")
+        raise CosimError(f"sine response at {frequency:g} Hz: the record of {end - time[0]:g} s at "
+                         f"{time[1] - time[0]:g} s holds fewer than {periods} periods of 8 samples each")
     t = time[sel]
     w = 2 * math.pi * float(frequency)
     basis = np.column_stack([np.cos(w * t), np.sin(w * t), np.ones_like(t), (t - t.mean()) / T])
     (cu, su, *_), (cy, sy, *_) = np.linalg.lstsq(basis, np.column_stack([u[sel], y[sel]]), rcond=None)[0][:2].T
     pu, py = complex(cu, -su), complex(cy, -sy)
     if abs(pu) <= 1e-9 * (np.max(np.abs(u[sel])) + 1e-300):
-        raise WriggleError(f"sine response at {frequency:g} Hz: the input does not move at that frequency")
+        raise CosimError(f"sine response at {frequency:g} Hz: the input does not move at that frequency")
     return py / pu

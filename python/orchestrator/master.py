@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import MasterError, WriggleError
+from .errors import MasterError, CosimError
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
 from .components import Instance, schedule_arguments
 from .python_components import PythonInstance
@@ -94,7 +94,7 @@ class Master:
                  variables=None, output_interval=None, record="transferred", max_steps=MAX_STEPS,
                  inputs=None, observers=()):
         if algorithm not in ALGORITHMS:
-            raise WriggleError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
+            raise CosimError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
         system.check()
         self.system, self._cwd = system, os.getcwd()  # (a relative csv is of this folder, wherever a component goes)
         self.algorithm = algorithm
@@ -108,27 +108,27 @@ class Master:
         self.origin = system.start_time
         k0 = (self.start_time - self.origin) / self.step
         if abs(k0 - round(k0)) > 1e-6:
-            raise WriggleError(f"start time {self.start_time} is not on the step grid from {self.origin}")
+            raise CosimError(f"start time {self.start_time} is not on the step grid from {self.origin}")
         self.i0 = int(round(k0))
         self.output_interval = self.step if output_interval is None else float(output_interval)
         if not (math.isfinite(self.output_interval) and self.output_interval > 0):
-            raise WriggleError(f"output interval must be positive, got {output_interval}")
+            raise CosimError(f"output interval must be positive, got {output_interval}")
         k = self.output_interval / self.step
         if abs(k - round(k)) > 1e-9 * k:  # (so k < 1 is refused unless within 1e-9 k of 1: never 0 steps)
             lo, hi = max(1, math.floor(k)), math.ceil(k)
-            raise WriggleError(f"output interval {self.output_interval:g} s is not a whole multiple of the step "
-                               f"{self.step:g} s ({k:.6g} steps); use {lo * self.step:g} s or {hi * self.step:g} s")
+            raise CosimError(f"output interval {self.output_interval:g} s is not a whole multiple of the step "
+                             f"{self.step:g} s ({k:.6g} steps); use {lo * self.step:g} s or {hi * self.step:g} s")
         self.record_every = int(round(k))
         if isinstance(max_steps, bool) or not isinstance(max_steps, (int, float)) or not max_steps >= 1 \
                 or not math.isfinite(max_steps):
-            raise WriggleError(f"max_steps must be a finite number of steps, at least 1, got {max_steps!r} "
-                               f"(--max-steps)")
+            raise CosimError(f"max_steps must be a finite number of steps, at least 1, got {max_steps!r} "
+                             f"(--max-steps)")
         steps = (self.stop_time - self.start_time) / self.step
         if steps > max_steps:
-            raise WriggleError(f"t = {self.start_time:g} .. {self.stop_time:g} s at steps of {self.step:g} s is "
-                               f"{steps:.3g} steps; the limit is {max_steps:.3g} (max_steps, --max-steps raises it)")
+            raise CosimError(f"t = {self.start_time:g} .. {self.stop_time:g} s at steps of {self.step:g} s is "
+                             f"{steps:.3g} steps; the limit is {max_steps:.3g} (max_steps, --max-steps raises it)")
         if record not in RECORD:
-            raise WriggleError(f"record must be one of {', '.join(RECORD)}, got {record!r}")
+            raise CosimError(f"record must be one of {', '.join(RECORD)}, got {record!r}")
         # "transferred": the values moved at t (the default); "after-exchange": outputs read after
         # all inputs at t are set (for Jacobi the feedthrough outputs then already see them);
         # "before-inputs": outputs as the step to t left them, before any value of t reaches an
@@ -149,7 +149,7 @@ class Master:
         for obs, names in self.observers:
             odd = [key for key in names if self.kinds[spans[key][0]] not in FLOAT or spans[key][1]]
             if odd:
-                raise WriggleError(f"{type(obs).__name__} reads {odd[0]}; an observer reads scalar Float variables")
+                raise CosimError(f"{type(obs).__name__} reads {odd[0]}; an observer reads scalar Float variables")
         self.plan = plan(system, keys, inputs, self.origin, self.step, self.i0,
                          int(round((self.stop_time - self.origin) / self.step)))
         self.texts = []  # the run's String and Binary values, by the number their cells hold
@@ -269,11 +269,11 @@ class Master:
             raise MasterError("this master has already started its run; a Master runs once (restore_state() "
                               "on a new Master continues a saved state)")
         if not (isinstance(block, int) and block >= 1):
-            raise WriggleError(f"block must be a whole number of rows, at least 1, got {block!r}")
+            raise CosimError(f"block must be a whole number of rows, at least 1, got {block!r}")
         h, t0 = self.step, self.origin
         n = int(round((self.stop_time - t0) / h))
         if abs(t0 + n * h - self.stop_time) > 1e-9 * max(1.0, abs(self.stop_time)):
-            raise WriggleError(f"stop time {self.stop_time} is not a whole number of steps of {h} from {t0}")
+            raise CosimError(f"stop time {self.stop_time} is not a whole number of steps of {h} from {t0}")
         if not self.instances:
             self.initialize()
         names, kinds = self.columns[:self.recorded], self.kinds[:self.recorded]
@@ -297,12 +297,12 @@ class Master:
         s = self._session
         k = (float(t) - self.origin) / self.step
         if not math.isfinite(k) or abs(k - round(k)) > 1e-6:
-            raise WriggleError(f"step_until({t}): not a communication point of the grid "
-                               f"{self.origin:g} + i * {self.step:g} s")
+            raise CosimError(f"step_until({t}): not a communication point of the grid "
+                             f"{self.origin:g} + i * {self.step:g} s")
         k = int(round(k))
         if k < s.i or k > s.n:
-            raise WriggleError(f"step_until({t}): outside t = {self.time:g} .. {self.stop_time:g} s (the current "
-                               f"time and the stop time)")
+            raise CosimError(f"step_until({t}): outside t = {self.time:g} .. {self.stop_time:g} s (the current "
+                             f"time and the stop time)")
         if not s.completed:
             raise MasterError(f"the run has stopped: {s.error}")
         if s.ended:
@@ -372,10 +372,10 @@ class Master:
         v = self.system.components[inst].variable(var)
         if v.causality == "input":
             if any(k.dst == inst and k.dst_var == var for k in self.system.connections):
-                raise WriggleError(f"{key} is connected; the master sets it from its source at every step")
+                raise CosimError(f"{key} is connected; the master sets it from its source at every step")
         elif not (v.causality == "parameter" and v.variability == "tunable"):
-            raise WriggleError(f"{key} is a {v.variability} {v.causality}; between steps only unconnected inputs "
-                               f"and tunable parameters can be set")
+            raise CosimError(f"{key} is a {v.variability} {v.causality}; between steps only unconnected inputs "
+                             f"and tunable parameters can be set")
         comp = self.system.components[inst]
         value = coerce(v, value, key, comp.choices.get(var), shape_=shape(comp, v, self.system.parameters.get(inst)))
         self.instances[inst].set_start_values({var: value})  # (a state saved after this may hold it:)

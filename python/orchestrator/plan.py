@@ -15,7 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .errors import WriggleError
+from .errors import CosimError
 from .fmu import fmi_version
 from .values import KINDS, NOT_SUPPORTED, coerce, element_names, kind, shape, size
 
@@ -67,7 +67,7 @@ def _component_order(system):
 
 def transfer_order(system):
     """The connections in an order in which each is made after every connection into an input
-    its source's output depends on within the step; raises WriggleError naming an algebraic loop
+    its source's output depends on within the step; raises CosimError naming an algebraic loop
     between variables (each output on it depends on the input before it)."""
     into = {(k.dst, k.dst_var): k for k in system.connections}
     before = {}
@@ -82,8 +82,8 @@ def transfer_order(system):
         if state.get(k) == "active":
             flow = path[path.index(k):][::-1]  # the connections in the direction the values go
             deps = ", ".join(f"{n.src}.{n.src_var} on {c.dst}.{c.dst_var}" for c, n in zip(flow, flow[1:] + flow[:1]))
-            raise WriggleError(f"algebraic loop: {', '.join(str(c) for c in flow)} (within a step, {deps}: each "
-                               f"output on it depends directly on the input before it)")
+            raise CosimError(f"algebraic loop: {', '.join(str(c) for c in flow)} (within a step, {deps}: each "
+                             f"output on it depends directly on the input before it)")
         state[k] = "active"
         for c in before[k]:
             visit(c, path + [k])
@@ -98,7 +98,7 @@ def transfer_order(system):
 def execution_order(system):
     """Components in an order in which every direct-feedthrough dependency within a step comes
     first (where the components alone admit one; otherwise the system's order, the links then
-    ordered variable by variable: transfer_order); raises WriggleError naming an algebraic loop
+    ordered variable by variable: transfer_order); raises CosimError naming an algebraic loop
     between variables."""
     order = _component_order(system)
     if order is not None:
@@ -193,8 +193,8 @@ def links(system, order):
         kind_a, shape_a = variable_kind(system, k.src, k.src_var)
         kind_b, shape_b = variable_kind(system, k.dst, k.dst_var)
         if kind_a != kind_b or shape_a != shape_b:
-            raise WriggleError(f"connection {k}: {KINDS[kind_a]}{list(shape_a) or ''} to "
-                               f"{KINDS[kind_b]}{list(shape_b) or ''}; a connection joins values of one type and shape")
+            raise CosimError(f"connection {k}: {KINDS[kind_a]}{list(shape_a) or ''} to "
+                             f"{KINDS[kind_b]}{list(shape_b) or ''}; a connection joins values of one type and shape")
         key = (k.src, k.dst, kind_a)
         if by_component and key in at:
             g = groups[at[key]][1]
@@ -243,7 +243,7 @@ def resolve_variables(system, variables):
             owners = [c.name for c in system.components.values()
                       if key in c.variables and c.variables[key].causality == "output"]
             if len(owners) != 1:
-                raise WriggleError(f"--variables {key}: " + (f"ambiguous, an output of {', '.join(owners)}; write "
+                raise CosimError(f"--variables {key}: " + (f"ambiguous, an output of {', '.join(owners)}; write "
                                                              f"{owners[0]}.{key} or {owners[1]}.{key}" if owners else
                                                              "no component has an output of that name; write "
                                                              "<instance>.<variable>"))
@@ -267,30 +267,30 @@ def resolve_inputs(system, inputs, origin, step, i0, i_end=2 ** 62):
         inst, _, var = key.partition(".")
         v = system.component(inst).variable(var, "input")
         if v.causality != "input":
-            raise WriggleError(f"--input {key}: a signal drives an input; {key} is a {v.causality}")
+            raise CosimError(f"--input {key}: a signal drives an input; {key} is a {v.causality}")
         k, shp = variable_kind(system, inst, var)
         if shp:
-            raise WriggleError(f"--input {key}: an array input of shape {shp}; a signal drives a scalar input")
+            raise CosimError(f"--input {key}: an array input of shape {shp}; a signal drives a scalar input")
         if any(c.dst == inst and c.dst_var == var for c in system.connections):
-            raise WriggleError(f"--input {key}: the input is connected; a signal drives only unconnected inputs")
+            raise CosimError(f"--input {key}: the input is connected; a signal drives only unconnected inputs")
         if hasattr(table, "points"):  # an input file's Signal: its own rules (input_file.py)
             if table.continuous and k > 1:
-                raise WriggleError(f"--input-file {key}: a continuous input of type {v.type}; interpolated are Float "
-                                   f"inputs")
+                raise CosimError(f"--input-file {key}: a continuous input of type {v.type}; interpolated are Float "
+                                 f"inputs")
             table = [(origin + i * step, value, i, ramp) for i, value, ramp in table.points(origin, step, i0, i_end)]
         else:
             table = [(t, value, None, None) for t, value in table]
         times = [float(t) for t, *_ in table]
         if not table or any(not math.isfinite(t) for t in times) or times != sorted(times):
-            raise WriggleError(f"--input {key}: the times must be finite and increasing")
+            raise CosimError(f"--input {key}: the times must be finite and increasing")
         if abs(times[0] - origin) / step > 2 ** 62 or abs(times[-1] - origin) / step > 2 ** 62:
-            raise WriggleError(f"--input {key}: a time of {max(times, key=abs):g} s is beyond any step of this "
-                               f"run's grid")
+            raise CosimError(f"--input {key}: a time of {max(times, key=abs):g} s is beyond any step of this "
+                             f"run's grid")
         for t, value, i, ramp in table:
             if k == 0:
                 value = float(value)
                 if not math.isfinite(value):
-                    raise WriggleError(f"--input {key}: value {value} at t = {t} is not finite")
+                    raise CosimError(f"--input {key}: value {value} at t = {t} is not finite")
             else:
                 value = coerce(v, value, f"--input {key} at t = {t:g} s", check=False)
             if i is None:

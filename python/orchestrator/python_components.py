@@ -43,7 +43,7 @@ from pathlib import Path
 
 from fmpy.model_description import CoSimulation, ModelDescription, ScalarVariable, Unknown
 
-from .errors import WriggleError
+from .errors import CosimError
 from .component import Component
 from .components import Running
 
@@ -70,14 +70,14 @@ def is_python_source(source):
 
 
 def load_class(source):
-    """The class a source names; WriggleError naming what is missing."""
+    """The class a source names; CosimError naming what is missing."""
     if isinstance(source, type):
         return source
     where, _, name = str(source).rpartition(":")
     if where.endswith(".py"):
         path = Path(where)
         if not path.is_file():
-            raise WriggleError(f"Python component {source}: file not found: {path}")
+            raise CosimError(f"Python component {source}: file not found: {path}")
         module_name = f"_python_component_{abs(hash(str(path.resolve())))}"
         module = sys.modules.get(module_name)
         if module is None or getattr(module, "__file__", None) != str(path.resolve()):
@@ -88,8 +88,8 @@ def load_class(source):
             try:
                 spec.loader.exec_module(module)
             except Exception as exc:
-                raise WriggleError(f"Python component {source}: importing {path} failed: "
-                                   f"{type(exc).__name__}: {exc}") from None
+                raise CosimError(f"Python component {source}: importing {path} failed: "
+                                 f"{type(exc).__name__}: {exc}") from None
             finally:
                 if folder in sys.path:
                     sys.path.remove(folder)
@@ -98,15 +98,15 @@ def load_class(source):
         try:
             module = importlib.import_module(where)
         except Exception as exc:
-            raise WriggleError(f"Python component {source}: cannot import {where} ({type(exc).__name__}: {exc})") \
+            raise CosimError(f"Python component {source}: cannot import {where} ({type(exc).__name__}: {exc})") \
                 from None
     cls = getattr(module, name, None)
     if not isinstance(cls, type):
         from .errors import alternatives
 
         found = sorted(n for n, v in vars(module).items() if isinstance(v, type) and hasattr(v, "step"))
-        raise WriggleError(f"Python component {source}: {where} has no class {name!r}; "
-                           f"{alternatives(name, found, 'classes with a step method')}")
+        raise CosimError(f"Python component {source}: {where} has no class {name!r}; "
+                         f"{alternatives(name, found, 'classes with a step method')}")
     return cls
 
 
@@ -114,14 +114,14 @@ def model_description(cls, source):
     """The fmpy ModelDescription of a Python model class: Float variables, value references in
     the order inputs, outputs, parameters; outputs with no direct dependency on any input."""
     if not callable(getattr(cls, "step", None)):
-        raise WriggleError(f"Python component {source}: {cls.__name__} has no step(self, t, h) method")
+        raise CosimError(f"Python component {source}: {cls.__name__} has no step(self, t, h) method")
     for method in ("step", "initialize"):
         fn = getattr(cls, method, None)
         if fn is not None and (inspect.isgeneratorfunction(fn) or inspect.iscoroutinefunction(fn)
                                or inspect.isasyncgenfunction(fn)):
-            raise WriggleError(f"Python component {source}: {cls.__name__}.{method} is a generator or coroutine "
-                               f"function (it has yield, or is async), so calling it would run none of its body; "
-                               f"write it as a plain method")
+            raise CosimError(f"Python component {source}: {cls.__name__}.{method} is a generator or coroutine "
+                             f"function (it has yield, or is async), so calling it would run none of its body; "
+                             f"write it as a plain method")
     units = dict(getattr(cls, "units", None) or {})
     texts = dict(getattr(cls, "descriptions", None) or {})
     md = ModelDescription(fmiVersion="2.0", modelName=cls.__name__, instantiationToken=f"python:{source}",
@@ -132,16 +132,16 @@ def model_description(cls, source):
                                           ("parameters", "parameter", "tunable")):
         table = getattr(cls, group, None) or {}
         if not isinstance(table, dict):
-            raise WriggleError(f"Python component {source}: {cls.__name__}.{group} must be a dict of name: start "
-                               f"value, not {type(table).__name__}")
+            raise CosimError(f"Python component {source}: {cls.__name__}.{group} must be a dict of name: start "
+                             f"value, not {type(table).__name__}")
         for name, start in table.items():
             if not (isinstance(name, str) and name.isidentifier()):
-                raise WriggleError(f"Python component {source}: {group} name {name!r} is not an identifier")
+                raise CosimError(f"Python component {source}: {group} name {name!r} is not an identifier")
             if name in seen:
-                raise WriggleError(f"Python component {source}: {name} is in both {seen[name]} and {group}")
+                raise CosimError(f"Python component {source}: {name} is in both {seen[name]} and {group}")
             if isinstance(start, bool) or not isinstance(start, (int, float)) or not math.isfinite(start):
-                raise WriggleError(f"Python component {source}: {group[:-1]} {name} starts at {start!r}; a Python "
-                                   f"component's variables are Float, with a finite start value")
+                raise CosimError(f"Python component {source}: {group[:-1]} {name} starts at {start!r}; a Python "
+                                 f"component's variables are Float, with a finite start value")
             seen[name] = group
             v = ScalarVariable(name=name, valueReference=len(md.modelVariables), type="Real",
                                causality=causality, variability=variability,
@@ -152,8 +152,8 @@ def model_description(cls, source):
                 md.outputs.append(Unknown(index=len(md.modelVariables), variable=v, dependencies=[]))
     unknown = sorted((set(units) | set(texts)) - set(seen))
     if unknown:
-        raise WriggleError(f"Python component {source}: units or descriptions of {', '.join(unknown)}, which are "
-                           f"not among its inputs, outputs and parameters")
+        raise CosimError(f"Python component {source}: units or descriptions of {', '.join(unknown)}, which are "
+                         f"not among its inputs, outputs and parameters")
     return md
 
 
@@ -203,11 +203,11 @@ class PythonComponent(Component):
 
 
 def refuse(system, what):
-    """A one-line WriggleError if ``system`` has a Python component: ``what`` needs FMUs."""
+    """A one-line CosimError if ``system`` has a Python component: ``what`` needs FMUs."""
     for comp in system.components.values():
         if comp.python:
-            raise WriggleError(f"component {comp.name} is a Python object ({comp.label}); {what} takes FMUs: build it "
-                               f"as one (pythonfmu builds an FMU from a Python class)")
+            raise CosimError(f"component {comp.name} is a Python object ({comp.label}); {what} takes FMUs: build it "
+                             f"as one (pythonfmu builds an FMU from a Python class)")
 
 
 class PythonInstance(Running):
@@ -226,7 +226,7 @@ class PythonInstance(Running):
         try:
             self.obj = comp.cls()
         except Exception as exc:
-            raise WriggleError(f"{self.name}: {comp.label}() failed: {type(exc).__name__}: {exc}") from None
+            raise CosimError(f"{self.name}: {comp.label}() failed: {type(exc).__name__}: {exc}") from None
         for v in comp.md.modelVariables:
             setattr(self.obj, v.name, float(v.start))
         self.fmu = self  # (what the master calls for initialization)

@@ -11,7 +11,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path, PurePosixPath
 
-from .errors import WriggleError, alternatives
+from .errors import CosimError, alternatives
 from .files import extract, folder_inside, temporary_folder, write_text, written_beside
 from .python_components import refuse
 from .ssp_units import check_connection, convert_parameter, finite_attribute, ssp_units
@@ -46,11 +46,11 @@ def load(path, workdir=None):
     that the System owns: it is removed with the System or at exit."""
     path = Path(path)
     if not path.exists():
-        raise WriggleError(f"system file not found: {path}")
+        raise CosimError(f"system file not found: {path}")
     if path.suffix.lower() == ".ssd":
         return read_ssd(path)
     if not zipfile.is_zipfile(path):
-        raise WriggleError(f"{path} is neither an .ssd file nor a zip archive (.ssp)")
+        raise CosimError(f"{path} is neither an .ssd file nor a zip archive (.ssp)")
     owned = None
     if workdir is None:
         owned = temporary_folder("wriggle-ssp-")
@@ -61,7 +61,7 @@ def load(path, workdir=None):
         extract(path, out)
         ssd = out / "SystemStructure.ssd"
         if not ssd.is_file():
-            raise WriggleError(f"{path} has no SystemStructure.ssd at its root")
+            raise CosimError(f"{path} has no SystemStructure.ssd at its root")
         system = read_ssd(ssd, archive=path)
     except BaseException:
         if owned is not None:
@@ -75,12 +75,12 @@ def _inside(folder, ref, what, where, kind):
     """The file an SSP refers to, which must lie inside ``folder`` (the archive's root or the
     .ssd's folder): no absolute paths, URIs or ``..`` that lead out."""
     if not ref or "://" in ref or ref.startswith("file:"):
-        raise WriggleError(f"{where}: {what} {ref!r} is not a relative path inside the {kind}")
+        raise CosimError(f"{where}: {what} {ref!r} is not a relative path inside the {kind}")
     p = PurePosixPath(ref.replace("\\", "/"))
     root = Path(folder).resolve()
     target = (root / Path(*p.parts)).resolve()  # (no parts: the root itself)
     if p.is_absolute() or (target != root and root not in target.parents):
-        raise WriggleError(f"{where}: {what} {ref!r} lies outside the {kind}; a system may only refer to "
+        raise CosimError(f"{where}: {what} {ref!r} lies outside the {kind}; a system may only refer to "
                           f"files inside it")
     return target
 
@@ -109,9 +109,9 @@ def _check_vocabulary(root, where):
                 continue  # annotations are each tool's own
             ns = child.tag[1:].partition("}")[0] if child.tag.startswith("{") else ""
             if ns not in SSP1:
-                raise WriggleError(f"{where}: element {_local(child.tag)!r} of the namespace {ns or '(none)'!r} inside "
-                                   f"{_local(el.tag)}: this engine reads SSP 1.0 (namespaces {', '.join(sorted(SSP1))}) "
-                                   f"and does not skip what it does not know; write it in SSP 1.0")
+                raise CosimError(f"{where}: element {_local(child.tag)!r} of the namespace {ns or '(none)'!r} inside "
+                                 f"{_local(el.tag)}: this engine reads SSP 1.0 (namespaces {', '.join(sorted(SSP1))}) "
+                                 f"and does not skip what it does not know; write it in SSP 1.0")
             walk(child)
     walk(root)
 
@@ -120,8 +120,8 @@ def _only(el, allowed, where, what):
     """Refuses a child of ``el`` other than the ``allowed`` local names (annotations aside)."""
     for child in el:
         if isinstance(child.tag, str) and _local(child.tag) not in allowed + ("Annotations",):
-            raise WriggleError(f"{where}: {what} has an element {_local(child.tag)!r}, which this engine does not "
-                               f"apply; it takes {', '.join(allowed) or 'nothing'} there")
+            raise CosimError(f"{where}: {what} has an element {_local(child.tag)!r}, which this engine does not "
+                             f"apply; it takes {', '.join(allowed) or 'nothing'} there")
 
 
 def _check_connectors(comp_el, comp, where):
@@ -131,54 +131,54 @@ def _check_connectors(comp_el, comp, where):
     for k in comp_el.findall("ssd:Connectors/ssd:Connector", NS):
         var = k.get("name")
         if not var:
-            raise WriggleError(f"{where}: component {name}: a connector without a name")
+            raise CosimError(f"{where}: component {name}: a connector without a name")
         v = comp.variables.get(var)
         if v is None:
             ports = comp.ports("input") + comp.ports("output")
-            raise WriggleError(f"{where}: component {name}: connector {var!r} is no variable of {comp.fmu.name}; "
-                               f"{alternatives(var, ports, 'ports')}")
+            raise CosimError(f"{where}: component {name}: connector {var!r} is no variable of {comp.fmu.name}; "
+                             f"{alternatives(var, ports, 'ports')}")
         kind = k.get("kind")
         if kind in CONNECTOR_KINDS and CONNECTOR_KINDS[kind] != v.causality:
-            raise WriggleError(f"{where}: component {name}: connector {var} is declared kind={kind!r}, but "
-                               f"{comp.fmu.name} declares it a {v.causality}")
+            raise CosimError(f"{where}: component {name}: connector {var} is declared kind={kind!r}, but "
+                             f"{comp.fmu.name} declares it a {v.causality}")
         if kind is not None and kind not in CONNECTOR_KINDS and kind not in ("inout", "unspecified"):
-            raise WriggleError(f"{where}: component {name}: connector {var} has kind={kind!r}; SSP 1.0's kinds are "
-                               f"{', '.join(list(CONNECTOR_KINDS) + ['inout', 'unspecified'])}")
+            raise CosimError(f"{where}: component {name}: connector {var} has kind={kind!r}; SSP 1.0's kinds are "
+                             f"{', '.join(list(CONNECTOR_KINDS) + ['inout', 'unspecified'])}")
         typ = next((t for t in k if isinstance(t.tag, str) and t.tag.startswith(f"{{{NS['ssc']}}}")), None)
         if typ is not None:
             declared = _local(typ.tag)
             if declared not in VARIABLE_TYPES:
-                raise WriggleError(f"{where}: component {name}: connector {var} has the type {declared!r}; SSP 1.0's "
-                                   f"are {', '.join(VARIABLE_TYPES)}")
+                raise CosimError(f"{where}: component {name}: connector {var} has the type {declared!r}; SSP 1.0's "
+                                 f"are {', '.join(VARIABLE_TYPES)}")
             if v.type not in VARIABLE_TYPES[declared]:
-                raise WriggleError(f"{where}: component {name}: connector {var} is declared {declared}, but "
-                                   f"{comp.fmu.name} declares it {v.type}")
+                raise CosimError(f"{where}: component {name}: connector {var} is declared {declared}, but "
+                                 f"{comp.fmu.name} declares it {v.type}")
 
 
 def _value_element(p, where, key):
     """The ssv:<Type> child that holds a parameter's value."""
     values = [c for c in p if isinstance(c.tag, str) and _local(c.tag) != "Annotations"]
     if not values:
-        raise WriggleError(f"{where}: parameter {key} has no value (an ssv:Real, ssv:Integer, ... element)")
+        raise CosimError(f"{where}: parameter {key} has no value (an ssv:Real, ssv:Integer, ... element)")
     if len(values) != 1 or _local(values[0].tag) not in VALUE_TYPES:
         got = ", ".join(_local(c.tag) for c in values) or "nothing"
-        raise WriggleError(f"{where}: parameter {key} holds {got}; a parameter holds one of "
-                           f"{', '.join('ssv:' + t for t in VALUE_TYPES)}")
+        raise CosimError(f"{where}: parameter {key} holds {got}; a parameter holds one of "
+                         f"{', '.join('ssv:' + t for t in VALUE_TYPES)}")
     if values[0].get("value") is None:
-        raise WriggleError(f"{where}: parameter {key} has no value")
+        raise CosimError(f"{where}: parameter {key} has no value")
     return values[0]
 
 
 def _parameter_file(ssv, where):
     """The root ssv:ParameterSet of a parameter file, checked to be SSP 1.0."""
     if not ssv.is_file():
-        raise WriggleError(f"{where}: not found")
+        raise CosimError(f"{where}: not found")
     try:
         pset = ET.parse(ssv).getroot()
     except ET.ParseError as exc:
-        raise WriggleError(f"{where}: not valid XML ({exc})") from None
+        raise CosimError(f"{where}: not valid XML ({exc})") from None
     if pset.tag != _q("ssv", "ParameterSet"):
-        raise WriggleError(f"{where}: the root element is {pset.tag}, not an SSP 1.0 ssv:ParameterSet")
+        raise CosimError(f"{where}: the root element is {pset.tag}, not an SSP 1.0 ssv:ParameterSet")
     _check_vocabulary(pset, where)
     return pset
 
@@ -198,8 +198,8 @@ def _apply_parameters(s, pset, units, where, component=None):
         else:
             inst, _, var = (p.get("name") or "").partition(".")
             if not var:
-                raise WriggleError(f"{where}: parameter {p.get('name')!r} does not name a component's variable "
-                                   f"(<component>.<variable>)")
+                raise CosimError(f"{where}: parameter {p.get('name')!r} does not name a component's variable "
+                                 f"(<component>.<variable>)")
         value_el = _value_element(p, where, f"{inst}.{var}")
         value = value_el.get("value")
         if value_el.get("unit"):
@@ -257,12 +257,12 @@ def read_ssd(path, archive=None):
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
-        raise WriggleError(f"{path}: not valid XML ({exc})") from None
+        raise CosimError(f"{path}: not valid XML ({exc})") from None
     if root.tag != _q("ssd", "SystemStructureDescription"):
-        raise WriggleError(f"{path}: the root element is {root.tag}, not ssd:SystemStructureDescription")
+        raise CosimError(f"{path}: the root element is {root.tag}, not ssd:SystemStructureDescription")
     system_el = root.find("ssd:System", NS)
     if system_el is None:
-        raise WriggleError(f"{path}: no ssd:System element")
+        raise CosimError(f"{path}: no ssd:System element")
     _check_vocabulary(root, where)
     _only(root, ("System", "Enumerations", "Units", "DefaultExperiment"), where, "the ssd:SystemStructureDescription")
     _only(system_el, ("Connectors", "ElementGeometry", "Elements", "Connections", "SignalDictionaries",
@@ -281,25 +281,25 @@ def read_ssd(path, archive=None):
     for comp in (elements if elements is not None else []):
         if comp.tag != _q("ssd", "Component"):
             kind_name = comp.tag.rpartition("}")[2]
-            raise WriggleError(f"{where}: {kind_name} {comp.get('name')!r}: this engine runs flat systems of FMU "
-                               f"components only (no nested systems or signal dictionaries)")
+            raise CosimError(f"{where}: {kind_name} {comp.get('name')!r}: this engine runs flat systems of FMU "
+                             f"components only (no nested systems or signal dictionaries)")
         if comp.get("type", "application/x-fmu-sharedlibrary") != "application/x-fmu-sharedlibrary":
-            raise WriggleError(f"{where}: component {comp.get('name')!r} is of type {comp.get('type')!r}; this engine "
-                               f"runs FMUs (application/x-fmu-sharedlibrary)")
+            raise CosimError(f"{where}: component {comp.get('name')!r} is of type {comp.get('type')!r}; this engine "
+                             f"runs FMUs (application/x-fmu-sharedlibrary)")
         for k in comp.findall("ssd:Connectors/ssd:Connector", NS):
             typ = next(iter(k), None)
             if typ is not None and typ.get("unit"):
                 connector_units[(comp.get("name"), k.get("name"))] = typ.get("unit")
         name, source = comp.get("name"), comp.get("source")
         if not name or not source:
-            raise WriggleError(f"{path}: a component lacks its name or source")
+            raise CosimError(f"{path}: a component lacks its name or source")
         if comp.get("implementation", "any") not in ("any", "CoSimulation"):
-            raise WriggleError(f"{where}: component {name} asks for implementation={comp.get('implementation')!r}; "
-                               f"this engine runs co-simulation FMUs (implementation 'CoSimulation' or 'any')")
+            raise CosimError(f"{where}: component {name} asks for implementation={comp.get('implementation')!r}; "
+                             f"this engine runs co-simulation FMUs (implementation 'CoSimulation' or 'any')")
         if not source.lower().endswith(".fmu"):
-            raise WriggleError(f"{where}: component {name}: source {source!r} is not an FMU (.fmu); a system file "
-                               f"names FMUs only (a Python component is named on the command line, --swap "
-                               f"{name}=file.py:Class, or in code, System.swap)")
+            raise CosimError(f"{where}: component {name}: source {source!r} is not an FMU (.fmu); a system file "
+                             f"names FMUs only (a Python component is named on the command line, --swap "
+                             f"{name}=file.py:Class, or in code, System.swap)")
         fmu = _inside(path.parent, source, f"component {name}: source", where, kind)
         s.add(name, fmu, fmu_only=True)
         _check_connectors(comp, s.component(name), where)
@@ -308,12 +308,12 @@ def read_ssd(path, archive=None):
             _only(bindings, ("ParameterBinding",), where, f"component {name}'s ssd:ParameterBindings")
         for binding in comp.findall("ssd:ParameterBindings/ssd:ParameterBinding", NS):
             if binding.get("prefix"):
-                raise WriggleError(f"{where}: component {name}: a parameter binding with prefix="
-                                   f"{binding.get('prefix')!r}, which this engine does not apply; name the FMU's "
-                                   f"parameters in the parameter set without a prefix")
+                raise CosimError(f"{where}: component {name}: a parameter binding with prefix="
+                                 f"{binding.get('prefix')!r}, which this engine does not apply; name the FMU's "
+                                 f"parameters in the parameter set without a prefix")
             if binding.get("type", "application/x-ssp-parameter-set") != "application/x-ssp-parameter-set":
-                raise WriggleError(f"{where}: component {name}: a parameter binding of type {binding.get('type')!r}; "
-                                   f"this engine reads SSP parameter sets (application/x-ssp-parameter-set)")
+                raise CosimError(f"{where}: component {name}: a parameter binding of type {binding.get('type')!r}; "
+                                 f"this engine reads SSP parameter sets (application/x-ssp-parameter-set)")
             _only(binding, ("ParameterValues", "ParameterMapping"), where, f"component {name}'s parameter binding")
             for values in binding.findall("ssd:ParameterValues", NS):
                 _only(values, ("ParameterSet",), where, f"component {name}'s ssd:ParameterValues")
@@ -323,8 +323,8 @@ def read_ssd(path, archive=None):
             else:
                 pset = binding.find("ssd:ParameterValues/ssv:ParameterSet", NS)
             if binding.find("ssd:ParameterMapping", NS) is not None:
-                raise WriggleError(f"{where}: component {name}: an ssd:ParameterMapping, which this engine does not "
-                                   f"apply; name the FMU's parameters in the parameter set")
+                raise CosimError(f"{where}: component {name}: an ssd:ParameterMapping, which this engine does not "
+                                 f"apply; name the FMU's parameters in the parameter set")
             if pset is not None:
                 _apply_parameters(s, pset, units, where, name)
     for c in system_el.findall("ssd:Connections/ssd:Connection", NS):
@@ -339,8 +339,8 @@ def read_ssd(path, archive=None):
         for d in ann.findall("wr:Derivation", NS):
             if d.get("name") not in DERIVATIONS:
                 home = d.get("module") or "the package that wrote the file"
-                raise WriggleError(f"{where}: the system derives values by the rule {d.get('name')!r}, which is not "
-                                   f"known in this process; it is defined in {home}: import that first")
+                raise CosimError(f"{where}: the system derives values by the rule {d.get('name')!r}, which is not "
+                                 f"known in this process; it is defined in {home}: import that first")
             s.add_derivation(d.get("name"))
     s.mark_described()
     return s
@@ -424,7 +424,7 @@ def write_ssd(system, path, fmu_dir=None):
         try:
             return target.relative_to(folder).as_posix()
         except ValueError:
-            raise WriggleError(f"{path}: fmu_dir {fmu_dir} is not inside the .ssd's folder {folder}") from None
+            raise CosimError(f"{path}: fmu_dir {fmu_dir} is not inside the .ssd's folder {folder}") from None
 
     tree = _ssd_tree(system, source_of)
     with written_beside(path) as tmp:

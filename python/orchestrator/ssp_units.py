@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from .errors import WriggleError
+from .errors import CosimError
 from .units import variable_unit
 
 BASE = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
@@ -33,7 +33,7 @@ def ssp_units(parent, ns):
                 out[u.get("name")] = (tuple(int(a.get(k, 0)) for k in BASE), float(a.get("factor", 1.0)),
                                       float(a.get("offset", 0.0)))
             except ValueError:
-                raise WriggleError(f"unit {u.get('name')!r}: its ssc:BaseUnit has a value that is not a number") from None
+                raise CosimError(f"unit {u.get('name')!r}: its ssc:BaseUnit has a value that is not a number") from None
     return out
 
 
@@ -58,30 +58,30 @@ def convert_parameter(value, unit, units, comp, var, where):
     if unit == target:
         return value
     if v.type != "Real":
-        raise WriggleError(f"{where}: parameter {key} has the unit {unit!r}, but it is a {v.type}, which has no unit")
+        raise CosimError(f"{where}: parameter {key} has the unit {unit!r}, but it is a {v.type}, which has no unit")
     if unit not in units:
-        raise WriggleError(f"{where}: parameter {key}: the unit {unit!r} is not defined in the file (an ssc:Unit in "
-                           f"ssd:Units or in the parameter set's ssv:Units)")
+        raise CosimError(f"{where}: parameter {key}: the unit {unit!r} is not defined in the file (an ssc:Unit in "
+                         f"ssd:Units or in the parameter set's ssv:Units)")
     if not target:
-        raise WriggleError(f"{where}: parameter {key} is given in {unit}, but {comp.fmu.name} declares no unit for "
-                           f"it: write the value without a unit")
+        raise CosimError(f"{where}: parameter {key} is given in {unit}, but {comp.fmu.name} declares no unit for "
+                         f"it: write the value without a unit")
     fmu = fmu_unit(comp.md, target)
     if fmu is None:
-        raise WriggleError(f"{where}: parameter {key} is given in {unit}; {comp.fmu.name}'s unit {target!r} has no "
-                           f"base-unit definition to convert with: write the value in {target}")
+        raise CosimError(f"{where}: parameter {key} is given in {unit}; {comp.fmu.name}'s unit {target!r} has no "
+                         f"base-unit definition to convert with: write the value in {target}")
     (e1, f1, o1), (e2, f2, o2) = units[unit], fmu
     if e1 != e2:
-        raise WriggleError(f"{where}: parameter {key} is given in {unit} ({_spell(e1)}), but its unit is {target} "
-                           f"({_spell(e2)}): not the same quantity")
+        raise CosimError(f"{where}: parameter {key} is given in {unit} ({_spell(e1)}), but its unit is {target} "
+                         f"({_spell(e2)}): not the same quantity")
     try:
         x = float(value)
     except ValueError:
-        raise WriggleError(f"{where}: parameter {key}: {value!r} is not a number") from None
+        raise CosimError(f"{where}: parameter {key}: {value!r} is not a number") from None
     return repr(((f1 * x + o1) - o2) / f2)
 
 
 def finite_attribute(el, attr, default, what):
-    """The finite number an attribute holds (``default`` where it is absent); WriggleError
+    """The finite number an attribute holds (``default`` where it is absent); CosimError
     "<what> <attr>='...' is not a finite number" otherwise."""
     text = el.get(attr)
     if text is None:
@@ -91,7 +91,7 @@ def finite_attribute(el, attr, default, what):
     except ValueError:
         x = math.nan
     if not math.isfinite(x):
-        raise WriggleError(f"{what} {attr}={text!r} is not a finite number")
+        raise CosimError(f"{what} {attr}={text!r} is not a finite number")
     return x
 
 
@@ -106,8 +106,8 @@ def check_connection(c, ns, ends, units, where):
             if name == "LinearTransformation" and finite_attribute(t, "factor", 1.0, what) == 1.0 \
                     and finite_attribute(t, "offset", 0.0, what) == 0.0:
                 continue
-            raise WriggleError(f"{where}: connection {label} has an ssc:{name}, which this engine does not apply; "
-                               f"connect the signals unchanged or put the conversion in a component")
+            raise CosimError(f"{where}: connection {label} has an ssc:{name}, which this engine does not apply; "
+                             f"connect the signals unchanged or put the conversion in a component")
     resolved = []
     for comp, var, unit in ends:
         own = variable_unit(comp.variable(var))
@@ -118,13 +118,13 @@ def check_connection(c, ns, ends, units, where):
         if unit and unit != own:
             d, d_own = units.get(unit), (fmu_unit(comp.md, own) if own else None)
             if d is None or d != d_own:
-                raise WriggleError(f"{where}: connection {label}: the connector {comp.name}.{var} is declared in "
-                                   f"{unit}, its FMU's variable is in {own or 'no unit'}; this engine does not "
-                                   f"convert units: declare the connector in {own or 'no unit'}")
+                raise CosimError(f"{where}: connection {label}: the connector {comp.name}.{var} is declared in "
+                                 f"{unit}, its FMU's variable is in {own or 'no unit'}; this engine does not "
+                                 f"convert units: declare the connector in {own or 'no unit'}")
             resolved.append((name, d))
         else:
             resolved.append((name, units.get(name) or fmu_unit(comp.md, name)))
     (n1, d1), (n2, d2) = resolved
     if n1 and n2 and n1 != n2 and (d1 is None or d2 is None or d1 != d2):
-        raise WriggleError(f"{where}: connection {label} joins a connector in {n1} to one in {n2}; this engine "
-                           f"passes values unchanged and does not convert units: connect connectors of one unit")
+        raise CosimError(f"{where}: connection {label} joins a connector in {n1} to one in {n2}; this engine "
+                         f"passes values unchanged and does not convert units: connect connectors of one unit")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from .errors import WriggleError
+from .errors import CosimError
 from .python_components import refuse
 
 
@@ -27,7 +27,7 @@ def restore(master, blobs):
     refuse(master.system, "restoring a state")
     missing = set(master.instances) - set(blobs)
     if missing:
-        raise WriggleError(f"saved state lacks the component(s) {', '.join(sorted(missing))}")
+        raise CosimError(f"saved state lacks the component(s) {', '.join(sorted(missing))}")
     before = {name: inst.call("fmi2GetFMUstate", inst.fmu.getFMUstate) for name, inst in master.instances.items()}
     try:
         for name, inst in master.instances.items():
@@ -38,9 +38,9 @@ def restore(master, blobs):
                 inst.fmu.freeFMUstate(state)
         differ = differences(master)
         if differ:
-            raise WriggleError(f"the saved state is of another configuration: {'; '.join(differ[:3])}"
-                               + (f" (and {len(differ) - 3} more)" if len(differ) > 3 else "")
-                               + "; restore it into a Master of the system it was saved from")
+            raise CosimError(f"the saved state is of another configuration: {'; '.join(differ[:3])}"
+                             + (f" (and {len(differ) - 3} more)" if len(differ) > 3 else "")
+                             + "; restore it into a Master of the system it was saved from")
     except BaseException:
         for name, inst in master.instances.items():  # best effort: the error raised is the first one
             try:

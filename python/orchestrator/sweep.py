@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import WriggleError
+from .errors import CosimError
 from .files import partial_path, temporary_folder  # noqa: F401 (partial_path: the sweep CSV's, re-exported)
 from .sweep_csv import EXPERIMENT, TEXT_COLUMNS, SweepCsv, _line, _parse_row, columns_of, write_csv  # noqa: F401
 from .workers import die_with
@@ -42,7 +42,7 @@ def parse_grid(text, system=None, max_values=None):
     key, sep, spec = text.partition("=")
     key = key.strip()
     if not sep or "." not in key or not spec:
-        raise WriggleError(f"--grid {text!r}: expected <instance>.<variable>=v1,v2,... or =start:stop:count")
+        raise CosimError(f"--grid {text!r}: expected <instance>.<variable>=v1,v2,... or =start:stop:count")
     unit = None
     if system is not None:
         inst, _, var = key.partition(".")
@@ -58,23 +58,23 @@ def parse_grid(text, system=None, max_values=None):
             if n < 1:
                 raise ValueError
             if max_values is not None and n > max_values:
-                raise WriggleError(f"--grid {key}: {n} values, more than the {max_values} runs a sweep may have "
-                                   f"(--max-runs)")
+                raise CosimError(f"--grid {key}: {n} values, more than the {max_values} runs a sweep may have "
+                                 f"(--max-runs)")
             ends = (number(a), number(b))
             if not all(math.isfinite(x) for x in ends):
-                raise WriggleError(f"--grid {key}: the range {a}:{b} must have finite ends")
+                raise CosimError(f"--grid {key}: the range {a}:{b} must have finite ends")
             values = list(np.linspace(*ends, n))  # (one point: start)
         else:
             values = [number(v) for v in spec.split(",") if v.strip()]
     except ValueError as exc:
-        if isinstance(exc, WriggleError):
+        if isinstance(exc, CosimError):
             raise
-        raise WriggleError(f"--grid {text!r}: values must be numbers, or start:stop:count with a whole count") from None
+        raise CosimError(f"--grid {text!r}: values must be numbers, or start:stop:count with a whole count") from None
     if not values:
-        raise WriggleError(f"--grid {text!r}: no values")
+        raise CosimError(f"--grid {text!r}: no values")
     bad = [v for v in values if not math.isfinite(v)]
     if bad:
-        raise WriggleError(f"--grid {key}: the value {bad[0]:g} is not a finite number")
+        raise CosimError(f"--grid {key}: the value {bad[0]:g} is not a finite number")
     return key, [float(v) for v in values]
 
 
@@ -92,7 +92,7 @@ class Sweep:
 
     def __post_init__(self):
         if self.seeds and not self.seed_key:
-            raise WriggleError("a sweep with seeds needs the seed_key they set")
+            raise CosimError("a sweep with seeds needs the seed_key they set")
 
     def identity(self):
         """The experiment's identity, 16 hex digits: a hash of the system's SSD and the contents
@@ -275,7 +275,7 @@ DASK_CONNECT_TIMEOUT = 5.0  # s: an unreachable scheduler fails within this, nam
 def check_workers(workers):
     """Refuses a number of processes that is not a whole number of at least 1 (None: all cores)."""
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise WriggleError(f"--workers {workers}: give a whole number of processes, at least 1")
+        raise CosimError(f"--workers {workers}: give a whole number of processes, at least 1")
 
 
 def local_cluster(workers):
@@ -377,7 +377,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
         try:
             from distributed import Client
         except ImportError:
-            raise WriggleError("the dask engine needs the distributed package: pip install 'dask[distributed]'") from None
+            raise CosimError("the dask engine needs the distributed package: pip install 'dask[distributed]'") from None
 
         cluster = None
         if dask in (None, "local"):
@@ -387,7 +387,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
             try:
                 client = Client(dask, timeout=DASK_CONNECT_TIMEOUT)
             except (OSError, TimeoutError, ValueError) as exc:
-                raise WriggleError(f"--dask {dask}: no Dask scheduler answered within {DASK_CONNECT_TIMEOUT:g} s "
+                raise CosimError(f"--dask {dask}: no Dask scheduler answered within {DASK_CONNECT_TIMEOUT:g} s "
                                   f"({type(exc).__name__}); is the address right and the scheduler running?") from None
         pending = {}
         try:
@@ -420,7 +420,7 @@ def execute(sweep, engine="pool", workers=None, dask=None, progress=True, on_row
             if cluster is not None:
                 cluster.close()
     else:
-        raise WriggleError(f"unknown sweep engine {engine!r}; choose serial, pool or dask")
+        raise CosimError(f"unknown sweep engine {engine!r}; choose serial, pool or dask")
     bar.done()
     return rows
 

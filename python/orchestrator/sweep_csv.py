@@ -7,7 +7,7 @@ import csv
 import os
 from pathlib import Path
 
-from .errors import WriggleError
+from .errors import CosimError
 from .files import ResultFile, announce_replacing, check_replaceable, partial_path
 
 TEXT_COLUMNS = ("status", "error")
@@ -68,7 +68,7 @@ class SweepCsv:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             os.close(fd)
-            raise WriggleError(f"another sweep is writing {self.out} (its rows go to {self.partial}); wait for it "
+            raise CosimError(f"another sweep is writing {self.out} (its rows go to {self.partial}); wait for it "
                               f"to finish or choose another --out") from None
         self.f = os.fdopen(fd, "r+", newline="")
         self.done = {}
@@ -106,7 +106,7 @@ class SweepCsv:
         ours = lines[0] == self.columns and all(len(r) != len(self.columns) or r[-1] == self.identity
                                                 for r in lines[1:])
         if not ours:
-            raise WriggleError(f"{self.partial} holds the rows of an unfinished run of another sweep, or is no "
+            raise CosimError(f"{self.partial} holds the rows of an unfinished run of another sweep, or is no "
                               f"sweep's file; it is the only copy of them: give another --out, or move it away")
         announce_replacing(self.partial)
 
@@ -121,7 +121,7 @@ class SweepCsv:
             text = text[:text.rfind("\n") + 1]
         lines = list(csv.reader(text.splitlines()))
         if not lines or lines[0] != self.columns:
-            raise WriggleError(f"--resume: {source} has the columns {','.join(lines[0]) if lines else '(none)'}; this "
+            raise CosimError(f"--resume: {source} has the columns {','.join(lines[0]) if lines else '(none)'}; this "
                               f"sweep writes {','.join(self.columns)}: not the same sweep")
         done = {}
         for rec in lines[1:]:
@@ -132,14 +132,14 @@ class SweepCsv:
                 k = int(d["run"])
                 row = _parse_row(d)
             except ValueError:
-                raise WriggleError(f"--resume: {source}: row {rec[:2]} is not a sweep row") from None
+                raise CosimError(f"--resume: {source}: row {rec[:2]} is not a sweep row") from None
             if not 0 <= k < len(points) or any(row[key] != float(points[k][key]) for key in self.keys):
-                raise WriggleError(f"--resume: {source}: run {k} has other parameter values than this sweep's point "
+                raise CosimError(f"--resume: {source}: run {k} has other parameter values than this sweep's point "
                                   f"{k}: not the same sweep (the same --grid and --seeds as the first run?)")
             done[k] = ({**points[k], **row}, d[EXPERIMENT])
         other = next((e for _, e in done.values() if e != self.identity), None)
         if other is not None:
-            raise WriggleError(f"--resume: {source} holds rows of another experiment (identity {other}, this sweep's "
+            raise CosimError(f"--resume: {source} holds rows of another experiment (identity {other}, this sweep's "
                               f"is {self.identity}): another system, --set, --stop-time, --step or FMU version; run "
                               f"it without --resume, or give another --out")
         return {k: row for k, (row, _) in done.items()}

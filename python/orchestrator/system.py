@@ -9,7 +9,7 @@ import math
 from dataclasses import dataclass, field
 
 from .component import Component, read_choices  # noqa: F401 - the system's parts, from here too
-from .errors import WriggleError, alternatives
+from .errors import CosimError, alternatives
 from .python_components import PythonComponent, is_python_source
 from .values import check_range, coerce, declared_range, shape  # noqa: F401 - the system's checks, from here too
 
@@ -95,9 +95,9 @@ class System:
         python_components.py, unless ``fmu_only``: what a system file names is an FMU, never code
         to import)."""
         if name in self.components:
-            raise WriggleError(f"duplicate instance name {name!r}")
+            raise CosimError(f"duplicate instance name {name!r}")
         if not name or not name.replace("_", "").isalnum():
-            raise WriggleError(f"instance name {name!r} must be a non-empty identifier")
+            raise CosimError(f"instance name {name!r} must be a non-empty identifier")
         self.components[name] = Component(name, fmu) if fmu_only else make_component(name, fmu)
         self.parameters.setdefault(name, {})
         return self
@@ -113,11 +113,11 @@ class System:
                                    derived=list(self.derived))
 
     def component(self, name):
-        """The named component; WriggleError naming the system's instances otherwise."""
+        """The named component; CosimError naming the system's instances otherwise."""
         c = self.components.get(name)
         if c is None:
-            raise WriggleError(f"unknown instance {name!r}; "
-                               f"{alternatives(name, self.components, 'instances', limit=50)}")
+            raise CosimError(f"unknown instance {name!r}; "
+                             f"{alternatives(name, self.components, 'instances', limit=50)}")
         return c
 
     def connect(self, src, src_var, dst, dst_var=None):
@@ -125,13 +125,13 @@ class System:
         c = Connection(src, src_var, dst, dst_var or src_var)
         self.check_connection(c)
         if any(k.dst == c.dst and k.dst_var == c.dst_var for k in self.connections):
-            raise WriggleError(f"input {c.dst}.{c.dst_var} is already connected")
+            raise CosimError(f"input {c.dst}.{c.dst_var} is already connected")
         self.connections.append(c)
         if c.dst_var in self.parameters.get(c.dst, {}):
             self.connections.pop()
-            raise WriggleError(f"input {c.dst}.{c.dst_var} has a value set ({self.parameters[c.dst][c.dst_var]!r}), "
-                               f"but connecting it from {c.src}.{c.src_var} sets it at every step: the value would "
-                               f"have no effect; remove the value, or leave the input unconnected")
+            raise CosimError(f"input {c.dst}.{c.dst_var} has a value set ({self.parameters[c.dst][c.dst_var]!r}), "
+                             f"but connecting it from {c.src}.{c.src_var} sets it at every step: the value would "
+                             f"have no effect; remove the value, or leave the input unconnected")
         return self
 
     def _refuse_connected(self, inst, var):
@@ -139,9 +139,9 @@ class System:
         have no effect, so it is refused."""
         k = next((k for k in self.connections if k.dst == inst and k.dst_var == var), None)
         if k is not None:
-            raise WriggleError(f"{inst}.{var} is an input connected from {k.src}.{k.src_var}, which sets it at every "
-                               f"step: a value given to it would have no effect; set the source's value, or "
-                               f"give it a system without that connection")
+            raise CosimError(f"{inst}.{var} is an input connected from {k.src}.{k.src_var}, which sets it at every "
+                             f"step: a value given to it would have no effect; set the source's value, or "
+                             f"give it a system without that connection")
 
     def connect_all(self, src, dst, names):
         """Connects each of names from src to the same name in dst."""
@@ -155,11 +155,11 @@ class System:
         directly is pinned: the rules leave it as set."""
         inst, _, var = key.partition(".")
         if not var:
-            raise WriggleError(f"{key!r}: expected <instance>.<variable>")
+            raise CosimError(f"{key!r}: expected <instance>.<variable>")
         comp = self.component(inst)
         v = comp.variable(var)
         if v.causality not in ("parameter", "input") or v.variability == "constant":
-            raise WriggleError(f"{key}: a {v.causality} cannot be set; settable are parameters and inputs")
+            raise CosimError(f"{key}: a {v.causality} cannot be set; settable are parameters and inputs")
         self._refuse_connected(inst, var)
         # a derived value is the rule's, not the user's: the FMU judges it at initialization (an
         # intermediate value while a user sets several sources is no error)
@@ -188,8 +188,8 @@ class System:
     def add_derivation(self, name):
         """Applies a rule of DERIVATIONS to this system (values it derives from others)."""
         if name not in DERIVATIONS:
-            raise WriggleError(f"unknown derivation {name!r}; known: {', '.join(DERIVATIONS) or 'none'} (a rule is "
-                               f"registered by the package that defines it: import it first)")
+            raise CosimError(f"unknown derivation {name!r}; known: {', '.join(DERIVATIONS) or 'none'} (a rule is "
+                             f"registered by the package that defines it: import it first)")
         if name not in self.derived:
             self.derived.append(name)
         self.derive()
@@ -232,7 +232,7 @@ class System:
         missing = [p for p in needed if p not in ports]
         if missing:
             offers = ", ".join(sorted(n for n, v in ports.items() if v.causality in ("input", "output")))
-            raise WriggleError(f"cannot swap {name} to {new.fmu.name}: it lacks the connected port(s) "
+            raise CosimError(f"cannot swap {name} to {new.fmu.name}: it lacks the connected port(s) "
                               f"{', '.join(missing)}; it offers: {offers}")
         dropped = [p for p in self.parameters[name] if p not in ports]
         for p in dropped:  # parameters the new model does not have are not carried over
@@ -247,21 +247,21 @@ class System:
 
     # ---- checks
     def check_connection(self, c):
-        """Raises WriggleError if a connection does not join an output to an input of the same type."""
+        """Raises CosimError if a connection does not join an output to an input of the same type."""
         a, b = self.component(c.src), self.component(c.dst)
         va, vb = a.variable(c.src_var, "output"), b.variable(c.dst_var, "input")
         if va.causality != "output":
-            raise WriggleError(f"connection {c}: {c.src}.{c.src_var} is a {va.causality}, not an output")
+            raise CosimError(f"connection {c}: {c.src}.{c.src_var} is a {va.causality}, not an output")
         if vb.causality != "input":
             what = "an output (output-to-output connection)" if vb.causality == "output" else f"a {vb.causality}"
-            raise WriggleError(f"connection {c}: {c.dst}.{c.dst_var} is {what}, not an input")
+            raise CosimError(f"connection {c}: {c.dst}.{c.dst_var} is {what}, not an input")
         if va.type != vb.type:
-            raise WriggleError(f"connection {c}: type mismatch, {va.type} to {vb.type}")
+            raise CosimError(f"connection {c}: type mismatch, {va.type} to {vb.type}")
 
     def check(self):
-        """Checks every component, connection and parameter against the FMUs; raises WriggleError."""
+        """Checks every component, connection and parameter against the FMUs; raises CosimError."""
         if not self.components:
-            raise WriggleError(f"system {self.name!r} has no components")
+            raise CosimError(f"system {self.name!r} has no components")
         for c in self.components.values():
             c.md  # noqa: B018 - reads and checks the FMU
         for k in self.connections:
@@ -275,13 +275,13 @@ class System:
 
 
 def check_times(start, stop, step):
-    """Raises WriggleError unless start < stop and the step is positive and finite."""
+    """Raises CosimError unless start < stop and the step is positive and finite."""
     if not (isinstance(step, (int, float)) and math.isfinite(step) and step > 0):
-        raise WriggleError(f"step size must be positive and finite, got {step}")
+        raise CosimError(f"step size must be positive and finite, got {step}")
     if not (math.isfinite(start) and math.isfinite(stop)):
-        raise WriggleError(f"start and stop time must be finite, got {start} and {stop}")
+        raise CosimError(f"start and stop time must be finite, got {start} and {stop}")
     if stop < start:
-        raise WriggleError(f"stop time {stop} is before start time {start}")
+        raise CosimError(f"stop time {stop} is before start time {start}")
 
 
 @dataclass(frozen=True)
@@ -306,6 +306,6 @@ def register_derivation(derivation):
     """Makes a Derivation known by its name (for System.add_derivation and SSP files); returns it."""
     known = DERIVATIONS.get(derivation.name)
     if known is not None and known != derivation:
-        raise WriggleError(f"a different derivation named {derivation.name!r} is registered already")
+        raise CosimError(f"a different derivation named {derivation.name!r} is registered already")
     DERIVATIONS[derivation.name] = derivation
     return derivation

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 import re
 
-from .errors import WriggleError
+from .errors import CosimError
 
 RAD_PER_DEG = math.pi / 180.0
 DEG_PER_RAD = 180.0 / math.pi
@@ -68,21 +68,21 @@ def normal_unit(unit):
 def parse_quantity(text, unit=None, key="value"):
     """A number with an optional unit, in the SI unit ``unit``: parse_quantity("10deg", "rad")
     is 0.1745..., "5deg/s" in rad/s, "2ms" in s, "0.5uN.m" in N.m. Without a suffix the number
-    is taken as SI. WriggleError if the suffix is unknown or of another dimension than unit."""
+    is taken as SI. CosimError if the suffix is unknown or of another dimension than unit."""
     m = re.fullmatch(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?|[-+]?inf|nan)\s*(.*?)\s*", str(text))
     if not m:
-        raise WriggleError(f"{key}: {text!r} is not a valid Real value (a number in SI units, or with a unit such "
-                           f"as 10deg or 5deg/s)")
+        raise CosimError(f"{key}: {text!r} is not a valid Real value (a number in SI units, or with a unit such "
+                         f"as 10deg or 5deg/s)")
     x, suffix = float(m.group(1)), m.group(2)
     if not suffix:
         return x
     try:
         factor, si = unit_factor(suffix)
     except ValueError:
-        raise WriggleError(f"{key}: unknown unit {suffix!r} in {text!r}; write SI or e.g. deg, deg/s, ms, mm, uN.m"
-                           ) from None
+        raise CosimError(f"{key}: unknown unit {suffix!r} in {text!r}; write SI or e.g. deg, deg/s, ms, mm, uN.m"
+                         ) from None
     if unit is not None and si != normal_unit(unit):
-        raise WriggleError(f"{key}: {text!r} is in {suffix}, but {key} is in {unit or 'no unit (a pure number)'}")
+        raise CosimError(f"{key}: {text!r} is in {suffix}, but {key} is in {unit or 'no unit (a pure number)'}")
     return x * factor
 
 

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from .errors import WriggleError
+from .errors import CosimError
 from .units import RAD_PER_DEG, parse_quantity, variable_unit
 
 KINDS = ("float64", "float32", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64", "boolean",
@@ -34,12 +34,12 @@ NOT_SUPPORTED = ("Clock",)  # need Event Mode
 
 
 def kind(version, var, who=""):
-    """The loop's kind of an FMI variable; a one-line WriggleError for a type the master does
+    """The loop's kind of an FMI variable; a one-line CosimError for a type the master does
     not move (clocks, which need Event Mode)."""
     k = (_KIND3 if version == 3 else _KIND2).get(var.type)
     if k is None:
-        raise WriggleError(f"{who}{var.name} is of type {var.type}; the master moves Float, Integer, Boolean, String "
-                           f"and Binary variables, not clocks (they need Event Mode, which it does not implement)")
+        raise CosimError(f"{who}{var.name} is of type {var.type}; the master moves Float, Integer, Boolean, String "
+                         f"and Binary variables, not clocks (they need Event Mode, which it does not implement)")
     return k
 
 
@@ -69,7 +69,7 @@ def shape(comp, var, parameters=None):
         try:
             out.append(int(str(value).split()[0]))
         except (TypeError, ValueError, IndexError):
-            raise WriggleError(f"{comp.name}.{var.name}: its size {p.name} has no value") from None
+            raise CosimError(f"{comp.name}.{var.name}: its size {p.name} has no value") from None
     return tuple(out)
 
 
@@ -98,7 +98,7 @@ def declared_range(var):
 
 
 def check_range(var, x, key, written=None):
-    """x if it lies in the variable's declared range; else a one-line WriggleError giving the
+    """x if it lies in the variable's declared range; else a one-line CosimError giving the
     range, the value as the user ``written`` it (``180deg``) beside its SI value, and, for a bare
     number given to an angle in rad, whether it would fit as degrees."""
     lo, hi = declared_range(var)
@@ -112,7 +112,7 @@ def check_range(var, x, key, written=None):
     hint = ""
     if bare and unit.startswith("rad") and lo <= x * RAD_PER_DEG <= hi:
         hint = f"; {x:g} looks like degrees: write {x:g}deg"
-    raise WriggleError(f"{key} = {value} is outside its range [{lo:g}, {hi:g}]{shown}{hint}")
+    raise CosimError(f"{key} = {value} is outside its range [{lo:g}, {hi:g}]{shown}{hint}")
 
 
 def _is_number(text):
@@ -153,7 +153,7 @@ def _scalar(var, value, key, choices, check):
             return bytes(value)
         return bytes.fromhex(str(value).strip())  # FMI writes Binary values as hex
     if t in NOT_SUPPORTED:
-        raise WriggleError(f"{key}: a {t} variable cannot be set (clocks need Event Mode)")
+        raise CosimError(f"{key}: a {t} variable cannot be set (clocks need Event Mode)")
     # the integers and Enumeration
     if isinstance(value, str) and t == "Enumeration" and var.declaredType is not None:
         names = [item.name for item in var.declaredType.items]
@@ -174,8 +174,8 @@ def _scalar(var, value, key, choices, check):
     lo, hi = _integer_limits(var)
     if not lo <= n <= hi:  # a larger value would wrap in the FMU's C type
         bits = _BITS.get(_KIND3.get(t, 6), 32)
-        raise WriggleError(f"{key}: {value!r} is outside the {bits}-bit range of an FMI {t} ({lo} .. {hi}); the FMU "
-                           f"checks its own range on top")
+        raise CosimError(f"{key}: {value!r} is outside the {bits}-bit range of an FMI {t} ({lo} .. {hi}); the FMU "
+                         f"checks its own range on top")
     if t == "Enumeration" and var.declaredType is not None:
         if n not in [int(i.value) for i in var.declaredType.items]:
             raise ValueError
@@ -195,11 +195,11 @@ def coerce(var, value, key, choices=None, check=True, shape_=()):
         if shape_:
             items = value.replace(",", " ").split() if isinstance(value, str) else list(np.ravel(value))
             if len(items) != size(shape_):
-                raise WriggleError(f"{key}: an array of shape {shape_} takes {size(shape_)} values, got {len(items)}")
+                raise CosimError(f"{key}: an array of shape {shape_} takes {size(shape_)} values, got {len(items)}")
             return [_scalar(var, x.item() if hasattr(x, "item") else x, key, choices, check) for x in items]
         return _scalar(var, value, key, choices, check)
     except (TypeError, ValueError, OverflowError) as exc:
-        if isinstance(exc, WriggleError):  # a WriggleError is a ValueError: already worded
+        if isinstance(exc, CosimError):  # a CosimError is a ValueError: already worded
             raise
         hint = ""
         if var.type == "Enumeration" and var.declaredType is not None:
@@ -208,7 +208,7 @@ def coerce(var, value, key, choices=None, check=True, shape_=()):
             hint = " (one of " + ", ".join(f"{n}={v}" for v, n in choices.items()) + ")"
         elif var.type == "Binary":
             hint = " (bytes, or hex text)"
-        raise WriggleError(f"{key}: {value!r} is not a valid {var.type} value{hint}") from None
+        raise CosimError(f"{key}: {value!r} is not a valid {var.type} value{hint}") from None
 
 
 # ---- recorded cells

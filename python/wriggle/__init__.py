@@ -14,10 +14,14 @@ knows nothing of the robot; this package's modules are the robot's side:
 """
 __version__ = "0.1.0"
 
-from .registry import FMI_VERSIONS, FMU_DIR, available_fmus, fmu_path  # noqa: F401 (the package's face)
+REGISTRY = ("FMI_VERSIONS", "FMU_DIR", "available_fmus", "fmu_path")  # the package's face, from .registry
 
 
-def __getattr__(name):  # the robot's entry points, imported when first used
+def __getattr__(name):  # the robot's entry points, imported when first used, so that the engine
+    # (wriggle.orchestrator) imports without the robot's registry, FMUs or catalogue
+    if name in REGISTRY:
+        from . import registry
+        return getattr(registry, name)
     if name == "shipped":
         from .systems import shipped
         return shipped

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.errors import WriggleError
 from wriggle.orchestrator.files import ResultFile, save_figure
 from wriggle.orchestrator.units import DEG_PER_RAD
 

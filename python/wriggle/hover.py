@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.errors import WriggleError
 
 THRUST = "controller.flapping_thrust"
 HEIGHT = "rigid_body.pos_z"

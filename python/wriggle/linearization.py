@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.errors import WriggleError
 from wriggle.orchestrator.export import without
 from wriggle.orchestrator.linear import linearize as _linearize, sine_response
 from wriggle.orchestrator.master import Master, run

@@ -6,7 +6,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.errors import WriggleError
 
 
 def read_rows(path):

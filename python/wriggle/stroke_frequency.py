@@ -41,7 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.errors import WriggleError
+from wriggle.orchestrator.errors import CosimError
 from wriggle.orchestrator.files import save_figure
 from wriggle.orchestrator.units import DEG_PER_RAD
 
@@ -126,7 +127,7 @@ def at_hover(method, deviation, duration=None):
     f = float(s.value("controller.flapping_frequency"))
     try:
         settings, r = hover.hover(s, _run, f)
-    except WriggleError as e:
+    except CosimError as e:
         return {"completed": False, "error": str(e), "method": method, "deviation": deviation}
     sm = r.summary
     ok = r.completed and bool(np.all(np.isfinite(r.data))) and "window" in sm

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 from . import catalogue
 from .derivations import WING_ROOT_AT_BODY
-from wriggle.orchestrator.errors import WriggleError, alternatives
+from wriggle.errors import WriggleError
+from wriggle.orchestrator.errors import alternatives
 from wriggle.orchestrator.ssp import apply_parameter_set
 from wriggle.orchestrator.system import System
 from .registry import FMI_VERSIONS, PORTS, fmu_path

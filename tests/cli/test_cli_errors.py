@@ -56,7 +56,7 @@ def files(tmp_path_factory):
     (["run", "flight", "--set", "controller.wrigle_frequency=1"], ["has no variable 'wrigle_frequency'",
                                                                     "did you mean wriggle_frequency"]),
     (["run", "flight", "--set", "controller.qqq=1"], ["has no variable 'qqq'", "none of the",
-                                                       "wriggle info <system> --parameters"]),
+                                                       "its modelDescription.xml lists them"]),
     (["run", "flight", "--set", "controller.wriggle_frequency=fast"], ["not a valid Real value"]),
     (["run", "flight", "--set", "rigid_body.roll=1"], ["a output cannot be set"]),
     (["run", "flight", "--swap", "wing=X.fmu"], ["FMU file not found"]),

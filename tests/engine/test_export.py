@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from wriggle.orchestrator import WriggleError
+from wriggle.orchestrator import CosimError
 from wriggle.analysis import run
 from wriggle.systems import shipped
 from wriggle.orchestrator.export import export_fmu
@@ -184,14 +184,14 @@ def test_the_plant_without_its_controller_fed_the_recorded_commands_gives_the_cl
     rows = np.array(rows)
     for j, k in enumerate(OUTS[:4]):
         assert np.array_equal(rows[1:, j], full[k][1:]), k
-    with pytest.raises(WriggleError, match="no such component; the system has controller, wing_aero, rigid_body"):
+    with pytest.raises(CosimError, match="no such component; the system has controller, wing_aero, rigid_body"):
         export_fmu(s, tmp_path / "x.fmu", omit=["autopilot"])
 
 
 def test_an_fmi3_component_is_refused_by_name(tmp_path):
     from wriggle.systems import use_fmi_version
 
-    with pytest.raises(WriggleError, match="component rigid_body: RigidBody.fmu is an FMI 3.0 FMU"):
+    with pytest.raises(CosimError, match="component rigid_body: RigidBody.fmu is an FMI 3.0 FMU"):
         export_fmu(use_fmi_version(shipped("flight"), 3, ["rigid_body"]), tmp_path / "x.fmu")
 
 

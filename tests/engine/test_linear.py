@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.orchestrator.errors import CosimError
 from wriggle.orchestrator.linear import LinearModel, linearize, sine_response
 from wriggle.orchestrator.system import System
 
@@ -118,13 +118,13 @@ def test_a_saved_model_loads_with_its_names_and_units(tmp_path):
 
 
 def test_what_cannot_be_linearized_is_refused_in_one_line():
-    with pytest.raises(WriggleError, match="body.x: an unconnected input, not a output"):
+    with pytest.raises(CosimError, match="body.x: an unconnected input, not a output"):
         linearize(spring(), STATES, {"body.x": 0.0})
-    with pytest.raises(WriggleError, match="a whole number of steps"):
+    with pytest.raises(CosimError, match="a whole number of steps"):
         linearize(spring(), STATES, {"body.F": 0.0}, interval=1.5e-3)
-    with pytest.raises(WriggleError, match="too long for the system's fastest dynamics"):
+    with pytest.raises(CosimError, match="too long for the system's fastest dynamics"):
         linearize(spring(), STATES, {"body.F": 0.0}, interval=0.5)
-    with pytest.raises(WriggleError, match="no states named"):
+    with pytest.raises(CosimError, match="no states named"):
         linearize(spring(), {}, {"body.F": 0.0})
 
 
@@ -139,7 +139,7 @@ def test_the_sine_fit_recovers_gain_and_phase_through_offsets_drift_and_harmonic
     assert abs(g) == pytest.approx(3.0, rel=1e-9) and np.angle(g) == pytest.approx(-0.7, abs=1e-9)
     g = sine_response(t, u, y + 0.01 * np.sin(2 * math.pi * 3 * f * t), f, periods=5)
     assert abs(g) == pytest.approx(3.0, rel=1e-3) and np.angle(g) == pytest.approx(-0.7, abs=1e-3)
-    with pytest.raises(WriggleError, match="fewer than 50 periods"):
+    with pytest.raises(CosimError, match="fewer than 50 periods"):
         sine_response(t, u, y, f, periods=50)
-    with pytest.raises(WriggleError, match="does not move at that frequency"):
+    with pytest.raises(CosimError, match="does not move at that frequency"):
         sine_response(t, np.full_like(t, 0.05), y, f, periods=5)

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import wriggle
-from wriggle.orchestrator import Master, RunResult, WriggleError
+from wriggle.orchestrator import Master, RunResult, CosimError
 from oracles import master, run
 from wriggle.systems import shipped
 from wriggle.orchestrator.master import MasterError
@@ -162,17 +162,17 @@ def test_the_stepping_api_refuses_what_it_cannot_do():
         with pytest.raises(MasterError, match="not initialized"):
             m.get("rigid_body.yaw")
         m.step_until(0.005)
-        with pytest.raises(WriggleError, match="not a communication point"):
+        with pytest.raises(CosimError, match="not a communication point"):
             m.step_until(0.00555)
-        with pytest.raises(WriggleError, match="outside"):
+        with pytest.raises(CosimError, match="outside"):
             m.step_until(0.001)
-        with pytest.raises(WriggleError, match="outside"):
+        with pytest.raises(CosimError, match="outside"):
             m.step_until(0.02)
-        with pytest.raises(WriggleError, match="is connected"):
+        with pytest.raises(CosimError, match="is connected"):
             m.set("rigid_body.torque_x", 0.0)
-        with pytest.raises(WriggleError, match="tunable parameters"):
+        with pytest.raises(CosimError, match="tunable parameters"):
             m.set("rigid_body.m", 1.0)
-        with pytest.raises(WriggleError, match="has no variable 'yawn'"):
+        with pytest.raises(CosimError, match="has no variable 'yawn'"):
             m.get("rigid_body.yawn")
         r = m.result()  # ends at the current point, 0.005 s, before the stop time: not complete
         assert r.time[-1] == pytest.approx(0.005) and not r.completed
@@ -263,7 +263,7 @@ def test_a_saved_state_continues_in_a_new_master_bit_for_bit_in_process():
     refused naming it."""
     import numpy as np
 
-    from wriggle.orchestrator import Master, WriggleError
+    from wriggle.orchestrator import Master, CosimError
     from wriggle.systems import shipped
 
     s = shipped("flight")
@@ -294,7 +294,7 @@ def test_a_saved_state_continues_in_a_new_master_bit_for_bit_in_process():
     assert not np.array_equal(r.data, ref.data[k:])  # the state is what made them equal
     m = Master(s, start_time=0.05, stop_time=0.08)
     m.initialize()
-    with pytest.raises(WriggleError, match="lacks the component.*wing_aero"):
+    with pytest.raises(CosimError, match="lacks the component.*wing_aero"):
         m.restore_state({n: b for n, b in blobs.items() if n != "wing_aero"})
     m.close()
 
@@ -357,7 +357,7 @@ def test_set_changes_a_tunable_parameter_between_steps_and_get_reads_each_type()
     b.close()
     k = 300
     assert np.array_equal(ra.data[:k + 1], rb.data[:k + 1]) and not np.array_equal(ra.data[k + 2:], rb.data[k + 2:])
-    with pytest.raises(WriggleError, match="fixed parameter"):
+    with pytest.raises(CosimError, match="fixed parameter"):
         m = Master(shipped("flight"), stop_time=0.06)
         m.start()
         try:
@@ -377,7 +377,7 @@ def test_a_stop_time_is_on_the_grid_to_a_billionth_of_itself():
                 m.start()
                 assert m._session.n == round(stop / 1e-4)
             else:
-                with pytest.raises(WriggleError, match="not a whole number of steps"):
+                with pytest.raises(CosimError, match="not a whole number of steps"):
                     m.start()
         finally:
             m.close()
@@ -405,7 +405,7 @@ def test_get_reads_a_boolean_as_a_bool_and_the_log_is_bounded():
     m.start()
     try:
         assert m.get("controller.saturated") is False
-        with pytest.raises(WriggleError, match=r"controller.yaw_setpoint = 1e\+300 rad is outside its range"):
+        with pytest.raises(CosimError, match=r"controller.yaw_setpoint = 1e\+300 rad is outside its range"):
             m.set("controller.yaw_setpoint", 1e300)  # (Master.set checks it; the FMU would refuse it too)
         for _ in range(30):
             with pytest.raises(MasterError, match=r"controller: setting yaw_setpoint failed: fmi2SetReal"):
@@ -439,13 +439,13 @@ def test_the_grid_tolerances_include_their_edges():
     beyond them is refused."""
     s = _flight()
     assert Master(s, step=1.0, start_time=1e-6, stop_time=3.0).i0 == 0
-    with pytest.raises(WriggleError, match="not on the step grid"):
+    with pytest.raises(CosimError, match="not on the step grid"):
         Master(s, step=1.0, start_time=1.0000001e-6, stop_time=3.0)
     m = Master(s, step=1.0, stop_time=3.0)
     try:
         m.step_until(1e-6)
         assert m.time == 0.0
-        with pytest.raises(WriggleError, match="not a communication point"):
+        with pytest.raises(CosimError, match="not a communication point"):
             m.step_until(1.0000001e-6)
     finally:
         m.close()
@@ -455,7 +455,7 @@ def test_the_grid_tolerances_include_their_edges():
             if ok:
                 assert m.start()._session.n == 0
             else:
-                with pytest.raises(WriggleError, match="not a whole number of steps"):
+                with pytest.raises(CosimError, match="not a whole number of steps"):
                     m.start()
         finally:
             m.close()
@@ -486,12 +486,12 @@ def test_variables_by_short_name_units_and_inputs_are_resolved_or_refused_by_nam
     m = Master(_flight(), variables=["yaw", "controller.thrust_cmd"])
     assert m.variables == ["rigid_body.yaw", "controller.thrust_cmd"]
     assert m.units == {"rigid_body.yaw": "rad", "controller.thrust_cmd": "N"}
-    with pytest.raises(WriggleError, match="--variables nope: no component has an output of that name"):
+    with pytest.raises(CosimError, match="--variables nope: no component has an output of that name"):
         Master(_flight(), variables=["nope"])
-    with pytest.raises(WriggleError, match="--variables mode: no component has an output"):
+    with pytest.raises(CosimError, match="--variables mode: no component has an output"):
         Master(_flight(), variables=["mode"])  # a parameter of that name is not an output
     h = shipped("heading")  # the body and the sensors both output yaw
-    with pytest.raises(WriggleError, match=r"--variables yaw: ambiguous, an output of rigid_body, sensors; write "
+    with pytest.raises(CosimError, match=r"--variables yaw: ambiguous, an output of rigid_body, sensors; write "
                                            r"rigid_body.yaw or sensors.yaw"):
         Master(h, variables=["yaw"])
     # a variable of any type is recorded as its type (an Integer parameter here)
@@ -503,7 +503,7 @@ def test_variables_by_short_name_units_and_inputs_are_resolved_or_refused_by_nam
     h.start_time = 0.5  # the grid's origin
     m = Master(h, stop_time=0.6, inputs={sp: [(0.0, 0.1), (0.52, 0.2), (0.55004, 0.3)]})
     assert sorted(m.inputs) == [0, 200, 501]  # before the start: from the start; up to the next point
-    with pytest.raises(WriggleError, match="has no input 'nope'"):
+    with pytest.raises(CosimError, match="has no input 'nope'"):
         Master(h, inputs={"controller.nope": [(0.0, 1.0)]})
     for bad, why in [({"controller.mode": [(0.0, 1)]}, "a signal drives an input; controller.mode is a parameter"),
                      ({"controller.kp_attitude": [(0.0, 1.0)]}, "controller.kp_attitude is a parameter"),
@@ -511,7 +511,7 @@ def test_variables_by_short_name_units_and_inputs_are_resolved_or_refused_by_nam
                      ({sp: [(0.2, 0.0), (0.1, 1.0)]}, "the times must be finite and increasing"),
                      ({sp: [(math.nan, 0.0)]}, "the times must be finite"),
                      ({"rigid_body.torque_x": [(0.0, 0.0)]}, "the input is connected")]:
-        with pytest.raises(WriggleError, match=why):
+        with pytest.raises(CosimError, match=why):
             Master(h, inputs=bad)
 
 
@@ -666,12 +666,12 @@ def test_master_set_checks_a_value_as_the_system_does():
     m = Master(_flight(), stop_time=0.002)
     try:
         m.step_until(0.001)
-        with pytest.raises(WriggleError, match=r"controller.wriggle_phase = 90 rad is outside its range .*"
+        with pytest.raises(CosimError, match=r"controller.wriggle_phase = 90 rad is outside its range .*"
                                                r"looks like degrees: write 90deg"):
             m.set("controller.wriggle_phase", 90)
-        with pytest.raises(WriggleError, match=r"'5mm' is in mm, but controller.wriggle_phase is in rad"):
+        with pytest.raises(CosimError, match=r"'5mm' is in mm, but controller.wriggle_phase is in rad"):
             m.set("controller.wriggle_phase", "5mm")
-        with pytest.raises(WriggleError, match="is not a valid Real value"):
+        with pytest.raises(CosimError, match="is not a valid Real value"):
             m.set("controller.wriggle_phase", "fast")
         m.set("controller.wriggle_phase", "-90deg")
         assert m.get("controller.wriggle_phase") == pytest.approx(-math.pi / 2, rel=1e-15)
@@ -688,7 +688,7 @@ def test_a_saved_state_is_refused_by_a_master_of_another_configuration():
     itself set between steps before saving is its own: restoring that state into it is fine."""
     import numpy as np
 
-    from wriggle.orchestrator import Master, WriggleError
+    from wriggle.orchestrator import Master, CosimError
     from wriggle.systems import shipped
 
     s = shipped("flight")
@@ -708,7 +708,7 @@ def test_a_saved_state_is_refused_by_a_master_of_another_configuration():
         m.initialize()
         return m
     m = fresh(other)
-    with pytest.raises(WriggleError, match=r"the saved state is of another configuration: controller.wriggle_frequency "
+    with pytest.raises(CosimError, match=r"the saved state is of another configuration: controller.wriggle_frequency "
                                            r"is 10 in the state, 12 in this system"):
         m.restore_state(blobs)
     assert m.get("controller.wriggle_frequency") == 12.0
@@ -721,7 +721,7 @@ def test_a_saved_state_is_refused_by_a_master_of_another_configuration():
     # the same system, its phase set by the master that saved: refused by a fresh master (its
     # system says otherwise), restored by one that set the same value
     m = fresh(s)
-    with pytest.raises(WriggleError, match="controller.wriggle_phase is -1 in the state"):
+    with pytest.raises(CosimError, match="controller.wriggle_phase is -1 in the state"):
         m.restore_state(blobs)
     m.set("controller.wriggle_phase", -1.0)
     m.restore_state(blobs)

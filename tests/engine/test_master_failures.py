@@ -6,7 +6,7 @@ import re
 import numpy as np
 import pytest
 
-from wriggle.orchestrator import Master, WriggleError
+from wriggle.orchestrator import Master, CosimError
 from oracles import master, run
 from wriggle.systems import shipped
 from wriggle.orchestrator.master import MasterError
@@ -184,29 +184,29 @@ def test_the_masters_settings_are_checked_with_the_rule_and_the_fix_named():
     """Start on the grid, output interval a positive whole multiple of the step (the nearest
     ones named), the step count under max_steps, the record option."""
     s = _flight()
-    with pytest.raises(WriggleError, match="start time 0.00015 is not on the step grid from 0.0"):
+    with pytest.raises(CosimError, match="start time 0.00015 is not on the step grid from 0.0"):
         Master(s, start_time=1.5e-4)
     assert Master(s, start_time=2e-4 + 1e-13).i0 == 2  # rounding of a decimal start: on the grid
     for bad in (0.0, -1e-3, math.nan, math.inf):
-        with pytest.raises(WriggleError, match="output interval must be positive"):
+        with pytest.raises(CosimError, match="output interval must be positive"):
             Master(s, output_interval=bad)
-    with pytest.raises(WriggleError, match=r"not a whole multiple of the step 0.0001 s \(2.5 steps\); use 0.0002 s "
+    with pytest.raises(CosimError, match=r"not a whole multiple of the step 0.0001 s \(2.5 steps\); use 0.0002 s "
                                            r"or 0.0003 s"):
         Master(s, output_interval=2.5e-4)
-    with pytest.raises(WriggleError, match=r"\(0.5 steps\); use 0.0001 s or 0.0001 s"):
+    with pytest.raises(CosimError, match=r"\(0.5 steps\); use 0.0001 s or 0.0001 s"):
         Master(s, output_interval=0.5e-4)
     assert Master(s, output_interval=3e-4 * (1 + 5e-10)).record_every == 3  # within 1e-9 of a multiple
-    with pytest.raises(WriggleError, match="not a whole multiple"):
+    with pytest.raises(CosimError, match="not a whole multiple"):
         Master(s, output_interval=3e-4 * (1 + 5e-9))
     assert Master(s, output_interval=1e-4).record_every == 1
     m = Master(s, start_time=0.5, stop_time=0.5 + 1e-4 * 1000, max_steps=1000)  # exactly the limit: allowed
     assert m.i0 == 5000
     assert Master(s, step=2.0**-13, stop_time=1000 * 2.0**-13, max_steps=1000).step == 2.0**-13  # exactly, in binary
-    with pytest.raises(WriggleError, match="the limit is 999"):
+    with pytest.raises(CosimError, match="the limit is 999"):
         Master(s, step=2.0**-13, stop_time=1000 * 2.0**-13, max_steps=999)
-    with pytest.raises(WriggleError, match=r"is 1e\+03 steps; the limit is 999"):
+    with pytest.raises(CosimError, match=r"is 1e\+03 steps; the limit is 999"):
         Master(s, start_time=0.5, stop_time=0.6, max_steps=999)
-    with pytest.raises(WriggleError, match="record must be one of transferred, after-exchange, before-inputs, got 'x'"):
+    with pytest.raises(CosimError, match="record must be one of transferred, after-exchange, before-inputs, got 'x'"):
         Master(s, record="x")
     assert Master(s, record="after-exchange").record_after is True and Master(s).record_after is False
 
@@ -306,7 +306,7 @@ def test_an_fmu_that_cannot_be_extracted_is_named_with_its_component(tmp_path):
     data[offset] ^= 0xFF
     bad.write_bytes(bytes(data))
     comp.fmu, comp._md = bad, None
-    with pytest.raises(WriggleError, match=rf"^rigid_body \({re.escape(str(bad))}\): cannot be extracted"):
+    with pytest.raises(CosimError, match=rf"^rigid_body \({re.escape(str(bad))}\): cannot be extracted"):
         Master(s, stop_time=0.01).initialize()
 
 

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.orchestrator.errors import CosimError
 from wriggle.orchestrator.ssp import apply_parameter_set, parameter_set_entries, write_parameter_set
 from wriggle.systems import shipped
 
@@ -42,13 +42,13 @@ def test_a_value_with_a_unit_is_converted_and_a_name_is_a_choice(tmp_path):
 ])
 def test_a_wrong_parameter_set_is_refused_in_one_line(tmp_path, body, message):
     (tmp_path / "p.ssv").write_text(HEAD + body + "</ssv:ParameterSet>")
-    with pytest.raises(WriggleError, match=message):
+    with pytest.raises(CosimError, match=message):
         apply_parameter_set(shipped("flight"), tmp_path / "p.ssv")
 
 
 def test_a_missing_or_foreign_file_is_refused(tmp_path):
-    with pytest.raises(WriggleError, match="not found"):
+    with pytest.raises(CosimError, match="not found"):
         apply_parameter_set(shipped("flight"), tmp_path / "nowhere.ssv")
     (tmp_path / "x.ssv").write_text("<a/>")
-    with pytest.raises(WriggleError, match="not an SSP 1.0 ssv:ParameterSet"):
+    with pytest.raises(CosimError, match="not an SSP 1.0 ssv:ParameterSet"):
         apply_parameter_set(shipped("flight"), tmp_path / "x.ssv")

@@ -5,7 +5,7 @@ import zipfile
 import pytest
 
 import wriggle
-from wriggle.orchestrator import System, WriggleError
+from wriggle.orchestrator import System, CosimError
 from wriggle.systems import shipped
 from wriggle.analysis import run
 from wriggle.orchestrator.plan import execution_order
@@ -21,7 +21,7 @@ def test_swap_quasi_steady_for_stroke_averaged_in_flight():
 
 def test_swap_to_an_fmu_lacking_ports_lists_missing_and_offered():
     s = shipped("flight")
-    with pytest.raises(WriggleError) as e:
+    with pytest.raises(CosimError) as e:
         s.swap("wing_aero", wriggle.fmu_path("RigidBody"))
     msg = str(e.value)
     assert "lacks the connected port(s)" in msg and "Phi_delta" in msg.split("it offers:")[0]
@@ -33,7 +33,7 @@ def test_algebraic_loop_is_reported_by_name():
     s = System("loop").add("a", sa).add("b", sa)
     s.connect("a", "force_z", "b", "Phi")
     s.connect("b", "force_z", "a", "Phi")
-    with pytest.raises(WriggleError) as e:
+    with pytest.raises(CosimError) as e:
         execution_order(s)
     assert str(e.value) in [f"algebraic loop: {x}.force_z -> {y}.Phi, {y}.force_z -> {x}.Phi (within a step, "
                             f"{y}.force_z on {y}.Phi, {x}.force_z on {x}.Phi: each output on it depends directly on "
@@ -47,7 +47,7 @@ def test_execution_order_puts_feedthrough_after_its_source():
 
 def test_type_mismatched_connection_is_refused():
     s = shipped("flight")
-    with pytest.raises(WriggleError, match="is a output, not an output|type mismatch|not an input"):
+    with pytest.raises(CosimError, match="is a output, not an output|type mismatch|not an input"):
         s.connect("controller", "saturated", "rigid_body", "force_x")
 
 

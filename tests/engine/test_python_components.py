@@ -9,7 +9,7 @@ import textwrap
 import numpy as np
 import pytest
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.orchestrator.errors import CosimError
 from wriggle.orchestrator.master import Master, run
 from wriggle.orchestrator.python_components import PythonComponent, is_python_source
 from wriggle.orchestrator.reuse import Kept
@@ -126,7 +126,7 @@ def test_an_output_that_is_not_a_number_is_an_error_not_a_value():
 def test_a_malformed_model_is_refused_in_one_line(tmp_path, body, fragment):
     (tmp_path / "m.py").write_text(f"class M:\n    {body}\n")
     s = System("s")
-    with pytest.raises(WriggleError) as e:
+    with pytest.raises(CosimError) as e:
         s.add("m", f"{tmp_path / 'm.py'}:M")
         s.components["m"].md
     assert fragment in str(e.value) and "\n" not in str(e.value)
@@ -138,12 +138,12 @@ def test_a_missing_file_or_class_is_named_with_what_there_is(tmp_path):
             outputs = {"y": 0.0}
             def step(self, t, h): pass
     """))
-    with pytest.raises(WriggleError, match="file not found"):
+    with pytest.raises(CosimError, match="file not found"):
         System("s").add("m", f"{tmp_path / 'none.py'}:Controller").components["m"].md
-    with pytest.raises(WriggleError, match="no class 'Controler'.*Controller"):
+    with pytest.raises(CosimError, match="no class 'Controler'.*Controller"):
         System("s").add("m", f"{tmp_path / 'm.py'}:Controler").components["m"].md
     (tmp_path / "broken.py").write_text("raise RuntimeError('at import')\n")
-    with pytest.raises(WriggleError, match="importing .*broken.py failed: RuntimeError: at import"):
+    with pytest.raises(CosimError, match="importing .*broken.py failed: RuntimeError: at import"):
         System("s").add("m", f"{tmp_path / 'broken.py'}:X").components["m"].md
 
 
@@ -187,7 +187,7 @@ def test_what_needs_fmus_refuses_a_python_component_in_one_line(tmp_path, what):
     from wriggle.orchestrator.ssp import write_ssp
 
     s = chain()
-    with pytest.raises(WriggleError) as e:
+    with pytest.raises(CosimError) as e:
         if what == "ssp":
             write_ssp(s, tmp_path / "s.ssp")
         elif what == "export":

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wriggle.orchestrator import Master, WriggleError, run
+from wriggle.orchestrator import Master, CosimError, run
 from wriggle.orchestrator.input_file import read_input_file
 from wriggle.orchestrator.results import RunResult
 from wriggle.orchestrator.system import System
@@ -194,7 +194,7 @@ def test_a_connection_between_types_or_shapes_that_differ_is_refused_in_one_line
     s = System(name="mixed")
     s.add("a", fmu)
     s.add("b", fmu)
-    with pytest.raises(WriggleError, match="type mismatch, Int8 to Int16"):
+    with pytest.raises(CosimError, match="type mismatch, Int8 to Int16"):
         s.connect("a", "Int8_output", "b", "Int16_input")
 
 
@@ -211,7 +211,7 @@ def test_an_fmi3_array_is_set_as_a_whole_and_recorded_a_column_per_value(referen
     assert [r[c][0] for c in r.columns] == [2.0, -2.0, 1.0]  # D u
     assert np.ptp(r["statespace.y[2]"]) > 0
     assert open(out).readline().strip() == "time,statespace.y[1],statespace.y[2],statespace.y[3]"
-    with pytest.raises(WriggleError, match=r"an array of shape \(3, 3\) takes 9 values, got 2"):
+    with pytest.raises(CosimError, match=r"an array of shape \(3, 3\) takes 9 values, got 2"):
         s.set("statespace.D", "1 2")
 
 
@@ -234,7 +234,7 @@ def test_roberts_dae_keeps_its_algebraic_constraint(reference):
 def test_what_the_master_does_not_implement_is_refused_in_one_line(reference):
     """Clocks (FMI 3.0) is Model Exchange and Scheduled Execution only, its clocks need Event
     Mode: refused by name, never run as if its clocks did not tick."""
-    with pytest.raises(WriggleError, match=r"Clocks.fmu is not a co-simulation FMU \(.* only\); the master runs "
+    with pytest.raises(CosimError, match=r"Clocks.fmu is not a co-simulation FMU \(.* only\); the master runs "
                                            r"co-simulation FMUs"):
         run(one(reference / "3.0" / "Clocks.fmu"))
 
@@ -290,7 +290,7 @@ def test_loops_are_found_between_variables_not_between_components(reference, ver
     assert list(r["b.Float64_continuous_output"]) == [1.5 * k for k in range(6)]
     assert list(r["a.Int32_output"]) == [10 + k for k in range(6)]
     s.connect("a", "Int32_output", "b", "Int32_input")
-    with pytest.raises(WriggleError) as e:
+    with pytest.raises(CosimError) as e:
         run(s, variables=["a.Int32_output"], progress=False)
     msg = str(e.value)
     assert msg.startswith("algebraic loop: ") and "\n" not in msg

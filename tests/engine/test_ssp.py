@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import wriggle
-from wriggle.orchestrator import System, WriggleError, load, write_ssd, write_ssp
+from wriggle.orchestrator import System, CosimError, load, write_ssd, write_ssp
 from wriggle.systems import SHIPPED, shipped
 from wriggle.analysis import run
 
@@ -146,7 +146,7 @@ def test_an_ssd_source_outside_its_folder_is_refused(tmp_path, bad):
     text = text.replace('<ssd:ParameterBindings><ssd:ParameterBinding source="params/body.ssv"/></ssd:ParameterBindings>',
                         "")
     (tmp_path / "bad.ssd").write_text(text)
-    with pytest.raises(WriggleError, match="component body|lacks its name or source"):
+    with pytest.raises(CosimError, match="component body|lacks its name or source"):
         load(tmp_path / "bad.ssd")
 
 
@@ -155,7 +155,7 @@ def test_zip_members_escaping_the_folder_are_refused(tmp_path):
     with zipfile.ZipFile(bad, "w") as z:
         z.writestr("SystemStructure.ssd", "<x/>")
         z.writestr("../../escaped.txt", "no")
-    with pytest.raises(WriggleError, match="outside the target folder"):
+    with pytest.raises(CosimError, match="outside the target folder"):
         load(bad, workdir=tmp_path / "w")
     assert not (tmp_path / "escaped.txt").exists()
 
@@ -210,14 +210,14 @@ def test_an_ssd_with_inline_values_and_foreign_elements_reads_as_written(tmp_pat
     # a component without a source, and a parameter without a value, are refused by name
     (tmp_path / "n.ssd").write_text((tmp_path / "s.ssd").read_text().replace(
         '<ssd:Component name="body2" source="resources/RigidBody.fmu"/>', '<ssd:Component name="body2"/>'))
-    with pytest.raises(WriggleError, match="lacks its name or source"):
+    with pytest.raises(CosimError, match="lacks its name or source"):
         load(tmp_path / "n.ssd")
     (tmp_path / "v.ssd").write_text((tmp_path / "s.ssd").read_text().replace('<ssv:Real value="8e-05"/>', ""))
-    with pytest.raises(WriggleError, match="parameter body.m has no value"):
+    with pytest.raises(CosimError, match="parameter body.m has no value"):
         load(tmp_path / "v.ssd")
     (tmp_path / "w.ssd").write_text((tmp_path / "s.ssd").read_text().replace('<ssv:Real value="8e-05"/>',
                                                                                 '<ssv:Real/>'))
-    with pytest.raises(WriggleError, match="parameter body.m has no value"):
+    with pytest.raises(CosimError, match="parameter body.m has no value"):
         load(tmp_path / "w.ssd")
 
 
@@ -228,7 +228,7 @@ def test_write_ssd_makes_its_folders_and_writes_a_declared_utf8_file(tmp_path):
     raw = out.read_bytes()
     assert raw.startswith(b"<?xml version='1.0' encoding='UTF-8'?>") and "\u00e9".encode() in raw
     assert (tmp_path / "a" / "b" / "x" / "y" / "RigidBody.fmu").is_file() and load(out).description == s.description
-    with pytest.raises(WriggleError, match="is not inside the .ssd's folder"):
+    with pytest.raises(CosimError, match="is not inside the .ssd's folder"):
         write_ssd(s, tmp_path / "e" / "s.ssd", fmu_dir=tmp_path / "elsewhere")
     out2 = write_ssd(s, tmp_path / "c" / "d" / "s.ssd")
     assert (tmp_path / "c" / "d" / "resources" / "RigidBody.fmu").is_file() and load(out2).description == s.description
@@ -250,18 +250,18 @@ def test_an_ssd_without_elements_and_the_refusals_name_the_file_the_part_and_the
     shutil.copy(wriggle.fmu_path("RigidBody"), tmp_path / "resources" / "RigidBody.fmu")
     (tmp_path / "p.ssd").write_text(text.replace("<ssd:ParameterBinding/>",
                                                  '<ssd:ParameterBinding source="../p.ssv"/>'))
-    with pytest.raises(WriggleError) as e:
+    with pytest.raises(CosimError) as e:
         load(tmp_path / "p.ssd")
     assert str(e.value) == (f"{tmp_path / 'p.ssd'}: component body: parameter file '../p.ssv' lies outside the "
                             f"folder of the .ssd; a system may only refer to files inside it")
     (tmp_path / "f.ssd").write_text(text.replace('name="body" source="resources/RigidBody.fmu"',
                                                  'name="body" source="file:resources/RigidBody.fmu"'))
-    with pytest.raises(WriggleError, match="'file:resources/RigidBody.fmu' is not a relative path inside the "
+    with pytest.raises(CosimError, match="'file:resources/RigidBody.fmu' is not a relative path inside the "
                                            "folder of the .ssd"):
         load(tmp_path / "f.ssd")
     with zipfile.ZipFile(tmp_path / "f.ssp", "w") as z:
         z.write(tmp_path / "f.ssd", "SystemStructure.ssd")
-    with pytest.raises(WriggleError, match=r"f\.ssp: component body: source 'file:resources/RigidBody.fmu' is not a "
+    with pytest.raises(CosimError, match=r"f\.ssp: component body: source 'file:resources/RigidBody.fmu' is not a "
                                            r"relative path inside the archive$"):
         load(tmp_path / "f.ssp")
 

@@ -7,7 +7,7 @@ import shutil
 import pytest
 
 import wriggle
-from wriggle.orchestrator import WriggleError, load
+from wriggle.orchestrator import CosimError, load
 from wriggle.orchestrator.ssp import NS
 
 HEAD = (f'<?xml version="1.0" encoding="UTF-8"?>\n<ssd:SystemStructureDescription xmlns:ssd="{NS["ssd"]}" '
@@ -73,7 +73,7 @@ def test_a_unit_defined_in_the_parameter_set_counts_too(tmp_path):
     (_param("mode", "2", "deg", typ="Integer"), UNITS, "is a Integer, which has no unit"),
 ])
 def test_a_unit_that_cannot_be_converted_is_refused_naming_it(tmp_path, param, units, message):
-    with pytest.raises(WriggleError, match="controller.") as e:
+    with pytest.raises(CosimError, match="controller.") as e:
         load(_ssd(tmp_path, param, units=units))
     assert message in str(e.value) and "\n" not in str(e.value)
 
@@ -90,7 +90,7 @@ CONN = ('<ssd:Connection startElement="rigid_body" startConnector="roll" endElem
     '<ssc:EnumerationMappingTransformation/>',
 ])
 def test_a_connection_transformation_is_refused_not_ignored(tmp_path, transformation):
-    with pytest.raises(WriggleError, match=r"connection rigid_body.roll -> controller.roll has an ssc:\w+Transformation, "
+    with pytest.raises(CosimError, match=r"connection rigid_body.roll -> controller.roll has an ssc:\w+Transformation, "
                                            r"which this engine does not apply"):
         load(_ssd(tmp_path, connection=CONN.format(transformation)))
 
@@ -102,7 +102,7 @@ def test_the_identity_transformation_changes_nothing_and_is_accepted(tmp_path):
 
 def test_connectors_of_different_units_are_refused(tmp_path):
     deg = '<ssd:Connector name="roll" kind="input"><ssc:Real unit="deg"/></ssd:Connector>'
-    with pytest.raises(WriggleError, match="the connector controller.roll is declared in deg, its FMU's variable is in "
+    with pytest.raises(CosimError, match="the connector controller.roll is declared in deg, its FMU's variable is in "
                                            "rad; this engine does not convert units"):
         load(_ssd(tmp_path, connection=CONN.format(""), connectors=deg))
     same = '<ssd:Connector name="roll" kind="input"><ssc:Real unit="radian"/></ssd:Connector>'
@@ -115,7 +115,7 @@ def test_connectors_of_different_units_are_refused(tmp_path):
     ('<ssd:Component name="c" source="x.ssp" type="application/x-ssp-package"/>', "is of type"),
 ])
 def test_elements_this_engine_does_not_run_are_refused(tmp_path, element, message):
-    with pytest.raises(WriggleError, match=message):
+    with pytest.raises(CosimError, match=message):
         load(_ssd(tmp_path, extra="\n      " + element))
 
 
@@ -123,7 +123,7 @@ def test_a_parameter_mapping_is_refused(tmp_path):
     path = _ssd(tmp_path)
     path.write_text(path.read_text().replace("</ssd:ParameterValues>",
                                              "</ssd:ParameterValues><ssd:ParameterMapping/>"))
-    with pytest.raises(WriggleError, match="ssd:ParameterMapping, which this engine does not apply"):
+    with pytest.raises(CosimError, match="ssd:ParameterMapping, which this engine does not apply"):
         load(path)
 
 

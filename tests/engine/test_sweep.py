@@ -27,7 +27,7 @@ def test_grid_points_are_the_cartesian_product(small):
     assert {(p["controller.wriggle_frequency"], p["controller.wriggle_phase"], p[sweeps.SEED_PARAMETER]) for p in pts} \
         == {(f, d, k) for f in (5.0, 10.0) for d in (1.5708, -1.5708) for k in (1, 2)}
     assert sw.parse_grid("controller.wriggle_phase=0:3.1416:13")[1][12] == pytest.approx(3.1416)
-    with pytest.raises(sw.WriggleError, match="start:stop:count"):
+    with pytest.raises(sw.CosimError, match="start:stop:count"):
         sw.parse_grid("controller.x=1:2")
 
 
@@ -37,17 +37,17 @@ def test_a_grid_is_refused_unless_it_is_one_dotted_key_one_equals_and_numbers():
     a bad value is named with its --grid key."""
     for text in ["wriggle_phase=1,2", "controller.wriggle_phase", "controller.wriggle_phase=",
                  "controller.wriggle_phase=1=2"]:
-        with pytest.raises(sw.WriggleError, match=r"^--grid "):
+        with pytest.raises(sw.CosimError, match=r"^--grid "):
             sw.parse_grid(text)
     assert sw.parse_grid("controller.wriggle_phase=90deg,-45deg") == (
         "controller.wriggle_phase", [pytest.approx(math.pi / 2, rel=1e-15), pytest.approx(-math.pi / 4, rel=1e-15)])
-    with pytest.raises(sw.WriggleError, match=r"^--grid controller.wriggle_phase: 'x1' is not a valid Real"):
+    with pytest.raises(sw.CosimError, match=r"^--grid controller.wriggle_phase: 'x1' is not a valid Real"):
         sw.parse_grid("controller.wriggle_phase=0,x1")
     # start:stop:count, both ends included; one point is the start; the end is checked even then
     assert sw.parse_grid("controller.wriggle_phase=5:9:2")[1] == [5.0, 9.0]
     assert sw.parse_grid("controller.wriggle_phase=5:9:1")[1] == [5.0]
     for bad in ("5:9:0", "5:x:1", "5:9:1.5"):
-        with pytest.raises(sw.WriggleError, match=r"^--grid "):
+        with pytest.raises(sw.CosimError, match=r"^--grid "):
             sw.parse_grid(f"controller.wriggle_phase={bad}")
 
 
@@ -126,7 +126,7 @@ def test_a_failing_point_is_a_failed_row_in_process():
     assert mid["status"] == "failed" and "failed at t = 0.05" in mid["error"], mid["error"]
     assert all(math.isnan(mid[k]) for k in sweeps.SUMMARY)
     bad = sw.run_point(data, {"rigid_body.no_such": 1.0}, {}, 0.1, None, sweeps.SummaryRow())
-    assert bad["status"] == "failed" and bad["error"].startswith("WriggleError: ") and "no_such" in bad["error"]
+    assert bad["status"] == "failed" and bad["error"].startswith("CosimError: ") and "no_such" in bad["error"]
     assert "\n" not in bad["error"] and all(math.isnan(bad[k]) for k in sweeps.SUMMARY)
     ok = sw.run_point(data, {"rigid_body.J1": 1.42e-9}, {}, 0.1, None, sweeps.SummaryRow())
     assert ok["status"] == "ok" and ok["error"] == "" and set(sweeps.SUMMARY) <= set(ok)
@@ -189,7 +189,7 @@ def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_pat
     assert partial.read_text().splitlines() == text[:2] and not out.exists()
     # a second sweep to the same file while the first holds it: refused
     holder = sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True, identity=tiny.identity())
-    with pytest.raises(sw.WriggleError, match="another sweep is writing"):
+    with pytest.raises(sw.CosimError, match="another sweep is writing"):
         sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True, identity=tiny.identity())
     holder.close()
     # a kill mid-line: the cut line is dropped, its point runs again
@@ -204,9 +204,9 @@ def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_pat
     sw.run_to_csv(tiny, out, keys, resume=True, engine="serial", progress=False)
     assert calls == [] and out.read_text() == whole.read_text()
     other = sw.Sweep(tiny.system_bytes, sweeps.SummaryRow(), grids=[("controller.wriggle_phase", [0.0, 5.0, 2.0])], stop_time=0.06)
-    with pytest.raises(sw.WriggleError, match="run 1 has other parameter values"):
+    with pytest.raises(sw.CosimError, match="run 1 has other parameter values"):
         sw.run_to_csv(other, out, keys, resume=True, engine="serial", progress=False)
-    with pytest.raises(sw.WriggleError, match="not the same sweep"):
+    with pytest.raises(sw.CosimError, match="not the same sweep"):
         sw.run_to_csv(tiny, out, ["controller.wriggle_frequency"], resume=True, engine="serial", progress=False)
 
 
@@ -388,10 +388,10 @@ def test_the_partial_csv_is_read_as_written_and_damage_is_handled(tiny, tmp_path
         sw.run_point = real
     assert [r["status"] for r in whole] == ["ok"] * 3
     partial.write_text("\r\n".join([lines[0], "3" + lines[1][1:]]) + "\r\n")  # run 3 of 3 points
-    with pytest.raises(sw.WriggleError, match=rf"{partial.name}: run 3 has other parameter values"):
+    with pytest.raises(sw.CosimError, match=rf"{partial.name}: run 3 has other parameter values"):
         sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True)
     partial.write_text("run,x\r\n")
-    with pytest.raises(sw.WriggleError, match=rf"{partial.name} has the columns run,x"):
+    with pytest.raises(sw.CosimError, match=rf"{partial.name} has the columns run,x"):
         sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True)
     partial.unlink()
     old = os.umask(0o022)
@@ -467,7 +467,7 @@ def test_resume_refuses_rows_of_another_experiment_on_the_same_grid(tmp_path, ch
     sw.run_to_csv(_tiny(), out, ["controller.wriggle_phase"], engine="serial", progress=False)
     before = out.read_text()
     other = _tiny(("controller.wriggle_frequency", 12.0)) if change == "setting" else _tiny(stop_time=0.07)
-    with pytest.raises(sw.WriggleError, match="holds rows of another experiment") as e:
+    with pytest.raises(sw.CosimError, match="holds rows of another experiment") as e:
         sw.run_to_csv(other, out, ["controller.wriggle_phase"], resume=True, engine="serial", progress=False)
     assert "\n" not in str(e.value)
     assert out.read_text() == before and not sw.partial_path(out).exists()
@@ -477,21 +477,21 @@ def test_a_grid_is_counted_before_its_values_are_made_and_every_value_must_be_fi
     calls = []
     real = np.linspace
     monkeypatch.setattr(np, "linspace", lambda *a, **k: calls.append(a) or real(*a, **k))
-    with pytest.raises(sw.WriggleError, match=r"--grid a.b: 20000000 values, more than the 100 runs"):
+    with pytest.raises(sw.CosimError, match=r"--grid a.b: 20000000 values, more than the 100 runs"):
         sw.parse_grid("a.b=0:1:20000000", max_values=100)
     assert calls == []
     for text, message in [("a.b=1,nan,2", "the value nan is not a finite number"),
                           ("a.b=1,2,inf", "the value inf is not a finite number"),
                           ("a.b=0:inf:3", "must have finite ends")]:
-        with pytest.raises(sw.WriggleError, match=message):
+        with pytest.raises(sw.CosimError, match=message):
             sw.parse_grid(text)
 
 
 @pytest.mark.parametrize("workers", [0, -3, 2.5, True])
 def test_workers_must_be_a_whole_positive_number(tiny, workers, tmp_path):
-    with pytest.raises(sw.WriggleError, match=rf"--workers {workers}: give a whole number of processes, at least 1"):
+    with pytest.raises(sw.CosimError, match=rf"--workers {workers}: give a whole number of processes, at least 1"):
         sw.execute(tiny, engine="pool", workers=workers, progress=False)
-    with pytest.raises(sw.WriggleError, match=rf"--workers {workers}: "):  # refused before any file is made
+    with pytest.raises(sw.CosimError, match=rf"--workers {workers}: "):  # refused before any file is made
         sw.run_to_csv(tiny, tmp_path / "s.csv", ["controller.wriggle_phase"], engine="pool", workers=workers,
                       progress=False)
     assert list(tmp_path.iterdir()) == []

@@ -16,7 +16,7 @@ import wriggle
 from wriggle.orchestrator import files as wf
 from wriggle.orchestrator import load, write_ssp
 from wriggle.systems import shipped
-from wriggle.orchestrator.system import WriggleError
+from wriggle.orchestrator.system import CosimError
 
 from helpers import cli, one_line_error, rewrite_ssp
 
@@ -52,7 +52,7 @@ def test_a_systems_name_does_not_decide_where_results_go(tmp_path, flight_ssp, n
 def test_component_sources_outside_the_archive_are_refused(tmp_path, flight_ssp, ref):
     ssp = rewrite_ssp(flight_ssp, tmp_path / "bad.ssp",
                       lambda t: t.replace('source="resources/RigidBody.fmu"', f'source="{ref}"', 1))
-    with pytest.raises(WriggleError, match="component rigid_body: source") as e:
+    with pytest.raises(CosimError, match="component rigid_body: source") as e:
         load(ssp)
     assert ref in str(e.value) and "bad.ssp" in str(e.value)
     one_line_error(cli("info", str(ssp)), "component rigid_body: source", ref)
@@ -80,7 +80,7 @@ def test_an_unpacked_ssd_may_only_refer_inside_its_folder(tmp_path):
     bad = d / "bad.ssd"
     bad.write_text(ssd.read_text().replace('source="resources/RigidBody.fmu"',
                                            f'source="{wriggle.fmu_path("RigidBody")}"'))
-    with pytest.raises(WriggleError, match="outside the folder of the .ssd"):
+    with pytest.raises(CosimError, match="outside the folder of the .ssd"):
         load(bad)
 
 
@@ -222,8 +222,8 @@ def test_an_error_that_starts_with_a_line_break_still_shows_its_words(monkeypatc
     from wriggle import cli
     from wriggle.cli import error_line
 
-    assert error_line(WriggleError("\n\n  the reason\nmore")) == "the reason"
-    assert error_line(WriggleError("")) == "WriggleError"
+    assert error_line(CosimError("\n\n  the reason\nmore")) == "the reason"
+    assert error_line(CosimError("")) == "CosimError"
     # an error none of this tool's says its kind, and that it was not foreseen
     assert error_line(KeyError("controller")).startswith("KeyError: 'controller' (an error this tool did not foresee")
     assert error_line(KeyError("no column 'x'; did you mean y?")) == "no column 'x'; did you mean y?"
@@ -232,7 +232,7 @@ def test_an_error_that_starts_with_a_line_break_still_shows_its_words(monkeypatc
     assert error_line(RuntimeError("")) == "RuntimeError"
 
     def boom(args):
-        raise WriggleError("\nthe reason")
+        raise CosimError("\nthe reason")
     monkeypatch.setattr(cli.systems, "cmd_run", boom)
     assert cli.main(["run", "flight"]) == 1
     assert capsys.readouterr().err.strip() == "wriggle: error: the reason"

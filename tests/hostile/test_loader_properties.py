@@ -1,5 +1,5 @@
 """The loaders as a property (hypothesis, derandomized so CI sees the same cases): generated
-system files, input CSVs and Python components end in a one-line refusal (WriggleError or
+system files, input CSVs and Python components end in a one-line refusal (CosimError or
 MasterError), or in a run that does what they say; never another exception, never code run
 from a system file.
 
@@ -25,13 +25,13 @@ from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 from wriggle.orchestrator import load, write_ssd  # noqa: E402
-from wriggle.orchestrator.errors import MasterError, WriggleError  # noqa: E402
+from wriggle.orchestrator.errors import MasterError, CosimError  # noqa: E402
 from wriggle.orchestrator.input_file import read_input_file  # noqa: E402
 from wriggle.orchestrator.master import run  # noqa: E402
 from wriggle.orchestrator.system import System  # noqa: E402
 from wriggle.systems import shipped  # noqa: E402
 
-CLEAN = (WriggleError, MasterError)
+CLEAN = (CosimError, MasterError)
 SETTINGS = dict(derandomize=True, deadline=None, suppress_health_check=list(HealthCheck), database=None)
 NAMESPACES = ["http://ssp-standard.org/SSP1/SystemStructureDescription",
               "http://ssp-standard.org/SSP1/SystemStructureCommon",

@@ -17,7 +17,7 @@ import pytest
 
 from wriggle.orchestrator import files as wf
 from wriggle.orchestrator import load, write_ssp
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.orchestrator.errors import CosimError
 from wriggle.orchestrator.master import Master, run
 from wriggle.orchestrator.system import System
 from wriggle.systems import shipped
@@ -101,7 +101,7 @@ def edited_ssp(tmp_path, edit=None, extra=(), name="edited.ssp", system="kinemat
 
 
 def refused(path, *fragments):
-    with pytest.raises(WriggleError) as e:
+    with pytest.raises(CosimError) as e:
         load(path)
     text = str(e.value)
     assert "\n" not in text
@@ -290,16 +290,16 @@ def test_a_transformation_factor_that_is_no_number_is_named(tmp_path):
 
 def test_a_value_for_a_connected_input_is_refused_everywhere(tmp_path):
     s = shipped("kinematics")
-    with pytest.raises(WriggleError, match="connected from controller.torque_cmd_x"):
+    with pytest.raises(CosimError, match="connected from controller.torque_cmd_x"):
         s.set("rigid_body.torque_x", 1e-6)
     free = System("free", stop_time=0.001)
     free.add("controller", s.components["controller"].fmu)
     free.add("rigid_body", s.components["rigid_body"].fmu)
     free.set("rigid_body.torque_x", 1e-6)
-    with pytest.raises(WriggleError, match="has a value set"):
+    with pytest.raises(CosimError, match="has a value set"):
         free.connect("controller", "torque_cmd_x", "rigid_body", "torque_x")
     free.connections.append(type(s.connections[0])("controller", "torque_cmd_x", "rigid_body", "torque_x"))
-    with pytest.raises(WriggleError, match="would have no effect"):
+    with pytest.raises(CosimError, match="would have no effect"):
         free.check()
     p = cli("sweep", "kinematics", "--grid", "rigid_body.torque_x=0,1e-6", "--stop-time", "0.001",
             "--out", str(tmp_path / "s.csv"), "--quiet")
@@ -398,7 +398,7 @@ def test_a_python_output_that_is_no_number_fails_the_run(controllers, cls, fragm
 @pytest.mark.parametrize("cls", ["Yields", "Async"])
 def test_a_generator_or_coroutine_step_is_refused_before_the_run(controllers, cls):
     s = shipped("kinematics")
-    with pytest.raises(WriggleError, match="generator or coroutine"):
+    with pytest.raises(CosimError, match="generator or coroutine"):
         s.swap("controller", f"{controllers}:{cls}")
 
 
@@ -438,7 +438,7 @@ def test_a_sweep_refuses_to_replace_another_sweeps_partial_rows(tmp_path):
 
     other = tmp_path / "a.partial.csv"
     other.write_text("run,b,y,status,error,experiment\n0,1.0,2.0,ok,,other\n")
-    with pytest.raises(WriggleError, match="another sweep"):
+    with pytest.raises(CosimError, match="another sweep"):
         SweepCsv(tmp_path / "a.csv", ["a"], ["y"], [{"a": 1.0}], identity="this")
     assert other.read_text().endswith("other\n")
     mine = SweepCsv(tmp_path / "b.csv", ["a"], ["y"], [{"a": 1.0}], identity="this")
@@ -532,10 +532,10 @@ def test_omit_names_a_repeated_component(tmp_path):
 
 def test_a_range_error_shows_the_value_as_written():
     s = shipped("flight")
-    with pytest.raises(WriggleError) as e:
+    with pytest.raises(CosimError) as e:
         s.set("rigid_body.roll0", "200deg")
     assert "200deg" in str(e.value) and "write" not in str(e.value)
-    with pytest.raises(WriggleError, match="looks like degrees: write 100deg"):
+    with pytest.raises(CosimError, match="looks like degrees: write 100deg"):
         s.set("rigid_body.roll0", "100")
 
 
@@ -544,7 +544,7 @@ def test_a_linearization_perturbation_outside_a_range_is_named():
 
     s = shipped("flight")
     s.set("rigid_body.roll0", "180deg")
-    with pytest.raises(WriggleError, match=r"rigid_body.roll0 = 3.14159 rad is perturbed by"):
+    with pytest.raises(CosimError, match=r"rigid_body.roll0 = 3.14159 rad is perturbed by"):
         linearize(s, {"rigid_body.roll": "rigid_body.roll0"}, {}, outputs=["rigid_body.roll"])
 
 

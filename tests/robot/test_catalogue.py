@@ -110,12 +110,12 @@ def test_a_new_configuration_is_one_entry_and_its_parameter_set(catalogue_copy, 
     (lambda e: e["parameters"].append("nowhere.ssv"), "parameter set nowhere.ssv not found"),
 ])
 def test_a_wrong_catalogue_is_refused_naming_the_field(catalogue_copy, edit, message):
-    from wriggle.orchestrator.errors import WriggleError
+    from wriggle.orchestrator.errors import CosimError
 
     data = json.loads((catalogue_copy / "systems.json").read_text())
     edit(data["systems"][0])
     (catalogue_copy / "systems.json").write_text(json.dumps(data))
-    with pytest.raises(WriggleError, match=re.escape(message)):
+    with pytest.raises(CosimError, match=re.escape(message)):
         catalogue.read(catalogue_copy / "systems.json")
 
 
@@ -127,7 +127,7 @@ def test_a_variant_is_chosen_by_configuration_and_wings():
         catalogue.select("heading", "robot", "stroke-averaged")
     with pytest.raises(ValueError, match="unknown configuration 'nope'; choose defaults, flight-test, robot"):
         catalogue.select("flight", "nope")
-    from wriggle.orchestrator.errors import WriggleError
+    from wriggle.orchestrator.errors import CosimError
 
-    with pytest.raises(WriggleError, match="did you mean flight-test"):
+    with pytest.raises(CosimError, match="did you mean flight-test"):
         catalogue.entry("flight-tset")

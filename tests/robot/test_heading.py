@@ -11,7 +11,7 @@ from wriggle import heading as hd
 from wriggle.orchestrator import Master
 from oracles import master, run
 from wriggle.systems import shipped
-from wriggle.orchestrator.system import WriggleError
+from wriggle.orchestrator.system import CosimError
 
 from wriggle.orchestrator.units import RAD_PER_DEG
 VARS = ["rigid_body.yaw", "controller.heading_error", "controller.yaw_rate_command", "controller.yaw_setpoint",
@@ -120,9 +120,9 @@ def test_a_setpoint_a_whole_turn_away_is_reached_the_short_way():
 
 
 def test_a_setting_outside_its_declared_range_is_refused_when_set():
-    from wriggle.orchestrator import WriggleError
+    from wriggle.orchestrator import CosimError
 
-    with pytest.raises(WriggleError, match=r"controller.heading_band = -0.1 rad is outside its range \[0, "):
+    with pytest.raises(CosimError, match=r"controller.heading_band = -0.1 rad is outside its range \[0, "):
         shipped("heading").set("controller.heading_band", -0.1)
 
 
@@ -166,9 +166,9 @@ def test_the_master_plays_a_mission_into_the_setpoint_input_the_same_way_in_both
     assert len(segments) == 4
     for tk, target, mt in segments:
         assert math.isfinite(mt.settling_time), (tk, mt)
-    with pytest.raises(WriggleError, match="connected"):
+    with pytest.raises(CosimError, match="connected"):
         Master(s, inputs={"controller.yaw": [(0.0, 1.0)]})
-    with pytest.raises(WriggleError, match="increasing"):
+    with pytest.raises(CosimError, match="increasing"):
         Master(s, inputs={"controller.yaw_setpoint": [(1.0, 0.0), (0.5, 1.0)]})
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from wriggle import hover, stroke_frequency
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.orchestrator.errors import CosimError
 
 DEG = 180 / math.pi
 
@@ -53,14 +53,14 @@ def test_the_thrust_trim_finds_the_hover_thrust_of_a_linear_plant():
 
 def test_a_thrust_trim_that_cannot_hover_says_so_in_one_line():
     plant = _Plant(1.0, slope=0.0, offset=0.05)  # the body climbs whatever the thrust
-    with pytest.raises(WriggleError) as e:
+    with pytest.raises(CosimError) as e:
         hover.trim(plant, _result(plant))
     assert "plant" in str(e.value) and hover.THRUST in str(e.value) and "\n" not in str(e.value)
 
 
 def test_a_periodic_start_needs_whole_wingbeats_in_whole_steps():
     plant = _Plant(1.0)
-    with pytest.raises(WriggleError, match="whole wingbeats in whole steps"):
+    with pytest.raises(CosimError, match="whole wingbeats in whole steps"):
         hover.periodic_start(plant, _result(plant), flapping_frequency=130.0)
 
 

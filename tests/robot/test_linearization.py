@@ -94,11 +94,11 @@ def test_hover_is_unstable_in_two_oscillatory_modes_of_a_few_hertz(hover):
 
 
 def test_quasi_steady_wings_and_systems_without_a_body_are_refused(tmp_path):
-    from wriggle.orchestrator.errors import WriggleError
+    from wriggle.orchestrator.errors import CosimError
 
-    with pytest.raises(WriggleError, match="linearize takes the stroke-averaged wings"):
+    with pytest.raises(CosimError, match="linearize takes the stroke-averaged wings"):
         linearization.linearize(shipped("flight-robot"))
-    with pytest.raises(WriggleError, match="needs a controller and a rigid_body"):
+    with pytest.raises(CosimError, match="needs a controller and a rigid_body"):
         linearization.linearize(shipped("wingbeat"))
 
 

@@ -199,7 +199,7 @@ def test_a_report_against_an_earlier_one_lists_the_rows_that_moved_with_their_ca
     counted and named; a file without a report table, and a cause without its pattern, are
     refused in one line."""
     from wriggle import report_against
-    from wriggle.orchestrator.errors import WriggleError
+    from wriggle.orchestrator.errors import CosimError
 
     old = tmp_path / "report.md"
     old.write_text("# r\n\n| quantity | paper / reference | this model | ratio | command |\n|---|---|---|---|---|\n"
@@ -217,6 +217,6 @@ def test_a_report_against_an_earlier_one_lists_the_rows_that_moved_with_their_ca
     (tmp_path / "empty.md").write_text("no table\n")
     for bad in (lambda: report_against.read_rows(tmp_path / "empty.md"), lambda: report_against.read_rows(tmp_path / "no.md"),
                 lambda: report_against.parse_causes(["no pattern"])):
-        with pytest.raises(WriggleError) as e:
+        with pytest.raises(CosimError) as e:
             bad()
         assert "\n" not in str(e.value)

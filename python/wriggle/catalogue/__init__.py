@@ -13,7 +13,8 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from wriggle.orchestrator.errors import WriggleError, alternatives
+from wriggle.errors import WriggleError
+from wriggle.orchestrator.errors import alternatives
 from wriggle.orchestrator.ssp import parameter_set_entries
 
 HOME = Path(__file__).resolve().parent

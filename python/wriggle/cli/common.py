@@ -7,7 +7,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.errors import WriggleError
+from wriggle.orchestrator.errors import CosimError
 from wriggle.orchestrator.python_components import is_python_source
 from wriggle.orchestrator.units import DEG_PER_RAD, parse_quantity
 from ..registry import INSTANCE_OF
@@ -50,7 +51,7 @@ def degrees(text):
             return finite(text)
         x = parse_quantity(text, "rad", "angle") * DEG_PER_RAD
         return finite(repr(x))
-    except (ValueError, WriggleError) as exc:
+    except (ValueError, CosimError) as exc:
         raise argparse.ArgumentTypeError(str(exc).replace("angle: ", "")) from None
 
 

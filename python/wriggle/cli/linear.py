@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.errors import WriggleError
 from wriggle.orchestrator.units import DEG_PER_RAD, RAD_PER_DEG
 from .common import system_help, apply_options, default_out, degrees, finite, inputs_of, output_file, resolve, \
     system_options

@@ -6,7 +6,7 @@ import math
 import time
 from pathlib import Path
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.errors import WriggleError
 from wriggle.orchestrator.units import DEG_PER_RAD, RAD_PER_DEG
 from .common import SET_HELP, degrees, finite, parse_settings, stop_on_signals
 from .. import catalogue

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.errors import WriggleError
 from .common import finite, output_file, variables_of
 
 

@@ -7,7 +7,7 @@ import sys
 import time
 from pathlib import Path
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.errors import WriggleError
 from wriggle.orchestrator.units import DEG_PER_RAD
 from .common import (STEP_HELP, system_help, apply_options, default_out, degrees, exit_code, finite, inputs_of,
                      output_file, resolve, stop_on_signals, system_options)

@@ -6,7 +6,7 @@ import math
 import sys
 from pathlib import Path
 
-from wriggle.orchestrator.errors import WriggleError
+from wriggle.errors import WriggleError
 from .. import catalogue
 from .common import (STEP_HELP, STOP_HELP, system_help, apply_options, default_out, exit_code, extraction_options,
                      finite, fmu_file, input_files, inputs_of, output_file, parse_inputs, resolve, shipped_fmu_names,
