@@ -8,18 +8,20 @@ systems, on fmpy. It knows FMI, SSP and time, and nothing of what the FMUs model
 
 Modules: ``system`` (the data model and derived values), ``ssp`` (SSP/SSD read and write),
 ``fmu`` (the one FMU handle), ``plan`` (execution order, links, recording, input signals),
-``master`` (the run: set-up, the session, results; native/schedule.hpp is its step loop),
+``master`` (the run: set-up, the session, results; native/schedule.hpp is its step loop and
+native/algorithm.hpp its algorithms, ``algorithms()``),
 ``observers`` (what watches a run), ``results`` (RunResult, the CSV stream, progress),
 ``sweep`` (many runs on a process pool or Dask), ``export`` (a system as one FMU),
 ``crosscheck`` (libcosim, Ecos and fmusim against this master), ``files`` (extraction limits,
 temporary folders, results written atomically), ``units``, ``errors``.
 """
-from .errors import MasterError, CosimError
+from .components import algorithms
+from .errors import CosimError, MasterError
 from .master import Master, StopRequest, run
 from .observers import Observer
 from .results import RunResult
 from .ssp import load, write_ssd, write_ssp
 from .system import Component, Connection, Derivation, System, register_derivation
 
-__all__ = ["Component", "Connection", "Derivation", "Master", "MasterError", "Observer", "RunResult", "StopRequest",
-           "System", "CosimError", "load", "register_derivation", "run", "write_ssd", "write_ssp"]
+__all__ = ["Component", "Connection", "CosimError", "Derivation", "Master", "MasterError", "Observer", "RunResult",
+           "StopRequest", "System", "algorithms", "load", "register_derivation", "run", "write_ssd", "write_ssp"]

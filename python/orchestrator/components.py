@@ -66,7 +66,15 @@ class Instance(Running, Fmu):
         self.close(terminate=True)
 
 
-def schedule_arguments(plan, order, instances, jacobi, record_before_exchange, record_before_inputs=False):
+def algorithms():
+    """{name: description} of the co-simulation algorithms of the compiled loop, in the order of
+    its one table (native/algorithm.hpp); gauss-seidel is the master's default."""
+    from ._kernel import algorithms as table
+
+    return dict(table())
+
+
+def schedule_arguments(plan, order, instances, algorithm, record_before_exchange, record_before_inputs=False):
     """The arguments of _kernel.Schedule for ``plan`` over the initialized ``instances``."""
     index = {name: k for k, name in enumerate(order)}
     comps = []
@@ -81,7 +89,7 @@ def schedule_arguments(plan, order, instances, jacobi, record_before_exchange, r
     links = [(index[L.src], index[L.dst], list(L.src_vr), list(L.dst_vr), L.kind, L.n) for L in plan.links]
     records = [(index[r.instance], list(r.vr), list(r.column), r.kind) for r in plan.records]
     inputs = [(u.point, index[u.instance], u.vr, u.kind, _cell(u.value), list(u.ramp or ())) for u in plan.inputs]
-    return comps, links, records, inputs, jacobi, record_before_exchange, record_before_inputs
+    return comps, links, records, inputs, algorithm, record_before_exchange, record_before_inputs
 
 
 def _cell(value):

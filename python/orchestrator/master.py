@@ -1,15 +1,15 @@
 """The fixed-step co-simulation master on fmpy's FMU classes.
 
 At each communication point t = t0 + i h (from the integer i) the master moves outputs to
-inputs, then steps every component from t to t + h, with the same h every step:
+inputs, then steps every component from t to t + h, with the same h every step. How the
+outputs move is the algorithm's, chosen by name from the compiled loop's one table
+(native/algorithm.hpp; ``algorithms()`` lists it):
 
-- ``gauss-seidel`` (default): the coupling is swept in the order of the direct-feedthrough
-  graph (plan.py), so every input at t sees its source's output at t; an algebraic loop is
-  refused, naming it.
-- ``jacobi``: all connected outputs are read first, then all inputs set (what libcosim's fixed
-  step algorithm does).
+- ``gauss-seidel`` (default): links in the order of the direct-feedthrough graph (plan.py), so
+  every input at t sees its source's output at t; an algebraic loop is refused, naming it.
+- ``jacobi``: all connected outputs read first, then all inputs set (libcosim's fixed step).
 
-Both start from consistent initial values: after initialization one sweep in dependency
+Each starts from consistent initial values: after initialization one sweep in dependency
 order gives every input its source's initial output.
 
 Python loads and instantiates the FMUs and makes the Plan; the compiled loop (schedule.hpp,
@@ -30,7 +30,7 @@ import numpy as np
 
 from .errors import MasterError, CosimError
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
-from .components import Instance, schedule_arguments
+from .components import Instance, algorithms, schedule_arguments
 from .python_components import PythonInstance
 from .observers import Feed, Recorder
 from .plan import execution_order, layout, plan, resolve_variables
@@ -40,7 +40,6 @@ from .system import System, check_times
 from .units import variable_unit
 from .values import FLOAT, KINDS, as_float, coerce, shape, size, typed
 
-ALGORITHMS = ("gauss-seidel", "jacobi")
 RECORD = ("transferred", "after-exchange", "before-inputs")  # when a point's row is read
 MAX_STEPS = 10**9  # communication steps per run, unless raised: a mistyped stop time fails at once
 _CALLS = {1: "fmi2DoStep", 2: "fmi2GetReal", 3: "fmi2SetReal"}
@@ -84,7 +83,7 @@ class Master:
         m.step_until(3.0)
         r = m.result()                         # RunResult; m.close() frees the FMUs
 
-    algorithm: gauss-seidel or jacobi; step, start_time, stop_time: s (default: the system's);
+    algorithm: a name of algorithms() (gauss-seidel, the default, or jacobi); step, start_time, stop_time: s (default: the system's);
     variables: the <instance>.<variable> to record (default: every Real output);
     output_interval: s between rows (a whole number of steps); max_steps: refuse longer runs;
     inputs: {key: [(t, value)]} signals played into unconnected inputs, held from each time on,
@@ -93,8 +92,8 @@ class Master:
     def __init__(self, system: System, algorithm="gauss-seidel", step=None, start_time=None, stop_time=None,
                  variables=None, output_interval=None, record="transferred", max_steps=MAX_STEPS,
                  inputs=None, observers=()):
-        if algorithm not in ALGORITHMS:
-            raise CosimError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(ALGORITHMS)}")
+        if algorithm not in algorithms():
+            raise CosimError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(algorithms())}")
         system.check()
         self.system, self._cwd = system, os.getcwd()  # (a relative csv is of this folder, wherever a component goes)
         self.algorithm = algorithm
@@ -218,7 +217,7 @@ class Master:
 
     def _schedule_arguments(self):
         """The Plan as the compiled loop takes it (components.schedule_arguments)."""
-        return schedule_arguments(self.plan, self.order, self.instances, self.algorithm == "jacobi",
+        return schedule_arguments(self.plan, self.order, self.instances, self.algorithm,
                                   not self.record_after, self.record_first)
 
     # ---- state: every component's serialized FMU state, for rollback or to continue elsewhere

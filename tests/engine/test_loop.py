@@ -8,6 +8,7 @@ import pytest
 from wriggle.orchestrator import System
 from wriggle.systems import shipped
 from oracles import run
+from wriggle.orchestrator import algorithms
 from helpers import cli, one_line_error
 
 
@@ -19,7 +20,7 @@ def test_gauss_seidel_and_jacobi_both_run_and_differ_only_slightly():
     np.testing.assert_allclose(a.data, b.data, atol=0.02 * np.max(np.abs(a.data)))
 
 
-@pytest.mark.parametrize("algorithm", ["gauss-seidel", "jacobi"])
+@pytest.mark.parametrize("algorithm", list(algorithms()))  # every algorithm of the loop's table
 @pytest.mark.parametrize("name", ["flight", "stroke-averaged"])
 def test_compiled_kernel_and_python_loop_are_identical(name, algorithm):
     """The C++ step loop makes the Python loop's calls in the Python loop's order: bit for bit."""
@@ -83,11 +84,11 @@ def test_the_compiled_loop_refuses_a_schedule_that_would_write_outside_its_rows(
     m = Master(shipped("flight"), stop_time=0.01)
     m.initialize()
     try:
-        comps, links, records, inputs, jacobi, before, _ = m._schedule_arguments()
+        comps, links, records, inputs, algorithm, before, _ = m._schedule_arguments()
         bad = [(records[0][0], records[0][1], [0] * len(records[0][2]), records[0][3])] + records[1:]  # every column 0
         with pytest.raises(ValueError, match="record column 0 out of range"):
-            Schedule(comps, links, bad, inputs, jacobi, before)
-        sched = Schedule(comps, links, records, inputs, jacobi, before)
+            Schedule(comps, links, bad, inputs, algorithm, before)
+        sched = Schedule(comps, links, records, inputs, algorithm, before)
         width = 1 + len(m.columns)
         with pytest.raises(ValueError, match=f"out has {width - 1} columns; a record writes column {width - 1}"):
             sched.run(0.0, m.step, 0, 0, 1, np.empty((4, width - 1)), 1)

@@ -58,10 +58,10 @@ class Kernel {
   // inputs: (point, component index, value reference, kind, value: float, int or bytes, ramp: empty,
   //   or (ta, va, tb, vb, until) for a float ramp), by point
   Kernel(const std::vector<ComponentArgs>& components, const std::vector<LinkArgs>& links,
-         const std::vector<RecordArgs>& records, const std::vector<InputArgs>& inputs, bool jacobi,
+         const std::vector<RecordArgs>& records, const std::vector<InputArgs>& inputs, const std::string& algorithm,
          bool record_before_exchange, bool record_before_inputs)
-      : schedule_(make_components(components), make_links(links), make_records(records), make_inputs(inputs), jacobi,
-                  record_before_exchange, record_before_inputs) {}
+      : schedule_(make_components(components), make_links(links), make_records(records), make_inputs(inputs),
+                  algorithm, record_before_exchange, record_before_inputs) {}
 
   // Points i_begin .. at most n (n: the run's last, not stepped), every `every`-th recorded into
   // `out` from row 0; at most max_steps points when positive. Returns (next point, rows written,
@@ -181,10 +181,12 @@ class Kernel {
 
 PYBIND11_MODULE(_kernel, m) {
   m.doc() = "the master's compiled step loop (schedule.hpp) over FMI 2.0 and 3.0 function pointers";
+  m.def("algorithms", &wriggle::cosim::algorithms,
+        "(name, description) of every co-simulation algorithm of the loop (algorithm.hpp), in its order");
   py::class_<Kernel>(m, "Schedule")
       .def(py::init<const std::vector<ComponentArgs>&, const std::vector<LinkArgs>&, const std::vector<RecordArgs>&,
-                    const std::vector<InputArgs>&, bool, bool, bool>(),
-           py::arg("components"), py::arg("links"), py::arg("records"), py::arg("inputs"), py::arg("jacobi"),
+                    const std::vector<InputArgs>&, const std::string&, bool, bool>(),
+           py::arg("components"), py::arg("links"), py::arg("records"), py::arg("inputs"), py::arg("algorithm"),
            py::arg("record_before_exchange"), py::arg("record_before_inputs") = false)
       .def("run", &Kernel::run, py::arg("t0"), py::arg("h"), py::arg("i_begin"), py::arg("n"), py::arg("every"),
            py::arg("out"), py::arg("max_steps") = 0)

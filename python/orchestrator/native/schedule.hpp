@@ -5,11 +5,11 @@
 //
 // At each communication point i (t = t0 + i h, from the integer i, never accumulated):
 //   1. the input signals whose point is i are set;
-//   2. every link moves its source's outputs to its destination's inputs: in transfer order
-//      (Gauss-Seidel: each source's inputs are set before its outputs are read), or all reads
-//      first, then all writes (Jacobi);
+//   2. every link moves its source's outputs to its destination's inputs, as the Schedule's
+//      algorithm (algorithm.hpp, chosen by name) orders the reads and writes;
 //   3. on a recording point, the recorded outputs are read into a row (after the exchange;
-//      for Jacobi with record_before_exchange, before it: the values transferred at t; with
+//      with record_before_exchange, for an algorithm that reads every link before writing
+//      any, before it: the values transferred at t; with
 //      record_before_inputs, before step 1: the outputs as the step to t left them, which is
 //      what FMPy and fmusim record);
 //   4. unless i is the run's last point, every component steps [t, t + h] in execution order,
@@ -33,6 +33,7 @@
 #include <utility>
 #include <vector>
 
+#include "algorithm.hpp"
 #include "fmi2FunctionTypes.h"
 #include "fmi3FunctionTypes.h"
 #include "values.hpp"
@@ -193,10 +194,13 @@ struct Rows {
 
 class Schedule {
  public:
+  // algorithm: a name of algorithm.hpp's table (std::invalid_argument naming them otherwise).
   Schedule(std::vector<Component> components, std::vector<Link> links, std::vector<Record> records,
-           std::vector<Input> inputs, bool jacobi, bool record_before_exchange, bool record_before_inputs = false)
+           std::vector<Input> inputs, const std::string& algorithm, bool record_before_exchange,
+           bool record_before_inputs = false)
       : comps_(std::move(components)), links_(std::move(links)), records_(std::move(records)),
-        inputs_(std::move(inputs)), jacobi_(jacobi), record_before_(jacobi && record_before_exchange),
+        inputs_(std::move(inputs)), algorithm_(algorithm_named(algorithm)),
+        record_before_(algorithm_->reads_before_writing() && record_before_exchange),
         record_first_(record_before_inputs) {
     auto check_index = [&](int k) {
       if (k < 0 || k >= static_cast<int>(comps_.size())) throw std::invalid_argument("component index out of range");
@@ -393,18 +397,17 @@ class Schedule {
     return out;
   }
 
+  // The links as the algorithm moves them, keeping the failure of a call.
+  struct Mover final : LinkMover {
+    Schedule& s;
+    Failure& f;
+    Mover(Schedule& schedule, Failure& failure) : s(schedule), f(failure) {}
+    bool get(std::size_t k) override { return s.get(s.links_[k], f); }
+    bool set(std::size_t k) override { return s.set(s.links_[k], f); }
+  };
   bool transfer(Failure& f) {
-    if (!jacobi_) {
-      for (auto& L : links_) {
-        if (!get(L, f) || !set(L, f)) return false;
-      }
-      return true;
-    }
-    for (auto& L : links_)
-      if (!get(L, f)) return false;
-    for (auto& L : links_)
-      if (!set(L, f)) return false;
-    return true;
+    Mover m(*this, f);
+    return algorithm_->transfer(links_.size(), m);
   }
   bool record(double* row, double t, Failure& f) {
     row[0] = t;
@@ -448,7 +451,8 @@ class Schedule {
   std::vector<Ramp> ramps_;  // the ramps under way after point ramps_from_ - 1
   long ramps_from_ = -1;
   long last_column_ = 0;
-  bool jacobi_, record_before_, record_first_;
+  std::unique_ptr<Algorithm> algorithm_;
+  bool record_before_, record_first_;
   Ending ending_;
   bool ending_pending_ = false;
   std::vector<std::string> texts_;

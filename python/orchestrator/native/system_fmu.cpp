@@ -29,6 +29,11 @@
 #include "fmi2_glue.hpp"
 #include "schedule.hpp"
 
+namespace {
+// The exported system steps its components as the master does by default (algorithm.hpp).
+const char* const SYSTEM_ALGORITHM = "gauss-seidel";
+}  // namespace
+
 #ifdef _WIN32
 #include <windows.h>
 namespace {
@@ -438,7 +443,8 @@ std::string SystemSlave::load(const std::string& resources) {
   }
   schedule_ = std::make_unique<wriggle::cosim::Schedule>(std::move(steppers), std::move(links),
                                                         std::vector<wriggle::cosim::Record>{},
-                                                        std::vector<wriggle::cosim::Input>{}, false, true);
+                                                        std::vector<wriggle::cosim::Input>{}, SYSTEM_ALGORITHM,
+                                                        /*record_before_exchange=*/false);
   return {};
 }
 

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from wriggle.errors import WriggleError
+from wriggle.orchestrator import algorithms
 from .. import catalogue
 from .common import (STEP_HELP, STOP_HELP, system_help, apply_options, default_out, exit_code, extraction_options,
                      finite, fmu_file, input_files, inputs_of, output_file, parse_inputs, resolve, shipped_fmu_names,
@@ -284,9 +285,8 @@ def add(sub):
     p.add_argument("--step", type=finite, help=STEP_HELP)
     p.add_argument("--output-interval", type=finite, help="s between CSV rows (default: every step)")
     p.add_argument("--variables", help="comma-separated <instance>.<variable> to record (default: every output)")
-    p.add_argument("--algorithm", choices=["gauss-seidel", "jacobi"], default="gauss-seidel",
-                   help="gauss-seidel: inputs set in the order of the direct-feedthrough graph (default); jacobi: "
-                        "every output read before any input is set, as libcosim does")
+    p.add_argument("--algorithm", choices=list(algorithms()), default="gauss-seidel",
+                   help="; ".join(f"{name}: {about}" for name, about in algorithms().items()) + " (default: gauss-seidel)")
     p.add_argument("--input", action="append", metavar="INSTANCE.VAR=FILE.csv",
                    help="play a signal into an unconnected Real input: a CSV with the header time,<name> (SI units; "
                         "a name ending in _deg is in degrees), held from each time on")
