@@ -38,6 +38,7 @@ from pathlib import Path
 import numpy as np
 
 from .master import run
+from .other_engines import ecos_available, ecos_rows, libcosim_rows
 from .python_components import refuse
 from .ssp import write_ssp
 
@@ -161,83 +162,14 @@ def _ours(system, stop_time, step, variables, record="transferred"):
     return res
 
 
-def run_libcosim(system, stop_time, step, variables):
-    """Rows at t = t0 + step, t0 + 2 step, ... of the variables, as libcosim's last-value
-    observer sees them after each step."""
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
-
-    log_output_level(CosimLogLevel.ERROR)
-    with tempfile.TemporaryDirectory() as tmp:
-        ssp = write_ssp(system, Path(tmp) / "system.ssp")
-        ex = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(step * 1e9)))
-        obs = CosimObserver.create_last_value()
-        ex.add_observer(obs)
-        index = {i.name.decode(): i.index for i in ex.slave_infos()}
-        refs = {name: {v.name.decode(): v.reference for v in ex.slave_variables(i)} for name, i in index.items()}
-        groups = {}
-        for j, key in enumerate(variables):
-            inst, _, var = key.partition(".")
-            groups.setdefault(inst, ([], []))
-            groups[inst][0].append(j)
-            groups[inst][1].append(refs[inst][var])
-        n = int(round((stop_time - system.start_time) / step))
-        out = np.empty((n, len(variables)))
-        for k in range(n):
-            if not ex.step():
-                raise CrosscheckError(f"libcosim failed at step {k + 1}")
-            for inst, (cols, vrs) in groups.items():
-                out[k, cols] = obs.last_real_values(index[inst], vrs)
-        return out
-
-
 def against_libcosim(system, stop_time=None, step=None, effect=None):
     step = step or system.step
     stop_time = system.stop_time if stop_time is None else stop_time
     cols = connected_outputs(system)
     ours = _ours(system, stop_time, step, cols)
-    theirs = run_libcosim(system, stop_time, step, cols)
+    theirs = libcosim_rows(system, stop_time, step, cols)
     return Comparison("libcosim on the exported SSP (this master: Jacobi)", (system.start_time, stop_time),
                       ours.time[1:], cols, ours.data[1:], theirs, effect=effect)
-
-
-def run_ecos(system, stop_time, step, variables):
-    """Rows at t = t0 + step, ... of the variables in Ecos (ecospy), which reads values after
-    it has exchanged them."""
-    from ecospy import EcosSimulation
-
-    from .ssp import PARAMETER_SET
-
-    with tempfile.TemporaryDirectory() as tmp:
-        ssp = write_ssp(_own_fmu_files(system, Path(tmp)), Path(tmp) / "system.ssp")
-        n = int(round((stop_time - system.start_time) / step))
-        out = np.empty((n, len(variables)))
-        ids = [v.replace(".", "::", 1) for v in variables]
-        with EcosSimulation(ssp_path=str(ssp), step_size=step) as sim:
-            sim.init(start_time=system.start_time, parameter_set=PARAMETER_SET)
-            for k in range(n):
-                sim.step()
-                out[k] = [sim.get_real(i) for i in ids]
-        return out
-
-
-def _own_fmu_files(system, folder):
-    """The system with each component on an FMU file of its own: Ecos gives every component of
-    one FMU file the parameters of one of them (two instances of one FMU, set apart by a
-    parameter, both take the last one's value), so a second component of a file gets a copy of
-    it, under its own name."""
-    import copy
-    import shutil
-
-    seen, out = set(), None
-    for name, comp in system.components.items():
-        path = Path(comp.fmu).resolve()
-        if path in seen:
-            out = out or copy.deepcopy(system)
-            out.swap(name, Path(shutil.copy(path, folder / f"{name}-{path.name}")))
-        seen.add(path)
-    return out or system
 
 
 def against_ecos(system, stop_time=None, step=None, effect=None):
@@ -247,15 +179,7 @@ def against_ecos(system, stop_time=None, step=None, effect=None):
     ours = _ours(system, stop_time, step, cols, record="after-exchange")
     return Comparison("Ecos on the exported SSP (this master: Jacobi, read after the exchange)",
                       (system.start_time, stop_time), ours.time[1:], cols, ours.data[1:],
-                      run_ecos(system, stop_time, step, cols), effect=effect)
-
-
-def ecos_available():
-    try:
-        import ecospy  # noqa: F401
-        return True
-    except Exception:  # not installed, or its shared library (needs Debian's libtbb12) does not load
-        return False
+                      ecos_rows(system, stop_time, step, cols), effect=effect)
 
 
 # ---------------------------------------------------------------- fmusim

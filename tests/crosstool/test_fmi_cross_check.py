@@ -7,8 +7,8 @@ import os
 import numpy as np
 import pytest
 
-from wriggle import cross_check_layout
-from wriggle.orchestrator import cross_check_form as form
+from wriggle import fmi_cross_check_sources
+from wriggle.orchestrator import fmi_cross_check as form
 from wriggle.orchestrator import crosscheck as cc
 
 from helpers import cli
@@ -22,7 +22,7 @@ def layout(tmp_path_factory):
     if fmusim is None and os.environ.get("WRIGGLE_ALLOW_NO_FMUSIM") != "1":
         pytest.fail("fmusim not found: run ../shared/tools/fmusim/build.sh (make test does) or set WRIGGLE_FMUSIM")
     root = tmp_path_factory.mktemp("xc")
-    models, validation = cross_check_layout.write(root, fmusim=fmusim, progress=lambda msg: None)
+    models, validation = fmi_cross_check_sources.write(root, fmusim=fmusim, progress=lambda msg: None)
     return root, models, validation, fmusim
 
 

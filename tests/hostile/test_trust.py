@@ -112,6 +112,7 @@ def refused(path, *fragments):
 
 # ---------------------------------------------------------------- a system file runs no code
 
+@pytest.mark.slow
 def test_a_system_file_naming_python_code_is_refused_and_the_code_never_runs(tmp_path):
     marker = tmp_path / "ran"
     evil = f"open({str(marker)!r}, 'w').write('x')\nclass Evil:\n    outputs = {{}}\n    def step(self, t, h): pass\n"
@@ -197,8 +198,8 @@ def test_a_sweep_refuses_a_partial_file_that_is_a_link(tmp_path):
     assert target.read_text() == "precious\n"
 
 
-def test_the_cross_check_layout_writes_inside_its_folder_only(tmp_path):
-    from wriggle.orchestrator import cross_check_form as form
+def test_the_fmi_cross_check_layout_writes_inside_its_folder_only(tmp_path):
+    from wriggle.orchestrator import fmi_cross_check as form
 
     outside = tmp_path / "outside"
     outside.mkdir()
@@ -254,6 +255,7 @@ def test_an_ssd_element_that_would_be_skipped_is_refused(tmp_path, xml, fragment
     refused(edited_ssp(tmp_path, lambda t: _into_controller(t, xml)), fragment)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("edit,fragment", [
     (lambda t: t.replace('name="controller"', 'name="controller" implementation="ModelExchange"', 1),
      "implementation='ModelExchange'"),
@@ -514,6 +516,7 @@ def test_a_killed_sweeps_workers_die_with_it_and_its_file_resumes(tmp_path):
 
 # ---------------------------------------------------------------- messages that say what to do
 
+@pytest.mark.slow
 def test_plot_refuses_text_and_empty_columns_and_shows_titles_literally(tmp_path):
     f = tmp_path / "r.csv"
     f.write_text("time,a.s,a.y\n0,hello,1\n1,world,2\n")

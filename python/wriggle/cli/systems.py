@@ -228,7 +228,7 @@ def cmd_crosscheck(args):
 
 def fmi_cross_check(args):
     """wriggle crosscheck --fmi-cross-check DIR: the shipped FMUs in the FMI Cross-Check's form."""
-    from wriggle import cross_check_layout
+    from wriggle import fmi_cross_check_sources
     from wriggle.orchestrator import crosscheck as cc
 
     if args.system:
@@ -241,7 +241,7 @@ def fmi_cross_check(args):
     root = Path(args.fmi_cross_check)
     if root.exists() and not root.is_dir():
         raise WriggleError(f"--fmi-cross-check {root}: not a folder")
-    models, (fmus, results, problems) = cross_check_layout.write(
+    models, (fmus, results, problems) = fmi_cross_check_sources.write(
         root, fmusim=cc.find_fmusim(), progress=lambda msg: print(f"  {msg}", flush=True))
     passed = sum(v == "passed" for m in models for v in m.results.values())
     ran = sum(1 for m in models for v in m.results.values() if not v.startswith("not run"))

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import shutil
 import subprocess
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -32,6 +31,7 @@ from .errors import CosimError
 from .files import check_replaceable, folder_inside, write_text, written_beside
 from .input_file import read_input_file
 from .master import run
+from .other_engines import ecos_available, ecos_rows, libcosim_rows
 from .results import csv_line
 from .system import System
 
@@ -199,48 +199,14 @@ def run_stepwise(model, out, engine):
     before the first inputs reach the FMU (Ecos), so the row at the start is the FMU's initial
     outputs as this master read them, from its start values and the first row of inputs (the
     result's ReadMe.txt says so)."""
-    from .ssp import write_ssp
-
     s = System(name=model.name)
     s.add("fmu", model.folder / f"{model.name}.fmu")
     s.step, s.start_time, s.stop_time = model.step, model.start, model.stop
     u = _inputs(model)
     times = _times(model)
-    rows = np.empty((len(times) - 1, len(model.outputs)))
-    with tempfile.TemporaryDirectory() as tmp:
-        ssp = write_ssp(s, Path(tmp) / "one.ssp")
-        if engine == "libcosim":
-            from libcosimpy.CosimExecution import CosimExecution
-            from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-            from libcosimpy.CosimManipulator import CosimManipulator
-            from libcosimpy.CosimObserver import CosimObserver
-
-            log_output_level(CosimLogLevel.ERROR)
-            ex = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(model.step * 1e9)))
-            obs = CosimObserver.create_last_value()
-            ex.add_observer(obs)
-            man = CosimManipulator.create_override()
-            ex.add_manipulator(man)
-            refs = {v.name.decode(): v.reference for v in ex.slave_variables(0)}
-            ins, outs = [refs[v] for v in model.inputs], [refs[v] for v in model.outputs]
-            for k in range(len(times) - 1):
-                if ins:
-                    man.slave_real_values(0, ins, list(u[k]))
-                if not ex.step():
-                    raise CosimError(f"libcosim failed at step {k + 1}")
-                rows[k] = obs.last_real_values(0, outs)
-        else:
-            from ecospy import EcosSimulation
-
-            from .ssp import PARAMETER_SET
-
-            with EcosSimulation(ssp_path=str(ssp), step_size=model.step) as sim:
-                sim.init(start_time=model.start, parameter_set=PARAMETER_SET)
-                for k in range(len(times) - 1):
-                    for j, v in enumerate(model.inputs):
-                        sim.set_real(f"fmu::{v}", float(u[k, j]))
-                    sim.step()
-                    rows[k] = [sim.get_real(f"fmu::{v}") for v in model.outputs]
+    keys = [f"fmu.{v}" for v in model.outputs]
+    played = {f"fmu.{v}": u[:, j] for j, v in enumerate(model.inputs)} if model.inputs else None
+    rows = (libcosim_rows if engine == "libcosim" else ecos_rows)(s, model.stop, model.step, keys, played)
     first = np.loadtxt(model.folder / f"{model.name}_ref.csv", delimiter=",", skiprows=1, ndmin=2)[0, 1:]
     _write_csv(out, times, np.vstack([first, rows]).T, model.outputs)
 
@@ -259,7 +225,6 @@ def importers(our_version, fmusim=None):
 
     import fmpy
 
-    from .crosscheck import ecos_available
 
     out = {"wriggle": (our_version, run_ours, ("2.0", "3.0")), "FMPy": (fmpy.__version__, run_fmpy, ("2.0", "3.0"))}
     out["fmusim"] = ((fmusim_version(fmusim), lambda m, o: run_fmusim(m, o, fmusim), ("2.0", "3.0")) if fmusim

@@ -1,13 +1,13 @@
 """The shipped FMUs in the FMI Cross-Check's form (``wriggle crosscheck --fmi-cross-check DIR``):
 each FMU, FMI 2.0 and 3.0, with the inputs a shipped closed loop feeds it and its reference
-(wriggle.orchestrator.cross_check_form), and the results of the importers tested against."""
+(wriggle.orchestrator.fmi_cross_check), and the results of the importers tested against."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
 
-from wriggle.orchestrator import cross_check_form as form
+from wriggle.orchestrator import fmi_cross_check as form
 from wriggle.orchestrator import run
 
 from . import __version__
