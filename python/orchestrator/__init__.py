@@ -15,7 +15,7 @@ native/algorithm.hpp its algorithms, ``algorithms()``),
 ``crosscheck`` (libcosim, Ecos and fmusim against this master), ``files`` (extraction limits,
 temporary folders, results written atomically), ``units``, ``errors``.
 """
-from .components import algorithms
+from .instances import algorithms
 from .errors import CosimError, MasterError
 from .master import Master, StopRequest, run
 from .observers import Observer

@@ -329,19 +329,6 @@ def written_beside(path):
             tmp.unlink()
 
 
-def save_figure(fig, path, dpi=110):
-    """Saves a matplotlib figure atomically (beside it, then renamed), noting a replaced file,
-    and closes it. The format follows the suffix (.png, .pdf, .svg)."""
-    import matplotlib.pyplot as plt
-
-    try:
-        with written_beside(path) as tmp:
-            fig.savefig(tmp, dpi=dpi)
-    finally:
-        plt.close(fig)
-    return Path(path)
-
-
 def write_text(path, text):
     """Writes a whole text file atomically (beside it, then renamed)."""
     with ResultFile(path) as r:

@@ -30,7 +30,7 @@ import numpy as np
 
 from .errors import MasterError, CosimError
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
-from .components import Instance, algorithms, schedule_arguments
+from .instances import Instance, algorithms, schedule_arguments
 from .python_components import PythonInstance
 from .observers import Feed, Recorder
 from .plan import execution_order, layout, plan, resolve_variables
@@ -216,7 +216,7 @@ class Master:
             raise
 
     def _schedule_arguments(self):
-        """The Plan as the compiled loop takes it (components.schedule_arguments)."""
+        """The Plan as the compiled loop takes it (instances.schedule_arguments)."""
         return schedule_arguments(self.plan, self.order, self.instances, self.algorithm,
                                   not self.record_after, self.record_first)
 

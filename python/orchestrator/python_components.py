@@ -45,7 +45,7 @@ from fmpy.model_description import CoSimulation, ModelDescription, ScalarVariabl
 
 from .errors import CosimError
 from .component import Component
-from .components import Running
+from .instances import Running
 
 _STEP = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int)
 _VALUES = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.POINTER(ctypes.c_uint), ctypes.c_size_t,

@@ -13,13 +13,26 @@ from pathlib import Path
 
 import numpy as np
 
-from wriggle.orchestrator.files import save_figure
+from wriggle.orchestrator.files import written_beside
 from wriggle.orchestrator.units import DEG_PER_RAD, display_unit, variable_unit
 from .registry import INSTANCE_OF
-from .sweeps import SEED_PARAMETER as _SEED  # the seed axis of a sweep
+from .sweep_rows import SEED_PARAMETER as _SEED  # the seed axis of a sweep
 
 
 @lru_cache(maxsize=None)
+def save_figure(fig, path, dpi=110):
+    """Saves a matplotlib figure atomically (beside it, then renamed), noting a replaced file,
+    and closes it. The format follows the suffix (.png, .pdf, .svg)."""
+    import matplotlib.pyplot as plt
+
+    try:
+        with written_beside(path) as tmp:
+            fig.savefig(tmp, dpi=dpi)
+    finally:
+        plt.close(fig)
+    return Path(path)
+
+
 def _shipped_units():
     """{variable name: {model identifier: unit}} of every shipped FMU."""
     from fmpy import read_model_description

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wriggle.orchestrator.files import save_figure
+from .figures import save_figure
 from wriggle.orchestrator.units import DEG_PER_RAD
 RECORD = ["rigid_body.roll", "rigid_body.pitch", "rigid_body.yaw", "rigid_body.omega_z", "rigid_body.pos_x",
           "rigid_body.pos_y", "rigid_body.pos_z", "controller.roll_setpoint", "controller.pitch_setpoint",

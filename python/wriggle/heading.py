@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from wriggle.errors import WriggleError
-from wriggle.orchestrator.files import ResultFile, save_figure
+from wriggle.orchestrator.files import ResultFile
+from .figures import save_figure
 from wriggle.orchestrator.units import DEG_PER_RAD
 
 from .flight import LOST

@@ -32,7 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
-from wriggle.orchestrator.files import save_figure, write_text
+from wriggle.orchestrator.files import write_text
+from .figures import save_figure
 from wriggle.orchestrator.units import DEG_PER_RAD
 
 from .analysis import yaw_rate

@@ -43,7 +43,7 @@ import numpy as np
 
 from wriggle.errors import WriggleError
 from wriggle.orchestrator.errors import CosimError
-from wriggle.orchestrator.files import save_figure
+from .figures import save_figure
 from wriggle.orchestrator.units import DEG_PER_RAD
 
 from . import hover

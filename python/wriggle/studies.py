@@ -16,9 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import sweeps
+from . import sweep_rows
 from wriggle.orchestrator import sweep as sw
-from wriggle.orchestrator.files import ResultFile, save_figure
+from wriggle.orchestrator.files import ResultFile
+from .figures import save_figure
 from wriggle.orchestrator.units import DEG_PER_RAD
 from . import catalogue
 from .systems import shipped
@@ -52,7 +53,7 @@ def phase(out_dir, workers=None, progress=True):
     out_dir.mkdir(parents=True, exist_ok=True)
     d = np.linspace(0, math.pi, 13)
     # the kinematics system derives its zero-mean initial state from the phase (a derivation)
-    rows = sw.run_to_csv(sweeps.sweep(shipped("kinematics"), grids=[("controller.wriggle_phase", list(d))]),
+    rows = sw.run_to_csv(sweep_rows.sweep(shipped("kinematics"), grids=[("controller.wriggle_phase", list(d))]),
                          out_dir / "phase.csv", ["controller.wriggle_phase"], workers=workers, progress=progress)
     y = np.array([r["mean_yaw_rate_deg_s"] for r in rows])
     C = float(np.sum(y * np.sin(d)) / np.sum(np.sin(d) ** 2))
@@ -85,7 +86,7 @@ def frequency(out_dir, amplitude=10 / DEG_PER_RAD, max_position_error=10.0, work
     s.set("controller.wriggle_roll_amplitude", amplitude)
     s.set("controller.wriggle_pitch_amplitude", amplitude)
     F = [2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 14.0, 20.0]
-    rows = sw.run_to_csv(sweeps.sweep(s, grids=[("controller.wriggle_frequency", F)]), out_dir / "frequency.csv",
+    rows = sw.run_to_csv(sweep_rows.sweep(s, grids=[("controller.wriggle_frequency", F)]), out_dir / "frequency.csv",
                          ["controller.wriggle_frequency"], workers=workers, progress=progress)
     # the mean yaw rate where yaw is linear over the window; where it accelerates (no yaw damping
     # in the defaults), the rate at the window's end, flagged in the CSV by an empty mean
@@ -110,7 +111,7 @@ def amplitude(out_dir, workers=None, progress=True):
     amps = [a / DEG_PER_RAD for a in (0.0, 5.0, 10.0, 15.0, 20.0)]
     keys = ["controller.wriggle_roll_amplitude", "controller.wriggle_pitch_amplitude"]
     s = shipped("flight")
-    rows = sw.run_to_csv(sweeps.sweep(s, grids=[(keys[0], amps), (keys[1], amps)]),
+    rows = sw.run_to_csv(sweep_rows.sweep(s, grids=[(keys[0], amps), (keys[1], amps)]),
                          out_dir / "amplitude.csv", keys, workers=workers, progress=progress)
     from .figures import sweep_axes, sweep_figure
 
@@ -146,7 +147,7 @@ def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None,
     out_dir.mkdir(parents=True, exist_ok=True)
     stds, taus = stds or HEADING_STD, taus or HEADING_TAU
     grids = [("rigid_body.disturbance_torque_std", list(stds)), ("rigid_body.disturbance_time_constant", list(taus))]
-    keys = [k for k, _ in grids] + [sweeps.SEED_PARAMETER]
+    keys = [k for k, _ in grids] + [sweep_rows.SEED_PARAMETER]
     engine = "dask" if dask else "pool"
     closed = shipped("heading")
     rows_c = {}
@@ -157,14 +158,14 @@ def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None,
                 s.set(key, value)
         elif kind != "ideal":
             raise ValueError(f"unknown sensing {kind!r}; choose ideal or realistic")
-        rows_c[kind] = sw.run_to_csv(sweeps.sweep(s, grids=grids, seeds=seeds, stop_time=stop_time),
+        rows_c[kind] = sw.run_to_csv(sweep_rows.sweep(s, grids=grids, seeds=seeds, stop_time=stop_time),
                                      out_dir / f"heading_closed_{kind}.csv", keys, engine=engine, dask=dask,
                                      workers=workers, progress=progress)
     open_loop = shipped("flight-test")
     open_loop.set("controller.wriggle_phase", -math.pi / 2)   # left: the turn the step asks for
     open_loop.set("controller.wriggle_start_time", closed.value("controller.wriggle_start_time"))
     open_loop.set("controller.wriggle_stop_time", stop_time)
-    rows_o = sw.run_to_csv(sweeps.sweep(open_loop, grids=grids, seeds=seeds, stop_time=stop_time),
+    rows_o = sw.run_to_csv(sweep_rows.sweep(open_loop, grids=grids, seeds=seeds, stop_time=stop_time),
                            out_dir / "heading_open_loop.csv", keys, engine=engine, dask=dask, workers=workers,
                            progress=progress)
     table = []
@@ -199,7 +200,7 @@ def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None,
         for key, value in catalogue.preset("sensing", "realistic"):
             s.set(key, value)
         lgrids = [("sensors.mocap_latency", list(LATENCIES)), ("sensors.seed", list(range(1, LATENCY_SEEDS + 1)))]
-        rows_l = sw.run_to_csv(sweeps.sweep(s, grids=lgrids, stop_time=stop_time), out_dir / "heading_latency.csv",
+        rows_l = sw.run_to_csv(sweep_rows.sweep(s, grids=lgrids, stop_time=stop_time), out_dir / "heading_latency.csv",
                                [k for k, _ in lgrids], engine=engine, dask=dask, workers=workers, progress=progress)
         for L in LATENCIES:
             c = [r for r in rows_l if r["sensors.mocap_latency"] == L and r["status"] == "ok"]

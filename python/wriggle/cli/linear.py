@@ -15,7 +15,7 @@ from .common import system_help, apply_options, default_out, degrees, finite, in
 
 def cmd_linearize(args):
     """wriggle linearize: the plant's A, B, C, D about hover, its modes printed, the model to .npz."""
-    from .. import linearization
+    from .. import control_design
     from wriggle.orchestrator.files import written_beside
 
     system = apply_options(resolve(args.system), args)
@@ -23,7 +23,7 @@ def cmd_linearize(args):
     if out.suffix != ".npz":
         raise WriggleError(f"--out {out}: the linear model is written as .npz (numpy's np.load reads it)")
     outputs = [k.strip() for k in args.outputs.split(",")] if args.outputs else None
-    model = linearization.linearize(system, outputs=outputs, interval=args.interval)
+    model = control_design.linearize(system, outputs=outputs, interval=args.interval)
     model, idle = model.without_idle_inputs()
     if model.at_rest():
         where = "about hover (an equilibrium: over the interval no state moves by more than its perturbation)"
@@ -48,7 +48,7 @@ def cmd_linearize(args):
             for row in M:
                 print("    " + " ".join(f"{x:+.4e}" for x in row))
     print("  modes (eigenvalues of A), least stable first:")
-    for line in linearization.describe_modes(model):
+    for line in control_design.describe_modes(model):
         print(f"    {line}")
     unstable = model.unstable()
     shown = sorted({round(abs(lam.imag) / (2 * math.pi), 3) for lam, _, _ in unstable})
@@ -83,30 +83,30 @@ def cmd_response(args):
     """wriggle response: the closed loop's gain and phase from attitude setpoint to attitude."""
     import csv
 
-    from .. import linearization
+    from .. import control_design
     from wriggle.orchestrator.files import written_beside
 
     system = apply_options(resolve(args.system), args)
     out = Path(args.out) if args.out else default_out("{}-response", system)
     csv_path = output_file(out / "response.csv", inputs_of(system))
     png_path = output_file(out / "bode.png", inputs_of(system))
-    pairs = dict(linearization.COMMANDED_PAIRS)
+    pairs = dict(control_design.COMMANDED_PAIRS)
     if args.pair:
         pairs = {}
         for item in args.pair:
             a, sep, b = item.partition("=")
-            if not sep or "." not in b or ("." not in a and a not in linearization.COMMANDED):
+            if not sep or "." not in b or ("." not in a and a not in control_design.COMMANDED):
                 raise WriggleError(f"--pair {item!r}: expected <signal>=<instance>.<output>, the signal "
-                                   f"{' or '.join(linearization.COMMANDED)} or <instance>.<variable>")
+                                   f"{' or '.join(control_design.COMMANDED)} or <instance>.<variable>")
             for key in (a, b):
-                if key not in linearization.COMMANDED:
+                if key not in control_design.COMMANDED:
                     inst, _, var = key.partition(".")
                     system.component(inst).variable(var)
             pairs[a] = b
     freqs = frequencies(args.frequencies)
     print(f"{system.name}: the closed loop's response by sine dwell, the controller's wriggle at each frequency, "
           f"{args.amplitude:g} deg setpoint amplitude on roll and pitch, read over "
-          f"{linearization.MEASURE_PERIODS} periods after at least {linearization.SETTLE_S:g} s")
+          f"{control_design.MEASURE_PERIODS} periods after at least {control_design.SETTLE_S:g} s")
     names = [f"{a} -> {b}" for a, b in pairs.items()]
     print("  " + "; ".join(f"({j + 1}) {n}" for j, n in enumerate(names)))
     print(f"  {'Hz':>7}  " + "  ".join(f"{f'({j + 1}) gain':>14} {'phase (deg)':>11}" for j in range(len(names))))
@@ -115,9 +115,9 @@ def cmd_response(args):
         print(f"  {f:7.3f}  " + "  ".join(f"{abs(g):14.4f} {math.degrees(np.angle(g)):+11.1f}" for g in gains.values()),
               flush=True)
 
-    rows = linearization.response(system, freqs, args.amplitude * RAD_PER_DEG, pairs, progress=show)
+    rows = control_design.response(system, freqs, args.amplitude * RAD_PER_DEG, pairs, progress=show)
     for pair, name in zip(pairs.items(), names):
-        f, g = linearization.peak(rows, pair)
+        f, g = control_design.peak(rows, pair)
         print(f"  peak of {name}: gain {abs(g):.3f} ({20 * math.log10(abs(g)):+.1f} dB) at {f:.3g} Hz, phase "
               f"{np.angle(g) * DEG_PER_RAD:+.1f} deg")
     with written_beside(csv_path) as tmp:
@@ -128,7 +128,7 @@ def cmd_response(args):
                 w.writerow([repr(f)] + [x for g in gains.values() for x in (repr(abs(g)),
                                                                               repr(math.degrees(np.angle(g))))])
     with written_beside(png_path) as tmp:
-        linearization.bode(rows, tmp, f"{system.name}: closed loop, measured by sine dwell")
+        control_design.bode(rows, tmp, f"{system.name}: closed loop, measured by sine dwell")
     print(f"-> {csv_path}, {png_path}")
     return 0
 

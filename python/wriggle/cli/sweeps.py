@@ -17,7 +17,7 @@ MAX_RUNS = 100_000  # runs per sweep unless --max-runs says more
 
 def cmd_sweep(args):
     """wriggle sweep: grids and seeds, one run each, one summary CSV and a figure."""
-    from .. import sweeps
+    from .. import sweep_rows
     from wriggle.orchestrator import sweep as sw
 
     if args.seeds is not None and args.seeds < 1:
@@ -34,17 +34,17 @@ def cmd_sweep(args):
         system.set(key, values[0])  # checks the name and the type now, not on the workers
     if args.seeds and "rigid_body" not in system.components:
         raise WriggleError("--seeds needs a rigid_body component (its disturbance_seed)")
-    if args.seeds and sweeps.SEED_PARAMETER in seen:
-        raise WriggleError(f"--seeds and --grid {sweeps.SEED_PARAMETER} both set the seed; use one of them")
+    if args.seeds and sweep_rows.SEED_PARAMETER in seen:
+        raise WriggleError(f"--seeds and --grid {sweep_rows.SEED_PARAMETER} both set the seed; use one of them")
     npoints = math.prod(len(v) for _, v in grids) * (args.seeds or 1)
     if npoints > args.max_runs:
         raise WriggleError(f"the grid has {npoints} runs, more than {args.max_runs}; --max-runs {npoints} "
                           f"runs it anyway")
     out = output_file(Path(args.out) if args.out else default_out("sweep_{}.csv", system), inputs_of(system),
                       suffixes=(".csv",))
-    sweep = sweeps.sweep(system, grids=grids, seeds=args.seeds or 0, stop_time=args.stop_time, step=args.step)
+    sweep = sweep_rows.sweep(system, grids=grids, seeds=args.seeds or 0, stop_time=args.stop_time, step=args.step)
     engine = "dask" if args.dask else ("serial" if args.workers == 1 else "pool")
-    keys = [k for k, _ in grids] + ([sweeps.SEED_PARAMETER] if args.seeds else [])
+    keys = [k for k, _ in grids] + ([sweep_rows.SEED_PARAMETER] if args.seeds else [])
     print(f"sweep of {system.name}: {npoints} runs on {engine}"
           + (f" ({args.dask})" if args.dask else f" ({args.workers or 'all'} workers)"), flush=True)
     stop_on_signals()
