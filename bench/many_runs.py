@@ -25,7 +25,7 @@ os.environ["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).resolve().parent)
                                            + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])
 
 from timed_task import TimedRow  # noqa: E402 (after the path)
-from wriggle import sweeps  # noqa: E402
+from wriggle import sweep_rows  # noqa: E402
 from wriggle.orchestrator import sweep as sw
 from wriggle import catalogue
 from wriggle.systems import shipped
@@ -35,7 +35,7 @@ WORKERS = 2
 
 def sweep_of(system, n, seconds, task=None):
     values = [5.0 + 10.0 * k / max(1, n - 1) for k in range(n)]
-    s = sweeps.sweep(system, grids=[("controller.wriggle_frequency", values)], stop_time=seconds)
+    s = sweep_rows.sweep(system, grids=[("controller.wriggle_frequency", values)], stop_time=seconds)
     if task is not None:
         s.task = task
     return s
@@ -111,7 +111,7 @@ def main(argv=None):
     for key, value in catalogue.preset("sensing", "realistic"):
         heading.set(key, value)
     heading.set("rigid_body.disturbance_torque_std", 2e-8)
-    mc = sweeps.sweep(heading, seeds=args.monte_carlo, stop_time=args.mc_seconds)
+    mc = sweep_rows.sweep(heading, seeds=args.monte_carlo, stop_time=args.mc_seconds)
     walls, results = {}, {}
     for engine in ("pool", "dask"):
         walls[engine], rows = timed(mc, engine)

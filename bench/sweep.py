@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wriggle import sweeps
+from wriggle import sweep_rows
 from wriggle.orchestrator import sweep as sw
 from wriggle.systems import shipped
 
@@ -27,7 +27,7 @@ def main(argv=None):
     s = shipped("flight-quasi-steady")  # the quasi-steady wings and the piezo drive: runs worth distributing
     s.set("rigid_body.disturbance_torque_std", 5e-8)
     s.set("controller.wriggle_start_time", 0.25 * args.seconds)
-    sweep = sweeps.sweep(s, grids=[("controller.wriggle_phase", list(np.linspace(-1.57, 1.57, args.runs)))],
+    sweep = sweep_rows.sweep(s, grids=[("controller.wriggle_phase", list(np.linspace(-1.57, 1.57, args.runs)))],
                          stop_time=args.seconds)
     times, results = {}, {}
     for label, kw in (("pool, 1 worker", dict(engine="pool", workers=1)),

@@ -3,7 +3,7 @@ row with the time its run spent in the compiled loop (the master's step calls), 
 worker that ran it. Importing this module times every Master of the process."""
 import time
 
-from wriggle import sweeps
+from wriggle import sweep_rows
 from wriggle.orchestrator.master import Master
 
 _STEPPING = [0.0]
@@ -22,10 +22,10 @@ if getattr(Master._advance, "__name__", "") != "_timed_advance":
     Master._advance = _timed_advance
 
 
-class TimedRow(sweeps.SummaryRow):
+class TimedRow(sweep_rows.SummaryRow):
     """The sweep's task, with the time its run spent stepping (measured in the worker)."""
 
-    columns = sweeps.SummaryRow.columns + ("stepping_s",)
+    columns = sweep_rows.SummaryRow.columns + ("stepping_s",)
 
     def __call__(self, system, stop_time, step):
         _STEPPING[0] = 0.0

@@ -48,6 +48,7 @@ def files(tmp_path_factory):
     return d
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args,fragments", [
     (["run", "no/such/system.ssp"], ["system file not found"]),
     (["run", "NOTZIP"], ["neither an .ssd file nor a zip archive"]),

@@ -129,6 +129,7 @@ def test_a_later_run_says_which_earlier_result_it_replaced(tmp_path, monkeypatch
     assert before < err.index("note: replaced the earlier results/stroke-averaged.csv")
 
 
+@pytest.mark.slow
 def test_plot_and_animate_a_results_file(tmp_path, monkeypatch, capsys):
     from PIL import Image
 

@@ -123,6 +123,7 @@ def test_every_readme_command_runs(tmp_path, monkeypatch, capsys):
     assert Path("results/turn.gif").is_file() and Path("results/flight-test.ssp").is_file()
 
 
+@pytest.mark.slow
 def test_every_readme_python_block_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     for code in blocks("python"):

@@ -215,6 +215,7 @@ def test_fmusim_runs_the_exported_system(robot, tmp_path, reference):
     np.testing.assert_allclose(data[:, col], reference["rigid_body.roll"], rtol=1e-15, atol=1e-300)
 
 
+@pytest.mark.slow
 def test_the_command_line_exports_a_system_and_the_plant(tmp_path):
     out = tmp_path / "r.fmu"
     p = subprocess.run([sys.executable, "-m", "wriggle.cli", "export", "flight", str(out)], capture_output=True,

@@ -27,6 +27,7 @@ def whole_run():
     return run(_flight(), progress=False)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("engine", ["kernel", "python"])
 def test_step_until_in_pieces_is_one_run_bit_for_bit(whole_run, engine):
     ref = whole_run if engine == "kernel" else run(_flight(), progress=False, engine="python")
@@ -49,6 +50,7 @@ def test_step_until_in_pieces_is_one_run_bit_for_bit(whole_run, engine):
     assert r.summary == ref.summary
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("engine", ["kernel", "python"])
 def test_set_between_steps_acts_as_a_signal_from_that_point(engine):
     """m.set(input, v) after step_until(t) is the zero-order-hold signal (t, v) played by the

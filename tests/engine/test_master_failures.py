@@ -341,7 +341,7 @@ def test_an_exit_raised_mid_run_leaves_a_partial_csv_not_a_complete_one(engine, 
 def test_the_compiled_loop_names_a_component_that_fails_without_logging(monkeypatch):
     """Another tool's FMU may return fmi2Error and log nothing: the compiled loop knows which
     call failed and names the component with the status."""
-    from wriggle.orchestrator.components import Instance as _Instance
+    from wriggle.orchestrator.instances import Instance as _Instance
 
     s = shipped("kinematics")
     s.set("controller.wriggle_start_time", 0.05)

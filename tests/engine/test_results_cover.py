@@ -38,6 +38,7 @@ def test_a_run_ended_by_result_before_its_stop_time_is_incomplete(engine, tmp_pa
     assert not any("yaw rate" in line for line in lines)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("engine", ENGINES)
 def test_the_same_run_taken_to_its_stop_time_is_complete_and_summarised(engine, tmp_path):
     m = master(engine, _flight(), summary=True)

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wriggle import sweeps
+from wriggle import sweep_rows
 from wriggle.orchestrator import sweep as sw
 from wriggle.orchestrator.master import Master, MasterError
 from wriggle.orchestrator.reuse import Kept, active
@@ -122,9 +122,10 @@ def test_closing_a_kept_removes_its_files(tmp_path):
 def noisy_sweep():
     s = shipped("stroke-averaged")
     s.set("rigid_body.disturbance_torque_std", 5e-8)
-    return sweeps.sweep(s, grids=[("controller.wriggle_frequency", [5.0, 12.0, 20.0])], seeds=2, stop_time=0.3)
+    return sweep_rows.sweep(s, grids=[("controller.wriggle_frequency", [5.0, 12.0, 20.0])], seeds=2, stop_time=0.3)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("engine", ["serial", "pool"])
 def test_a_sweep_set_up_once_gives_the_rows_of_runs_set_up_each(noisy_sweep, engine, tmp_path, monkeypatch):
     """The same six runs (seeds and frequencies differ) with the FMUs set up once per process
@@ -155,7 +156,7 @@ def test_a_worker_keeps_one_system_and_the_points_settings_do_not_stay_in_it(noi
         b = sw.run_point(None, p[5], *args, setup_key=key)
         assert sw._WORKER["loaded"] is loaded and loaded[2].parameters == before
         assert repr(sw.run_point(None, p[0], *args, setup_key=key)) == repr(a) != repr(b)  # (NaNs compared as text)
-        other = sweeps.sweep(shipped("kinematics"), stop_time=0.05)
+        other = sweep_rows.sweep(shipped("kinematics"), stop_time=0.05)
         assert sw.run_point(other.system_bytes, {}, *args, setup_key=sw.digest(other.system_bytes))["status"] == "ok"
         assert sw._WORKER["loaded"] is not loaded and not os.path.exists(loaded[1].path)
     finally:

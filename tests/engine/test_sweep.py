@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from wriggle.systems import shipped
-from wriggle import sweeps
+from wriggle import sweep_rows
 from wriggle.orchestrator import sweep as sw
 from helpers import ssp_bytes
 
@@ -16,7 +16,7 @@ from helpers import ssp_bytes
 def small():
     s = shipped("stroke-averaged")
     s.set("rigid_body.disturbance_torque_std", 5e-8)
-    return sweeps.sweep(s, grids=[("controller.wriggle_frequency", [5.0, 10.0]),
+    return sweep_rows.sweep(s, grids=[("controller.wriggle_frequency", [5.0, 10.0]),
                                          ("controller.wriggle_phase", [1.5708, -1.5708])],
                     seeds=2, stop_time=0.2)
 
@@ -24,7 +24,7 @@ def small():
 def test_grid_points_are_the_cartesian_product(small):
     pts = small.points()
     assert len(pts) == 8
-    assert {(p["controller.wriggle_frequency"], p["controller.wriggle_phase"], p[sweeps.SEED_PARAMETER]) for p in pts} \
+    assert {(p["controller.wriggle_frequency"], p["controller.wriggle_phase"], p[sweep_rows.SEED_PARAMETER]) for p in pts} \
         == {(f, d, k) for f in (5.0, 10.0) for d in (1.5708, -1.5708) for k in (1, 2)}
     assert sw.parse_grid("controller.wriggle_phase=0:3.1416:13")[1][12] == pytest.approx(3.1416)
     with pytest.raises(sw.CosimError, match="start:stop:count"):
@@ -59,7 +59,7 @@ def test_serial_pool_and_dask_give_the_same_numbers(small):
     dask = sw.execute(small, engine="dask", dask="local", workers=2, progress=False)
     assert all(r["status"] == "ok" for r in serial)
     for a, b, c in zip(serial, pool, dask):
-        for k in sweeps.SUMMARY:
+        for k in sweep_rows.SUMMARY:
             assert a[k] == b[k] == c[k] or all(math.isnan(x[k]) for x in (a, b, c)), k
     # the seeds matter: the disturbance differs between seeds
     assert serial[0]["mean_yaw_rate_deg_s"] != serial[1]["mean_yaw_rate_deg_s"]
@@ -71,7 +71,7 @@ def test_serial_and_pool_give_the_same_rows(small):
     pool = sw.execute(small, engine="pool", workers=2, progress=False)
     assert [r["status"] for r in serial] == ["ok"] * 8
     for a, b in zip(serial, pool):
-        for k in sweeps.SUMMARY:
+        for k in sweep_rows.SUMMARY:
             assert a[k] == b[k] or (math.isnan(a[k]) and math.isnan(b[k])), k
 
 
@@ -81,11 +81,11 @@ def test_a_failing_run_is_reported_and_the_sweep_goes_on():
     its error and no numbers; the points on either side still run and have their numbers."""
     s = shipped("kinematics")
     s.set("controller.wriggle_start_time", 0.05)
-    rows = sw.execute(sweeps.sweep(s, grids=[("rigid_body.J1", [1.42e-9, 1e-15, 1.42e-9])], stop_time=0.1),
+    rows = sw.execute(sweep_rows.sweep(s, grids=[("rigid_body.J1", [1.42e-9, 1e-15, 1.42e-9])], stop_time=0.1),
                       engine="pool", progress=False)
     assert [r["status"] for r in rows] == ["ok", "failed", "ok"]
     assert "failed at t = 0.05" in rows[1]["error"], rows[1]["error"]  # mid-run, not at initialization
-    assert all(math.isnan(rows[1][k]) for k in sweeps.SUMMARY)
+    assert all(math.isnan(rows[1][k]) for k in sweep_rows.SUMMARY)
     for r in (rows[0], rows[2]):
         assert math.isfinite(r["roll_amplitude_deg"]) and r["roll_amplitude_deg"] > 0
 
@@ -98,14 +98,14 @@ def test_pool_rows_are_in_submission_order_when_runs_take_unequal_times():
     stored in completion order would not match."""
     s = shipped("stroke-averaged")
     grid = [("controller.wriggle_frequency", [5.0, 10.0, 20.0]), ("rigid_body.max_step", [2e-6, 1e-4])]
-    sweep = sweeps.sweep(s, grids=grid, stop_time=0.3)
+    sweep = sweep_rows.sweep(s, grids=grid, stop_time=0.3)
     serial = sw.execute(sweep, engine="serial", progress=False)
     pool = sw.execute(sweep, engine="pool", workers=2, progress=False)
     assert len({round(r["roll_amplitude_deg"], 9) for r in serial}) == 3
     for a, b in zip(serial, pool):
         assert a["controller.wriggle_frequency"] == b["controller.wriggle_frequency"]
         assert a["rigid_body.max_step"] == b["rigid_body.max_step"]
-        for k in sweeps.SUMMARY:
+        for k in sweep_rows.SUMMARY:
             assert a[k] == b[k] or (math.isnan(a[k]) and math.isnan(b[k])), k
 
 
@@ -113,7 +113,7 @@ def test_pool_rows_are_in_submission_order_when_runs_take_unequal_times():
 def tiny():
     s = shipped("kinematics")
     s.set("controller.wriggle_start_time", 0.02)
-    return sweeps.sweep(s, grids=[("controller.wriggle_phase", [0.0, 1.0, 2.0])], stop_time=0.06)
+    return sweep_rows.sweep(s, grids=[("controller.wriggle_phase", [0.0, 1.0, 2.0])], stop_time=0.06)
 
 
 def test_a_failing_point_is_a_failed_row_in_process():
@@ -122,14 +122,14 @@ def test_a_failing_point_is_a_failed_row_in_process():
     s = shipped("kinematics")
     s.set("controller.wriggle_start_time", 0.05)
     data = ssp_bytes(s)
-    mid = sw.run_point(data, {"rigid_body.J1": 1e-15}, {}, 0.1, None, sweeps.SummaryRow())
+    mid = sw.run_point(data, {"rigid_body.J1": 1e-15}, {}, 0.1, None, sweep_rows.SummaryRow())
     assert mid["status"] == "failed" and "failed at t = 0.05" in mid["error"], mid["error"]
-    assert all(math.isnan(mid[k]) for k in sweeps.SUMMARY)
-    bad = sw.run_point(data, {"rigid_body.no_such": 1.0}, {}, 0.1, None, sweeps.SummaryRow())
+    assert all(math.isnan(mid[k]) for k in sweep_rows.SUMMARY)
+    bad = sw.run_point(data, {"rigid_body.no_such": 1.0}, {}, 0.1, None, sweep_rows.SummaryRow())
     assert bad["status"] == "failed" and bad["error"].startswith("CosimError: ") and "no_such" in bad["error"]
-    assert "\n" not in bad["error"] and all(math.isnan(bad[k]) for k in sweeps.SUMMARY)
-    ok = sw.run_point(data, {"rigid_body.J1": 1.42e-9}, {}, 0.1, None, sweeps.SummaryRow())
-    assert ok["status"] == "ok" and ok["error"] == "" and set(sweeps.SUMMARY) <= set(ok)
+    assert "\n" not in bad["error"] and all(math.isnan(bad[k]) for k in sweep_rows.SUMMARY)
+    ok = sw.run_point(data, {"rigid_body.J1": 1.42e-9}, {}, 0.1, None, sweep_rows.SummaryRow())
+    assert ok["status"] == "ok" and ok["error"] == "" and set(sweep_rows.SUMMARY) <= set(ok)
     assert math.isfinite(ok["roll_amplitude_deg"]) and ok["roll_amplitude_deg"] > 0
     assert ok["net_yaw_change_deg"] != 0.0
 
@@ -139,9 +139,9 @@ def test_a_stop_request_makes_interrupted_rows_and_stops_a_serial_sweep(tiny):
 
     StopRequest.request("interrupted by SIGTERM")
     try:
-        row = sw.run_point(tiny.system_bytes, tiny.points()[0], {}, 0.06, None, sweeps.SummaryRow())
+        row = sw.run_point(tiny.system_bytes, tiny.points()[0], {}, 0.06, None, sweep_rows.SummaryRow())
         assert row["status"] == "interrupted" and row["error"] == ""
-        assert all(math.isnan(row[k]) for k in sweeps.SUMMARY)
+        assert all(math.isnan(row[k]) for k in sweep_rows.SUMMARY)
         with pytest.raises(sw.Interrupted) as exc:
             sw.execute(tiny, engine="serial", progress=False)
         assert (exc.value.reason, exc.value.finished, exc.value.total) == ("interrupted by SIGTERM", 0, 3)
@@ -159,11 +159,11 @@ def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_pat
     rows = sw.run_to_csv(tiny, whole, keys, engine="serial", progress=False)
     assert [r["status"] for r in rows] == ["ok"] * 3
     text = whole.read_text().splitlines()
-    assert text[0].split(",") == sw.columns_of(keys, sweeps.SUMMARY) == ["run", *keys, *sweeps.SUMMARY, "status", "error",
+    assert text[0].split(",") == sw.columns_of(keys, sweep_rows.SUMMARY) == ["run", *keys, *sweep_rows.SUMMARY, "status", "error",
                                                                              "experiment"]
     assert [line.split(",")[:2] for line in text[1:]] == [["0", "0.0"], ["1", "1.0"], ["2", "2.0"]]
     assert all(line.endswith(f",ok,,{tiny.identity()}") for line in text[1:])
-    back = sw._parse_row(dict(zip(sw.columns_of(keys, sweeps.SUMMARY), text[2].split(","))))
+    back = sw._parse_row(dict(zip(sw.columns_of(keys, sweep_rows.SUMMARY), text[2].split(","))))
     assert math.isfinite(rows[1]["roll_amplitude_deg"]) and rows[1]["roll_amplitude_deg"] > 0
     assert back["roll_amplitude_deg"] == rows[1]["roll_amplitude_deg"] and back["status"] == "ok"  # repr: exact
 
@@ -188,9 +188,9 @@ def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_pat
     partial = exc.value.partial
     assert partial.read_text().splitlines() == text[:2] and not out.exists()
     # a second sweep to the same file while the first holds it: refused
-    holder = sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True, identity=tiny.identity())
+    holder = sw.SweepCsv(out, keys, sweep_rows.SUMMARY, tiny.points(), resume=True, identity=tiny.identity())
     with pytest.raises(sw.CosimError, match="another sweep is writing"):
-        sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True, identity=tiny.identity())
+        sw.SweepCsv(out, keys, sweep_rows.SUMMARY, tiny.points(), resume=True, identity=tiny.identity())
     holder.close()
     # a kill mid-line: the cut line is dropped, its point runs again
     partial.write_text(partial.read_text() + "1,1.0,12.5")
@@ -203,7 +203,7 @@ def test_the_summary_csv_streams_resumes_and_refuses_another_sweep(tiny, tmp_pat
     calls.clear()
     sw.run_to_csv(tiny, out, keys, resume=True, engine="serial", progress=False)
     assert calls == [] and out.read_text() == whole.read_text()
-    other = sw.Sweep(tiny.system_bytes, sweeps.SummaryRow(), grids=[("controller.wriggle_phase", [0.0, 5.0, 2.0])], stop_time=0.06)
+    other = sw.Sweep(tiny.system_bytes, sweep_rows.SummaryRow(), grids=[("controller.wriggle_phase", [0.0, 5.0, 2.0])], stop_time=0.06)
     with pytest.raises(sw.CosimError, match="run 1 has other parameter values"):
         sw.run_to_csv(other, out, keys, resume=True, engine="serial", progress=False)
     with pytest.raises(sw.CosimError, match="not the same sweep"):
@@ -337,8 +337,8 @@ def test_the_partial_csv_is_read_as_written_and_damage_is_handled(tiny, tmp_path
     import os
 
     keys = ["controller.wriggle_phase"]
-    cols = sw.columns_of(keys, sweeps.SUMMARY)
-    row = {"controller.wriggle_phase": 1.0, **{k: 0.1 * i for i, k in enumerate(sweeps.SUMMARY)}, "status": "failed",
+    cols = sw.columns_of(keys, sweep_rows.SUMMARY)
+    row = {"controller.wriggle_phase": 1.0, **{k: 0.1 * i for i, k in enumerate(sweep_rows.SUMMARY)}, "status": "failed",
            "error": "ValueError: x"}
     row["roll_amplitude_deg"] = math.nan
     line = sw._line(7, row, cols, "0123456789abcdef")
@@ -381,7 +381,7 @@ def test_the_partial_csv_is_read_as_written_and_damage_is_handled(tiny, tmp_path
         sw.run_to_csv(tiny, out, keys, engine="serial", progress=False)
         assert ran == [0.0, 1.0, 2.0]
         ran.clear()
-        sink = sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points())
+        sink = sw.SweepCsv(out, keys, sweep_rows.SUMMARY, tiny.points())
         assert sink.done == {}
         sink.close()
     finally:
@@ -389,14 +389,14 @@ def test_the_partial_csv_is_read_as_written_and_damage_is_handled(tiny, tmp_path
     assert [r["status"] for r in whole] == ["ok"] * 3
     partial.write_text("\r\n".join([lines[0], "3" + lines[1][1:]]) + "\r\n")  # run 3 of 3 points
     with pytest.raises(sw.CosimError, match=rf"{partial.name}: run 3 has other parameter values"):
-        sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True)
+        sw.SweepCsv(out, keys, sweep_rows.SUMMARY, tiny.points(), resume=True)
     partial.write_text("run,x\r\n")
     with pytest.raises(sw.CosimError, match=rf"{partial.name} has the columns run,x"):
-        sw.SweepCsv(out, keys, sweeps.SUMMARY, tiny.points(), resume=True)
+        sw.SweepCsv(out, keys, sweep_rows.SUMMARY, tiny.points(), resume=True)
     partial.unlink()
     old = os.umask(0o022)
     try:
-        sink = sw.SweepCsv(tmp_path / "m.csv", keys, sweeps.SUMMARY, tiny.points())
+        sink = sw.SweepCsv(tmp_path / "m.csv", keys, sweep_rows.SUMMARY, tiny.points())
         assert os.stat(sink.partial).st_mode & 0o777 == 0o644
         sink.close()
     finally:
@@ -435,9 +435,10 @@ def _tiny(setting=None, stop_time=0.06, name="kinematics"):
     s.set("controller.wriggle_start_time", 0.02)
     if setting:
         s.set(*setting)
-    return sweeps.sweep(s, grids=[("controller.wriggle_phase", [0.0, 1.0, 2.0])], stop_time=stop_time)
+    return sweep_rows.sweep(s, grids=[("controller.wriggle_phase", [0.0, 1.0, 2.0])], stop_time=stop_time)
 
 
+@pytest.mark.slow
 def test_a_sweeps_identity_is_its_whole_experiment_and_the_same_for_the_same_one():
     """The same sweep built twice has one identity (so that a resume can match it); a setting
     of the system, the stop time, the step, the task's settings, another FMU or another system
@@ -445,13 +446,13 @@ def test_a_sweeps_identity_is_its_whole_experiment_and_the_same_for_the_same_one
     base = _tiny().identity()
     assert _tiny().identity() == base and len(base) == 16
     others = [_tiny(("controller.wriggle_frequency", 12.0)).identity(), _tiny(stop_time=0.07).identity(),
-              sweeps.sweep(shipped("kinematics"), grids=[("controller.wriggle_phase", [0.0, 1.0, 2.0])],
+              sweep_rows.sweep(shipped("kinematics"), grids=[("controller.wriggle_phase", [0.0, 1.0, 2.0])],
                            stop_time=0.06).identity()]
     t = _tiny()
     t.step = 2e-4
     others.append(t.identity())
     t = _tiny()
-    t.task = sweeps.SummaryRow(hold_after=1.0)
+    t.task = sweep_rows.SummaryRow(hold_after=1.0)
     others.append(t.identity())
     t = _tiny()
     t.fixed = {"controller.wriggle_frequency": 12.0}

@@ -254,6 +254,7 @@ def _fmusim():
     return fmusim
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("version", [2, 3])
 @pytest.mark.parametrize("name", NAMES)
 @pytest.mark.parametrize("with_starts", [False, True], ids=["default", "start-values"])
@@ -323,6 +324,7 @@ def test_an_fmi3_fmu_built_from_its_sources_gives_the_shipped_numbers(tmp_path):
 
 # ---------------------------------------------------------------- the orchestrator
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["flight", "heading-quasi-steady"])
 def test_a_system_of_fmi3_fmus_or_of_both_versions_gives_the_fmi2_numbers_bit_for_bit(name):
     """Every component FMI 3, or only the body (a mixed system), through both step loops: the

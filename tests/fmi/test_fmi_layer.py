@@ -87,6 +87,7 @@ def test_wrong_communication_point_is_an_error(fmu_name, open_fmu):
     assert "does not match the model time" in f.last_error()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf, 1e300])
 def test_bad_input_values_are_refused(fmu_name, open_fmu, value):
     md_inputs = [v for v in open_fmu(fmu_name).md.modelVariables if v.causality == "input" and v.type == "Real"]
@@ -370,6 +371,7 @@ def test_log_messages_reach_the_instance_that_sent_them(fmu_name, open_fmu):
     assert b.log and "not allowed in state Instantiated" in b.last_error()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("version", [2, 3])
 @pytest.mark.parametrize("t0", [1.5702131859796787e308, 1e300, -1e300])
 def test_outputs_read_in_initialization_mode_are_finite_or_refused(fmu_name, version, t0, tmp_path):

@@ -115,6 +115,7 @@ def test_the_rounded_steps_are_what_importers_pass():
     assert np.count_nonzero(d > 1e-12) > 100
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("rounding", ["difference", "accumulated"])
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_outputs_do_not_depend_on_how_the_importer_rounds_h_or_t(name, rounding):

@@ -30,6 +30,7 @@ def flight_ssp(tmp_path_factory):
     return write_ssp(shipped("stroke-averaged"), tmp_path_factory.mktemp("ssp") / "sys.ssp")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["../../escaped", "/tmp/wriggle-absolute-name", "..", "a/b\\c:d", ""])
 def test_a_systems_name_does_not_decide_where_results_go(tmp_path, flight_ssp, name):
     """The default output path comes from the system's name, which a crafted .ssp sets: it is
@@ -48,6 +49,7 @@ def test_a_systems_name_does_not_decide_where_results_go(tmp_path, flight_ssp, n
         assert wf.default_name(name) == written[0][len("results/"):-len(".csv")]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("ref", ["../outside.fmu", "/etc/passwd", "file:///etc/passwd", "resources/../../x.fmu"])
 def test_component_sources_outside_the_archive_are_refused(tmp_path, flight_ssp, ref):
     ssp = rewrite_ssp(flight_ssp, tmp_path / "bad.ssp",
@@ -58,6 +60,7 @@ def test_component_sources_outside_the_archive_are_refused(tmp_path, flight_ssp,
     one_line_error(cli("info", str(ssp)), "component rigid_body: source", ref)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("ref", ["../params.ssv", "/tmp/params.ssv"])
 def test_parameter_files_outside_the_archive_are_refused(tmp_path, flight_ssp, ref):
     (tmp_path / "params.ssv").write_text("<x/>")
@@ -121,6 +124,7 @@ def test_extraction_is_bounded_in_size_and_members(tmp_path, flight_ssp, monkeyp
     assert not (tmp_path / "x").exists()
 
 
+@pytest.mark.slow
 def test_temporary_folders_are_removed_on_success_error_and_signal(tmp_path, flight_ssp):
     tmp = tmp_path / "tmp"
     tmp.mkdir()
@@ -148,6 +152,7 @@ def test_temporary_folders_are_removed_on_success_error_and_signal(tmp_path, fli
     assert list(tmp.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_out_equal_to_an_input_is_refused(tmp_path, flight_ssp):
     import shutil
 
@@ -165,6 +170,7 @@ def test_out_equal_to_an_input_is_refused(tmp_path, flight_ssp):
     one_line_error(cli("plot", str(csv), "--out", str(csv)), "input")
 
 
+@pytest.mark.slow
 def test_two_runs_writing_one_file_never_mix(tmp_path):
     """Two runs of different systems to the same --out at the same time: the file is one run's
     rows, whole (each writes its own file beside it and renames it when complete)."""

@@ -83,6 +83,7 @@ def mutate(text, mutations):
     return ET.tostring(root, encoding="unicode")
 
 
+@pytest.mark.slow
 @settings(max_examples=60, **SETTINGS)
 @given(mutations=st.lists(mutation, min_size=1, max_size=3))
 def test_generated_ssds_are_refused_in_one_line_or_run(ssd_folder, mutations, tmp_path_factory):

@@ -17,6 +17,7 @@ def test_a_communication_step_of_too_many_internal_steps_is_refused(open_fmu):
     assert "1000000 per step" in f.last_error() and "smaller communication step" in f.last_error()
 
 
+@pytest.mark.slow
 def test_sigint_is_honoured_within_long_communication_steps(tmp_path):
     """Communication steps of 0.1 s with the body at 1e-7 s internal steps (1e6 internal steps
     each, the most a step may take, a fraction of a second of work): SIGINT still ends the run

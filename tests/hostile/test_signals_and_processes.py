@@ -54,6 +54,7 @@ def test_interrupted_run_keeps_every_row_and_says_where(tmp_path, sig, code):
     assert f"{len(t)} rows" in err[0]
 
 
+@pytest.mark.slow
 def test_same_run_twice_and_in_parallel_processes_is_byte_identical(tmp_path):
     runs = [tmp_path / f"r{k}.csv" for k in range(4)]
     args = ["run", "flight", "--stop-time", "0.3", "--quiet"]
@@ -92,6 +93,7 @@ CHILD = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", shipped_fmus())
 def test_state_serialized_in_one_process_continues_in_another(name, tmp_path, open_fmu):
     f = open_fmu(name)
@@ -132,6 +134,7 @@ RESUME = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [1, 2, 3])
 def test_flight_saved_at_a_random_point_continues_in_another_process(seed, tmp_path):
     """Save the whole flight system at a random step, continue it in a new process (kernel or

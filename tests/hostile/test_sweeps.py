@@ -12,7 +12,7 @@ import pytest
 from wriggle.orchestrator import files as wf
 from wriggle.orchestrator import write_ssp
 from wriggle.systems import shipped
-from wriggle import sweeps
+from wriggle import sweep_rows
 from wriggle.orchestrator import sweep as sw
 
 from helpers import cli, one_line_error
@@ -96,13 +96,13 @@ def test_an_interrupted_sweep_keeps_its_rows_stops_its_workers_and_resumes(tmp_p
     assert len(final) == 11 and [int(r.split(",")[0]) for r in final[1:]] == list(range(10))
     assert set(rows[1:]) <= set(final[1:])  # the resumed rows are kept as they were
     # the numbers of a resumed sweep are those of an uninterrupted one (deterministic runs)
-    rows_direct = sw.execute(sweeps.sweep(shipped("stroke-averaged"),
+    rows_direct = sw.execute(sweep_rows.sweep(shipped("stroke-averaged"),
                                           grids=[sw.parse_grid("controller.wriggle_frequency=2:20:10")], stop_time=60),
                              engine="pool", workers=2, progress=False, skip=set(range(10)) - {1, 8})
     for k, r in enumerate(rows_direct):
         if r is not None:
             assert final[1 + k].split(",")[-3:-1] == ["ok", ""]  # status, error; then the experiment
-            assert final[1 + k].split(",")[2:-3] == [repr(float(r[c])) for c in sweeps.SUMMARY]
+            assert final[1 + k].split(",")[2:-3] == [repr(float(r[c])) for c in sweep_rows.SUMMARY]
 
 
 def _ssp_bytes(name):

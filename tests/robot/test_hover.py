@@ -75,6 +75,7 @@ def paper15():
     return stroke_frequency.at_hover("paper", 15.0)
 
 
+@pytest.mark.slow
 def test_the_paper_method_body_hovers_at_15_deg_and_would_not_without_the_start_or_the_trim(paper15):
     """At hover the body stays within a millimetre over the 3 s (measured 0.33 mm). The same
     system from rest with the trimmed thrust wanders by centimetres (the start's kick, taken up
@@ -98,6 +99,7 @@ def test_the_paper_method_body_hovers_at_15_deg_and_would_not_without_the_start_
     assert abs(hover.height_at_end(untrimmed.time, untrimmed["rigid_body.pos_z"])) > 10e-3
 
 
+@pytest.mark.slow
 def test_the_shipped_system_carries_its_hover_at_its_own_settings(tmp_path):
     """`wriggle run stroke-frequency` as shipped (15 deg) is the trimmed run: the start and the
     thrust it carries are a fresh trim's at its settings (`python -m wriggle.hover`, which writes them into the catalogue's stroke-frequency-hover.ssv), and it stays
@@ -118,6 +120,7 @@ def test_the_shipped_system_carries_its_hover_at_its_own_settings(tmp_path):
         assert p.returncode == 0 and ("not trimmed to hover" in p.stdout) == noted, p.stdout
 
 
+@pytest.mark.slow
 def test_the_paper_methods_yaw_rates_are_what_their_rows_say(paper15):
     """Body-axis omega_z is the gyroscopic term (J1 - J2) <w_x w_y> / c of the recorded rates
     (within 1 %; measured 0.14 %), and the heading's rate less it is the wriggle of the 120 Hz

@@ -1,5 +1,5 @@
 """The robot's linear model about hover and its closed loop's frequency response
-(wriggle.linearization): the model against a finite difference in time written here, against
+(wriggle.control_design): the model against a finite difference in time written here, against
 the equations' own entries (gravity's tilt, the kinematics), with the body's unstable modes; the
 sine dwell against a discrete Fourier coefficient computed here; the robot's resonance near
 10 Hz, where the paper puts it."""
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from helpers import cli, one_line_error
-from wriggle import linearization
+from wriggle import control_design
 from wriggle.orchestrator.master import run
 from wriggle.orchestrator.units import RAD_PER_DEG
 from wriggle.systems import shipped
@@ -20,7 +20,7 @@ G = 9.81
 
 @pytest.fixture(scope="module")
 def hover():
-    model, idle = linearization.linearize(shipped("flight")).without_idle_inputs()
+    model, idle = control_design.linearize(shipped("flight")).without_idle_inputs()
     return model, idle
 
 
@@ -28,7 +28,7 @@ def step_difference(plant, inputs, h):
     """A and B from runs of one step written here: Phi(h) by central differences in each state's
     initial value and each input, then A = (Phi(h) - Phi(h)^-1) / 2h (error of order h^2) and
     B = (I + A h / 2)^-1 Gamma(h) / h."""
-    states = list(linearization.BODY_STATES)
+    states = list(control_design.BODY_STATES)
     d = 1e-6
 
     def end(params, held):
@@ -40,16 +40,17 @@ def step_difference(plant, inputs, h):
         return np.array([r[k][-1] for k in states])
 
     phi = np.column_stack([(end({p: d}, inputs) - end({p: -d}, inputs)) / (2 * d)
-                           for p in linearization.BODY_STATES.values()])
+                           for p in control_design.BODY_STATES.values()])
     gamma = np.column_stack([(end({}, {**inputs, k: inputs[k] + d}) - end({}, {**inputs, k: inputs[k] - d})) / (2 * d)
                              for k in inputs])
     A = (phi - np.linalg.inv(phi)) / (2 * h)
     return A, np.linalg.solve(np.eye(len(A)) + A * h / 2, gamma / h)
 
 
+@pytest.mark.slow
 def test_the_hover_model_agrees_with_a_step_difference_written_here(hover):
     model, _ = hover
-    plant, inputs = linearization.plant_at_hover(shipped("flight"))
+    plant, inputs = control_design.plant_at_hover(shipped("flight"))
     inputs = {k: inputs[k] for k in model.inputs}
     A, B = step_difference(plant, inputs, plant.step)
     assert np.max(np.abs(model.A - A)) < 1e-4 * np.max(np.abs(A)), np.max(np.abs(model.A - A))
@@ -86,7 +87,7 @@ def test_hover_is_unstable_in_two_oscillatory_modes_of_a_few_hertz(hover):
     assert len(unstable) == 4
     assert all(1.0 < f < 5.0 and mode.imag != 0 and -1 < zeta < 0 for mode, f, zeta in unstable)
     assert len({round(f, 6) for _, f, _ in unstable}) == 2
-    lines = [line for line in linearization.describe_modes(model) if line.endswith("unstable")]
+    lines = [line for line in control_design.describe_modes(model) if line.endswith("unstable")]
     fast, slow = max(unstable, key=lambda m: m[1])[1], min(unstable, key=lambda m: m[1])[1]
     assert all(f"{fast:.4g}" not in line or "omega_y, pitch, vel_x" in line for line in lines)
     assert all(f"{slow:.4g}" not in line or "omega_x, roll, vel_y" in line for line in lines)
@@ -97,9 +98,9 @@ def test_quasi_steady_wings_and_systems_without_a_body_are_refused(tmp_path):
     from wriggle.orchestrator.errors import CosimError
 
     with pytest.raises(CosimError, match="linearize takes the stroke-averaged wings"):
-        linearization.linearize(shipped("flight-robot"))
+        control_design.linearize(shipped("flight-robot"))
     with pytest.raises(CosimError, match="needs a controller and a rigid_body"):
-        linearization.linearize(shipped("wingbeat"))
+        control_design.linearize(shipped("wingbeat"))
 
 
 def dft_gain(s, f, amplitude, periods=5):
@@ -110,7 +111,7 @@ def dft_gain(s, f, amplitude, periods=5):
     s.set("controller.wriggle_frequency", f)
     s.set("controller.wriggle_roll_amplitude", amplitude)
     s.set("controller.wriggle_pitch_amplitude", amplitude)
-    stop = start + max(linearization.SETTLE_PERIODS / f, linearization.SETTLE_S) + periods / f
+    stop = start + max(control_design.SETTLE_PERIODS / f, control_design.SETTLE_S) + periods / f
     r = run(s, stop_time=round(stop / s.step) * s.step, variables=["rigid_body.roll"], progress=False)
     n = int(round(periods / f / s.step))
     t, y = r.time[-n - 1:-1], r["rigid_body.roll"][-n - 1:-1]
@@ -122,20 +123,21 @@ def test_the_sine_dwell_is_the_fourier_coefficient_of_a_run_made_here():
     """At 12.5 Hz (800 steps a period; the wriggle starts half a period off the grid's whole
     periods, so a reference sine of the wrong origin would flip the sign)."""
     f = 12.5
-    (_, gains), = linearization.response(shipped("flight-test"), [f], 2 * RAD_PER_DEG)
+    (_, gains), = control_design.response(shipped("flight-test"), [f], 2 * RAD_PER_DEG)
     g = gains[("wriggle:roll", "rigid_body.roll")]
     here = dft_gain(shipped("flight-test"), f, 2 * RAD_PER_DEG)
     assert abs(g - here) < 1e-2 * abs(here), (g, here)  # (the roll's drift and harmonics: the methods differ there)
     assert 0.5 < abs(g) < 1.5 and np.angle(g) < -math.pi / 2  # (past the resonance: lagging by over 90 deg)
 
 
+@pytest.mark.slow
 def test_the_robot_configuration_resonates_in_roll_near_10_hz():
     """flight-robot, 10 deg setpoints (the paper's): the roll gain peaks between 9 and 13 Hz
     (measured 2.04 at 11.3 Hz) and at 10 Hz gives about the paper's 20 deg (measured 1.97);
     pitch stays near 1 (10 deg)."""
     freqs = [6.0, 8.0, 10.0, 11.3, 13.0, 16.0]
-    rows = linearization.response(shipped("flight-robot"), freqs, 10 * RAD_PER_DEG)
-    f, g = linearization.peak(rows, ("wriggle:roll", "rigid_body.roll"))
+    rows = control_design.response(shipped("flight-robot"), freqs, 10 * RAD_PER_DEG)
+    f, g = control_design.peak(rows, ("wriggle:roll", "rigid_body.roll"))
     assert 9.0 <= f <= 13.0 and abs(g) > 1.6
     at10 = dict(rows)[10.0]
     assert 1.8 < abs(at10[("wriggle:roll", "rigid_body.roll")]) < 2.2
@@ -143,6 +145,7 @@ def test_the_robot_configuration_resonates_in_roll_near_10_hz():
     assert abs(dict(rows)[16.0][("wriggle:roll", "rigid_body.roll")]) < 1.0
 
 
+@pytest.mark.slow
 def test_the_commands_write_their_files_and_refuse_in_one_line(tmp_path):
     from wriggle.orchestrator.linear import LinearModel
 

@@ -35,6 +35,7 @@ def test_ten_degree_setpoints_give_twenty_of_roll_and_ten_of_pitch():
     assert s.value("controller.roll_rate_gain_scale") == 1.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("setting,value,check", [
     # an ideal drive: the same gains make pitch the larger (measured 10.2 roll, 15.1 pitch)
     ("controller__actuator", 1, lambda roll, pitch: pitch > 1.3 * roll),

@@ -9,7 +9,7 @@ import pytest
 
 from wriggle.systems import shipped
 from helpers import ssp_bytes
-from wriggle import sweeps
+from wriggle import sweep_rows
 from wriggle.orchestrator import sweep as sw
 
 
@@ -21,10 +21,10 @@ def test_a_sweep_row_is_the_runs_own_numbers():
 
     s = shipped("stroke-averaged")
     # no disturbance: a steady turn (the seed is set, and has nothing to disturb)
-    sweep = sweeps.sweep(s, grids=[("controller.wriggle_frequency", [7.0])], seeds=1, stop_time=3.0)
+    sweep = sweep_rows.sweep(s, grids=[("controller.wriggle_frequency", [7.0])], seeds=1, stop_time=3.0)
     (row,) = sw.execute(sweep, engine="serial", progress=False)
     s.set("controller.wriggle_frequency", 7.0)
-    s.set(sweeps.SEED_PARAMETER, 1)
+    s.set(sweep_rows.SEED_PARAMETER, 1)
     r = run(s, stop_time=3.0, progress=False)
     d = 180 / math.pi
     assert row["status"] == "ok" and row["error"] == ""
@@ -42,7 +42,7 @@ def test_a_sweep_row_is_the_runs_own_numbers():
     assert abs(row["net_yaw_change_deg"]) > 0.01  # it turned
 
     h = shipped("heading")
-    hs = sweeps.sweep(h, grids=[("controller.yaw_setpoint", [0.5])], stop_time=2.0, hold_after=0.5)
+    hs = sweep_rows.sweep(h, grids=[("controller.yaw_setpoint", [0.5])], stop_time=2.0, hold_after=0.5)
     (hrow,) = sw.execute(hs, engine="serial", progress=False)
     h.set("controller.yaw_setpoint", 0.5)
     hr = run(h, stop_time=2.0, progress=False, output_interval=1e-3)
@@ -59,7 +59,7 @@ def test_phase_sweep_follows_sin_delta():
     0.06 %; before the derivation a phase sweep drifted 65 deg in roll and gave -721 deg/s at
     30 deg), and C within 1 % of the second-order -(1/2) A^2 (2 pi F)."""
     d = np.linspace(0, math.pi, 7)
-    rows = sw.execute(sweeps.sweep(shipped("kinematics"), grids=[("controller.wriggle_phase", list(d))]),
+    rows = sw.execute(sweep_rows.sweep(shipped("kinematics"), grids=[("controller.wriggle_phase", list(d))]),
                       engine="pool", progress=False)
     y = np.array([r["mean_yaw_rate_deg_s"] for r in rows])
     C = np.sum(y * np.sin(d)) / np.sum(np.sin(d) ** 2)
@@ -69,6 +69,7 @@ def test_phase_sweep_follows_sin_delta():
     assert C == pytest.approx(-0.5 * A * A * 2 * math.pi * F * 180 / math.pi, rel=0.01)
 
 
+@pytest.mark.slow
 def test_sweep_command_writes_csv_and_plot(tmp_path):
     out = tmp_path / "s.csv"
     p = subprocess.run([sys.executable, "-m", "wriggle.cli", "sweep", "stroke-averaged", "--grid",
@@ -106,7 +107,7 @@ def test_run_point_runs_what_the_sweep_asks_and_reports_an_accelerating_turn(mon
     seen = []
     real = master.run
     monkeypatch.setattr(master, "run", lambda system, **kw: (seen.append(kw), real(system, **kw))[1])
-    row = sw.run_point(data, {}, {}, 0.4, 2e-4, sweeps.SummaryRow())
+    row = sw.run_point(data, {}, {}, 0.4, 2e-4, sweep_rows.SummaryRow())
     (kw,) = seen
     assert kw["step"] == 2e-4 and kw["stop_time"] == 0.4 and kw["output_interval"] == 1e-3
     assert kw["progress"] is False and kw["keep"] is True
@@ -121,7 +122,7 @@ def test_run_point_runs_what_the_sweep_asks_and_reports_an_accelerating_turn(mon
     assert row["yaw_rate_end_deg_s"] == pytest.approx(sm["yaw_rate_end"] * d, rel=1e-12)
     assert row["yaw_rate_start_deg_s"] != row["yaw_rate_end_deg_s"] and math.isnan(row["mean_yaw_rate_deg_s"])
     # at the default step the numbers differ: the step asked for is the one run
-    assert sw.run_point(data, {}, {}, 0.4, None, sweeps.SummaryRow())["yaw_rate_end_deg_s"] != row["yaw_rate_end_deg_s"]
+    assert sw.run_point(data, {}, {}, 0.4, None, sweep_rows.SummaryRow())["yaw_rate_end_deg_s"] != row["yaw_rate_end_deg_s"]
 
 
 def test_the_net_turn_is_counted_from_the_wriggles_start():
@@ -134,13 +135,13 @@ def test_the_net_turn_is_counted_from_the_wriggles_start():
     s.set("rigid_body.disturbance_torque_std", 5e-8)
     s.set("controller.wriggle_start_time", 0.1)
     data = ssp_bytes(s)
-    row = sw.run_point(data, {}, {}, 0.2, None, sweeps.SummaryRow())
+    row = sw.run_point(data, {}, {}, 0.2, None, sweep_rows.SummaryRow())
     r = run(s, stop_time=0.2, progress=False, output_interval=1e-3)
     yaw = r["rigid_body.yaw"]
     k = int(np.argmin(abs(r.time - 0.1)))
     assert r.time[k] == pytest.approx(0.1, abs=1e-12) and abs(yaw[k] - yaw[0]) > 1e-6  # it turned before
     assert row["net_yaw_change_deg"] == pytest.approx((yaw[-1] - yaw[k]) * 180 / math.pi, rel=1e-9)
-    early = sw.run_point(data, {}, {}, 0.05, None, sweeps.SummaryRow())
+    early = sw.run_point(data, {}, {}, 0.05, None, sweep_rows.SummaryRow())
     assert early["status"] == "ok" and early["net_yaw_change_deg"] == 0.0
 
 
@@ -154,13 +155,13 @@ def test_systems_without_a_controller_or_a_body():
     body = System("body", stop_time=0.05)
     body.add("rigid_body", wriggle.fmu_path("RigidBody"))
     body.set("rigid_body.disturbance_torque_std", 5e-8)
-    row = sw.run_point(ssp_bytes(body), {}, {}, 0.05, None, sweeps.SummaryRow())
+    row = sw.run_point(ssp_bytes(body), {}, {}, 0.05, None, sweep_rows.SummaryRow())
     r = run(body, stop_time=0.05, progress=False, output_interval=1e-3)
     yaw = r["rigid_body.yaw"]
     assert row["status"] == "ok" and yaw[-1] != yaw[0]
     assert row["net_yaw_change_deg"] == pytest.approx((yaw[-1] - yaw[0]) * 180 / math.pi, rel=1e-9)
-    wing = sw.run_point(ssp_bytes(shipped("wingbeat")), {}, {}, 0.01, None, sweeps.SummaryRow())
-    assert wing["status"] == "ok" and wing["error"] == "" and all(math.isnan(wing[k]) for k in sweeps.SUMMARY)
+    wing = sw.run_point(ssp_bytes(shipped("wingbeat")), {}, {}, 0.01, None, sweep_rows.SummaryRow())
+    assert wing["status"] == "ok" and wing["error"] == "" and all(math.isnan(wing[k]) for k in sweep_rows.SUMMARY)
 
 
 

@@ -11,6 +11,7 @@ from wriggle.orchestrator.units import RAD_PER_DEG
 from helpers import cli
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(SHIPPED))
 def test_shipped_system_runs_from_python_with_documented_columns(name, tmp_path):
     s = shipped(name)
@@ -28,6 +29,7 @@ def test_shipped_system_runs_from_python_with_documented_columns(name, tmp_path)
     np.testing.assert_allclose(data[:, 0], np.arange(501) * 1e-4, atol=1e-15)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(SHIPPED))
 def test_shipped_system_runs_from_the_cli(name, tmp_path):
     out = tmp_path / "r.csv"

@@ -3,6 +3,7 @@ space (no gravity, air a millionth as dense, no feedback) a body flapping its wi
 inertial reaction keeps its momentum, so the whole system's centre of mass moves on a straight
 line, whatever the body does (here it tumbles at about 14 rad/s in pitch)."""
 import numpy as np
+import pytest
 
 from wriggle import _models, stroke_frequency
 from wriggle.orchestrator.master import run
@@ -68,6 +69,7 @@ def _off_a_line(means):
     return max(np.abs(means[:, a] - np.polyval(np.polyfit(t, means[:, a], 1), t)).max() for a in range(3))
 
 
+@pytest.mark.slow
 def test_body_and_wings_in_empty_space_keep_their_momentum():
     """Over 0.2 s (24 wingbeats) the system's centre of mass stays within 0.02 mm of a straight
     line (measured 0.005 mm) while the body moves by millimetres; with the wings' reaction

@@ -188,6 +188,7 @@ def reference_rhs(x, p, f_in, tau_in):
     return np.concatenate([W @ w, (tau - np.cross(w, J * w)) / J, f / p["m"] - np.cross(w, v), R @ v])
 
 
+@pytest.mark.slow
 def test_agrees_with_independent_numpy_euler_angle_integration():
     """Table I, gravity, drag, a tilted start and time-varying torque for 0.3 s. Both integrate
     the same ODE with RK4 at 0.1 ms in different coordinates, so they differ only by the O(h^4)
