@@ -169,16 +169,22 @@ def _value_element(p, where, key):
     return values[0]
 
 
+def _root(path, where, prefix, tag):
+    """The root element of an SSP 1.0 file, which must be <prefix>:<tag>."""
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise CosimError(f"{where}: not valid XML ({exc})") from None
+    if root.tag != _q(prefix, tag):
+        raise CosimError(f"{where}: the root element is {root.tag}, not an SSP 1.0 {prefix}:{tag}")
+    return root
+
+
 def _parameter_file(ssv, where):
     """The root ssv:ParameterSet of a parameter file, checked to be SSP 1.0."""
     if not ssv.is_file():
         raise CosimError(f"{where}: not found")
-    try:
-        pset = ET.parse(ssv).getroot()
-    except ET.ParseError as exc:
-        raise CosimError(f"{where}: not valid XML ({exc})") from None
-    if pset.tag != _q("ssv", "ParameterSet"):
-        raise CosimError(f"{where}: the root element is {pset.tag}, not an SSP 1.0 ssv:ParameterSet")
+    pset = _root(ssv, where, "ssv", "ParameterSet")
     _check_vocabulary(pset, where)
     return pset
 
@@ -254,12 +260,7 @@ def read_ssd(path, archive=None):
     path = Path(path)
     where = archive or path
     kind = "archive" if archive else "folder of the .ssd"
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as exc:
-        raise CosimError(f"{path}: not valid XML ({exc})") from None
-    if root.tag != _q("ssd", "SystemStructureDescription"):
-        raise CosimError(f"{path}: the root element is {root.tag}, not ssd:SystemStructureDescription")
+    root = _root(path, path, "ssd", "SystemStructureDescription")
     system_el = root.find("ssd:System", NS)
     if system_el is None:
         raise CosimError(f"{path}: no ssd:System element")
