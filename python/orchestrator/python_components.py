@@ -83,7 +83,9 @@ def load_class(source):
         if module is None or getattr(module, "__file__", None) != str(path.resolve()):
             spec = importlib.util.spec_from_file_location(module_name, path.resolve())
             module = importlib.util.module_from_spec(spec)
-            folder = str(path.resolve().parent)  # (its own modules beside it import as they would from a script)
+            # its own modules beside it import as they would from a script: first while it loads,
+            # and, for an import inside its methods, at the end of the path while it lives
+            folder = str(path.resolve().parent)
             sys.path.insert(0, folder)
             try:
                 spec.loader.exec_module(module)
@@ -91,8 +93,9 @@ def load_class(source):
                 raise CosimError(f"Python component {source}: importing {path} failed: "
                                  f"{type(exc).__name__}: {exc}") from None
             finally:
-                if folder in sys.path:
-                    sys.path.remove(folder)
+                sys.path.remove(folder)
+            if folder not in sys.path:
+                sys.path.append(folder)
             sys.modules[module_name] = module
     else:
         try:

@@ -147,6 +147,28 @@ def test_a_missing_file_or_class_is_named_with_what_there_is(tmp_path):
         System("s").add("m", f"{tmp_path / 'broken.py'}:X").components["m"].md
 
 
+def test_a_file_component_imports_the_modules_beside_it_at_load_and_in_its_step(tmp_path):
+    """Its folder is on the import path as a script's is: a module beside it imports at the
+    top of the file and inside a method run later, with no PYTHONPATH."""
+    (tmp_path / "gains_beside.py").write_text("K = 2.5\n")
+    (tmp_path / "later_beside.py").write_text("OFFSET = 1.0\n")
+    (tmp_path / "ctl.py").write_text(textwrap.dedent("""
+        from gains_beside import K
+        class Ctl:
+            inputs = {"u": 0.0}
+            outputs = {"y": 0.0}
+            def step(self, t, h):
+                from later_beside import OFFSET
+                self.y = K * self.u + OFFSET
+    """))
+    s = System("one", stop_time=2 * H, step=H)
+    s.add("c", f"{tmp_path / 'ctl.py'}:Ctl")
+    s.set("c.u", 2.0)
+    r = run(s, progress=False)
+    assert r.completed, r.error
+    assert list(r["c.y"]) == [0.0, 6.0, 6.0]
+
+
 def test_a_source_names_a_python_class_only_in_its_forms():
     assert is_python_source("examples/pd_controller.py:PDController")
     assert is_python_source("package.module:Class") and is_python_source(Gain)
