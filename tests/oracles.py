@@ -17,6 +17,7 @@ import dataclasses
 
 import numpy as np
 
+from wriggle.orchestrator.failures import exception_message
 from wriggle.orchestrator.master import Master, StopRequest
 
 ENGINES = ("kernel", "python")  # the compiled loop (production) and this file's Python loop
@@ -142,7 +143,7 @@ class PythonLoopMaster(Master):
         except KeyboardInterrupt:
             self._fail(f"interrupted at t = {t0 + i * h:.6g} s")
         except Exception as exc:
-            self._failed(exc, t0 + i * h)
+            self._fail(exception_message(self, exc, t0 + i * h))
         finally:
             self._deliver(nb, i_first, last=s.last)
             s.i = i

@@ -7,12 +7,13 @@ variables' types as FMI 2 does (Float64: Real, Int32: Integer), so the rest of t
 is the same for both versions; the compiled loop calls the FMI 3 functions themselves.
 
 Variables are addressed by name; the FMU's log messages are kept in ``Fmu.log`` (the last
-``log_limit``, and can be echoed); every failing FMI call raises ``FmuError`` carrying the
+``log_limit``, and shown on stderr as they come from the status ``log`` says); every failing FMI call raises ``FmuError`` carrying the
 FMU's own message, prefixed by the instance name.
 """
 from __future__ import annotations
 
 import itertools
+import sys
 from ctypes import byref
 from pathlib import Path
 
@@ -27,7 +28,7 @@ from fmpy.fmi2 import (
 from fmpy import calloc, free
 from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64
 
-from .errors import alternatives
+from .errors import CosimError, alternatives
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
 from .values import BINARY, BOOLEAN, FLOAT, STRING, fmpy_method, kind
 
@@ -110,6 +111,17 @@ class _Slave3(FMU3Slave):
         return self.deserializeFMUState(data)
 
 _STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
+# What a run does with its FMUs' log messages (--log): off, the FMUs' logging off; error (the
+# default), logging on and every failure named with its FMU's last error; warning and all, the
+# messages of that status and worse, or every one, shown on stderr as they come, too.
+LOG_LEVELS = {"off": None, "error": None, "warning": 1, "all": 0}
+
+
+def log_shown(level):
+    """The least FMI status (0 OK .. 4 Fatal) shown as it comes at a log level, or None."""
+    if level not in LOG_LEVELS:
+        raise CosimError(f"unknown log level {level!r}; choose one of {', '.join(LOG_LEVELS)}")
+    return LOG_LEVELS[level]
 
 # ---- logging: fmpy's native proxy (which formats the variadic message) keeps one Python
 # logger for the whole process, so every instance gets the same logger function and is told
@@ -162,8 +174,7 @@ class Fmu:
     default the FMU is extracted into a temporary folder of its own. md: its model description,
     if already read."""
 
-    def __init__(self, path, instance_name="fmu", echo_log=False, logging_on=False, unzipdir=None, md=None,
-                 log_limit=None):
+    def __init__(self, path, instance_name="fmu", log="off", unzipdir=None, md=None, log_limit=None, logging_on=None):
         self.path = Path(path)
         if not self.path.is_file():
             raise FileNotFoundError(f"FMU not found: {self.path}")
@@ -174,8 +185,10 @@ class Fmu:
         self.name = instance_name
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.log: list[tuple[str, str, str]] = []  # (status, category, message)
+        self.fatal = False  # a call returned Fatal: no further FMI call (close() frees nothing)
         self._log_limit = log_limit
-        self._echo = echo_log
+        self.show_from = log_shown(log)  # the least status shown on stderr as it comes (None: none)
+        logging_on = log != "off" if logging_on is None else logging_on
         self._owned_dir = temporary_folder("wriggle-fmu-") if unzipdir is None else None
         self._dir = (str(extract(self.path, self._owned_dir.path, skip=NOT_FOR_RUNNING)) if unzipdir is None
                      else str(unzipdir))
@@ -213,14 +226,15 @@ class Fmu:
         self.log.append(entry)
         if self._log_limit:
             del self.log[:-self._log_limit]
-        if self._echo:
-            print(f"[{entry[0]}] {entry[2]}")
+        if self.show_from is not None and status >= self.show_from:
+            print(f"[{self.name}] {entry[0]} {category}: {message}", file=sys.stderr, flush=True)
 
     def last_error(self):
-        """The FMU's most recent logged ERROR or FATAL message, or None."""
+        """The FMU's most recent logged ERROR or FATAL message on one line (a traceback's lines
+        joined), or None."""
         for status, _, message in reversed(self.log):
             if status in ("ERROR", "FATAL"):
-                return message
+                return " | ".join(line.strip() for line in message.strip().splitlines() if line.strip())
         return None
 
     def _call(self, what, fn, *args):
@@ -303,9 +317,13 @@ class Fmu:
         self._time = self._origin + self._n * h
 
     def close(self, terminate=False):
-        """Frees the instance (fmi2Terminate first if terminate) and its extracted files."""
+        """Frees the instance (fmi2Terminate first if terminate) and its extracted files. After a
+        Fatal status no FMI function may be called again (FMI 2.0 2.1.3, FMI 3.0 2.2.3): the
+        instance is left as it is, only the files go."""
         if self.slave is not None:
             try:
+                if self.fatal:
+                    return
                 if terminate:
                     try:
                         self.slave.terminate()

@@ -35,8 +35,8 @@ class Instance(Running, Fmu):
     """A component of the running system: the one FMU handle (fmu.Fmu) on the master's shared
     extracted copy."""
 
-    def __init__(self, comp, unzipdir, start):
-        super().__init__(comp.fmu, instance_name=comp.name, unzipdir=unzipdir, md=comp.md, log_limit=20)
+    def __init__(self, comp, unzipdir, start, log="error"):
+        super().__init__(comp.fmu, instance_name=comp.name, log=log, unzipdir=unzipdir, md=comp.md, log_limit=20)
         self.comp = comp
         self.failed = False  # a call through call() failed: the instance is not reused (reuse.py)
         # no stop time is declared to the FMUs: a saved state may be continued past this run's end

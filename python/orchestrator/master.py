@@ -29,7 +29,9 @@ from pathlib import Path
 import numpy as np
 
 from .errors import MasterError, CosimError
+from .failures import CALLS, exception_message, failure_message
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
+from .fmu import log_shown
 from .instances import Instance, algorithms, schedule_arguments
 from .python_components import PythonInstance
 from .observers import Feed, Recorder
@@ -42,7 +44,6 @@ from .values import FLOAT, KINDS, as_float, coerce, shape, size, typed
 
 RECORD = ("transferred", "after-exchange", "before-inputs")  # when a point's row is read
 MAX_STEPS = 10**9  # communication steps per run, unless raised: a mistyped stop time fails at once
-_CALLS = {1: "fmi2DoStep", 2: "fmi2GetReal", 3: "fmi2SetReal"}
 
 
 class StopRequest:
@@ -83,17 +84,20 @@ class Master:
         m.step_until(3.0)
         r = m.result()                         # RunResult; m.close() frees the FMUs
 
-    algorithm: a name of algorithms() (gauss-seidel, the default, or jacobi); step, start_time, stop_time: s (default: the system's);
+    algorithm: a name of algorithms() (gauss-seidel, the default, or jacobi);
+    step, start_time, stop_time: s (default: the system's);
     variables: the <instance>.<variable> to record (default: every Real output);
     output_interval: s between rows (a whole number of steps); max_steps: refuse longer runs;
     inputs: {key: [(t, value)]} signals played into unconnected inputs, held from each time on,
     or input_file.Signal; record: transferred, after-exchange or before-inputs (see below);
-    observers: what else watches the run (observers.Observer)."""
+    observers: what else watches the run (observers.Observer); log: what of the FMUs' log messages
+    is kept and shown (fmu.LOG_LEVELS: off, error, warning, all)."""
     def __init__(self, system: System, algorithm="gauss-seidel", step=None, start_time=None, stop_time=None,
                  variables=None, output_interval=None, record="transferred", max_steps=MAX_STEPS,
-                 inputs=None, observers=()):
+                 inputs=None, observers=(), log="error"):
         if algorithm not in algorithms():
             raise CosimError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(algorithms())}")
+        self._log, self._shown = log, log_shown(log)
         system.check()
         self.system, self._cwd = system, os.getcwd()  # (a relative csv is of this folder, wherever a component goes)
         self.algorithm = algorithm
@@ -188,14 +192,15 @@ class Master:
                 if comp.python:  # a Python object (python_components.py)
                     inst = PythonInstance(comp, self.start_time)
                 elif kept is not None:  # (set-up once per process: reuse.py)
-                    inst = kept.take(comp, self.start_time, lambda folder: Instance(comp, folder, self.start_time))
+                    inst = kept.take(comp, self.start_time, lambda d: Instance(comp, d, self.start_time, self._log))
                 else:
                     key = str(comp.fmu.resolve())
                     if key not in unzipped:
                         unzipped[key] = str(extract(key, self._tmp.path / f"{len(unzipped)}_{comp.fmu.stem}",
                                                     what=f"{name} ({comp.fmu})", skip=NOT_FOR_RUNNING))
-                    inst = Instance(comp, unzipped[key], self.start_time)
+                    inst = Instance(comp, unzipped[key], self.start_time, self._log)
                 self.instances[name] = inst
+                inst.show_from = self._shown  # (a kept instance shows what this run asks)
                 inst.set_start_values(self.system.parameters.get(name, {}))
                 # a played input's value at the run's first point is its start value too, as other
                 # importers set it (in Initialization Mode, the FMU's initial state may depend on it)
@@ -208,7 +213,7 @@ class Master:
             who, call = self.schedule.sweep()
             if who >= 0:
                 inst = self.instances[self.order[who]]
-                raise MasterError(f"{inst.name}: {_CALLS[call]} failed on exchanging the initial values: "
+                raise MasterError(f"{inst.name}: {CALLS[call]} failed on exchanging the initial values: "
                                   f"{inst.last_error() or 'no message'}")
         except Exception:
             self._clean = False
@@ -446,7 +451,7 @@ class Master:
                 last = i - 1 if ended or (final and i == k + 1) else None
                 self._deliver(nb, i_first, last=last)
                 if failure is not None:
-                    self._fail(self._failure(*failure))
+                    self._fail(failure_message(self, *failure))
                     break
                 if ended:  # point i - 1 was the run's last
                     who, reached = self.schedule.ending()
@@ -461,32 +466,9 @@ class Master:
         except KeyboardInterrupt:
             self._fail(f"interrupted at t = {t0 + i * h:.6g} s")
         except Exception as exc:  # the progress bar, a caller's observer...
-            self._failed(exc, t0 + i * h)
+            self._fail(exception_message(self, exc, t0 + i * h))
         finally:
             s.i = i
-
-    def _failure(self, who, call, status, t, signal):
-        """The message of a call the compiled loop saw fail, with the component's own words."""
-        inst = self.instances[self.order[who]]
-        if getattr(inst, "interrupted", False):  # a KeyboardInterrupt raised in a Python component's own code
-            return f"interrupted at t = {t:.6g} s (a KeyboardInterrupt in {inst.name}: {inst.last_error()})"
-        if call == 4:  # a played input value
-            u = [u for u in self.plan.inputs][signal]
-            return (f"at t = {t:.6g} s, {inst.name}: setting {u.key} = {u.value_at(t)!r} failed: "
-                    f"{inst.last_error() or f'fmi2 status {status}'}")
-        return f"{inst.name} failed at t = {t:.6g} s: {inst.last_error() or f'fmi2 status {status}'}"
-
-    def _failed(self, exc, t):
-        """Ends the run on an exception raised in the loop (the progress bar, an observer...):
-        blamed on the component that logged an error, if any, else on the master. A call the
-        master made between steps names itself."""
-        if isinstance(exc, MasterError):  # "<instance>: <what> failed: <the FMU's message>"
-            self._fail(f"at t = {t:.6g} s, {exc}")
-            return
-        culprit = next((x for x in self.instances.values() if x.last_error()), None)
-        detail = culprit.last_error() if culprit else str(exc)
-        who = culprit.name if culprit else "master"
-        self._fail(f"{who} failed at t = {t:.6g} s: {detail}")
 
 
 def run(system, csv=None, keep=True, progress=None, observers=(), **kw):

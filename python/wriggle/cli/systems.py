@@ -8,6 +8,7 @@ from pathlib import Path
 
 from wriggle.errors import WriggleError
 from wriggle.orchestrator import algorithms
+from wriggle.orchestrator.fmu import LOG_LEVELS
 from .. import catalogue
 from .common import (STEP_HELP, STOP_HELP, system_help, apply_options, default_out, exit_code, extraction_options,
                      finite, fmu_file, input_files, inputs_of, output_file, parse_inputs, resolve, shipped_fmu_names,
@@ -24,7 +25,7 @@ def cmd_run(args):
                       inputs_of(system) + input_files(args), suffixes=(".csv",))
     kw = dict(step=args.step, stop_time=args.stop_time, start_time=args.start_time, output_interval=args.output_interval,
               variables=variables_of(args), algorithm=args.algorithm, max_steps=args.max_steps,
-              inputs=parse_inputs(args.input, args.input_file, system))
+              inputs=parse_inputs(args.input, args.input_file, system), log=args.log)
     hover_note(args)
     res = run(system, csv=out, keep=False, progress=None if not args.quiet else False, **kw)
     print(f"{system.name}: {res.steps} steps of {args.step or system.step:g} s in {res.wall_time:.2f} s, "
@@ -294,6 +295,10 @@ def add(sub):
                    help="play a CSV of time and input columns (named <instance>.<input>, or the input's name where "
                         "one component has it; FMPy's and fmusim's form): continuous Float inputs interpolated "
                         "linearly, every other input held from each row's time on")
+    p.add_argument("--log", choices=list(LOG_LEVELS), default="error",
+                   help="the FMUs' log messages: off (their logging off), error (the default: a failure shows the "
+                        "failing FMU's last error, a Python traceback included), warning or all (those messages "
+                        "and worse, or every one, on stderr as they come, each with its instance)")
     p.add_argument("--max-steps", type=finite, default=1e9,
                    help="refuse a run of more communication steps than this (default %(default)g)")
     p.add_argument("--out", help="results CSV (default: results/<system>.csv, from the system's name made safe; "
