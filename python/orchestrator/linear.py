@@ -25,7 +25,8 @@ class LinearModel:
     """dx/dt = A dx + B du, dy = C dx + D du about (x0, u0, y0), names in order; SI units, the
     variables' own. ``interval``: the simulated time each perturbation ran (s). ``xdot0``: the
     states' rate of change at the operating point itself over that interval (zero at an
-    equilibrium), and ``dx`` the states' perturbations (None where not measured)."""
+    equilibrium), and ``dx`` the states' perturbations (None where not measured). B is the
+    plant's after each input's ``dead_time``: the model is dx/dt = A dx + B du(t - dead_time)."""
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
@@ -40,6 +41,7 @@ class LinearModel:
     units: dict = field(default_factory=dict)
     xdot0: np.ndarray = None
     dx: np.ndarray = None
+    dead_time: np.ndarray = None  # s per input: how long after it is set it first moves a state
 
     def at_rest(self):
         """Whether the operating point is an equilibrium to the resolution of the differences:
@@ -76,7 +78,8 @@ class LinearModel:
         idle = [k for j, k in enumerate(self.inputs) if j not in keep]
         return LinearModel(self.A, self.B[:, keep], self.C, self.D[:, keep], self.states,
                            [self.inputs[j] for j in keep], self.outputs, self.x0, self.u0[keep], self.y0,
-                           self.interval, self.units, self.xdot0, self.dx), idle
+                           self.interval, self.units, self.xdot0, self.dx,
+                           None if self.dead_time is None else self.dead_time[keep]), idle
 
     def response(self, frequencies, input, output):
         """The complex gain from ``input`` to ``output`` at the frequencies (Hz)."""
@@ -113,7 +116,8 @@ class LinearModel:
                  state_units=np.array([self.units.get(k, "") for k in self.states], dtype=str),
                  input_units=np.array([self.units.get(k, "") for k in self.inputs], dtype=str),
                  output_units=np.array([self.units.get(k, "") for k in self.outputs], dtype=str),
-                 **({} if self.xdot0 is None else {"xdot0": self.xdot0, "dx": self.dx}))
+                 **({} if self.xdot0 is None else {"xdot0": self.xdot0, "dx": self.dx}),
+                 **({} if self.dead_time is None else {"dead_time": self.dead_time}))
 
     @classmethod
     def load(cls, path):
@@ -124,7 +128,8 @@ class LinearModel:
             units.update(zip(names[k + "s"], (str(x) for x in z[k + "_units"])))
         return cls(z["A"], z["B"], z["C"], z["D"], names["states"], names["inputs"], names["outputs"], z["x0"],
                    z["u0"], z["y0"], float(z["interval"]), {k: v for k, v in units.items() if v},
-                   z["xdot0"] if "xdot0" in z else None, z["dx"] if "dx" in z else None)
+                   z["xdot0"] if "xdot0" in z else None, z["dx"] if "dx" in z else None,
+                   z["dead_time"] if "dead_time" in z else None)
 
 
 def _log_near_identity(M):
@@ -190,23 +195,25 @@ def linearize(system, states, inputs, outputs=None, interval=None, perturbation=
             raise CosimError(f"linearization: a perturbed run failed: {r.error}")
         first = np.array([r[key][0] for key in outputs])
         last = np.array([r[key][-1] for key in states])
-        return first, last
+        return first, last, np.array([r[key] for key in states])
 
     operating = dict(zip(inputs, u0))
     columns = []
     dx = np.array([perturbation * scales.get(key, max(1.0, abs(x0[j]))) for j, key in enumerate(states)])
     with Kept() as kept, kept.active():  # (the FMUs set up once for every perturbed run)
-        y0, x_end = once({}, operating)
+        y0, x_end, _ = once({}, operating)
         for j, (key, param) in enumerate(states.items()):
             d = dx[j]
             _check_room(system, param, x0[j], d)
             plus, minus = once({param: x0[j] + d}, operating), once({param: x0[j] - d}, operating)
             columns.append(((plus[0] - minus[0]) / (2 * d), (plus[1] - minus[1]) / (2 * d)))
+        dead = []
         for j, key in enumerate(inputs):
             d = perturbation * scales.get(key, max(1.0, abs(u0[j])))
             plus = once({}, {**operating, key: u0[j] + d})
             minus = once({}, {**operating, key: u0[j] - d})
             columns.append(((plus[0] - minus[0]) / (2 * d), (plus[1] - minus[1]) / (2 * d)))
+            dead.append(_dead_time(plus[2], minus[2], step))
     n, m = len(states), len(inputs)
     first = np.array([c[0] for c in columns]).T.reshape(len(outputs), n + m)
     last = np.array([c[1] for c in columns]).T.reshape(n, n + m)  # (reshape: also for no states or inputs)
@@ -217,12 +224,39 @@ def linearize(system, states, inputs, outputs=None, interval=None, perturbation=
         raise CosimError(f"linearization interval {interval:g} s is too long for the system's fastest dynamics "
                          f"(the state moves by {distance:.2g} of a perturbation in it); choose a shorter one")
     L = _log_near_identity(M) / interval
+    A = L[:n, :n]
+    # B from the map's input columns, each input acting after its dead time (the points at which
+    # the states had not yet moved): the columns are W(interval - dead) B, W(s) = int_0^s e^(A r) dr
+    B = np.column_stack([np.linalg.solve(_integral_of_exp(A, interval - d), last[:, n + j]) if d < interval
+                         else np.zeros(n) for j, d in enumerate(dead)]) if n and m else L[:n, n:]
     units = {}
     for key in [*states, *inputs, *outputs]:
         inst, _, var = key.partition(".")
         units[key] = variable_unit(system.component(inst).variable(var))
-    return LinearModel(L[:n, :n], L[:n, n:], first[:, :n], first[:, n:], list(states), list(inputs), outputs, x0, u0,
-                       y0, interval, {k: u for k, u in units.items() if u}, (x_end - x0) / interval, dx)
+    return LinearModel(A, B, first[:, :n], first[:, n:], list(states), list(inputs), outputs, x0, u0,
+                       y0, interval, {k: u for k, u in units.items() if u}, (x_end - x0) / interval, dx,
+                       np.array(dead))
+
+
+def _integral_of_exp(A, s):
+    """int_0^s e^(A r) dr by its series (A s is small: the caller's interval keeps it below 0.5)."""
+    term = np.eye(len(A)) * s
+    W = term.copy()
+    for k in range(2, 200):
+        term = term @ A * (s / k)
+        W += term
+        if np.max(np.abs(term)) <= 1e-17 * max(1.0, np.max(np.abs(W))):
+            break
+    return W
+
+
+def _dead_time(plus, minus, step):
+    """The dead time of an input (s): how long the states of its two perturbed runs stay the
+    same bits (a drive that samples its command one period later, say); inf for an input that
+    moves no state within the interval (one the models do not read, or a longer dead time: its
+    B column is zero)."""
+    moved = np.nonzero(np.any(plus[:, 1:] != minus[:, 1:], axis=0))[0]
+    return float(moved[0] * step) if len(moved) else math.inf
 
 
 def _check_room(system, param, x, d):

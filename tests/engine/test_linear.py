@@ -62,6 +62,34 @@ def test_linearize_returns_the_a_and_b_of_a_system_stepped_exactly():
     assert m.states == ["body.x", "body.v"] and m.inputs == ["body.F"] and m.outputs == ["body.x", "body.energy"]
 
 
+class Hold:
+    """A sample-and-hold between a command and the spring: its output after a step is its input
+    at the step's start, so the spring gets a command one step after it is given (a drive that
+    samples its command one period later)."""
+
+    inputs = {"u": 0.0}
+    outputs = {"y": 0.0}
+
+    def step(self, t, h):
+        self.y = self.u
+
+
+@pytest.mark.parametrize("steps", [5, 10, 20])
+def test_an_input_behind_a_dead_time_gives_the_plants_b_and_its_dead_time(steps):
+    """The force reaches the spring through Hold, one step late: the model's B is still the
+    spring's 1/m (not 1/m (T - h) / T, as a map that ignored the delay would say), at every
+    interval, and the input's dead time is the step."""
+    s = spring()
+    s.add("hold", Hold)
+    s.connect("hold", "y", "body", "F")
+    m = linearize(s, STATES, {"hold.u": 0.0}, interval=steps * 1e-3)
+    assert m.dead_time.tolist() == [1e-3]
+    assert np.allclose(m.B, B_TRUE, rtol=0, atol=1e-6 * np.abs(B_TRUE).max())
+    assert np.allclose(m.A, A_TRUE, rtol=0, atol=1e-7 * np.abs(A_TRUE).max())
+    direct = linearize(spring(), STATES, {"body.F": 0.0}, interval=steps * 1e-3)
+    assert direct.dead_time.tolist() == [0.0]
+
+
 def test_the_operating_point_is_the_systems_configuration():
     """About x0 = 0.3, held there by the force F0 = k x0 + cubic x0^3, a stiffening spring's slope
     is k + 3 cubic x0^2: the model's A says so, and the energy's C is its gradient there."""

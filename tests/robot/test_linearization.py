@@ -167,3 +167,20 @@ def test_the_commands_write_their_files_and_refuse_in_one_line(tmp_path):
     one_line_error(cli("linearize", "flight-robot"), "stroke-averaged wings")
     one_line_error(cli("response", "heading"), "flight mode")
     one_line_error(cli("response", "flight-test", "--pair", "wriggle:yaw=rigid_body.yaw"), "--pair")
+
+
+@pytest.mark.parametrize("interval", [5e-4, 1e-3, 2e-3])
+def test_the_command_level_plant_is_the_bodys_inertia_behind_the_drives_sample(interval):
+    """flight-commands without its controller: the drive samples the thrust and torque commands
+    one control period (0.1 ms) after they are given; the model says so, and its B is the
+    body's 1/J1, 1/J2 and 1/m within 1 % at every interval (a map that ignored the delay gives
+    0.80, 0.90, 0.95 of them)."""
+    s = shipped("flight-commands")
+    model = control_design.linearize(s, interval=interval)
+    i = {k.split(".")[-1]: j for j, k in enumerate(model.states)}
+    u = {k.split(".")[-1]: j for j, k in enumerate(model.inputs)}
+    assert sorted(u) == ["thrust_command", "torque_command_x", "torque_command_y"]
+    assert model.dead_time.tolist() == pytest.approx([1e-4] * 3, abs=1e-12)
+    assert model.B[i["omega_x"], u["torque_command_x"]] * s.value("rigid_body.J1") == pytest.approx(1.0, rel=0.01)
+    assert model.B[i["omega_y"], u["torque_command_y"]] * s.value("rigid_body.J2") == pytest.approx(1.0, rel=0.01)
+    assert model.B[i["vel_z"], u["thrust_command"]] * s.value("rigid_body.m") == pytest.approx(1.0, rel=0.01)

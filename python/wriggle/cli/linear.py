@@ -38,6 +38,10 @@ def cmd_linearize(args):
           + ", ".join(f"{k} = {v:.6g} {model.units.get(k, '')}".rstrip() for k, v in zip(model.inputs, model.u0)))
     if idle:
         print(f"  inputs with no effect on the states or outputs, left out: {', '.join(idle)}")
+    late = [f"{k} {d * 1e3:g} ms" for k, d in zip(model.inputs, model.dead_time) if d > 0]
+    if late:
+        print(f"  dead times (an input first moves a state this long after it is set; B is the plant's after "
+              f"it: dx/dt = A dx + B du(t - dead time)): {', '.join(late)}")
     print(f"  states: {', '.join(model.states)} (SI units)")
     print(f"  outputs: {', '.join(model.outputs)}")
     if args.matrices:
