@@ -152,9 +152,10 @@ def bode(rows, path, title):
     fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
     for pair in rows[0][1]:
         g = np.array([gains[pair] for _, gains in rows])
-        label = f"{pair[0]} -> {pair[1]}"
-        ax1.semilogx(freqs, 20 * np.log10(np.abs(g)), "o-", label=label)
-        ax2.semilogx(freqs, np.degrees(np.unwrap(np.angle(g))), "o-", label=label)
+        label = f"{pair[0]} -> {pair[1]}" + (" (no response)" if not np.any(g) else "")
+        some = g != 0  # (a gain of 0, no response: no point of the curve)
+        ax1.semilogx(freqs[some], 20 * np.log10(np.abs(g[some])), "o-", label=label)
+        ax2.semilogx(freqs[some], np.degrees(np.unwrap(np.angle(g[some]))), "o-", label=label)
     ax1.set_ylabel("magnitude (dB)")
     ax2.set_ylabel("phase (deg)")
     ax2.set_xlabel("frequency (Hz)")

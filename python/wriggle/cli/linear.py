@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from wriggle.errors import WriggleError
-from wriggle.orchestrator.units import DEG_PER_RAD, RAD_PER_DEG
+from wriggle.orchestrator.units import DEG_PER_RAD, RAD_PER_DEG, parse_quantity
 from .common import system_help, apply_options, default_out, degrees, finite, inputs_of, output_file, resolve, \
     system_options
 
@@ -84,16 +84,16 @@ def frequencies(text):
 
 
 def cmd_response(args):
-    """wriggle response: the closed loop's gain and phase from attitude setpoint to attitude."""
-    import csv
-
+    """wriggle response: the closed loop's gain and phase from attitude setpoint to attitude, or
+    from any unconnected input to any outputs (--input, --output)."""
     from .. import control_design
-    from wriggle.orchestrator.files import written_beside
 
     system = apply_options(resolve(args.system), args)
     out = Path(args.out) if args.out else default_out("{}-response", system)
     csv_path = output_file(out / "response.csv", inputs_of(system))
     png_path = output_file(out / "bode.png", inputs_of(system))
+    if args.input:
+        return _response_of_input(args, system, csv_path, png_path)
     pairs = dict(control_design.COMMANDED_PAIRS)
     if args.pair:
         pairs = {}
@@ -108,32 +108,82 @@ def cmd_response(args):
                     system.component(inst).variable(var)
             pairs[a] = b
     freqs = frequencies(args.frequencies)
+    amplitude = degrees(args.amplitude or "2")
     print(f"{system.name}: the closed loop's response by sine dwell, the controller's wriggle at each frequency, "
-          f"{args.amplitude:g} deg setpoint amplitude on roll and pitch, read over "
+          f"{amplitude:g} deg setpoint amplitude on roll and pitch, read over "
           f"{control_design.MEASURE_PERIODS} periods after at least {control_design.SETTLE_S:g} s")
     names = [f"{a} -> {b}" for a, b in pairs.items()]
     print("  " + "; ".join(f"({j + 1}) {n}" for j, n in enumerate(names)))
     print(f"  {'Hz':>7}  " + "  ".join(f"{f'({j + 1}) gain':>14} {'phase (deg)':>11}" for j in range(len(names))))
 
     def show(f, gains):
-        print(f"  {f:7.3f}  " + "  ".join(f"{abs(g):14.4f} {math.degrees(np.angle(g)):+11.1f}" for g in gains.values()),
-              flush=True)
+        print(f"  {f:7.3f}  " + "  ".join(f"{abs(g):14.4f} {math.degrees(np.angle(g)):+11.1f}" if g != 0 else
+                                          f"{'0':>14} {'(none)':>11}" for g in gains.values()), flush=True)
 
-    rows = control_design.response(system, freqs, args.amplitude * RAD_PER_DEG, pairs, progress=show)
-    for pair, name in zip(pairs.items(), names):
-        f, g = control_design.peak(rows, pair)
-        print(f"  peak of {name}: gain {abs(g):.3f} ({20 * math.log10(abs(g)):+.1f} dB) at {f:.3g} Hz, phase "
-              f"{np.angle(g) * DEG_PER_RAD:+.1f} deg")
+    rows = control_design.response(system, freqs, amplitude * RAD_PER_DEG, pairs, progress=show)
+    _write_response(rows, names, csv_path, png_path, f"{system.name}: closed loop, measured by sine dwell")
+    return 0
+
+
+def _peak_line(name, f, g):
+    if g == 0:
+        return f"  {name}: no response at any measured frequency (gain 0; phase undefined)"
+    return (f"  peak of {name}: gain {abs(g):.4g} ({20 * math.log10(abs(g)):+.1f} dB) at {f:.3g} Hz, phase "
+            f"{np.angle(g) * DEG_PER_RAD:+.1f} deg")
+
+
+def _write_response(rows, names, csv_path, png_path, title):
+    """The peaks printed, response.csv (gain and phase per pair; a pair with no response: gain 0,
+    phase empty) and bode.png."""
+    import csv
+
+    from .. import control_design
+    from wriggle.orchestrator.files import written_beside
+
+    for pair, name in zip(rows[0][1], names):
+        print(_peak_line(name, *control_design.peak(rows, pair)))
     with written_beside(csv_path) as tmp:
         with open(tmp, "w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(["frequency_Hz"] + [x for n in names for x in (f"{n} gain", f"{n} phase_deg")])
             for f, gains in rows:
-                w.writerow([repr(f)] + [x for g in gains.values() for x in (repr(abs(g)),
-                                                                              repr(math.degrees(np.angle(g))))])
+                w.writerow([repr(f)] + [x for g in gains.values()
+                                        for x in (repr(abs(g)), repr(math.degrees(np.angle(g))) if g != 0 else "")])
     with written_beside(png_path) as tmp:
-        control_design.bode(rows, tmp, f"{system.name}: closed loop, measured by sine dwell")
+        control_design.bode(rows, tmp, title)
     print(f"-> {csv_path}, {png_path}")
+
+
+def _response_of_input(args, system, csv_path, png_path):
+    """wriggle response --input X --output Y: a sine added to any unconnected input, read at any
+    recorded output (the engine's sine_dwell)."""
+    from wriggle.orchestrator import sine_dwell
+    from wriggle.orchestrator.units import variable_unit
+
+    if args.pair:
+        raise WriggleError("--pair and --input: give the pairs of the controller's wriggle, or an input and outputs")
+    outputs = [k.strip() for item in (args.output or []) for k in item.split(",") if k.strip()]
+    if not outputs:
+        raise WriggleError("--input needs --output <instance>.<variable> (repeat, or comma-separated)")
+    inst, _, var = args.input.partition(".")
+    unit = variable_unit(system.component(inst).variable(var))
+    if args.amplitude is None:
+        raise WriggleError(f"--input {args.input}: give --amplitude, in its unit ({unit or 'none'}) or with a unit")
+    amplitude = parse_quantity(args.amplitude, unit, "--amplitude")
+    freqs = frequencies(args.frequencies)
+    names = [f"{args.input} -> {o}" for o in outputs]
+    print(f"{system.name}: the response by sine dwell, {amplitude:g} {unit} added to {args.input} at each frequency, "
+          f"read over {sine_dwell.PERIODS} periods after at least {sine_dwell.SETTLE_PERIODS} periods and "
+          f"{sine_dwell.SETTLE_TIME:g} s")
+    print("  " + "; ".join(f"({j + 1}) {n}" for j, n in enumerate(names)))
+
+    def show(f, gains):
+        print(f"  {f:7.3f}  " + "  ".join(f"{abs(g):14.4g} {math.degrees(np.angle(g)):+11.1f}" if g != 0 else
+                                          f"{'0':>14} {'(none)':>11}" for g in gains.values()), flush=True)
+
+    rows = sine_dwell.response(system, args.input, outputs, freqs, amplitude, progress=show)
+    rows = [(f, {(args.input, o): g for o, g in gains.items()}) for f, gains in rows]
+    _write_response(rows, names, csv_path, png_path, f"{system.name}: {args.input} to its outputs, by sine dwell")
     return 0
 
 
@@ -154,8 +204,14 @@ def add(sub):
     p.add_argument("system", help=system_help() + " (a flight system: its controller's wriggle is the sine)")
     system_options(p)
     p.add_argument("--frequencies", default="1:30:24", help="LOW:HIGH:N log-spaced Hz, or a list (default %(default)s)")
-    p.add_argument("--amplitude", type=degrees, default=2.0,
-                   help="roll and pitch setpoint amplitude, deg (default %(default)g)")
+    p.add_argument("--amplitude",
+                   help="the sine's amplitude: of the wriggle's roll and pitch setpoints in deg (default 2), or with "
+                        "--input in that input's unit or with a unit (0.1uN.m)")
+    p.add_argument("--input", metavar="INSTANCE.INPUT",
+                   help="instead of the controller's wriggle: add the sine to this unconnected input (a setpoint, a "
+                        "command, a disturbance) of any system")
+    p.add_argument("--output", action="append", metavar="INSTANCE.VAR",
+                   help="with --input: a recorded variable to read the response at (repeat, or comma-separated)")
     p.add_argument("--pair", action="append", metavar="INSTANCE.VAR=INSTANCE.VAR",
                    help="a signal and the response to it (repeat): the signal wriggle:roll or wriggle:pitch (the "
                         "commanded wriggle, the default pairs with rigid_body.roll and rigid_body.pitch) or a recorded "
