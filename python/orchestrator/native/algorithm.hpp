@@ -5,7 +5,6 @@
 #pragma once
 
 #include <cstddef>
-#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -27,14 +26,18 @@ class LinkMover {
   ~LinkMover() = default;
 };
 
+// Stateless, and trivially destructible (the destructor is protected and not virtual: nothing is
+// deleted through this interface), so the table's instances register nothing to run at exit.
 class Algorithm {
  public:
-  virtual ~Algorithm() = default;
   // Moves the values of links 0 .. n - 1 at one communication point.
   virtual bool transfer(std::size_t n, LinkMover& links) const = 0;
   // Whether the values a point transfers are all read before any is set, so that a row recorded
   // before the exchange holds exactly the values transferred at that point.
   virtual bool reads_before_writing() const = 0;
+
+ protected:
+  ~Algorithm() = default;
 };
 
 // Each link read and written in transfer order: every input at t sees its source's output at t,
@@ -66,36 +69,32 @@ class Jacobi final : public Algorithm {
 struct AlgorithmEntry {
   const char* name;
   const char* description;
-  std::unique_ptr<Algorithm> (*make)();
+  const Algorithm* algorithm;  // stateless: one instance serves every schedule
 };
 
-template <class A>
-std::unique_ptr<Algorithm> make_algorithm() {
-  return std::make_unique<A>();
-}
+inline const GaussSeidel kGaussSeidel{};
+inline const Jacobi kJacobi{};
 
-inline const std::vector<AlgorithmEntry>& algorithm_table() {
-  static const std::vector<AlgorithmEntry> ALGORITHMS = {
-      {"gauss-seidel", "inputs set in the order of the direct-feedthrough graph: every input at t sees its "
-                       "source's output at t", &make_algorithm<GaussSeidel>},
-      {"jacobi", "all connected outputs read first, then all inputs set (libcosim's fixed-step algorithm)",
-       &make_algorithm<Jacobi>},
-  };
-  return ALGORITHMS;
-}
+// The one table (plain data: nothing to destroy at exit).
+inline constexpr std::size_t kAlgorithms = 2;
+inline const AlgorithmEntry ALGORITHMS[kAlgorithms] = {
+    {"gauss-seidel", "inputs set in the order of the direct-feedthrough graph: every input at t sees its source's "
+                     "output at t", &kGaussSeidel},
+    {"jacobi", "all connected outputs read first, then all inputs set (libcosim's fixed-step algorithm)", &kJacobi},
+};
 
 // (name, description) of every algorithm, in the table's order.
 inline std::vector<std::pair<std::string, std::string>> algorithms() {
   std::vector<std::pair<std::string, std::string>> out;
-  for (const auto& a : algorithm_table()) out.emplace_back(a.name, a.description);
+  for (const auto& a : ALGORITHMS) out.emplace_back(a.name, a.description);
   return out;
 }
 
 // The algorithm of a name; std::invalid_argument naming the known ones otherwise.
-inline std::unique_ptr<Algorithm> algorithm_named(const std::string& name) {
+inline const Algorithm& algorithm_named(const std::string& name) {
   std::string known;
-  for (const auto& a : algorithm_table()) {
-    if (name == a.name) return a.make();
+  for (const auto& a : ALGORITHMS) {
+    if (name == a.name) return *a.algorithm;
     known += (known.empty() ? "" : ", ") + std::string(a.name);
   }
   throw std::invalid_argument("unknown co-simulation algorithm '" + name + "'; the algorithms are: " + known);

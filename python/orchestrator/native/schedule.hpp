@@ -199,7 +199,7 @@ class Schedule {
            std::vector<Input> inputs, const std::string& algorithm, bool record_before_exchange,
            bool record_before_inputs = false)
       : comps_(std::move(components)), links_(std::move(links)), records_(std::move(records)),
-        inputs_(std::move(inputs)), algorithm_(algorithm_named(algorithm)),
+        inputs_(std::move(inputs)), algorithm_(&algorithm_named(algorithm)),
         record_before_(algorithm_->reads_before_writing() && record_before_exchange),
         record_first_(record_before_inputs) {
     auto check_index = [&](int k) {
@@ -451,7 +451,7 @@ class Schedule {
   std::vector<Ramp> ramps_;  // the ramps under way after point ramps_from_ - 1
   long ramps_from_ = -1;
   long last_column_ = 0;
-  std::unique_ptr<Algorithm> algorithm_;
+  const Algorithm* algorithm_;
   bool record_before_, record_first_;
   Ending ending_;
   bool ending_pending_ = false;
