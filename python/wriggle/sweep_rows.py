@@ -36,7 +36,7 @@ class SummaryRow:
         self.hold_after = hold_after
 
     def __call__(self, system, stop_time, step):
-        from .analysis import run, summary_variables
+        from .analysis import run, summary_variables, wriggle_window
 
         variables = summary_variables(system)  # the body's attitude and position, the heading error
         heading = "controller.heading_error" in variables
@@ -44,7 +44,9 @@ class SummaryRow:
                 keep="rigid_body.yaw" in variables, progress=False)
         if not r.completed:
             raise sw.RunFailed(r.error)
-        start = float(system.value("controller.wriggle_start_time")) if "controller" in system.components else 0.0
+        # the wriggle's start; the run's where the system has no wriggle (a controller of one's own)
+        window = wriggle_window(system, stop_time if stop_time is not None else system.stop_time)
+        start = window[0] if window is not None else system.start_time
         s = r.summary  # wriggle.analysis: the same numbers as wriggle run
         row = {}
         for key, name, scale in (("mean_yaw_rate", "mean_yaw_rate_deg_s", DEG_PER_RAD),

@@ -128,6 +128,31 @@ def test_a_python_controller_holds_hover_at_the_command_level_as_a_component_and
     assert np.ptp(a["drive.Phi_delta"]) > 1e-3  # the drive moved the stroke to right the robot
 
 
+def test_a_sweep_of_ones_own_controller_fmu_runs_every_point(tmp_path):
+    """`wriggle sweep flight-commands --swap controller=<a pythonfmu FMU>`: the shipped law's
+    wriggle parameters are dropped once (the note says which), and every run of the grid runs
+    (none fails for a wriggle the controller does not have); the row's largest position error is
+    the run's own (0 at rest, a few mm from 5 deg of roll)."""
+    import csv
+    from pathlib import Path
+
+    from pythonfmu.builder import FmuBuilder
+
+    from helpers import cli
+
+    examples = Path(__file__).resolve().parents[2] / "examples"
+    fmu = FmuBuilder.build_FMU(examples / "pd_controller_fmu.py", project_files=[examples / "pd_controller.py"],
+                               dest=tmp_path)
+    out = tmp_path / "sweep.csv"
+    p = cli("sweep", "flight-commands", "--swap", f"controller={fmu}", "--grid", "rigid_body.roll0=0,5deg",
+            "--stop-time", "0.2", "--workers", "1", "--out", str(out), "--quiet")
+    assert p.returncode == 0, p.stderr
+    assert "lacks the parameters mode, wriggle_start_time, wriggle_stop_time; they were dropped" in p.stderr
+    rows = list(csv.DictReader(out.open()))
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    assert float(rows[0]["max_position_error_mm"]) == 0.0 < float(rows[1]["max_position_error_mm"]) < 10.0
+
+
 def test_a_negative_thrust_command_is_clipped_to_none():
     m = drive()
     m.set("thrust_command", -1e-3)
