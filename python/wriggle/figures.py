@@ -33,6 +33,20 @@ def save_figure(fig, path, dpi=110):
     return Path(path)
 
 
+def _finite_mean(values):
+    """The mean of the finite values, nan for none (numpy's nanmean warns on an empty slice)."""
+    a = np.asarray(values, dtype=float)
+    a = a[np.isfinite(a)]
+    return float(a.mean()) if a.size else math.nan
+
+
+def _finite_std(values):
+    """The standard deviation of the finite values, nan for none."""
+    a = np.asarray(values, dtype=float)
+    a = a[np.isfinite(a)]
+    return float(a.std()) if a.size else math.nan
+
+
 def _shipped_units():
     """{variable name: {model identifier: unit}} of every shipped FMU."""
     from fmpy import read_model_description
@@ -126,7 +140,7 @@ def _heat_map(fig, ax, rows, axes, quantity, xaxis, yaxis):
             here = [r for r in rows if r[axes[0]] == x and r[axes[1]] == y]
             v = [r[quantity] for r in here if r["status"] == "ok"]
             if v and np.isfinite(v).any():
-                z[j, i] = np.nanmean(v)
+                z[j, i] = _finite_mean(v)
             else:
                 why[j, i] = "failed" if here and not v else ("no rate" if here else "not run")
     top = np.nanmax(np.abs(z)) if np.isfinite(z).any() else 1.0
@@ -175,8 +189,8 @@ def sweep_figure(rows, keys, path, quantity="mean_yaw_rate_deg_s", axis=None, ti
         xs = sorted({r[axes[0]] for r in ok})
         handles = []
         for q, style in ((quantity, "o-"), ("max_position_error_mm", "s--")):
-            m = [np.nanmean([r[q] for r in ok if r[axes[0]] == x]) for x in xs]
-            sd = [np.nanstd([r[q] for r in ok if r[axes[0]] == x]) for x in xs]
+            m = [_finite_mean([r[q] for r in ok if r[axes[0]] == x]) for x in xs]
+            sd = [_finite_std([r[q] for r in ok if r[axes[0]] == x]) for x in xs]
             target = ax if q == quantity else ax.twinx()
             color = "k" if q == quantity else "tab:red"
             h = target.errorbar(np.array(xs) * f, m, yerr=sd, fmt=style, capsize=3, color=color,

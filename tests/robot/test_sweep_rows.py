@@ -194,3 +194,19 @@ def test_a_heat_map_of_an_uneven_grid_has_one_cell_per_point_run_labelled_with_i
     texts = {(round(t.get_position()[0]), round(t.get_position()[1])): t.get_text() for t in ax.texts}
     assert texts[(1, 1)] == "failed" and texts[(2, 0)] == "no rate" and texts[(0, 0)] == "1"
     plt.close(fig)
+
+
+@pytest.mark.parametrize("keys", [["rigid_body.roll0"], ["rigid_body.roll0", "rigid_body.pitch0"]])
+def test_a_sweep_figure_of_no_finite_values_draws_without_a_warning(tmp_path, keys):
+    """A hover of one's own controller has no yaw rate: its rows are nan, and the figure (curve
+    or heat map) is drawn with no numpy RuntimeWarning reaching the terminal."""
+    import warnings
+
+    from wriggle import figures
+
+    rows = [{"rigid_body.roll0": r, "rigid_body.pitch0": p, "status": "ok", "mean_yaw_rate_deg_s": float("nan"),
+             "max_position_error_mm": float("nan")} for r in (0.0, 0.1) for p in (0.0, 0.2)]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        figures.sweep_figure(rows, keys, tmp_path / "s.png")
+    assert (tmp_path / "s.png").stat().st_size > 0
