@@ -280,6 +280,32 @@ MUTANTS = [
      ["fmus/wing_aero/tests/test_wing_inertia.py"]),
     ("system-inner-time", "python/orchestrator/native/system_fmu.cpp", "    i_ += n;\n", "    i_ += 2 * n;\n",
      "the exported system's time counted twice a step", ["tests/engine/test_export.py", "-k", "wrong_steps or tenth"]),
+    # ---- the catalogue, the algorithms, linearization, sine dwell, the FMUs' log, sweep rows
+    ("cat-parameter-order", "python/wriggle/systems.py", "    for f in entry.parameters:\n",
+     "    for f in reversed(entry.parameters):\n", "a system's parameter sets applied last to first",
+     ["tests/robot/test_baseline.py", "-k", "quasi"]),
+    ("alg-jacobi-as-gauss-seidel", "python/orchestrator/native/algorithm.hpp",
+     "    for (std::size_t k = 0; k < n; ++k)\n      if (!links.get(k)) return false;\n"
+     "    for (std::size_t k = 0; k < n; ++k)\n      if (!links.set(k)) return false;\n",
+     "    for (std::size_t k = 0; k < n; ++k)\n      if (!links.get(k) || !links.set(k)) return false;\n",
+     "Jacobi reading and writing each link in turn, as Gauss-Seidel does",
+     ["tests/engine/test_algorithms.py", "-k", "feedthrough"]),
+    ("lin-dead-time-ignored", "python/orchestrator/linear.py", "_integral_of_exp(A, interval - d)",
+     "_integral_of_exp(A, interval)", "B taken over the whole interval, the input's dead time ignored",
+     ["tests/engine/test_linear.py", "-k", "dead_time"]),
+    ("lin-dead-time-count", "python/orchestrator/linear.py", "return float(moved[0] * step)",
+     "return float((moved[0] + 1) * step)", "the dead time counted one step long",
+     ["tests/engine/test_linear.py", "-k", "dead_time"]),
+    ("sine-dwell-late-input", "python/orchestrator/sine_dwell.py", "inputs={key: list(zip(t.tolist(), u.tolist()))}",
+     "inputs={key: list(zip((t + h).tolist(), u.tolist()))}", "the sine played one step after the times it is fitted at",
+     ["tests/engine/test_sine_dwell.py", "-k", "closed_form"]),
+    ("fmu-fatal-freed", "python/orchestrator/fmu.py", "                if self.fatal:\n                    return\n", "",
+     "an FMU freed after it returned Fatal", ["tests/cli/test_fmu_log.py", "-k", "one_line"]),
+    ("sweep-row-wriggle-start", "python/wriggle/sweep_rows.py",
+     "        start = window[0] if window is not None else system.start_time\n",
+     "        start = float(system.value(\"controller.wriggle_start_time\"))\n",
+     "a sweep row that reads the wriggle's start of a controller that has none",
+     ["tests/robot/test_command_level.py", "-k", "sweep_of"]),
 ]
 
 
