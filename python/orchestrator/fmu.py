@@ -7,7 +7,8 @@ variables' types as FMI 2 does (Float64: Real, Int32: Integer), so the rest of t
 is the same for both versions; the compiled loop calls the FMI 3 functions themselves.
 
 Variables are addressed by name; the FMU's log messages are kept in ``Fmu.log`` (the last
-``log_limit``, and shown on stderr as they come from the status ``log`` says); every failing FMI call raises ``FmuError`` carrying the
+``log_limit``; ``log``, a level of LOG_LEVELS, says whether the FMU logs and what is shown on
+stderr as it comes); every failing FMI call raises ``FmuError`` carrying the
 FMU's own message, prefixed by the instance name.
 """
 from __future__ import annotations
@@ -174,7 +175,7 @@ class Fmu:
     default the FMU is extracted into a temporary folder of its own. md: its model description,
     if already read."""
 
-    def __init__(self, path, instance_name="fmu", log="off", unzipdir=None, md=None, log_limit=None, logging_on=None):
+    def __init__(self, path, instance_name="fmu", log="off", unzipdir=None, md=None, log_limit=None):
         self.path = Path(path)
         if not self.path.is_file():
             raise FileNotFoundError(f"FMU not found: {self.path}")
@@ -188,7 +189,7 @@ class Fmu:
         self.fatal = False  # a call returned Fatal: no further FMI call (close() frees nothing)
         self._log_limit = log_limit
         self.show_from = log_shown(log)  # the least status shown on stderr as it comes (None: none)
-        logging_on = log != "off" if logging_on is None else logging_on
+        logging_on = log != "off"
         self._owned_dir = temporary_folder("wriggle-fmu-") if unzipdir is None else None
         self._dir = (str(extract(self.path, self._owned_dir.path, skip=NOT_FOR_RUNNING)) if unzipdir is None
                      else str(unzipdir))

@@ -74,12 +74,18 @@ def _commands(s, fmus):
     s.connect_all("drive", "wing_aero", KINEMATICS)
 
 
+def _coupled(s, fmus):
+    _closed_loop(s, fmus, coupled=True)
+
+
+def _coupled_sensed(s, fmus):
+    _closed_loop(s, fmus, coupled=True)
+    _with_sensors(s, fmus)
+
+
 # The wirings the catalogue's entries name: each only adds and connects components.
-WIRINGS = {"torque-on-body": _torque_on_body, "wings-alone": _wings_alone,
-           "closed-loop": _closed_loop,
-           "closed-loop-coupled": lambda s, fmus: _closed_loop(s, fmus, coupled=True),
-           "closed-loop-coupled-sensed": lambda s, fmus: (_closed_loop(s, fmus, coupled=True), _with_sensors(s, fmus)),
-           "commands": _commands}
+WIRINGS = {"torque-on-body": _torque_on_body, "wings-alone": _wings_alone, "closed-loop": _closed_loop,
+           "closed-loop-coupled": _coupled, "closed-loop-coupled-sensed": _coupled_sensed, "commands": _commands}
 
 
 def build(entry, fmi_version=2):

@@ -278,7 +278,7 @@ def test_python_module_serialize_round_trip(fmu_name):
 
 
 def test_errors_are_logged_even_without_debug_logging(fmu_name, open_fmu):
-    f = open_fmu(fmu_name, logging_on=False)
+    f = open_fmu(fmu_name, log="off")
     with pytest.raises(Exception):
         f.slave.doStep(0.0, H)
     assert f.log and f.log[-1][0] == "ERROR" and f.log[-1][1] == "logStatusError"
@@ -288,11 +288,11 @@ def test_logging_on_shows_the_life_cycle_and_off_shows_only_errors(fmu_name, ope
     """loggingOn at instantiation (fmpy's debug_logging, fmusim --logging-on) turns on the error,
     warning and logEvents categories: instantiation, initialization, restore, reset and
     termination are reported; without it only errors are. logCalls stays off unless named."""
-    quiet = open_fmu(fmu_name, logging_on=False)
+    quiet = open_fmu(fmu_name, log="off")
     quiet.initialize()
     quiet.step(H)
     assert quiet.log == []
-    loud = open_fmu(fmu_name, logging_on=True)
+    loud = open_fmu(fmu_name, log="error")
     loud.initialize()
     state = loud.slave.getFMUstate()
     loud.step(H)
