@@ -471,11 +471,20 @@ class Master:
             s.i = i
 
 
-def run(system, csv=None, keep=True, progress=None, observers=(), **kw):
-    """Builds a Master for ``system`` (keyword arguments as Master's), runs it and closes it."""
-    m = Master(system, observers=observers, **kw)
+def run(system, csv=None, keep=True, progress=None, observers=(), metrics=(), **kw):
+    """Builds a Master for ``system`` (keyword arguments as Master's), runs it and closes it.
+    ``metrics``: what the run is measured by (metrics.py: texts or parsed) besides the system's
+    own (``system.metrics``), in result.metrics; a function metric keeps the recorded rows in
+    memory for itself."""
+    from .metrics import FunctionMetric, Measure, evaluate, parse_all
+
+    metrics = parse_all(list(system.metrics) + list(metrics), system)
+    m = Master(system, observers=list(observers) + ([Measure(metrics)] if metrics else []), **kw)
     try:
         m.initialize()
-        return m.run(csv=csv, keep=keep, progress=progress)
+        result = m.run(csv=csv, keep=keep or any(isinstance(x, FunctionMetric) for x in metrics),
+                       progress=progress)
     finally:
         m.close()
+    evaluate(metrics, result)
+    return result

@@ -26,10 +26,9 @@ calls the object through three C entry points (ctypes callbacks standing for fmi
 fmi2GetReal and fmi2SetReal), so it runs in the same schedule as the FMUs. An exception, an
 output that is not a finite number, is an FMI error with the object's own message.
 
-A component names its class as ``path/to/file.py:Class`` (or ``module:Class``), so that a
-system with it can be described and sent to a sweep's workers; a class object works in the
-process that holds it. Exporting, SSP files, FMU states and cross-checks need FMUs: build the
-class as one with pythonfmu."""
+A component names its class as ``path/to/file.py:Class`` (or ``module:Class``), or is the class
+object itself. A sweep sends its source to its workers (shipping.py). Exporting, SSP files, FMU
+states and cross-checks need FMUs: build the class as one with pythonfmu."""
 from __future__ import annotations
 
 import ctypes
@@ -69,15 +68,14 @@ def is_python_source(source):
     return bool(sep) and tail.isidentifier() and (head.endswith(".py") or all(p.isidentifier() for p in head.split(".")))
 
 
-def load_class(source):
-    """The class a source names; CosimError naming what is missing."""
-    if isinstance(source, type):
-        return source
-    where, _, name = str(source).rpartition(":")
+def load_module(where, what):
+    """The module a source's first part names: a file path ending in .py (imported once per
+    process, its folder on the import path) or a module name; CosimError starting with
+    ``what`` if it is missing or its import fails."""
     if where.endswith(".py"):
         path = Path(where)
         if not path.is_file():
-            raise CosimError(f"Python component {source}: file not found: {path}")
+            raise CosimError(f"{what}: file not found: {path}")
         module_name = f"_python_component_{abs(hash(str(path.resolve())))}"
         module = sys.modules.get(module_name)
         if module is None or getattr(module, "__file__", None) != str(path.resolve()):
@@ -90,19 +88,25 @@ def load_class(source):
             try:
                 spec.loader.exec_module(module)
             except Exception as exc:
-                raise CosimError(f"Python component {source}: importing {path} failed: "
-                                 f"{type(exc).__name__}: {exc}") from None
+                raise CosimError(f"{what}: importing {path} failed: {type(exc).__name__}: {exc}") from None
             finally:
                 sys.path.remove(folder)
             if folder not in sys.path:
                 sys.path.append(folder)
             sys.modules[module_name] = module
-    else:
-        try:
-            module = importlib.import_module(where)
-        except Exception as exc:
-            raise CosimError(f"Python component {source}: cannot import {where} ({type(exc).__name__}: {exc})") \
-                from None
+        return module
+    try:
+        return importlib.import_module(where)
+    except Exception as exc:
+        raise CosimError(f"{what}: cannot import {where} ({type(exc).__name__}: {exc})") from None
+
+
+def load_class(source):
+    """The class a source names; CosimError naming what is missing."""
+    if isinstance(source, type):
+        return source
+    where, _, name = str(source).rpartition(":")
+    module = load_module(where, f"Python component {source}")
     cls = getattr(module, name, None)
     if not isinstance(cls, type):
         from .errors import alternatives

@@ -23,7 +23,7 @@ class RunResult:
     """What a run returns. ``r["rigid_body.yaw"]`` (or ``r["yaw"]`` where one component has a
     variable of that name) is a column as a numpy array, ``r.time`` the communication points;
     ``r.to_pandas()`` is a DataFrame of the same. ``summary`` is what the run's observers
-    summarised (empty without one), ``units`` each column's unit from its FMU's
+    summarised (empty without one), ``metrics`` the metrics it was measured by (metrics.py), ``units`` each column's unit from its FMU's
     modelDescription. A result says what it covers: ``end_time`` is the last communication point
     recorded and ``stop_time`` the one the experiment asked for; ``completed`` is True only for a
     run that reached its stop time without a failure, else ``error`` says why it ended where it
@@ -45,6 +45,7 @@ class RunResult:
     completed: bool = True
     error: str = None
     summary: dict = field(default_factory=dict)
+    metrics: dict = field(default_factory=dict)  # name -> number (metrics.py), where the run asked for them
     wall_time: float = 0.0       # s
     steps: int = 0
     units: dict = field(default_factory=dict)  # column -> unit ('' where the FMU declares none)

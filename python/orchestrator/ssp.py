@@ -337,6 +337,9 @@ def read_ssd(path, archive=None):
         if ann.get("type") != WRIGGLE_TYPE:
             continue
         s.pinned = {p.get("key") for p in ann.findall("wr:Pinned", NS) if p.get("key")}
+        s.metrics = [m.get("text") for m in ann.findall("wr:Metric", NS) if m.get("text")]
+        if s.metrics:
+            declared_metrics(s, where)
         for d in ann.findall("wr:Derivation", NS):
             if d.get("name") not in DERIVATIONS:
                 home = d.get("module") or "the package that wrote the file"
@@ -345,6 +348,22 @@ def read_ssd(path, archive=None):
             s.add_derivation(d.get("name"))
     s.mark_described()
     return s
+
+
+def declared_metrics(system, where):
+    """Checks the metrics a system file declares: named metrics over its variables, never a
+    function (loading a file never imports code)."""
+    from .metrics import is_function, parse_all
+
+    for text in system.metrics:
+        if is_function(text):
+            raise CosimError(f"{where}: the metric {text!r} names a Python function; a system file declares metrics "
+                             f"over its variables (KIND:INSTANCE.VARIABLE); a function is given with the run "
+                             f"(--metric FILE.py:function)")
+    try:
+        parse_all(system.metrics, system)
+    except CosimError as exc:
+        raise CosimError(f"{where}: {exc}") from None
 
 
 # ---------------------------------------------------------------- writing
@@ -382,11 +401,14 @@ def _ssd_tree(system, source_of):
     for k in system.connections:
         ET.SubElement(cons, _q("ssd", "Connection"), {"startElement": k.src, "startConnector": k.src_var,
                                                       "endElement": k.dst, "endConnector": k.dst_var})
-    if system.derived:
+    if system.derived or system.metrics:
         # the values are written computed (above); the rules travel by name so that this project's
-        # tools recompute them when a source is set (other tools ignore the annotation)
+        # tools recompute them when a source is set, with the metrics the system's runs are
+        # measured by (other tools ignore the annotation)
         ann = ET.SubElement(ET.SubElement(sys_el, _q("ssd", "Annotations")), _q("ssc", "Annotation"),
                             {"type": WRIGGLE_TYPE})
+        for text in system.metrics:
+            ET.SubElement(ann, _q("wr", "Metric"), {"text": text})
         for name in system.derived:
             ET.SubElement(ann, _q("wr", "Derivation"), {"name": name, "module": DERIVATIONS[name].compute.__module__})
         for key in sorted(system.pinned):

@@ -80,7 +80,7 @@ def parse_grid(text, system=None, max_values=None):
 
 @dataclass
 class Sweep:
-    system_bytes: bytes                      # the system as a zipped SSP with its FMUs
+    system_bytes: bytes                      # the system as shipping.pack gives it: an SSP with its FMUs
     task: object                             # task(system, stop_time, step) -> {column: number}; .columns
     grids: list = field(default_factory=list)  # [(key, [values])]
     seeds: int = 0                           # 0: no seed axis; N: seeds 1..N of seed_key
@@ -194,7 +194,7 @@ def release():
 def _system(data, key):
     """A fresh copy of the sweep's system, loaded once per process; and the process's Kept."""
     from .reuse import Kept
-    from .ssp import load
+    from .shipping import load
 
     loaded = _WORKER["loaded"]
     if loaded is None or loaded[0] != key:
@@ -204,8 +204,7 @@ def _system(data, key):
             if data is None:  # pragma: no cover - the engines always give the bytes one way
                 raise RunFailed("this worker was not given the system")
         folder = temporary_folder("wriggle-sweep-", dir=_WORKER["dir"])
-        (folder.path / "system.ssp").write_bytes(data)
-        system = load(folder.path / "system.ssp", workdir=folder.path / "x")
+        system = load(data, folder.path)
         loaded = _WORKER["loaded"] = (key, folder, system, Kept(dir=folder.path))
         if _WORKER["dir"] is None and not _WORKER.get("released at exit"):  # (nobody else removes it)
             import atexit
@@ -228,7 +227,7 @@ def run_point(data, params, fixed, stop_time, step, task, setup_key=None):
     reset between runs (the same bits); without, the run extracts and instantiates its own,
     removed when it ends."""
     from .master import StopRequest
-    from .ssp import load
+    from .shipping import load
 
     if StopRequest.reason:
         return {"status": "interrupted", "error": "", **_empty(task.columns)}
@@ -242,8 +241,7 @@ def run_point(data, params, fixed, stop_time, step, task, setup_key=None):
                 row.update(task(system, stop_time, step))
         else:
             with temporary_folder("wriggle-sweep-") as folder:
-                (folder / "system.ssp").write_bytes(data)
-                system = load(folder / "system.ssp", workdir=folder / "x")
+                system = load(data, folder)
                 for k, value in {**fixed, **params}.items():
                     system.set(k, value)
                 row.update(task(system, stop_time, step))

@@ -42,6 +42,7 @@ class System:
     description: str = ""
     derived: list = field(default_factory=list)       # names of the DERIVATIONS that apply to this system
     pinned: set = field(default_factory=set)          # derived targets the user set explicitly
+    metrics: list = field(default_factory=list)       # what its runs are measured by (metrics.py: named metrics' texts)
     workdir: object = field(default=None, repr=False, compare=False)  # a loaded .ssp's extracted files
     described: tuple = field(default=None, repr=False, compare=False)  # the system its description is of
 
@@ -109,7 +110,7 @@ class System:
         import dataclasses
 
         return dataclasses.replace(self, components=dict(self.components), connections=list(self.connections),
-                                   parameters=copy.deepcopy(self.parameters), pinned=set(self.pinned),
+                                   parameters=copy.deepcopy(self.parameters), pinned=set(self.pinned), metrics=list(self.metrics),
                                    derived=list(self.derived))
 
     def component(self, name):

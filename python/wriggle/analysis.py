@@ -7,7 +7,8 @@ observer of the engine's master (``WriggleSummary``); ``run()`` is the engine's 
 The window. Wriggling runs from ``controller.wriggle_start_time`` to ``wriggle_stop_time`` (or
 the stop time). The analysis window ends there and starts after a settling time, min(1 s, a
 quarter of the wriggle), trimmed to whole wriggle cycles, so that oscillations at F average
-out exactly. Systems without a controller are summarised over their whole run.
+out exactly. A system without a wriggle generator (a controller of one's own, the wings alone) has no
+summary: what it is measured by are the metrics its run is given (wriggle.orchestrator.metrics).
 
 What is reported (SI units, angles in rad):
 
@@ -325,8 +326,17 @@ def yaw_rate(summary):
     return summary.get("yaw_rate_end", math.nan)
 
 
+def has_wriggle(system):
+    """Whether the system wriggles: it has a wriggle generator (a controller with
+    ``wriggle_start_time``). A system that does not (a controller of one's own, the wings alone)
+    has no wriggle summary."""
+    return _has(system, "controller.wriggle_start_time")
+
+
 def run(system, csv=None, keep=True, progress=None, summary=True, observers=(), **kw):
-    """The engine's run (wriggle.orchestrator.run, keyword arguments as its Master's) with the
-    wriggle summary in ``result.summary`` (unless ``summary`` is False)."""
+    """The engine's run (wriggle.orchestrator.run, keyword arguments as its Master's, ``metrics``
+    among them) with the wriggle summary in ``result.summary`` where the system wriggles (unless
+    ``summary`` is False)."""
+    wriggles = summary and has_wriggle(system)
     return _master.run(system, csv=csv, keep=keep, progress=progress,
-                       observers=([WriggleSummary()] if summary else []) + list(observers), **kw)
+                       observers=([WriggleSummary()] if wriggles else []) + list(observers), **kw)

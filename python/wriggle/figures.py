@@ -166,11 +166,13 @@ def _heat_map(fig, ax, rows, axes, quantity, xaxis, yaxis):
         ax.set_title(f"{len(why)} blank cells: failed runs or no steady rate (see the CSV)", fontsize=8)
 
 
-def sweep_figure(rows, keys, path, quantity="mean_yaw_rate_deg_s", axis=None, title=None):
-    """One swept axis: the quantity against it (mean and spread over seeds), with the position
-    error on a second axis; two: a heat map on a diverging colormap centred on zero (signed
-    quantities: blue one way, red the other). ``axis``: {key: (factor, label)} to show a swept
-    value in display units (rad as deg: wriggle.figures.display); ``title`` says what ran."""
+def sweep_figure(rows, keys, path, quantity="mean_yaw_rate_deg_s", axis=None, title=None,
+                 second="max_position_error_mm", seed_key=_SEED):
+    """One swept axis: the quantity against it (mean and spread over seeds, the seeds being
+    ``seed_key``'s values), with ``second`` (if any) on a second axis; two: a heat map of the
+    quantity on a diverging colormap centred on zero (signed quantities: blue one way, red the
+    other). ``axis``: {key: (factor, label)} to show a swept value in display units (rad as deg:
+    wriggle.figures.display); ``title`` says what ran."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -181,20 +183,20 @@ def sweep_figure(rows, keys, path, quantity="mean_yaw_rate_deg_s", axis=None, ti
     def shown(key):
         return axis.get(key, (1.0, key))
 
-    axes = [k for k in keys if k != _SEED]
+    axes = [k for k in keys if k != seed_key]
     ok = [r for r in rows if r["status"] == "ok"]
     fig, ax = plt.subplots(figsize=(7.5, 4.8), constrained_layout=True)
     if len(axes) == 1:
         f, xlabel = shown(axes[0])
         xs = sorted({r[axes[0]] for r in ok})
         handles = []
-        for q, style in ((quantity, "o-"), ("max_position_error_mm", "s--")):
+        for q, style in ((quantity, "o-"), (second, "s--"))[:2 if second else 1]:
             m = [_finite_mean([r[q] for r in ok if r[axes[0]] == x]) for x in xs]
             sd = [_finite_std([r[q] for r in ok if r[axes[0]] == x]) for x in xs]
             target = ax if q == quantity else ax.twinx()
             color = "k" if q == quantity else "tab:red"
             h = target.errorbar(np.array(xs) * f, m, yerr=sd, fmt=style, capsize=3, color=color,
-                                label=QUANTITY_LABELS.get(q, q) + (" (mean +- sd over seeds)" if _SEED in keys
+                                label=QUANTITY_LABELS.get(q, q) + (" (mean +- sd over seeds)" if seed_key in keys
                                                                    else ""))
             target.set_ylabel(QUANTITY_LABELS.get(q, q), color=color)
             handles.append(h)

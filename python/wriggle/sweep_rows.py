@@ -6,15 +6,12 @@ sweep itself (grids, seeds, the pool, Dask, the CSV) is the engine's (wriggle.or
 from __future__ import annotations
 
 import math
-import tempfile
-from pathlib import Path
 
 import numpy as np
 
 from . import derivations  # noqa: F401 (registers the rules the shipped systems' SSPs name, for the workers)
 from wriggle.orchestrator import sweep as sw
-from wriggle.orchestrator.python_components import refuse
-from wriggle.orchestrator.ssp import write_ssp
+from wriggle.orchestrator.shipping import pack
 from wriggle.orchestrator.units import DEG_PER_RAD
 
 SEED_PARAMETER = "rigid_body.disturbance_seed"
@@ -27,21 +24,30 @@ HOLD_AFTER = 2.5  # s
 
 
 class SummaryRow:
-    """A sweep's task: one run of the system with the wriggle summary; its numbers by SUMMARY's
-    names. Picklable, so that the pool's and Dask's workers run it."""
+    """A sweep's task: one run of the system, measured by the wriggle summary (where the system
+    wriggles: SUMMARY's names) and by ``metrics`` (wriggle.orchestrator.metrics, parsed), under
+    their names. Picklable, so that the pool's and Dask's workers run it."""
 
-    columns = SUMMARY
-
-    def __init__(self, hold_after=HOLD_AFTER):
+    def __init__(self, hold_after=HOLD_AFTER, metrics=(), wriggle=True):
         self.hold_after = hold_after
+        self.metrics = tuple(metrics)
+        self.wriggle = wriggle
+        self.columns = (SUMMARY if wriggle else ()) + tuple(m.name for m in self.metrics)
 
     def __call__(self, system, stop_time, step):
+        from wriggle.orchestrator.measured import Measured
+        from wriggle.orchestrator.metrics import FunctionMetric
+
         from .analysis import run, summary_variables, wriggle_window
 
+        functions = any(isinstance(m, FunctionMetric) for m in self.metrics)
+        if not self.wriggle:
+            return Measured(self.metrics)(system, stop_time, step)
         variables = summary_variables(system)  # the body's attitude and position, the heading error
         heading = "controller.heading_error" in variables
-        r = run(system, stop_time=stop_time, step=step, variables=variables, output_interval=1e-3,
-                keep="rigid_body.yaw" in variables, progress=False)
+        r = run(system, stop_time=stop_time, step=step, variables=None if functions else variables,
+                output_interval=None if functions else 1e-3, keep="rigid_body.yaw" in variables, progress=False,
+                metrics=self.metrics)
         if not r.completed:
             raise sw.RunFailed(r.error)
         # the wriggle's start; the run's where the system has no wriggle (a controller of one's own)
@@ -68,17 +74,24 @@ class SummaryRow:
                 if len(e):
                     row["max_heading_error_deg"] = float(np.max(np.abs(e))) * DEG_PER_RAD
                     row["rms_heading_error_deg"] = float(np.sqrt(np.mean(e * e))) * DEG_PER_RAD
+        row.update(r.metrics)
         return row
 
 
 def system_bytes(system):
-    """The system as a zipped SSP with its FMUs, as a sweep ships it to its workers."""
-    refuse(system, "a sweep (its workers load the system as an SSP file)")
-    with tempfile.TemporaryDirectory() as tmp:
-        return write_ssp(system, Path(tmp) / "system.ssp").read_bytes()
+    """The system as a sweep ships it to its workers (wriggle.orchestrator.shipping): a zipped
+    SSP with its FMUs, and its Python components' sources."""
+    return pack(system)
 
 
-def sweep(system, grids=(), seeds=0, stop_time=None, step=None, hold_after=HOLD_AFTER, explicit=None):
-    """A Sweep of ``system`` reporting the summary row, with ``seeds`` seeds of the disturbance."""
-    return sw.Sweep(system_bytes(system), SummaryRow(hold_after), grids=list(grids), seeds=seeds,
-                    seed_key=SEED_PARAMETER, stop_time=stop_time, step=step, explicit=explicit)
+def sweep(system, grids=(), seeds=0, stop_time=None, step=None, hold_after=HOLD_AFTER, explicit=None, metrics=(),
+          seed_key=SEED_PARAMETER):
+    """A Sweep of ``system`` reporting the summary row (where the system wriggles), the
+    system's own metrics and ``metrics`` (texts or parsed), with ``seeds`` seeds of ``seed_key`` (the disturbance's)."""
+    from wriggle.orchestrator.metrics import parse_all
+
+    from .analysis import has_wriggle
+
+    task = SummaryRow(hold_after, parse_all(list(system.metrics) + list(metrics), system), wriggle=has_wriggle(system))
+    return sw.Sweep(system_bytes(system), task, grids=list(grids), seeds=seeds,
+                    seed_key=seed_key, stop_time=stop_time, step=step, explicit=explicit)

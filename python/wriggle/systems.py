@@ -111,6 +111,7 @@ def build(entry, fmi_version=2):
     for rule in entry.derivations:
         s.add_derivation(rule)
     s.stop_time = entry.stop_time
+    s.metrics = [m for m in entry.metrics if ":" in m]  # named metrics; the others are the wriggle summary's
     return s
 
 

@@ -309,7 +309,7 @@ def test_the_ssd_writes_each_parameter_type_as_the_ssp_standard_spells_it():
     types = {"gain": "Real", "count": "Integer", "choice": "Enumeration", "on": "Boolean", "off": "Boolean"}
     md = SimpleNamespace(modelVariables=[SimpleNamespace(name=n, type=t, causality="parameter") for n, t in types.items()])
     comp = SimpleNamespace(name="c", md=md, variable=lambda n: next(v for v in md.modelVariables if v.name == n))
-    system = SimpleNamespace(name="s", description="", components={"c": comp}, connections=[], derived=[], pinned=set(),
+    system = SimpleNamespace(name="s", description="", components={"c": comp}, connections=[], derived=[], pinned=set(), metrics=[],
                              parameters={"c": {"gain": 0.1, "count": 3, "choice": 2, "on": True, "off": False}},
                              start_time=0.0, stop_time=1.0, step=1e-4, changes=lambda: [])
     root = etree.fromstring(ET.tostring(_ssd_tree(system, lambda c: "c.fmu").getroot()))

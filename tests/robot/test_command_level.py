@@ -144,13 +144,24 @@ def test_a_sweep_of_ones_own_controller_fmu_runs_every_point(tmp_path):
     fmu = FmuBuilder.build_FMU(examples / "pd_controller_fmu.py", project_files=[examples / "pd_controller.py"],
                                dest=tmp_path)
     out = tmp_path / "sweep.csv"
+    drift = "drift=excursion:rigid_body.pos_x+rigid_body.pos_y+rigid_body.pos_z"
     p = cli("sweep", "flight-commands", "--swap", f"controller={fmu}", "--grid", "rigid_body.roll0=0,5deg",
-            "--stop-time", "0.2", "--workers", "1", "--out", str(out), "--quiet")
+            "--stop-time", "0.5", "--workers", "1", "--out", str(out), "--quiet", "--metric", drift,
+            "--metric", "settling:rigid_body.roll,band=1deg,target=0")
     assert p.returncode == 0, p.stderr
     assert "lacks the parameters mode, wriggle_start_time, wriggle_stop_time; they were dropped" in p.stderr
     rows = list(csv.DictReader(out.open()))
     assert [r["status"] for r in rows] == ["ok", "ok"]
-    assert float(rows[0]["max_position_error_mm"]) == 0.0 < float(rows[1]["max_position_error_mm"]) < 10.0
+    # its columns are its metrics: nothing wriggle-shaped for a controller without a wriggle
+    assert list(rows[0])[:4] == ["run", "rigid_body.roll0", "drift", "settling_rigid_body.roll"]
+    assert not any("yaw" in k or "amplitude" in k for k in rows[0])
+    assert float(rows[0]["drift"]) == 0.0 < float(rows[1]["drift"]) < 0.01
+    assert float(rows[0]["settling_rigid_body.roll"]) == 0.0 < float(rows[1]["settling_rigid_body.roll"]) < 0.5
+    # without a metric, a sweep of it has nothing to report, and says so before any run
+    p = cli("sweep", "flight-commands", "--swap", f"controller={fmu}", "--grid", "rigid_body.roll0=0,5deg",
+            "--stop-time", "0.2", "--out", str(tmp_path / "none.csv"))
+    assert p.returncode != 0 and "does not wriggle, and no --metric" in p.stderr.strip().splitlines()[-1]
+    assert not (tmp_path / "none.csv").exists()
 
 
 def test_a_negative_thrust_command_is_clipped_to_none():
@@ -163,8 +174,7 @@ def test_a_negative_thrust_command_is_clipped_to_none():
 
 def test_the_command_line_swaps_a_python_class_in_and_names_a_wrong_one(tmp_path):
     """--swap controller=<file.py>:<Class> runs the class as the controller (its parameters
-    settable with --set); a misspelt class is one line naming the right one; a sweep, which
-    needs FMUs, says so in one line."""
+    settable with --set); a misspelt class is one line naming the right one."""
     from pathlib import Path
 
     from helpers import cli, one_line_error
@@ -177,10 +187,43 @@ def test_the_command_line_swaps_a_python_class_in_and_names_a_wrong_one(tmp_path
     assert "controller.thrust_cmd" in head and "controller.torque_cmd_x" in head
     one_line_error(cli("run", "flight-commands", "--swap", f"controller={example}:PDControler"),
                    "no class 'PDControler'", "did you mean PDController")
-    p = cli("sweep", "flight-commands", "--swap", f"controller={example}:PDController", "--grid",
-            "controller.kp_attitude=1e-6:4e-6:2", "--stop-time", "0.01")
-    last = p.stderr.strip().splitlines()[-1]  # (after the note of the parameters the swap dropped)
-    assert p.returncode != 0 and "Traceback" not in p.stderr and "a sweep" in last and "pythonfmu" in last, p.stderr
+
+
+
+def test_a_sweep_of_a_python_controller_runs_on_the_pool_as_in_this_process(tmp_path):
+    """A sweep of a Python component: its source travels to the pool's workers, and each row
+    holds the bits of the same run in this process (a function metric from a file beside it
+    included)."""
+    import csv
+    from pathlib import Path
+
+    from helpers import cli
+
+    from wriggle import analysis, systems
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "pd_controller.py"
+    judge = tmp_path / "judge.py"
+    judge.write_text("import numpy as np\n\ndef worst_tilt(r):\n"
+                     "    return float(np.max(np.hypot(r['rigid_body.roll'], r['rigid_body.pitch'])))\n")
+    metrics = ["settling:rigid_body.roll,band=1deg,target=0", "roll_rms=rms:rigid_body.roll@0.1:0.3",
+               f"{judge}:worst_tilt"]
+    out = tmp_path / "sweep.csv"
+    args = ["sweep", "flight-commands", "--swap", f"controller={example}:PDController", "--set",
+            "rigid_body.roll0=10deg", "--grid", "controller.kd_attitude=1e-7,2e-7", "--stop-time", "0.3",
+            "--workers", "2", "--out", str(out), "--quiet"]
+    p = cli(*args, *[x for m in metrics for x in ("--metric", m)])
+    assert p.returncode == 0, p.stderr
+    rows = list(csv.DictReader(out.open()))
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    for row, kd in zip(rows, (1e-7, 2e-7)):
+        s = systems.shipped("flight-commands")
+        s.swap("controller", f"{example}:PDController")
+        s.set("rigid_body.roll0", 10 / 57.29577951308232)
+        s.set("controller.kd_attitude", kd)
+        r = analysis.run(s, stop_time=0.3, keep=False, progress=False, metrics=metrics)
+        assert {k: float(row[k]) for k in r.metrics} == r.metrics
+    assert float(rows[0]["worst_tilt"]) == float(rows[1]["worst_tilt"]) > 0.17  # the start's 10 deg
+    assert float(rows[0]["settling_rigid_body.roll"]) != float(rows[1]["settling_rigid_body.roll"])
 
 
 @pytest.mark.slow  # (a cmake build)
@@ -210,3 +253,27 @@ def test_a_cpp_controller_on_the_model_template_flies_as_the_python_one(tmp_path
     python = _recover(f"{root / 'examples' / 'pd_controller.py'}:PDController")
     for fmu in (build / "fmus" / "PDControllerCpp.fmu", build / "fmus" / "fmi3" / "PDControllerCpp.fmu"):
         assert _recover(fmu).data.tobytes() == python.data.tobytes(), fmu
+
+
+def test_a_run_of_a_controller_without_a_wriggle_reports_its_metrics_and_nothing_wriggle_shaped(tmp_path):
+    """A hover of one's own controller: no yaw rate, amplitude or distance from the start (the
+    wriggle summary's), a hint of --metric; with --metric, each by name, value and SI unit."""
+    from pathlib import Path
+
+    from helpers import cli
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "pd_controller.py"
+    base = ["run", "flight-commands", "--swap", f"controller={example}:PDController", "--set", "rigid_body.roll0=10deg",
+            "--stop-time", "0.5", "--quiet", "--out", str(tmp_path / "r.csv")]
+    p = cli(*base)
+    assert p.returncode == 0, p.stderr
+    assert "yaw" not in p.stdout and "distance" not in p.stdout and "amplitude" not in p.stdout, p.stdout
+    assert "--metric says what to measure" in p.stdout
+    p = cli(*base, "--metric", "settling:rigid_body.roll,band=1deg,target=0", "--metric", "tilt=peak:rigid_body.pitch",
+            "--metric", "overshoot:rigid_body.roll,target=0")
+    assert p.returncode == 0, p.stderr
+    lines = {line.split(" = ")[0].strip(): line.split(" = ")[1] for line in p.stdout.splitlines() if " = " in line}
+    assert lines["settling_rigid_body.roll"].endswith(" s") and lines["tilt"].endswith(" rad")
+    assert lines["overshoot_rigid_body.roll"].endswith(" %")
+    assert 0 < float(lines["settling_rigid_body.roll"].split()[0]) < 0.5
+    assert "--metric says" not in p.stdout

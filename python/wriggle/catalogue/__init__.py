@@ -33,7 +33,8 @@ class Entry:
     fmus: dict                    # instance -> model identifier of a shipped FMU
     parameters: tuple             # parameter set files beside systems.json, applied in order
     stop_time: float              # s
-    metrics: tuple                # the summary figures its runs report
+    metrics: tuple                # the wriggle summary's figures its runs report, and named metrics
+                                  # (KIND:INSTANCE.VARIABLE, wriggle.orchestrator.metrics) its System declares
     description: str
     sources: tuple
     variant: bool = False         # a variant of a shipped system, chosen by experiment/configuration/aero

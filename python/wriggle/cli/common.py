@@ -23,6 +23,10 @@ def system_help():
             f"file, or a single FMU (a .fmu path or a name that wriggle fmus lists)")
 
 
+METRIC_HELP = ("what each run is measured by (repeat for several): KIND:INSTANCE.VAR[@T0:T1][,band=B][,target=R], KIND "
+               "one of final, mean, rms, peak, min, max, excursion (a+b+c: a distance), settling (band=, s), "
+               "overshoot (%%), e.g. rms:rigid_body.roll@1:2 or settling:rigid_body.roll,band=1deg,target=0; or "
+               "FILE.py:function, a function of the result returning a number; NAME=... names it")
 STEP_HELP = "communication step in s (default: the system's; 1e-4 in the shipped ones)"
 SET_HELP = ("set a parameter or start value (repeat for several): SI units, or a number with a unit (10deg, 5deg/s, "
             "2ms, 0.5uN.m), or a named value (controller.mode=torque)")

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from wriggle.errors import WriggleError
 from wriggle.orchestrator.units import DEG_PER_RAD
-from .common import (STEP_HELP, system_help, apply_options, default_out, degrees, exit_code, finite, inputs_of,
+from .common import (METRIC_HELP, STEP_HELP, system_help, apply_options, default_out, degrees, exit_code, finite, inputs_of,
                      output_file, resolve, stop_on_signals, system_options)
 
 MAX_RUNS = 100_000  # runs per sweep unless --max-runs says more
@@ -32,19 +32,27 @@ def cmd_sweep(args):
             raise WriggleError(f"--grid {key} is given twice; give each swept variable once, with all its values")
         seen.add(key)
         system.set(key, values[0])  # checks the name and the type now, not on the workers
-    if args.seeds and "rigid_body" not in system.components:
-        raise WriggleError("--seeds needs a rigid_body component (its disturbance_seed)")
-    if args.seeds and sweep_rows.SEED_PARAMETER in seen:
-        raise WriggleError(f"--seeds and --grid {sweep_rows.SEED_PARAMETER} both set the seed; use one of them")
+    seed_key = args.seed_parameter or sweep_rows.SEED_PARAMETER
+    if args.seeds and args.seed_parameter is None and "rigid_body" not in system.components:
+        raise WriggleError("--seeds needs a rigid_body component (its disturbance_seed), or --seed-parameter "
+                           "INSTANCE.VAR naming the parameter that seeds this system's randomness")
+    if args.seeds:
+        system.variant().set(seed_key, 1)  # (checks the name and that it takes an integer, now)
+    if args.seeds and seed_key in seen:
+        raise WriggleError(f"--seeds and --grid {seed_key} both set the seed; use one of them")
     npoints = math.prod(len(v) for _, v in grids) * (args.seeds or 1)
     if npoints > args.max_runs:
         raise WriggleError(f"the grid has {npoints} runs, more than {args.max_runs}; --max-runs {npoints} "
                           f"runs it anyway")
     out = output_file(Path(args.out) if args.out else default_out("sweep_{}.csv", system), inputs_of(system),
                       suffixes=(".csv",))
-    sweep = sweep_rows.sweep(system, grids=grids, seeds=args.seeds or 0, stop_time=args.stop_time, step=args.step)
+    sweep = sweep_rows.sweep(system, grids=grids, seeds=args.seeds or 0, stop_time=args.stop_time, step=args.step,
+                             metrics=args.metric or [], seed_key=seed_key)
+    if not sweep.columns:
+        raise WriggleError(f"{system.name} does not wriggle, and no --metric says what to measure: give one or more, "
+                           f"e.g. --metric rms:<instance>.<variable>@T0:T1")
     engine = "dask" if args.dask else ("serial" if args.workers == 1 else "pool")
-    keys = [k for k, _ in grids] + ([sweep_rows.SEED_PARAMETER] if args.seeds else [])
+    keys = [k for k, _ in grids] + ([seed_key] if args.seeds else [])
     print(f"sweep of {system.name}: {npoints} runs on {engine}"
           + (f" ({args.dask})" if args.dask else f" ({args.workers or 'all'} workers)"), flush=True)
     stop_on_signals()
@@ -61,8 +69,13 @@ def cmd_sweep(args):
         return exit_code(exc.reason)
     from .. import figures
 
+    wriggle = sweep.task.wriggle
+    named = [m for m in sweep.columns if m not in sweep_rows.SUMMARY]
     figures.sweep_figure(rows, keys, out.with_suffix(".png"), axis=figures.sweep_axes(system, keys),
-            title=f"wriggle sweep of {system.name}" + (f", {args.seeds} seeds per point" if args.seeds else ""))
+                         quantity="mean_yaw_rate_deg_s" if wriggle else named[0],
+                         second="max_position_error_mm" if wriggle else (named[1] if len(named) > 1 else None),
+                         seed_key=seed_key,
+                         title=f"wriggle sweep of {system.name}" + (f", {args.seeds} seeds per point" if args.seeds else ""))
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{npoints} runs in {time.perf_counter() - t0:.1f} s, {len(failed)} failed -> {out}, {out.with_suffix('.png')}")
     for r in failed[:5]:
@@ -146,7 +159,13 @@ def add(sub):
     p.add_argument("--grid", action="append", metavar="INSTANCE.VAR=V1,V2|START:STOP:COUNT",
                    help="a swept axis (repeat for a Cartesian product); values may carry a unit: "
                         "controller.wriggle_phase=-90deg,90deg or =0deg:180deg:7")
-    p.add_argument("--seeds", type=int, help="random seeds 1..N of the disturbance torque per point (N >= 1)")
+    p.add_argument("--seeds", type=int, help="random seeds 1..N per point (N >= 1) of the disturbance torque, or of "
+                                             "--seed-parameter")
+    p.add_argument("--seed-parameter", metavar="INSTANCE.VAR",
+                   help="the integer parameter that --seeds sets (default: rigid_body.disturbance_seed)")
+    p.add_argument("--metric", action="append", metavar="METRIC",
+                   help=METRIC_HELP + "; each is a column of the CSV (a wriggling "
+                        "system's runs report the wriggle summary too)")
     p.add_argument("--stop-time", type=finite, help="s (default: the system's)")
     p.add_argument("--step", type=finite, help=STEP_HELP)
     p.add_argument("--workers", type=int, help="processes (default: all cores; 1: serial)")

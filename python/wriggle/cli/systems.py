@@ -10,30 +10,37 @@ from wriggle.errors import WriggleError
 from wriggle.orchestrator import algorithms
 from wriggle.orchestrator.fmu import LOG_LEVELS
 from .. import catalogue
-from .common import (STEP_HELP, STOP_HELP, system_help, apply_options, default_out, exit_code, extraction_options,
+from .common import (METRIC_HELP, STEP_HELP, STOP_HELP, system_help, apply_options, default_out, exit_code, extraction_options,
                      finite, fmu_file, input_files, inputs_of, output_file, parse_inputs, resolve, shipped_fmu_names,
                      stop_on_signals, system_options, variables_of)
 
 
 def cmd_run(args):
     """wriggle run: the system through the master, results to CSV, the summary printed."""
-    from ..analysis import describe, run
+    from wriggle.orchestrator import metrics as mt
+
+    from ..analysis import describe, has_wriggle, run
 
     stop_on_signals()
     system = apply_options(resolve(args.system), args)
+    metrics = mt.parse_all(args.metric or [], system)
     out = output_file(Path(args.out) if args.out else default_out("{}.csv", system),
                       inputs_of(system) + input_files(args), suffixes=(".csv",))
     kw = dict(step=args.step, stop_time=args.stop_time, start_time=args.start_time, output_interval=args.output_interval,
               variables=variables_of(args), algorithm=args.algorithm, max_steps=args.max_steps,
-              inputs=parse_inputs(args.input, args.input_file, system), log=args.log)
+              inputs=parse_inputs(args.input, args.input_file, system), log=args.log, metrics=metrics)
     hover_note(args)
     res = run(system, csv=out, keep=False, progress=None if not args.quiet else False, **kw)
     print(f"{system.name}: {res.steps} steps of {args.step or system.step:g} s in {res.wall_time:.2f} s, "
           f"{res.rows} rows -> {res.csv}")
     if res.ended:
         print(f"  {res.ended}: the run is complete up to there (t = {res.end_time:g} of {res.stop_time:g} s)")
-    for line in describe(res.summary):
+    for line in describe(res.summary) + mt.describe(metrics, res.metrics):
         print(f"  {line}")
+    if not metrics and not has_wriggle(system):
+        outputs = [f"{c.name}.{v}" for c in system.components.values() for v in c.ports("output")]
+        if outputs:
+            print(f"  no wriggle to summarise; --metric says what to measure (e.g. --metric final:{outputs[0]})")
     if not res.completed:
         print(f"wriggle: error: run stopped: {res.error}; the {res.rows} rows up to there are in {res.csv}",
               file=sys.stderr)
@@ -64,6 +71,8 @@ def cmd_info(args):
     print(f"system {system.name}: {system.describe()}")
     print(f"  default experiment: {system.start_time:g} .. {system.stop_time:g} s, step {system.step:g} s")
     print(f"  step order (direct feedthrough first): {' -> '.join(execution_order(system))}")
+    if system.metrics:
+        print(f"  measured by: {', '.join(system.metrics)}")
     if args.system in catalogue.ENTRIES:
         e = catalogue.ENTRIES[args.system]
         print(f"  catalogue: {'a variant' if e.variant else 'a shipped system'}, wiring {e.wiring}, parameter sets "
@@ -301,6 +310,7 @@ def add(sub):
                         "and worse, or every one, on stderr as they come, each with its instance)")
     p.add_argument("--max-steps", type=finite, default=1e9,
                    help="refuse a run of more communication steps than this (default %(default)g)")
+    p.add_argument("--metric", action="append", metavar="METRIC", help=METRIC_HELP)
     p.add_argument("--out", help="results CSV (default: results/<system>.csv, from the system's name made safe; "
                                  "written beside it and renamed when complete, <stem>.partial.csv if the run stops)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
