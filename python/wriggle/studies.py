@@ -7,6 +7,9 @@
   fastest turn whose position error stays within ``--max-position-error``;
 - ``amplitude``: the ``flight`` system at 10 Hz over a grid of roll and pitch setpoint amplitudes
   (heat map).
+
+Each reports the wriggle summary's columns and, in its CSVs, any ``metrics`` given
+(wriggle.orchestrator.metrics) by their names, as ``wriggle sweep`` does.
 """
 from __future__ import annotations
 
@@ -46,14 +49,15 @@ def _plot(path, x, ys, xlabel, labels, title, twin=None):
     save_figure(fig, path, dpi=110)
 
 
-def phase(out_dir, workers=None, progress=True):
+def phase(out_dir, workers=None, progress=True, metrics=()):
     """The yaw rate against the wriggle phase delta (0 .. 180 deg) in the kinematics system, against
     the second-order prediction; phase.csv and phase.png in out_dir."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     d = np.linspace(0, math.pi, 13)
     # the kinematics system derives its zero-mean initial state from the phase (a derivation)
-    rows = sw.run_to_csv(sweep_rows.sweep(shipped("kinematics"), grids=[("controller.wriggle_phase", list(d))]),
+    rows = sw.run_to_csv(sweep_rows.sweep(shipped("kinematics"), grids=[("controller.wriggle_phase", list(d))],
+                                          metrics=metrics),
                          out_dir / "phase.csv", ["controller.wriggle_phase"], workers=workers, progress=progress)
     y = np.array([r["mean_yaw_rate_deg_s"] for r in rows])
     C = float(np.sum(y * np.sin(d)) / np.sum(np.sin(d) ** 2))
@@ -76,7 +80,7 @@ def phase(out_dir, workers=None, progress=True):
     return {"amplitude_deg_s": C, "worst_relative_deviation": worst}
 
 
-def frequency(out_dir, amplitude=10 / DEG_PER_RAD, max_position_error=10.0, workers=None, progress=True):
+def frequency(out_dir, amplitude=10 / DEG_PER_RAD, max_position_error=10.0, workers=None, progress=True, metrics=()):
     """The closed-loop yaw rate and the position error against the wriggle frequency at the
     given setpoint amplitude (rad), and the frequency of the fastest turn whose position error stays within
     max_position_error (mm); frequency.csv and frequency.png in out_dir."""
@@ -86,7 +90,7 @@ def frequency(out_dir, amplitude=10 / DEG_PER_RAD, max_position_error=10.0, work
     s.set("controller.wriggle_roll_amplitude", amplitude)
     s.set("controller.wriggle_pitch_amplitude", amplitude)
     F = [2.0, 3.0, 4.0, 6.0, 8.0, 10.0, 14.0, 20.0]
-    rows = sw.run_to_csv(sweep_rows.sweep(s, grids=[("controller.wriggle_frequency", F)]), out_dir / "frequency.csv",
+    rows = sw.run_to_csv(sweep_rows.sweep(s, grids=[("controller.wriggle_frequency", F)], metrics=metrics), out_dir / "frequency.csv",
                          ["controller.wriggle_frequency"], workers=workers, progress=progress)
     # the mean yaw rate where yaw is linear over the window; where it accelerates (no yaw damping
     # in the defaults), the rate at the window's end, flagged in the CSV by an empty mean
@@ -103,7 +107,7 @@ def frequency(out_dir, amplitude=10 / DEG_PER_RAD, max_position_error=10.0, work
                                                       "position_error_mm": best[2]}}
 
 
-def amplitude(out_dir, workers=None, progress=True):
+def amplitude(out_dir, workers=None, progress=True, metrics=()):
     """The closed-loop yaw rate over a grid of roll and pitch setpoint amplitudes;
     amplitude.csv and amplitude.png (a heat map) in out_dir."""
     out_dir = Path(out_dir)
@@ -111,7 +115,7 @@ def amplitude(out_dir, workers=None, progress=True):
     amps = [a / DEG_PER_RAD for a in (0.0, 5.0, 10.0, 15.0, 20.0)]
     keys = ["controller.wriggle_roll_amplitude", "controller.wriggle_pitch_amplitude"]
     s = shipped("flight")
-    rows = sw.run_to_csv(sweep_rows.sweep(s, grids=[(keys[0], amps), (keys[1], amps)]),
+    rows = sw.run_to_csv(sweep_rows.sweep(s, grids=[(keys[0], amps), (keys[1], amps)], metrics=metrics),
                          out_dir / "amplitude.csv", keys, workers=workers, progress=progress)
     from .figures import sweep_axes, sweep_figure
 
@@ -134,7 +138,7 @@ LATENCY_SEEDS = 4                             # sensor-noise seeds per latency
 
 
 def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None, taus=None, stop_time=5.0,
-            sensing=("ideal", "realistic")):
+            sensing=("ideal", "realistic"), metrics=()):
     """Monte Carlo of heading regulation against the tether disturbance (RigidBody's
     Ornstein-Uhlenbeck torque, standard deviation x correlation time on a grid, ``seeds`` seeds
     each): the shipped ``heading`` system (a +90 deg step at 0.5 s, the error judged from 3 s),
@@ -158,14 +162,14 @@ def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None,
                 s.set(key, value)
         elif kind != "ideal":
             raise ValueError(f"unknown sensing {kind!r}; choose ideal or realistic")
-        rows_c[kind] = sw.run_to_csv(sweep_rows.sweep(s, grids=grids, seeds=seeds, stop_time=stop_time),
+        rows_c[kind] = sw.run_to_csv(sweep_rows.sweep(s, grids=grids, seeds=seeds, stop_time=stop_time, metrics=metrics),
                                      out_dir / f"heading_closed_{kind}.csv", keys, engine=engine, dask=dask,
                                      workers=workers, progress=progress)
     open_loop = shipped("flight-test")
     open_loop.set("controller.wriggle_phase", -math.pi / 2)   # left: the turn the step asks for
     open_loop.set("controller.wriggle_start_time", closed.value("controller.wriggle_start_time"))
     open_loop.set("controller.wriggle_stop_time", stop_time)
-    rows_o = sw.run_to_csv(sweep_rows.sweep(open_loop, grids=grids, seeds=seeds, stop_time=stop_time),
+    rows_o = sw.run_to_csv(sweep_rows.sweep(open_loop, grids=grids, seeds=seeds, stop_time=stop_time, metrics=metrics),
                            out_dir / "heading_open_loop.csv", keys, engine=engine, dask=dask, workers=workers,
                            progress=progress)
     table = []
@@ -200,7 +204,7 @@ def heading(out_dir, seeds=8, workers=None, dask=None, progress=True, stds=None,
         for key, value in catalogue.preset("sensing", "realistic"):
             s.set(key, value)
         lgrids = [("sensors.mocap_latency", list(LATENCIES)), ("sensors.seed", list(range(1, LATENCY_SEEDS + 1)))]
-        rows_l = sw.run_to_csv(sweep_rows.sweep(s, grids=lgrids, stop_time=stop_time), out_dir / "heading_latency.csv",
+        rows_l = sw.run_to_csv(sweep_rows.sweep(s, grids=lgrids, stop_time=stop_time, metrics=metrics), out_dir / "heading_latency.csv",
                                [k for k, _ in lgrids], engine=engine, dask=dask, workers=workers, progress=progress)
         for L in LATENCIES:
             c = [r for r in rows_l if r["sensors.mocap_latency"] == L and r["status"] == "ok"]

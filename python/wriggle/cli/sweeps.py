@@ -91,11 +91,12 @@ def cmd_study(args):
     from .. import studies
 
     out = Path(args.out or f"results/study_{args.name}")
+    metrics = args.metric or []
     print(f"study {args.name} -> {out}", flush=True)
     stop_on_signals()
     if args.name == "frequency":
         res = studies.frequency(out, amplitude=args.amplitude / DEG_PER_RAD, max_position_error=args.max_position_error,
-                                workers=args.workers, progress=not args.quiet)
+                                workers=args.workers, progress=not args.quiet, metrics=metrics)
         print(f"{'F (Hz)':>7s} {'yaw rate (deg/s)':>17s} {'position error (mm)':>20s}")
         for f, y, e, acc in zip(res["frequencies"], res["yaw_rates_deg_s"], res["position_errors_mm"],
                                 res["accelerating"]):
@@ -110,7 +111,7 @@ def cmd_study(args):
     elif args.name == "heading":
         sensing = ("ideal", "realistic") if args.sensing == "both" else (args.sensing,)
         res = studies.heading(out, seeds=args.seeds or 8, workers=args.workers, dask=args.dask,
-                              progress=not args.quiet, sensing=sensing)
+                              progress=not args.quiet, sensing=sensing, metrics=metrics)
         print(f"{'sensing':>9s} {'std':>6s} {'tau':>5s} {'runs':>4s} {'hold':>5s} {'lost':>5s} {'max err':>8s} "
               f"{'rms err':>13s} {'open-loop turn':>16s}")
         print(f"{'':>9s} {'(nN m)':>6s} {'(s)':>5s} {'':>4s} {'':>5s} {'':>5s} {'(deg)':>8s} {'(deg)':>13s} "
@@ -137,11 +138,11 @@ def cmd_study(args):
                 print(f"{t['latency_s'] * 1e3:8.2f} {t['hold_fraction']:5.2f} {t['rms_error_deg_mean']:8.2f} "
                       f"{t['max_position_error_mm_mean']:13.2f}")
     elif args.name == "phase":
-        res = studies.phase(out, workers=args.workers, progress=not args.quiet)
+        res = studies.phase(out, workers=args.workers, progress=not args.quiet, metrics=metrics)
         print(f"yaw rate = {res['amplitude_deg_s']:.3f} sin(delta) deg/s; largest deviation "
               f"{100 * res['worst_relative_deviation']:.3f} % of the amplitude")
     else:
-        res = studies.amplitude(out, workers=args.workers, progress=not args.quiet)
+        res = studies.amplitude(out, workers=args.workers, progress=not args.quiet, metrics=metrics)
         print(f"{res['runs']} runs, {res['failed']} failed")
     if args.name == "heading":
         print(f"wrote {out}/heading_closed_<sensing>.csv, {out}/heading_open_loop.csv, {out}/heading_table.csv "
@@ -186,6 +187,8 @@ def add(sub):
                         "position error against F; amplitude: yaw rate over roll x pitch amplitudes; heading: "
                         "heading regulation against the tether disturbance, ideal and realistic sensing")
     p.add_argument("--seeds", type=int, help="heading study: seeds per grid point (default 8)")
+    p.add_argument("--metric", action="append", metavar="METRIC",
+                   help="a column added to the study's CSVs, as sweep's --metric (e.g. rms:rigid_body.roll@1:2)")
     p.add_argument("--dask", metavar="SCHEDULER", help="heading study: run on a Dask cluster, or 'local'")
     p.add_argument("--sensing", choices=["ideal", "realistic", "both"], default="both",
                    help="heading study: the controller's sensing (default %(default)s)")
