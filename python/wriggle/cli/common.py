@@ -149,8 +149,9 @@ def output_file(out, inputs, option="--out", suffixes=None):
 
     check_output(out, inputs, option)
     if suffixes and Path(out).suffix.lower() not in suffixes:
-        raise WriggleError(f"{option} {out}: this command writes {' or '.join(suffixes)} (a file of another name "
-                           f"would hold text of that format), not {Path(out).suffix or 'a file without a suffix'}")
+        what = (f"{suffixes[0]} (a file of another name would hold text of that format)" if len(suffixes) == 1 else
+                f"{', '.join(suffixes)}, the format chosen by the suffix")
+        raise WriggleError(f"{option} {out}: this command writes {what}, not {Path(out).suffix or 'a file without a suffix'}")
     return Path(out)
 
 

@@ -18,6 +18,7 @@ from .common import (METRIC_HELP, STEP_HELP, STOP_HELP, system_help, apply_optio
 def cmd_run(args):
     """wriggle run: the system through the master, results to CSV, the summary printed."""
     from wriggle.orchestrator import metrics as mt
+    from wriggle.orchestrator import result_files
 
     from ..analysis import describe, has_wriggle, run
 
@@ -25,14 +26,16 @@ def cmd_run(args):
     system = apply_options(resolve(args.system), args)
     metrics = mt.parse_all(args.metric or [], system)
     out = output_file(Path(args.out) if args.out else default_out("{}.csv", system),
-                      inputs_of(system) + input_files(args), suffixes=(".csv",))
+                      inputs_of(system) + input_files(args), suffixes=tuple(result_files.FORMATS))
+    streamed = out.suffix.lower() == result_files.STREAMED  # .mat and .parquet: written at the end
     kw = dict(step=args.step, stop_time=args.stop_time, start_time=args.start_time, output_interval=args.output_interval,
               variables=variables_of(args), algorithm=args.algorithm, max_steps=args.max_steps,
               inputs=parse_inputs(args.input, args.input_file, system), log=args.log, metrics=metrics)
     hover_note(args)
-    res = run(system, csv=out, keep=False, progress=None if not args.quiet else False, **kw)
+    res = run(system, csv=out if streamed else None, keep=not streamed, progress=None if not args.quiet else False, **kw)
+    written = res.csv if streamed else result_files.write(res, out)
     print(f"{system.name}: {res.steps} steps of {args.step or system.step:g} s in {res.wall_time:.2f} s, "
-          f"{res.rows} rows -> {res.csv}")
+          f"{res.rows} rows -> {written}")
     if res.ended:
         print(f"  {res.ended}: the run is complete up to there (t = {res.end_time:g} of {res.stop_time:g} s)")
     for line in describe(res.summary) + mt.describe(metrics, res.metrics):
@@ -42,7 +45,7 @@ def cmd_run(args):
         if outputs:
             print(f"  no wriggle to summarise; --metric says what to measure (e.g. --metric final:{outputs[0]})")
     if not res.completed:
-        print(f"wriggle: error: run stopped: {res.error}; the {res.rows} rows up to there are in {res.csv}",
+        print(f"wriggle: error: run stopped: {res.error}; the {res.rows} rows up to there are in {written}",
               file=sys.stderr)
         return exit_code(res.error) if res.error.startswith("interrupted") else 1
     return 0
@@ -311,8 +314,9 @@ def add(sub):
     p.add_argument("--max-steps", type=finite, default=1e9,
                    help="refuse a run of more communication steps than this (default %(default)g)")
     p.add_argument("--metric", action="append", metavar="METRIC", help=METRIC_HELP)
-    p.add_argument("--out", help="results CSV (default: results/<system>.csv, from the system's name made safe; "
-                                 "written beside it and renamed when complete, <stem>.partial.csv if the run stops)")
+    p.add_argument("--out", help="results file (default: results/<system>.csv, from the system's name made safe): .csv "
+                                 "(streamed), .mat (the Dymola result format) or .parquet, by its suffix; written "
+                                 "beside it and renamed when complete, <stem>.partial<suffix> if the run stops")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_run)
 
