@@ -35,7 +35,7 @@ from .fmu import log_shown
 from .instances import Instance, algorithms, schedule_arguments
 from .python_components import PythonInstance
 from .observers import Feed, Recorder
-from .plan import execution_order, layout, plan, resolve_variables
+from .plan import execution_order, layout, link_additions, plan, resolve_variables
 from .results import CsvWriter, Progress, RunResult
 from . import reuse, states
 from .system import System, check_times
@@ -90,11 +90,12 @@ class Master:
     output_interval: s between rows (a whole number of steps); max_steps: refuse longer runs;
     inputs: {key: [(t, value)]} signals played into unconnected inputs, held from each time on,
     or input_file.Signal; record: transferred, after-exchange or before-inputs (see below);
-    observers: what else watches the run (observers.Observer); log: what of the FMUs' log messages
-    is kept and shown (fmu.LOG_LEVELS: off, error, warning, all)."""
+    added: {key: (t, values)} signals added to connected Float64 inputs, one value per point from
+    t (plan.link_additions); observers: what else watches the run (observers.Observer); log: what
+    of the FMUs' log messages is kept and shown (fmu.LOG_LEVELS: off, error, warning, all)."""
     def __init__(self, system: System, algorithm="gauss-seidel", step=None, start_time=None, stop_time=None,
                  variables=None, output_interval=None, record="transferred", max_steps=MAX_STEPS,
-                 inputs=None, observers=(), log="error"):
+                 inputs=None, observers=(), log="error", added=None):
         if algorithm not in algorithms():
             raise CosimError(f"unknown algorithm {algorithm!r}; choose one of {', '.join(algorithms())}")
         self._log, self._shown = log, log_shown(log)
@@ -155,6 +156,7 @@ class Master:
                 raise CosimError(f"{type(obs).__name__} reads {odd[0]}; an observer reads scalar Float variables")
         self.plan = plan(system, keys, inputs, self.origin, self.step, self.i0,
                          int(round((self.stop_time - self.origin) / self.step)))
+        self.additions = link_additions(system, self.plan, added or {}, self.origin, self.step)
         self.texts = []  # the run's String and Binary values, by the number their cells hold
         self.instances = {}
         self._tmp = None
@@ -208,6 +210,8 @@ class Master:
                 inst.call("fmi2EnterInitializationMode", inst.fmu.enterInitializationMode)
                 inst.call("fmi2ExitInitializationMode", inst.fmu.exitInitializationMode)
             self.schedule = Schedule(*self._schedule_arguments())
+            for addition in self.additions:
+                self.schedule.add_to_link(*addition)
             # consistent initial values: one sweep in dependency order before the first step, so
             # that every input starts from its source's initial output (libcosim does the same)
             who, call = self.schedule.sweep()

@@ -309,3 +309,32 @@ def plan(system, keys=(), inputs=None, origin=None, step=None, i0=0, i_end=2 ** 
     step = system.step if step is None else step
     return Plan(order, links(system, order), records(system, order, list(keys)),
                 resolve_inputs(system, inputs or {}, origin, step, i0, i_end))
+
+
+def link_additions(system, plan_, added, origin, step):
+    """[(link index, element, first point, values)] of signals added to connected Float64 inputs:
+    ``added`` = {key: (t, values)}, one value per communication point from t (on the grid
+    origin + i step), added to the value the input's connection brings it (the compiled loop's
+    Link additions). CosimError naming what is wrong."""
+    import numpy as np
+
+    out = []
+    for key, (t_first, values) in added.items():
+        inst, _, var = key.partition(".")
+        v = system.component(inst).variable(var)
+        if v.causality != "input" or not any(k.dst == inst and k.dst_var == var for k in system.connections):
+            raise CosimError(f"a signal added to {key}: it is a{'n' if v.causality[0] in 'aeiou' else ''} "
+                             f"{v.causality}{' and not connected' if v.causality == 'input' else ''}; a signal is "
+                             f"added to a connected input (an unconnected one is played: inputs=)")
+        found = [(j, L) for j, L in enumerate(plan_.links) if L.dst == inst and v.valueReference in L.dst_vr]
+        j, L = found[0]
+        if L.kind != 0 or (L.n and L.n != len(L.dst_vr)):
+            raise CosimError(f"a signal added to {key}: a {v.type} input; a signal is added to a scalar Float64 one")
+        k = (float(t_first) - origin) / step
+        if abs(k - round(k)) > 1e-6:
+            raise CosimError(f"a signal added to {key} starts at {t_first}, not on the step grid from {origin}")
+        values = np.asarray(values, dtype=float)
+        if values.ndim != 1 or not np.all(np.isfinite(values)):
+            raise CosimError(f"a signal added to {key}: give one finite value per communication point")
+        out.append((j, L.dst_vr.index(v.valueReference), int(round(k)), values.tolist()))
+    return out

@@ -77,7 +77,7 @@ def _write_mat(result, path):
         "name": _chars(names),
         "description": _chars(descriptions),
         "dataInfo": np.ascontiguousarray(info.T),
-        "data_1": np.array([span]).T.copy(),
+        "data_1": np.array([span]),  # the time row of the constants' block, at its two points
         "data_2": np.ascontiguousarray(np.column_stack([t, result.data]).T),
     }, format="4")
 

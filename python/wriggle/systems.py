@@ -72,6 +72,9 @@ def _commands(s, fmus):
     for src, dst in COMMANDS.items():
         s.connect("controller", src, "drive", dst)
     s.connect_all("drive", "wing_aero", KINEMATICS)
+    # the drive is a FlightController, whose body-state inputs its drive mode does not read: fed
+    # the body's state, they are no open inputs of the plant exported without the controller
+    s.connect_all("rigid_body", "drive", BODY_STATE)
 
 
 def _coupled(s, fmus):

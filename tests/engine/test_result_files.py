@@ -51,6 +51,8 @@ def test_a_mat_file_reads_back_in_dymat_and_scipy_bit_for_bit(tmp_path):
     assert f.description("pendulum.rate") == "[rad/s]"
     m = scipy.io.loadmat(str(path))
     assert m["data_2"].shape == (1 + len(r.columns), len(r.time))
+    assert m["data_1"].tolist() == [[r.time[0], r.time[-1]]]  # the time row, binTrans: one row per variable
+    assert "".join(m["Aclass"][3]).strip() == "binTrans"
     assert np.ptp(r["pendulum.angle"]) > 0.5  # (the compared signal moves)
 
 

@@ -1,7 +1,9 @@
-"""The frequency response of any system by sine dwell on one of its unconnected inputs
-(orchestrator/sine_dwell.py), against a closed form: a first-order lag stepped exactly under
-held inputs; an output that does not respond is a gain of 0, and what cannot carry a sine is
-refused in one line."""
+"""The frequency response of any system by sine dwell on one of its inputs, unconnected or
+connected (orchestrator/sine_dwell.py), against closed forms: a first-order lag stepped exactly
+under held inputs, and a loop of two delayed gains broken at a connection, whose loop gain is
+known exactly in discrete time; the compiled loop's addition to a connected input, value by
+value; an output that does not respond is a gain of 0, and what cannot carry a sine is refused
+in one line."""
 import math
 
 import numpy as np
@@ -9,7 +11,8 @@ import pytest
 
 from helpers import cli
 from wriggle.orchestrator import CosimError
-from wriggle.orchestrator.sine_dwell import response
+from wriggle.orchestrator.master import run
+from wriggle.orchestrator.sine_dwell import crossover, loop_gain, response
 from wriggle.orchestrator.system import System
 
 TAU, H = 0.05, 1e-3  # s
@@ -55,12 +58,7 @@ def test_an_output_that_does_not_respond_is_a_gain_of_zero():
 
 
 def test_what_cannot_carry_a_sine_is_refused_in_one_line():
-    s = lag()
-    s.add("src", Source)
-    s.connect("src", "level", "lag", "u")
-    with pytest.raises(CosimError, match=r"lag.u is connected \(from src.level\)"):
-        response(s, "lag.u", ["lag.y"], [5.0], 0.5)
-    with pytest.raises(CosimError, match="a output, not an input"):
+    with pytest.raises(CosimError, match="an output, not an input"):
         response(lag(), "lag.y", ["lag.y"], [5.0], 0.5)
     with pytest.raises(CosimError, match="has no variable 'nope'"):
         response(lag(), "lag.u", ["lag.nope"], [5.0], 0.5)
@@ -85,3 +83,69 @@ def test_the_command_line_measures_any_input_and_writes_its_files_with_a_zero_ga
     assert "no response at any measured frequency (gain 0; phase undefined)" in p.stdout
     assert (tmp_path / "zero" / "response.csv").read_text().splitlines()[1] == "10.0,0.0,"
     assert (tmp_path / "zero" / "bode.png").is_file()
+
+
+class Gain:
+    """y(t + h) = k u(t): a gain delayed by one step (a Python component's outputs are what it
+    holds after its step)."""
+
+    inputs = {"u": 0.0}
+    outputs = {"y": 0.0}
+    parameters = {"k": 1.0}
+
+    def step(self, t, h):
+        self.y = self.k * self.u
+
+
+def loop(k_plant=0.5, k_controller=-0.8):
+    """controller -> plant -> controller, each a delayed gain: L(z) = -k_p k_c z^-2 seen at the
+    plant's input, broken there."""
+    s = System("loop", step=H, stop_time=1.0)
+    s.add("controller", Gain)
+    s.add("plant", Gain)
+    s.set("controller.k", k_controller)
+    s.set("plant.k", k_plant)
+    s.connect("controller", "y", "plant", "u")
+    s.connect("plant", "y", "controller", "u")
+    return s
+
+
+def test_a_signal_added_to_a_connected_input_is_what_the_connection_brings_plus_it_at_each_point():
+    s = System("pair", step=H, stop_time=20 * H)
+    s.add("src", Source)
+    s.add("lag", Lag)
+    s.connect("src", "level", "lag", "u")
+    added = np.arange(30) * 0.25  # from t = 3 h on; past the table, nothing is added
+    r = run(s, variables=["lag.u"], added={"lag.u": (3 * H, added)})
+    u = r["lag.u"]
+    assert u[0] == u[1] == u[2] == 2.0  # before the signal (and in the initialization sweep)
+    assert np.array_equal(u[3:], 2.0 + added[:len(u) - 3])
+    plain = run(s, variables=["lag.u"])
+    assert np.all(plain["lag.u"] == 2.0)
+    for key, table, words in (("lag.y", (0.0, [1.0]), "is an output"), ("src.level", (0.0, [1.0]), "is an output"),
+                              ("lag.u", (0.5 * H, [1.0]), "not on the step grid"),
+                              ("lag.u", (0.0, [math.nan]), "finite value")):
+        with pytest.raises(CosimError, match=words):
+            run(s, added={key: table})
+    with pytest.raises(CosimError, match="not connected"):
+        run(lag(), added={"lag.u": (0.0, [1.0])})
+
+
+@pytest.mark.parametrize("f", [1.0, 7.0, 30.0])
+def test_the_loop_gain_broken_at_a_connection_is_the_loops_own(f):
+    """The sine added at the plant's input; the controller's output responds with
+    G = -L / (1 + L), so loop_gain(G) = L = -k_p k_c exp(-2 j w h) exactly (the fit is exact for
+    a linear system in periodic steady state)."""
+    (_, gains), = response(loop(), "plant.u", ["controller.y"], [f], 0.1)
+    L = loop_gain(gains["controller.y"])
+    expected = 0.4 * np.exp(-2j * 2 * math.pi * f * H)
+    assert abs(L - expected) < 1e-6 * abs(expected)
+
+
+def test_the_crossover_and_phase_margin_are_read_between_measured_points():
+    # L = 10 / (j f)^2 e^(-j f / 100): |L| = 1 at f = sqrt(10), phase there -180 - 1.8 deg
+    points = [(f, 10 / (1j * f) ** 2 * np.exp(-1j * f / 100)) for f in np.geomspace(1, 10, 41)]
+    fc, pm = crossover(points)
+    assert fc == pytest.approx(math.sqrt(10), rel=1e-3)
+    assert pm == pytest.approx(-math.degrees(math.sqrt(10) / 100), abs=0.05)
+    assert crossover([(1.0, 0.5 + 0j), (2.0, 0.2 + 0j)]) is None

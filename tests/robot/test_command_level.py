@@ -277,3 +277,49 @@ def test_a_run_of_a_controller_without_a_wriggle_reports_its_metrics_and_nothing
     assert lines["overshoot_rigid_body.roll"].endswith(" %")
     assert 0 < float(lines["settling_rigid_body.roll"].split()[0]) < 0.5
     assert "--metric says" not in p.stdout
+
+
+def test_the_exported_command_level_plant_has_the_command_inputs_and_says_so(tmp_path):
+    """`wriggle export flight-commands plant.fmu --omit controller`: its inputs are the drive's
+    three command inputs, which the controller fed, and its yaw setpoint (the heading loop's,
+    which drive mode does not read); the drive's body-state inputs are fed by the body inside
+    the plant, not left open. The command prints them."""
+    from fmpy import read_model_description
+
+    from helpers import cli
+    from wriggle.systems import COMMANDS
+
+    p = cli("export", "flight-commands", str(tmp_path / "plant.fmu"), "--omit", "controller")
+    assert p.returncode == 0, p.stderr
+    md = read_model_description(str(tmp_path / "plant.fmu"))
+    inputs = sorted(v.name for v in md.modelVariables if v.causality == "input")
+    assert inputs == sorted([f"drive.{dst}" for dst in COMMANDS.values()] + ["drive.yaw_setpoint"])
+    assert f"4 inputs ({', '.join(v.name for v in md.modelVariables if v.causality == 'input')})" in p.stdout
+
+
+def test_the_command_level_loop_of_ones_own_controller_has_a_measured_loop_gain(tmp_path):
+    """`wriggle response flight-commands --swap controller=<a Python class> --input
+    drive.torque_command_x --output controller.torque_cmd_x`: the sine is added to the connected
+    command, and the loop gain broken there is printed and written with its crossover: for the
+    PD law on the body's roll, |L| = |kp + j w kd| / (J1 w^2) far above the attitude loop's
+    bandwidth (the wings' damping and the drive's sample aside), within 15 %."""
+    import csv
+    from pathlib import Path
+
+    from helpers import cli
+
+    example = Path(__file__).resolve().parents[2] / "examples" / "pd_controller.py"
+    out = tmp_path / "resp"
+    p = cli("response", "flight-commands", "--swap", f"controller={example}:PDController", "--input",
+            "drive.torque_command_x", "--amplitude", "1e-8", "--output", "controller.torque_cmd_x",
+            "--frequencies", "10,20,40", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    assert "the loop broken at drive.torque_command_x (fed by controller.torque_cmd_x)" in p.stdout
+    assert "crossover (|L| = 1) at" in p.stdout and "phase margin" in p.stdout
+    rows = list(csv.DictReader((out / "response.csv").open()))
+    J1 = shipped("flight-commands").value("rigid_body.J1")  # kg m^2
+    for row in rows:
+        w = 2 * math.pi * float(row["frequency_Hz"])
+        expected = abs(4e-6 + 1j * w * 2e-7) / (J1 * w * w)  # the example's kp_attitude, kd_attitude
+        assert float(row["loop gain broken at drive.torque_command_x gain"]) == pytest.approx(expected, rel=0.15)
+    assert (out / "bode.png").is_file()

@@ -83,6 +83,15 @@ class Kernel {
     return {r.next, r.rows, failed(r.failure), r.ended};
   }
 
+  // Adds values (one per point from `first`) to link k's float64 value `element` as it is set.
+  void add_to_link(std::size_t k, std::size_t element, long first, std::vector<double> values) {
+    try {
+      schedule_.add_to_link(k, element, first, std::move(values));
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+  }
+
   // One Gauss-Seidel sweep of the links: (-1, 0), or the component and call that failed.
   std::tuple<int, int> sweep() {
     const Failure f = schedule_.sweep();
@@ -190,6 +199,8 @@ PYBIND11_MODULE(_kernel, m) {
            py::arg("record_before_exchange"), py::arg("record_before_inputs") = false)
       .def("run", &Kernel::run, py::arg("t0"), py::arg("h"), py::arg("i_begin"), py::arg("n"), py::arg("every"),
            py::arg("out"), py::arg("max_steps") = 0)
+      .def("add_to_link", &Kernel::add_to_link, py::arg("link"), py::arg("element"), py::arg("first"),
+           py::arg("values"))
       .def("sweep", &Kernel::sweep)
       .def("ending", &Kernel::ending)
       .def("take_texts", &Kernel::take_texts);

@@ -121,11 +121,21 @@ struct Values {
   }
 };
 
+// A signal added to one float64 value of a link (an excitation of a connected input): at point
+// i the destination gets its source's output plus values[i - first] (plus nothing outside the
+// table, and nothing in the consistent-initialization sweep).
+struct Addition {
+  std::size_t element = 0;
+  long first = 0;
+  std::vector<double> values;
+};
+
 // A source's outputs of one kind to a destination's inputs, moved in one get and one set.
 struct Link {
   int src = 0, dst = 0;
   std::vector<std::uint32_t> src_vr, dst_vr;
   Values values;
+  std::vector<Addition> added;
 };
 
 // Outputs of one component and kind into columns of the recorded row (column 0 is the time),
@@ -251,8 +261,19 @@ class Schedule {
 
   // One Gauss-Seidel sweep of every link, in transfer order (the consistent initial values
   // after initialization, whatever the algorithm).
+  // Adds a signal to link k's float64 value `element` (Addition); std::invalid_argument if
+  // there is no such value.
+  void add_to_link(std::size_t k, std::size_t element, long first, std::vector<double> values) {
+    if (k >= links_.size()) throw std::invalid_argument("no link " + std::to_string(k));
+    Link& L = links_[k];
+    if (L.values.kind != Kind::float64 || element >= L.values.buf.size())
+      throw std::invalid_argument("link " + std::to_string(k) + " has no float64 value " + std::to_string(element));
+    L.added.push_back({element, first, std::move(values)});
+  }
+
   Failure sweep() {
     Failure f;
+    point_ = -1;  // (no additions in the initialization sweep)
     for (auto& L : links_)
       if (!get(L, f) || !set(L, f)) return f;
     return f;
@@ -331,12 +352,12 @@ class Schedule {
       }
       if (!ramps_.empty()) drop_ramps(i);
       ramps_from_ = i + 1;
-      if (!record_before_ && !transfer(f)) return at(out, i, t);
+      if (!record_before_ && !transfer(f, i)) return at(out, i, t);
       if (rec && !record_first_) {
         if (!record(rows.data + out.rows * rows.width, t, f)) return at(out, i, t);
         ++out.rows;
       }
-      if (record_before_ && !transfer(f)) return at(out, i, t);
+      if (record_before_ && !transfer(f, i)) return at(out, i, t);
       if (i == n) { ++i; break; }
       for (std::size_t c = 0; c < comps_.size(); ++c) {
         bool ended = false;
@@ -405,7 +426,8 @@ class Schedule {
     bool get(std::size_t k) override { return s.get(s.links_[k], f); }
     bool set(std::size_t k) override { return s.set(s.links_[k], f); }
   };
-  bool transfer(Failure& f) {
+  bool transfer(Failure& f, long i) {
+    point_ = i;
     Mover m(*this, f);
     return algorithm_->transfer(links_.size(), m);
   }
@@ -435,6 +457,10 @@ class Schedule {
     return true;
   }
   bool set(Link& L, Failure& f) {
+    for (const Addition& a : L.added) {
+      const long k = point_ - a.first;
+      if (k >= 0 && k < static_cast<long>(a.values.size())) L.values.buf[a.element] += a.values[k];
+    }
     const int status = L.values.set(comps_[L.dst], L.dst_vr);
     if (status > fmi2Warning) { f.component = L.dst; f.call = Call::set; f.status = status; return false; }
     return true;
@@ -442,6 +468,7 @@ class Schedule {
 
   std::vector<Component> comps_;
   std::vector<Link> links_;
+  long point_ = -1;  // the point being transferred (for the links' additions)
   std::vector<Record> records_;
   std::vector<Input> inputs_;
   struct Ramp {

@@ -155,8 +155,9 @@ def _write_response(rows, names, csv_path, png_path, title):
 
 
 def _response_of_input(args, system, csv_path, png_path):
-    """wriggle response --input X --output Y: a sine added to any unconnected input, read at any
-    recorded output (the engine's sine_dwell)."""
+    """wriggle response --input X --output Y: a sine added to any input (unconnected, or connected:
+    added to what its connection brings), read at any recorded output (the engine's sine_dwell);
+    with the connection's source among the outputs, the loop gain broken there."""
     from wriggle.orchestrator import sine_dwell
     from wriggle.orchestrator.units import variable_unit
 
@@ -183,6 +184,21 @@ def _response_of_input(args, system, csv_path, png_path):
 
     rows = sine_dwell.response(system, args.input, outputs, freqs, amplitude, progress=show)
     rows = [(f, {(args.input, o): g for o, g in gains.items()}) for f, gains in rows]
+    source = sine_dwell.source_of(system, args.input)
+    if source in outputs:  # the loop broken at the input: its gain, from its source's response
+        loop = f"loop gain broken at {args.input}"
+        names.append(loop)
+        rows = [(f, {**gains, (args.input, loop): sine_dwell.loop_gain(gains[(args.input, source)])})
+                for f, gains in rows]
+        print(f"  the loop broken at {args.input} (fed by {source}): L = -G / (1 + G), G the response of {source}")
+        for f, gains in rows:
+            L = gains[(args.input, loop)]
+            print(f"  {f:7.3f}  |L| {abs(L):10.4g}  phase {math.degrees(np.angle(L)):+7.1f} deg")
+        crossing = sine_dwell.crossover([(f, g[(args.input, loop)]) for f, g in rows])
+        if crossing:
+            print(f"  crossover (|L| = 1) at {crossing[0]:.3g} Hz, phase margin {crossing[1]:.1f} deg")
+        else:
+            print("  |L| does not cross 1 over these frequencies")
     _write_response(rows, names, csv_path, png_path, f"{system.name}: {args.input} to its outputs, by sine dwell")
     return 0
 

@@ -187,7 +187,14 @@ def cmd_export(args):
     elif out.suffix.lower() == ".fmu":
         from wriggle.orchestrator.export import export_fmu
 
+        from fmpy import read_model_description
+
         export_fmu(system, out, omit=[n.strip() for n in (args.omit or "").split(",") if n.strip()])
+        md = read_model_description(str(out))
+        inputs = [v.name for v in md.modelVariables if v.causality == "input"]
+        print(f"{out}: {len(inputs)} inputs ({', '.join(inputs) or 'none'}), "
+              f"{sum(v.causality == 'output' for v in md.modelVariables)} outputs, "
+              f"{sum(v.causality == 'parameter' for v in md.modelVariables)} parameters")
     else:
         raise WriggleError(f"{out}: the output must end in .ssp (zipped, FMUs inside), .ssd or .fmu (the whole "
                            "system as one FMI 2.0 FMU)")
