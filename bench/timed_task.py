@@ -23,9 +23,12 @@ if getattr(Master._advance, "__name__", "") != "_timed_advance":
 
 
 class TimedRow(sweep_rows.SummaryRow):
-    """The sweep's task, with the time its run spent stepping (measured in the worker)."""
+    """The sweep's task (SummaryRow's settings: the wriggle summary and metrics), with the time
+    its run spent stepping (measured in the worker)."""
 
-    columns = sweep_rows.SummaryRow.columns + ("stepping_s",)
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        self.columns = self.columns + ("stepping_s",)
 
     def __call__(self, system, stop_time, step):
         _STEPPING[0] = 0.0
