@@ -2,9 +2,9 @@
 input, held at its value between the communication points, and the complex gain to each
 recorded output is fitted over whole periods once the response has settled (linear.py's
 sine_response). The input may be unconnected (a setpoint, a command or a disturbance that the
-system leaves open: the sine is added to its value) or connected (a command between two
+system leaves open: the sine is added to its value), connected (a command between two
 components: the sine is added to what its connection brings, the loop broken for the
-measurement's signal only). Any system, any FMUs; nothing is known of what they model.
+measurement's signal only) or a tunable Real parameter (set at every step). Any system, any FMUs; nothing is known of what they model.
 
 At a connected input u fed by an output c, the response to c is -L / (1 + L) for the loop gain
 L seen when the loop is broken there (c = -L (c + sine)); ``loop_gain`` turns one into the
@@ -32,14 +32,17 @@ def source_of(system, key):
 
 
 def excitable(system, key):
-    """The value a sine is added to at input ``key``: its own (an unconnected input's) or 0.0
-    (a connected one's: the sine is added to what the connection brings); CosimError naming
-    what it is otherwise."""
+    """The value a sine is added to at input ``key``: its own (an unconnected input's or a
+    tunable parameter's) or 0.0 (a connected input's: the sine is added to what the connection
+    brings); CosimError naming what it is otherwise."""
     inst, _, var = key.partition(".")
     v = system.component(inst).variable(var)
+    if v.causality == "parameter" and v.variability == "tunable" and v.type in ("Real", "Float64", "Float32"):
+        return float(system.value(key))
     if v.causality != "input":
-        raise CosimError(f"response input {key}: a{'n' if v.causality[0] in 'aeiou' else ''} {v.causality}, not an "
-                         f"input; the sine is added to an input (a setpoint, a command or a disturbance)")
+        raise CosimError(f"response input {key}: a{'n' if v.variability[0] in 'aeiou' else ''} {v.variability} "
+                         f"{v.causality}, not an input; the sine is added to an input (a setpoint, a command or a "
+                         f"disturbance) or a tunable Real parameter")
     if v.type not in ("Real", "Float64", "Float32"):
         raise CosimError(f"response input {key}: a {v.type} input; a sine needs a Real one")
     if source_of(system, key) is not None:
@@ -69,6 +72,26 @@ def crossover(points):
     return None
 
 
+def _set_at_each_step(system, key, t, u, outputs):
+    """A run with the tunable parameter ``key`` set to u[i] at each point t[i] (held over the
+    step from it, as a played input is), the outputs recorded."""
+    from .errors import MasterError
+    from .master import Master
+
+    m = Master(system, stop_time=t[-1], variables=list(outputs))
+    try:
+        m.start(keep=True, progress=False)
+        try:
+            for i in range(len(t) - 1):
+                m.set(key, float(u[i]))
+                m.step_until(t[i + 1])
+        except MasterError:
+            pass  # (the result says where and why the run stopped)
+        return m.result()
+    finally:
+        m.close()
+
+
 def response(system, key, outputs, frequencies, amplitude, start=None, progress=None):
     """[(frequency Hz, {output: complex gain, or 0j where the output does not respond})]: the
     sine ``amplitude`` sin(2 pi f (t - start)) added to input ``key`` (to its value, or to what its
@@ -80,6 +103,7 @@ def response(system, key, outputs, frequencies, amplitude, start=None, progress=
 
     u0 = excitable(system, key)
     connected = source_of(system, key) is not None
+    tunable = system.component(key.partition(".")[0]).variable(key.partition(".")[2]).causality == "parameter"
     amplitude = float(amplitude)
     if not (math.isfinite(amplitude) and amplitude != 0):
         raise CosimError(f"response amplitude {amplitude!r}: a finite, non-zero value in {key}'s unit")
@@ -98,8 +122,11 @@ def response(system, key, outputs, frequencies, amplitude, start=None, progress=
             n = round((start - system.start_time + max(SETTLE_PERIODS / f, SETTLE_TIME) + PERIODS / f) / h)
             t = system.start_time + np.arange(n + 1) * h
             u = u0 + np.where(t >= start - 1e-12, amplitude * np.sin(2 * math.pi * f * (t - start)), 0.0)
-            signal = {"added": {key: (t[0], u)}} if connected else {"inputs": {key: list(zip(t.tolist(), u.tolist()))}}
-            r = run(system, stop_time=t[-1], variables=list(outputs), progress=False, **signal)
+            if tunable:
+                r = _set_at_each_step(system, key, t, u, outputs)
+            else:
+                signal = {"added": {key: (t[0], u)}} if connected else {"inputs": {key: list(zip(t.tolist(), u.tolist()))}}
+                r = run(system, stop_time=t[-1], variables=list(outputs), progress=False, **signal)
             if not r.completed:
                 raise CosimError(f"response at {f:g} Hz: the run stopped: {r.error}")
             gains = {}

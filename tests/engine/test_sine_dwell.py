@@ -58,7 +58,7 @@ def test_an_output_that_does_not_respond_is_a_gain_of_zero():
 
 
 def test_what_cannot_carry_a_sine_is_refused_in_one_line():
-    with pytest.raises(CosimError, match="an output, not an input"):
+    with pytest.raises(CosimError, match="a continuous output, not an input"):
         response(lag(), "lag.y", ["lag.y"], [5.0], 0.5)
     with pytest.raises(CosimError, match="has no variable 'nope'"):
         response(lag(), "lag.u", ["lag.nope"], [5.0], 0.5)
@@ -149,3 +149,37 @@ def test_the_crossover_and_phase_margin_are_read_between_measured_points():
     assert fc == pytest.approx(math.sqrt(10), rel=1e-3)
     assert pm == pytest.approx(-math.degrees(math.sqrt(10) / 100), abs=0.05)
     assert crossover([(1.0, 0.5 + 0j), (2.0, 0.2 + 0j)]) is None
+
+
+class ParameterLag:
+    """The lag driven by a parameter: y' = (level - y) / TAU."""
+
+    outputs = {"y": 0.0}
+    parameters = {"level": 0.0}
+
+    def step(self, t, h):
+        self.y += (1.0 - math.exp(-h / TAU)) * (self.level - self.y)
+
+
+@pytest.mark.parametrize("f", [1.0, 8.0])
+def test_a_sine_on_a_tunable_parameter_is_set_at_every_step_and_gives_the_inputs_answer(f):
+    """A Python component's parameters are tunable: the sine set at every step gives the lag's
+    closed form with the same half-step of the held value as a played input's, and the same
+    bits as the lag driven through its input."""
+    s = System("plag", step=H, stop_time=1.0)
+    s.add("lag", ParameterLag)
+    (_, gains), = response(s, "lag.level", ["lag.y"], [f], 0.5)
+    want = 1.0 / (1.0 + 1j * 2 * math.pi * f * TAU) * np.exp(-1j * 2 * math.pi * f * H / 2)
+    assert abs(gains["lag.y"]) == pytest.approx(abs(want), rel=0.01)
+    assert math.degrees(np.angle(gains["lag.y"] / want)) == pytest.approx(0.0, abs=1.0)
+    (_, through_input), = response(lag(), "lag.u", ["lag.y"], [f], 0.5)
+    assert gains["lag.y"] == through_input["lag.y"]
+
+
+def test_a_fixed_parameter_cannot_carry_a_sine():
+    from wriggle.registry import fmu_path
+
+    s = System("body", step=1e-4, stop_time=1.0)
+    s.add("rigid_body", fmu_path("RigidBody"))
+    with pytest.raises(CosimError, match="fixed parameter, not an input"):
+        response(s, "rigid_body.J1", ["rigid_body.omega_x"], [2.0], 1e-12)

@@ -85,7 +85,7 @@ def frequencies(text):
 
 def cmd_response(args):
     """wriggle response: the closed loop's gain and phase from attitude setpoint to attitude, or
-    from any unconnected input to any outputs (--input, --output)."""
+    from any input or tunable parameter to any outputs (--input, --output)."""
     from .. import control_design
 
     system = apply_options(resolve(args.system), args)
@@ -224,8 +224,9 @@ def add(sub):
                    help="the sine's amplitude: of the wriggle's roll and pitch setpoints in deg (default 2), or with "
                         "--input in that input's unit or with a unit (0.1uN.m)")
     p.add_argument("--input", metavar="INSTANCE.INPUT",
-                   help="instead of the controller's wriggle: add the sine to this unconnected input (a setpoint, a "
-                        "command, a disturbance) of any system")
+                   help="instead of the controller's wriggle: add the sine to this input of any system (a setpoint, a "
+                        "command, a disturbance: unconnected, or connected, where it is added to what the connection "
+                        "brings and the loop gain broken there is given) or tunable Real parameter (set every step)")
     p.add_argument("--output", action="append", metavar="INSTANCE.VAR",
                    help="with --input: a recorded variable to read the response at (repeat, or comma-separated)")
     p.add_argument("--pair", action="append", metavar="INSTANCE.VAR=INSTANCE.VAR",
