@@ -42,8 +42,8 @@ def test_the_tutorial_covers_each_study_of_ones_own_controller():
 
 @pytest.mark.slow
 def test_every_command_of_the_tutorial_runs_and_prints_what_it_quotes(tmp_path, monkeypatch, capsys):
+    from helpers import cli
     from wriggle import analysis, systems
-    from wriggle.cli import main
     from wriggle.orchestrator.results import RunResult
 
     shutil.copytree(ROOT / "examples", tmp_path / "examples")
@@ -51,11 +51,10 @@ def test_every_command_of_the_tutorial_runs_and_prints_what_it_quotes(tmp_path, 
     text = PAGE.read_text()
     printed = {}
     for args in sh_lines():
-        if args[0] == "wriggle":
-            code = main(args[1:])
-            out = capsys.readouterr()
-            assert code == 0, f"{' '.join(args)}: exit {code}\n{out.err[-2000:]}"
-            printed.setdefault(args[1], []).append(out.out)
+        if args[0] == "wriggle":  # (each in its own process: a pythonfmu FMU loaded here would stay loaded)
+            p = cli(*args[1:], cwd=tmp_path)
+            assert p.returncode == 0, f"{' '.join(args)}: exit {p.returncode}\n{p.stderr[-2000:]}"
+            printed.setdefault(args[1], []).append(p.stdout)
         elif args[0] == "pythonfmu":
             exe = Path(sys.executable).with_name("pythonfmu")
             p = subprocess.run([str(exe), *args[1:]], capture_output=True, text=True)
