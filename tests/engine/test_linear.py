@@ -171,3 +171,37 @@ def test_the_sine_fit_recovers_gain_and_phase_through_offsets_drift_and_harmonic
         sine_response(t, u, y, f, periods=50)
     with pytest.raises(CosimError, match="does not move at that frequency"):
         sine_response(t, np.full_like(t, 0.05), y, f, periods=5)
+
+
+def test_an_output_that_feeds_its_input_through_has_that_d():
+    """The stroke-averaged wings alone (an FMU whose loads depend on the stroke amplitude within
+    the step): D is the slope of the thrust in Phi, which the model's own class (wriggle._models,
+    no co-simulation) gives by a central difference written here; the spring beside them keeps its
+own A and feels nothing of the wings."""
+    from wriggle import _models
+    from wriggle.registry import fmu_path
+
+    s = spring()  # (the states; the wings beside them, unconnected)
+    s.add("wing_aero", fmu_path("WingAeroStrokeAveraged"))
+    s.set("wing_aero.Phi", 0.6)
+    m = linearize(s, STATES, {"wing_aero.Phi": 0.6}, outputs=["wing_aero.force_z", "body.x"])
+    w, d = _models.WingAeroStrokeAveraged(), 1e-6
+    w.set("Phi", 0.6 + d)
+    up = w.get("force_z")
+    w.set("Phi", 0.6 - d)
+    slope = (up - w.get("force_z")) / (2 * d)
+    assert slope > 1e-4  # (the thrust grows with the stroke)
+    assert m.D.shape == (2, 1) and m.D[0, 0] == pytest.approx(slope, rel=1e-6) and m.D[1, 0] == 0.0
+    assert np.allclose(m.B, 0.0) and np.allclose(m.A, A_TRUE, rtol=1e-3)
+
+
+def test_the_sine_fit_reads_only_the_last_periods_so_a_transient_before_them_leaks_nothing():
+    """A settled response after a large decaying transient at another frequency: the gain is the
+    settled one, read over the last periods only."""
+    f = 5.0
+    t = np.arange(0.0, 3.0, 1e-3)
+    u = np.sin(2 * math.pi * f * t)
+    y = 0.5 * np.sin(2 * math.pi * f * t - 0.3) + 40.0 * np.exp(-t / 0.1) * np.cos(2 * math.pi * 3.0 * t)
+    assert 40.0 * math.exp(-(3.0 - 5 / f) / 0.1) < 1e-6  # (gone before the last five periods)
+    g = sine_response(t, u, y, f, 5)
+    assert abs(g - 0.5 * np.exp(-0.3j)) < 1e-4

@@ -223,3 +223,32 @@ def test_what_needs_fmus_refuses_a_python_component_in_one_line(tmp_path, what):
                 m.close()
     assert "component count is a Python object" in str(e.value) and "pythonfmu" in str(e.value)
     assert not (tmp_path / "s.ssp").exists() and not (tmp_path / "s.fmu").exists()
+
+
+class Pair:
+    outputs = {"a": 1.0, "b": 2.0, "c": 4.0}
+
+    def step(self, t, h):
+        self.a, self.b, self.c = self.a + 1.0, self.b + 10.0, self.c + 100.0
+
+
+class Digits:
+    inputs = {"a": 0.0, "b": 0.0, "c": 0.0}
+    outputs = {"sum": 0.0}
+
+    def step(self, t, h):
+        self.sum = self.a + self.b + self.c
+
+
+def test_a_batch_of_values_between_two_components_moves_each_to_its_own_variable():
+    """Three outputs of one component into three inputs of another: one link, read and set in
+    one batch; each input holds its own source's value at every point."""
+    s = System("batch", stop_time=5 * H, step=H)
+    s.add("pair", Pair)
+    s.add("digits", Digits)
+    for name in "abc":
+        s.connect("pair", name, "digits", name)
+    r = run(s, variables=["digits.a", "digits.b", "digits.c", "pair.a", "pair.b", "pair.c"])
+    for name in "abc":
+        assert np.array_equal(r[f"digits.{name}"], r[f"pair.{name}"]), name
+    assert r["digits.c"][-1] == 4.0 + 5 * 100.0 and r["digits.b"][-1] == 2.0 + 5 * 10.0
