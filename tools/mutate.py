@@ -339,7 +339,7 @@ MUTANTS = [
      ["tests/engine/test_linear.py", "-k", "operating_point"]),
     ("lin-no-feedthrough", "python/orchestrator/linear.py", "first[:, :n], first[:, n:], list(states)",
      "first[:, :n], 0.0 * first[:, n:], list(states)", "the outputs' D dropped",
-     ["tests/engine/test_linear.py", "-k", "exactly"]),
+     ["tests/engine/test_linear.py", "-k", "feeds"]),
     ("sine-fit-no-drift", "python/orchestrator/linear.py", "np.ones_like(t), (t - t.mean()) / T])",
      "np.ones_like(t), 0.0 * t])", "the sine fit without its slope, so a drift leaks into the gain",
      ["tests/engine/test_linear.py", "-k", "sine_fit"]),
