@@ -12,7 +12,7 @@ OUT    ?= results
 # re-installs build incrementally in build/.
 SOURCES := $(shell find fmus python cmake -type f -not -name '*.pyc' 2>/dev/null) CMakeLists.txt pyproject.toml
 
-.PHONY: demo demo-run test sanitize install clean mutate mutate-python docs
+.PHONY: demo demo-run test sanitize install clean mutate mutate-python docs wheel
 
 install: $(VENV)/.installed
 
@@ -49,6 +49,19 @@ $(VENV)/.installed: $(VENV)/.build-requirements $(VENV)/.zig $(SOURCES)
 	touch "$$(dirname "$$(cat $(VENV)/.zig)")/.runtimes-built" 2>/dev/null || true
 	rm -f $(VENV)/.native
 	touch $@
+
+# A wheel of the installation (the FMUs with their portable binaries, the compiled loop, the
+# exported-system binary), built incrementally in the installation's build folder and tagged by
+# auditwheel as the manylinux platform its extension modules need: pip install dist/wriggle-*.whl
+# on a machine without a compiler.
+DIST ?= dist
+wheel: $(VENV)/.build-requirements $(VENV)/.zig
+	rm -rf $(DIST)/.unrepaired && mkdir -p $(DIST)
+	$(BIN)/python -m pip install --quiet "auditwheel>=6" "patchelf>=0.17"
+	$(BIN)/python -m pip wheel --quiet --no-build-isolation --no-deps \
+	  -C cmake.define.WRIGGLE_ZIG_EXECUTABLE="$$(cat $(VENV)/.zig)" -w $(DIST)/.unrepaired .
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/auditwheel repair -w $(DIST) $(DIST)/.unrepaired/wriggle-*.whl
+	rm -rf $(DIST)/.unrepaired
 
 # The same package with this compiler's binaries only (build/native), for the demo's first run:
 # the Zig toolchain builds its C++ runtime for each platform once, minutes on a fresh machine,
