@@ -14,6 +14,10 @@
 The .mat and .parquet files are written when the run ends, from the rows it kept in memory, by
 a file beside the target renamed into place; a run that did not complete writes
 ``<stem>.partial<suffix>`` instead, as the CSV does. Any other suffix is refused before the run.
+
+``read`` takes any of the three back as a RunResult, a Dymola result written by a Modelica tool
+(OpenModelica, Dymola: binTrans or binNormal, aliases by a negative column, constants in
+``data_1``) included.
 """
 from __future__ import annotations
 
@@ -97,3 +101,95 @@ def _write_parquet(result, path):
               "wriggle.stop_time": json.dumps(result.stop_time), "wriggle.end_time": json.dumps(result.end_time),
               "wriggle.error": json.dumps(result.error)}
     pq.write_table(pa.Table.from_arrays(arrays, schema=pa.schema(fields, metadata=covers)), str(path))
+
+
+def read(path):
+    """A results file (.csv, .mat in the Dymola result format, .parquet) as a RunResult with its
+    rows in memory (units where the file has them); CosimError naming what is wrong."""
+    from .results import RunResult
+
+    path = Path(path)
+    if not path.is_file():
+        raise CosimError(f"results file not found: {path}")
+    suffix = check_suffix(path, "results file")
+    if suffix == ".csv":
+        try:
+            return RunResult.from_csv(path)
+        except ValueError as exc:
+            raise CosimError(str(exc)) from None
+    out = RunResult(columns=[], csv=path, completed=".partial" not in path.name)
+    time, columns = (_read_mat if suffix == ".mat" else _read_parquet)(path, out)
+    out.columns, out.time, out.rows = list(columns), np.asarray(time, dtype=float), len(time)
+    out.data = np.column_stack([np.asarray(v, dtype=float) if np.asarray(v).dtype.kind in "biuf" else
+                                np.full(len(time), np.nan) for v in columns.values()]) if columns else \
+        np.empty((len(time), 0))
+    for name, v in columns.items():
+        v = np.asarray(v)
+        if v.dtype.kind not in "f":
+            out.values[name] = v
+    out.end_time = float(out.time[-1]) if len(out.time) else None
+    return out
+
+
+def _text_rows(a, transposed):
+    a = np.asarray(a)
+    rows = a.T if transposed else a
+    return ["".join(str(c) for c in row).rstrip() for row in rows]
+
+
+def _read_mat(path, out):
+    import scipy.io
+
+    try:
+        m = scipy.io.loadmat(str(path), chars_as_strings=False)
+        info = _text_rows(m["Aclass"], False)
+        transposed = info[3] == "binTrans" if len(info) > 3 else True
+        names = _text_rows(m["name"], transposed)
+        descriptions = _text_rows(m["description"], transposed)
+        data_info = np.asarray(m["dataInfo"]).T if transposed else np.asarray(m["dataInfo"])
+        blocks = {k: (np.asarray(m[f"data_{k}"]) if transposed else np.asarray(m[f"data_{k}"]).T)
+                  for k in (1, 2) if f"data_{k}" in m}
+    except (KeyError, IndexError, ValueError, TypeError) as exc:
+        raise CosimError(f"{path}: not a result in the Dymola format (Aclass, name, dataInfo, data_1, data_2): "
+                         f"{type(exc).__name__}: {exc}") from None
+    if 2 not in blocks:
+        raise CosimError(f"{path}: the Dymola result has no data_2 (the trajectories)")
+    time = blocks[2][0]
+    columns = {}
+    for name, description, (block, column, *_) in zip(names, descriptions, data_info):
+        if int(block) == 0 or column == 0:  # the abscissa, time
+            continue
+        values = blocks[int(block) if int(block) in blocks else 2][abs(int(column)) - 1]
+        if int(block) == 1:  # a constant over the run: its first value at every time
+            values = np.full(len(time), values[0])
+        columns[name] = np.sign(column) * values
+        unit = description[description.rfind("[") + 1:-1] if description.endswith("]") and "[" in description else ""
+        if unit:
+            out.units[name] = unit
+    return time, columns
+
+
+def _read_parquet(path, out):
+    try:
+        import pyarrow.parquet as pq
+    except ImportError:
+        raise CosimError(f"{path}: reading Parquet needs pyarrow (pip install pyarrow)") from None
+    try:
+        table = pq.read_table(str(path))
+    except Exception as exc:
+        raise CosimError(f"{path}: not a Parquet file: {type(exc).__name__}: {exc}") from None
+    if "time" not in table.column_names:
+        raise CosimError(f"{path}: no 'time' column; a results file has time, then <instance>.<variable> columns")
+    meta = table.schema.metadata or {}
+    if b"wriggle.completed" in meta:
+        out.completed = json.loads(meta[b"wriggle.completed"])
+        out.error = json.loads(meta.get(b"wriggle.error", b"null"))
+    columns = {}
+    for field in table.schema:
+        if field.name == "time":
+            continue
+        columns[field.name] = table.column(field.name).to_numpy(zero_copy_only=False)
+        unit = (field.metadata or {}).get(b"unit", b"").decode()
+        if unit:
+            out.units[field.name] = unit
+    return table.column("time").to_numpy(), columns

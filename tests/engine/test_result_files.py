@@ -93,3 +93,38 @@ def test_another_suffix_or_a_run_without_rows_is_refused(tmp_path):
         with pytest.raises(CosimError, match=words):
             result_files.write(r, tmp_path / name)
     assert not list(tmp_path.iterdir())
+
+
+def test_each_format_reads_back_as_the_run_and_a_modelica_tools_dymola_file_reads_too(tmp_path):
+    """read() of what write() wrote is the run's rows bit for bit with their units; a Dymola
+    file as Modelica tools write it (binNormal, a negated alias, a parameter in data_1) reads as
+    its variables."""
+    import scipy.io
+
+    r = run(swing(), keep=True)
+    for suffix in (".mat", ".parquet"):
+        back = result_files.read(result_files.write(r, tmp_path / f"r{suffix}"))
+        assert back.columns == r.columns and np.array_equal(back.time, r.time)
+        assert np.array_equal(back.data, r.data) and back.units == {"pendulum.angle": "rad", "pendulum.rate": "rad/s"}
+    t = np.linspace(0.0, 1.0, 11)
+
+    def chars(rows):
+        n = max(len(x) for x in rows)
+        return np.array([list(x.ljust(n)) for x in rows], dtype="U1")
+
+    scipy.io.savemat(str(tmp_path / "om.mat"), {
+        "Aclass": chars(["Atrajectory", "1.1", "", "binNormal"]),
+        "name": chars(["time", "ball.h", "ball.v", "ball.up", "ball.g"]),
+        "description": chars(["Time in [s]", "height [m]", "speed [m/s]", "", "gravity [m/s2]"]),
+        "dataInfo": np.array([[0, 1, 0, -1], [2, 2, 0, -1], [2, 3, 0, -1], [2, -3, 0, -1], [1, 2, 0, -1]], dtype=np.int32),
+        "data_1": np.array([[0.0, 9.81], [1.0, 9.81]]),
+        "data_2": np.column_stack([t, 1 - t * t, -2 * t]),
+    }, format="4")
+    om = result_files.read(tmp_path / "om.mat")
+    assert om.columns == ["ball.h", "ball.v", "ball.up", "ball.g"] and np.array_equal(om.time, t)
+    assert np.array_equal(om["ball.up"], 2 * t) and np.all(om["ball.g"] == 9.81)
+    assert om.units == {"ball.h": "m", "ball.v": "m/s", "ball.g": "m/s2"}
+    for name, words in (("none.mat", "not found"), ("r.txt", ".csv, .mat, .parquet")):
+        (tmp_path / "r.txt").write_text("x")
+        with pytest.raises(CosimError, match=words):
+            result_files.read(tmp_path / name)

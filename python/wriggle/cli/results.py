@@ -11,12 +11,14 @@ from .common import finite, output_file, variables_of
 
 
 def read_results(path):
-    """A results CSV as a RunResult; WriggleError naming what is wrong with it."""
-    from wriggle.orchestrator.results import RunResult
+    """A results file (.csv, .mat in the Dymola result format, .parquet: result_files.read) as a
+    RunResult; WriggleError naming what is wrong with it."""
+    from wriggle.orchestrator import result_files
+    from wriggle.orchestrator.errors import CosimError
 
     try:
-        return RunResult.from_csv(path)
-    except (FileNotFoundError, ValueError) as exc:
+        return result_files.read(path)
+    except CosimError as exc:
         raise WriggleError(str(exc)) from None
 
 
@@ -83,8 +85,10 @@ def cmd_animate(args):
 
 def add(sub):
     """The commands on results files, on the subparsers ``sub``."""
-    p = sub.add_parser("plot", help="PNG of a results CSV")
-    p.add_argument("csv", help="a results CSV (time, then <instance>.<variable> columns)")
+    p = sub.add_parser("plot", help="PNG of a results file (.csv, .mat, .parquet)")
+    p.add_argument("csv", metavar="results", help="a results file: a CSV (time, then <instance>.<variable> columns), a "
+                                                  ".mat in the Dymola result format (this project's or a Modelica "
+                                                  "tool's), or a .parquet")
     p.add_argument("--variables", help="comma-separated columns, full or short names (yaw for rigid_body.yaw where "
                                        "unambiguous; default: the body's attitude, yaw rate and position)")
     p.add_argument("--out", help="figure path, .png, .pdf or .svg (default: next to the CSV, .png)")
