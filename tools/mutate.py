@@ -446,8 +446,10 @@ def main(argv=None):
     sync_python()
     killed = sum(r[4].startswith("killed") for r in results)
     score = killed / len(results) if results else 0.0
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                            text=True).stdout.strip() or "unknown"
     lines = ["# Mutation testing", "",
-             f"`.venv/bin/python tools/mutate.py` (`make mutate`), {time.strftime('%Y-%m-%d')}, "
+             f"`.venv/bin/python tools/mutate.py` (`make mutate`) on commit {commit}, {time.strftime('%Y-%m-%d')}, "
              f"{time.perf_counter() - t_start:.0f} s: {killed} of {len(results)} curated mutants killed "
              f"({100 * score:.0f} %). Each is applied alone, rebuilt where it is C++, and run against the tests "
              "named; the list is in tools/mutate.py.", "",
