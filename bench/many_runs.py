@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # timed_task, for this
 os.environ["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).resolve().parent)]
                                            + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])
 
-from timed_task import TimedRow  # noqa: E402 (after the path)
+from timed_task import TimedRow, timed_sweep  # noqa: E402 (after the path)
 from wriggle import sweep_rows  # noqa: E402
 from wriggle.orchestrator import sweep as sw
 from wriggle import catalogue
@@ -42,13 +42,7 @@ def sweep_of(system, n, seconds, task=None):
 
 
 def timed(sweep, engine, setup_once=True, dask="local"):
-    kw = dict(dask=dask) if engine == "dask" else {}
-    workers = 1 if engine == "serial" else WORKERS
-    t = time.perf_counter()
-    rows = sw.execute(sweep, engine=engine, workers=workers, progress=False, setup_once=setup_once, **kw)
-    wall = time.perf_counter() - t
-    assert all(r["status"] == "ok" for r in rows), [r["error"] for r in rows if r["status"] != "ok"][:1]
-    return wall, rows
+    return timed_sweep(sweep, engine, WORKERS, setup_once, dask)
 
 
 def main(argv=None):

@@ -24,10 +24,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))  # timed_task, for this
 os.environ["PYTHONPATH"] = os.pathsep.join([str(Path(__file__).resolve().parent)]
                                            + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p])
 
-from timed_task import TimedRow  # noqa: E402 (after the path)
+from timed_task import TimedRow, timed_sweep  # noqa: E402 (after the path)
 from wriggle import sweep_rows  # noqa: E402
 from wriggle.analysis import has_wriggle  # noqa: E402
-from wriggle.orchestrator import sweep as sw  # noqa: E402
 from wriggle.orchestrator.metrics import parse_all  # noqa: E402
 from wriggle.systems import shipped  # noqa: E402
 
@@ -52,12 +51,7 @@ def sweep(s, n, seconds, python):
 
 
 def timed(sweep, engine):
-    workers = 1 if engine == "serial" else WORKERS
-    t = time.perf_counter()
-    rows = sw.execute(sweep, engine=engine, workers=workers, progress=False)
-    wall = time.perf_counter() - t
-    assert all(r["status"] == "ok" for r in rows), [r["error"] for r in rows if r["status"] != "ok"][:1]
-    return wall, rows
+    return timed_sweep(sweep, engine, WORKERS)
 
 
 def main(argv=None):

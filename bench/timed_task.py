@@ -1,6 +1,7 @@
-"""The sweep task of bench/many_runs.py, importable by a worker of any engine: the wriggle summary
-row with the time its run spent in the compiled loop (the master's step calls), measured in the
-worker that ran it. Importing this module times every Master of the process."""
+"""The sweep task of bench/many_runs.py and bench/python_sweep.py, importable by a worker of any
+engine: the summary row with the time its run spent in the compiled loop (the master's step
+calls), measured in the worker that ran it; and the wall time of a whole sweep. Importing this
+module times every Master of the process."""
 import time
 
 from wriggle import sweep_rows
@@ -35,3 +36,17 @@ class TimedRow(sweep_rows.SummaryRow):
         row = super().__call__(system, stop_time, step)
         row["stepping_s"] = _STEPPING[0]
         return row
+
+
+def timed_sweep(sweep, engine, workers, setup_once=True, dask="local"):
+    """(wall time s, rows) of a sweep on ``engine`` with ``workers`` (1 for serial); every run
+    must succeed."""
+    from wriggle.orchestrator import sweep as sw
+
+    kw = dict(dask=dask) if engine == "dask" else {}
+    t = time.perf_counter()
+    rows = sw.execute(sweep, engine=engine, workers=1 if engine == "serial" else workers, progress=False,
+                      setup_once=setup_once, **kw)
+    wall = time.perf_counter() - t
+    assert all(r["status"] == "ok" for r in rows), [r["error"] for r in rows if r["status"] != "ok"][:1]
+    return wall, rows
