@@ -41,6 +41,11 @@ def test_a_damaged_state_is_refused_by_its_checksum(fmu_name, open_fmu):
     with pytest.raises(Exception):
         f.slave.deSerializeFMUstate(bytes(blob))
     assert "checksum" in f.last_error()
+    # the FMI layer's seal recomputed over the edited body: the runner's own checksum still refuses it
+    blob[-8:] = _fnv1a(bytes(blob[:-8])).to_bytes(8, "little")
+    with pytest.raises(Exception):
+        f.slave.deSerializeFMUstate(bytes(blob))
+    assert "serialized state is damaged" in f.last_error(), f.last_error()
     f.slave.setFMUstate(state)
     f.slave.freeFMUstate(state)
 
