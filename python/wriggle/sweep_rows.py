@@ -50,8 +50,9 @@ class SummaryRow:
                 metrics=self.metrics)
         if not r.completed:
             raise sw.RunFailed(r.error)
-        # the wriggle's start (a system without one is measured by its metrics alone, above)
-        start = wriggle_window(system, stop_time if stop_time is not None else system.stop_time)[0]
+        # the wriggle's start; the run's where the system has no controller (a body alone)
+        window = wriggle_window(system, stop_time if stop_time is not None else system.stop_time)
+        start = window[0] if window is not None else system.start_time
         s = r.summary  # wriggle.analysis: the same numbers as wriggle run
         row = {}
         for key, name, scale in (("mean_yaw_rate", "mean_yaw_rate_deg_s", DEG_PER_RAD),
