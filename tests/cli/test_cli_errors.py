@@ -102,7 +102,7 @@ def files(tmp_path_factory):
                                                                  "range [-6.3, 6.3] rad; 90 looks like degrees"]),
     (["run", "heading", "--input", "controller.yaw_setpoint=SIG", "--out", "SIG"], ["is an input of this command"]),
     (["run", "flight", "--out", "DIR"], ["is a folder; give a file path"]),
-    (["run", "flight", "--out", "f.mat"], ["--out f.mat", "writes .csv", "not .mat"]),
+    (["run", "flight", "--out", "f.txt"], ["--out f.txt", "writes .csv, .mat, .parquet", "not .txt"]),
     (["sweep", "flight", "--grid", "controller.wriggle_frequency=5", "--out", "f.parquet"], ["writes .csv", "not .parquet"]),
     (["run", "flight", "--out", "CSV/x.csv"], ["is a file, not a folder"]),
     (["heading", "--schedule", "DIR/heading_schedule.csv", "--out", "DIR"], ["heading_schedule.csv is an input"]),
