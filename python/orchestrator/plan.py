@@ -326,10 +326,12 @@ def link_additions(system, plan_, added, origin, step):
             raise CosimError(f"a signal added to {key}: it is a{'n' if v.causality[0] in 'aeiou' else ''} "
                              f"{v.causality}{' and not connected' if v.causality == 'input' else ''}; a signal is "
                              f"added to a connected input (an unconnected one is played: inputs=)")
-        found = [(j, L) for j, L in enumerate(plan_.links) if L.dst == inst and v.valueReference in L.dst_vr]
-        j, L = found[0]
-        if L.kind != 0 or (L.n and L.n != len(L.dst_vr)):
+        # (value references are per type in FMI 2: the input's own is looked for among the Float64 links)
+        found = [(j, L) for j, L in enumerate(plan_.links)
+                 if L.kind == 0 and L.dst == inst and v.valueReference in L.dst_vr]
+        if v.type not in ("Real", "Float64") or not found or (found[0][1].n and found[0][1].n != len(found[0][1].dst_vr)):
             raise CosimError(f"a signal added to {key}: a {v.type} input; a signal is added to a scalar Float64 one")
+        j, L = found[0]
         k = (float(t_first) - origin) / step
         if abs(k - round(k)) > 1e-6:
             raise CosimError(f"a signal added to {key} starts at {t_first}, not on the step grid from {origin}")

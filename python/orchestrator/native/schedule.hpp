@@ -259,8 +259,6 @@ class Schedule {
     return out;
   }
 
-  // One Gauss-Seidel sweep of every link, in transfer order (the consistent initial values
-  // after initialization, whatever the algorithm).
   // Adds a signal to link k's float64 value `element` (Addition); std::invalid_argument if
   // there is no such value.
   void add_to_link(std::size_t k, std::size_t element, long first, std::vector<double> values) {
@@ -271,6 +269,8 @@ class Schedule {
     L.added.push_back({element, first, std::move(values)});
   }
 
+  // One Gauss-Seidel sweep of every link, in transfer order (the consistent initial values
+  // after initialization, whatever the algorithm).
   Failure sweep() {
     Failure f;
     point_ = -1;  // (no additions in the initialization sweep)
