@@ -8,15 +8,33 @@ from pathlib import Path
 from .errors import CosimError, alternatives
 
 
+IMPLEMENTATIONS = ("any", "CoSimulation", "ModelExchange")  # (SSP's names of an FMU's interfaces)
+
+
 @dataclass
 class Component:
+    """implementation: the FMU's interface the master runs (SSP's words): "any", its
+    co-simulation interface if it has one, else its Model Exchange one; or the one named.
+    solver: a Model Exchange component's (model_exchange.Solver; None: the default)."""
+
     name: str
     fmu: Path
+    implementation: str = "any"
+    solver: object = None
     python = False  # (a Python model's component: python_components.PythonComponent)
 
     def __post_init__(self):
         self.fmu = Path(self.fmu)
         self._md = None
+        if self.implementation not in IMPLEMENTATIONS:
+            raise CosimError(f"component {self.name}: unknown implementation {self.implementation!r}; "
+                             f"{alternatives(self.implementation, IMPLEMENTATIONS, 'implementations')}")
+
+    @property
+    def model_exchange(self):
+        """Whether the master runs this component's FMU through its Model Exchange interface."""
+        md = self.md
+        return self.implementation == "ModelExchange" or (self.implementation == "any" and md.coSimulation is None)
 
     @property
     def md(self):
@@ -30,13 +48,20 @@ class Component:
                 self._md = read_md(self.fmu)
             except Exception as exc:
                 raise CosimError(f"component {self.name}: {self.fmu} is not a readable FMU ({exc})") from None
-            if self._md.coSimulation is None:
-                other = [k for k, attr in (("Model Exchange", "modelExchange"), ("Scheduled Execution",
-                                                                                 "scheduledExecution"))
-                         if getattr(self._md, attr, None) is not None]
-                raise CosimError(f"component {self.name}: {self.fmu.name} is not a co-simulation FMU"
-                                 + (f" ({' and '.join(other)} only); the master runs co-simulation FMUs" if other
-                                      else ""))
+            cs, me = self._md.coSimulation, self._md.modelExchange
+            wanted = {"CoSimulation": cs, "ModelExchange": me}.get(self.implementation, cs or me)
+            if wanted is None:
+                has = [k for k, attr in (("co-simulation", "coSimulation"), ("Model Exchange", "modelExchange"),
+                                         ("Scheduled Execution", "scheduledExecution"))
+                       if getattr(self._md, attr, None) is not None]
+                asked = {"CoSimulation": "a co-simulation", "ModelExchange": "a Model Exchange"}.get(
+                    self.implementation, "a co-simulation or Model Exchange")
+                raise CosimError(f"component {self.name}: {self.fmu.name} is not {asked} FMU"
+                                 + (f" ({' and '.join(has)} only)" if has else "")
+                                 + "; the master runs co-simulation and Model Exchange FMUs")
+            if self.solver is not None and not (self.implementation == "ModelExchange" or cs is None):
+                raise CosimError(f"component {self.name}: a solver is a Model Exchange component's, and "
+                                 f"{self.fmu.name} runs as co-simulation; ask for implementation 'ModelExchange'")
             clocks = [v.name for v in self._md.modelVariables if v.type == "Clock"]
             if clocks:
                 raise CosimError(f"component {self.name}: {self.fmu.name} has clocks ({', '.join(clocks[:3])}"

@@ -1,5 +1,5 @@
-"""The one handle on an FMI 2.0 or 3.0 co-simulation FMU instance, on fmpy: the master's
-components and the tests' single FMUs alike.
+"""The one handle on an FMI 2.0 or 3.0 FMU instance, co-simulation or Model Exchange, on fmpy:
+the master's components and the tests' single FMUs alike.
 
 An FMI 3.0 FMU is driven through _Slave3, which gives fmpy's FMU3Slave the FMI 2 names the
 master calls (setReal: fmi3SetFloat64, fmi2DoStep: fmi3DoStep, ...), and read_md() names its
@@ -20,6 +20,7 @@ from pathlib import Path
 
 from fmpy import read_model_description
 from fmpy.fmi2 import (
+    FMU2Model,
     FMU2Slave,
     fmi2CallbackAllocateMemoryTYPE,
     fmi2CallbackFreeMemoryTYPE,
@@ -27,7 +28,7 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
 )
 from fmpy import calloc, free
-from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64
+from fmpy.fmi3 import FMU3Model, FMU3Slave, fmi3Boolean, fmi3Float64
 
 from .errors import CosimError, alternatives
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
@@ -52,24 +53,17 @@ def read_md(path):
     return md
 
 
-class _Slave3(FMU3Slave):
-    """fmpy's FMI 3.0 slave under the FMI 2 names the orchestrator calls: fmi2SetupExperiment's
+class _Fmi2Names:
+    """fmpy's FMI 3.0 instance under the FMI 2 names the orchestrator calls: fmi2SetupExperiment's
     values go to fmi3EnterInitializationMode; Integer is Int32, Enumeration Int64; the raw
-    fmi2DoStep / fmi2GetReal / fmi2SetReal of the Python loop call the FMI 3 functions."""
+    fmi2GetReal / fmi2SetReal call the FMI 3 functions."""
 
     def __init__(self, enumerations=(), **kw):
         super().__init__(**kw)
         self._enums = set(enumerations)
         self._experiment = (None, 0.0, None)
-        self._flags = (fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64())
-        self.fmi2DoStep = self._do_step
         self.fmi2GetReal = lambda c, vr, n, buf: self.fmi3GetFloat64(c, vr, n, buf, n)
         self.fmi2SetReal = lambda c, vr, n, buf: self.fmi3SetFloat64(c, vr, n, buf, n)
-
-    def _do_step(self, c, t, h, no_set_prior):
-        ev, term, early, last = self._flags
-        return self.fmi3DoStep(c, t, h, fmi3Boolean(bool(no_set_prior)), byref(ev), byref(term), byref(early),
-                               byref(last))
 
     def setupExperiment(self, tolerance=None, startTime=0.0, stopTime=None):
         self._experiment = (tolerance, startTime, stopTime)
@@ -110,6 +104,24 @@ class _Slave3(FMU3Slave):
 
     def deSerializeFMUstate(self, data):
         return self.deserializeFMUState(data)
+
+
+class _Slave3(_Fmi2Names, FMU3Slave):
+    """An FMI 3.0 co-simulation FMU under FMI 2's names (fmi2DoStep: fmi3DoStep)."""
+
+    def __init__(self, **kw):
+        super().__init__(**kw)
+        self._flags = (fmi3Boolean(), fmi3Boolean(), fmi3Boolean(), fmi3Float64())
+        self.fmi2DoStep = self._do_step
+
+    def _do_step(self, c, t, h, no_set_prior):
+        ev, term, early, last = self._flags
+        return self.fmi3DoStep(c, t, h, fmi3Boolean(bool(no_set_prior)), byref(ev), byref(term), byref(early),
+                               byref(last))
+
+
+class _Model3(_Fmi2Names, FMU3Model):
+    """An FMI 3.0 Model Exchange FMU under FMI 2's names."""
 
 _STATUS = ["OK", "WARNING", "DISCARD", "ERROR", "FATAL", "PENDING"]
 # What a run does with its FMUs' log messages (--log): off, the FMUs' logging off; error (the
@@ -175,14 +187,17 @@ class Fmu:
     default the FMU is extracted into a temporary folder of its own. md: its model description,
     if already read."""
 
-    def __init__(self, path, instance_name="fmu", log="off", unzipdir=None, md=None, log_limit=None):
+    def __init__(self, path, instance_name="fmu", log="off", unzipdir=None, md=None, log_limit=None,
+                 model_exchange=False):
         self.path = Path(path)
         if not self.path.is_file():
             raise FileNotFoundError(f"FMU not found: {self.path}")
         self.md = md or read_md(self.path)
         self.version = fmi_version(self.md)
-        if self.md.coSimulation is None:
-            raise FmuError(f"{self.path.name} is not a co-simulation FMU")
+        self.model_exchange = model_exchange
+        interface = self.md.modelExchange if model_exchange else self.md.coSimulation
+        if interface is None:
+            raise FmuError(f"{self.path.name} is not a {'Model Exchange' if model_exchange else 'co-simulation'} FMU")
         self.name = instance_name
         self.variables = {v.name: v for v in self.md.modelVariables}
         self.log: list[tuple[str, str, str]] = []  # (status, category, message)
@@ -194,19 +209,19 @@ class Fmu:
         self._dir = (str(extract(self.path, self._owned_dir.path, skip=NOT_FOR_RUNNING)) if unzipdir is None
                      else str(unzipdir))
         self._callbacks, self._log_key = make_callbacks(self._on_log)
-        kw = dict(guid=self.md.guid, unzipDirectory=self._dir, modelIdentifier=self.md.coSimulation.modelIdentifier,
+        kw = dict(guid=self.md.guid, unzipDirectory=self._dir, modelIdentifier=interface.modelIdentifier,
                   instanceName=instance_name)
         if self.version == 3:
             enums = [v.valueReference for v in self.md.modelVariables if v.type == "Enumeration"]
-            self.slave = _Slave3(enumerations=enums, **kw)
+            self.slave = (_Model3 if model_exchange else _Slave3)(enumerations=enums, **kw)
 
             def log3(env, status, category, message):
                 self._on_log(status, (category or b"").decode(errors="replace"), (message or b"").decode(errors="replace"))
 
-            self._call("fmi3InstantiateCoSimulation", lambda: self.slave.instantiate(loggingOn=logging_on,
-                                                                                     logMessage=log3))
+            what = "fmi3InstantiateModelExchange" if model_exchange else "fmi3InstantiateCoSimulation"
+            self._call(what, lambda: self.slave.instantiate(loggingOn=logging_on, logMessage=log3))
         else:
-            self.slave = FMU2Slave(**kw)
+            self.slave = (FMU2Model if model_exchange else FMU2Slave)(**kw)
             self._call("fmi2Instantiate", lambda: self.slave.instantiate(callbacks=self._callbacks,
                                                                          loggingOn=logging_on))
         self.time = 0.0

@@ -35,8 +35,9 @@ class Instance(Running, Fmu):
     """A component of the running system: the one FMU handle (fmu.Fmu) on the master's shared
     extracted copy."""
 
-    def __init__(self, comp, unzipdir, start, log="error"):
-        super().__init__(comp.fmu, instance_name=comp.name, log=log, unzipdir=unzipdir, md=comp.md, log_limit=20)
+    def __init__(self, comp, unzipdir, start, log="error", model_exchange=False):
+        super().__init__(comp.fmu, instance_name=comp.name, log=log, unzipdir=unzipdir, md=comp.md, log_limit=20,
+                         model_exchange=model_exchange)
         self.comp = comp
         self.failed = False  # a call through call() failed: the instance is not reused (reuse.py)
         # no stop time is declared to the FMUs: a saved state may be continued past this run's end
@@ -84,8 +85,13 @@ def schedule_arguments(plan, order, instances, algorithm, record_before_exchange
         setters = [inst.address(typed[k][1]) if k in typed else 0 for k in range(len(KINDS))]
         status = ((inst.address("fmi2GetBooleanStatus"), inst.address("fmi2GetRealStatus")) if inst.version == 2
                   else (0, 0))
-        comps.append((*(inst.address(f) for f in _STEPPING[inst.version]), inst.c, inst.version, getters, setters,
-                      *status))
+        me = inst.driver.address if getattr(inst, "model_exchange", False) else 0
+        if me:
+            stepping = (0, inst.address(_STEPPING[inst.version][1]), inst.address(_STEPPING[inst.version][2]))
+            status = (0, 0)
+        else:
+            stepping = tuple(inst.address(f) for f in _STEPPING[inst.version])
+        comps.append((*stepping, inst.c, inst.version, getters, setters, *status, me))
     links = [(index[L.src], index[L.dst], list(L.src_vr), list(L.dst_vr), L.kind, L.n) for L in plan.links]
     records = [(index[r.instance], list(r.vr), list(r.column), r.kind) for r in plan.records]
     inputs = [(u.point, index[u.instance], u.vr, u.kind, _cell(u.value), list(u.ramp or ())) for u in plan.inputs]

@@ -33,6 +33,7 @@ from .failures import CALLS, exception_message, failure_message
 from .files import NOT_FOR_RUNNING, extract, temporary_folder
 from .fmu import log_shown
 from .instances import Instance, algorithms, schedule_arguments
+from .model_exchange import MeInstance
 from .python_components import PythonInstance
 from .observers import Feed, Recorder
 from .plan import execution_order, layout, link_additions, plan, resolve_variables
@@ -194,13 +195,13 @@ class Master:
                 if comp.python:  # a Python object (python_components.py)
                     inst = PythonInstance(comp, self.start_time)
                 elif kept is not None:  # (set-up once per process: reuse.py)
-                    inst = kept.take(comp, self.start_time, lambda d: Instance(comp, d, self.start_time, self._log))
+                    inst = kept.take(comp, self.start_time, lambda d: self._instance(comp, d))
                 else:
                     key = str(comp.fmu.resolve())
                     if key not in unzipped:
                         unzipped[key] = str(extract(key, self._tmp.path / f"{len(unzipped)}_{comp.fmu.stem}",
                                                     what=f"{name} ({comp.fmu})", skip=NOT_FOR_RUNNING))
-                    inst = Instance(comp, unzipped[key], self.start_time, self._log)
+                    inst = self._instance(comp, unzipped[key])
                 self.instances[name] = inst
                 inst.show_from = self._shown  # (a kept instance shows what this run asks)
                 inst.set_start_values(self.system.parameters.get(name, {}))
@@ -223,6 +224,11 @@ class Master:
             self._clean = False
             self.close()
             raise
+
+    def _instance(self, comp, unzipdir):
+        """A new running instance of an FMU component, co-simulation or Model Exchange."""
+        make = MeInstance if comp.model_exchange else Instance
+        return make(comp, unzipdir, self.start_time, self._log)
 
     def _schedule_arguments(self):
         """The Plan as the compiled loop takes it (instances.schedule_arguments)."""

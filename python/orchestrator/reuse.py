@@ -38,7 +38,7 @@ class Kept:
         self._folder = None
         self._real = {}        # an FMU's path as given -> the file it names
         self._extracted = {}   # (FMU file, size, mtime) -> its extracted folder
-        self._idle = {}        # (instance name, FMU file, size, mtime) -> [Instance]
+        self._idle = {}        # (instance name, Model Exchange, FMU file, size, mtime) -> [Instance]
         self.instantiated = 0  # instances made, and reused, so far (what a benchmark reads)
         self.reused = 0
 
@@ -71,7 +71,7 @@ class Kept:
     def take(self, comp, start, make):
         """An idle instance of ``comp``'s FMU under its name, reset and set up for a run from
         ``start`` (s), or ``make(folder)``'s new one."""
-        key = (comp.name, *self._file(comp.fmu))
+        key = (comp.name, comp.model_exchange, *self._file(comp.fmu))
         idle = self._idle.get(key)
         if idle:
             self.reused += 1
@@ -88,7 +88,8 @@ class Kept:
             except Exception:
                 inst.free()
                 return
-            self._idle.setdefault((inst.comp.name, *self._file(inst.comp.fmu)), []).append(inst)
+            key = (inst.comp.name, getattr(inst, "model_exchange", False), *self._file(inst.comp.fmu))
+            self._idle.setdefault(key, []).append(inst)
         else:
             inst.free()
 

@@ -91,15 +91,23 @@ class System:
         return text if not changed else f"{text} Changed from that: {'; '.join(changed)}."
 
     # ---- building
-    def add(self, name, fmu, fmu_only=False):
+    def add(self, name, fmu, fmu_only=False, implementation="any", solver=None):
         """Adds a component: an instance name and its FMU file (or a Python class:
         python_components.py, unless ``fmu_only``: what a system file names is an FMU, never code
-        to import)."""
+        to import). implementation: the FMU's interface to run, "any" (co-simulation if it has it,
+        else Model Exchange), "CoSimulation" or "ModelExchange"; solver: a Model Exchange
+        component's (model_exchange.Solver)."""
         if name in self.components:
             raise CosimError(f"duplicate instance name {name!r}")
         if not name or not name.replace("_", "").isalnum():
             raise CosimError(f"instance name {name!r} must be a non-empty identifier")
-        self.components[name] = Component(name, fmu) if fmu_only else make_component(name, fmu)
+        comp = Component(name, fmu) if fmu_only else make_component(name, fmu)
+        if implementation != "any" or solver is not None:
+            if comp.python:
+                raise CosimError(f"component {name} is a Python object; implementation and solver are an FMU's")
+            comp.implementation, comp.solver = implementation, solver
+            comp.__post_init__()
+        self.components[name] = comp
         self.parameters.setdefault(name, {})
         return self
 

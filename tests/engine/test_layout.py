@@ -133,4 +133,7 @@ def test_one_step_loop_in_production():
                     steppers.append(f"{p.relative_to(ROOT)}:{call.lineno}")
     assert not steppers, steppers
     loops = [p.name for p in (ENGINE / "native").glob("*.?pp") if "do_step(" in p.read_text()]
-    assert sorted(loops) == ["schedule.hpp", "system_fmu.cpp"], loops
+    # (model_exchange.hpp's do_step is one Model Exchange component's integration over a step,
+    # which the loop calls in its place: it calls no DoStep)
+    assert sorted(loops) == ["model_exchange.hpp", "schedule.hpp", "system_fmu.cpp"], loops
+    assert "DoStep" not in (ENGINE / "native" / "model_exchange.hpp").read_text()

@@ -232,23 +232,23 @@ def test_roberts_dae_keeps_its_algebraic_constraint(reference):
 
 
 def test_what_the_master_does_not_implement_is_refused_in_one_line(reference):
-    """Clocks (FMI 3.0) is Model Exchange and Scheduled Execution only, its clocks need Event
-    Mode: refused by name, never run as if its clocks did not tick."""
-    with pytest.raises(CosimError, match=r"Clocks.fmu is not a co-simulation FMU \(.* only\); the master runs "
-                                           r"co-simulation FMUs"):
+    """Clocks (FMI 3.0) is a Scheduled Execution FMU, whose clocks the master does not tick:
+    refused by name, never run as if its clocks did not tick."""
+    with pytest.raises(CosimError, match=r"Clocks.fmu is not a co-simulation or Model Exchange FMU \(Scheduled "
+                                           r"Execution only\); the master runs co-simulation and Model Exchange FMUs"):
         run(one(reference / "3.0" / "Clocks.fmu"))
 
 
 def test_the_command_line_runs_them_and_refuses_in_one_line(reference, tmp_path):
-    """wriggle run on a Reference FMU says where an FMU ended the run; a Model Exchange FMU and
-    an input file naming no input are refused in one line, with the nearest names."""
+    """wriggle run on a Reference FMU says where an FMU ended the run; a Scheduled Execution FMU
+    and an input file naming no input are refused in one line, with the nearest names."""
     from helpers import cli, one_line_error
 
     p = cli("run", str(reference / "2.0" / "Stair.fmu"), "--step", "0.2", "--out", str(tmp_path / "s.csv"))
     assert p.returncode == 0, p.stderr
     assert "stair ended the simulation at t = 9 s: the run is complete up to there (t = 9 of 10 s)" in p.stdout
-    one_line_error(cli("run", str(reference / "3.0" / "Clocks.fmu")), "not a co-simulation FMU",
-                   "the master runs co-simulation FMUs")
+    one_line_error(cli("run", str(reference / "3.0" / "Clocks.fmu")), "not a co-simulation or Model Exchange FMU",
+                   "the master runs co-simulation and Model Exchange FMUs")
     bad = tmp_path / "in.csv"
     bad.write_text("time,Int8_inptu\n0,1\n")
     one_line_error(cli("run", str(reference / "3.0" / "Feedthrough.fmu"), "--input-file", str(bad), "--out",

@@ -9,10 +9,12 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <tuple>
 #include <vector>
 
+#include "model_exchange.hpp"
 #include "schedule.hpp"
 
 namespace py = pybind11;
@@ -37,7 +39,7 @@ Failed failed(const Failure& f) {
 
 using ComponentArgs = std::tuple<std::uintptr_t, std::uintptr_t, std::uintptr_t, std::uintptr_t, int,
                                  std::vector<std::uintptr_t>, std::vector<std::uintptr_t>, std::uintptr_t,
-                                 std::uintptr_t>;
+                                 std::uintptr_t, std::uintptr_t>;
 using LinkArgs = std::tuple<int, int, std::vector<std::uint32_t>, std::vector<std::uint32_t>, int, std::size_t>;
 using RecordArgs = std::tuple<int, std::vector<std::uint32_t>, std::vector<long>, int>;
 using InputArgs = std::tuple<long, int, std::uint32_t, int, py::object, std::vector<double>>;
@@ -51,7 +53,8 @@ class Kernel {
  public:
   // components: (DoStep, GetReal / GetFloat64, SetReal / SetFloat64, instance) addresses, the
   //   FMI version (2 or 3), the typed getters and setters by kind (values.hpp; 0 where none),
-  //   and FMI 2's GetBooleanStatus and GetRealStatus (0 for FMI 3), in execution order
+  //   FMI 2's GetBooleanStatus and GetRealStatus (0 for FMI 3), and a Model Exchange FMU's
+  //   driver (a ModelExchange's address; 0 for a co-simulation FMU), in execution order
   // links: (src index, dst index, src value references, dst value references, kind, values:
   //   0 for one per reference), in transfer order
   // records: (component index, value references, row columns (one per value), kind)
@@ -116,7 +119,7 @@ class Kernel {
  private:
   static std::vector<wriggle::cosim::Component> make_components(const std::vector<ComponentArgs>& in) {
     std::vector<wriggle::cosim::Component> out;
-    for (const auto& [d, g, s, c, version, getters, setters, bool_status, real_status] : in) {
+    for (const auto& [d, g, s, c, version, getters, setters, bool_status, real_status, me] : in) {
       if (version != 2 && version != 3) throw py::value_error("FMI version must be 2 or 3");
       if (getters.size() != wriggle::cosim::kKinds || setters.size() != wriggle::cosim::kKinds)
         throw py::value_error("a component needs a getter and a setter address per kind (0 where none)");
@@ -131,6 +134,7 @@ class Kernel {
         k.do_step3 = as_ptr<fmi3DoStepTYPE>(d), k.get_real3 = as_ptr<fmi3GetFloat64TYPE>(g),
         k.set_real3 = as_ptr<fmi3SetFloat64TYPE>(s);
       }
+      if (me) k.me = reinterpret_cast<void*>(me), k.me_step = &wriggle::cosim::me_do_step;
       for (int j = 0; j < wriggle::cosim::kKinds; ++j) {
         k.typed.get[j] = reinterpret_cast<void*>(getters[j]);
         k.typed.set[j] = reinterpret_cast<void*>(setters[j]);
@@ -188,10 +192,54 @@ class Kernel {
 
 }  // namespace
 
+// A Model Exchange FMU's driver (model_exchange.hpp) for the loop: made over the addresses of
+// the FMU's functions (MeCall's order) and its instance; start() after Initialization Mode.
+class MeDriver {
+ public:
+  MeDriver(int version, std::uintptr_t instance, const std::vector<std::uintptr_t>& calls, std::size_t nx,
+           std::size_t nz, const std::string& solver, double rtol, double atol, double step, double event_tolerance)
+      : me_(make(version, instance, calls, nx, nz, {solver, rtol, atol, step, event_tolerance})) {}
+  int start(double t) { return me_->start(t); }
+  std::uintptr_t address() const { return reinterpret_cast<std::uintptr_t>(me_.get()); }
+  std::string error() const { return me_->error(); }
+  py::dict counts() const {
+    const auto& c = me_->counts();
+    py::dict d;
+    d["steps"] = c.steps, d["rejected"] = c.rejected, d["derivatives"] = c.derivatives,
+    d["indicators"] = c.indicators, d["events"] = c.events, d["event_times"] = c.event_times;
+    return d;
+  }
+
+ private:
+  static std::unique_ptr<wriggle::cosim::ModelExchange> make(int version, std::uintptr_t instance,
+                                                             const std::vector<std::uintptr_t>& calls, std::size_t nx,
+                                                             std::size_t nz, wriggle::cosim::MeSettings s) {
+    if (version != 2 && version != 3) throw py::value_error("FMI version must be 2 or 3");
+    std::vector<void*> f;
+    for (auto a : calls) f.push_back(reinterpret_cast<void*>(a));
+    try {
+      return std::make_unique<wriggle::cosim::ModelExchange>(version, reinterpret_cast<void*>(instance), f, nx, nz,
+                                                             std::move(s));
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
+  }
+  std::unique_ptr<wriggle::cosim::ModelExchange> me_;
+};
+
 PYBIND11_MODULE(_kernel, m) {
   m.doc() = "the master's compiled step loop (schedule.hpp) over FMI 2.0 and 3.0 function pointers";
   m.def("algorithms", &wriggle::cosim::algorithms,
         "(name, description) of every co-simulation algorithm of the loop (algorithm.hpp), in its order");
+  py::class_<MeDriver>(m, "ModelExchange")
+      .def(py::init<int, std::uintptr_t, const std::vector<std::uintptr_t>&, std::size_t, std::size_t,
+                    const std::string&, double, double, double, double>(),
+           py::arg("version"), py::arg("instance"), py::arg("calls"), py::arg("nx"), py::arg("nz"), py::arg("solver"),
+           py::arg("rtol"), py::arg("atol"), py::arg("step"), py::arg("event_tolerance"))
+      .def("start", &MeDriver::start, py::arg("t"))
+      .def_property_readonly("address", &MeDriver::address)
+      .def_property_readonly("error", &MeDriver::error)
+      .def_property_readonly("counts", &MeDriver::counts);
   py::class_<Kernel>(m, "Schedule")
       .def(py::init<const std::vector<ComponentArgs>&, const std::vector<LinkArgs>&, const std::vector<RecordArgs>&,
                     const std::vector<InputArgs>&, const std::string&, bool, bool>(),

@@ -57,12 +57,16 @@ struct Component {
   fmi3GetFloat64TYPE* get_real3 = nullptr;
   fmi3SetFloat64TYPE* set_real3 = nullptr;
   Accessors typed;
+  // a Model Exchange FMU: its driver (model_exchange.hpp) and the driver's step, in place of DoStep
+  void* me = nullptr;
+  int (*me_step)(void*, double, double, bool*, double*) = nullptr;
 
   // One step; `ended` says whether the FMU ended the simulation in it (FMI 3's
   // terminateSimulation; FMI 2's Discard with fmi2Terminated), `last` where it got to.
   int do_step(double t, double h, bool& ended, double& last) const {
     ended = false;
     last = t + h;
+    if (me_step) return me_step(me, t, h, &ended, &last);
     if (version == 2) {
       const int status = do_step2(instance, t, h, fmi2True);
       if (status != fmi2Discard || !get_boolean_status2) return status;
