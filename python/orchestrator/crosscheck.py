@@ -8,6 +8,8 @@
    (built from the vendored sources by ``../shared/tools/fmusim/build.sh``), driven by the
    inputs recorded in this master's Jacobi run, must reproduce its recorded outputs. (Jacobi
    records a step's outputs before the new inputs reach them, which is when fmusim samples.)
+   A Model Exchange component is replayed through fmusim's Model Exchange interface with its
+   euler solver, one step per communication step, which is what it must run here too.
 
 Agreement means every compared signal within ``RTOL`` = 1e-9 of its range over the window.
 Why 1e-9: the engines run the same binaries on the same time grid; what may differ is how
@@ -220,7 +222,9 @@ def _fmusim_chunk(fmusim, comp, tmp, tag, t_a, n, step, inputs, values, start_va
     # input is read at a row's time exactly (no interpolation between rows)
     times = t_a + np.arange(n + 1, dtype=np.float64) * step
     out_csv = Path(tmp) / f"{tag}_out.csv"
-    cmd = [fmusim, "--interface-type", "cs", "--start-time", repr(t_a), "--stop-time", repr(float(times[-1])),
+    me = not comp.python and comp.model_exchange  # (fmusim's euler: one step per output interval, as ours)
+    cmd = [fmusim, "--interface-type", "me" if me else "cs", *(["--solver", "euler"] if me else []),
+           "--start-time", repr(t_a), "--stop-time", repr(float(times[-1])),
            "--output-interval", repr(step), "--output-file", str(out_csv)]
     if state_out is not None:  # (another chunk follows; the last one saves no state)
         cmd += ["--final-fmu-state-file", str(state_out)]
@@ -244,6 +248,8 @@ def _fmusim_chunk(fmusim, comp, tmp, tag, t_a, n, step, inputs, values, start_va
     with open(out_csv) as f:
         header = [h.strip().strip('"') for h in f.readline().split(",")]
     rows = np.loadtxt(out_csv, delimiter=",", skiprows=1, ndmin=2)
+    if me and len(rows) > 1:  # (fmusim writes a row before each event too: the one after it is kept)
+        rows = rows[np.append(rows[1:, 0] != rows[:-1, 0], True)]
     if len(rows) != n + 1:
         raise CrosscheckError(f"fmusim gave {len(rows)} rows for {comp.name} from t = {t_a:g} s, expected {n + 1}")
     return rows, header
@@ -260,7 +266,17 @@ def replay_fmusim(system, stop_time=None, step=None, fmusim=None, chunk=CHUNK, e
     stop_time = system.stop_time if stop_time is None else stop_time
     everything = [f"{c.name}.{v.name}" for c in system.components.values() for v in c.md.modelVariables
                   if v.causality == "output" and v.type == "Real"]
+    for comp in system.components.values():
+        solver = comp.solver
+        if not comp.python and comp.model_exchange and not (solver and solver.name == "euler" and solver.step == step):
+            raise CrosscheckError(f"{comp.name} is a Model Exchange component: fmusim replays it with its euler "
+                                  f"solver at the communication step, so give it Solver('euler', step={step:g}) for "
+                                  f"the replay (it runs {solver.label() if solver else 'dopri5'})")
     res = _ours(system, stop_time, step, everything)
+    # (fmusim reads a Model Exchange FMU's outputs after setting the inputs of their time, which
+    # this master's rows show when read after the exchange, from the same run)
+    after = (_ours(system, stop_time, step, everything, record="after-exchange")
+             if any(not c.python and c.model_exchange for c in system.components.values()) else None)
     n_total = len(res.time) - 1
     out = []
     with tempfile.TemporaryDirectory(prefix="wriggle-fmusim-") as tmp:
@@ -283,7 +299,7 @@ def replay_fmusim(system, stop_time=None, step=None, fmusim=None, chunk=CHUNK, e
             if np.max(np.abs(theirs[:, 0] - res.time)) > 1e-9 * max(1.0, abs(stop_time)):
                 raise CrosscheckError(f"fmusim's time points for {comp.name} are not this master's")
             cols = [f"{comp.name}.{o}" for o in outs]
-            mine = np.column_stack([res[c] for c in cols])
+            mine = np.column_stack([(after if comp.model_exchange else res)[c] for c in cols])
             them = np.column_stack([theirs[:, header.index(o)] for o in outs])
             out.append(Comparison(f"{comp.name} alone under fmusim, inputs as recorded",
                                   (system.start_time, stop_time), res.time, cols, mine, them, effect=effect))
@@ -297,6 +313,11 @@ def crosscheck(system, stop_time=None, step=None, engines=("libcosim", "ecos", "
     refuse(system, "a cross-check with other FMI tools")
     out = []
     say = progress or (lambda msg: None)
+    me = [c.name for c in system.components.values() if c.model_exchange]
+    if me and ("libcosim" in engines or "ecos" in engines):
+        say(f"libcosim and Ecos: not run ({', '.join(me)} {'is' if len(me) == 1 else 'are'} Model Exchange, which "
+            f"they do not import)")
+        engines = [e for e in engines if e not in ("libcosim", "ecos")]
     if "libcosim" in engines:
         say("libcosim ...")
         out.append(against_libcosim(system, stop_time, step, effect))

@@ -14,6 +14,7 @@ from pathlib import Path, PurePosixPath
 from .errors import CosimError, alternatives
 from .files import extract, folder_inside, temporary_folder, write_text, written_beside
 from .python_components import refuse
+from .ssp_interface import read_interface, write_interface
 from .ssp_units import check_connection, convert_parameter, finite_attribute, ssp_units
 from .system import DERIVATIONS, System
 
@@ -294,15 +295,13 @@ def read_ssd(path, archive=None):
         name, source = comp.get("name"), comp.get("source")
         if not name or not source:
             raise CosimError(f"{path}: a component lacks its name or source")
-        if comp.get("implementation", "any") not in ("any", "CoSimulation"):
-            raise CosimError(f"{where}: component {name} asks for implementation={comp.get('implementation')!r}; "
-                             f"this engine runs co-simulation FMUs (implementation 'CoSimulation' or 'any')")
+        implementation, solver = read_interface(comp, NS, where)
         if not source.lower().endswith(".fmu"):
             raise CosimError(f"{where}: component {name}: source {source!r} is not an FMU (.fmu); a system file "
                              f"names FMUs only (a Python component is named on the command line, --swap "
                              f"{name}=file.py:Class, or in code, System.swap)")
         fmu = _inside(path.parent, source, f"component {name}: source", where, kind)
-        s.add(name, fmu, fmu_only=True)
+        s.add(name, fmu, fmu_only=True, implementation=implementation, solver=solver)
         _check_connectors(comp, s.component(name), where)
         _only(comp, ("Connectors", "ParameterBindings", "ElementGeometry"), where, f"component {name}")
         for bindings in comp.findall("ssd:ParameterBindings", NS):
@@ -397,6 +396,7 @@ def _ssd_tree(system, source_of):
                     ET.SubElement(p, _q("ssv", "Boolean"), {"value": "true" if value else "false"})
                 else:  # Integer and Enumeration
                     ET.SubElement(p, _q("ssv", "Integer"), {"value": str(int(value))})
+        write_interface(c, comp, _q)
     cons = ET.SubElement(sys_el, _q("ssd", "Connections"))
     for k in system.connections:
         ET.SubElement(cons, _q("ssd", "Connection"), {"startElement": k.src, "startConnector": k.src_var,
