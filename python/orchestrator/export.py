@@ -68,6 +68,10 @@ def plan(system):
         m.initialize()
     finally:
         m.close()
+    me = next((n for n, c in system.components.items() if not c.python and c.model_exchange), None)
+    if me is not None:
+        raise CosimError(f"component {me} runs as Model Exchange: an exported system FMU steps co-simulation FMUs "
+                         f"only (run the system through the master, or export it as .ssp)")
     p = make_plan(system)
     odd = next((L for L in p.links if L.kind != 0), None)
     if odd is not None:

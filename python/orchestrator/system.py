@@ -231,6 +231,17 @@ class System:
                 if key not in self.pinned:
                     self.set(key, value, _derived=True)
 
+    def use_solver(self, name, solver):
+        """Runs a component through its FMU's Model Exchange interface with ``solver``
+        (model_exchange.Solver), checked now."""
+        old = self.component(name)
+        if old.python:
+            raise CosimError(f"component {name} is a Python object; a solver integrates a Model Exchange FMU")
+        new = Component(name, old.fmu, "ModelExchange", solver)
+        new.md  # noqa: B018 - reads and checks the FMU
+        self.components[name] = new
+        return self
+
     def swap(self, name, fmu):
         """Replace a component's FMU (or Python class), keeping its connections and parameters."""
         old = self.component(name)

@@ -160,15 +160,17 @@ def scipy_solution(f, y0, t, **kw):
 def test_the_adaptive_solvers_hold_their_tolerance(reference, version):
     """VanDerPol (mu = 1) against SciPy's DOP853 at rtol 1e-13, Dahlquist against exp(-k t):
     dopri5 and rosenbrock within a small multiple of the tolerance asked for, and closer when
-    asked for more (on a grid of 0.5 s, so that the tolerance, not the grid, sets the steps)."""
+    asked for more (on a grid of 0.5 s, so that the tolerance, not the grid, sets the steps),
+    at the cost in steps that the order of each method predicts."""
     t_end = 20.0
     exact = None
-    errors = {}
+    errors, steps = {}, {}
     for name in ("dopri5", "rosenbrock"):
         for rtol in (1e-5, 1e-8):
-            r = run(me(reference / version / "VanDerPol.fmu", Solver(name, rtol=rtol, atol=rtol)), step=0.5,
-                    stop_time=t_end)
+            r, counts = counted(me(reference / version / "VanDerPol.fmu", Solver(name, rtol=rtol, atol=rtol)), 0.5,
+                                t_end)
             assert r.completed, r.error
+            steps[name, rtol] = counts["steps"]
             if exact is None:
                 exact = scipy_solution(lambda t, x: [x[1], (1 - x[0] ** 2) * x[1] - x[0]], [2.0, 0.0], r.time,
                                        method="DOP853", rtol=1e-13, atol=1e-13)
@@ -176,6 +178,10 @@ def test_the_adaptive_solvers_hold_their_tolerance(reference, version):
             errors[name, rtol] = err
             assert err < 200 * rtol, (name, rtol, err)
         assert errors[name, 1e-8] < errors[name, 1e-5] / 30, errors
+    # a thousand times the accuracy costs 1000^(1/5) ~ 4 times the steps of a fifth-order pair,
+    # 1000^(1/2) ~ 32 those of a second-order method: each error estimate has its order
+    assert 3 < steps["dopri5", 1e-8] / steps["dopri5", 1e-5] < 6, steps
+    assert 20 < steps["rosenbrock", 1e-8] / steps["rosenbrock", 1e-5] < 45, steps
     r = run(me(reference / version / "Dahlquist.fmu", Solver("dopri5", rtol=1e-9, atol=1e-12)), step=0.1,
             stop_time=10.0)
     assert np.max(np.abs(r["m.x"] - np.exp(-r.time))) < 1e-8 and r["m.x"][-1] < 1e-4
@@ -311,3 +317,100 @@ def test_what_a_model_exchange_component_cannot_do_is_refused_in_one_line(refere
 
     with pytest.raises(CosimError, match="component c asks for implementation='ScheduledExecution'; this engine runs"):
         load(ssd)
+
+
+THRESHOLD_MD = """<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Threshold" guid="{5f0c2d1e-threshold}" numberOfEventIndicators="1">
+  <ModelExchange modelIdentifier="Threshold"/>
+  <DefaultExperiment startTime="0" stopTime="1" stepSize="0.1"/>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" causality="input" variability="continuous"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="y" valueReference="1" causality="output" variability="discrete"><Real/></ScalarVariable>
+    <ScalarVariable name="x" valueReference="2" causality="output" initial="exact"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="w" valueReference="3" causality="output" initial="exact"><Real start="1e-6" nominal="1e-6"/></ScalarVariable>
+    <ScalarVariable name="x_step" valueReference="4" causality="parameter" variability="fixed"><Real start="1e9"/></ScalarVariable>
+    <ScalarVariable name="x_end" valueReference="5" causality="parameter" variability="fixed"><Real start="1e9"/></ScalarVariable>
+    <ScalarVariable name="tau" valueReference="6" causality="parameter" variability="fixed"><Real start="0.5" unit="s"/></ScalarVariable>
+    <ScalarVariable name="marks" valueReference="7" causality="output" variability="discrete"><Real/></ScalarVariable>
+    <ScalarVariable name="der(x)" valueReference="8" causality="local"><Real derivative="3"/></ScalarVariable>
+    <ScalarVariable name="der(w)" valueReference="9" causality="local"><Real derivative="4"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs><Unknown index="2" dependencies="1"/><Unknown index="3"/><Unknown index="4"/><Unknown index="8"/></Outputs>
+    <Derivatives><Unknown index="9"/><Unknown index="10"/></Derivatives>
+  </ModelStructure>
+</fmiModelDescription>
+"""
+
+
+@pytest.fixture(scope="session")
+def threshold(tmp_path_factory):
+    """tests/data/threshold_me.cpp built into an FMI 2.0 Model Exchange FMU (Threshold.fmu)."""
+    import shutil
+    import subprocess
+    import zipfile
+
+    import fmpy
+
+    compiler = shutil.which("c++") or shutil.which("g++")
+    if compiler is None:
+        pytest.fail("no C++ compiler on the PATH (c++ or g++)")
+    out = tmp_path_factory.mktemp("threshold")
+    lib = out / "Threshold.so"
+    src = Path(__file__).resolve().parents[1] / "data" / "threshold_me.cpp"
+    subprocess.run([compiler, "-shared", "-fPIC", "-O2", "-I", str(Path(fmpy.__file__).parent / "c-code"), str(src),
+                    "-o", str(lib)], check=True, capture_output=True)
+    fmu = out / "Threshold.fmu"
+    with zipfile.ZipFile(fmu, "w") as z:
+        z.writestr("modelDescription.xml", THRESHOLD_MD)
+        z.write(lib, "binaries/linux64/Threshold.so")
+    return fmu
+
+
+def threshold_run(fmu, solver=None, step=0.1, stop=1.0, **values):
+    s = me(fmu, solver or Solver())
+    for k, v in values.items():
+        s.set(f"m.{k}", v)
+    m = Master(s, step=step, stop_time=stop, inputs={"m.u": [(k / 10, k / 10) for k in range(11)]})
+    try:
+        m.step_until(stop)
+    except MasterError as exc:
+        if "the run has ended" not in str(exc):
+            raise
+    counts = m.instances["m"].counts
+    return m.result(), counts
+
+
+@pytest.mark.parametrize("name", ["dopri5", "rosenbrock", "euler"])
+def test_an_input_that_crosses_an_indicator_is_an_event_at_its_communication_point(threshold, name):
+    """u steps from 0 to 1 by 0.1 at each tenth of a second (held between): the first point where
+    it exceeds 0.5 (t = 0.6 s) is an input event there, exactly, and x, the integral of the
+    indicator's output, grows from that time on."""
+    solver = Solver("euler", step=0.01) if name == "euler" else Solver(name)
+    r, counts = threshold_run(threshold, solver)
+    assert r.completed, r.error
+    assert counts["event_times"] == [pytest.approx(0.6, abs=1e-13)], counts["event_times"]
+    # (the row of 0.6 s is read before that step, whose start is the event: y's value before it)
+    assert np.array_equal(r["m.y"], (r.time > 0.6 + 1e-9).astype(float))
+    assert np.allclose(r["m.x"], np.maximum(r.time - 0.6, 0.0), rtol=0, atol=1e-9)
+
+
+def test_a_step_event_and_an_end_asked_for_by_a_completed_step(threshold):
+    """fmi2CompletedIntegratorStep asks for an event once x reaches x_step (handled at the end of
+    that integrator step: `marks` counts it once) and ends the simulation once x reaches x_end;
+    the run ends there, complete up to that point."""
+    r, counts = threshold_run(threshold, Solver("euler", step=0.01), x_step=0.105, x_end=0.295)
+    assert r.ended == "m ended the simulation at t = 0.9 s", r.ended
+    assert counts["event_times"][0] == pytest.approx(0.6, abs=1e-13)
+    assert counts["event_times"][1] == pytest.approx(0.71, abs=1e-9) and len(counts["event_times"]) == 2
+    marks = dict(zip(np.round(r.time, 6), r["m.marks"]))
+    assert marks[0.6] == 0 and marks[0.8] == 1 and r["m.marks"][-1] == 1
+
+
+def test_the_error_weights_are_scaled_by_each_states_nominal(threshold):
+    """w decays from 1e-6 with a time constant of 10 ms; its nominal is 1e-6. atol = 1e-6 times
+    that nominal holds w to 1e-4 of its scale, where an absolute 1e-6 would hold it to nothing."""
+    r, _ = threshold_run(threshold, Solver("dopri5", rtol=1e-6, atol=1e-6), step=0.01, stop=0.2, tau=0.01)
+    assert r.completed, r.error
+    assert np.max(np.abs(r["m.w"] - 1e-6 * np.exp(-r.time / 0.01))) < 1e-4 * 1e-6
+    assert r["m.w"][-1] < 1e-14

@@ -77,6 +77,9 @@ struct MeCounts {
 class ModelExchange {
  public:
   static constexpr int kStatusError = 3;
+  // the adaptive solvers' steps (accepted and rejected) toward one target at most: a step of the
+  // loop ends with an error rather than running on unbounded, beyond the reach of an interrupt
+  static constexpr long kMaxStepsPerCall = 1000000;
 
   ModelExchange(int version, void* instance, std::vector<void*> calls, std::size_t nx, std::size_t nz,
                 MeSettings settings)
@@ -366,6 +369,7 @@ class ModelExchange {
     if (int st = start_derivative()) return st;
     initial_step();
     bool rejected_last = false;
+    long tries = 0;
     while (before(time_, target)) {
       double h = std::min(h_, target - time_);
       if (s_.step > 0) h = std::min(h, s_.step);
@@ -374,6 +378,10 @@ class ModelExchange {
       if (h < 1e-14 * std::max(1.0, std::fabs(time_)))
         return fail("the step size fell to " + num(h) + " s at t = " + num(time_) + " s (dopri5: the model is stiff "
                     "or not smooth there)");
+      if (++tries > kMaxStepsPerCall)
+        return fail("more than " + std::to_string(kMaxStepsPerCall) + " solver steps between t = " + num(time_) +
+                    " s and " + num(target) + " s (" + s_.solver + ", rtol " + num(s_.rtol) + "): the model is stiff"
+                    " there, or the tolerance too tight");
       const double t1 = last ? target : time_ + h;
       k_[0] = dx_;
       for (int s = 1; s < 7; ++s) {
@@ -450,6 +458,7 @@ class ModelExchange {
     std::vector<double> jac(nx_ * nx_), m(nx_ * nx_);
     std::vector<std::size_t> pivot(nx_);
     bool rejected_last = false, jacobian_valid = false;
+    long tries = 0;
     while (before(time_, target)) {
       double h = std::min(h_, target - time_);
       if (s_.step > 0) h = std::min(h, s_.step);
@@ -457,6 +466,10 @@ class ModelExchange {
       if (last) h = target - time_;
       if (h < 1e-14 * std::max(1.0, std::fabs(time_)))
         return fail("the step size fell to " + num(h) + " s at t = " + num(time_) + " s (rosenbrock)");
+      if (++tries > kMaxStepsPerCall)
+        return fail("more than " + std::to_string(kMaxStepsPerCall) + " solver steps between t = " + num(time_) +
+                    " s and " + num(target) + " s (" + s_.solver + ", rtol " + num(s_.rtol) + "): the model is stiff"
+                    " there, or the tolerance too tight");
       const double t1 = last ? target : time_ + h;
       if (!jacobian_valid) {  // J = df/dx at (time_, x_), a column per perturbed state
         for (std::size_t j = 0; j < nx_; ++j) {

@@ -101,7 +101,7 @@ def single_fmu_system(path):
 
     comp = Component("x", path)
     md = comp.md
-    model = md.coSimulation.modelIdentifier
+    model = (md.coSimulation or md.modelExchange).modelIdentifier
     inst = INSTANCE_OF.get(model) or "".join(ch if ch.isalnum() else "_" for ch in model).lower().strip("_") or "fmu"
     de = md.defaultExperiment
     system = System(name=Path(path).stem, description=f"the FMU {Path(path).name} alone, inputs at their start values")
@@ -189,9 +189,29 @@ def apply_options(system, args):
         if dropped:
             print(f"note: {inst}: its new model lacks the parameters {', '.join(dropped)}; they were dropped",
                   file=sys.stderr)
+    for item in getattr(args, "solver", None) or []:
+        inst, sep, spec = item.partition("=")
+        if not sep or not inst or not spec:
+            raise WriggleError(f"--solver {item!r}: expected <instance>=<solver>[,<setting>=<value>...] "
+                               f"(dopri5, rosenbrock,rtol=1e-4, euler,step=1e-3)")
+        system.use_solver(inst, parse_solver(spec, f"--solver {item}"))
     for key, value in parse_settings(getattr(args, "set", None)):
         system.set(key, value)
     return system
+
+
+def parse_solver(spec, what):
+    """A Solver from NAME[,SETTING=VALUE...] (the settings of model_exchange.Solver)."""
+    from wriggle.orchestrator.model_exchange import Solver
+
+    name, *rest = [part.strip() for part in spec.split(",")]
+    settings = {"name": name}
+    for part in rest:
+        key, sep, value = part.partition("=")
+        if not sep:
+            raise WriggleError(f"{what}: expected SETTING=VALUE after the solver's name, got {part!r}")
+        settings[key.strip()] = value.strip()
+    return Solver.from_settings(settings, what)
 
 
 def parse_settings(items):
@@ -270,6 +290,11 @@ def system_options(p, swap=True):
                        help="replace a component's FMU: a path, a name that wriggle fmus lists, or a Python "
                             "class as FILE.py:CLASS (--swap wing_aero=WingAeroQuasiSteady, --swap "
                             "rigid_body=fmi3/RigidBody, --swap controller=examples/pd_controller.py:PDController)")
+        p.add_argument("--solver", action="append", metavar="INSTANCE=SOLVER",
+                       help="run a component through its FMU's Model Exchange interface with this solver: "
+                            "dopri5 (adaptive, the default), rosenbrock (stiff models) or euler, with settings "
+                            "after commas (--solver ball=dopri5,rtol=1e-9 --solver lag=euler,step=1e-4; rtol, "
+                            "atol, event_tolerance, max_step, step)")
         p.add_argument("--fmi", type=int, choices=(2, 3), default=2,
                        help="run the shipped FMUs of the system in this FMI version (default 2; the same "
                             "models and numbers)")
