@@ -214,13 +214,16 @@ def test_a_stiff_model_takes_the_stiff_solver(reference):
 
 @pytest.mark.parametrize("name", ["dopri5", "rosenbrock"])
 def test_time_events_are_stepped_to_exactly(reference, name):
-    """Stair's counter counts its time events (one a second): the adaptive solvers land on
-    each, the counts equal the reference's at every row, and the FMU ends the run at 9 s."""
+    """Stair's counter counts its time events (one a second): on a grid of 0.4 s, where most of
+    them fall inside a step, the adaptive solvers land on each exactly, the counts equal the
+    reference's at the rows both have, and the FMU ends the run at 9 s."""
     ref = read_reference(reference / "results" / "Stair_out.csv")
-    r, counts = counted(me(reference / "2.0" / "Stair.fmu", Solver(name)), 0.2, 10.0)
+    want = dict(zip(np.round([float(t) for t in ref["time"]], 9), cells(ref["counter"])))
+    r, counts = counted(me(reference / "2.0" / "Stair.fmu", Solver(name)), 0.4, 10.0)
     assert r.ended == "m ended the simulation at t = 9 s"
-    assert np.array_equal(r["m.counter"], cells(ref["counter"]))
     assert counts["event_times"] == pytest.approx([float(k) for k in range(1, 10)], abs=1e-12)
+    rows = [(t, c) for t, c in zip(np.round(r.time, 9), r["m.counter"]) if t < 9]
+    assert len(rows) == 23 and all(c == want[t] for t, c in rows), rows
 
 
 def mixed_system(reference):
