@@ -417,3 +417,25 @@ def test_the_error_weights_are_scaled_by_each_states_nominal(threshold):
     assert r.completed, r.error
     assert np.max(np.abs(r["m.w"] - 1e-6 * np.exp(-r.time / 0.01))) < 1e-4 * 1e-6
     assert r["m.w"][-1] < 1e-14
+
+
+def test_the_command_line_runs_a_component_as_model_exchange_with_the_solver_named(reference, tmp_path):
+    """wriggle run --solver INSTANCE=SOLVER[,SETTING=VALUE...]: BouncingBall through its Model
+    Exchange interface bounces where the closed form says (its co-simulation interface, with
+    its Euler of 1 ms, does not); a wrong solver, setting or instance is one line naming the
+    nearest right one."""
+    from helpers import cli, one_line_error
+    from wriggle.orchestrator.results import RunResult
+
+    fmu = str(reference / "2.0" / "BouncingBall.fmu")
+    out = tmp_path / "ball.csv"
+    p = cli("run", fmu, "--solver", "bouncingball=dopri5,rtol=1e-10,atol=1e-12", "--out", str(out))
+    assert p.returncode == 0, p.stderr
+    r = RunResult.from_csv(out)
+    assert np.max(np.abs(r["bouncingball.h"] - ball_height(r.time))) < 1e-7
+    p = cli("run", fmu, "--out", str(tmp_path / "cs.csv"))
+    assert np.max(np.abs(RunResult.from_csv(tmp_path / "cs.csv")["bouncingball.h"] - ball_height(r.time))) > 1e-3
+    one_line_error(cli("run", fmu, "--solver", "bouncingball=dopri"), "unknown solver 'dopri'; did you mean dopri5")
+    one_line_error(cli("run", fmu, "--solver", "bouncingball=dopri5,rtl=1e-3"), "unknown solver setting 'rtl'")
+    one_line_error(cli("run", fmu, "--solver", "ball=dopri5"), "unknown instance 'ball'", "bouncingball")
+    one_line_error(cli("run", fmu, "--solver", "bouncingball"), "expected <instance>=<solver>")
