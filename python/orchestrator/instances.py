@@ -59,7 +59,7 @@ class Instance(Running, Fmu):
     def address(self, name):
         """The address of one of the FMU's FMI functions (for the compiled loop); 0 if it has none."""
         try:
-            return ctypes.cast(getattr(self.fmu.dll, name), ctypes.c_void_p).value or 0
+            return ctypes.cast(getattr(self.slave.dll, name), ctypes.c_void_p).value or 0
         except AttributeError:
             return 0
 

@@ -112,7 +112,7 @@ class MeInstance(Instance):
         self.driver = None
         self.start_time = float(start)
         super().__init__(comp, unzipdir, start, log, model_exchange=True)
-        self.slave_fmu, self.fmu = self.fmu, self  # (the master's life-cycle calls come here)
+        self.fmu = self  # (the master's life-cycle calls come here; self.slave is fmpy's model)
 
     def again(self, comp, start):
         self.driver, self.start_time = None, float(start)
@@ -120,12 +120,12 @@ class MeInstance(Instance):
 
     # ---- the life cycle the master calls
     def enterInitializationMode(self):
-        return self.slave_fmu.enterInitializationMode()
+        return self.slave.enterInitializationMode()
 
     def exitInitializationMode(self):
         """Initialization Mode out; the driver made and started (the initial event iteration,
         then Continuous-Time Mode)."""
-        self.slave_fmu.exitInitializationMode()
+        self.slave.exitInitializationMode()
         from ._kernel import ModelExchange
 
         solver = self.comp.solver or Solver()
@@ -142,15 +142,9 @@ class MeInstance(Instance):
         if self.version == 2:
             return int(md.numberOfContinuousStates or 0), int(md.numberOfEventIndicators or 0)
         nx, nz = ctypes.c_size_t(), ctypes.c_size_t()
-        self.slave_fmu.fmi3GetNumberOfContinuousStates(self.c, ctypes.byref(nx))
-        self.slave_fmu.fmi3GetNumberOfEventIndicators(self.c, ctypes.byref(nz))
+        self.slave.fmi3GetNumberOfContinuousStates(self.c, ctypes.byref(nx))
+        self.slave.fmi3GetNumberOfEventIndicators(self.c, ctypes.byref(nz))
         return nx.value, nz.value
-
-    def address(self, name):
-        try:
-            return ctypes.cast(getattr(self.slave_fmu.dll, name), ctypes.c_void_p).value or 0
-        except AttributeError:
-            return 0
 
     def last_error(self):
         own = self.driver.error if self.driver is not None else ""
@@ -165,7 +159,7 @@ class MeInstance(Instance):
         if name in ("getFMUstate", "setFMUstate", "serializeFMUstate", "deSerializeFMUstate"):
             raise MasterError(f"{self.name} is a Model Exchange component: its solver's state is not part of an FMU "
                               f"state, so the system's state cannot be saved or restored")
-        slave = self.__dict__.get("slave_fmu")
+        slave = self.__dict__.get("slave")
         if slave is None:
             raise AttributeError(name)
         return getattr(slave, name)

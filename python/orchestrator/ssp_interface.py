@@ -41,7 +41,7 @@ def read_interface(comp_el, ns, where):
 def write_interface(c, comp, q):
     """Sets the implementation of ssd:Component element ``c`` where the component runs as Model
     Exchange, and annotates its solver (q: the qualified-name function of the writer)."""
-    if comp.python or not comp.model_exchange:
+    if getattr(comp, "python", False) or not getattr(comp, "model_exchange", False):
         return
     c.set("implementation", "ModelExchange")
     if comp.solver is not None:

@@ -258,7 +258,9 @@ def test_an_ssd_element_that_would_be_skipped_is_refused(tmp_path, xml, fragment
 @pytest.mark.slow
 @pytest.mark.parametrize("edit,fragment", [
     (lambda t: t.replace('name="controller"', 'name="controller" implementation="ModelExchange"', 1),
-     "implementation='ModelExchange'"),
+     "FlightController.fmu is not a Model Exchange FMU (co-simulation only)"),
+    (lambda t: t.replace('name="controller"', 'name="controller" implementation="ScheduledExecution"', 1),
+     "implementation='ScheduledExecution'"),
     (lambda t: t.replace('<ssd:Connector name="torque_cmd_x"', '<ssd:Connector name="no_such_port"', 1),
      "no_such_port"),
     (lambda t: t.replace('<ssd:Connector name="torque_cmd_x" kind="output"',
