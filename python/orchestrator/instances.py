@@ -83,15 +83,12 @@ def schedule_arguments(plan, order, instances, algorithm, record_before_exchange
         typed = function_names(inst.version)
         getters = [inst.address(typed[k][0]) if k in typed else 0 for k in range(len(KINDS))]
         setters = [inst.address(typed[k][1]) if k in typed else 0 for k in range(len(KINDS))]
-        status = ((inst.address("fmi2GetBooleanStatus"), inst.address("fmi2GetRealStatus")) if inst.version == 2
-                  else (0, 0))
+        # (a Model Exchange component steps through its driver: no DoStep, no co-simulation status)
         me = inst.driver.address if getattr(inst, "model_exchange", False) else 0
-        if me:
-            stepping = (0, inst.address(_STEPPING[inst.version][1]), inst.address(_STEPPING[inst.version][2]))
-            status = (0, 0)
-        else:
-            stepping = tuple(inst.address(f) for f in _STEPPING[inst.version])
-        comps.append((*stepping, inst.c, inst.version, getters, setters, *status, me))
+        do_step, get_real, set_real = (inst.address(f) for f in _STEPPING[inst.version])
+        status = ((inst.address("fmi2GetBooleanStatus"), inst.address("fmi2GetRealStatus"))
+                  if inst.version == 2 and not me else (0, 0))
+        comps.append((0 if me else do_step, get_real, set_real, inst.c, inst.version, getters, setters, *status, me))
     links = [(index[L.src], index[L.dst], list(L.src_vr), list(L.dst_vr), L.kind, L.n) for L in plan.links]
     records = [(index[r.instance], list(r.vr), list(r.column), r.kind) for r in plan.records]
     inputs = [(u.point, index[u.instance], u.vr, u.kind, _cell(u.value), list(u.ramp or ())) for u in plan.inputs]

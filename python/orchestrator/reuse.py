@@ -88,7 +88,7 @@ class Kept:
             except Exception:
                 inst.free()
                 return
-            key = (inst.comp.name, getattr(inst, "model_exchange", False), *self._file(inst.comp.fmu))
+            key = (inst.comp.name, inst.comp.model_exchange, *self._file(inst.comp.fmu))
             self._idle.setdefault(key, []).append(inst)
         else:
             inst.free()

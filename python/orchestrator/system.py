@@ -14,9 +14,14 @@ from .python_components import PythonComponent, is_python_source
 from .values import check_range, coerce, declared_range, shape  # noqa: F401 - the system's checks, from here too
 
 
-def make_component(name, source):
-    """A component from its source: an FMU file, or a Python class (python_components.py)."""
-    return PythonComponent(name, source) if is_python_source(source) else Component(name, source)
+def make_component(name, source, implementation="any", solver=None):
+    """A component from its source: an FMU file (run through ``implementation``, with
+    ``solver`` if Model Exchange), or a Python class (python_components.py)."""
+    if not is_python_source(source):
+        return Component(name, source, implementation, solver)
+    if implementation != "any" or solver is not None:
+        raise CosimError(f"component {name} is a Python object; implementation and solver are an FMU's")
+    return PythonComponent(name, source)
 
 
 @dataclass(frozen=True)
@@ -101,13 +106,8 @@ class System:
             raise CosimError(f"duplicate instance name {name!r}")
         if not name or not name.replace("_", "").isalnum():
             raise CosimError(f"instance name {name!r} must be a non-empty identifier")
-        comp = Component(name, fmu) if fmu_only else make_component(name, fmu)
-        if implementation != "any" or solver is not None:
-            if comp.python:
-                raise CosimError(f"component {name} is a Python object; implementation and solver are an FMU's")
-            comp.implementation, comp.solver = implementation, solver
-            comp.__post_init__()
-        self.components[name] = comp
+        self.components[name] = (Component(name, fmu, implementation, solver) if fmu_only
+                                 else make_component(name, fmu, implementation, solver))
         self.parameters.setdefault(name, {})
         return self
 
